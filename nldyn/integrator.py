@@ -1,0 +1,240 @@
+"""The Python side of the RK4 core: step-size rule, excitation tables and chunked advancing.
+
+An :class:`Integrator` is made once per (system, parameter point, step size); :meth:`Integrator.advance`
+moves a :class:`Cursor` (state, step index, tangents, twin) forward by a number of steps and returns what
+was sampled on the way. Analysers call it repeatedly (transients, sections, exponents) without ever
+storing a dense trajectory unless they ask for records.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._kernels import rk4 as _rk4
+from ._kernels.binding import kernels_for
+from .errors import InputError
+from .numerics import DEFAULT_NUMERICS, Numerics
+from .system import ForcedSystem, ParamVector
+
+_EMPTY2 = np.empty((0, 1))
+
+
+@dataclass(frozen=True)
+class StepPlan:
+    """The time grid of a periodic run.
+
+    ``period`` is the full excitation period, ``sections`` the number of base sections in it,
+    ``steps_per_section`` the RK4 steps per base section, so h = period / (sections * steps_per_section).
+    ``rule`` says which constraint set the step: ``"user"``, ``"section"`` or ``"natural period"``.
+    """
+
+    period: float
+    sections: int
+    steps_per_section: int
+    rule: str
+
+    @property
+    def steps_per_period(self) -> int:
+        return self.sections * self.steps_per_section
+
+    @property
+    def h(self) -> float:
+        return self.period / self.steps_per_period
+
+
+def plan_steps(
+    system: ForcedSystem,
+    params: ParamVector,
+    steps_per_period: int | None = None,
+    numerics: Numerics = DEFAULT_NUMERICS,
+) -> StepPlan:
+    """Integer steps per excitation period for a periodic system.
+
+    With ``steps_per_period`` given it is used as is (it must be a multiple of the sections per period, so
+    that every base section lands on a step). Otherwise the steps per base section are the larger of
+    ``numerics.steps_per_section`` and ``ceil(T_section / T_nat * numerics.min_steps_per_natural_period)``.
+    """
+    T = system.full_period(params)
+    if T is None:
+        raise InputError(f"system {system.name!r} is autonomous: give dt and duration instead of periods")
+    sections = system.sections(params)
+    if steps_per_period is not None:
+        n = _positive_int("steps_per_period", steps_per_period, numerics.min_steps_per_period)
+        if n % sections:
+            raise InputError(
+                f"steps_per_period = {n} must be a multiple of the {sections} sections per period of "
+                f"{system.name!r} (e.g. {sections * max(1, round(n / sections))})"
+            )
+        return StepPlan(T, sections, n // sections, "user")
+    per_section = numerics.steps_per_section
+    rule = "section"
+    if system.natural_period is not None:
+        t_nat = float(system.natural_period(params))
+        if t_nat > 0 and math.isfinite(t_nat):
+            need = math.ceil((T / sections) / t_nat * numerics.min_steps_per_natural_period)
+            if need > per_section:
+                per_section, rule = need, "natural period"
+    return StepPlan(T, sections, per_section, rule)
+
+
+def _positive_int(name: str, value, low: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or int(value) < low:
+        raise InputError(f"{name} = {value!r}; allowed: an integer >= {low}")
+    return int(value)
+
+
+@dataclass
+class Cursor:
+    """A trajectory in progress: state ``u`` (dim,), global step index ``i``, tangent vectors ``Y``
+    (m, dim), twin trajectory ``twin`` (0 or 1, dim). Mutated in place by :meth:`Integrator.advance`."""
+
+    u: np.ndarray
+    i: int = 0
+    Y: np.ndarray = field(default_factory=lambda: np.empty((0, 1)))
+    twin: np.ndarray = field(default_factory=lambda: np.empty((0, 1)))
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """What one :meth:`Integrator.advance` call produced.
+
+    ``samples`` (n_s, dim) every ``sample_every`` steps; ``records`` (n_r, dim) every ``record_every``
+    steps with their global step indices ``record_steps``; ``tangent_log`` (blocks, m) and ``twin_log``
+    (blocks,) the log growth per renormalisation block; ``region_counts`` steps spent in each switch sign
+    pattern; ``status`` one of ``"ok"``, ``"diverged"``, ``"tangent overflow"``; ``steps`` taken.
+    """
+
+    status: str
+    steps: int
+    samples: np.ndarray
+    sample_steps: np.ndarray
+    records: np.ndarray
+    record_steps: np.ndarray
+    tangent_log: np.ndarray
+    twin_log: np.ndarray
+    region_counts: np.ndarray
+    extra_pieces: int
+
+
+_STATUS = {_rk4.OK: "ok", _rk4.DIVERGED: "diverged", _rk4.TANGENT_OVERFLOW: "tangent overflow"}
+
+
+class Integrator:
+    """Fixed-step RK4 for one system at one parameter point.
+
+    Parameters
+    ----------
+    system, params : the system and its validated parameters.
+    h : float
+        Step size (time unit of the system).
+    steps_per_period : int or None
+        Steps per full excitation period (enables the excitation table); None for autonomous systems.
+    t0 : float
+        Time of step 0; step i is at t0 + i*h.
+    numerics : Numerics
+        Splitting, tabulation and the runaway bound are read from it.
+    """
+
+    def __init__(
+        self,
+        system: ForcedSystem,
+        params: ParamVector,
+        h: float,
+        steps_per_period: int | None = None,
+        t0: float = 0.0,
+        numerics: Numerics = DEFAULT_NUMERICS,
+    ):
+        if not (isinstance(h, (float, int)) and math.isfinite(h) and h > 0):
+            raise InputError(f"step size h = {h!r}; allowed: a positive finite number")
+        if not math.isfinite(t0):
+            raise InputError(f"t0 = {t0!r}; allowed: a finite number")
+        self.system = system
+        self.params = params
+        self.h = float(h)
+        self.t0 = float(t0)
+        self.numerics = numerics
+        self.kernels = kernels_for(system)
+        self.n_switch = system.switches.size if system.switches else 0
+        self.split = bool(numerics.split_at_switches and self.n_switch)
+        n_exc = system.excitation.size if system.excitation else 0
+        self.steps_per_table = 0
+        self.table = np.empty((0, max(n_exc, 1)))
+        if n_exc and steps_per_period and numerics.tabulate_excitation:
+            self.steps_per_table = int(steps_per_period)
+            self.table = np.empty((2 * self.steps_per_table, n_exc))
+            self.kernels.tabulate(params.kernel, self.t0, self.h, self.table)
+        self._ebuf = np.empty(max(n_exc, 1))
+
+    def time(self, step: int | np.ndarray) -> float | np.ndarray:
+        """Time of a global step index: t0 + i*h."""
+        return self.t0 + np.asarray(step) * self.h
+
+    def cursor(self, u0=None, *, tangents: int = 0, twin_d0: float = 0.0, start_step: int = 0) -> Cursor:
+        """A cursor at ``u0`` (default: the system's initial state) with ``tangents`` orthonormal tangent
+        vectors and, if ``twin_d0 > 0``, a twin trajectory displaced by ``twin_d0`` along the first axis."""
+        d = self.system.dim
+        u = np.array(self.system.initial_state if u0 is None else u0, dtype=np.float64).reshape(-1)
+        if u.shape != (d,) or not np.all(np.isfinite(u)):
+            raise InputError(f"initial state u0 = {u0!r}; allowed: {d} finite numbers")
+        if tangents and self.system.jac is None:
+            raise InputError(f"system {self.system.name!r} has no Jacobian: tangent vectors need jac=")
+        Y = np.eye(d)[:tangents].copy() if tangents else np.empty((0, d))
+        twin = np.empty((0, d))
+        if twin_d0 > 0:
+            twin = u[None, :].copy()
+            twin[0, 0] += twin_d0
+        return Cursor(u, int(start_step), Y, twin)
+
+    def advance(
+        self,
+        cur: Cursor,
+        n_steps: int,
+        *,
+        sample_every: int = 0,
+        record_every: int = 0,
+        renorm_every: int = 0,
+        twin_d0: float = 0.0,
+    ) -> Chunk:
+        """Advance ``cur`` by ``n_steps`` steps (0 for the ``*_every`` options means never)."""
+        d = self.system.dim
+        n_steps = int(n_steps)
+        first, last = cur.i, cur.i + n_steps
+
+        def count(every):  # multiples of `every` in (first, last]
+            return 0 if every <= 0 else last // every - first // every
+
+        samples = np.empty((count(sample_every), d))
+        records = np.empty((count(record_every), d))
+        blocks = count(renorm_every) if (cur.Y.shape[0] or cur.twin.shape[0]) else 0
+        tangent_log = np.empty((blocks, cur.Y.shape[0]))
+        twin_log = np.empty(blocks)
+        regions = np.zeros(2**self.n_switch, dtype=np.int64)
+        huge = np.iinfo(np.int64).max
+        status, done, ns, nr, nb, extra = self.kernels.integrate(
+            cur.u, cur.Y, cur.twin, self.params.kernel, self.t0, self.h, cur.i, n_steps,
+            self.table, self.steps_per_table, self.split,
+            renorm_every if renorm_every > 0 else huge, tangent_log, float(twin_d0), twin_log,
+            sample_every if sample_every > 0 else huge, samples,
+            record_every if record_every > 0 else huge, records, regions, self.numerics.runaway_bound,
+        )  # fmt: skip
+        cur.i += int(done)
+
+        def steps_of(every, n):
+            start = (first // every + 1) * every if every > 0 else 0
+            return start + every * np.arange(n, dtype=np.int64)
+
+        return Chunk(
+            _STATUS[int(status)], int(done),
+            samples[:ns], steps_of(sample_every, ns),
+            records[:nr], steps_of(record_every, nr),
+            tangent_log[:nb], twin_log[:nb], regions, int(extra),
+        )  # fmt: skip
+
+    def derivative(self, t: float, u: np.ndarray) -> np.ndarray:
+        """f(t, u), shape (dim,), evaluated directly (no table)."""
+        du = np.empty(self.system.dim)
+        self.kernels.evaluate(float(t), np.asarray(u, dtype=np.float64), self.params.kernel, self._ebuf, du)
+        return du

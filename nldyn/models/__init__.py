@@ -1,0 +1,27 @@
+"""Shipped systems. Each factory returns a :class:`nldyn.ForcedSystem`; ``get(name)`` looks one up by name."""
+
+from ..errors import InputError
+from .curve_face_gear import curve_face_gear
+from .duffing import duffing
+from .linear_oscillator import linear_oscillator
+from .lorenz import lorenz
+from .spur_gear import spur_gear
+
+REGISTRY = {
+    "curve-face-gear": curve_face_gear,
+    "spur-gear": spur_gear,
+    "duffing": duffing,
+    "lorenz": lorenz,
+    "linear-oscillator": linear_oscillator,
+}
+
+
+def get(name: str):
+    """The shipped system called ``name`` (one of REGISTRY's keys)."""
+    try:
+        return REGISTRY[name]()
+    except KeyError:
+        raise InputError(f"unknown model {name!r}; allowed: {', '.join(REGISTRY)}") from None
+
+
+__all__ = ["curve_face_gear", "duffing", "get", "linear_oscillator", "lorenz", "spur_gear", "REGISTRY"]

@@ -1,0 +1,222 @@
+"""Curve-face gear drive of Lin, Liu & Gu (2014), eq. (18), as read in ``shared/MODEL.md``.
+
+Nondimensional (tau = omega0 t, u = x / l with l = 1 um, so u is in micrometres):
+
+    u'' + 2 zeta u' + kappa(tau) f(u) = F_m(tau) / (km_mean l) + (e1 / l) Omega^2 cos(Omega tau + phi1)
+
+kappa = k_m(t) / km_mean from eqs. (8)-(13); F_m from eqs. (3)-(5), (16); f the dead zone (6). The
+time-only part (kappa, total forcing) is declared as the excitation so the core can tabulate it.
+
+Every value of Table 1 and every quantity the paper leaves unstated is a named parameter with its
+provenance; the reading switches of MODEL.md are parameters with a finite set of values. See
+``docs/gear_model.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..system import Excitation, ForcedSystem, Parameter, ParamVector, Switches
+from . import _backlash
+from . import curve_face_equations as eq
+
+LENGTH_SCALE = 1e-6  # l of eq. (18) [m]: u is in micrometres
+
+PARAMETERS = (
+    Parameter("Omega", 0.8, 1e-3, 20.0, "-", "mesh frequency ratio omega_e / omega0 (swept)", "swept"),
+    Parameter("zeta", 0.06, 0.0, 1.0, "-", "mesh damping ratio", "paper"),
+    Parameter("n1", 2, 1, 6, "-", "order of the noncircular gear", "paper", integer=True),
+    Parameter("n2", 2, 1, 6, "-", "order of the curve-face gear (not in eq. 18)", "paper", integer=True),
+    Parameter("z1", 18, 4, 400, "-", "teeth of the noncircular gear", "paper", integer=True),
+    Parameter("z2", 36, 4, 400, "-", "teeth of the curve-face gear", "paper", integer=True),
+    Parameter("m1", 3.16, 0.0, 1e4, "kg", "mass of the noncircular gear (not in the torsional model)", "paper"),
+    Parameter("m2", 16.73, 0.0, 1e4, "kg", "mass of the curve-face gear (not in the torsional model)", "paper"),
+    Parameter("I1", 1.3e-3, 1e-9, 1e3, "kg m^2", "inertia of the noncircular gear", "paper"),
+    Parameter("I2", 0.83, 1e-9, 1e3, "kg m^2", "inertia of the curve-face gear (0.083 may be meant)", "paper"),
+    Parameter("module", 4.0, 0.1, 100.0, "mm", "module", "paper"),
+    Parameter("face_width", 13.0, 0.1, 1000.0, "mm", "tooth width B", "paper"),
+    Parameter("km_mean", 1.5e8, 1e3, 1e13, "N/m", "average mesh stiffness (normalises kappa)", "paper"),
+    Parameter("backlash", 40.0, 0.0, 1e4, "um", "total backlash 2b", "paper"),
+    Parameter("T2", 20.0, -1e6, 1e6, "N m", "load torque on the curve-face gear", "paper"),
+    Parameter("k", 0.1, 0.0, 0.9, "-", "eccentricity of the pitch curve", "assumed"),
+    Parameter("alpha_u", 20.0, 0.0, 45.0, "deg", "pressure angle of the tool", "assumed"),
+    Parameter("e1", 10.0, 0.0, 1e4, "um", "STE amplitude", "assumed"),
+    Parameter("phi1", 0.0, -2 * math.pi, 2 * math.pi, "rad", "STE phase", "assumed"),
+    Parameter("e0", 0.0, -1e4, 1e4, "um", "STE mean (drops out of eq. 18)", "assumed"),
+    Parameter("x1", 0.0, -1.0, 1.0, "-", "profile shift of the noncircular gear", "paper"),
+    Parameter("x2", 0.0, -1.0, 1.0, "-", "profile shift of the curve-face gear", "paper"),
+    Parameter("speed_coupling", 1.0, description="1: omega_e = z1 omega1 (coupled); 0: omega1 fixed",
+              provenance="assumed", choices=(0.0, 1.0)),
+    Parameter("omega1_fixed", 104.72, 1e-3, 1e5, "rad/s", "input speed when speed_coupling = 0", "assumed"),
+    Parameter("mu_formula", 0.0, description="0: mu = atan2(r, r'); 1: printed arctan(r / r')",
+              provenance="assumed", choices=(0.0, 1.0)),
+    Parameter("inertia_sign", 1.0, description="sign of I2 beta2: 1 as printed, -1 kinematic, 0 omitted",
+              provenance="assumed", choices=(1.0, -1.0, 0.0)),
+    Parameter("radius_convention", 0.0, description="0: r_b = pitch radii r(t), R; 1: base radii (x cos alpha_u)",
+              provenance="assumed", choices=(0.0, 1.0)),
+)  # fmt: skip
+
+(
+    OMEGA, ZETA, N1, N2, Z1, Z2, M1, M2, I1, I2, MODULE, FACE_WIDTH, KM_MEAN, BACKLASH, T2, K, ALPHA_U, E1,
+    PHI1, E0, X1, X2, SPEED_COUPLING, OMEGA1_FIXED, MU_FORMULA, INERTIA_SIGN, RADIUS_CONVENTION,
+) = range(len(PARAMETERS))  # fmt: skip
+
+DERIVED = ("a", "R", "radius_scale", "m_e", "omega0", "q", "b_bar", "e1_bar", "force_scale", "alpha_u_rad",
+           "w1", "omega1", "sections", "kappa_max")  # fmt: skip
+(A, R_CF, RADIUS_SCALE, M_E, OMEGA0, Q, B_BAR, E1_BAR, FORCE_SCALE, ALPHA_U_RAD, W1, OMEGA1, SECTIONS,
+ KAPPA_MAX) = range(len(PARAMETERS), len(PARAMETERS) + len(DERIVED))  # fmt: skip
+
+
+# --- time-only part: eqs. (1)-(5), (8)-(13), (16), (7) -----------------------------------------------
+@njit(cache=True)
+def stiffness_ratio(theta1, p):
+    """kappa = k_m(theta1) / km_mean, eqs. (10)-(13) with k1 = k2."""
+    alpha_m = eq.pressure_angle(theta1, p[A], p[K], p[N1], p[ALPHA_U_RAD], p[MU_FORMULA])
+    k2 = eq.tooth_stiffness(p[FACE_WIDTH], alpha_m, p[Q])
+    return eq.mesh_stiffness(k2, k2) / p[KM_MEAN]
+
+
+@njit(cache=True)
+def mesh_force(theta1, p):
+    """F_m of eq. (16) [N] with T1 from eqs. (3)-(5)."""
+    a, k, n1, R = p[A], p[K], p[N1], p[R_CF]
+    beta2 = eq.driven_acceleration(theta1, p[OMEGA1], a, k, n1, R)
+    inertial = p[INERTIA_SIGN] * p[I2] * beta2
+    T1 = eq.input_torque(p[T2], inertial, eq.transmission_ratio(theta1, a, k, n1, R))
+    rb1 = p[RADIUS_SCALE] * eq.pitch_radius(theta1, a, k, n1)
+    rb2 = p[RADIUS_SCALE] * R
+    return eq.equivalent_force(T1, p[T2], inertial, p[I1], p[I2], rb1, rb2)
+
+
+@njit(cache=True)
+def excite(t, p, e):
+    """e = [kappa(tau), total right-hand side of eq. (18)] at tau = t."""
+    theta1 = p[W1] * t
+    e[0] = stiffness_ratio(theta1, p)
+    e[1] = mesh_force(theta1, p) * p[FORCE_SCALE] + eq.ste_term(t, p[E1_BAR], p[OMEGA], p[PHI1])
+
+
+# --- state part: eq. (18) ------------------------------------------------------------------------------
+@njit(cache=True)
+def rhs(t, u, p, e, du):
+    _backlash.oscillator_rhs(u, p[ZETA], p[B_BAR], e[0], e[1], du)
+
+
+@njit(cache=True)
+def jac(t, u, p, e, J):
+    _backlash.oscillator_jac(u, p[ZETA], p[B_BAR], e[0], J)
+
+
+@njit(cache=True)
+def switch(u, p, g):
+    _backlash.gap_edges(u, p[B_BAR], g)
+
+
+@njit(cache=True)
+def pressure_angle_range(a, k, n1, alpha_u, mu_formula, n):
+    """(min, max) of alpha_m [rad] and max |cos alpha_m| over one revolution sampled at n points."""
+    lo, hi, cmax = np.inf, -np.inf, 0.0
+    for j in range(n):
+        am = eq.pressure_angle(2.0 * math.pi * j / n, a, k, n1, alpha_u, mu_formula)
+        lo, hi, cmax = min(lo, am), max(hi, am), max(cmax, abs(math.cos(am)))
+    return lo, hi, cmax
+
+
+# --- derived quantities (Python, once per parameter point) -----------------------------------------
+def semi_major_axis(module_mm: float, z1: float, k: float, n1: float, n: int = 4096) -> float:
+    """a [m] closing the noncircular pitch curve: its length equals pi * module * z1.
+
+    The length a * integral of sqrt(rho^2 + rho'^2) over one turn (rho = r / a) is evaluated with the
+    trapezoidal rule, spectrally accurate for this smooth periodic integrand.
+    """
+    th = 2.0 * np.pi * np.arange(n) / n
+    c = 1.0 - k * np.cos(n1 * th)
+    rho = (1.0 - k * k) / c
+    drho = -(1.0 - k * k) * n1 * k * np.sin(n1 * th) / (c * c)
+    length_per_a = np.mean(np.hypot(rho, drho)) * 2.0 * np.pi
+    return math.pi * module_mm * 1e-3 * z1 / length_per_a
+
+
+def prepare(values: np.ndarray) -> np.ndarray:
+    """Kernel vector: the parameter values followed by the DERIVED quantities (SI unless noted)."""
+    v = values
+    k, n1, z1, z2 = v[K], v[N1], v[Z1], v[Z2]
+    a = semi_major_axis(v[MODULE], z1, k, n1)
+    R = (z2 / z1) * a * math.sqrt(1.0 - k * k)
+    scale = math.cos(math.radians(v[ALPHA_U])) if v[RADIUS_CONVENTION] else 1.0
+    m_e = eq.equivalent_mass(v[I1], v[I2], scale * a * math.sqrt(1.0 - k * k), scale * R)
+    omega0 = math.sqrt(v[KM_MEAN] / m_e)
+    if v[SPEED_COUPLING]:
+        sections = z1 / math.gcd(int(z1), int(n1))
+        w1 = v[OMEGA] / z1
+    else:  # shaft half-period rounded to a whole number of mesh periods, so the excitation stays periodic
+        sections = max(1, round(v[OMEGA] * omega0 / (n1 * v[OMEGA1_FIXED])))
+        w1 = v[OMEGA] / (sections * n1)
+    alpha_u = math.radians(v[ALPHA_U])
+    q = eq.tooth_compliance_q(z1, z2, v[X1], v[X2])
+    _, _, cos_max = pressure_angle_range(a, k, n1, alpha_u, v[MU_FORMULA], 4096)
+    kappa_max = 0.75 * v[FACE_WIDTH] * cos_max / q * 1e6 / v[KM_MEAN]
+    derived = {
+        "a": a, "R": R, "radius_scale": scale, "m_e": m_e, "omega0": omega0, "q": q,
+        "b_bar": 0.5 * v[BACKLASH] * 1e-6 / LENGTH_SCALE, "e1_bar": v[E1] * 1e-6 / LENGTH_SCALE,
+        "force_scale": 1.0 / (v[KM_MEAN] * LENGTH_SCALE), "alpha_u_rad": alpha_u, "w1": w1,
+        "omega1": w1 * omega0, "sections": float(sections), "kappa_max": kappa_max,
+    }  # fmt: skip
+    return np.concatenate([v, [derived[name] for name in DERIVED]])
+
+
+def derived(params: ParamVector) -> dict[str, float]:
+    """Derived quantities of a parameter point, by name (see DERIVED), plus kappa, alpha_m and forcing ranges."""
+    kv = params.kernel
+    out = {name: float(kv[i]) for name, i in zip(DERIVED, range(len(PARAMETERS), len(kv)))}
+    lo, hi, _ = pressure_angle_range(kv[A], kv[K], kv[N1], kv[ALPHA_U_RAD], kv[MU_FORMULA], 4096)
+    th = 2.0 * np.pi * np.arange(2048) / 2048 / kv[N1]
+    kappa = np.array([stiffness_ratio(x, kv) for x in th])
+    force = np.array([mesh_force(x, kv) for x in th]) * kv[FORCE_SCALE]
+    out.update(
+        alpha_m_min_deg=math.degrees(lo), alpha_m_max_deg=math.degrees(hi),
+        kappa_min=float(kappa.min()), kappa_max_sampled=float(kappa.max()), kappa_mean=float(kappa.mean()),
+        force_mean=float(force.mean()), force_min=float(force.min()), force_max=float(force.max()),
+        time_unit_s=1.0 / out["omega0"],
+    )  # fmt: skip
+    return out
+
+
+def _period(p: ParamVector) -> float:
+    return p.kernel[SECTIONS] * 2.0 * math.pi / p["Omega"]
+
+
+def _sections(p: ParamVector) -> int:
+    return int(p.kernel[SECTIONS])
+
+
+def _natural_period(p: ParamVector) -> float:
+    return 2.0 * math.pi / math.sqrt(max(p.kernel[KAPPA_MAX], 1e-12))
+
+
+def _decay_time(p: ParamVector) -> float:
+    return 1.0 / max(p["zeta"], 1e-300)
+
+
+def curve_face_gear() -> ForcedSystem:
+    """The orthogonal curve-face gear drive (state: u [um], u' [um per unit tau]); the swept
+    parameter is ``Omega``. One full excitation period is ``sections`` mesh periods (9 for Table 1)."""
+    return ForcedSystem(
+        name="curve-face-gear",
+        rhs=rhs,
+        jac=jac,
+        dim=2,
+        defaults={p.name: p for p in PARAMETERS},
+        period=_period,
+        excitation=Excitation(excite, 2, ("kappa", "force")),
+        switches=Switches(switch, 2, _backlash.REGION_NAMES),
+        prepare=prepare,
+        sections_per_period=_sections,
+        natural_period=_natural_period,
+        decay_time=_decay_time,
+        state_names=("u", "v"),
+        description="Lin, Liu & Gu (2014) orthogonal curve-face gear drive, eq. (18)",
+    )

@@ -1,0 +1,58 @@
+"""Forced Duffing oscillator: x'' + delta x' + alpha x + beta x^3 = gamma cos(omega t).
+
+Defaults are the double-well case of Guckenheimer & Holmes (1983), Nonlinear Oscillations, Sect. 2.2,
+(delta, alpha, beta, omega) = (0.3, -1, 1, 1.2), with gamma = 0.5 (chaotic).
+"""
+
+import math
+
+from numba import njit
+
+from ..system import ForcedSystem, Parameter
+
+DELTA, ALPHA, BETA, GAMMA, OMEGA = range(5)
+
+
+@njit(cache=True)
+def rhs(t, u, p, du):
+    x = u[0]
+    du[0] = u[1]
+    du[1] = -p[DELTA] * u[1] - p[ALPHA] * x - p[BETA] * x * x * x + p[GAMMA] * math.cos(p[OMEGA] * t)
+
+
+@njit(cache=True)
+def jac(t, u, p, J):
+    J[0, 0] = 0.0
+    J[0, 1] = 1.0
+    J[1, 0] = -p[ALPHA] - 3.0 * p[BETA] * u[0] * u[0]
+    J[1, 1] = -p[DELTA]
+
+
+def _period(p):
+    return 2.0 * math.pi / p["omega"]
+
+
+def _decay_time(p):
+    return 2.0 / max(p["delta"], 1e-300)
+
+
+def duffing() -> ForcedSystem:
+    """The forced Duffing oscillator (state: x, x')."""
+    return ForcedSystem(
+        name="duffing",
+        rhs=rhs,
+        jac=jac,
+        dim=2,
+        defaults={
+            "delta": Parameter("delta", 0.3, 0.0, 100.0, "1/time", "linear damping"),
+            "alpha": Parameter("alpha", -1.0, -1e6, 1e6, "1/time^2", "linear stiffness"),
+            "beta": Parameter("beta", 1.0, -1e6, 1e6, "1/(x^2 time^2)", "cubic stiffness (>0 hardening)"),
+            "gamma": Parameter("gamma", 0.5, -1e6, 1e6, "x/time^2", "forcing amplitude"),
+            "omega": Parameter("omega", 1.2, 1e-6, 1e6, "rad/time", "forcing frequency"),
+        },
+        period=_period,
+        decay_time=_decay_time,
+        state_names=("x", "v"),
+        initial_state=(0.1, 0.0),
+        description="x'' + delta x' + alpha x + beta x^3 = gamma cos(omega t)",
+    )

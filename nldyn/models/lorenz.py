@@ -1,0 +1,48 @@
+"""Lorenz (1963) system: x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z (autonomous)."""
+
+from numba import njit
+
+from ..system import ForcedSystem, Parameter
+
+SIGMA, RHO, BETA = range(3)
+
+
+@njit(cache=True)
+def rhs(t, u, p, du):
+    x, y, z = u[0], u[1], u[2]
+    du[0] = p[SIGMA] * (y - x)
+    du[1] = x * (p[RHO] - z) - y
+    du[2] = x * y - p[BETA] * z
+
+
+@njit(cache=True)
+def jac(t, u, p, J):
+    x, y, z = u[0], u[1], u[2]
+    J[0, 0] = -p[SIGMA]
+    J[0, 1] = p[SIGMA]
+    J[0, 2] = 0.0
+    J[1, 0] = p[RHO] - z
+    J[1, 1] = -1.0
+    J[1, 2] = -x
+    J[2, 0] = y
+    J[2, 1] = x
+    J[2, 2] = -p[BETA]
+
+
+def lorenz() -> ForcedSystem:
+    """The Lorenz system with the classic parameters (10, 28, 8/3)."""
+    return ForcedSystem(
+        name="lorenz",
+        rhs=rhs,
+        jac=jac,
+        dim=3,
+        defaults={
+            "sigma": Parameter("sigma", 10.0, 0.0, 1e4, "-", "Prandtl number"),
+            "rho": Parameter("rho", 28.0, 0.0, 1e4, "-", "reduced Rayleigh number"),
+            "beta": Parameter("beta", 8.0 / 3.0, 0.0, 1e4, "-", "geometric factor"),
+        },
+        period=None,
+        state_names=("x", "y", "z"),
+        initial_state=(1.0, 1.0, 1.0),
+        description="Lorenz (1963)",
+    )

@@ -1,0 +1,151 @@
+"""``nldyn.simulate``: one trajectory of a system, with its stroboscopic samples, as a frozen result."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .errors import InputError
+from .integrator import Integrator, StepPlan, plan_steps
+from .numerics import DEFAULT_NUMERICS, Numerics
+from .system import ForcedSystem, ParamVector
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A simulated trajectory.
+
+    Attributes
+    ----------
+    t : ndarray (n,)
+        Times of the recorded states (system time unit; the gear models use tau = omega0 * t).
+    u : ndarray (n, dim)
+        Recorded states.
+    section_t, section : ndarray (k,), (k, dim)
+        Stroboscopic samples after every base section period (every full period for systems with one
+        section per period), including the transient, at exactly t0 + j * T_section.
+    h : float
+        Step size. ``plan`` is the :class:`StepPlan` (None for autonomous systems).
+    status : str
+        ``"ok"`` or ``"diverged"``; ``diverged_at`` the time the state left the bound (else None).
+    region_fractions : dict
+        Fraction of steps spent in each region of the switching surfaces (e.g. contact states).
+    final_state, final_time : the state and time where the run ended.
+    """
+
+    system: str
+    params: ParamVector
+    state_names: tuple[str, ...]
+    t: np.ndarray
+    u: np.ndarray
+    section_t: np.ndarray
+    section: np.ndarray
+    h: float
+    plan: StepPlan | None
+    status: str
+    diverged_at: float | None
+    region_fractions: Mapping[str, float]
+    final_state: np.ndarray
+    final_time: float
+    extra_pieces: int
+
+    def to_frame(self) -> pd.DataFrame:
+        """The recorded trajectory: columns ``t`` and one per state component."""
+        df = pd.DataFrame(self.u, columns=list(self.state_names))
+        df.insert(0, "t", self.t)
+        return df
+
+    def section_frame(self) -> pd.DataFrame:
+        """The stroboscopic samples: columns ``t``, ``section`` index and one per state component."""
+        df = pd.DataFrame(self.section, columns=list(self.state_names))
+        df.insert(0, "t", self.section_t)
+        return df
+
+
+def simulate(
+    system: ForcedSystem,
+    params: ParamVector | Mapping[str, float] | None = None,
+    *,
+    periods: int | None = None,
+    steps_per_period: int | None = None,
+    duration: float | None = None,
+    dt: float | None = None,
+    u0=None,
+    t0: float = 0.0,
+    record: bool = True,
+    record_every: int | None = None,
+    numerics: Numerics = DEFAULT_NUMERICS,
+) -> Trajectory:
+    """Integrate ``system`` with fixed-step RK4.
+
+    Periodically forced systems take ``periods`` (full excitation periods, default 300) and optionally
+    ``steps_per_period`` (default from :func:`nldyn.integrator.plan_steps`). Autonomous systems take
+    ``duration`` and ``dt``. ``record_every`` (steps) decimates the stored trajectory; by default every
+    step is stored up to ``numerics.max_record_rows`` rows. A diverging run is returned with
+    ``status="diverged"``, never raised.
+    """
+    params = system.coerce(params)
+    if system.autonomous:
+        if periods is not None or steps_per_period is not None:
+            raise InputError(f"system {system.name!r} is autonomous: use duration= and dt=, not periods")
+        if dt is None or duration is None:
+            raise InputError(f"system {system.name!r} is autonomous: duration= and dt= are required")
+        for name, v in (("dt", dt), ("duration", duration)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise InputError(f"{name} = {v!r}; allowed: a positive finite number")
+        n_steps = int(round(duration / dt))
+        if n_steps < 1:
+            raise InputError(f"duration = {duration!r} is shorter than one step dt = {dt!r}")
+        plan, h, sample_every = None, float(dt), 0
+    else:
+        if duration is not None or dt is not None:
+            raise InputError(f"system {system.name!r} is forced: use periods= and steps_per_period=")
+        periods = 300 if periods is None else periods
+        if isinstance(periods, bool) or not isinstance(periods, (int, np.integer)) or periods < 1:
+            raise InputError(f"periods = {periods!r}; allowed: an integer >= 1")
+        plan = plan_steps(system, params, steps_per_period, numerics)
+        h, n_steps, sample_every = plan.h, int(periods) * plan.steps_per_period, plan.steps_per_section
+    if record_every is None:
+        record_every = max(1, math.ceil(n_steps / numerics.max_record_rows)) if record else 0
+    elif isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) or record_every < 1:
+        raise InputError(f"record_every = {record_every!r}; allowed: an integer >= 1")
+    integ = Integrator(system, params, h, plan.steps_per_period if plan else None, t0, numerics)
+    cur = integ.cursor(u0)
+    start = cur.u.copy()
+    chunk = integ.advance(cur, n_steps, sample_every=sample_every, record_every=record_every if record else 0)
+    rec_steps = np.concatenate([[0], chunk.record_steps]) if record else np.empty(0, dtype=np.int64)
+    rec = np.vstack([start[None, :], chunk.records]) if record else np.empty((0, system.dim))
+    return Trajectory(
+        system=system.name,
+        params=params,
+        state_names=system.state_names,
+        t=integ.time(rec_steps),
+        u=rec,
+        section_t=integ.time(chunk.sample_steps),
+        section=chunk.samples,
+        h=h,
+        plan=plan,
+        status=chunk.status,
+        diverged_at=float(integ.time(cur.i)) if chunk.status != "ok" else None,
+        region_fractions=region_fractions(system, chunk.region_counts),
+        final_state=cur.u.copy(),
+        final_time=float(integ.time(cur.i)),
+        extra_pieces=chunk.extra_pieces,
+    )
+
+
+def region_fractions(system: ForcedSystem, counts: np.ndarray) -> dict[str, float]:
+    """Map switch sign-pattern step counts to named fractions (empty for systems without switches)."""
+    if not system.switches:
+        return {}
+    total = counts.sum()
+    names = system.switches.region_names
+    out: dict[str, float] = {}
+    for code, c in enumerate(counts):
+        name = names.get(code, f"region {code}")
+        out[name] = out.get(name, 0.0) + (float(c) / total if total else 0.0)
+    return out

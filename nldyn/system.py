@@ -1,0 +1,342 @@
+"""The one system type of nldyn: a forced ODE du/dt = f(t, u, p) with named, validated parameters.
+
+Every model, shipped or user-defined, is a :class:`ForcedSystem`. The integrators and analysers only ever
+see this type; they never import a model.
+
+Numba functions a system provides (all write their result in place, none allocates):
+
+=================  ==========================================  ===========================================
+role               signature without excitation                 signature when ``excitation`` is declared
+=================  ==========================================  ===========================================
+``rhs``            ``rhs(t, u, p, du)``                         ``rhs(t, u, p, e, du)``
+``jac`` (opt.)     ``jac(t, u, p, J)``                          ``jac(t, u, p, e, J)``
+``excitation``     --                                           ``excite(t, p, e)``: the time-only part
+``switches`` (opt) ``switch(u, p, g)``: g_k = 0 on the k-th switching surface (kinks of a piecewise RHS)
+=================  ==========================================  ===========================================
+
+``t`` is a float, ``u``/``du`` have shape ``(dim,)``, ``J`` shape ``(dim, dim)``, ``p`` is the *kernel
+vector* (see :meth:`ForcedSystem.params`), ``e`` has shape ``(excitation.size,)``, ``g`` shape
+``(switches.size,)``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A named scalar parameter with its allowed range and where its value comes from.
+
+    ``lower``/``upper`` are inclusive. ``choices`` restricts the value to a finite set (reading switches).
+    ``provenance`` is one of ``"paper"``, ``"derived"``, ``"assumed"`` or free text for user systems.
+    """
+
+    name: str
+    default: float
+    lower: float = -math.inf
+    upper: float = math.inf
+    unit: str = ""
+    description: str = ""
+    provenance: str = ""
+    choices: tuple[float, ...] | None = None
+    integer: bool = False
+
+    def __post_init__(self):
+        if not self.name.isidentifier():
+            raise InputError(f"parameter name {self.name!r} must be a Python identifier")
+        if not self.lower <= self.upper:
+            raise InputError(f"parameter {self.name!r}: lower bound {self.lower} exceeds upper bound {self.upper}")
+        self.check(self.default)
+
+    def allowed(self) -> str:
+        """Human-readable allowed values, used in every error message."""
+        if self.choices is not None:
+            return "one of " + ", ".join(_fmt(c) for c in self.choices)
+        kind = "whole numbers in " if self.integer else ""
+        return f"{kind}[{_fmt(self.lower)}, {_fmt(self.upper)}]"
+
+    def check(self, value: Any) -> float:
+        """Return ``value`` as a float or raise :class:`InputError` naming this parameter."""
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise InputError(
+                f"parameter {self.name!r} must be a real number, got {value!r}; allowed: {self.allowed()}"
+            )
+        x = float(value)
+        if not math.isfinite(x):
+            raise InputError(f"parameter {self.name!r} = {x} is not finite; allowed: {self.allowed()}")
+        if self.choices is not None:
+            if x not in self.choices:
+                raise InputError(f"parameter {self.name!r} = {_fmt(x)} is not allowed; allowed: {self.allowed()}")
+        elif not self.lower <= x <= self.upper:
+            raise InputError(f"parameter {self.name!r} = {_fmt(x)} is out of range; allowed: {self.allowed()}")
+        if self.integer and x != int(x):
+            raise InputError(f"parameter {self.name!r} = {_fmt(x)} must be a whole number; allowed: {self.allowed()}")
+        return x
+
+
+def _fmt(x: float) -> str:
+    return f"{x:g}" if math.isfinite(x) else ("-inf" if x < 0 else "inf")
+
+
+@dataclass(frozen=True)
+class Excitation:
+    """The time-only part of a system: ``function(t, p, e)`` fills ``e`` of length ``size``.
+
+    Declaring it lets the core tabulate it once per parameter point (the stage times repeat every
+    excitation period) instead of evaluating it at every RK4 stage.
+    """
+
+    function: Callable
+    size: int
+    names: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Switches:
+    """Switching surfaces g_k(u, p) = 0 where a piecewise-smooth RHS has a kink (e.g. u = ±b).
+
+    ``function(u, p, g)`` fills ``g`` of length ``size``. The integrator can split an RK4 step at a sign
+    change of any g_k so that the step keeps 4th order, and it counts the time spent in each sign pattern
+    (``region_names`` maps a pattern code sum_k [g_k > 0] * 2**k to a name).
+    """
+
+    function: Callable
+    size: int
+    region_names: Mapping[int, str] = field(default_factory=dict)
+
+
+class ParamVector(Mapping):
+    """Validated parameter values of one system (a read-only mapping name -> float).
+
+    ``values`` has shape ``(n_params,)`` in the system's parameter order; ``kernel`` is the vector the numba
+    functions receive: ``values`` followed by any derived quantities the system's ``prepare`` appends.
+    """
+
+    __slots__ = ("system_name", "names", "values", "kernel")
+
+    def __init__(self, system_name: str, names: tuple[str, ...], values: np.ndarray, kernel: np.ndarray):
+        values = np.array(values, dtype=np.float64)
+        kernel = np.ascontiguousarray(kernel, dtype=np.float64)
+        values.flags.writeable = False
+        kernel.flags.writeable = False
+        object.__setattr__(self, "system_name", system_name)
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "values", values)
+        object.__setattr__(self, "kernel", kernel)
+
+    def __setattr__(self, name, value):
+        raise AttributeError("ParamVector is immutable; use system.params(**overrides) or .replace()")
+
+    def __getitem__(self, name: str) -> float:
+        try:
+            return float(self.values[self.names.index(name)])
+        except ValueError:
+            raise KeyError(name) from None
+
+    def __iter__(self):
+        return iter(self.names)
+
+    def __len__(self):
+        return len(self.names)
+
+    def __eq__(self, other):
+        if not isinstance(other, ParamVector):
+            return NotImplemented
+        return (self.system_name, self.names) == (other.system_name, other.names) and np.array_equal(
+            self.values, other.values
+        )
+
+    def __hash__(self):
+        return hash((self.system_name, self.names, self.values.tobytes()))
+
+    def __repr__(self):
+        body = ", ".join(f"{n}={v:g}" for n, v in zip(self.names, self.values))
+        return f"ParamVector({self.system_name}: {body})"
+
+    def __reduce__(self):
+        return (ParamVector, (self.system_name, self.names, np.array(self.values), np.array(self.kernel)))
+
+
+@dataclass(frozen=True, eq=False)
+class ForcedSystem:
+    """A forced (or autonomous) ODE du/dt = f(t, u, p) with named parameters.
+
+    Parameters
+    ----------
+    name : str
+        Identifier used in outputs and in the generated kernel module.
+    rhs : numba dispatcher
+        ``rhs(t, u, p, du)`` (or ``rhs(t, u, p, e, du)`` with ``excitation``), writing du/dt in place.
+    dim : int
+        State dimension.
+    defaults : mapping
+        Parameter name -> default value or :class:`Parameter` (order is the order in ``p``).
+    period : callable or None
+        ``period(params) -> float``: the full excitation period (the time after which f(t, ., p)
+        repeats), in the system's time unit. ``None`` for an autonomous system.
+    bounds : mapping, optional
+        Parameter name -> (lower, upper) for parameters given as plain defaults.
+    jac : numba dispatcher, optional
+        ``jac(t, u, p, J)``: the Jacobian df/du, needed for tangent-space Lyapunov exponents.
+    excitation : Excitation, optional
+        Time-only part of f, evaluated separately (see :class:`Excitation`).
+    switches : Switches, optional
+        Switching surfaces of a piecewise RHS (see :class:`Switches`).
+    prepare : callable, optional
+        ``prepare(values: ndarray) -> ndarray``: the kernel vector, ``values`` followed by derived
+        quantities (computed once per parameter point, in Python).
+    sections_per_period : callable, optional
+        ``(params) -> int``: number of equally spaced base sections in one full period (the curve-face gear
+        drive: 9 mesh periods per excitation period). Default 1.
+    natural_period : callable, optional
+        ``(params) -> float``: the shortest natural period of the system (time unit), used to size h.
+    decay_time : callable, optional
+        ``(params) -> float``: the slowest free-decay time constant (time unit), used to size transients.
+    state_names : tuple of str, optional
+        Names of the state components (default ``u0, u1, ...``).
+    initial_state : sequence of float, optional
+        Default initial condition (default zeros).
+    """
+
+    name: str
+    rhs: Callable
+    dim: int
+    defaults: Mapping[str, float | Parameter]
+    period: Callable[[ParamVector], float] | None = None
+    bounds: Mapping[str, tuple[float, float]] | None = None
+    jac: Callable | None = None
+    excitation: Excitation | None = None
+    switches: Switches | None = None
+    prepare: Callable[[np.ndarray], np.ndarray] | None = None
+    sections_per_period: Callable[[ParamVector], int] | None = None
+    natural_period: Callable[[ParamVector], float] | None = None
+    decay_time: Callable[[ParamVector], float] | None = None
+    state_names: tuple[str, ...] | None = None
+    initial_state: tuple[float, ...] | None = None
+    description: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.dim, (int, np.integer)) or self.dim < 1:
+            raise InputError(f"ForcedSystem {self.name!r}: dim must be a positive integer, got {self.dim!r}")
+        for role in ("rhs", "jac"):
+            fn = getattr(self, role)
+            if fn is not None and not hasattr(fn, "py_func"):
+                raise InputError(
+                    f"ForcedSystem {self.name!r}: {role} must be a numba @njit function, got {type(fn).__name__}"
+                )
+        specs = []
+        bounds = dict(self.bounds or {})
+        for pname, spec in self.defaults.items():
+            if isinstance(spec, Parameter):
+                if spec.name != pname:
+                    raise InputError(f"ForcedSystem {self.name!r}: key {pname!r} names Parameter {spec.name!r}")
+                specs.append(spec)
+            else:
+                lo, hi = bounds.pop(pname, (-math.inf, math.inf))
+                specs.append(Parameter(pname, spec, lo, hi))
+        if bounds:
+            raise InputError(f"ForcedSystem {self.name!r}: bounds given for unknown parameters {sorted(bounds)}")
+        object.__setattr__(self, "defaults", dict(self.defaults))
+        object.__setattr__(self, "_specs", tuple(specs))
+        names = tuple(s.name for s in specs)
+        object.__setattr__(self, "state_names", tuple(self.state_names or (f"u{i}" for i in range(self.dim))))
+        if len(self.state_names) != self.dim:
+            raise InputError(f"ForcedSystem {self.name!r}: {len(self.state_names)} state names for dim {self.dim}")
+        u0 = tuple(float(x) for x in (self.initial_state or (0.0,) * self.dim))
+        if len(u0) != self.dim:
+            raise InputError(f"ForcedSystem {self.name!r}: initial_state has {len(u0)} entries, dim is {self.dim}")
+        object.__setattr__(self, "initial_state", u0)
+        object.__setattr__(self, "_names", names)
+
+    # -- parameters ---------------------------------------------------------------------------------
+    @property
+    def parameters(self) -> tuple[Parameter, ...]:
+        """The parameter specifications, in kernel-vector order."""
+        return self._specs
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        return self._names
+
+    @property
+    def autonomous(self) -> bool:
+        return self.period is None
+
+    def parameter(self, name: str) -> Parameter:
+        """The :class:`Parameter` called ``name`` (an error naming close matches otherwise)."""
+        try:
+            return self._specs[self._names.index(name)]
+        except ValueError:
+            close = difflib.get_close_matches(name, self._names, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise InputError(
+                f"unknown parameter {name!r} for system {self.name!r}{hint}; known: {', '.join(self._names)}"
+            ) from None
+
+    def params(self, base: Mapping[str, float] | None = None, /, **overrides: float) -> ParamVector:
+        """Validated parameters: the defaults, updated by ``base`` then by ``overrides``.
+
+        Raises :class:`nldyn.InputError` (a ``ValueError``) naming the parameter and its allowed range for
+        an unknown name or a value out of range.
+        """
+        values = np.array([s.default for s in self._specs], dtype=np.float64)
+        for source in (base or {}), overrides:
+            for key, value in source.items():
+                spec = self.parameter(key)
+                values[self._names.index(key)] = spec.check(value)
+        return self._vector(values)
+
+    def _vector(self, values: np.ndarray) -> ParamVector:
+        kernel = values if self.prepare is None else np.asarray(self.prepare(values.copy()), dtype=np.float64)
+        if kernel.ndim != 1 or kernel.size < values.size or not np.array_equal(kernel[: values.size], values):
+            raise InputError(f"system {self.name!r}: prepare() must return the values followed by derived ones")
+        return ParamVector(self.name, self._names, values, kernel)
+
+    def coerce(self, params: ParamVector | Mapping[str, float] | None) -> ParamVector:
+        """Accept a ParamVector of this system, a mapping of overrides, or None (the defaults)."""
+        if params is None:
+            return self.params()
+        if isinstance(params, ParamVector):
+            if params.system_name != self.name or params.names != self._names:
+                raise InputError(
+                    f"parameters belong to system {params.system_name!r}, not to {self.name!r}"
+                )
+            return params
+        if isinstance(params, Mapping):
+            return self.params(params)
+        raise InputError(f"params must be a ParamVector, a mapping or None, got {type(params).__name__}")
+
+    # -- time scales ----------------------------------------------------------------------------------
+    def full_period(self, params: ParamVector) -> float | None:
+        """Full excitation period for ``params`` (None if autonomous), validated to be positive and finite."""
+        if self.period is None:
+            return None
+        T = float(self.period(params))
+        if not (math.isfinite(T) and T > 0):
+            raise InputError(f"system {self.name!r}: period() returned {T}, must be positive and finite")
+        return T
+
+    def sections(self, params: ParamVector) -> int:
+        """Number of base sections per full period (>= 1)."""
+        n = 1 if self.sections_per_period is None else int(self.sections_per_period(params))
+        if n < 1:
+            raise InputError(f"system {self.name!r}: sections_per_period() returned {n}, must be >= 1")
+        return n
+
+    def describe(self) -> str:
+        """A table of the parameters: name, default, allowed, unit, provenance, description."""
+        rows = [f"{self.name}: {self.description}".rstrip(": ")]
+        for s in self._specs:
+            rows.append(
+                f"  {s.name:<22} {s.default:<12g} {s.allowed():<24} {s.unit:<10} {s.provenance:<9} {s.description}"
+            )
+        return "\n".join(rows)
