@@ -214,8 +214,8 @@ class Integrator:
         regions = np.zeros(2**self.n_switch, dtype=np.int64)
         huge = np.iinfo(np.int64).max
         status, done, ns, nr, nb, extra = self.kernels.integrate(
-            cur.u, cur.Y, cur.twin, self.params.kernel, self.t0, self.h, cur.i, n_steps,
-            self.table, self.steps_per_table, self.split,
+            cur.u, cur.Y, cur.Y.shape[0], cur.twin, self.params.kernel, self.t0, self.h, cur.i, n_steps,
+            self.steps_per_table > 0, self.table, self.steps_per_table, self.split,
             renorm_every if renorm_every > 0 else huge, tangent_log, float(twin_d0), twin_log,
             sample_every if sample_every > 0 else huge, samples,
             record_every if record_every > 0 else huge, records, regions, self.numerics.runaway_bound,

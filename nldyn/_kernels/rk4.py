@@ -7,14 +7,19 @@ module that first binds the system's functions to the four adapter globals used 
     _jac(t, u, p, e, J)       J = df/du           (no-op for systems without a Jacobian)
     _excite(t, p, e)          e = time-only part  (no-op for systems without one)
     _switch(u, p, g) -> bool  g = switching functions; False for systems without switches
+    HAS_EXCITATION            whether the system declares a time-only part (compile-time constant)
 
-No function is ever passed as an argument: numba turns a function-valued argument into a run-time
-address unless LLVM happens to inline the callee, and such code cannot be cached on disk.
+Performance rules learned the hard way (see docs/performance.md):
+- no function is passed as an argument: numba turns a function-valued argument into a run-time address
+  unless LLVM happens to inline the callee, and such code cannot be cached on disk;
+- no array view (``a[i]``) is made in the step: each view is a reference-counted struct, which cost
+  more than the arithmetic of a step. Stages have their own arrays; table rows are copied;
+- code for a feature that is off must not be compiled at all (LLVM optimises the whole loop worse
+  around it): the number of tangent vectors ``m`` is a compile-time literal and HAS_EXCITATION a
+  constant, so a plain run carries no tangent and no table code.
 
 Conventions: time of step ``i`` is ``t0 + i*h`` (never accumulated); no array is allocated inside the
-step loop; fastmath is off.
-Status codes returned by :func:`integrate`: 0 finished, 1 the state left the bound or became non-finite,
-2 a tangent vector became non-finite.
+step loop; fastmath is off. Status codes of :func:`integrate`: OK, DIVERGED, TANGENT_OVERFLOW.
 """
 
 import math
@@ -23,87 +28,76 @@ import numpy as np
 from numba import njit
 
 OK, DIVERGED, TANGENT_OVERFLOW = 0, 1, 2
-# Limits of the step-splitting search (see docs/numerics.md): pieces per step, regula-falsi iterations and
-# the relative tolerance on the crossing fraction.
+# Step splitting at switching surfaces (docs/numerics.md): pieces per step at most, regula-falsi
+# iterations at most, and the tolerance on the crossing fraction of the step.
 MAX_PIECES = 4
 ROOT_ITERATIONS = 60
 ROOT_TOL = 1e-14
 
 
-@njit
-def excitation_at(table, row, t, p, ebuf):
-    """The excitation vector at time t: ``table[row]`` if ``row >= 0``, else evaluated into ``ebuf``."""
-    if row >= 0:
-        return table[row]
-    _excite(t, p, ebuf)
-    return ebuf
+@njit(inline="always")
+def excitation_at(tabulated, table, row, t, p, ebuf):
+    """Fill ``ebuf`` with the excitation at time t: a copy of ``table[row]`` if ``tabulated`` (a
+    compile-time literal), else evaluated directly."""
+    if tabulated:
+        for j in range(ebuf.shape[0]):
+            ebuf[j] = table[row, j]
+    else:
+        _excite(t, p, ebuf)
 
 
-@njit
-def derivatives(t, u, p, e, du, Y, m, J, dY):
-    """du = f(t, u); for the first m rows of Y, dY = J(t, u) @ Y[a]."""
-    _rhs(t, u, p, e, du)
+@njit(inline="always")
+def stage(t, x, X, m, p, e, dx, dX, s, J):
+    """Stage s of RK4: dx = f(t, x); dX[s, a] = J(t, x) @ X[a] for the m tangent vectors."""
+    _rhs(t, x, p, e, dx)
     if m > 0:
-        _jac(t, u, p, e, J)
-        d = u.shape[0]
+        _jac(t, x, p, e, J)
+        d = x.shape[0]
         for a in range(m):
             for i in range(d):
-                s = 0.0
+                acc = 0.0
                 for j in range(d):
-                    s += J[i, j] * Y[a, j]
-                dY[a, i] = s
+                    acc += J[i, j] * X[a, j]
+                dX[s, a, i] = acc
 
 
-@njit
-def rk4(t, h, r0, r1, r2, table, u, Y, m, p, ws, out_u, out_Y):
+@njit(inline="always")
+def rk4(t, h, tabulated, r0, r1, r2, table, u, Y, m, p, out_u, out_Y, k1, k2, k3, k4, kY, us, Ys, J, e):
     """One classical RK4 step of length h from (t, u, Y) into (out_u, out_Y).
 
-    ``r0, r1, r2`` are the table rows for t, t + h/2, t + h (-1: evaluate the excitation directly).
-    ``ws`` is the workspace tuple from :func:`workspace`; ``ws[0][0]`` holds f(t, u) afterwards.
+    ``tabulated`` (literal): take the excitation from table rows r0, r1, r2 (at t, t + h/2, t + h).
+    Scratch: k1..k4 and us (d,), kY (4, m, d), Ys (m, d), J (d, d), e (n_exc,). k1 holds f(t, u) after.
     """
-    k, kY, us, Ys, J, ebuf = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5]
     d = u.shape[0]
     half = 0.5 * h
-    for s in range(4):
-        c = 0.0 if s == 0 else (half if s < 3 else h)
-        row = r0 if s == 0 else (r1 if s < 3 else r2)
+    excitation_at(tabulated, table, r0, t, p, e)
+    stage(t, u, Y, m, p, e, k1, kY, 0, J)
+    for i in range(d):
+        us[i] = u[i] + half * k1[i]
+    for a in range(m):
         for i in range(d):
-            us[i] = u[i] if s == 0 else u[i] + c * k[s - 1, i]
-        for a in range(m):
-            for i in range(d):
-                Ys[a, i] = Y[a, i] if s == 0 else Y[a, i] + c * kY[s - 1, a, i]
-        if s != 2:  # stages 2 and 3 share the time t + h/2
-            e = excitation_at(table, row, t + c, p, ebuf)
-        derivatives(t + c, us, p, e, k[s], Ys, m, J, kY[s])
+            Ys[a, i] = Y[a, i] + half * kY[0, a, i]
+    excitation_at(tabulated, table, r1, t + half, p, e)
+    stage(t + half, us, Ys, m, p, e, k2, kY, 1, J)
+    for i in range(d):
+        us[i] = u[i] + half * k2[i]
+    for a in range(m):
+        for i in range(d):
+            Ys[a, i] = Y[a, i] + half * kY[1, a, i]
+    stage(t + half, us, Ys, m, p, e, k3, kY, 2, J)
+    for i in range(d):
+        us[i] = u[i] + h * k3[i]
+    for a in range(m):
+        for i in range(d):
+            Ys[a, i] = Y[a, i] + h * kY[2, a, i]
+    excitation_at(tabulated, table, r2, t + h, p, e)
+    stage(t + h, us, Ys, m, p, e, k4, kY, 3, J)
     sixth = h / 6.0
     for i in range(d):
-        out_u[i] = u[i] + sixth * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
+        out_u[i] = u[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     for a in range(m):
         for i in range(d):
             out_Y[a, i] = Y[a, i] + sixth * (kY[0, a, i] + 2.0 * kY[1, a, i] + 2.0 * kY[2, a, i] + kY[3, a, i])
-
-
-@njit
-def workspace(d, m, n_exc, n_switch):
-    """Scratch arrays for :func:`rk4` and :func:`step` (allocated once per kernel call)."""
-    rk = (
-        np.empty((4, d)),
-        np.empty((4, max(m, 1), d)),
-        np.empty(d),
-        np.empty((max(m, 1), d)),
-        np.empty((d, d)),
-        np.empty(max(n_exc, 1)),
-    )
-    split = (
-        np.empty(d),  # piece start state
-        np.empty((max(m, 1), d)),  # piece start tangents
-        np.empty(d),  # f at the piece start
-        np.empty(d),  # f at the trial end
-        np.empty(d),  # interpolated state
-        np.empty(max(n_switch, 1)),  # g at a probe point
-        np.zeros(max(n_switch, 1), dtype=np.bool_),  # side of each surface: g > 0
-    )
-    return rk, split
 
 
 @njit
@@ -121,7 +115,8 @@ def _hermite(theta, length, ua, fa, ub, fb, out):
 
 @njit
 def _crossing(k, p, length, ua, fa, ub, fb, uh, g):
-    """Fraction in (0, 1) where g_k of the Hermite interpolant changes sign (Illinois regula falsi)."""
+    """Fraction in (0, 1] where g_k of the Hermite interpolant changes sign (Illinois regula falsi);
+    0 if g_k does not change sign between the ends."""
     lo, hi = 0.0, 1.0
     _switch(ua, p, g)
     glo = g[k]
@@ -152,65 +147,64 @@ def _crossing(k, p, length, ua, fa, ub, fb, uh, g):
     return hi
 
 
-@njit
-def step(t, h, r0, r1, r2, table, u, Y, m, p, split, ws, sws, out_u, out_Y):
-    """One RK4 step from t to t + h; with ``split``, pieces end at the switching surfaces.
+@njit(inline="always")
+def crossed(g, side):
+    """True if any switching function g_k has left the side recorded in ``side[k]`` (g_k > 0)."""
+    for k in range(side.shape[0]):
+        if (g[k] > 0.0) != side[k]:
+            return True
+    return False
 
-    A full step is tried first. If a switching function changes sign over it, the crossing is located on
-    the cubic Hermite interpolant of the trial, a piece is integrated up to it, and the rest of the step is
-    tried again from there (at most MAX_PIECES pieces). Returns the number of extra pieces taken.
+
+@njit
+def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs):
+    """Redo the step t -> t + h from (u, Y) in pieces that end on the switching surfaces.
+
+    Called when the full trial step already in (out_u, out_Y), with k1 = f(t, u), crossed a surface;
+    ``side`` holds the side of each surface at u and is updated; ``g`` holds the switching functions at
+    out_u on return. The crossing is located on the cubic Hermite interpolant of the trial, a piece is
+    integrated up to it, and the rest of the step is tried again from there (at most MAX_PIECES pieces).
+    Scratch ``sc`` (4, d): piece start, f there, f at the trial end, interpolant; ``sY`` (m, d),
+    ``gs`` (n_switch,). Returns the number of pieces added. (Rare path: views of ``sc`` are fine here.)
     """
-    rk4(t, h, r0, r1, r2, table, u, Y, m, p, ws, out_u, out_Y)
-    if not split:
-        return 0
-    cu, cY, fa, fb, uh, g, side = sws[0], sws[1], sws[2], sws[3], sws[4], sws[5], sws[6]
-    ns = side.shape[0]
     d = u.shape[0]
-    if not _switch(u, p, g):
-        return 0
-    for k in range(ns):
-        side[k] = g[k] > 0.0
+    ns = side.shape[0]
+    cu, fa, fb, uh = sc[0], sc[1], sc[2], sc[3]
     for i in range(d):
         cu[i] = u[i]
     for a in range(m):
         for i in range(d):
-            cY[a, i] = Y[a, i]
+            sY[a, i] = Y[a, i]
     done = 0.0  # fraction of h already integrated
     pieces = 0
-    while pieces < MAX_PIECES:
-        _switch(out_u, p, g)
-        crossed = False
-        for k in range(ns):
-            if (g[k] > 0.0) != side[k]:
-                crossed = True
-        if not crossed:
-            break
+    while pieces < MAX_PIECES and crossed(g, side):
         length = (1.0 - done) * h
-        ts = t + done * h
         for i in range(d):
-            fa[i] = ws[0][0, i]
-        e = excitation_at(table, -1, t + h, p, ws[5])
-        derivatives(t + h, out_u, p, e, fb, Y, 0, ws[4], ws[1][0])
+            fa[i] = k1[i]
+        _excite(t + h, p, e)
+        _rhs(t + h, out_u, p, e, fb)
         theta = 1.0
         first = -1
         for k in range(ns):
-            _switch(out_u, p, g)
             if (g[k] > 0.0) != side[k]:
-                th = _crossing(k, p, length, cu, fa, out_u, fb, uh, g)
+                th = _crossing(k, p, length, cu, fa, out_u, fb, uh, gs)
                 if th < theta:
                     theta, first = th, k
         if first < 0 or theta * length <= ROOT_TOL * h or theta >= 1.0:
             break
-        rk4(ts, theta * length, -1, -1, -1, table, cu, cY, m, p, ws, out_u, out_Y)
+        rk4(t + done * h, theta * length, False, -1, -1, -1, table, cu, sY, m, p, out_u, out_Y,
+            k1, k2, k3, k4, kY, us, Ys, J, e)  # fmt: skip
         for i in range(d):
             cu[i] = out_u[i]
         for a in range(m):
             for i in range(d):
-                cY[a, i] = out_Y[a, i]
+                sY[a, i] = out_Y[a, i]
         side[first] = not side[first]
         done = done + theta * (1.0 - done)
         pieces += 1
-        rk4(t + done * h, (1.0 - done) * h, -1, -1, -1, table, cu, cY, m, p, ws, out_u, out_Y)
+        rk4(t + done * h, (1.0 - done) * h, False, -1, -1, -1, table, cu, sY, m, p, out_u, out_Y,
+            k1, k2, k3, k4, kY, us, Ys, J, e)  # fmt: skip
+        _switch(out_u, p, g)
     return pieces
 
 
@@ -235,6 +229,26 @@ def renormalise(Y, m, logs, row):
 
 
 @njit
+def rescale_twin(tw, u, d0):
+    """Put the twin back at distance d0 from u along the current separation; return log(dist / d0).
+
+    If the separation has vanished to the last bit, the twin restarts along the first axis and -inf is
+    returned (the exponent estimate then reports the floor)."""
+    dist = 0.0
+    for j in range(u.shape[0]):
+        dist += (tw[j] - u[j]) ** 2
+    dist = math.sqrt(dist)
+    if dist > 0.0:
+        for j in range(u.shape[0]):
+            tw[j] = u[j] + (d0 / dist) * (tw[j] - u[j])
+        return math.log(dist / d0)
+    tw[0] = u[0] + d0
+    for j in range(1, u.shape[0]):
+        tw[j] = u[j]
+    return -np.inf
+
+
+@njit(inline="always")
 def _finite_within(u, bound):
     for i in range(u.shape[0]):
         if not (abs(u[i]) <= bound):
@@ -242,17 +256,23 @@ def _finite_within(u, bound):
     return True
 
 
+@njit(inline="always")
+def _until(i, every):
+    """Steps from global step i to the next multiple of ``every`` (1 .. every)."""
+    return every - i % every
+
+
 @njit
 def integrate(
-    u, Y, twin, p, t0, h, i0, n_steps, table, steps_per_table, split,
+    u, Y, m, twin, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
     renorm_every, tangent_log, twin_d0, twin_log,
     sample_every, samples, record_every, record, region_counts, bound,
 ):  # fmt: skip
     """Advance ``u`` (and tangents ``Y``, twin trajectory ``twin``) by ``n_steps`` steps from step ``i0``.
 
-    Shapes: u (d,), Y (m, d) with m = 0 for none, twin (k, d) with k in {0, 1}, table (2N, n_exc) or
-    (0, n_exc) for direct evaluation, where N = steps_per_table; tangent_log (blocks, m), twin_log
-    (blocks,), samples (n_samples, d), record (n_records, d), region_counts (2**n_switch,).
+    Shapes: u (d,), Y (m, d) (m a compile-time literal, may be 0), twin (k, d) with k in {0, 1}, table
+    (2N, n_exc) with N = steps_per_table, used if ``tabulated`` (a compile-time literal), tangent_log
+    (blocks, m), twin_log (blocks,), samples (n_samples, d), record (n_records, d), region_counts (2**n_switch,).
 
     Every ``sample_every`` steps (global index) the state goes to ``samples``, every ``record_every`` to
     ``record``; every ``renorm_every`` steps the tangents are orthonormalised and the twin rescaled to
@@ -261,79 +281,100 @@ def integrate(
     Returns (status, steps done, samples written, records written, blocks written, extra pieces).
     """
     d = u.shape[0]
-    m = Y.shape[0]
     n_switch = int(round(math.log2(region_counts.shape[0])))
     n_exc = table.shape[1]
-    ws, sws = workspace(d, m, n_exc, n_switch)
+    k1, k2, k3, k4, us = np.empty(d), np.empty(d), np.empty(d), np.empty(d), np.empty(d)
+    kY = np.empty((4, max(m, 1), d))
+    Ys, sY, new_Y = np.empty((max(m, 1), d)), np.empty((max(m, 1), d)), np.empty((max(m, 1), d))
+    J = np.empty((d, d))
+    e = np.empty(max(n_exc, 1))
+    sc = np.empty((4, d))
+    gs = np.empty(max(n_switch, 1))
     new_u = np.empty(d)
-    new_Y = np.empty((max(m, 1), d))
-    twin_new = np.empty(d)
     no_Y = np.empty((0, d))
     g = np.empty(max(n_switch, 1))
-    use_table = table.shape[0] == 2 * steps_per_table and steps_per_table > 0
-    n_rows = 2 * steps_per_table
+    side = np.zeros(max(n_switch, 1), dtype=np.bool_)
+    has_switch = _switch(u, p, g)
+    for k in range(n_switch):
+        side[k] = g[k] > 0.0
+    has_twin = twin.shape[0] > 0
+    tw = twin[0] if has_twin else new_u
+    tw_new = np.empty(d)
+    g_tw = np.empty(max(n_switch, 1))
+    side_tw = np.zeros(max(n_switch, 1), dtype=np.bool_)
+    if has_twin and _switch(tw, p, g_tw):
+        for k in range(n_switch):
+            side_tw[k] = g_tw[k] > 0.0
     ns = 0
     nr = 0
     nb = 0
     extra = 0
+    # Counters instead of integer modulo in the loop (a 64-bit division costs more than a stage).
+    row = i0 % steps_per_table if tabulated else 0
+    to_sample = _until(i0, sample_every)
+    to_record = _until(i0, record_every)
+    to_renorm = _until(i0, renorm_every)
+    r0, r1, r2 = -1, -1, -1
     for n in range(n_steps):
         i = i0 + n
         t = t0 + i * h
-        if use_table:
-            r0 = 2 * (i % steps_per_table)
+        if tabulated:
+            r0 = 2 * row
             r1 = r0 + 1
-            r2 = (r0 + 2) % n_rows
-        else:
-            r0 = -1
-            r1 = -1
-            r2 = -1
-        extra += step(t, h, r0, r1, r2, table, u, Y, m, p, split, ws, sws, new_u, new_Y)
+            row += 1
+            if row == steps_per_table:
+                row = 0
+            r2 = 2 * row
+        rk4(t, h, tabulated, r0, r1, r2, table, u, Y, m, p, new_u, new_Y, k1, k2, k3, k4, kY, us, Ys, J, e)
+        if has_switch:
+            _switch(new_u, p, g)
+            if split and crossed(g, side):
+                extra += split_step(t, h, table, u, Y, m, p, new_u, new_Y, g, side,
+                                    k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs)  # fmt: skip
+            code = 0
+            for k in range(n_switch):
+                side[k] = g[k] > 0.0
+                if side[k]:
+                    code += 1 << k
+            region_counts[code] += 1
+        if has_twin:
+            rk4(t, h, tabulated, r0, r1, r2, table, tw, no_Y, 0, p, tw_new, no_Y, k1, k2, k3, k4, kY, us, Ys, J, e)
+            if has_switch:
+                _switch(tw_new, p, g_tw)
+                if split and crossed(g_tw, side_tw):
+                    split_step(t, h, table, tw, no_Y, 0, p, tw_new, no_Y, g_tw, side_tw,
+                               k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs)  # fmt: skip
+                for k in range(n_switch):
+                    side_tw[k] = g_tw[k] > 0.0
+            for j in range(d):
+                tw[j] = tw_new[j]
         for j in range(d):
             u[j] = new_u[j]
         for a in range(m):
             for j in range(d):
                 Y[a, j] = new_Y[a, j]
-        if twin.shape[0] > 0:
-            tw = twin[0]
-            step(t, h, r0, r1, r2, table, tw, no_Y, 0, p, split, ws, sws, twin_new, no_Y)
-            for j in range(d):
-                tw[j] = twin_new[j]
         if not _finite_within(u, bound):
             return DIVERGED, n + 1, ns, nr, nb, extra
-        if _switch(u, p, g):
-            code = 0
-            for k in range(n_switch):
-                if g[k] > 0.0:
-                    code += 1 << k
-            region_counts[code] += 1
-        done = i + 1
-        if (m > 0 or twin.shape[0] > 0) and done % renorm_every == 0:
+        to_renorm -= 1
+        if to_renorm == 0 and (m > 0 or has_twin):
+            to_renorm = renorm_every
             if m > 0:
                 renormalise(Y, m, tangent_log, nb)
                 for a in range(m):
                     if not math.isfinite(tangent_log[nb, a]):
                         return TANGENT_OVERFLOW, n + 1, ns, nr, nb, extra
-            if twin.shape[0] > 0:
-                tw = twin[0]
-                dist = 0.0
-                for j in range(d):
-                    dist += (tw[j] - u[j]) ** 2
-                dist = math.sqrt(dist)
-                if dist > 0.0:
-                    twin_log[nb] = math.log(dist / twin_d0)
-                    for j in range(d):
-                        tw[j] = u[j] + (twin_d0 / dist) * (tw[j] - u[j])
-                else:  # the twin merged to the last bit: record the floor, restart along u0
-                    twin_log[nb] = -np.inf
-                    tw[0] = u[0] + twin_d0
-                    for j in range(1, d):
-                        tw[j] = u[j]
+            if has_twin:
+                twin_log[nb] = rescale_twin(tw, u, twin_d0)
             nb += 1
-        if done % sample_every == 0 and ns < samples.shape[0]:
+        to_sample -= 1
+        if to_sample == 0 and ns < samples.shape[0]:
+            to_sample = sample_every
             for j in range(d):
                 samples[ns, j] = u[j]
             ns += 1
-        if done % record_every == 0 and nr < record.shape[0]:
+        to_record -= 1
+        if to_record == 0 and nr < record.shape[0]:
+            to_record = record_every
             for j in range(d):
                 record[nr, j] = u[j]
             nr += 1
