@@ -1,0 +1,104 @@
+"""The ForcedSystem type: validation and user-defined systems."""
+
+import math
+
+import numpy as np
+import pytest
+from numba import njit
+
+import nldyn
+from nldyn.models import duffing as duffing_module
+
+
+@njit(cache=True)
+def user_duffing_rhs(t, u, p, du):
+    # Same right-hand side as nldyn.models.duffing.rhs, written by a "user".
+    x = u[0]
+    du[0] = u[1]
+    du[1] = -p[0] * u[1] - p[1] * x - p[2] * x * x * x + p[3] * math.cos(p[4] * t)
+
+
+def user_period(p):
+    return 2 * math.pi / p["omega"]
+
+
+def test_user_system_matches_shipped(duff):
+    mine = nldyn.ForcedSystem(
+        name="my-duffing",
+        rhs=user_duffing_rhs,
+        dim=2,
+        defaults={"delta": 0.3, "alpha": -1.0, "beta": 1.0, "gamma": 0.5, "omega": 1.2},
+        bounds={"delta": (0.0, 100.0)},
+        period=user_period,
+        initial_state=(0.1, 0.0),
+    )
+    a = nldyn.simulate(mine, mine.params(gamma=0.37), periods=30, steps_per_period=128)
+    b = nldyn.simulate(duff, duff.params(gamma=0.37), periods=30, steps_per_period=128)
+    assert np.array_equal(a.u, b.u) and np.array_equal(a.section, b.section)
+    with pytest.raises(nldyn.InputError, match=r"'delta'.*\[0, 100\]"):
+        mine.params(delta=-1.0)
+
+
+def test_unknown_parameter_named_with_suggestion(gear):
+    with pytest.raises(ValueError, match=r"unknown parameter 'Omegaa'.*did you mean 'Omega'"):
+        gear.params(Omegaa=1)
+
+
+@pytest.mark.parametrize(
+    "name, value, pattern",
+    [
+        ("Omega", 1e9, r"'Omega' = 1e\+09 is out of range; allowed: \[0.001, 20\]"),
+        ("Omega", float("nan"), r"'Omega' = nan is not finite"),
+        ("zeta", -0.1, r"'zeta' = -0.1 is out of range"),
+        ("mu_formula", 0.5, r"'mu_formula' = 0.5 is not allowed; allowed: one of 0, 1"),
+        ("z1", 18.5, r"'z1' = 18.5 must be a whole number"),
+        ("k", "0.1", r"'k' must be a real number"),
+    ],
+)
+def test_bad_values_named_with_range(gear, name, value, pattern):
+    with pytest.raises(nldyn.InputError, match=pattern):
+        gear.params(**{name: value})
+
+
+def test_params_are_immutable_mappings(gear):
+    p = gear.params(Omega=0.5)
+    assert p["Omega"] == 0.5 and len(p) == len(gear.parameter_names)
+    with pytest.raises(AttributeError):
+        p.values = None
+    with pytest.raises(ValueError):
+        p.values[0] = 3.0
+    assert gear.params(p, k=0.05)["k"] == 0.05 and gear.params(p, k=0.05)["Omega"] == 0.5
+
+
+def test_params_of_another_system_rejected(gear, duff):
+    with pytest.raises(nldyn.InputError, match="belong to system 'duffing'"):
+        nldyn.simulate(gear, duff.params(), periods=1)
+
+
+@pytest.mark.parametrize(
+    "kwargs, pattern",
+    [
+        (dict(periods=0), r"periods = 0; allowed: an integer >= 1"),
+        (dict(periods=2.5), r"periods = 2.5"),
+        (dict(steps_per_period=2), r"steps_per_period = 2; allowed: an integer >= 4"),
+        (dict(steps_per_period=100), r"multiple of the 9 sections"),
+        (dict(u0=[1.0]), r"initial state"),
+        (dict(record_every=0), r"record_every = 0"),
+    ],
+)
+def test_bad_numerics_named(gear, kwargs, pattern):
+    with pytest.raises(nldyn.InputError, match=pattern):
+        nldyn.simulate(gear, **kwargs)
+
+
+def test_rhs_must_be_numba():
+    with pytest.raises(nldyn.InputError, match="rhs must be a numba"):
+        nldyn.ForcedSystem(name="x", rhs=lambda t, u, p, du: None, dim=1, defaults={}, period=None)
+
+
+def test_numerics_prints_every_setting():
+    text = str(nldyn.DEFAULT_NUMERICS)
+    for name in nldyn.Numerics.names():
+        assert name in text
+    with pytest.raises(nldyn.InputError, match="unknown numerics"):
+        nldyn.DEFAULT_NUMERICS.replace(step=3)
