@@ -52,11 +52,15 @@ class Trajectory:
     final_state: np.ndarray
     final_time: float
     extra_pieces: int
+    time_scale: float | None = None
 
     def to_frame(self) -> pd.DataFrame:
-        """The recorded trajectory: columns ``t`` and one per state component."""
+        """The recorded trajectory: columns ``t``, ``t_s`` (seconds, for systems with a time scale) and
+        one per state component."""
         df = pd.DataFrame(self.u, columns=list(self.state_names))
         df.insert(0, "t", self.t)
+        if self.time_scale is not None:
+            df.insert(1, "t_s", self.t * self.time_scale)
         return df
 
     def section_frame(self) -> pd.DataFrame:
@@ -135,6 +139,7 @@ def simulate(
         final_state=cur.u.copy(),
         final_time=float(integ.time(cur.i)),
         extra_pieces=chunk.extra_pieces,
+        time_scale=None if system.time_scale is None else float(system.time_scale(params)),
     )
 
 

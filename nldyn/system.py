@@ -205,6 +205,10 @@ class ForcedSystem:
         Names of the state components (default ``u0, u1, ...``).
     initial_state : sequence of float, optional
         Default initial condition (default zeros).
+    time_scale : callable, optional
+        ``(params) -> float``: seconds per unit of the system's time (nondimensional models).
+    state_units : tuple of str, optional
+        Unit of each state component, for outputs.
     """
 
     name: str
@@ -223,6 +227,8 @@ class ForcedSystem:
     state_names: tuple[str, ...] | None = None
     initial_state: tuple[float, ...] | None = None
     description: str = ""
+    time_scale: Callable[[ParamVector], float] | None = None
+    state_units: tuple[str, ...] | None = None
 
     def __post_init__(self):
         if not isinstance(self.dim, (int, np.integer)) or self.dim < 1:

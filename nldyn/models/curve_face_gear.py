@@ -197,6 +197,10 @@ def _natural_period(p: ParamVector) -> float:
     return 2.0 * math.pi / math.sqrt(max(p.kernel[KAPPA_MAX], 1e-12))
 
 
+def _time_scale(p: ParamVector) -> float:
+    return 1.0 / p.kernel[OMEGA0]
+
+
 def _decay_time(p: ParamVector) -> float:
     return 1.0 / max(p["zeta"], 1e-300)
 
@@ -218,5 +222,7 @@ def curve_face_gear() -> ForcedSystem:
         natural_period=_natural_period,
         decay_time=_decay_time,
         state_names=("u", "v"),
+        state_units=("um", "um per unit tau"),
+        time_scale=_time_scale,
         description="Lin, Liu & Gu (2014) orthogonal curve-face gear drive, eq. (18)",
     )

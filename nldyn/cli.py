@@ -1,0 +1,163 @@
+"""The ``nldyn`` command line. Every bad input prints one line ``nldyn: error: ...`` and exits 2."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .errors import InputError
+from .numerics import DEFAULT_NUMERICS
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise InputError(f"{self.prog}: {message}")
+
+
+def _assignments(items: list[str]) -> dict[str, float]:
+    out = {}
+    for item in items or ():
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise InputError(f"--set {item!r}: expected NAME=VALUE")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise InputError(f"--set {item!r}: value {value!r} is not a number") from None
+    return out
+
+
+def _floats(text: str | None, option: str) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        return [float(x) for x in text.split(",")]
+    except ValueError:
+        raise InputError(f"{option} {text!r}: expected comma-separated numbers") from None
+
+
+def _model(name: str):
+    from .models import get
+
+    return get(name)
+
+
+def cmd_simulate(args) -> int:
+    from .plot import response
+    from .simulate import simulate
+
+    system = _model(args.model)
+    params = system.params(_assignments(args.set))
+    if system.autonomous:
+        traj = simulate(system, params, dt=args.dt, duration=args.duration, u0=_floats(args.u0, "--u0"),
+                        record_every=args.record_every)  # fmt: skip
+    else:
+        traj = simulate(system, params, periods=args.periods, steps_per_period=args.steps_per_period,
+                        u0=_floats(args.u0, "--u0"), record_every=args.record_every)  # fmt: skip
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    traj.to_frame().to_csv(out / "trajectory.csv", index=False)
+    traj.section_frame().to_csv(out / "sections.csv", index=False)
+    meta = {
+        "nldyn_version": __version__,
+        "model": system.name,
+        "params": dict(params),
+        "numerics": DEFAULT_NUMERICS.as_dict(),
+        "h": traj.h,
+        "plan": None if traj.plan is None else traj.plan.__dict__,
+        "status": traj.status,
+        "diverged_at": traj.diverged_at,
+        "region_fractions": traj.region_fractions,
+        "final_state": traj.final_state.tolist(),
+        "time_scale_s": traj.time_scale,
+    }
+    (out / "metadata.json").write_text(json.dumps(meta, indent=2, default=float))
+    fig = response(traj, steady_periods=args.plot_periods, title=f"{system.name}: " + _brief(params, args.set))
+    fig.savefig(out / "response.png", dpi=110)
+    if not args.quiet:
+        rows = len(traj.t)
+        print(f"{system.name}: {traj.status}, {rows} rows, {len(traj.section_t)} section samples -> {out}")
+    return 0
+
+
+def _brief(params, assigned) -> str:
+    names = list(_assignments(assigned)) or list(params)[:1]
+    return ", ".join(f"{n} = {params[n]:g}" for n in names)
+
+
+def cmd_models(args) -> int:
+    from .models import REGISTRY
+
+    for name, factory in REGISTRY.items():
+        system = factory()
+        if args.verbose:
+            print(system.describe())
+        else:
+            print(f"{name:<20} {system.description}")
+    return 0
+
+
+def cmd_params(args) -> int:
+    print(_model(args.model).describe())
+    return 0
+
+
+def cmd_numerics(args) -> int:
+    print(DEFAULT_NUMERICS)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="nldyn", description="Nonlinear dynamics of forced oscillators.")
+    parser.add_argument("--version", action="version", version=f"nldyn {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    sim = sub.add_parser("simulate", help="integrate one trajectory; CSV, JSON and a response PNG")
+    sim.add_argument("--model", required=True, help="shipped model (see `nldyn models`)")
+    sim.add_argument("--set", action="append", metavar="NAME=VALUE", help="parameter override (repeatable)")
+    sim.add_argument("--periods", type=int, default=300, help="full excitation periods (default 300)")
+    sim.add_argument("--steps-per-period", type=int, default=None, help="RK4 steps per full period")
+    sim.add_argument("--dt", type=float, default=None, help="step size (autonomous models)")
+    sim.add_argument("--duration", type=float, default=None, help="time span (autonomous models)")
+    sim.add_argument("--u0", default=None, help="initial state, comma-separated")
+    sim.add_argument("--record-every", type=int, default=None, help="store every N-th step")
+    sim.add_argument("--plot-periods", type=int, default=10, help="periods in the phase portrait")
+    sim.add_argument("--out", default="nldyn-out/simulate", help="output folder")
+    sim.add_argument("--quiet", action="store_true", help="print nothing on success")
+    sim.set_defaults(func=cmd_simulate)
+
+    models = sub.add_parser("models", help="list the shipped models")
+    models.add_argument("--verbose", "-v", action="store_true", help="with their parameter tables")
+    models.set_defaults(func=cmd_models)
+
+    params = sub.add_parser("params", help="parameter table of a model (default, range, unit, provenance)")
+    params.add_argument("--model", required=True)
+    params.set_defaults(func=cmd_params)
+
+    numerics = sub.add_parser("numerics", help="print every numerical setting and threshold")
+    numerics.set_defaults(func=cmd_numerics)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        if getattr(args, "plot_periods", 1) < 1:
+            raise InputError(f"--plot-periods {args.plot_periods}: allowed: an integer >= 1")
+        return args.func(args)
+    except InputError as exc:
+        msg = str(exc)
+        print(msg if msg.startswith("nldyn") else f"nldyn: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("nldyn: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,57 @@
+"""The command line: outputs of `nldyn simulate` and one-line errors."""
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from nldyn.cli import main
+
+
+def test_simulate_writes_csv_json_png(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["simulate", "--model", "curve-face-gear", "--set", "Omega=0.8", "--set", "I2=0.083",
+               "--periods", "12", "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    traj = pd.read_csv(out / "trajectory.csv")
+    assert list(traj.columns) == ["t", "t_s", "u", "v"]
+    sections = pd.read_csv(out / "sections.csv")
+    assert len(sections) == 12 * 9
+    meta = json.loads((out / "metadata.json").read_text())
+    assert meta["params"]["Omega"] == 0.8 and meta["status"] == "ok"
+    assert (out / "response.png").stat().st_size > 10_000
+    assert "curve-face-gear: ok" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["simulate", "--model", "nope"], "unknown model 'nope'"),
+        (["simulate", "--model", "duffing", "--set", "gamma"], "expected NAME=VALUE"),
+        (["simulate", "--model", "duffing", "--set", "gamma=abc"], "is not a number"),
+        (["simulate", "--model", "duffing", "--set", "gama=1"], "did you mean 'gamma'"),
+        (["simulate", "--model", "duffing", "--periods", "0"], "periods = 0"),
+        (["simulate", "--model", "duffing", "--periods", "x"], "invalid int value"),
+        (["simulate", "--model", "lorenz"], "duration= and dt= are required"),
+        (["simulate", "--model", "duffing", "--u0", "1,a"], "--u0"),
+        (["simulate"], "required: --model"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
+def test_bad_input_one_line_exit_2(argv, fragment, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_console_script_help():
+    done = subprocess.run([sys.executable, "-m", "nldyn.cli", "simulate", "--help"], capture_output=True, text=True)
+    assert done.returncode == 0 and "--periods" in done.stdout
+
+
+def test_numerics_and_models_commands(capsys):
+    assert main(["numerics"]) == 0 and "runaway_bound" in capsys.readouterr().out
+    assert main(["models"]) == 0 and "curve-face-gear" in capsys.readouterr().out
+    assert main(["params", "--model", "curve-face-gear"]) == 0 and "provenance" not in capsys.readouterr().err
