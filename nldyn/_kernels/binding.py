@@ -176,18 +176,18 @@ def _digest(source: str, modules: list[str]) -> str:
     h = hashlib.sha256(source.encode())
     h.update(numba.__version__.encode())
     h.update(sys.version.encode())
-    files: set[Path] = set()
+    files: dict[str, Path] = {}  # name relative to its package root -> file (install folder not hashed)
     for name in modules:
         top = sys.modules[name.partition(".")[0]]
-        root = getattr(top, "__path__", None)
-        if root:
-            for folder in root:
-                files.update(Path(folder).rglob("*.py"))
-        else:
-            files.add(Path(inspect.getsourcefile(sys.modules[name])))
-    for f in sorted(files):
-        h.update(str(f).encode())
-        h.update(f.read_bytes())
+        for folder in getattr(top, "__path__", None) or ():
+            for f in Path(folder).rglob("*.py"):
+                files[f"{top.__name__}/{f.relative_to(folder)}"] = f
+        if not getattr(top, "__path__", None):
+            f = Path(inspect.getsourcefile(sys.modules[name]))
+            files[f.name] = f
+    for rel in sorted(files):
+        h.update(rel.encode())
+        h.update(files[rel].read_bytes())
     return h.hexdigest()[:16]
 
 

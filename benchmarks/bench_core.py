@@ -1,0 +1,267 @@
+"""Benchmark of the RK4 core; rewrites docs/performance.md.
+
+    python benchmarks/bench_core.py [--steps 2000000] [--repeat 5] [--no-write]
+
+Measures, on this machine:
+- ns per RK4 step of nldyn's kernel for the curve-face gear model (excitation tabulated and direct) and
+  for Duffing, against plain hand-written numba loops of the same right-hand side;
+- cold and warm start of a new Python process running a short gear simulation (empty caches vs warm);
+- the observed order of RK4 on the backlash oscillator with and without step splitting.
+Timings are the best of --repeat runs. Runs in about two minutes (most of it cold compilation).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+import nldyn
+from nldyn.integrator import Integrator, plan_steps
+from nldyn.models import curve_face_gear, duffing, spur_gear
+from nldyn.models._backlash import oscillator_rhs
+from nldyn.models.curve_face_gear import B_BAR, ZETA
+from nldyn.models.curve_face_gear import excite as gear_excite
+from nldyn.models.duffing import rhs as duffing_rhs
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+# --- plain hand-written loops: the same right-hand sides, no nldyn machinery -------------------------
+@njit
+def plain_gear_tabulated(u, p, table, steps_per_period, h, n):
+    k1, k2, k3, k4, us, e = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
+    zeta, b = p[ZETA], p[B_BAR]
+    row = 0
+    for _ in range(n):
+        r0 = 2 * row
+        row = row + 1 if row + 1 < steps_per_period else 0
+        r2 = 2 * row
+        e[0], e[1] = table[r0, 0], table[r0, 1]
+        oscillator_rhs(u, zeta, b, e[0], e[1], k1)
+        for j in range(2):
+            us[j] = u[j] + 0.5 * h * k1[j]
+        e[0], e[1] = table[r0 + 1, 0], table[r0 + 1, 1]
+        oscillator_rhs(us, zeta, b, e[0], e[1], k2)
+        for j in range(2):
+            us[j] = u[j] + 0.5 * h * k2[j]
+        oscillator_rhs(us, zeta, b, e[0], e[1], k3)
+        for j in range(2):
+            us[j] = u[j] + h * k3[j]
+        e[0], e[1] = table[r2, 0], table[r2, 1]
+        oscillator_rhs(us, zeta, b, e[0], e[1], k4)
+        for j in range(2):
+            u[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+@njit
+def plain_gear_direct(u, p, h, n):
+    k1, k2, k3, k4, us, e = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
+    zeta, b = p[ZETA], p[B_BAR]
+    for i in range(n):
+        t = i * h
+        gear_excite(t, p, e)
+        oscillator_rhs(u, zeta, b, e[0], e[1], k1)
+        for j in range(2):
+            us[j] = u[j] + 0.5 * h * k1[j]
+        gear_excite(t + 0.5 * h, p, e)
+        oscillator_rhs(us, zeta, b, e[0], e[1], k2)
+        for j in range(2):
+            us[j] = u[j] + 0.5 * h * k2[j]
+        oscillator_rhs(us, zeta, b, e[0], e[1], k3)
+        for j in range(2):
+            us[j] = u[j] + h * k3[j]
+        gear_excite(t + h, p, e)
+        oscillator_rhs(us, zeta, b, e[0], e[1], k4)
+        for j in range(2):
+            u[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+@njit
+def plain_duffing(u, p, h, n):
+    k1, k2, k3, k4, us = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
+    for i in range(n):
+        t = i * h
+        duffing_rhs(t, u, p, k1)
+        for j in range(2):
+            us[j] = u[j] + 0.5 * h * k1[j]
+        duffing_rhs(t + 0.5 * h, us, p, k2)
+        for j in range(2):
+            us[j] = u[j] + 0.5 * h * k2[j]
+        duffing_rhs(t + 0.5 * h, us, p, k3)
+        for j in range(2):
+            us[j] = u[j] + h * k3[j]
+        duffing_rhs(t + h, us, p, k4)
+        for j in range(2):
+            u[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+def best_ns(fn, n, repeat):
+    fn(1000)
+    best = math.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn(n)
+        best = min(best, time.perf_counter() - t)
+    return best / n * 1e9
+
+
+def step_costs(n, repeat):
+    rows = []
+    gear = curve_face_gear()
+    p = gear.params(Omega=0.8)
+    plan = plan_steps(gear, p)
+    for label, tab in (("tabulated", True), ("direct", False)):
+        numerics = nldyn.DEFAULT_NUMERICS.replace(tabulate_excitation=tab)
+        integ = Integrator(gear, p, plan.h, plan.steps_per_period, numerics=numerics)
+        cur = integ.cursor()
+        ours = best_ns(lambda k: integ.advance(cur, k), n, repeat)
+        kv = np.array(p.kernel)
+        if tab:
+            table = integ.table.copy()
+            plain = best_ns(lambda k: plain_gear_tabulated(np.zeros(2), kv, table, plan.steps_per_period, plan.h, k),
+                            n, repeat)  # fmt: skip
+        else:
+            plain = best_ns(lambda k: plain_gear_direct(np.zeros(2), kv, plan.h, k), n, repeat)
+        rows.append((f"curve-face gear, excitation {label}", ours, plain))
+    duff = duffing()
+    p = duff.params()
+    plan = plan_steps(duff, p)
+    integ = Integrator(duff, p, plan.h, plan.steps_per_period)
+    cur = integ.cursor()
+    ours = best_ns(lambda k: integ.advance(cur, k), n, repeat)
+    kv = np.array(p.kernel)
+    plain = best_ns(lambda k: plain_duffing(np.array([0.1, 0.0]), kv, plan.h, k), n, repeat)
+    rows.append(("Duffing", ours, plain))
+    return rows
+
+
+START_PROBE = """
+import time
+t = time.perf_counter()
+import nldyn
+from nldyn.models import curve_face_gear
+g = curve_face_gear()
+nldyn.simulate(g, g.params(Omega=0.8), periods=2)
+print(time.perf_counter() - t)
+"""
+
+
+def start_times():
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NLDYN_CACHE_DIR=tmp, NUMBA_CACHE_DIR=os.path.join(tmp, "numba"))
+        run = lambda: float(subprocess.run([sys.executable, "-c", START_PROBE], env=env, capture_output=True,  # noqa: E731
+                                           text=True, check=True).stdout.split()[-1])  # fmt: skip
+        cold = run()
+        warm = min(run() for _ in range(3))
+    return cold, warm
+
+
+def observed_orders():
+    spur = spur_gear()
+    p = spur.params(Omega=1.3, zeta=0.05, alpha=0.2, b=1.0, F_mean=0.1, e_amp=0.3)
+    T, u0 = 6 * 2 * math.pi / 1.3, [0.5, 0.2]
+
+    def final(n, split):
+        numerics = nldyn.DEFAULT_NUMERICS.replace(split_at_switches=split)
+        integ = Integrator(spur, p, T / n, None, numerics=numerics)
+        cur = integ.cursor(u0)
+        integ.advance(cur, n)
+        return cur.u.copy()
+
+    ref = final(2**17, True)
+    ns = np.array([128, 256, 512, 1024, 2048])
+    out = {}
+    for split in (True, False):
+        errs = [np.linalg.norm(final(n, split) - ref) for n in ns]
+        out[split] = (-np.polyfit(np.log(ns), np.log(errs), 1)[0], errs)
+    return ns, out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=2_000_000)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--no-write", action="store_true")
+    args = ap.parse_args()
+    costs = step_costs(args.steps, args.repeat)
+    cold, warm = start_times()
+    ns, orders = observed_orders()
+    lines = ["| system | nldyn kernel (ns/step) | plain numba loop (ns/step) | ratio |", "| --- | ---: | ---: | ---: |"]
+    for label, ours, plain in costs:
+        lines.append(f"| {label} | {ours:.1f} | {plain:.1f} | {ours / plain:.2f} |")
+    table = "\n".join(lines)
+    order_rows = "\n".join(
+        f"| {'split at |u| = b' if split else 'not split'} | {orders[split][0]:.2f} | "
+        + ", ".join(f"{e:.2e}" for e in orders[split][1]) + " |"
+        for split in (True, False)
+    )  # fmt: skip
+    report = TEMPLATE.format(
+        date=time.strftime("%Y-%m-%d"), machine=f"{platform.machine()}, {os.cpu_count()} cores, Python "
+        f"{platform.python_version()}, numba {__import__('numba').__version__}", steps=args.steps,
+        repeat=args.repeat, table=table, cold=cold, warm=warm, ns=", ".join(map(str, ns)), orders=order_rows,
+    )  # fmt: skip
+    print(report)
+    if not args.no_write:
+        (ROOT / "docs" / "performance.md").write_text(report)
+        (ROOT / "benchmarks" / "last_core.json").write_text(json.dumps(
+            {"costs": costs, "cold_s": cold, "warm_s": warm,
+             "orders": {str(k): v[0] for k, v in orders.items()}}, indent=2))  # fmt: skip
+
+
+TEMPLATE = """# Performance
+
+Written by `python benchmarks/bench_core.py` on {date} ({machine}). Best of {repeat} runs of {steps} steps.
+
+## Cost of one RK4 step
+
+The same algorithm (classical RK4, fixed step, gear excitation from the same table or evaluated directly)
+in nldyn's kernel and in a plain numba loop written by hand for that one right-hand side. nldyn's step also
+does what the plain loop does not: it checks the switching surfaces (and splits the step when one is
+crossed), counts the contact state, and checks for divergence.
+
+{table}
+
+Targets: within 1.2x of the plain loop (issue 2) and within 1.2x of C (issue 6, C reference about 19 ns
+tabulated, 155 ns direct). Where a ratio is above 1.2 the target is not met yet.
+
+What made the kernel fast (from 500 ns/step in its first version; see `nldyn/_kernels/rk4.py`):
+- no function passed as an argument (it also defeats numba's on-disk cache);
+- no array views in the step (each is a reference-counted struct);
+- features that are off are not compiled in: the tangent count and the excitation mode are compile-time
+  literals, so a plain run carries neither tangent code nor the direct-excitation branch (which alone cost
+  about 70 ns per step even when never taken);
+- counters instead of integer modulo for sampling and table rows.
+
+## Start-up
+
+A new Python process that imports nldyn and integrates 2 excitation periods of the gear model:
+
+| caches | seconds |
+| --- | ---: |
+| cold (empty numba and nldyn caches: everything compiles) | {cold:.1f} |
+| warm (second process, kernels from the on-disk cache) | {warm:.2f} |
+
+## Order of accuracy at the backlash kink
+
+Spur-gear backlash oscillator (Omega = 1.3, zeta = 0.05, alpha = 0.2, b = 1, F = 0.1, e = 0.3), error of
+the state after 6 periods against 2^17 split steps, for {ns} steps; order = slope of log error.
+
+| RK4 | observed order | errors |
+| --- | ---: | --- |
+{orders}
+"""
+
+
+if __name__ == "__main__":
+    main()
