@@ -35,6 +35,49 @@ class Numerics:
     # --- output ------------------------------------------------------------------------------------
     max_record_rows: int = 200_000
     """Default cap on recorded trajectory rows (decimation chosen to stay below it)."""
+    # --- transients ---------------------------------------------------------------------------------
+    transient_min_periods: int = 20
+    """Transient: at least this many full excitation periods are discarded."""
+    transient_decay_multiples: float = 5.0
+    """Transient: at least this many slowest decay times (1/zeta for the gear models) are discarded."""
+    transient_max_periods: int = 3000
+    """Automatic transient: give up (and say so) after this many full periods."""
+    transient_check_periods: int = 40
+    """Automatic transient: the section is tested for convergence every this many full periods."""
+    # --- measurement --------------------------------------------------------------------------------
+    measure_periods: int = 200
+    """Full periods in the measuring window (sections, exponents, 0-1 test) after the transient."""
+    # --- periodicity --------------------------------------------------------------------------------
+    period_tol: float = 1e-6
+    """Section points repeat if they agree within this fraction of the attractor's size."""
+    max_period: int = 64
+    """Longest section period looked for (in full excitation periods)."""
+    prominence: float = 0.02
+    """A maximum of u counts as a cycle's peak if its prominence exceeds this fraction of u's range."""
+    # --- Lyapunov exponents -------------------------------------------------------------------------
+    renorm_time: float = 2.0
+    """Tangent vectors and the twin are renormalised at most this many time units apart."""
+    twin_separation: float = 1e-8
+    """Initial and renormalised twin distance, as a fraction of max(1, |u|) at the start."""
+    lyapunov_batches: int = 8
+    """The error estimate is the standard error over this many batches of renormalisation blocks."""
+    lle_zero_sigmas: float = 4.0
+    """An exponent is 'zero' if |lambda| is within this many standard errors ..."""
+    lle_zero_floor: float = 2e-4
+    """... or within this absolute band (per unit time)."""
+    # --- 0-1 test ----------------------------------------------------------------------------------
+    k01_threshold: float = 0.5
+    """0-1 test: K above this counts as evidence of chaos, below as regular."""
+    k01_frequencies: int = 64
+    """Number of random c values in (pi/5, 4 pi/5); K is their median."""
+    k01_max_samples: int = 2000
+    """At most this many (latest) section samples enter the 0-1 test."""
+    seed: int = 20141227
+    """Seed of every random choice (0-1 test c values); recorded in outputs."""
+    # --- quasi-periodicity ---------------------------------------------------------------------------
+    closed_curve_ratio: float = 1.6
+    """Section points form a closed curve if their angle-ordered path is at most this times the
+    perimeter of their convex hull."""
 
     def replace(self, **changes) -> Numerics:
         """A copy with some settings changed (validated)."""
@@ -52,6 +95,14 @@ class Numerics:
         _int_at_least("min_steps_per_natural_period", self.min_steps_per_natural_period, 4)
         _int_at_least("min_steps_per_period", self.min_steps_per_period, 1)
         _int_at_least("max_record_rows", self.max_record_rows, 2)
+        for name in ("transient_min_periods", "transient_max_periods", "transient_check_periods",
+                     "measure_periods", "max_period", "lyapunov_batches", "k01_frequencies", "k01_max_samples"):
+            _int_at_least(name, getattr(self, name), 1)
+        for name in ("transient_decay_multiples", "period_tol", "prominence", "renorm_time", "twin_separation",
+                     "lle_zero_sigmas", "lle_zero_floor", "k01_threshold", "closed_curve_ratio"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
+                raise InputError(f"numerics {name} = {value!r}; allowed: a finite number >= 0")
         if not (math.isfinite(self.runaway_bound) and self.runaway_bound > 0):
             raise InputError(f"numerics runaway_bound = {self.runaway_bound}; allowed: a positive finite number")
 

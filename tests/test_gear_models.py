@@ -102,3 +102,9 @@ def test_gear_simulation_runs_and_counts_contact(gear):
 def test_every_parameter_has_provenance(gear):
     allowed = {"paper", "assumed", "swept", "derived"}
     assert all(p.provenance in allowed for p in gear.parameters)
+
+
+def test_base_radius_reading_gives_the_load_of_the_no_separation_check(gear):
+    # MODEL.md's no-separation check uses F = 1.99: T2 / (R cos(alpha_u) km_mean l) with R = 71.285 mm.
+    d = derived(gear.params(radius_convention=1.0, inertia_sign=0.0))
+    assert d["force_mean"] == pytest.approx(1.990, abs=5e-4)

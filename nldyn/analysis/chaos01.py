@@ -1,0 +1,40 @@
+"""The 0-1 test for chaos, correlation method.
+
+Gottwald & Melbourne, "On the implementation of the 0-1 test for chaos", SIAM J. Appl. Dyn. Syst. 8 (2009)
+129-145: for an observable phi_j, the translation variables p_c(n) = sum_j<=n phi_j cos(jc),
+q_c(n) = sum phi_j sin(jc); the mean square displacement M_c(n) minus its oscillatory term V_osc gives
+D_c(n); K_c = corr(n, D_c(n)) for n <= n_cut = N/10; K = median over random c in (pi/5, 4pi/5).
+K is near 0 for regular dynamics and near 1 for chaotic dynamics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def zero_one_test(phi: np.ndarray, n_frequencies: int = 64, seed: int = 0) -> float:
+    """K of the 0-1 test for the observable series ``phi`` (N,), N >= 100; NaN if shorter.
+
+    A series that is constant to round-off (a fixed point of the section) returns 0.
+    """
+    phi = np.asarray(phi, dtype=float)
+    N = phi.size
+    if N < 100:
+        return float("nan")
+    if np.ptp(phi) <= 1e-12 * max(1.0, float(np.abs(phi).max())):
+        return 0.0
+    rng = np.random.default_rng(seed)
+    cs = rng.uniform(np.pi / 5, 4 * np.pi / 5, n_frequencies)
+    n_cut = N // 10
+    ns = np.arange(1, n_cut + 1)
+    j = np.arange(1, N + 1)
+    mean_sq = phi.mean() ** 2
+    ks = np.empty(n_frequencies)
+    for i, c in enumerate(cs):
+        p = np.cumsum(phi * np.cos(j * c))
+        q = np.cumsum(phi * np.sin(j * c))
+        M = np.array([np.mean((p[n:] - p[:-n]) ** 2 + (q[n:] - q[:-n]) ** 2) for n in ns])
+        D = M - mean_sq * (1 - np.cos(ns * c)) / (1 - np.cos(c))
+        sd = D.std()
+        ks[i] = 0.0 if sd == 0 else np.corrcoef(ns, D)[0, 1]
+    return float(np.median(ks))

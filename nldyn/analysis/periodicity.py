@@ -1,0 +1,81 @@
+"""Period detection on section points, cycles per period of a waveform, dominant frequencies.
+
+Pure numpy; no integration. Shapes are stated per function.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.signal import find_peaks
+
+
+def attractor_scale(points: np.ndarray) -> float:
+    """Size of a point set (n, dim): the largest coordinate range, floored at 1e-300."""
+    points = np.asarray(points, dtype=float)
+    if points.size == 0:
+        return 1e-300
+    return max(float(np.ptp(points, axis=0).max()), 1e-300)
+
+
+def detect_period(points: np.ndarray, tol: float, max_period: int, scale: float | None = None) -> int | None:
+    """Smallest p <= max_period with |P[i + p] - P[i]| <= tol * scale for every i, else None.
+
+    ``points`` (n, dim) are consecutive section points; ``scale`` defaults to their attractor_scale,
+    but should be the size of the whole attractor (a 1-cycle's section points all coincide). At least
+    two repetitions are required: n >= 2 p.
+    """
+    P = np.asarray(points, dtype=float)
+    if P.ndim != 2 or P.shape[0] < 2:
+        return None
+    scale = attractor_scale(P) if scale is None else max(float(scale), 1e-300)
+    limit = tol * scale
+    for p in range(1, min(max_period, P.shape[0] // 2) + 1):
+        if np.max(np.abs(P[p:] - P[:-p])) <= limit:
+            return p
+    return None
+
+
+def period_mismatch(points: np.ndarray, p: int, scale: float) -> float:
+    """max |P[i + p] - P[i]| / scale: how far the points are from repeating with period p."""
+    P = np.asarray(points, dtype=float)
+    if P.shape[0] <= p:
+        return np.inf
+    return float(np.max(np.abs(P[p:] - P[:-p])) / max(scale, 1e-300))
+
+
+def cycles_per_period(waveform: np.ndarray, prominence: float) -> int:
+    """Number of prominent maxima of one response period of a periodic signal (its loops).
+
+    ``waveform`` (n,) samples exactly one response period (the first sample is the period's start;
+    the end point is excluded). The signal is treated as periodic, so a maximum at the seam counts once.
+    A maximum counts if its prominence exceeds ``prominence`` times the waveform's range.
+    """
+    w = np.asarray(waveform, dtype=float)
+    rng = float(np.ptp(w)) if w.size else 0.0
+    if w.size < 3 or rng == 0.0:
+        return 1
+    shift = int(np.argmin(w))  # start at the global minimum, so no peak straddles the seam
+    w = np.concatenate([np.roll(w, -shift), [w[shift]]])
+    peaks, _ = find_peaks(w, prominence=prominence * rng)
+    return max(1, len(peaks))
+
+
+def dominant_frequencies(signal: np.ndarray, dt: float, count: int = 3) -> list[tuple[float, float]]:
+    """The ``count`` strongest spectral lines of a (steady) signal: (frequency [cycles per time], amplitude).
+
+    Hann window, mean removed; the frequency is refined by parabolic interpolation of the log magnitude.
+    """
+    x = np.asarray(signal, dtype=float)
+    if x.size < 8:
+        return []
+    x = (x - x.mean()) * np.hanning(x.size)
+    mag = np.abs(np.fft.rfft(x))
+    freqs = np.fft.rfftfreq(x.size, dt)
+    peaks, _ = find_peaks(mag)
+    peaks = peaks[np.argsort(mag[peaks])[::-1][:count]]
+    out = []
+    for k in peaks:
+        a, b, c = np.log(mag[k - 1] + 1e-300), np.log(mag[k] + 1e-300), np.log(mag[k + 1] + 1e-300)
+        shift = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
+        out.append((float(freqs[k] + shift * (freqs[1] - freqs[0])), float(2 * mag[k] / np.hanning(x.size).sum())))
+    return out
