@@ -30,7 +30,7 @@ import nldyn
 from nldyn.integrator import Integrator, plan_steps
 from nldyn.models import curve_face_gear, duffing, spur_gear
 from nldyn.models._backlash import oscillator_rhs
-from nldyn.models.curve_face_gear import B_BAR, ZETA
+from nldyn.models.curve_face_gear import B_BAR, ZETA  # noqa: E402
 from nldyn.models.curve_face_gear import excite as gear_excite
 from nldyn.models.duffing import rhs as duffing_rhs
 

@@ -3,8 +3,12 @@
 State part, nondimensional: u'' + 2 zeta u' + kappa(t) f(u) = F(t), with the dead zone f of MODEL.md eq. (6):
 f(u) = u - b (u > b), 0 (|u| <= b), u + b (u < -b); b is half the total backlash. The time-only part
 (kappa, F) is each model's own excitation, passed in ``e = [kappa, F]``.
+
+A gear model uses :func:`rhs`, :func:`jac` and :func:`switch` as its own; they read zeta and b from the
+last two entries of the kernel vector, which the model's ``prepare`` appends with :func:`kernel_tail`.
 """
 
+import numpy as np
 from numba import njit
 
 # Regions of the two switching surfaces g0 = u - b, g1 = u + b, coded sum_k [g_k > 0] 2**k.
@@ -47,3 +51,24 @@ def gap_edges(u, b, g):
     """Switching functions of the dead zone: g0 = u - b, g1 = u + b."""
     g[0] = u[0] - b
     g[1] = u[0] + b
+
+
+def kernel_tail(zeta: float, b: float) -> np.ndarray:
+    """The two entries a gear model appends last to its kernel vector: (zeta, half backlash b)."""
+    return np.array([zeta, b], dtype=np.float64)
+
+
+@njit(cache=True)
+def rhs(t, u, p, e, du):
+    """Right-hand side of a gear model with excitation e = [kappa, F] and tail (zeta, b)."""
+    oscillator_rhs(u, p[-2], p[-1], e[0], e[1], du)
+
+
+@njit(cache=True)
+def jac(t, u, p, e, J):
+    oscillator_jac(u, p[-2], p[-1], e[0], J)
+
+
+@njit(cache=True)
+def switch(u, p, g):
+    gap_edges(u, p[-1], g)

@@ -99,20 +99,8 @@ def excite(t, p, e):
     e[1] = mesh_force(theta1, p) * p[FORCE_SCALE] + eq.ste_term(t, p[E1_BAR], p[OMEGA], p[PHI1])
 
 
-# --- state part: eq. (18) ------------------------------------------------------------------------------
-@njit(cache=True)
-def rhs(t, u, p, e, du):
-    _backlash.oscillator_rhs(u, p[ZETA], p[B_BAR], e[0], e[1], du)
-
-
-@njit(cache=True)
-def jac(t, u, p, e, J):
-    _backlash.oscillator_jac(u, p[ZETA], p[B_BAR], e[0], J)
-
-
-@njit(cache=True)
-def switch(u, p, g):
-    _backlash.gap_edges(u, p[B_BAR], g)
+# The state part of eq. (18) is the shared backlash oscillator (_backlash.rhs, .jac, .switch), which reads
+# zeta and b_bar from the kernel vector's tail.
 
 
 @njit(cache=True)
@@ -165,13 +153,14 @@ def prepare(values: np.ndarray) -> np.ndarray:
         "force_scale": 1.0 / (v[KM_MEAN] * LENGTH_SCALE), "alpha_u_rad": alpha_u, "w1": w1,
         "omega1": w1 * omega0, "sections": float(sections), "kappa_max": kappa_max,
     }  # fmt: skip
-    return np.concatenate([v, [derived[name] for name in DERIVED]])
+    tail = _backlash.kernel_tail(v[ZETA], derived["b_bar"])
+    return np.concatenate([v, [derived[name] for name in DERIVED], tail])
 
 
 def derived(params: ParamVector) -> dict[str, float]:
     """Derived quantities of a parameter point, by name (see DERIVED), plus kappa, alpha_m and forcing ranges."""
     kv = params.kernel
-    out = {name: float(kv[i]) for name, i in zip(DERIVED, range(len(PARAMETERS), len(kv)))}
+    out = {name: float(kv[len(PARAMETERS) + i]) for i, name in enumerate(DERIVED)}
     lo, hi, _ = pressure_angle_range(kv[A], kv[K], kv[N1], kv[ALPHA_U_RAD], kv[MU_FORMULA], 4096)
     th = 2.0 * np.pi * np.arange(2048) / 2048 / kv[N1]
     kappa = np.array([stiffness_ratio(x, kv) for x in th])
@@ -210,13 +199,13 @@ def curve_face_gear() -> ForcedSystem:
     parameter is ``Omega``. One full excitation period is ``sections`` mesh periods (9 for Table 1)."""
     return ForcedSystem(
         name="curve-face-gear",
-        rhs=rhs,
-        jac=jac,
+        rhs=_backlash.rhs,
+        jac=_backlash.jac,
         dim=2,
         defaults={p.name: p for p in PARAMETERS},
         period=_period,
         excitation=Excitation(excite, 2, ("kappa", "force")),
-        switches=Switches(switch, 2, _backlash.REGION_NAMES),
+        switches=Switches(_backlash.switch, 2, _backlash.REGION_NAMES),
         prepare=prepare,
         sections_per_period=_sections,
         natural_period=_natural_period,

@@ -7,6 +7,7 @@ MODEL.md no-separation check; with b = F_mean = e_amp = 0 it is the damped Mathi
 
 import math
 
+import numpy as np
 from numba import njit
 
 from ..system import Excitation, ForcedSystem, Parameter, Switches
@@ -23,19 +24,9 @@ def excite(t, p, e):
     e[1] = p[F_MEAN] + p[E_AMP] * w * w * math.cos(w * t + p[PHI_E])
 
 
-@njit(cache=True)
-def rhs(t, u, p, e, du):
-    _backlash.oscillator_rhs(u, p[ZETA], p[B], e[0], e[1], du)
-
-
-@njit(cache=True)
-def jac(t, u, p, e, J):
-    _backlash.oscillator_jac(u, p[ZETA], p[B], e[0], J)
-
-
-@njit(cache=True)
-def switch(u, p, g):
-    _backlash.gap_edges(u, p[B], g)
+def prepare(values):
+    """Kernel vector: the parameters, then the backlash oscillator's tail (zeta, b)."""
+    return np.concatenate([values, _backlash.kernel_tail(values[ZETA], values[B])])
 
 
 def _period(p):
@@ -54,8 +45,8 @@ def spur_gear() -> ForcedSystem:
     """Spur-gear backlash oscillator (state: u, u'), time tau = omega_n t."""
     return ForcedSystem(
         name="spur-gear",
-        rhs=rhs,
-        jac=jac,
+        rhs=_backlash.rhs,
+        jac=_backlash.jac,
         dim=2,
         defaults={
             "Omega": Parameter("Omega", 1.0, 1e-4, 100.0, "-", "mesh frequency / natural frequency"),
@@ -68,7 +59,8 @@ def spur_gear() -> ForcedSystem:
         },
         period=_period,
         excitation=Excitation(excite, 2, ("kappa", "force")),
-        switches=Switches(switch, 2, _backlash.REGION_NAMES),
+        switches=Switches(_backlash.switch, 2, _backlash.REGION_NAMES),
+        prepare=prepare,
         natural_period=_natural_period,
         decay_time=_decay_time,
         state_names=("u", "v"),
