@@ -104,7 +104,8 @@ class Chunk:
     ``samples`` (n_s, dim) every ``sample_every`` steps; ``records`` (n_r, dim) every ``record_every``
     steps with their global step indices ``record_steps``; ``tangent_log`` (blocks, m) and ``twin_log``
     (blocks,) the log growth per renormalisation block; ``region_counts`` steps spent in each switch sign
-    pattern; ``status`` one of ``"ok"``, ``"diverged"``, ``"tangent overflow"``; ``steps`` taken.
+    pattern; ``extent`` (2, dim) the minimum and maximum of each state component over the steps taken;
+    ``status`` one of ``"ok"``, ``"diverged"``, ``"tangent overflow"``; ``steps`` taken.
     """
 
     status: str
@@ -116,6 +117,7 @@ class Chunk:
     tangent_log: np.ndarray
     twin_log: np.ndarray
     region_counts: np.ndarray
+    extent: np.ndarray
     extra_pieces: int
 
 
@@ -212,13 +214,14 @@ class Integrator:
         tangent_log = np.empty((blocks, cur.Y.shape[0]))
         twin_log = np.empty(blocks)
         regions = np.zeros(2**self.n_switch, dtype=np.int64)
+        extent = np.array([np.full(d, np.inf), np.full(d, -np.inf)])
         huge = np.iinfo(np.int64).max
         status, done, ns, nr, nb, extra = self.kernels.integrate(
             cur.u, cur.Y, cur.Y.shape[0], cur.twin, self.params.kernel, self.t0, self.h, cur.i, n_steps,
             self.steps_per_table > 0, self.table, self.steps_per_table, self.split,
             renorm_every if renorm_every > 0 else huge, tangent_log, float(twin_d0), twin_log,
             sample_every if sample_every > 0 else huge, samples,
-            record_every if record_every > 0 else huge, records, regions, self.numerics.runaway_bound,
+            record_every if record_every > 0 else huge, records, regions, extent, self.numerics.runaway_bound,
         )  # fmt: skip
         cur.i += int(done)
 
@@ -230,7 +233,7 @@ class Integrator:
             _STATUS[int(status)], int(done),
             samples[:ns], steps_of(sample_every, ns),
             records[:nr], steps_of(record_every, nr),
-            tangent_log[:nb], twin_log[:nb], regions, int(extra),
+            tangent_log[:nb], twin_log[:nb], regions, extent, int(extra),
         )  # fmt: skip
 
     def derivative(self, t: float, u: np.ndarray) -> np.ndarray:

@@ -106,12 +106,14 @@ class Switches:
 
     ``function(u, p, g)`` fills ``g`` of length ``size``. The integrator can split an RK4 step at a sign
     change of any g_k so that the step keeps 4th order, and it counts the time spent in each sign pattern
-    (``region_names`` maps a pattern code sum_k [g_k > 0] * 2**k to a name).
+    (``region_names`` maps a pattern code sum_k [g_k > 0] * 2**k to a name). ``describe``, optional,
+    turns the named fractions into a one-phrase state (the gear models: "no impact", ...).
     """
 
     function: Callable
     size: int
     region_names: Mapping[int, str] = field(default_factory=dict)
+    describe: Callable[[Mapping[str, float]], str] | None = None
 
 
 class ParamVector(Mapping):

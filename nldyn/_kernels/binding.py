@@ -47,12 +47,12 @@ _ENTRIES = """
 @njit(cache={cache})
 def integrate_entry(u, Y, m, twin, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
                     renorm_every, tangent_log, twin_d0, twin_log, sample_every, samples, record_every,
-                    record, region_counts, bound):
+                    record, region_counts, extent, bound):
     literally(m)  # one specialisation per number of tangent vectors
     literally(tabulated)  # and per excitation mode: code for the other mode costs even when not run
     return integrate(u, Y, m, twin, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
                      renorm_every, tangent_log, twin_d0, twin_log, sample_every, samples, record_every,
-                     record, region_counts, bound)
+                     record, region_counts, extent, bound)
 
 
 @njit(cache={cache})

@@ -101,8 +101,10 @@ def rk4(t, h, tabulated, r0, r1, r2, table, u, Y, m, p, out_u, out_Y, k1, k2, k3
 
 
 @njit
-def _hermite(theta, length, ua, fa, ub, fb, out):
-    """Cubic Hermite interpolant at fraction theta of a piece of the given length."""
+def hermite(theta, length, ua, fa, ub, fb, out):
+    """Cubic Hermite interpolant at fraction theta of a piece of the given length, into ``out``.
+
+    Has no system dependency, so it is also used from Python (event sections)."""
     t2 = theta * theta
     t3 = t2 * theta
     h00 = 2.0 * t3 - 3.0 * t2 + 1.0
@@ -129,7 +131,7 @@ def _crossing(k, p, length, ua, fa, ub, fb, uh, g):
         theta = (lo * ghi - hi * glo) / (ghi - glo)
         if not (lo < theta < hi):
             theta = 0.5 * (lo + hi)
-        _hermite(theta, length, ua, fa, ub, fb, uh)
+        hermite(theta, length, ua, fa, ub, fb, uh)
         _switch(uh, p, g)
         gm = g[k]
         if (gm > 0.0) == (ghi > 0.0):
@@ -209,6 +211,22 @@ def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, k1, k2, k3, k4, k
 
 
 @njit
+def twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, out, g, side,
+              k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs, no_Y):  # fmt: skip
+    """One (split) step of the twin trajectory ``tw``, in place. Not inlined: it is only used by the
+    two-trajectory exponent, and keeping a second RK4 copy out of the main loop halves compile time."""
+    rk4(t, h, tabulated, r0, r1, r2, table, tw, no_Y, 0, p, out, no_Y, k1, k2, k3, k4, kY, us, Ys, J, e)
+    if has_switch:
+        _switch(out, p, g)
+        if split and crossed(g, side):
+            split_step(t, h, table, tw, no_Y, 0, p, out, no_Y, g, side, k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs)
+        for k in range(side.shape[0]):
+            side[k] = g[k] > 0.0
+    for j in range(tw.shape[0]):
+        tw[j] = out[j]
+
+
+@njit
 def renormalise(Y, m, logs, row):
     """Modified Gram-Schmidt on the first m rows of Y; logs[row, a] = log of the a-th R diagonal."""
     d = Y.shape[1]
@@ -266,7 +284,7 @@ def _until(i, every):
 def integrate(
     u, Y, m, twin, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
     renorm_every, tangent_log, twin_d0, twin_log,
-    sample_every, samples, record_every, record, region_counts, bound,
+    sample_every, samples, record_every, record, region_counts, extent, bound,
 ):  # fmt: skip
     """Advance ``u`` (and tangents ``Y``, twin trajectory ``twin``) by ``n_steps`` steps from step ``i0``.
 
@@ -338,18 +356,14 @@ def integrate(
                     code += 1 << k
             region_counts[code] += 1
         if has_twin:
-            rk4(t, h, tabulated, r0, r1, r2, table, tw, no_Y, 0, p, tw_new, no_Y, k1, k2, k3, k4, kY, us, Ys, J, e)
-            if has_switch:
-                _switch(tw_new, p, g_tw)
-                if split and crossed(g_tw, side_tw):
-                    split_step(t, h, table, tw, no_Y, 0, p, tw_new, no_Y, g_tw, side_tw,
-                               k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs)  # fmt: skip
-                for k in range(n_switch):
-                    side_tw[k] = g_tw[k] > 0.0
-            for j in range(d):
-                tw[j] = tw_new[j]
+            twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, tw_new, g_tw, side_tw,
+                      k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs, no_Y)  # fmt: skip
         for j in range(d):
             u[j] = new_u[j]
+            if u[j] < extent[0, j]:
+                extent[0, j] = u[j]
+            if u[j] > extent[1, j]:
+                extent[1, j] = u[j]
         for a in range(m):
             for j in range(d):
                 Y[a, j] = new_Y[a, j]

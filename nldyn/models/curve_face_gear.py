@@ -205,7 +205,7 @@ def curve_face_gear() -> ForcedSystem:
         defaults={p.name: p for p in PARAMETERS},
         period=_period,
         excitation=Excitation(excite, 2, ("kappa", "force")),
-        switches=Switches(_backlash.switch, 2, _backlash.REGION_NAMES),
+        switches=Switches(_backlash.switch, 2, _backlash.REGION_NAMES, _backlash.contact_state),
         prepare=prepare,
         sections_per_period=_sections,
         natural_period=_natural_period,

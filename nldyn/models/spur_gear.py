@@ -59,7 +59,7 @@ def spur_gear() -> ForcedSystem:
         },
         period=_period,
         excitation=Excitation(excite, 2, ("kappa", "force")),
-        switches=Switches(_backlash.switch, 2, _backlash.REGION_NAMES),
+        switches=Switches(_backlash.switch, 2, _backlash.REGION_NAMES, _backlash.contact_state),
         prepare=prepare,
         natural_period=_natural_period,
         decay_time=_decay_time,

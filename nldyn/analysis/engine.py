@@ -1,0 +1,190 @@
+"""Transient and measuring window of a forced system: the one integration pass every analyser shares.
+
+:func:`settle` discards a transient (fixed or automatic); :func:`measure` then advances the trajectory,
+its section samples, a tangent vector and a twin trajectory together over the measuring window and returns
+everything the analysers need. No dense trajectory is kept except one response period at the end.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..integrator import Chunk, Cursor, Integrator, StepPlan, plan_steps
+from ..numerics import DEFAULT_NUMERICS, Numerics
+from ..system import ForcedSystem, ParamVector
+from .periodicity import detect_period, period_mismatch
+
+
+@dataclass(frozen=True)
+class Transient:
+    """How the transient was handled: ``periods`` full periods discarded (``time`` in the system's unit);
+    ``mode`` ``"fixed"`` or ``"auto"``; ``outcome`` one of ``"fixed"``, ``"periodic"`` (the section
+    repeats), ``"stationary"`` (stopped approaching a periodic orbit), ``"cap reached"``, ``"diverged"``."""
+
+    periods: int
+    time: float
+    mode: str
+    outcome: str
+
+
+@dataclass(frozen=True)
+class Window:
+    """The measuring window.
+
+    ``sections`` (n_base, dim): one sample per base section (``sections_per_period`` per full period);
+    ``full`` (n_full, dim): one per full period; ``tangent_log`` (blocks,) and ``twin_log`` (blocks,): log
+    growth per renormalisation block of ``block_time``; ``waveform`` (n, dim) and ``waveform_t`` (n,):
+    the dense last ``waveform_periods`` full periods; ``region_counts``: steps per switch sign pattern;
+    ``extent`` (2, dim): minimum and maximum of each state component over every step of the window.
+    """
+
+    sections: np.ndarray
+    section_t: np.ndarray
+    full: np.ndarray
+    tangent_log: np.ndarray
+    twin_log: np.ndarray
+    block_time: float
+    waveform: np.ndarray
+    waveform_t: np.ndarray
+    region_counts: np.ndarray
+    extent: np.ndarray
+    status: str
+    diverged_at: float | None
+    final_state: np.ndarray
+    final_time: float
+
+
+class Run:
+    """A forced system at one parameter point with its step plan, integrator and cursor."""
+
+    def __init__(
+        self,
+        system: ForcedSystem,
+        params: ParamVector | Mapping | None,
+        u0=None,
+        steps_per_period: int | None = None,
+        numerics: Numerics = DEFAULT_NUMERICS,
+    ):
+        if system.autonomous:
+            raise InputError(f"system {system.name!r} is autonomous: use the dt/duration analysers")
+        self.system = system
+        self.params = system.coerce(params)
+        self.numerics = numerics
+        self.plan: StepPlan = plan_steps(system, self.params, steps_per_period, numerics)
+        self.integ = Integrator(system, self.params, self.plan.h, self.plan.steps_per_period, 0.0, numerics)
+        self.cursor: Cursor = self.integ.cursor(u0)
+        self.status = "ok"
+        self.diverged_at: float | None = None
+
+    # -- pieces -------------------------------------------------------------------------------------
+    @property
+    def N(self) -> int:
+        return self.plan.steps_per_period
+
+    def advance(self, periods: int, **kw) -> Chunk:
+        chunk = self.integ.advance(self.cursor, periods * self.N, **kw)
+        if chunk.status != "ok" and self.status == "ok":
+            self.status = "diverged"
+            self.diverged_at = float(self.integ.time(self.cursor.i))
+        return chunk
+
+    def min_transient_periods(self) -> int:
+        n = self.numerics.transient_min_periods
+        if self.system.decay_time is not None:
+            decay = float(self.system.decay_time(self.params))
+            if math.isfinite(decay):
+                n = max(n, math.ceil(self.numerics.transient_decay_multiples * decay / self.plan.period))
+        return n
+
+    def renorm_every(self) -> int:
+        """Steps per renormalisation block: the largest divisor of the steps per section whose span is at
+        most ``numerics.renorm_time`` (blocks then tile sections and periods exactly)."""
+        S = self.plan.steps_per_section
+        limit = max(1, int(self.numerics.renorm_time / self.plan.h))
+        if S <= limit:
+            return S
+        return max(d for d in range(1, limit + 1) if S % d == 0)
+
+    # -- phases ------------------------------------------------------------------------------------
+    def settle(self, transient: int | str = "auto") -> Transient:
+        """Discard a transient: ``transient`` full periods, or ``"auto"`` (see :class:`Transient`)."""
+        num = self.numerics
+        if transient != "auto":
+            if isinstance(transient, bool) or not isinstance(transient, (int, np.integer)) or transient < 0:
+                raise InputError(f"transient = {transient!r}; allowed: 'auto' or an integer >= 0 (periods)")
+            if transient:
+                self.advance(int(transient))
+            return self._transient(int(transient), "fixed", "fixed" if self.status == "ok" else "diverged")
+        done = self.min_transient_periods()
+        self.advance(done)
+        window = max(num.transient_check_periods, 2 * num.max_period)
+        history: list[np.ndarray] = []
+        previous = np.inf
+        while self.status == "ok":
+            chunk = self.advance(num.transient_check_periods, sample_every=self.plan.steps_per_section)
+            done += num.transient_check_periods
+            base = chunk.samples
+            history.append(base[self.plan.sections - 1 :: self.plan.sections])
+            full = np.concatenate(history)[-window:]
+            scale = max(float(np.ptp(chunk.extent, axis=0).max()), 1e-300)
+            if detect_period(full, num.period_tol, num.max_period, scale) is not None:
+                return self._transient(done, "auto", "periodic")
+            if full.shape[0] >= window:
+                mismatch = min(period_mismatch(full, p, scale) for p in range(1, num.max_period + 1))
+                if mismatch > 0.5 * previous:
+                    return self._transient(done, "auto", "stationary")
+                previous = mismatch
+            if done >= num.transient_max_periods:
+                return self._transient(done, "auto", "cap reached")
+        return self._transient(done, "auto", "diverged")
+
+    def _transient(self, periods: int, mode: str, outcome: str) -> Transient:
+        return Transient(periods, periods * self.plan.period, mode, outcome)
+
+    def measure(self, periods: int | None = None, tangents: int = 1, twin: bool = True,
+                waveform_periods: int = 1) -> Window:
+        """Advance ``periods`` (default ``numerics.measure_periods``) full periods sampling every base
+        section, with ``tangents`` tangent vectors and a twin, then ``waveform_periods`` densely recorded."""
+        periods = self.numerics.measure_periods if periods is None else int(periods)
+        if periods < 1:
+            raise InputError(f"periods = {periods!r}; allowed: an integer >= 1")
+        d = self.system.dim
+        cur = self.cursor
+        if tangents and self.system.jac is None:
+            tangents = 0
+        cur.Y = np.eye(d)[:tangents].copy() if tangents else np.empty((0, d))
+        d0 = self.numerics.twin_separation * max(1.0, float(np.abs(cur.u).max()))
+        cur.twin = cur.u[None, :].copy() if twin else np.empty((0, d))
+        if twin:
+            cur.twin[0, 0] += d0
+        every = self.renorm_every()
+        chunk = self.advance(periods, sample_every=self.plan.steps_per_section, renorm_every=every, twin_d0=d0)
+        dense = None
+        if self.status == "ok" and waveform_periods > 0:
+            cur.Y, cur.twin = np.empty((0, d)), np.empty((0, d))
+            dense = self.advance(waveform_periods, record_every=1)
+        S = self.plan.sections
+        waveform = np.empty((0, d)) if dense is None else np.vstack([chunk.samples[-1:], dense.records])
+        wave_t = np.empty(0) if dense is None else self.integ.time(
+            np.concatenate([chunk.sample_steps[-1:], dense.record_steps]))  # fmt: skip
+        return Window(
+            sections=chunk.samples,
+            section_t=self.integ.time(chunk.sample_steps),
+            full=chunk.samples[S - 1 :: S],
+            tangent_log=chunk.tangent_log[:, 0] if tangents else np.empty(0),
+            twin_log=chunk.twin_log if twin else np.empty(0),
+            block_time=every * self.plan.h,
+            waveform=waveform[:-1] if waveform.shape[0] else waveform,
+            waveform_t=wave_t[:-1] if wave_t.size else wave_t,
+            region_counts=chunk.region_counts,
+            extent=chunk.extent,
+            status=self.status,
+            diverged_at=self.diverged_at,
+            final_state=cur.u.copy(),
+            final_time=float(self.integ.time(cur.i)),
+        )
