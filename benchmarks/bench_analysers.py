@@ -51,11 +51,11 @@ def classify_split(repeat):
         out["transient"] = time.perf_counter() - t
         state = (run.cursor.u.copy(), run.cursor.i)
         t = time.perf_counter()
-        run.measure(tangents=0, twin=False, waveform_periods=0)
+        run.measure(tangents=0, twin=False)
         out["section window"] = time.perf_counter() - t
         run.cursor.u[:], run.cursor.i = state
         t = time.perf_counter()
-        run.measure(tangents=1, twin=True, waveform_periods=0)
+        run.measure(tangents=1, twin=True)
         out["section + exponents window"] = time.perf_counter() - t
         return out
 

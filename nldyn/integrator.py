@@ -181,14 +181,24 @@ class Integrator:
         u = np.array(self.system.initial_state if u0 is None else u0, dtype=np.float64).reshape(-1)
         if u.shape != (d,) or not np.all(np.isfinite(u)):
             raise InputError(f"initial state u0 = {u0!r}; allowed: {d} finite numbers")
+        return self.attach(Cursor(u, int(start_step)), tangents, twin_d0)
+
+    def attach(self, cur: Cursor, tangents: int = 0, twin_d0: float = 0.0) -> Cursor:
+        """Give ``cur`` ``tangents`` orthonormal tangent vectors (the first axes) and, if ``twin_d0 > 0``, a
+        twin trajectory displaced by ``twin_d0`` along the first axis; 0 / 0.0 removes them. Returns cur."""
+        d = self.system.dim
         if tangents and self.system.jac is None:
             raise InputError(f"system {self.system.name!r} has no Jacobian: tangent vectors need jac=")
-        Y = np.eye(d)[:tangents].copy() if tangents else np.empty((0, d))
-        twin = np.empty((0, d))
+        cur.Y = np.eye(d)[:tangents].copy() if tangents else np.empty((0, d))
+        cur.twin = np.empty((0, d))
         if twin_d0 > 0:
-            twin = u[None, :].copy()
-            twin[0, 0] += twin_d0
-        return Cursor(u, int(start_step), Y, twin)
+            cur.twin = cur.u[None, :].copy()
+            cur.twin[0, 0] += twin_d0
+        return cur
+
+    def twin_distance(self, cur: Cursor) -> float:
+        """The twin separation d0 for the current state: numerics.twin_separation * max(1, |u|)."""
+        return self.numerics.twin_separation * max(1.0, float(np.abs(cur.u).max()))
 
     def advance(
         self,

@@ -171,20 +171,18 @@ def _safe(name: str) -> str:
 
 
 def _digest(source: str, modules: list[str]) -> str:
-    """Hash of the generated source, numba/Python versions and every source file of the packages the
-    functions come from (a change anywhere in them, e.g. a shared helper, gives a new kernel module)."""
+    """Hash of the generated source (which holds the kernel source), the numba and Python versions, and
+    every ``.py`` file in the folder of each bound function's module (where its helpers live, e.g.
+    ``nldyn/models/``), so a change there gives a new kernel module instead of a stale cache hit while an
+    edit elsewhere (the CLI, the analysers) keeps the compiled kernels."""
     h = hashlib.sha256(source.encode())
     h.update(numba.__version__.encode())
     h.update(sys.version.encode())
-    files: dict[str, Path] = {}  # name relative to its package root -> file (install folder not hashed)
+    files: dict[str, Path] = {}  # name relative to the module's folder -> file (install path not hashed)
     for name in modules:
-        top = sys.modules[name.partition(".")[0]]
-        for folder in getattr(top, "__path__", None) or ():
-            for f in Path(folder).rglob("*.py"):
-                files[f"{top.__name__}/{f.relative_to(folder)}"] = f
-        if not getattr(top, "__path__", None):
-            f = Path(inspect.getsourcefile(sys.modules[name]))
-            files[f.name] = f
+        folder = Path(inspect.getsourcefile(sys.modules[name])).parent
+        for f in folder.glob("*.py"):
+            files[f"{name.rpartition('.')[0]}/{f.name}"] = f
     for rel in sorted(files):
         h.update(rel.encode())
         h.update(files[rel].read_bytes())

@@ -135,7 +135,7 @@ def classify(
     """
     run = Run(system, params, u0, steps_per_period, numerics)
     tr = run.settle(transient)
-    win = run.measure(periods, tangents=1, twin=True, waveform_periods=0) if run.status == "ok" else None
+    win = run.measure(periods, tangents=1, twin=True) if run.status == "ok" else None
     num = numerics
     thresholds = {k: getattr(num, k) for k in THRESHOLD_NAMES}
     if win is None or win.status != "ok":

@@ -2,7 +2,7 @@
 
 :func:`settle` discards a transient (fixed or automatic); :func:`measure` then advances the trajectory,
 its section samples, a tangent vector and a twin trajectory together over the measuring window and returns
-everything the analysers need. No dense trajectory is kept except one response period at the end.
+everything the analysers need. No dense trajectory is kept.
 """
 
 from __future__ import annotations
@@ -38,8 +38,7 @@ class Window:
 
     ``sections`` (n_base, dim): one sample per base section (``sections_per_period`` per full period);
     ``full`` (n_full, dim): one per full period; ``tangent_log`` (blocks,) and ``twin_log`` (blocks,): log
-    growth per renormalisation block of ``block_time``; ``waveform`` (n, dim) and ``waveform_t`` (n,):
-    the dense last ``waveform_periods`` full periods; ``region_counts``: steps per switch sign pattern;
+    growth per renormalisation block of ``block_time``; ``region_counts``: steps per switch sign pattern;
     ``extent`` (2, dim): minimum and maximum of each state component over every step of the window.
     """
 
@@ -49,8 +48,6 @@ class Window:
     tangent_log: np.ndarray
     twin_log: np.ndarray
     block_time: float
-    waveform: np.ndarray
-    waveform_t: np.ndarray
     region_counts: np.ndarray
     extent: np.ndarray
     status: str
@@ -146,41 +143,27 @@ class Run:
     def _transient(self, periods: int, mode: str, outcome: str) -> Transient:
         return Transient(periods, periods * self.plan.period, mode, outcome)
 
-    def measure(self, periods: int | None = None, tangents: int = 1, twin: bool = True,
-                waveform_periods: int = 1) -> Window:
+    def measure(self, periods: int | None = None, tangents: int = 1, twin: bool = True) -> Window:
         """Advance ``periods`` (default ``numerics.measure_periods``) full periods sampling every base
-        section, with ``tangents`` tangent vectors and a twin, then ``waveform_periods`` densely recorded."""
+        section, with ``tangents`` tangent vectors (none if the system has no Jacobian) and a twin."""
         periods = self.numerics.measure_periods if periods is None else int(periods)
         if periods < 1:
             raise InputError(f"periods = {periods!r}; allowed: an integer >= 1")
-        d = self.system.dim
         cur = self.cursor
-        if tangents and self.system.jac is None:
-            tangents = 0
-        cur.Y = np.eye(d)[:tangents].copy() if tangents else np.empty((0, d))
-        d0 = self.numerics.twin_separation * max(1.0, float(np.abs(cur.u).max()))
-        cur.twin = cur.u[None, :].copy() if twin else np.empty((0, d))
-        if twin:
-            cur.twin[0, 0] += d0
+        d0 = self.integ.twin_distance(cur)
+        self.integ.attach(cur, tangents if self.system.jac is not None else 0, d0 if twin else 0.0)
         every = self.renorm_every()
         chunk = self.advance(periods, sample_every=self.plan.steps_per_section, renorm_every=every, twin_d0=d0)
-        dense = None
-        if self.status == "ok" and waveform_periods > 0:
-            cur.Y, cur.twin = np.empty((0, d)), np.empty((0, d))
-            dense = self.advance(waveform_periods, record_every=1)
+        has_tangent = cur.Y.shape[0] > 0
+        self.integ.attach(cur)
         S = self.plan.sections
-        waveform = np.empty((0, d)) if dense is None else np.vstack([chunk.samples[-1:], dense.records])
-        wave_t = np.empty(0) if dense is None else self.integ.time(
-            np.concatenate([chunk.sample_steps[-1:], dense.record_steps]))  # fmt: skip
         return Window(
             sections=chunk.samples,
             section_t=self.integ.time(chunk.sample_steps),
             full=chunk.samples[S - 1 :: S],
-            tangent_log=chunk.tangent_log[:, 0] if tangents else np.empty(0),
+            tangent_log=chunk.tangent_log[:, 0] if has_tangent else np.empty(0),
             twin_log=chunk.twin_log if twin else np.empty(0),
             block_time=every * self.plan.h,
-            waveform=waveform[:-1] if waveform.shape[0] else waveform,
-            waveform_t=wave_t[:-1] if wave_t.size else wave_t,
             region_counts=chunk.region_counts,
             extent=chunk.extent,
             status=self.status,

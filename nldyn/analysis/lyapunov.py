@@ -72,13 +72,8 @@ def _autonomous_exponent(system, params, method, transient, u0, dt, duration, nu
     cur = integ.cursor(u0)
     integ.advance(cur, int(round(t_tr / dt)))
     every = max(1, int(numerics.renorm_time / dt))
-    d = system.dim
-    d0 = numerics.twin_separation * max(1.0, float(np.abs(cur.u).max()))
-    if method == "tangent":
-        cur.Y = np.eye(d)[:1].copy()
-    else:
-        cur.twin = cur.u[None, :].copy()
-        cur.twin[0, 0] += d0
+    d0 = integ.twin_distance(cur)
+    integ.attach(cur, 1 if method == "tangent" else 0, 0.0 if method == "tangent" else d0)
     n = max(1, int(round(duration / dt)) // every) * every
     chunk = integ.advance(cur, n, renorm_every=every, twin_d0=d0)
     logs = chunk.tangent_log[:, 0] if method == "tangent" else chunk.twin_log
@@ -123,7 +118,7 @@ def lyapunov(
         return _autonomous_exponent(system, params, method, transient, u0, dt, duration, numerics)
     run = Run(system, params, u0, steps_per_period, numerics)
     tr = run.settle(transient)
-    win = run.measure(periods, tangents=1 if method == "tangent" else 0, twin=method == "twin", waveform_periods=0)
+    win = run.measure(periods, tangents=1 if method == "tangent" else 0, twin=method == "twin")
     logs = win.tangent_log if method == "tangent" else win.twin_log
     return exponent_from_logs(logs, win.block_time, numerics.lyapunov_batches, run.plan.period, method, tr)
 
@@ -143,9 +138,8 @@ def lyapunov_spectrum(
         raise InputError(f"system {system.name!r} has no Jacobian: the spectrum needs jac=")
     run = Run(system, params, u0, steps_per_period, numerics)
     tr = run.settle(transient)
-    cur = run.cursor
     d = system.dim
-    cur.Y = np.eye(d)
+    run.integ.attach(run.cursor, tangents=d)
     chunk = run.advance(numerics.measure_periods if periods is None else int(periods), renorm_every=run.renorm_every())
     logs = chunk.tangent_log
     block = run.renorm_every() * run.plan.h
