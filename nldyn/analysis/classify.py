@@ -26,7 +26,7 @@ from ..system import ForcedSystem, ParamVector
 from .chaos01 import zero_one_test
 from .engine import Run, Transient
 from .lyapunov import Exponent, exponent_from_logs
-from .periodicity import cycles_per_period, detect_period, dominant_frequencies, period_mismatch
+from .periodicity import cycles_per_period, detect_period, dominant_frequencies, extent_scale, section_spread
 from .quasiperiodic import closed_curve_ratio
 
 _WORDS = {1: "single", 2: "two", 3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight", 9: "nine",
@@ -147,10 +147,10 @@ def classify(
     main = tangent or twin
     lam, err = main.value, main.error
     zero_band = max(num.lle_zero_sigmas * (err if np.isfinite(err) else 0.0), num.lle_zero_floor)
-    scale = max(float(np.ptp(win.extent, axis=0).max()), 1e-300)  # size of the attractor, from every step
+    scale = extent_scale(win.extent)  # size of the attractor, from every step
     full = win.full
     p = detect_period(full, num.period_tol, num.max_period, scale)
-    spread = 0.0 if p else min(period_mismatch(full, q, scale) for q in range(1, min(num.max_period, len(full) - 1) + 1))
+    spread = 0.0 if p else section_spread(full, num.max_period, scale)
     phi = win.sections[-num.k01_max_samples :, 0]
     k01 = zero_one_test(phi, num.k01_frequencies, num.seed)
     ratio = closed_curve_ratio(full)

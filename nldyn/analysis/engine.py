@@ -17,7 +17,7 @@ from ..errors import InputError
 from ..integrator import Chunk, Cursor, Integrator, StepPlan, plan_steps
 from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..system import ForcedSystem, ParamVector
-from .periodicity import detect_period, period_mismatch
+from .periodicity import detect_period, extent_scale, section_spread
 
 
 @dataclass(frozen=True)
@@ -128,11 +128,11 @@ class Run:
             base = chunk.samples
             history.append(base[self.plan.sections - 1 :: self.plan.sections])
             full = np.concatenate(history)[-window:]
-            scale = max(float(np.ptp(chunk.extent, axis=0).max()), 1e-300)
+            scale = extent_scale(chunk.extent)
             if detect_period(full, num.period_tol, num.max_period, scale) is not None:
                 return self._transient(done, "auto", "periodic")
             if full.shape[0] >= window:
-                mismatch = min(period_mismatch(full, p, scale) for p in range(1, num.max_period + 1))
+                mismatch = section_spread(full, num.max_period, scale)
                 if mismatch > 0.5 * previous:
                     return self._transient(done, "auto", "stationary")
                 previous = mismatch

@@ -17,6 +17,11 @@ def attractor_scale(points: np.ndarray) -> float:
     return max(float(np.ptp(points, axis=0).max()), 1e-300)
 
 
+def extent_scale(extent: np.ndarray) -> float:
+    """Size of an attractor from the kernel's running extent (2, dim): the largest component range."""
+    return max(float(np.ptp(extent, axis=0).max()), 1e-300)
+
+
 def detect_period(points: np.ndarray, tol: float, max_period: int, scale: float | None = None) -> int | None:
     """Smallest p <= max_period with |P[i + p] - P[i]| <= tol * scale for every i, else None.
 
@@ -41,6 +46,12 @@ def period_mismatch(points: np.ndarray, p: int, scale: float) -> float:
     if P.shape[0] <= p:
         return np.inf
     return float(np.max(np.abs(P[p:] - P[:-p])) / max(scale, 1e-300))
+
+
+def section_spread(points: np.ndarray, max_period: int, scale: float) -> float:
+    """Distance of the section points from repeating: min over p <= max_period of period_mismatch."""
+    n = np.asarray(points).shape[0]
+    return min((period_mismatch(points, p, scale) for p in range(1, min(max_period, n - 1) + 1)), default=np.inf)
 
 
 def cycles_per_period(waveform: np.ndarray, prominence: float) -> int:
