@@ -78,6 +78,13 @@ class Numerics:
     closed_curve_ratio: float = 1.6
     """Section points form a closed curve if their angle-ordered path is at most this times the
     perimeter of their convex hull."""
+    # --- coexisting attractors (sweeps) ---------------------------------------------------------------
+    attractor_match_tol: float = 1e-3
+    """Two periodic responses are the same attractor if they have the same period and every section point
+    of one lies within this fraction of the attractor size of a section point of the other."""
+    attractor_extent_tol: float = 0.05
+    """Two non-periodic responses with the same label are the same attractor if the minima and maxima of
+    every state component agree within this fraction of the attractor size."""
 
     def replace(self, **changes) -> Numerics:
         """A copy with some settings changed (validated)."""
@@ -99,7 +106,8 @@ class Numerics:
                      "measure_periods", "max_period", "lyapunov_batches", "k01_frequencies", "k01_max_samples"):
             _int_at_least(name, getattr(self, name), 1)
         for name in ("transient_decay_multiples", "period_tol", "prominence", "renorm_time", "twin_separation",
-                     "lle_zero_sigmas", "lle_zero_floor", "k01_threshold", "closed_curve_ratio"):
+                     "lle_zero_sigmas", "lle_zero_floor", "k01_threshold", "closed_curve_ratio",
+                     "attractor_match_tol", "attractor_extent_tol"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
                 raise InputError(f"numerics {name} = {value!r}; allowed: a finite number >= 0")

@@ -115,11 +115,15 @@ def cache_dir() -> Path:
 def kernels_for(system: ForcedSystem) -> Kernels:
     """The kernels of ``system``, generated and loaded at most once per process per set of functions."""
     funcs = _functions(system)
-    key = tuple(funcs.values())
+    paths = {role: (_import_path(fn) if fn is not None else None) for role, fn in funcs.items()}
+    importable = all(paths[r] is not None for r, fn in funcs.items() if fn is not None)
+    # importable functions are keyed by name: a system unpickled in a worker process finds the kernels
+    # of the original instead of compiling a copy of its own
+    key = ("import", system.name, tuple(paths.values())) if importable else ("memory", tuple(funcs.values()))
     with _LOCK:
         found = _BOUND.get(key)
         if found is None:
-            found = _bind(system.name, funcs)
+            found = _bind(system.name, funcs, paths if importable else None)
             _BOUND[key] = found
         return found
 
@@ -142,15 +146,16 @@ def _import_path(fn) -> tuple[str, str] | None:
     if mod in (None, "__main__") or "<" in qual or "." in qual:
         return None
     try:
-        return (mod, qual) if getattr(importlib.import_module(mod), qual) is fn else None
+        named = getattr(importlib.import_module(mod), qual)
     except Exception:  # noqa: BLE001 - any import failure means "not importable"
         return None
+    # a copy made by pickling (numba pickles the Python function by value) counts if its code is the same
+    same = named is fn or getattr(getattr(named, "py_func", None), "__code__", None) == py.__code__
+    return (mod, qual) if same else None
 
 
-def _bind(name: str, funcs: dict[str, object]) -> Kernels:
-    paths = {role: (_import_path(fn) if fn is not None else None) for role, fn in funcs.items()}
-    importable = all(paths[r] is not None for r, fn in funcs.items() if fn is not None)
-    if importable:
+def _bind(name: str, funcs: dict[str, object], paths: dict | None) -> Kernels:
+    if paths is not None:
         source = render(name, funcs, paths, cache=True)
         digest = _digest(source, [paths[r][0] for r in _ROLES if paths[r] is not None])
         module_name = f"nldyn_kernel_{_safe(name)}_{digest}"

@@ -56,7 +56,9 @@ class Classification:
     periods (None if not periodic); ``cycles`` loops per response period; ``k01`` the 0-1 test's K;
     ``section_spread`` how far the full-period section is from repeating (fraction of the attractor size,
     minimised over p <= max_period; 0 for an exact repeat); ``amplitude`` max - min of u over the window;
-    ``contact`` the contact state for systems that describe one; ``reasons`` the decision trail."""
+    ``extent`` (2, dim) the minimum and maximum of every state component over the window (NaN if
+    diverged); ``contact`` the contact state for systems that describe one; ``reasons`` the decision
+    trail."""
 
     system: str
     params: ParamVector
@@ -71,6 +73,7 @@ class Classification:
     section_spread: float
     closed_curve: float
     amplitude: float
+    extent: np.ndarray
     transient: Transient
     contact: str | None
     region_fractions: Mapping[str, float]
@@ -189,7 +192,7 @@ def classify(
         system=system.name, params=run.params, label=label, period=p, cycles=cycles,
         lle=tangent.value if tangent else np.nan, lle_twin=twin.value, lle_error=err,
         lle_per_period=lam * T, k01=k01, section_spread=spread, closed_curve=ratio,
-        amplitude=float(win.extent[1, 0] - win.extent[0, 0]), transient=tr, contact=describe(fractions) if describe else None,
+        amplitude=float(win.extent[1, 0] - win.extent[0, 0]), extent=win.extent.copy(), transient=tr, contact=describe(fractions) if describe else None,
         region_fractions=fractions, wording=wording(label), reasons=tuple(reasons), thresholds=thresholds,
         final_state=run.cursor.u.copy(), diverged_at=None, evidence=evidence,
     )  # fmt: skip
@@ -202,7 +205,7 @@ def _diverged(system: ForcedSystem, run: Run, tr: Transient, thresholds) -> Clas
     return Classification(
         system=system.name, params=run.params, label="diverged", period=None, cycles=None, lle=nan,
         lle_twin=nan, lle_error=nan, lle_per_period=nan, k01=nan, section_spread=nan, closed_curve=nan,
-        amplitude=nan, transient=tr, contact=None, region_fractions={}, wording="diverged",
+        amplitude=nan, extent=np.full((2, system.dim), nan), transient=tr, contact=None, region_fractions={}, wording="diverged",
         reasons=(f"state left |u| <= {run.numerics.runaway_bound:g} or became non-finite at t = {run.diverged_at:.6g}",),
         thresholds=thresholds, final_state=run.cursor.u.copy(), diverged_at=run.diverged_at, evidence=evidence,
     )  # fmt: skip

@@ -1,11 +1,11 @@
-"""Figures, each returned as a matplotlib Figure (no pyplot state, no display needed)."""
+"""Time response and phase portrait of a trajectory."""
 
 from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from .simulate import Trajectory
+from ..simulate import Trajectory
 
 
 def response(traj: Trajectory, steady_periods: int = 10, title: str | None = None) -> Figure:

@@ -2,63 +2,28 @@
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from . import __version__
-from .errors import InputError
-from .numerics import DEFAULT_NUMERICS
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, no usage dump
-        raise InputError(f"{self.prog}: {message}")
-
-
-def _assignments(items: list[str]) -> dict[str, float]:
-    out = {}
-    for item in items or ():
-        name, sep, value = item.partition("=")
-        if not sep or not name:
-            raise InputError(f"--set {item!r}: expected NAME=VALUE")
-        try:
-            out[name.strip()] = float(value)
-        except ValueError:
-            raise InputError(f"--set {item!r}: value {value!r} is not a number") from None
-    return out
-
-
-def _floats(text: str | None, option: str) -> list[float] | None:
-    if text is None:
-        return None
-    try:
-        return [float(x) for x in text.split(",")]
-    except ValueError:
-        raise InputError(f"{option} {text!r}: expected comma-separated numbers") from None
-
-
-def _model(name: str):
-    from .models import get
-
-    return get(name)
+from .._version import __version__
+from ..errors import InputError
+from ..numerics import DEFAULT_NUMERICS
+from . import sweep
+from .common import Parser, assignments, floats, model, write_json
 
 
 def cmd_simulate(args) -> int:
-    from .plot import response
-    from .simulate import simulate
+    from ..plot import response
+    from ..simulate import simulate
 
-    system = _model(args.model)
-    params = system.params(_assignments(args.set))
+    system = model(args.model)
+    params = system.params(assignments(args.set))
     if system.autonomous:
-        traj = simulate(system, params, dt=args.dt, duration=args.duration, u0=_floats(args.u0, "--u0"),
+        traj = simulate(system, params, dt=args.dt, duration=args.duration, u0=floats(args.u0, "--u0"),
                         record_every=args.record_every)  # fmt: skip
     else:
         traj = simulate(system, params, periods=args.periods, steps_per_period=args.steps_per_period,
-                        u0=_floats(args.u0, "--u0"), record_every=args.record_every)  # fmt: skip
+                        u0=floats(args.u0, "--u0"), record_every=args.record_every)  # fmt: skip
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     traj.to_frame().to_csv(out / "trajectory.csv", index=False)
@@ -76,7 +41,7 @@ def cmd_simulate(args) -> int:
         "final_state": traj.final_state.tolist(),
         "time_scale_s": traj.time_scale,
     }
-    (out / "metadata.json").write_text(json.dumps(meta, indent=2, default=float))
+    write_json(out / "metadata.json", meta)
     fig = response(traj, steady_periods=args.plot_periods, title=f"{system.name}: " + _brief(params, args.set))
     fig.savefig(out / "response.png", dpi=110)
     if not args.quiet:
@@ -86,12 +51,12 @@ def cmd_simulate(args) -> int:
 
 
 def _brief(params, assigned) -> str:
-    names = list(_assignments(assigned)) or list(params)[:1]
+    names = list(assignments(assigned)) or list(params)[:1]
     return ", ".join(f"{n} = {params[n]:g}" for n in names)
 
 
 def cmd_models(args) -> int:
-    from .models import REGISTRY
+    from ..models import REGISTRY
 
     for name, factory in REGISTRY.items():
         system = factory()
@@ -103,7 +68,7 @@ def cmd_models(args) -> int:
 
 
 def cmd_params(args) -> int:
-    print(_model(args.model).describe())
+    print(model(args.model).describe())
     return 0
 
 
@@ -113,9 +78,9 @@ def cmd_numerics(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="nldyn", description="Nonlinear dynamics of forced oscillators.")
+    parser = Parser(prog="nldyn", description="Nonlinear dynamics of forced oscillators.")
     parser.add_argument("--version", action="version", version=f"nldyn {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     sim = sub.add_parser("simulate", help="integrate one trajectory; CSV, JSON and a response PNG")
     sim.add_argument("--model", required=True, help="shipped model (see `nldyn models`)")
@@ -138,6 +103,8 @@ def build_parser() -> argparse.ArgumentParser:
     params = sub.add_parser("params", help="parameter table of a model (default, range, unit, provenance)")
     params.add_argument("--model", required=True)
     params.set_defaults(func=cmd_params)
+
+    sweep.add_parser(sub)
 
     numerics = sub.add_parser("numerics", help="print every numerical setting and threshold")
     numerics.set_defaults(func=cmd_numerics)

@@ -1,0 +1,106 @@
+"""``nldyn sweep``: a 1-D bifurcation sweep or a 2-D regime map, with CSV/JSON/PNG outputs and resume."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..errors import InputError
+from .common import assignments, floats, model, numerics_overrides
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("sweep", help="classify over a parameter range (or a 2-D grid); CSV, JSON, PNGs")
+    p.add_argument("--model", required=True, help="shipped model (see `nldyn models`)")
+    p.add_argument("--param", required=True, help="swept parameter (see `nldyn params --model ...`)")
+    p.add_argument("--range", dest="range_", metavar="START:STOP:COUNT", help="values of --param")
+    p.add_argument("--values", help="explicit comma-separated values of --param (instead of --range)")
+    p.add_argument("--log", action="store_true", help="geometric spacing for --range")
+    p.add_argument("--param2", help="second swept parameter: a 2-D regime map")
+    p.add_argument("--range2", metavar="START:STOP:COUNT", help="values of --param2")
+    p.add_argument("--log2", action="store_true", help="geometric spacing for --range2")
+    p.add_argument("--direction", default="up", choices=("up", "down", "both"), help="continuation direction")
+    p.add_argument("--seeding", default="continue", choices=("continue", "fixed"),
+                   help="start each point from the previous one's final state, or from the initial state")
+    p.add_argument("--ics", type=int, default=None, help="initial conditions per value (coexistence search)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="parameter override (repeatable)")
+    p.add_argument("--numerics", action="append", metavar="NAME=VALUE", help="numerics override (repeatable)")
+    p.add_argument("--transient", default="auto", help="'auto' or full periods to discard")
+    p.add_argument("--periods", type=int, default=None, help="full periods in the measuring window")
+    p.add_argument("--coordinate", default=None, help="state component shown (name or index; default the first)")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address, e.g. tcp://host:8786")
+    p.add_argument("--out", default="nldyn-out/sweep", help="output folder (checkpoint in OUT/checkpoint)")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted sweep in --out")
+    p.add_argument("--no-plots", action="store_true", help="write no PNGs")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    p.set_defaults(func=run)
+
+
+def _values(text, values, log, option):
+    from ..sweeps import parse_range
+
+    if (text is None) == (values is None):
+        raise InputError(f"give exactly one of {option} START:STOP:COUNT or --values v1,v2,...")
+    return parse_range(text, log, option) if text is not None else floats(values, "--values")
+
+
+def _coordinate(system, text) -> int:
+    if text is None:
+        return 0
+    if text in system.state_names:
+        return system.state_names.index(text)
+    try:
+        return int(text)
+    except ValueError:
+        raise InputError(f"--coordinate {text!r}; allowed: an index or one of {', '.join(system.state_names)}") from None
+
+
+def _transient(text: str):
+    if text == "auto":
+        return "auto"
+    try:
+        return int(text)
+    except ValueError:
+        raise InputError(f"--transient {text!r}; allowed: 'auto' or an integer >= 0") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import plot
+    from ..sweeps import sweep
+
+    system = model(args.model)
+    values = _values(args.range_, args.values, args.log, "--range")
+    values2 = None
+    if args.param2 is not None:
+        if args.range2 is None:
+            raise InputError("--param2 needs --range2 START:STOP:COUNT")
+        from ..sweeps import parse_range
+
+        values2 = parse_range(args.range2, args.log2, "--range2")
+    elif args.range2 is not None:
+        raise InputError("--range2 needs --param2")
+    out = Path(args.out)
+    sw = sweep(
+        system, args.param, values, param2=args.param2, values2=values2, params=assignments(args.set),
+        direction=args.direction, seeding=args.seeding, initial_conditions=args.ics,
+        transient=_transient(args.transient), periods=args.periods, coordinate=_coordinate(system, args.coordinate),
+        numerics=numerics_overrides(args.numerics), workers=args.workers, scheduler=args.scheduler,
+        checkpoint=out / "checkpoint", resume=args.resume, progress=not args.quiet,
+    )  # fmt: skip
+    written = sw.save(out)
+    if not args.no_plots:
+        figures = {"bifurcation": plot.bifurcation, "regimes": plot.regime_strip, "lyapunov": plot.exponent}
+        if len(sw.axes) == 2:
+            figures = {"map": plot.regime_map}
+        for name, make in figures.items():
+            path = out / f"{name}.png"
+            make(sw).savefig(path, dpi=120)
+            written.append(path)
+    if not args.quiet:
+        df = sw.to_frame()
+        counts = ", ".join(f"{lab} {n}" for lab, n in df["label"].value_counts().items())
+        print(f"{system.name}: {len(df)} rows ({counts}); hysteresis at {int(df['hysteresis'].sum())} rows; "
+              f"{sw.meta['points_computed']} computed, {sw.meta['points_from_checkpoint']} from checkpoint, "
+              f"{sw.meta['wall_time_s']:.1f} s on {sw.meta['where']} -> {out}")  # fmt: skip
+    return 0

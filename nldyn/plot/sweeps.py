@@ -1,0 +1,176 @@
+"""Sweep figures: bifurcation diagram, regime strip, exponent against the parameter, 2-D regime map.
+Colours follow the label everywhere (:func:`label_colors`)."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.colors import ListedColormap
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
+
+from ..sweeps.result import Sweep
+
+_FIXED = {"quasi-periodic": "#2ca02c", "chaotic": "#d62728", "unresolved": "#9e9e9e", "diverged": "#000000"}
+_CYCLES = ["#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#aec7e8",
+           "#ffbb78", "#c5b0d5", "#c49c94"]  # fmt: skip
+
+
+def _order(label: str) -> tuple:
+    head = label.partition("-cycle")[0]
+    if label.endswith("-cycle") and head.isdigit():
+        return (0, int(head), label)
+    return (1, list(_FIXED).index(label) if label in _FIXED else len(_FIXED), label)
+
+
+def label_colors(labels) -> dict[str, str]:
+    """A colour per label: n-cycles in order of n from a categorical palette, then quasi-periodic green,
+    chaotic red, unresolved grey, diverged black."""
+    out, k = {}, 0
+    for lab in sorted(set(labels), key=_order):
+        if lab in _FIXED:
+            out[lab] = _FIXED[lab]
+        else:
+            out[lab] = _CYCLES[k % len(_CYCLES)]
+            k += 1
+    return out
+
+
+def _directions(sw: Sweep, direction: str | None) -> list[str]:
+    present = sorted({t.direction for t in sw.tasks}, key=["up", "down", "fixed"].index)
+    if direction is None:
+        return present
+    if direction not in present:
+        raise ValueError(f"direction = {direction!r}; this sweep has {present}")
+    return [direction]
+
+
+def _legend(fig: Figure, colors: dict[str, str]) -> None:
+    handles = [Patch(color=c, label=lab) for lab, c in colors.items()]
+    fig.legend(handles=handles, loc="outside right upper", fontsize=8, title="label")
+
+
+def _xaxis(ax, axis) -> None:
+    if axis.log:
+        ax.set_xscale("log")
+    ax.set_xlabel(axis.name)
+
+
+def _title(sw: Sweep, what: str) -> str:
+    return f"{sw.system}: {what}"
+
+
+def bifurcation(sw: Sweep, coordinate: int | None = None, direction: str | None = None) -> Figure:
+    """Section points of ``coordinate`` against the first swept parameter, coloured by label; one panel
+    per direction (up, down)."""
+    dirs = _directions(sw, direction)
+    k = sw.coordinate if coordinate is None else coordinate
+    colors = label_colors(p["row"]["label"] for p in sw.points)
+    fig = Figure(figsize=(11, 3.2 * len(dirs) + 0.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(len(dirs), 1, sharex=True, squeeze=False)[:, 0])
+    for ax, d in zip(axes, dirs):
+        x, y, labels = sw.section_points(k, d)
+        size = 3.0 if x.size < 5000 else 1.0
+        for lab, c in colors.items():
+            sel = labels == lab
+            if sel.any():
+                ax.plot(x[sel], y[sel], ls="none", marker=".", ms=size, mew=0, color=c, rasterized=True)
+        ax.set_ylabel(f"{sw.state_names[k]} at full-period section")
+        ax.set_title(f"sweep {d}" if d != "fixed" else "fixed initial condition", fontsize=9)
+        _xaxis(ax, sw.axes[0])
+    _legend(fig, colors)
+    fig.suptitle(_title(sw, "bifurcation diagram"))
+    return fig
+
+
+def _edges(values: np.ndarray, log: bool) -> np.ndarray:
+    v = np.log(values) if log else values
+    if v.size == 1:
+        mid = np.array([v[0] - 0.5, v[0] + 0.5]) if not log else np.array([v[0] - 0.05, v[0] + 0.05])
+    else:
+        inner = 0.5 * (v[1:] + v[:-1])
+        mid = np.concatenate([[2 * v[0] - inner[0]], inner, [2 * v[-1] - inner[-1]]])
+    return np.exp(mid) if log else mid
+
+
+def _codes(labels, colors: dict[str, str]) -> np.ndarray:
+    index = {lab: i for i, lab in enumerate(colors)}
+    return np.array([index[lab] for lab in labels], dtype=float)
+
+
+def regime_strip(sw: Sweep) -> Figure:
+    """The label along the first swept parameter, one strip per (direction, initial condition); a cross
+    marks values where the up and down sweeps end on different attractors (hysteresis)."""
+    df = sw.to_frame()
+    colors = label_colors(df["label"])
+    cmap = ListedColormap(list(colors.values()))
+    groups = list(df.groupby(["direction", "ic"], sort=False))
+    fig = Figure(figsize=(11, 0.7 * len(groups) + 1.4), layout="constrained")
+    ax = fig.subplots()
+    axis = sw.axes[0]
+    edges = _edges(axis.array(), axis.log)
+    for row, ((d, ic), g) in enumerate(groups):
+        g = g.sort_values(axis.name)
+        pos = np.searchsorted(axis.array(), g[axis.name].to_numpy())
+        codes = np.full(axis.size, np.nan)
+        codes[pos] = _codes(g["label"], colors)
+        ax.pcolormesh(edges, [row, row + 0.8], codes[None, :], cmap=cmap, vmin=-0.5, vmax=len(colors) - 0.5)
+        hyst = g[g["hysteresis"]]
+        if len(hyst):
+            ax.plot(hyst[axis.name], np.full(len(hyst), row + 0.4), "kx", ms=4,
+                    label="up and down differ" if row == 0 else None)  # fmt: skip
+    if df["hysteresis"].any():
+        ax.legend(loc="lower right", fontsize=8)
+    ax.set_yticks([r + 0.4 for r in range(len(groups))], [f"{d}, ic {ic}" for (d, ic), _ in groups])
+    _xaxis(ax, axis)
+    _legend(fig, colors)
+    fig.suptitle(_title(sw, "regimes along " + axis.name))
+    return fig
+
+
+def exponent(sw: Sweep) -> Figure:
+    """Largest Lyapunov exponent (per unit time, with its standard error) against the first swept
+    parameter, one series per direction."""
+    df = sw.to_frame()
+    axis = sw.axes[0]
+    fig = Figure(figsize=(11, 3.8), layout="constrained")
+    ax = fig.subplots()
+    for d, g in df.groupby("direction", sort=False):
+        g = g[g["ic"] == 0].sort_values(axis.name)
+        lam = g["lle"].where(np.isfinite(g["lle"]), g["lle_twin"])
+        ax.errorbar(g[axis.name], lam, yerr=g["lle_error"], fmt=".-", ms=3, lw=0.7, capsize=0, label=f"sweep {d}")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_ylabel("largest Lyapunov exponent (1/time)")
+    _xaxis(ax, axis)
+    ax.legend(fontsize=8)
+    fig.suptitle(_title(sw, "largest Lyapunov exponent"))
+    return fig
+
+
+def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0) -> Figure:
+    """2-D regime map (first axis horizontal, second vertical), one panel per direction."""
+    if len(sw.axes) != 2:
+        raise ValueError("regime_map needs a 2-D sweep (param2 and values2)")
+    df = sw.to_frame()
+    df = df[df["ic"] == ic]
+    dirs = _directions(sw, direction)
+    colors = label_colors(df["label"])
+    cmap = ListedColormap(list(colors.values()))
+    ax1, ax2 = sw.axes
+    fig = Figure(figsize=(5.5 * len(dirs) + 1.8, 4.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(dirs), squeeze=False)[0])
+    for ax, d in zip(axes, dirs):
+        g = df[df["direction"] == d]
+        grid = np.full((ax2.size, ax1.size), np.nan)
+        i = np.searchsorted(ax2.array(), g[ax2.name].to_numpy())
+        j = np.searchsorted(ax1.array(), g[ax1.name].to_numpy())
+        grid[i, j] = _codes(g["label"], colors)
+        ax.pcolormesh(_edges(ax1.array(), ax1.log), _edges(ax2.array(), ax2.log), grid, cmap=cmap,
+                      vmin=-0.5, vmax=len(colors) - 0.5)  # fmt: skip
+        _xaxis(ax, ax1)
+        if ax2.log:
+            ax.set_yscale("log")
+        ax.set_ylabel(ax2.name)
+        ax.set_title(f"sweep {d}" if d != "fixed" else "fixed initial condition", fontsize=9)
+    _legend(fig, colors)
+    fig.suptitle(_title(sw, f"regime map {ax1.name} x {ax2.name}"))
+    return fig

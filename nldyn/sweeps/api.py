@@ -1,0 +1,181 @@
+"""``nldyn.sweep``: classify a forced system over a 1-D or 2-D parameter grid, with continuation up and
+down, on local cores or a Dask cluster, checkpointed point by point."""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from collections.abc import Mapping
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from .._version import __version__
+from ..errors import InputError
+from ..numerics import DEFAULT_NUMERICS, Numerics
+from ..system import ForcedSystem, ParamVector
+from .axes import make_axis
+from .checkpoint import Checkpoint
+from .executors import PoolExecutor, make_executor
+from .plan import DIRECTIONS, SEEDINGS, PointOptions, SweepSpec, check_choice, initial_states, point_params, run_point
+from .result import Sweep, build_sweep
+
+
+def sweep(
+    system: ForcedSystem,
+    param: str,
+    values,
+    *,
+    param2: str | None = None,
+    values2=None,
+    params: ParamVector | Mapping | None = None,
+    direction: str = "up",
+    seeding: str = "continue",
+    initial_conditions=None,
+    ic_box=None,
+    transient: int | str = "auto",
+    periods: int | None = None,
+    steps_per_period: int | None = None,
+    coordinate: int = 0,
+    numerics: Numerics = DEFAULT_NUMERICS,
+    workers: int | None = None,
+    scheduler=None,
+    checkpoint=None,
+    resume: bool = False,
+    progress: bool = True,
+) -> Sweep:
+    """Classify ``system`` at every value of ``param`` (and of ``param2`` for a 2-D regime map).
+
+    ``values`` (n,) strictly increasing; ``direction`` "up", "down" or "both" (both continuation
+    sweeps, to expose hysteresis); ``seeding`` "continue" (each point starts from the previous point's
+    final state along the first axis; after a diverged point the chain restarts from its initial state) or
+    "fixed" (every point starts from the initial condition; direction must be "up").
+    ``initial_conditions``: None, an integer n (n - 1 extra states drawn from ``ic_box`` with
+    ``numerics.seed``) or an array (n, dim); each gives its own chains, and coexisting attractors are
+    reported. ``transient``, ``periods``, ``steps_per_period`` and ``numerics`` are passed to
+    :func:`nldyn.classify`; ``coordinate`` is the state component whose range is the row's amplitude and
+    whose section points the bifurcation diagram shows. ``workers``: None = all local cores, 1 = this
+    process; ``scheduler``: a ``dask.distributed`` Client or scheduler address (then ``workers`` is
+    ignored). ``checkpoint``: a folder; every finished point is saved there at once, and ``resume=True``
+    continues an interrupted sweep (same inputs required). Results are bit-identical whichever way they
+    run. Diverging points are labelled "diverged", never raised.
+    """
+    spec = _spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
+                 transient, periods, steps_per_period, coordinate, numerics)  # fmt: skip
+    chains = spec.chains()
+    tasks = [t for chain in chains for t in chain]
+    if not isinstance(resume, bool):
+        raise InputError(f"resume = {resume!r}; allowed: True or False")
+    if resume and checkpoint is None:
+        raise InputError("resume=True needs the checkpoint folder of the interrupted sweep (checkpoint=...)")
+    store = Checkpoint(checkpoint, spec.fingerprint(), spec.digest(), resume) if checkpoint is not None else None
+    done = store.load(len(tasks)) if store else {}
+    _check_prefixes(chains, done, checkpoint)
+    start = time.perf_counter()
+    executor = make_executor(workers, scheduler)
+    try:
+        if isinstance(executor, PoolExecutor) and len(done) < len(tasks):
+            _compile(spec, tasks[0])  # once here; forked workers inherit the compiled kernels
+        results = _run(spec, chains, done, executor, store, progress)
+    except BaseException:  # Ctrl-C included: finished points are already in the checkpoint
+        executor.close(wait=False)
+        raise
+    executor.close()
+    meta = {"nldyn_version": __version__, "seed": spec.numerics.seed, "where": executor.where,
+            "wall_time_s": time.perf_counter() - start, "points_computed": len(tasks) - len(done),
+            "points_from_checkpoint": len(done)}  # fmt: skip
+    return build_sweep(spec, tasks, [results[t.index] for t in tasks], meta)
+
+
+def _spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
+          transient, periods, steps_per_period, coordinate, numerics) -> SweepSpec:  # fmt: skip
+    if not isinstance(system, ForcedSystem):
+        raise InputError(f"system must be a ForcedSystem, got {type(system).__name__}")
+    if system.autonomous:
+        raise InputError(f"system {system.name!r} is autonomous; sweeps classify forced systems")
+    if not isinstance(numerics, Numerics):
+        raise InputError(f"numerics must be a Numerics, got {type(numerics).__name__}")
+    check_choice("direction", direction, DIRECTIONS)
+    check_choice("seeding", seeding, SEEDINGS)
+    if seeding == "fixed" and direction != "up":
+        raise InputError(f"direction = {direction!r} needs seeding='continue' (with a fixed initial condition "
+                         "the order of the points does not matter)")  # fmt: skip
+    axes = [make_axis(system, param, values)]
+    if (param2 is None) != (values2 is None):
+        raise InputError("a 2-D map needs both param2 and values2")
+    if param2 is not None:
+        if param2 == param:
+            raise InputError(f"param2 = {param2!r} is the same parameter as param")
+        axes.append(make_axis(system, param2, values2))
+    if isinstance(coordinate, bool) or not isinstance(coordinate, (int, np.integer)) or not 0 <= coordinate < system.dim:
+        raise InputError(f"coordinate = {coordinate!r}; allowed: an integer in [0, {system.dim - 1}] "
+                         f"({', '.join(system.state_names)})")  # fmt: skip
+    base = system.coerce(params)
+    for a in axes:  # every grid corner is valid with the base parameters (derived quantities included)
+        for v in (a.values[0], a.values[-1]):
+            system.params(base, **{a.name: v})
+    return SweepSpec(system, base, tuple(axes), direction, seeding,
+                     initial_states(system, initial_conditions, ic_box, numerics.seed), numerics,
+                     PointOptions(transient, periods, steps_per_period, int(coordinate)))  # fmt: skip
+
+
+def _check_prefixes(chains, done: dict, folder) -> None:
+    """Finished points of a continuation chain must be its first ones (one point in flight per chain)."""
+    for chain in chains:
+        flags = [t.index in done for t in chain]
+        if any(flags[k] and not flags[k - 1] for k in range(1, len(flags))):
+            raise InputError(f"checkpoint {str(folder)!r} has a gap inside continuation chain {chain[0].chain}; "
+                             "it was not written by this sweep")  # fmt: skip
+
+
+def _seed(spec: SweepSpec, chain, position: int, results: dict) -> tuple[np.ndarray, str]:
+    ic = spec.initial_states[chain[position].ic]
+    if position == 0:
+        return ic, "initial condition"
+    prev = results[chain[position - 1].index]
+    final = np.asarray(prev["final_state"], dtype=float)
+    if prev["row"]["label"] == "diverged" or not np.all(np.isfinite(final)):
+        return ic, "initial condition (previous point diverged)"
+    return final, "previous point"
+
+
+def _run(spec: SweepSpec, chains, done: dict, executor, store, progress: bool) -> dict:
+    results = dict(done)
+    next_pos = [sum(t.index in done for t in chain) for chain in chains]
+    ready = deque(c for c, chain in enumerate(chains) if next_pos[c] < len(chain))
+    limit = 1 if executor.workers == 1 else 2 * executor.workers
+    in_flight: dict = {}
+    total = sum(len(c) for c in chains)
+    bar = tqdm(total=total, initial=len(done), disable=not progress, delay=2.0, unit="point",
+               desc=f"sweep {spec.system.name}")  # fmt: skip
+    try:
+        while ready or in_flight:
+            while ready and len(in_flight) < limit:
+                c = ready.popleft()
+                chain = chains[c]
+                task = chain[next_pos[c]]
+                u0, seeded = _seed(spec, chain, next_pos[c], results)
+                fut = executor.submit(run_point, spec.system, point_params(spec, task), u0, spec.options,
+                                      spec.numerics)  # fmt: skip
+                in_flight[fut] = (c, task, u0, seeded)
+            for fut in executor.wait_any(list(in_flight)):
+                c, task, u0, seeded = in_flight.pop(fut)
+                res = fut.result()
+                res["row"]["seeded_from"] = seeded
+                res["row"].update({f"initial_{s}": float(x) for s, x in zip(spec.system.state_names, u0)})
+                if store is not None:
+                    store.save(task.index, res)
+                results[task.index] = res
+                bar.update(1)
+                next_pos[c] += 1
+                if next_pos[c] < len(chains[c]):
+                    ready.append(c)
+    finally:
+        bar.close()
+    return results
+
+
+def _compile(spec: SweepSpec, task) -> None:
+    """Compile the kernels a point needs (a one-period run) before worker processes are forked."""
+    run_point(spec.system, point_params(spec, task), spec.initial_states[0],
+              PointOptions(transient=0, periods=1, steps_per_period=spec.options.steps_per_period), spec.numerics)

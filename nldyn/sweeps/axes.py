@@ -1,0 +1,102 @@
+"""Sweep axes: a parameter name and the values it takes, in sweep ("up") order."""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..system import ForcedSystem
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One swept parameter. ``values`` (n,) float, strictly increasing; direction "up" runs them in this
+    order, "down" in reverse."""
+
+    name: str
+    values: tuple[float, ...]
+    log: bool = False
+
+    @property
+    def size(self) -> int:
+        return len(self.values)
+
+    def array(self) -> np.ndarray:
+        return np.asarray(self.values, dtype=float)
+
+
+def make_axis(system: ForcedSystem, name: str, values, log: bool | None = None) -> Axis:
+    """Validate a swept parameter and its values against the system's documented range.
+
+    ``values``: a sequence of numbers (at least one, finite, strictly increasing, each inside the
+    parameter's range; sweep downwards with ``direction="down"``). ``log`` is recorded for plots; if None it is guessed from the
+    spacing (geometric spacing of positive values).
+    """
+    if not isinstance(name, str):
+        raise InputError(f"swept parameter name = {name!r}; allowed: one of {', '.join(system.defaults)}")
+    param = system.parameter(name)  # unknown names raise, with close matches
+    if param.choices is not None:
+        raise InputError(f"parameter {name!r} is a reading switch (choices {param.choices}); sweep it by "
+                         "running one sweep per choice")  # fmt: skip
+    try:
+        arr = np.asarray(values, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise InputError(f"values of {name!r} = {values!r}; allowed: a sequence of numbers") from None
+    if arr.size == 0:
+        raise InputError(f"values of {name!r} are empty; allowed: at least one value")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"values of {name!r} contain NaN or inf; allowed: finite numbers in "
+                         f"{param.allowed()}")  # fmt: skip
+    if arr.size > 1:
+        d = np.diff(arr)
+        if not np.all(d > 0):
+            raise InputError(f"values of {name!r} must be strictly increasing (no repeats); "
+                             "sweep downwards with direction='down'")  # fmt: skip
+    for v in (arr.min(), arr.max()):
+        system.params(**{name: float(v)})  # raises with the allowed range
+    if param.integer and not np.all(arr == np.round(arr)):
+        raise InputError(f"values of {name!r} must be whole numbers; allowed: {param.allowed()}")
+    if log is None:
+        log = bool(arr.size > 2 and arr.min() > 0 and np.allclose(np.diff(np.log(arr)), np.log(arr[1] / arr[0]),
+                                                                    rtol=1e-6, atol=0))  # fmt: skip
+    return Axis(name, tuple(float(v) for v in arr), bool(log))
+
+
+_RANGE = re.compile(r"^\s*([^:]+):([^:]+):([^:]+)\s*$")
+
+
+def parse_range(text: str, log: bool = False, option: str = "--range") -> np.ndarray:
+    """``"START:STOP:COUNT"`` -> COUNT values from START to STOP inclusive, linearly or (``log``)
+    geometrically spaced. START < STOP (sweep downwards with the direction, not a reversed range);
+    COUNT = 1 needs START = STOP."""
+    m = _RANGE.match(str(text))
+    if not m:
+        raise InputError(f"{option} {text!r}; allowed: START:STOP:COUNT, e.g. 0.01:5:400")
+    try:
+        start, stop = float(m.group(1)), float(m.group(2))
+    except ValueError:
+        raise InputError(f"{option} {text!r}: START and STOP must be numbers") from None
+    try:
+        count = int(m.group(3))
+    except ValueError:
+        raise InputError(f"{option} {text!r}: COUNT must be an integer >= 1") from None
+    if count < 1:
+        raise InputError(f"{option} {text!r}: COUNT = {count}; allowed: an integer >= 1")
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise InputError(f"{option} {text!r}: START and STOP must be finite")
+    if stop < start:
+        raise InputError(f"{option} {text!r}: START > STOP; allowed: START < STOP (use --direction down "
+                         "to sweep downwards)")  # fmt: skip
+    if count == 1 and start != stop:
+        raise InputError(f"{option} {text!r}: COUNT = 1 needs START = STOP")
+    if count > 1 and start == stop:
+        raise InputError(f"{option} {text!r}: START = STOP needs COUNT = 1")
+    if log:
+        if start <= 0 or stop <= 0:
+            raise InputError(f"{option} {text!r} with log spacing: START and STOP must be > 0")
+        return np.geomspace(start, stop, count)
+    return np.linspace(start, stop, count)

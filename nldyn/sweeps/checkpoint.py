@@ -1,0 +1,109 @@
+"""Checkpoints: one file per finished point, written atomically, so an interrupted sweep loses nothing.
+
+Layout of a checkpoint folder::
+
+    manifest.json         the sweep's fingerprint (every input that changes a result) and its digest
+    point-000123.npz      the result of point 123: its row (JSON), section points, extent, final state
+
+A point file is written to a temporary name in the same folder, flushed to disk and renamed; a kill at
+any moment leaves either the complete file or a temporary one, which is ignored (and removed) on resume.
+A checkpoint written by a different sweep, or a damaged point file, is an error, never mixed in silently.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import tempfile
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+MANIFEST = "manifest.json"
+_POINT = re.compile(r"^point-(\d{6,})\.npz$")
+
+
+def _atomic_write(path: Path, write) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=path.suffix)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+class Checkpoint:
+    """A checkpoint folder for one sweep (see the module docstring)."""
+
+    def __init__(self, folder: str | os.PathLike, fingerprint: dict, digest: str, resume: bool):
+        self.folder = Path(folder)
+        self.digest = digest
+        manifest = self.folder / MANIFEST
+        if manifest.exists():
+            if not resume:
+                raise InputError(f"checkpoint folder {str(self.folder)!r} already holds a sweep; resume it "
+                                 "(resume=True, --resume) or choose another folder")  # fmt: skip
+            self._check_manifest(manifest, fingerprint)
+        else:
+            if self.folder.exists() and any(_POINT.match(p.name) for p in self.folder.iterdir()):
+                raise InputError(f"checkpoint folder {str(self.folder)!r} has point files but no {MANIFEST}; "
+                                 "it is not a usable checkpoint: delete it or choose another folder")  # fmt: skip
+            self.folder.mkdir(parents=True, exist_ok=True)
+            text = json.dumps({"digest": digest, "fingerprint": fingerprint}, indent=1, sort_keys=True)
+            _atomic_write(manifest, lambda fh: fh.write(text.encode()))
+        for tmp in self.folder.glob(".tmp-*"):  # left by a kill during a write
+            tmp.unlink(missing_ok=True)
+
+    def _check_manifest(self, manifest: Path, fingerprint: dict) -> None:
+        try:
+            stored = json.loads(manifest.read_text())
+            old_digest, old = stored["digest"], stored["fingerprint"]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise InputError(f"checkpoint manifest {str(manifest)!r} is unreadable ({exc}); delete the folder "
+                             "to start again") from None  # fmt: skip
+        if old_digest != self.digest:
+            differ = sorted(k for k in set(old) | set(fingerprint) if old.get(k) != fingerprint.get(k))
+            raise InputError(f"checkpoint in {str(self.folder)!r} belongs to a different sweep (differs in: "
+                             f"{', '.join(differ) or 'version'}); resume with the same inputs or choose another "
+                             "folder")  # fmt: skip
+
+    def path(self, index: int) -> Path:
+        return self.folder / f"point-{index:06d}.npz"
+
+    def save(self, index: int, result: dict) -> None:
+        row = json.dumps(result["row"])  # floats round-trip exactly (repr); NaN allowed
+
+        def write(fh):
+            np.savez(fh, row=np.array(row), sections=result["sections"], extent=result["extent"],
+                     final_state=result["final_state"], digest=np.array(self.digest))  # fmt: skip
+
+        _atomic_write(self.path(index), write)
+
+    def load(self, n_points: int) -> dict[int, dict]:
+        """Every finished point: index -> result (as :func:`run_point` returned it)."""
+        done: dict[int, dict] = {}
+        for p in sorted(self.folder.iterdir()):
+            m = _POINT.match(p.name)
+            if not m:
+                continue
+            index = int(m.group(1))
+            try:
+                with np.load(p, allow_pickle=False) as z:
+                    if str(z["digest"]) != self.digest:
+                        raise ValueError("written by a different sweep")
+                    done[index] = {"row": json.loads(str(z["row"])), "sections": z["sections"],
+                                   "extent": z["extent"], "final_state": z["final_state"]}  # fmt: skip
+            except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+                raise InputError(f"checkpoint file {str(p)!r} is damaged ({exc}); delete it to recompute that "
+                                 "point") from None  # fmt: skip
+            if index >= n_points:
+                raise InputError(f"checkpoint file {str(p)!r} names point {index}, but the sweep has {n_points}")
+        return done

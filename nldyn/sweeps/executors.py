@@ -1,0 +1,107 @@
+"""Where sweep points run: in this process, in a local process pool, or on a Dask cluster.
+
+All three offer ``submit(fn, *args) -> future`` and ``wait_any(futures) -> done`` and return the same
+numbers: a point's result depends only on its inputs, never on where or in which order it ran.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import sys
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+
+from ..errors import InputError
+
+
+class SerialExecutor:
+    """Runs each point at submission, in this process."""
+
+    workers = 1
+    where = "serial"
+
+    def submit(self, fn, *args) -> Future:
+        fut: Future = Future()
+        try:
+            fut.set_result(fn(*args))
+        except BaseException as exc:  # delivered to the caller by result()
+            fut.set_exception(exc)
+        return fut
+
+    def wait_any(self, futures):
+        return set(futures)
+
+    def close(self, wait: bool = True):
+        pass
+
+
+class PoolExecutor:
+    """A local process pool. On Linux the workers are forked, so kernels already compiled in this
+    process (and systems defined interactively) need no recompilation or pickling by reference."""
+
+    def __init__(self, workers: int):
+        method = "fork" if sys.platform.startswith("linux") else "spawn"
+        self.workers = workers
+        self.where = f"{workers} local processes"
+        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method))
+
+    def submit(self, fn, *args) -> Future:
+        return self._pool.submit(fn, *args)
+
+    def wait_any(self, futures):
+        return wait(futures, return_when=FIRST_COMPLETED).done
+
+    def close(self, wait: bool = True):
+        self._pool.shutdown(wait=wait, cancel_futures=True)
+
+
+class DaskExecutor:
+    """A ``dask.distributed`` cluster, given a ``Client`` or a scheduler address (``tcp://host:port``)."""
+
+    def __init__(self, scheduler, timeout: float = 10.0):
+        try:
+            import distributed
+        except ImportError:
+            raise InputError("scheduler given but dask.distributed is not installed; "
+                             "pip install 'nldyn[dask]'") from None  # fmt: skip
+        self._distributed = distributed
+        if isinstance(scheduler, distributed.Client):
+            self.client, self._own = scheduler, False
+        elif isinstance(scheduler, str):
+            try:
+                self.client = distributed.Client(scheduler, timeout=timeout)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise InputError(f"scheduler {scheduler!r} did not answer within {timeout:g} s ({exc}); "
+                                 "allowed: the address of a running dask scheduler, e.g. tcp://127.0.0.1:8786"
+                                 ) from None  # fmt: skip
+            self._own = True
+        else:
+            raise InputError(f"scheduler = {scheduler!r}; allowed: a dask.distributed Client or an address string")
+        self.workers = max(1, sum(self.client.nthreads().values()))
+        self.where = f"dask cluster at {self.client.scheduler.address} ({self.workers} worker threads)"
+
+    def submit(self, fn, *args):
+        return self.client.submit(fn, *args, pure=False)
+
+    def wait_any(self, futures):
+        return self._distributed.wait(list(futures), return_when="FIRST_COMPLETED").done
+
+    def close(self, wait: bool = True):
+        if self._own:
+            self.client.close()
+
+
+def resolve_workers(workers) -> int:
+    """``None`` -> all local cores; else an integer >= 1."""
+    if workers is None:
+        return os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError(f"workers = {workers!r}; allowed: None (all {os.cpu_count()} cores) or an integer >= 1")
+    return workers
+
+
+def make_executor(workers, scheduler):
+    if scheduler is not None:
+        return DaskExecutor(scheduler)
+    n = resolve_workers(workers)
+    return SerialExecutor() if n == 1 else PoolExecutor(n)

@@ -1,0 +1,179 @@
+"""What a sweep computes: the grid, the continuation chains through it, and the work for one point.
+
+A sweep is a list of *chains*. A chain is an ordered list of grid points; with continuation each point
+starts from the previous point's final state, so a chain runs point after point, while different chains
+(directions, initial conditions, rows of a 2-D map) are independent. Without continuation every point is
+a chain of one. The global point index (chain after chain) names each result row and checkpoint file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..analysis.classify import classify
+from ..errors import InputError
+from ..numerics import Numerics
+from ..system import ForcedSystem, ParamVector
+from .axes import Axis
+
+DIRECTIONS = ("up", "down", "both")
+SEEDINGS = ("continue", "fixed")
+
+
+@dataclass(frozen=True)
+class PointTask:
+    """One grid point of one chain. ``values`` maps the swept parameter names to their values here;
+    ``direction`` is "up", "down" or "fixed"; ``ic`` the index of the chain's initial condition."""
+
+    index: int
+    chain: int
+    position: int
+    values: tuple[tuple[str, float], ...]
+    direction: str
+    ic: int
+
+
+@dataclass(frozen=True)
+class PointOptions:
+    """What :func:`run_point` passes on to :func:`nldyn.classify`."""
+
+    transient: int | str = "auto"
+    periods: int | None = None
+    steps_per_period: int | None = None
+    coordinate: int = 0
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """Everything that determines a sweep's results (and therefore its checkpoint fingerprint)."""
+
+    system: ForcedSystem
+    base: ParamVector
+    axes: tuple[Axis, ...]
+    direction: str
+    seeding: str
+    initial_states: np.ndarray  # (n_ic, dim)
+    numerics: Numerics
+    options: PointOptions
+
+    def chains(self) -> list[list[PointTask]]:
+        """The chains in a fixed order: for each value of the second axis (2-D maps), each direction,
+        each initial condition. Continuation runs along the first axis."""
+        first = self.axes[0].values
+        outer = [()] if len(self.axes) == 1 else [((self.axes[1].name, v),) for v in self.axes[1].values]
+        name = self.axes[0].name
+        chains: list[list[tuple]] = []
+        if self.seeding == "fixed":
+            for fixed in outer:
+                for v in first:
+                    for ic in range(len(self.initial_states)):
+                        chains.append([(((name, v),) + fixed, "fixed", ic)])
+        else:
+            directions = ("up", "down") if self.direction == "both" else (self.direction,)
+            for fixed in outer:
+                for d in directions:
+                    order = first if d == "up" else first[::-1]
+                    for ic in range(len(self.initial_states)):
+                        chains.append([(((name, v),) + fixed, d, ic) for v in order])
+        tasks, index = [], 0
+        for c, chain in enumerate(chains):
+            row = []
+            for pos, (values, d, ic) in enumerate(chain):
+                row.append(PointTask(index, c, pos, values, d, ic))
+                index += 1
+            tasks.append(row)
+        return tasks
+
+    def fingerprint(self) -> dict:
+        """A JSON-able description of every input that changes a result (floats exactly, via repr)."""
+        return {
+            "system": self.system.name,
+            "system_description": self.system.description,
+            "params": {k: repr(float(v)) for k, v in self.base.items()},
+            "axes": [{"name": a.name, "values": [repr(v) for v in a.values]} for a in self.axes],
+            "direction": self.direction,
+            "seeding": self.seeding,
+            "initial_states": [[repr(float(x)) for x in u] for u in self.initial_states],
+            "numerics": {k: repr(v) for k, v in self.numerics.as_dict().items()},
+            "options": {k: repr(v) for k, v in vars(self.options).items()},
+        }
+
+    def digest(self) -> str:
+        text = json.dumps(self.fingerprint(), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def check_choice(name: str, value, allowed: tuple[str, ...]) -> str:
+    if value not in allowed:
+        raise InputError(f"{name} = {value!r}; allowed: {', '.join(map(repr, allowed))}")
+    return value
+
+
+def initial_states(system: ForcedSystem, initial_conditions, box, seed: int) -> np.ndarray:
+    """The chains' initial states, (n_ic, dim).
+
+    ``initial_conditions``: None (the system's initial state), an integer n >= 1 (the system's initial
+    state plus n - 1 states drawn uniformly from ``box`` = (low, high), each (dim,), with a generator
+    seeded by ``seed``), or an array (n, dim) of states.
+    """
+    u0 = np.asarray(system.initial_state, dtype=float)
+    if initial_conditions is None:
+        return u0[None, :].copy()
+    if isinstance(initial_conditions, (int, np.integer)) and not isinstance(initial_conditions, bool):
+        n = int(initial_conditions)
+        if n < 1:
+            raise InputError(f"initial_conditions = {n}; allowed: an integer >= 1 or an array (n, {system.dim})")
+        if box is None:
+            span = np.maximum(1.0, np.abs(u0))
+            low, high = u0 - span, u0 + span
+        else:
+            low, high = (np.broadcast_to(np.asarray(b, dtype=float), (system.dim,)) for b in box)
+            if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and np.all(low <= high)):
+                raise InputError(f"ic_box = {box!r}; allowed: (low, high), finite, low <= high, each of size "
+                                 f"{system.dim}")  # fmt: skip
+        rng = np.random.default_rng(seed)
+        drawn = rng.uniform(low, high, size=(n - 1, system.dim))
+        return np.vstack([u0[None, :], drawn])
+    try:
+        arr = np.array(initial_conditions, dtype=float, ndmin=2)
+    except (TypeError, ValueError):
+        raise InputError(f"initial_conditions = {initial_conditions!r}; allowed: None, an integer >= 1 or an "
+                         f"array (n, {system.dim})") from None  # fmt: skip
+    if arr.ndim != 2 or arr.shape[1] != system.dim or arr.shape[0] < 1 or not np.all(np.isfinite(arr)):
+        raise InputError(f"initial_conditions has shape {arr.shape}; allowed: finite values, shape (n, "
+                         f"{system.dim})")  # fmt: skip
+    return arr
+
+
+ROW_SCALARS = ("label", "period", "cycles", "lle", "lle_twin", "lle_error", "lle_per_period", "k01",
+               "section_spread", "closed_curve", "contact", "diverged_at")  # fmt: skip
+
+
+def run_point(system: ForcedSystem, params: ParamVector, u0: np.ndarray, options: PointOptions,
+              numerics: Numerics) -> dict:  # fmt: skip
+    """Classify one point. Returns a plain dict (cheap to pickle): ``row`` (scalars), ``sections``
+    (n_full, dim) full-period section points of the measuring window, ``extent`` (2, dim), ``final_state``
+    (dim,). Runs in worker processes: it must not touch the disk."""
+    c = classify(system, params, transient=options.transient, periods=options.periods, u0=u0,
+                 steps_per_period=options.steps_per_period, numerics=numerics)  # fmt: skip
+    row = {k: getattr(c, k) for k in ROW_SCALARS}
+    k = options.coordinate
+    row["amplitude"] = float(c.extent[1, k] - c.extent[0, k])
+    row["transient_periods"] = c.transient.periods
+    row["transient_outcome"] = c.transient.outcome
+    for name, value in c.region_fractions.items():
+        row[f"fraction_{name.replace(' ', '_')}"] = value
+    return {
+        "row": row,
+        "sections": np.ascontiguousarray(c.evidence.full_sections),
+        "extent": c.extent,
+        "final_state": c.final_state,
+    }
+
+
+def point_params(spec: SweepSpec, task: PointTask) -> ParamVector:
+    return spec.system.params(spec.base, **dict(task.values))
