@@ -47,7 +47,7 @@ def test_bad_input_one_line_exit_2(argv, fragment, capsys):
 
 
 def test_console_script_help():
-    done = subprocess.run([sys.executable, "-m", "nldyn.cli", "simulate", "--help"], capture_output=True, text=True)
+    done = subprocess.run([sys.executable, "-m", "nldyn", "simulate", "--help"], capture_output=True, text=True)
     assert done.returncode == 0 and "--periods" in done.stdout
 
 

@@ -16,7 +16,7 @@ from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..system import ForcedSystem, ParamVector
 from .axes import make_axis
 from .checkpoint import Checkpoint
-from .executors import PoolExecutor, make_executor
+from .executors import SerialExecutor, make_executor
 from .plan import DIRECTIONS, SEEDINGS, PointOptions, SweepSpec, check_choice, initial_states, point_params, run_point
 from .result import Sweep, build_sweep
 
@@ -40,6 +40,7 @@ def sweep(
     numerics: Numerics = DEFAULT_NUMERICS,
     workers: int | None = None,
     scheduler=None,
+    scheduler_timeout: float = 10.0,
     checkpoint=None,
     resume: bool = False,
     progress: bool = True,
@@ -56,7 +57,7 @@ def sweep(
     :func:`nldyn.classify`; ``coordinate`` is the state component whose range is the row's amplitude and
     whose section points the bifurcation diagram shows. ``workers``: None = all local cores, 1 = this
     process; ``scheduler``: a ``dask.distributed`` Client or scheduler address (then ``workers`` is
-    ignored). ``checkpoint``: a folder; every finished point is saved there at once, and ``resume=True``
+    ignored; an address that does not answer within ``scheduler_timeout`` seconds is an error). ``checkpoint``: a folder; every finished point is saved there at once, and ``resume=True``
     continues an interrupted sweep (same inputs required). Results are bit-identical whichever way they
     run. Diverging points are labelled "diverged", never raised.
     """
@@ -72,10 +73,10 @@ def sweep(
     done = store.load(len(tasks)) if store else {}
     _check_prefixes(chains, done, checkpoint)
     start = time.perf_counter()
-    executor = make_executor(workers, scheduler)
+    executor = make_executor(workers, scheduler, scheduler_timeout)
     try:
-        if isinstance(executor, PoolExecutor) and len(done) < len(tasks):
-            _compile(spec, tasks[0])  # once here; forked workers inherit the compiled kernels
+        if not isinstance(executor, SerialExecutor) and len(done) < len(tasks):
+            _compile(spec, tasks[0])  # once here: forked workers inherit it, local Dask workers load it from disk
         results = _run(spec, chains, done, executor, store, progress)
     except BaseException:  # Ctrl-C included: finished points are already in the checkpoint
         executor.close(wait=False)

@@ -59,6 +59,8 @@ class DaskExecutor:
     """A ``dask.distributed`` cluster, given a ``Client`` or a scheduler address (``tcp://host:port``)."""
 
     def __init__(self, scheduler, timeout: float = 10.0):
+        if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not timeout > 0:
+            raise InputError(f"scheduler_timeout = {timeout!r}; allowed: a number of seconds > 0")
         try:
             import distributed
         except ImportError:
@@ -100,8 +102,8 @@ def resolve_workers(workers) -> int:
     return workers
 
 
-def make_executor(workers, scheduler):
+def make_executor(workers, scheduler, timeout: float = 10.0):
     if scheduler is not None:
-        return DaskExecutor(scheduler)
+        return DaskExecutor(scheduler, timeout)
     n = resolve_workers(workers)
     return SerialExecutor() if n == 1 else PoolExecutor(n)

@@ -161,6 +161,7 @@ def run_point(system: ForcedSystem, params: ParamVector, u0: np.ndarray, options
     c = classify(system, params, transient=options.transient, periods=options.periods, u0=u0,
                  steps_per_period=options.steps_per_period, numerics=numerics)  # fmt: skip
     row = {k: getattr(c, k) for k in ROW_SCALARS}
+    row["diverged_at"] = float("nan") if c.diverged_at is None else c.diverged_at
     k = options.coordinate
     row["amplitude"] = float(c.extent[1, k] - c.extent[0, k])
     row["transient_periods"] = c.transient.periods
