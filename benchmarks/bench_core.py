@@ -1,4 +1,4 @@
-"""Benchmark of the RK4 core; rewrites docs/performance.md.
+"""Benchmark of the RK4 core; rewrites its section of docs/performance.md.
 
     python benchmarks/bench_core.py [--steps 2000000] [--repeat 5] [--no-write]
 
@@ -35,6 +35,8 @@ from nldyn.models.curve_face_gear import excite as gear_excite
 from nldyn.models.duffing import rhs as duffing_rhs
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from _docs import write_section  # noqa: E402
 
 
 # --- plain hand-written loops: the same right-hand sides, no nldyn machinery -------------------------
@@ -213,17 +215,17 @@ def main():
     )  # fmt: skip
     print(report)
     if not args.no_write:
-        (ROOT / "docs" / "performance.md").write_text(report)
+        write_section(ROOT / "docs" / "performance.md", "core", report)
         (ROOT / "benchmarks" / "last_core.json").write_text(json.dumps(
             {"costs": costs, "cold_s": cold, "warm_s": warm,
              "orders": {str(k): v[0] for k, v in orders.items()}}, indent=2))  # fmt: skip
 
 
-TEMPLATE = """# Performance
+TEMPLATE = """## RK4 core
 
 Written by `python benchmarks/bench_core.py` on {date} ({machine}). Best of {repeat} runs of {steps} steps.
 
-## Cost of one RK4 step
+### Cost of one RK4 step
 
 The same algorithm (classical RK4, fixed step, gear excitation from the same table or evaluated directly)
 in nldyn's kernel and in a plain numba loop written by hand for that one right-hand side. nldyn's step also
@@ -243,7 +245,7 @@ What made the kernel fast (from 500 ns/step in its first version; see `nldyn/_ke
   about 70 ns per step even when never taken);
 - counters instead of integer modulo for sampling and table rows.
 
-## Start-up
+### Start-up
 
 A new Python process that imports nldyn and integrates 2 excitation periods of the gear model:
 
@@ -252,7 +254,7 @@ A new Python process that imports nldyn and integrates 2 excitation periods of t
 | cold (empty numba and nldyn caches: everything compiles) | {cold:.1f} |
 | warm (second process, kernels from the on-disk cache) | {warm:.2f} |
 
-## Order of accuracy at the backlash kink
+### Order of accuracy at the backlash kink
 
 Spur-gear backlash oscillator (Omega = 1.3, zeta = 0.05, alpha = 0.2, b = 1, F = 0.1, e = 0.3), error of
 the state after 6 periods against 2^17 split steps, for {ns} steps; order = slope of log error.

@@ -1,0 +1,19 @@
+"""Benchmarks share docs/performance.md: each script rewrites only its own section."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+ORDER = ("core", "sweep")
+
+
+def write_section(path: Path, key: str, text: str, title: str = "# Performance") -> None:
+    """Replace the section ``key`` (between ``<!-- begin key -->`` and ``<!-- end key -->``) of the
+    markdown file at ``path``, keeping the other sections, in the order of ``ORDER``."""
+    old = path.read_text() if path.exists() else ""
+    sections = dict(re.findall(r"<!-- begin (\w+) -->\n(.*?)<!-- end \1 -->", old, flags=re.S))
+    sections[key] = text.rstrip() + "\n"
+    keys = [k for k in ORDER if k in sections] + sorted(k for k in sections if k not in ORDER)
+    body = "\n".join(f"<!-- begin {k} -->\n{sections[k]}<!-- end {k} -->\n" for k in keys)
+    path.write_text(f"{title}\n\n{body}")

@@ -1,0 +1,129 @@
+"""Benchmark of sweeps; rewrites the "sweep" section of docs/performance.md.
+
+    python benchmarks/bench_sweep.py [--points 400] [--subset 10] [--scipy-span 0.05] [--no-write]
+
+- A --points log-spaced Omega sweep of the curve-face gear model on [0.01, 5] with classification
+  (default numerics, automatic transient, exponents by tangent and twin), independent points (fixed
+  initial condition), on 1 core and on every core: wall time, points per second, speed-up, and whether
+  the two frames are bit-identical.
+- The same work for --subset of those points (every k-th) with nldyn and with a scipy ``solve_ivp``
+  (RK45, rtol 1e-6, atol 1e-9) loop integrating the state and one tangent vector over the same time span
+  that nldyn integrated at each point. solve_ivp is timed over the first --scipy-span fraction of each
+  span and scaled linearly (its cost is proportional to the span; the full spans would take hours).
+Run time on 2 cores: about 10 minutes with the defaults.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+import nldyn
+from nldyn.integrator import plan_steps
+from nldyn.models import curve_face_gear
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from _docs import write_section  # noqa: E402
+
+
+def timed_sweep(system, values, workers):
+    t = time.perf_counter()
+    sw = nldyn.sweep(system, "Omega", values, seeding="fixed", workers=workers, progress=False)
+    return sw, time.perf_counter() - t
+
+
+def scipy_point(system, omega, span_time, fraction):
+    """Seconds solve_ivp needs for state + tangent over ``fraction`` of ``span_time``, scaled to all of it."""
+    p = system.params(Omega=omega)
+    k = p.kernel
+    e = np.empty(system.excitation.size)
+    du, J = np.empty(system.dim), np.empty((system.dim, system.dim))
+    excite, rhs, jac = system.excitation.function, system.rhs, system.jac
+
+    def f(t, y):
+        excite(t, k, e)
+        rhs(t, y[:2], k, e, du)
+        jac(t, y[:2], k, e, J)
+        return np.concatenate([du, J @ y[2:]])
+
+    y0 = np.concatenate([np.asarray(system.initial_state, float), [1.0, 0.0]])
+    span = span_time * fraction
+    t = time.perf_counter()
+    sol = solve_ivp(f, (0.0, span), y0, method="RK45", rtol=1e-6, atol=1e-9)
+    return (time.perf_counter() - t) / fraction, sol.nfev
+
+
+def span_of(system, row, numerics):
+    """Time nldyn integrated at a point: transient + window (+ one response period if periodic)."""
+    plan = plan_steps(system, system.params(Omega=row["Omega"]), None, numerics)
+    periods = row["transient_periods"] + numerics.measure_periods + (row["period"] if row["period"] > 0 else 0)
+    return periods * plan.period
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--points", type=int, default=400)
+    ap.add_argument("--subset", type=int, default=10)
+    ap.add_argument("--scipy-span", type=float, default=0.05)
+    ap.add_argument("--no-write", action="store_true")
+    args = ap.parse_args()
+    gear = curve_face_gear()
+    values = np.geomspace(0.01, 5.0, args.points)
+    nldyn.classify(gear, {"Omega": 1.0}, periods=2)  # compile / load the kernels outside the timings
+    cores = os.cpu_count() or 1
+    one, t1 = timed_sweep(gear, values, 1)
+    many, tn = timed_sweep(gear, values, cores)
+    df1, dfn = one.to_frame(), many.to_frame()
+    identical = df1.equals(dfn)
+    counts = ", ".join(f"{lab} {n}" for lab, n in df1["label"].value_counts().items())
+    pick = values[:: max(1, args.points // args.subset)][: args.subset]
+    sub, t_sub = timed_sweep(gear, pick, 1)
+    sub_df = sub.to_frame().fillna({"period": 0})
+    scipy_s, nfev = 0.0, 0
+    for _, row in sub_df.iterrows():
+        s, n = scipy_point(gear, row["Omega"], span_of(gear, row, nldyn.DEFAULT_NUMERICS), args.scipy_span)
+        scipy_s += s
+        nfev += n
+    machine = (f"{platform.machine()}, {cores} cores, Python {platform.python_version()}, numba "
+               f"{__import__('numba').__version__}")  # fmt: skip
+    text = f"""## Sweeps
+
+Written by `python benchmarks/bench_sweep.py` on {time.strftime('%Y-%m-%d')} ({machine}).
+
+A {args.points}-point log-spaced Omega sweep of the curve-face gear model (`curve-face-gear`, defaults) on
+[0.01, 5], every point classified at default numerics (automatic transient, {nldyn.DEFAULT_NUMERICS.measure_periods}-period
+window with tangent and twin exponents), independent points (`seeding="fixed"`). Labels: {counts}.
+
+| run | wall time (s) | points/s | speed-up |
+| --- | ---: | ---: | ---: |
+| 1 core | {t1:.1f} | {args.points / t1:.1f} | 1.00 |
+| {cores} cores (process pool) | {tn:.1f} | {args.points / tn:.1f} | {t1 / tn:.2f} |
+
+The two frames are {'bit-identical' if identical else 'NOT identical'}. Target (issue 4): speed-up >= 1.8 on 2
+cores; issue 6 asks for the whole sweep in under 20 s on 2 cores.
+
+Continuation (`seeding="continue"`) runs each direction as one chain: a 1-D sweep in one direction uses one
+core, `direction="both"` two.
+
+Same work on {len(pick)} of the points (every {max(1, args.points // args.subset)}th), state and one tangent vector:
+
+| integrator | seconds | ratio |
+| --- | ---: | ---: |
+| nldyn (classification, 1 core) | {t_sub:.2f} | 1 |
+| scipy `solve_ivp` RK45 loop (rtol 1e-6, atol 1e-9; {nfev} RHS calls over {args.scipy_span:.0%} of the spans, scaled) | {scipy_s:.1f} | {scipy_s / t_sub:.0f} |
+"""
+    print(text)
+    if not args.no_write:
+        write_section(ROOT / "docs" / "performance.md", "sweep", text)
+
+
+if __name__ == "__main__":
+    main()
