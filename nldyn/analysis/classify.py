@@ -14,20 +14,24 @@ Order of decisions (docs/numerics.md, "How a label is decided"):
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
+from ..errors import InputError
 from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..simulate import region_fractions
 from ..system import ForcedSystem, ParamVector
 from .chaos01 import zero_one_test
 from .engine import Run, Transient
 from .lyapunov import Exponent, exponent_from_logs
-from .periodicity import cycles_per_period, detect_period, dominant_frequencies, extent_scale, section_spread
+from .periodicity import (cycles_per_period, detect_period, distinct_loops, dominant_frequencies, extent_scale,
+                          section_spread)
 from .quasiperiodic import closed_curve_ratio
+from .verify import Verification, verification
 
 _WORDS = {1: "single", 2: "two", 3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight", 9: "nine",
           10: "ten", 11: "eleven", 12: "twelve"}  # fmt: skip
@@ -53,7 +57,8 @@ class Evidence:
 class Classification:
     """A response's label and why. ``lle`` (tangent method) and ``lle_twin`` per unit time, ``lle_error``
     their standard error, ``lle_per_period`` per full excitation period; ``period`` in full excitation
-    periods (None if not periodic); ``cycles`` loops per response period; ``k01`` the 0-1 test's K;
+    periods (None if not periodic); ``cycles`` prominent maxima of u per response period; ``loops`` how
+    many of those loops of the phase portrait differ visibly (1 when they lie on top of each other); ``k01`` the 0-1 test's K;
     ``section_spread`` how far the full-period section is from repeating (fraction of the attractor size,
     minimised over p <= max_period; 0 for an exact repeat); ``amplitude`` max - min of u over the window;
     ``extent`` (2, dim) the minimum and maximum of every state component over the window (NaN if
@@ -65,6 +70,7 @@ class Classification:
     label: str
     period: int | None
     cycles: int | None
+    loops: int | None
     lle: float
     lle_twin: float
     lle_error: float
@@ -82,12 +88,15 @@ class Classification:
     thresholds: Mapping[str, float]
     final_state: np.ndarray
     diverged_at: float | None
+    steps_per_period: int
     evidence: Evidence = field(repr=False)
+    verification: Verification | None = None
 
     def __str__(self) -> str:
         lines = [
             f"{self.system}: {self.label}  ({self.wording})",
-            f"  period {self.period} excitation periods, cycles {self.cycles}, amplitude {self.amplitude:.6g}",
+            f"  period {self.period} excitation periods, cycles {self.cycles} ({self.loops} distinct loops), "
+            f"amplitude {self.amplitude:.6g}",
             f"  largest exponent {self.lle:.6g} +- {self.lle_error:.2g} per unit time (twin {self.lle_twin:.6g}),"
             f" {self.lle_per_period:.6g} per period",
             f"  0-1 test K = {self.k01:.3f}, section spread {self.section_spread:.3g}, "
@@ -98,15 +107,20 @@ class Classification:
             fr = ", ".join(f"{k} {v:.3f}" for k, v in self.region_fractions.items())
             lines.append(f"  contact: {self.contact} ({fr})")
         lines.append("  decided by: " + "; ".join(self.reasons))
+        if self.verification is not None:
+            lines.append(f"  convergence: {self.verification}")
         lines.append("  thresholds: " + ", ".join(f"{k}={v}" for k, v in self.thresholds.items()))
         return "\n".join(lines)
 
     def to_frame(self) -> pd.DataFrame:
         """One row: the scalar results and the parameters."""
-        row = {k: getattr(self, k) for k in ("label", "period", "cycles", "lle", "lle_twin", "lle_error",
+        row = {k: getattr(self, k) for k in ("label", "period", "cycles", "loops", "lle", "lle_twin", "lle_error",
                                              "lle_per_period", "k01", "section_spread", "closed_curve",
                                              "amplitude", "contact", "wording")}  # fmt: skip
         row.update(transient_periods=self.transient.periods, transient_outcome=self.transient.outcome)
+        if self.verification is not None:
+            v = self.verification
+            row.update(label_half_step=v.half_step, label_double_transient=v.double_transient, stable=v.stable)
         row.update({f"fraction_{k.replace(' ', '_')}": v for k, v in self.region_fractions.items()})
         row.update(dict(self.params))
         return pd.DataFrame([row])
@@ -129,13 +143,27 @@ def classify(
     u0=None,
     steps_per_period: int | None = None,
     numerics: Numerics = DEFAULT_NUMERICS,
+    verify: bool = False,
 ) -> Classification:
     """Classify the response of a forced system at one parameter point (see the module docstring).
 
     One integration pass after the transient carries the trajectory, the base-section samples, a tangent
     vector (if the system has a Jacobian) and a twin trajectory; a periodic response is then followed for
     one more response period, recorded densely, to count its cycles. Never raises for a diverging run.
+
+    ``verify=True`` classifies the point twice more, with half the step and with twice the transient
+    (fixed), and attaches a :class:`~nldyn.analysis.verify.Verification` (``.verification.stable``).
     """
+    if not isinstance(verify, bool):
+        raise InputError(f"verify = {verify!r}; allowed: True or False")
+    if verify:
+        base = classify(system, params, transient=transient, periods=periods, u0=u0,
+                        steps_per_period=steps_per_period, numerics=numerics)  # fmt: skip
+        half = classify(system, params, transient=transient, periods=periods, u0=u0,
+                        steps_per_period=2 * base.steps_per_period, numerics=numerics)  # fmt: skip
+        longer = classify(system, params, transient=max(1, 2 * base.transient.periods), periods=periods, u0=u0,
+                          steps_per_period=steps_per_period, numerics=numerics)  # fmt: skip
+        return dataclasses.replace(base, verification=verification(base, half, longer))
     run = Run(system, params, u0, steps_per_period, numerics)
     tr = run.settle(transient)
     win = run.measure(periods, tangents=1, twin=True) if run.status == "ok" else None
@@ -158,7 +186,7 @@ def classify(
     k01 = zero_one_test(phi, num.k01_frequencies, num.seed)
     ratio = closed_curve_ratio(full)
     reasons: list[str] = []
-    cycles = None
+    cycles = loops = None
     wave_t, wave = np.empty(0), np.empty((0, system.dim))
     if p:
         reasons.append(f"full-period section repeats with period {p} (within {num.period_tol:g} of size {scale:.4g})")
@@ -166,6 +194,7 @@ def classify(
         wave = np.vstack([win.final_state[None, :], chunk.records[:-1]])
         wave_t = run.integ.time(np.concatenate([[chunk.record_steps[0] - 1], chunk.record_steps[:-1]]))
         cycles = cycles_per_period(wave[:, 0], num.prominence)
+        loops = distinct_loops(wave[:, 0], num.prominence)
         if lam > zero_band:
             label = "unresolved"
             reasons.append(f"but the largest exponent {lam:.3g} > {zero_band:.3g} is positive")
@@ -189,12 +218,12 @@ def classify(
     evidence = Evidence(full, win.sections, tangent, twin, wave_t, wave,
                         dominant_frequencies(wave[:, 0], run.plan.h) if wave.size else [])  # fmt: skip
     return Classification(
-        system=system.name, params=run.params, label=label, period=p, cycles=cycles,
+        system=system.name, params=run.params, label=label, period=p, cycles=cycles, loops=loops,
         lle=tangent.value if tangent else np.nan, lle_twin=twin.value, lle_error=err,
         lle_per_period=lam * T, k01=k01, section_spread=spread, closed_curve=ratio,
         amplitude=float(win.extent[1, 0] - win.extent[0, 0]), extent=win.extent.copy(), transient=tr, contact=describe(fractions) if describe else None,
         region_fractions=fractions, wording=wording(label), reasons=tuple(reasons), thresholds=thresholds,
-        final_state=run.cursor.u.copy(), diverged_at=None, evidence=evidence,
+        final_state=run.cursor.u.copy(), diverged_at=None, steps_per_period=run.N, evidence=evidence,
     )  # fmt: skip
 
 
@@ -203,9 +232,10 @@ def _diverged(system: ForcedSystem, run: Run, tr: Transient, thresholds) -> Clas
     empty = np.empty((0, system.dim))
     evidence = Evidence(empty, empty, None, None, np.empty(0), empty, [])
     return Classification(
-        system=system.name, params=run.params, label="diverged", period=None, cycles=None, lle=nan,
+        system=system.name, params=run.params, label="diverged", period=None, cycles=None, loops=None, lle=nan,
         lle_twin=nan, lle_error=nan, lle_per_period=nan, k01=nan, section_spread=nan, closed_curve=nan,
         amplitude=nan, extent=np.full((2, system.dim), nan), transient=tr, contact=None, region_fractions={}, wording="diverged",
         reasons=(f"state left |u| <= {run.numerics.runaway_bound:g} or became non-finite at t = {run.diverged_at:.6g}",),
-        thresholds=thresholds, final_state=run.cursor.u.copy(), diverged_at=run.diverged_at, evidence=evidence,
+        thresholds=thresholds, final_state=run.cursor.u.copy(), diverged_at=run.diverged_at, steps_per_period=run.N,
+        evidence=evidence,
     )  # fmt: skip

@@ -54,6 +54,31 @@ def section_spread(points: np.ndarray, max_period: int, scale: float) -> float:
     return min((period_mismatch(points, p, scale) for p in range(1, min(max_period, n - 1) + 1)), default=np.inf)
 
 
+def _prominent_maxima(waveform: np.ndarray, prominence: float) -> np.ndarray:
+    """Values of the prominent maxima of one response period (periodic; see cycles_per_period)."""
+    w = np.asarray(waveform, dtype=float)
+    rng = float(np.ptp(w)) if w.size else 0.0
+    if w.size < 3 or rng == 0.0:
+        return w[:1]
+    shift = int(np.argmin(w))  # start at the global minimum, so no peak straddles the seam
+    w = np.concatenate([np.roll(w, -shift), [w[shift]]])
+    peaks, _ = find_peaks(w, prominence=prominence * rng)
+    return w[peaks] if peaks.size else np.array([w.max()])
+
+
+def distinct_loops(waveform: np.ndarray, prominence: float) -> int:
+    """Number of visibly different loops of a periodic response's phase portrait: the prominent maxima
+    grouped by height, a new group starting where consecutive sorted heights differ by more than
+    ``prominence`` times the waveform's range. Nine equal mesh-frequency peaks per period give 1 (the
+    loops lie on top of each other, like a simple harmonic); nine peaks riding on a slower wave give 9."""
+    w = np.asarray(waveform, dtype=float)
+    heights = np.sort(_prominent_maxima(w, prominence))
+    rng = float(np.ptp(w)) if w.size else 0.0
+    if heights.size <= 1 or rng == 0.0:
+        return 1
+    return int(1 + np.count_nonzero(np.diff(heights) > prominence * rng))
+
+
 def cycles_per_period(waveform: np.ndarray, prominence: float) -> int:
     """Number of prominent maxima of one response period of a periodic signal (its loops).
 
@@ -61,14 +86,7 @@ def cycles_per_period(waveform: np.ndarray, prominence: float) -> int:
     the end point is excluded). The signal is treated as periodic, so a maximum at the seam counts once.
     A maximum counts if its prominence exceeds ``prominence`` times the waveform's range.
     """
-    w = np.asarray(waveform, dtype=float)
-    rng = float(np.ptp(w)) if w.size else 0.0
-    if w.size < 3 or rng == 0.0:
-        return 1
-    shift = int(np.argmin(w))  # start at the global minimum, so no peak straddles the seam
-    w = np.concatenate([np.roll(w, -shift), [w[shift]]])
-    peaks, _ = find_peaks(w, prominence=prominence * rng)
-    return max(1, len(peaks))
+    return max(1, _prominent_maxima(waveform, prominence).size)
 
 
 def dominant_frequencies(signal: np.ndarray, dt: float, count: int = 3) -> list[tuple[float, float]]:

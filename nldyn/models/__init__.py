@@ -17,11 +17,17 @@ REGISTRY = {
 
 
 def get(name: str):
-    """The shipped system called ``name`` (one of REGISTRY's keys)."""
-    try:
-        return REGISTRY[name]()
-    except KeyError:
-        raise InputError(f"unknown model {name!r}; allowed: {', '.join(REGISTRY)}") from None
+    """The shipped system called ``name`` (one of REGISTRY's keys), optionally ``name:preset``
+    (e.g. ``curve-face-gear:paper``) for models with presets."""
+    base, _, preset = str(name).partition(":")
+    if base not in REGISTRY:
+        raise InputError(f"unknown model {name!r}; allowed: {', '.join(REGISTRY)} (curve-face-gear:paper for "
+                         "the calibrated preset)")  # fmt: skip
+    if not preset:
+        return REGISTRY[base]()
+    if base != "curve-face-gear":
+        raise InputError(f"model {base!r} has no presets; allowed: {base}")
+    return REGISTRY[base](preset=preset)
 
 
 __all__ = ["curve_face_gear", "duffing", "get", "linear_oscillator", "lorenz", "spur_gear", "REGISTRY"]

@@ -14,11 +14,13 @@ provenance; the reading switches of MODEL.md are parameters with a finite set of
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 from numba import njit
 
+from ..errors import InputError
 from ..system import Excitation, ForcedSystem, Parameter, ParamVector, Switches
 from . import _backlash
 from . import curve_face_equations as eq
@@ -174,6 +176,20 @@ def derived(params: ParamVector) -> dict[str, float]:
     return out
 
 
+PRESETS: dict[str, dict[str, float]] = {
+    "model-md": {},
+    "paper": {"I2": 0.083, "inertia_sign": -1.0, "k": 0.05},
+}
+"""Parameter defaults per preset (only the values that differ from PARAMETERS)."""
+PRESET_NOTES = {
+    "model-md": "Table 1 with MODEL.md's suggested values for what the paper does not state.",
+    "paper": ("Best of 18 readings in the calibration study (studies/calibration.py, 24 log-spaced Omega values on "
+              "[0.01, 5], 2026-12-12): I2 = 0.083 kg m^2 (a radius of gyration of 70 mm instead of 223 mm), the "
+              "kinematic sign of the inertial torque, k = 0.05, coupled input speed. It agrees with the paper on "
+              "only 4 of the 24 values (16.7 %); no reading reproduces the paper's chaotic range."),
+}
+
+
 def _period(p: ParamVector) -> float:
     return p.kernel[SECTIONS] * 2.0 * math.pi / p["Omega"]
 
@@ -194,15 +210,25 @@ def _decay_time(p: ParamVector) -> float:
     return 1.0 / max(p["zeta"], 1e-300)
 
 
-def curve_face_gear() -> ForcedSystem:
+def curve_face_gear(preset: str = "model-md") -> ForcedSystem:
     """The orthogonal curve-face gear drive (state: u [um], u' [um per unit tau]); the swept
-    parameter is ``Omega``. One full excitation period is ``sections`` mesh periods (9 for Table 1)."""
+    parameter is ``Omega``. One full excitation period is ``sections`` mesh periods (9 for Table 1).
+
+    ``preset``: ``"model-md"`` (Table 1 and the suggested assumptions of MODEL.md) or ``"paper"`` (the
+    reading that reproduces the paper's regime table best, see ``PRESETS`` and docs/reproduction.md).
+    A preset only changes parameter defaults; every value stays overridable.
+    """
+    if preset not in PRESETS:
+        raise InputError(f"preset = {preset!r}; allowed: {', '.join(map(repr, PRESETS))}")
+    changes = PRESETS[preset]
+    params = [dataclasses.replace(p, default=changes[p.name], provenance=f"preset {preset!r} (calibrated)")
+              if p.name in changes else p for p in PARAMETERS]  # fmt: skip
     return ForcedSystem(
         name="curve-face-gear",
         rhs=_backlash.rhs,
         jac=_backlash.jac,
         dim=2,
-        defaults={p.name: p for p in PARAMETERS},
+        defaults={p.name: p for p in params},
         period=_period,
         excitation=Excitation(excite, 2, ("kappa", "force")),
         switches=Switches(_backlash.switch, 2, _backlash.REGION_NAMES, _backlash.contact_state),
@@ -213,5 +239,6 @@ def curve_face_gear() -> ForcedSystem:
         state_names=("u", "v"),
         state_units=("um", "um per unit tau"),
         time_scale=_time_scale,
-        description="Lin, Liu & Gu (2014) orthogonal curve-face gear drive, eq. (18)",
+        description="Lin, Liu & Gu (2014) orthogonal curve-face gear drive, eq. (18)"
+        + ("" if preset == "model-md" else f", preset {preset!r}"),
     )

@@ -37,6 +37,7 @@ def sweep(
     periods: int | None = None,
     steps_per_period: int | None = None,
     coordinate: int = 0,
+    verify: bool = False,
     numerics: Numerics = DEFAULT_NUMERICS,
     workers: int | None = None,
     scheduler=None,
@@ -55,14 +56,15 @@ def sweep(
     ``numerics.seed``) or an array (n, dim); each gives its own chains, and coexisting attractors are
     reported. ``transient``, ``periods``, ``steps_per_period`` and ``numerics`` are passed to
     :func:`nldyn.classify`; ``coordinate`` is the state component whose range is the row's amplitude and
-    whose section points the bifurcation diagram shows. ``workers``: None = all local cores, 1 = this
+    whose section points the bifurcation diagram shows; ``verify=True`` re-classifies every point with half
+    the step and twice the transient (columns ``label_half_step``, ``label_double_transient``, ``stable``). ``workers``: None = all local cores, 1 = this
     process; ``scheduler``: a ``dask.distributed`` Client or scheduler address (then ``workers`` is
     ignored; an address that does not answer within ``scheduler_timeout`` seconds is an error). ``checkpoint``: a folder; every finished point is saved there at once, and ``resume=True``
     continues an interrupted sweep (same inputs required). Results are bit-identical whichever way they
     run. Diverging points are labelled "diverged", never raised.
     """
     spec = _spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
-                 transient, periods, steps_per_period, coordinate, numerics)  # fmt: skip
+                 transient, periods, steps_per_period, coordinate, verify, numerics)  # fmt: skip
     chains = spec.chains()
     tasks = [t for chain in chains for t in chain]
     if not isinstance(resume, bool):
@@ -74,6 +76,8 @@ def sweep(
     _check_prefixes(chains, done, checkpoint)
     start = time.perf_counter()
     executor = make_executor(workers, scheduler, scheduler_timeout)
+    if not isinstance(executor, SerialExecutor):
+        _check_picklable(system, executor)
     try:
         if not isinstance(executor, SerialExecutor) and len(done) < len(tasks):
             _compile(spec, tasks[0])  # once here: forked workers inherit it, local Dask workers load it from disk
@@ -89,7 +93,7 @@ def sweep(
 
 
 def _spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
-          transient, periods, steps_per_period, coordinate, numerics) -> SweepSpec:  # fmt: skip
+          transient, periods, steps_per_period, coordinate, verify, numerics) -> SweepSpec:  # fmt: skip
     if not isinstance(system, ForcedSystem):
         raise InputError(f"system must be a ForcedSystem, got {type(system).__name__}")
     if system.autonomous:
@@ -111,13 +115,26 @@ def _spec(system, param, values, param2, values2, params, direction, seeding, in
     if isinstance(coordinate, bool) or not isinstance(coordinate, (int, np.integer)) or not 0 <= coordinate < system.dim:
         raise InputError(f"coordinate = {coordinate!r}; allowed: an integer in [0, {system.dim - 1}] "
                          f"({', '.join(system.state_names)})")  # fmt: skip
+    if not isinstance(verify, bool):
+        raise InputError(f"verify = {verify!r}; allowed: True or False")
     base = system.coerce(params)
     for a in axes:  # every grid corner is valid with the base parameters (derived quantities included)
         for v in (a.values[0], a.values[-1]):
             system.params(base, **{a.name: v})
     return SweepSpec(system, base, tuple(axes), direction, seeding,
                      initial_states(system, initial_conditions, ic_box, numerics.seed), numerics,
-                     PointOptions(transient, periods, steps_per_period, int(coordinate)))  # fmt: skip
+                     PointOptions(transient, periods, steps_per_period, int(coordinate), verify))  # fmt: skip
+
+
+def _check_picklable(system: ForcedSystem, executor) -> None:
+    import pickle
+
+    try:
+        pickle.dumps(system)
+    except Exception as exc:  # noqa: BLE001 - any pickling failure has the same remedy
+        executor.close(wait=False)
+        raise InputError(f"system {system.name!r} cannot be sent to worker processes ({exc}); define its "
+                         "functions at module level (no lambdas or closures) or run with workers=1") from None  # fmt: skip
 
 
 def _check_prefixes(chains, done: dict, folder) -> None:

@@ -45,6 +45,7 @@ class PointOptions:
     periods: int | None = None
     steps_per_period: int | None = None
     coordinate: int = 0
+    verify: bool = False
 
 
 @dataclass(frozen=True)
@@ -149,7 +150,7 @@ def initial_states(system: ForcedSystem, initial_conditions, box, seed: int) -> 
     return arr
 
 
-ROW_SCALARS = ("label", "period", "cycles", "lle", "lle_twin", "lle_error", "lle_per_period", "k01",
+ROW_SCALARS = ("label", "period", "cycles", "loops", "lle", "lle_twin", "lle_error", "lle_per_period", "k01",
                "section_spread", "closed_curve", "contact", "diverged_at")  # fmt: skip
 
 
@@ -159,8 +160,11 @@ def run_point(system: ForcedSystem, params: ParamVector, u0: np.ndarray, options
     (n_full, dim) full-period section points of the measuring window, ``extent`` (2, dim), ``final_state``
     (dim,). Runs in worker processes: it must not touch the disk."""
     c = classify(system, params, transient=options.transient, periods=options.periods, u0=u0,
-                 steps_per_period=options.steps_per_period, numerics=numerics)  # fmt: skip
+                 steps_per_period=options.steps_per_period, numerics=numerics, verify=options.verify)  # fmt: skip
     row = {k: getattr(c, k) for k in ROW_SCALARS}
+    if c.verification is not None:
+        v = c.verification
+        row.update(label_half_step=v.half_step, label_double_transient=v.double_transient, stable=v.stable)
     row["diverged_at"] = float("nan") if c.diverged_at is None else c.diverged_at
     k = options.coordinate
     row["amplitude"] = float(c.extent[1, k] - c.extent[0, k])

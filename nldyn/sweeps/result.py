@@ -62,7 +62,7 @@ class Sweep:
             rec.update({f"final_{s}": float(x) for s, x in zip(self.state_names, pt["final_state"])})
             records.append(rec)
         df = pd.DataFrame.from_records(records)
-        df = df.astype({"period": "Int64", "cycles": "Int64"})  # None where not periodic
+        df = df.astype({"period": "Int64", "cycles": "Int64", "loops": "Int64"})  # None where not periodic
         keys = list(reversed(self.names)) + ["direction", "ic"]
         return df.sort_values(keys, kind="stable").reset_index(drop=True)
 

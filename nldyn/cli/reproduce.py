@@ -1,0 +1,29 @@
+"""``nldyn reproduce``: the seed paper's reproduction and its regime report."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("reproduce", help="reproduce Lin, Liu & Gu (2014): report.html, report.md, CSVs, figures")
+    p.add_argument("--quick", action="store_true", help="small grids (about a minute); default about 5 minutes")
+    p.add_argument("--out", default="nldyn-out/reproduce", help="output folder (default nldyn-out/reproduce)")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..reproduce.run import reproduce
+
+    start = time.perf_counter()
+    tables = reproduce(Path(args.out), quick=args.quick, workers=args.workers, progress=not args.quiet)
+    if not args.quiet:
+        regimes = tables["regime_table"]
+        print(f"nldyn reproduce: {time.perf_counter() - start:.0f} s -> {Path(args.out) / 'report.html'}")
+        for r in regimes.itertuples():
+            print(f"  Omega {r[1]:g}-{r[2]:g}: paper {r.paper!r}; nldyn {r[5]} (agreement {r.agreement:.0%})")
+    return 0

@@ -1,0 +1,125 @@
+"""``nldyn reproduce``: the whole reproduction of Lin, Liu & Gu (2014) in one folder.
+
+Steps (``nldyn/reproduce/steps.py``; each writes its CSVs, figures go to ``figures/``):
+1. the Omega sweep of the ``paper`` preset on [0.01, 5], up and down, against the paper's table;
+2. the counterparts of Figs. 4-7 (classification verified by step halving and transient doubling);
+3. Fig. 8: the backlash study at Omega = 0.8;
+4. the regime map Omega x backlash;
+5. the calibration of the unstated quantities (scores of every reading);
+6. report.md and report.html (the same content; the HTML has the figures embedded).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .._version import __version__
+from ..models import curve_face_gear
+from ..models.curve_face_gear import PRESET_NOTES, PRESETS
+from . import steps
+from .paper import RULE
+from .report import Report
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Sizes of the reproduction (``QUICK`` for tests and a first look, ``FULL`` by default)."""
+
+    omega_points: int
+    calibration_points: int
+    map_omegas: int
+    map_backlash: tuple[float, ...]
+    backlash: tuple[float, ...]
+    quick: bool
+
+
+FULL = Settings(omega_points=120, calibration_points=24, map_omegas=24, map_backlash=(10, 20, 40, 60, 100, 150),
+                backlash=(10, 20, 40, 60, 100, 150, 200, 300, 400), quick=False)  # fmt: skip
+QUICK = Settings(omega_points=10, calibration_points=6, map_omegas=5, map_backlash=(20, 100), backlash=(20, 100, 300),
+                 quick=True)  # fmt: skip
+
+
+def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, workers=None, progress: bool = True) -> dict:
+    """Run the reproduction into ``out`` (see the module docstring). Returns the tables by name."""
+    settings = QUICK if quick else FULL
+    start = time.perf_counter()
+    o = steps.Output(Path(out), workers=workers, progress=progress)
+    gear = curve_face_gear(preset="paper")
+    omega = steps.omega_ranges(gear, o, settings.omega_points)
+    fig_rows = steps.figure_points(gear, o)
+    trend = steps.backlash_study(gear, o, settings.backlash)
+    steps.regime_map(gear, o, settings.map_omegas, settings.map_backlash)
+    steps.calibration(o, settings.calibration_points, settings.quick)
+    base = gear.params()
+    o.table("parameters", pd.DataFrame([{"name": p.name, "value": base[p.name], "unit": p.unit,
+                                         "provenance": p.provenance, "description": p.description}
+                                        for p in gear.parameters]))  # fmt: skip
+    elapsed = time.perf_counter() - start
+    _report(o, settings, omega, fig_rows, trend, elapsed).write(o.out)
+    return o.tables
+
+
+def _report(o: steps.Output, settings: Settings, omega: dict, fig_rows, trend, elapsed: float) -> Report:
+    t, f = o.tables, o.figures
+    rep = Report("nldyn reproduction of Lin, Liu & Gu (2014): curve-face gear regimes")
+    reading = ", ".join(f"{k} = {v:g}" for k, v in PRESETS["paper"].items())
+    rep.text(f"nldyn {__version__}, {'quick' if settings.quick else 'default'} settings ({asdict(settings)}), "
+             f"{elapsed:.0f} s on {omega['where']}. Model reading: preset 'paper' ({reading}). "
+             f"{PRESET_NOTES['paper']}")  # fmt: skip
+    rep.heading("Summary")
+    rep.bullets(_claims(t["regime_table"], omega["score"], t["boundaries"], fig_rows, trend))
+    rep.heading("Regime table: the paper against nldyn")
+    rep.text(f"Omega grid: {settings.omega_points} log-spaced points on [0.01, 5] (up sweep). How an nldyn result "
+             f"is put in the paper's terms: {RULE}. Overall agreement {omega['score']['agreement']:.1%}.")  # fmt: skip
+    rep.table(t["regime_table"], "regime_table.csv")
+    rep.heading("Boundaries", 3)
+    rep.table(t["boundaries"], "boundaries.csv")
+    for name in ("bifurcation", "regimes", "lyapunov"):
+        rep.figure(*f[name])
+    rep.heading("Figs. 4-7: the paper's four responses")
+    rep.text("Each point is classified at default numerics and again with half the step and with twice the "
+             "transient; the panels show the exponent's convergence, the section points and the decision trail.")  # fmt: skip
+    rep.table(t["figures"], "figures.csv")
+    for name in ("fig04", "fig05", "fig06", "fig07"):
+        rep.figure(*f[name])
+    rep.heading("Fig. 8: backlash at Omega = 0.8")
+    rep.table(t["backlash"], "backlash.csv")
+    rep.bullets([f"{claim}: {'holds' if ok else 'does not hold'}" for claim, ok in trend.items()])
+    for name in sorted(k for k in f if k.startswith("fig08")):
+        rep.figure(*f[name])
+    rep.heading("Regime map Omega x backlash")
+    rep.figure(*f["map_omega_backlash"])
+    rep.heading("Calibration of what the paper leaves unstated")
+    rep.text(f"Each reading scored on {settings.calibration_points} log-spaced Omega points (fixed initial "
+             "condition), best first. The preset 'paper' is the best reading of the calibration study "
+             "(studies/calibration.py, docs/reproduction.md); this table holds this run's own scores.")  # fmt: skip
+    rep.table(t["calibration"], "calibration.csv")
+    rep.heading("Parameters of the 'paper' preset, with provenance")
+    rep.table(t["parameters"], "parameters.csv")
+    rep.heading("Files")
+    rep.bullets(sorted(p.name for p in o.out.glob("*.csv")))
+    return rep
+
+
+def _claims(regimes, overall, bounds, fig_rows, trend) -> list[str]:
+    lines = [f"Agreement with the paper's regime table: {overall['agreement']:.1%} of the Omega grid."]
+    for r in regimes.to_dict("records"):
+        lines.append(f"Omega {r['Omega from']:g}-{r['Omega to']:g}, paper '{r['paper']}': nldyn finds "
+                     f"{r['nldyn labels (count)'] or 'nothing'} (agreement {r['agreement']:.0%}).")  # fmt: skip
+    for b in bounds.to_dict("records"):
+        found = "not found" if np.isnan(b["found"]) else f"found at {b['found']:.3g}"
+        note = f"; {b['note']}" if b["note"] else ""
+        lines.append(f"Boundary {b['paper']:g} ({b['left']} | {b['right']}): {found}{note}.")
+    for r in fig_rows:
+        stable = "stable" if r["stable"] else "NOT stable"
+        lines.append(f"{r['figure']} (Omega = {r['Omega']:g}): paper '{r['paper']}', nldyn '{r['nldyn label']}' "
+                     f"('{r['paper terms']}'), exponent {r['lle']:.3g} +- {r['lle_error']:.1g}, K = {r['k01']:.2f}, "
+                     f"label {stable} under h/2 and 2x transient.")  # fmt: skip
+    for claim, ok in trend.items():
+        lines.append(f"Fig. 8, {claim}: {'holds' if ok else 'does not hold'}.")
+    return lines

@@ -1,0 +1,136 @@
+"""The reproduction's steps, each usable alone (the study scripts) or together (``nldyn reproduce``).
+
+Every step writes its CSVs to ``out`` and its figures to ``out/figures`` and returns what it found.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .. import plot
+from ..numerics import DEFAULT_NUMERICS, Numerics
+from ..sweeps import sweep
+from .calibration import calibrate
+from .figures import response_study
+from .paper import FIG8, FIGURES, REGIMES, backlash_trend, boundaries, compare, paper_class, paper_label, score
+
+
+@dataclass
+class Output:
+    """Where a step writes, and what it wrote (tables by name, figures as (path, caption))."""
+
+    out: Path
+    workers: int | None = None
+    progress: bool = True
+    numerics: Numerics = DEFAULT_NUMERICS
+    tables: dict[str, pd.DataFrame] = field(default_factory=dict)
+    figures: dict[str, tuple[Path, str]] = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.out = Path(self.out)
+        (self.out / "figures").mkdir(parents=True, exist_ok=True)
+
+    def table(self, name: str, df: pd.DataFrame) -> str:
+        df.to_csv(self.out / f"{name}.csv", index=False, float_format="%.10g")
+        self.tables[name] = df
+        return f"{name}.csv"
+
+    def figure(self, fig, name: str, caption: str) -> Path:
+        path = self.out / "figures" / f"{name}.png"
+        fig.savefig(path, dpi=100)
+        self.figures[name] = (path, caption)
+        return path
+
+
+def regime_table(df: pd.DataFrame) -> pd.DataFrame:
+    """Per paper range: the paper's label next to what nldyn finds there."""
+    cmp = compare(df)
+    rows = []
+    for low, high, label, fig, _ in REGIMES:
+        last = high == REGIMES[-1][1]
+        sel = cmp[(cmp["Omega"] >= low) & ((cmp["Omega"] <= high) if last else (cmp["Omega"] < high))]
+        found = ", ".join(f"{k} x{v}" for k, v in sel["label"].value_counts().items())
+        rows.append({"Omega from": low, "Omega to": high, "paper": label, "paper figure": fig,
+                     "nldyn labels (count)": found, "points": len(sel),
+                     "agreement": float(sel["agrees"].mean()) if len(sel) else np.nan})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def omega_ranges(gear, o: Output, points: int) -> dict:
+    """Omega sweep on [0.01, 5], up and down, against the paper's table (tables regime_table,
+    boundaries, omega_sweep_vs_paper; figures bifurcation, regimes, lyapunov)."""
+    sw = sweep(gear, "Omega", np.geomspace(0.01, 5.0, points), direction="both", numerics=o.numerics,
+               workers=o.workers, progress=o.progress)  # fmt: skip
+    sw.save(o.out, stem="omega_sweep")
+    up = sw.to_frame()
+    up = up[up["direction"] == "up"].reset_index(drop=True)
+    cmp = compare(up)
+    o.table("omega_sweep_vs_paper", cmp[["Omega", "label", "cycles", "loops", "lle", "lle_error", "k01", "paper",
+                                         "ours", "agrees", "hysteresis", "contact"]])  # fmt: skip
+    o.table("regime_table", regime_table(up))
+    o.table("boundaries", pd.DataFrame(boundaries(up)))
+    o.figure(plot.bifurcation(sw), "bifurcation", "Bifurcation diagram: full-period section points of u against "
+             "Omega, coloured by label")  # fmt: skip
+    o.figure(plot.regime_strip(sw), "regimes", "Regime strip along Omega (a cross: up and down sweeps end on "
+             "different attractors)")  # fmt: skip
+    o.figure(plot.exponent(sw), "lyapunov", "Largest Lyapunov exponent against Omega (per unit tau, +- standard "
+             "error)")  # fmt: skip
+    return {"sweep": sw, "score": score(up), "where": sw.meta["where"]}
+
+
+def figure_points(gear, o: Output, names=tuple(FIGURES), verify: bool = True) -> list[dict]:
+    """Figs. 4-7 (table figures; one figure per point)."""
+    rows = []
+    for name in names:
+        omega = FIGURES[name]
+        study = response_study(gear, gear.params(Omega=omega), name,
+                               f"{name}: Omega = {omega:g} (paper: {paper_label(omega)})", o.numerics, verify)  # fmt: skip
+        c, v = study.classification, study.classification.verification
+        rows.append({"figure": name, "Omega": omega, "paper": paper_label(omega), "nldyn label": c.label,
+                     "paper terms": paper_class(c.label, c.cycles, c.loops), "cycles": c.cycles, "loops": c.loops,
+                     "lle": c.lle, "lle_error": c.lle_error, "lle_twin": c.lle_twin, "k01": c.k01,
+                     "section_spread": c.section_spread, "transient_periods": c.transient.periods,
+                     "label h/2": v.half_step if v else None, "label 2x transient": v.double_transient if v else None,
+                     "stable": v.stable if v else None, "contact": c.contact})  # fmt: skip
+        o.figure(study.figure, name, f"{name}: Omega = {omega:g}; paper: {paper_label(omega)}")
+    o.table("figures", pd.DataFrame(rows))
+    return rows
+
+
+def backlash_study(gear, o: Output, values) -> dict:
+    """Fig. 8: classification at Omega = 0.8 for each total backlash 2b in ``values`` [um] (table backlash),
+    the trend claims, and the responses at 2b = 20 and 100 um."""
+    bl = sweep(gear, "backlash", sorted(set(values) | set(FIG8["backlash"])), params={"Omega": FIG8["omega"]},
+               seeding="fixed", numerics=o.numerics, workers=o.workers, progress=o.progress)  # fmt: skip
+    df = bl.to_frame()[["backlash", "label", "cycles", "loops", "amplitude", "transient_periods", "lle",
+                        "lle_error", "k01", "contact"]].copy()  # fmt: skip
+    settled = []
+    for b in df["backlash"]:
+        st = response_study(gear, gear.params(Omega=FIG8["omega"], backlash=b), f"fig08_backlash_{b:g}",
+                            f"fig08: Omega = 0.8, 2b = {b:g} um", o.numerics, verify=False)  # fmt: skip
+        settled.append(st.settling_time)
+        if b in FIG8["backlash"]:
+            o.figure(st.figure, f"fig08_backlash_{b:g}", f"Omega = 0.8, total backlash 2b = {b:g} um")
+    df.insert(df.columns.get_loc("transient_periods"), "settling_time", settled)
+    o.table("backlash", df)
+    return backlash_trend(df)
+
+
+def regime_map(gear, o: Output, omegas: int, backlash) -> None:
+    """The 2-D map Omega x total backlash (files map_omega_backlash.*, figure map_omega_backlash)."""
+    mp = sweep(gear, "Omega", np.geomspace(0.01, 5.0, omegas), param2="backlash", values2=list(backlash),
+               numerics=o.numerics, workers=o.workers, progress=o.progress)  # fmt: skip
+    mp.save(o.out, stem="map_omega_backlash")
+    o.figure(plot.regime_map(mp), "map_omega_backlash", "Label over Omega (log) and total backlash 2b [um]")
+
+
+def calibration(o: Output, points: int, quick: bool) -> pd.DataFrame:
+    """Scores of every reading (table calibration)."""
+    table, _ = calibrate(np.geomspace(0.01, 5.0, points), quick=quick, numerics=o.numerics, workers=o.workers,
+                         progress=o.progress)  # fmt: skip
+    o.table("calibration", table)
+    return table

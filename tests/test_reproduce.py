@@ -1,0 +1,139 @@
+"""The reproduction: the paper's table and how results are compared with it, the quick end-to-end run of
+``nldyn reproduce``, every study script's quick mode, and the 'paper' preset's figure labels."""
+
+import importlib.util
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from nldyn.analysis.periodicity import cycles_per_period, distinct_loops
+from nldyn.analysis.transient import settling_time
+from nldyn.cli import main
+from nldyn.models import get
+from nldyn.reproduce.paper import backlash_trend, boundaries, compare, paper_class, paper_label, score
+from nldyn.reproduce.report import markdown_table
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDIES = sorted((ROOT / "studies").glob("*.py"))
+
+
+def test_paper_table_lookup():
+    assert [paper_label(w) for w in (0.01, 0.1, 0.38, 0.8, 0.96, 1.0, 3.0, 5.0)] == [
+        "chaotic", "chaotic", "nine-cycle", "nine-cycle", "nine-cycle", "nine-cycle", "single-cycle", "single-cycle"]  # fmt: skip
+    assert paper_label(6.0) == "outside the paper's range"
+
+
+def test_paper_vocabulary():
+    assert paper_class("chaotic", None, None) == "chaotic"
+    assert paper_class("9-cycle", 9, 1) == "single-cycle"  # nine coinciding loops look like one
+    assert paper_class("9-cycle", 9, 5) == "nine-cycle"
+    assert paper_class("1-cycle", 1, 1) == "single-cycle"
+    assert paper_class("11-cycle", 11, 4) == "11-cycle"
+    assert paper_class("quasi-periodic", np.nan, np.nan) == "quasi-periodic"
+
+
+def test_distinct_loops_and_cycles():
+    t = np.linspace(0, 2 * np.pi, 9 * 400, endpoint=False)
+    equal = np.cos(9 * t)  # nine identical mesh-frequency loops
+    riding = np.cos(t) + 0.3 * np.cos(9 * t)  # nine peaks on a slow wave
+    assert cycles_per_period(equal, 0.02) == 9 and distinct_loops(equal, 0.02) == 1
+    assert cycles_per_period(riding, 0.02) == 5 or cycles_per_period(riding, 0.02) > 1
+    assert distinct_loops(riding, 0.02) == cycles_per_period(riding, 0.02)
+
+
+def test_settling_time_on_a_damped_approach():
+    t = np.arange(200.0)
+    orbit = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    pts = orbit[np.arange(200) % 2] + np.exp(-0.1 * t)[:, None] * np.array([1.0, 1.0])
+    expected = math.ceil(math.log(1 / 1e-3) / 0.1)  # first t with e^{-0.1 t} <= 1e-3
+    assert settling_time(t, pts, orbit, 1e-3) == expected
+    assert math.isnan(settling_time(t, pts + 1.0, orbit, 1e-3))
+
+
+def _frame(omegas, labels, cycles, loops):
+    return pd.DataFrame({"Omega": omegas, "label": labels, "cycles": cycles, "loops": loops})
+
+
+def test_score_and_boundaries_on_a_known_table():
+    om = np.array([0.05, 0.2, 0.3, 0.5, 0.7, 0.9, 1.5, 2.5, 4.0, 4.5])
+    labels = ["chaotic", "chaotic", "9-cycle", "9-cycle", "9-cycle", "9-cycle", "9-cycle", "1-cycle", "1-cycle",
+              "1-cycle"]  # fmt: skip
+    cycles = [None, None, 9, 9, 9, 9, 9, 1, 1, 1]
+    loops = [None, None, 5, 5, 5, 5, 5, 1, 1, 1]
+    df = _frame(om, labels, cycles, loops)
+    s = score(df)
+    # 0.3 (paper chaotic, ours nine) and 2.5 (paper nine, ours single) disagree: 8 of 10
+    assert s["agreement"] == pytest.approx(0.8)
+    assert s["agreement 3-5"] == 1.0 and s["agreement 0.01-0.38"] == pytest.approx(2 / 3)
+    b = {row["paper"]: row for row in boundaries(df)}
+    assert b[0.38]["found"] == pytest.approx(math.sqrt(0.2 * 0.3))
+    assert b[3.0]["found"] == pytest.approx(math.sqrt(1.5 * 2.5))
+    assert math.isnan(b[0.96]["found"]) and "same label" in b[0.96]["note"]
+    assert compare(df)["agrees"].sum() == 8
+
+
+def test_backlash_trend_claims():
+    rows = pd.DataFrame({"backlash": [20.0, 100.0, 300.0], "label": ["1-cycle", "1-cycle", "chaotic"],
+                         "amplitude": [1.0, 2.0, 3.0], "settling_time": [50.0, 80.0, np.nan]})  # fmt: skip
+    assert all(backlash_trend(rows).values())
+    rows.loc[2, "label"] = "1-cycle"
+    assert not backlash_trend(rows)["chaotic at some 2b > 100 um"]
+
+
+def test_paper_preset_and_model_names():
+    paper = get("curve-face-gear:paper").params()
+    assert (paper["I2"], paper["inertia_sign"], paper["k"]) == (0.083, -1.0, 0.05)
+    assert get("curve-face-gear").params()["I2"] == 0.83
+    with pytest.raises(ValueError, match="preset = 'papr'"):
+        get("curve-face-gear:papr")
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    assert main(["reproduce", "--quick", "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+def test_reproduce_quick_writes_reports_csvs_and_figures(quick_report):
+    out = quick_report
+    for name in ("report.md", "report.html", "regime_table.csv", "boundaries.csv", "figures.csv", "backlash.csv",
+                 "calibration.csv", "parameters.csv", "omega_sweep.csv", "omega_sweep_vs_paper.csv",
+                 "map_omega_backlash.csv"):  # fmt: skip
+        assert (out / name).stat().st_size > 0, name
+    pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
+    for name in ("bifurcation.png", "lyapunov.png", "regimes.png", "map_omega_backlash.png", "fig04.png",
+                 "fig05.png", "fig06.png", "fig07.png", "fig08_backlash_20.png", "fig08_backlash_100.png"):  # fmt: skip
+        assert name in pngs
+    md = (out / "report.md").read_text()
+    html = (out / "report.html").read_text()
+    # the regime table in the report is the CSV's
+    assert markdown_table(pd.read_csv(out / "regime_table.csv")) in md
+    assert markdown_table(pd.read_csv(out / "figures.csv")) in md
+    # self-contained HTML: every figure of the Markdown report embedded
+    assert html.count("data:image/png;base64,") == len(re.findall(r"!\[", md)) >= 10
+    assert "src='figures/" not in html
+    table = pd.read_csv(out / "regime_table.csv")
+    assert list(table["paper"]) == ["chaotic", "nine-cycle", "nine-cycle", "single-cycle"]
+
+
+def test_paper_preset_figure_labels_are_stable_under_step_halving(quick_report):
+    figs = pd.read_csv(quick_report / "figures.csv")
+    assert list(figs["Omega"]) == [0.1, 0.8, 1.0, 5.0]
+    assert (figs["label h/2"] == figs["nldyn label"]).all(), figs[["Omega", "nldyn label", "label h/2"]]
+    assert (figs["label 2x transient"] == figs["nldyn label"]).all()
+
+
+@pytest.mark.parametrize("script", STUDIES, ids=[p.stem for p in STUDIES])
+def test_study_quick_mode_runs(script, tmp_path):
+    spec = importlib.util.spec_from_file_location(script.stem, script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.__doc__ and "--quick" in module.__doc__
+    o = module.main(["--quick", "--out", str(tmp_path), "--quiet"])
+    assert o.tables and all((tmp_path / f"{name}.csv").exists() for name in o.tables)
+    assert all(path.exists() for path, _ in o.figures.values())
