@@ -39,10 +39,12 @@ def test_paper_vocabulary():
 def test_distinct_loops_and_cycles():
     t = np.linspace(0, 2 * np.pi, 9 * 400, endpoint=False)
     equal = np.cos(9 * t)  # nine identical mesh-frequency loops
-    riding = np.cos(t) + 0.3 * np.cos(9 * t)  # nine peaks on a slow wave
+    riding = np.cos(t) + 0.3 * np.cos(9 * t)  # nine peaks on a slow wave, mirror-symmetric about t = 0
     assert cycles_per_period(equal, 0.02) == 9 and distinct_loops(equal, 0.02) == 1
-    assert cycles_per_period(riding, 0.02) == 5 or cycles_per_period(riding, 0.02) > 1
-    assert distinct_loops(riding, 0.02) == cycles_per_period(riding, 0.02)
+    assert cycles_per_period(riding, 0.02) == 9
+    assert distinct_loops(riding, 0.02) == 5  # the peak at t = 0 and four mirror pairs of equal height
+    small = np.cos(9 * t) + 0.001 * np.cos(t)  # a modulation below the 2 % tolerance: still one loop
+    assert distinct_loops(small, 0.02) == 1
 
 
 def test_settling_time_on_a_damped_approach():

@@ -69,7 +69,7 @@ def bifurcation(sw: Sweep, coordinate: int | None = None, direction: str | None 
     axes = np.atleast_1d(fig.subplots(len(dirs), 1, sharex=True, squeeze=False)[:, 0])
     for ax, d in zip(axes, dirs):
         x, y, labels = sw.section_points(k, d)
-        size = 3.0 if x.size < 5000 else 1.0
+        size = 3.0 if x.size < 5000 else 2.0
         for lab, c in colors.items():
             sel = labels == lab
             if sel.any():

@@ -66,6 +66,7 @@ def omega_ranges(gear, o: Output, points: int) -> dict:
     sw = sweep(gear, "Omega", np.geomspace(0.01, 5.0, points), direction="both", numerics=o.numerics,
                workers=o.workers, progress=o.progress)  # fmt: skip
     sw.save(o.out, stem="omega_sweep")
+    o.tables["omega_sweep"] = sw.to_frame()
     up = sw.to_frame()
     up = up[up["direction"] == "up"].reset_index(drop=True)
     cmp = compare(up)
@@ -125,6 +126,7 @@ def regime_map(gear, o: Output, omegas: int, backlash) -> None:
     mp = sweep(gear, "Omega", np.geomspace(0.01, 5.0, omegas), param2="backlash", values2=list(backlash),
                numerics=o.numerics, workers=o.workers, progress=o.progress)  # fmt: skip
     mp.save(o.out, stem="map_omega_backlash")
+    o.tables["map_omega_backlash"] = mp.to_frame()
     o.figure(plot.regime_map(mp), "map_omega_backlash", "Label over Omega (log) and total backlash 2b [um]")
 
 
