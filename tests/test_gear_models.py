@@ -7,32 +7,15 @@ import pytest
 
 import nldyn
 from nldyn.models.curve_face_gear import derived, excite
+from nldyn.validation import NO_SEPARATION, steady_range
 
-# --- no-separation band (MODEL.md): kappa = 1, constant load, STE only ------------------------------------
-NO_SEPARATION = dict(alpha=0.0, zeta=0.06, b=20.0, F_mean=1.99, e_amp=10.0)
-
-
-def _steady_range(spur, Omega):
-    p = spur.params(Omega=Omega, **NO_SEPARATION)
-    traj = nldyn.simulate(spur, p, periods=150, u0=[22.0, 0.0])
-    tail = traj.u[traj.t > traj.t[-1] - 10 * traj.plan.period, 0]
-    return tail.min(), tail.max(), traj
-
-
-def test_no_separation_band_at_omega_0_40(spur):
-    # u in b + F +- A(Omega), A = e1 Omega^2 / sqrt((1 - Omega^2)^2 + (2 zeta Omega)^2): [20.0883, 23.8917].
-    lo, hi, traj = _steady_range(spur, 0.40)
-    assert lo == pytest.approx(20.0883, abs=1e-3)
-    assert hi == pytest.approx(23.8917, abs=1e-3)
-    assert traj.region_fractions["contact"] > 0.99  # whole run, the first transient period included
-
-
-def test_contact_first_lost_near_omega_0_4077(spur):
+# --- no-separation band (MODEL.md): kappa = 1, constant load, STE only; the band itself is a validate case
+def test_contact_first_lost_near_omega_0_4077():
     # A(Omega) = F_mean first at Omega = 0.4077 (MODEL.md); bisection on min(u) - b.
     lo, hi = 0.40, 0.42
     for _ in range(8):
         mid = 0.5 * (lo + hi)
-        if _steady_range(spur, mid)[0] > NO_SEPARATION["b"]:
+        if steady_range(mid)[0] > NO_SEPARATION["b"]:
             lo = mid
         else:
             hi = mid
