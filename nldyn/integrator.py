@@ -9,9 +9,11 @@ storing a dense trajectory unless they ask for records.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba.core.errors import NumbaError
 
 from ._kernels import rk4 as _rk4
 from ._kernels.binding import kernels_for
@@ -167,7 +169,8 @@ class Integrator:
         if n_exc and steps_per_period and numerics.tabulate_excitation:
             self.steps_per_table = int(steps_per_period)
             self.table = np.empty((2 * self.steps_per_table, n_exc))
-            self.kernels.tabulate(params.kernel, self.t0, self.h, self.table)
+            with compiling(system):
+                self.kernels.tabulate(params.kernel, self.t0, self.h, self.table)
         self._ebuf = np.empty(max(n_exc, 1))
 
     def time(self, step: int | np.ndarray) -> float | np.ndarray:
@@ -225,14 +228,10 @@ class Integrator:
         twin_log = np.empty(blocks)
         regions = np.zeros(2**self.n_switch, dtype=np.int64)
         extent = np.array([np.full(d, np.inf), np.full(d, -np.inf)])
-        huge = np.iinfo(np.int64).max
-        status, done, ns, nr, nb, extra = self.kernels.integrate(
-            cur.u, cur.Y, cur.Y.shape[0], cur.twin, self.params.kernel, self.t0, self.h, cur.i, n_steps,
-            self.steps_per_table > 0, self.table, self.steps_per_table, self.split,
-            renorm_every if renorm_every > 0 else huge, tangent_log, float(twin_d0), twin_log,
-            sample_every if sample_every > 0 else huge, samples,
-            record_every if record_every > 0 else huge, records, regions, extent, self.numerics.runaway_bound,
-        )  # fmt: skip
+        with compiling(self.system):
+            status, done, ns, nr, nb, extra = self._integrate(cur, n_steps, sample_every, samples, record_every,
+                                                              records, renorm_every, tangent_log, twin_d0, twin_log,
+                                                              regions, extent)  # fmt: skip
         cur.i += int(done)
 
         def steps_of(every, n):
@@ -246,8 +245,34 @@ class Integrator:
             tangent_log[:nb], twin_log[:nb], regions, extent, int(extra),
         )  # fmt: skip
 
+    def _integrate(self, cur, n_steps, sample_every, samples, record_every, records, renorm_every, tangent_log,
+                   twin_d0, twin_log, regions, extent):  # fmt: skip
+        huge = np.iinfo(np.int64).max
+        return self.kernels.integrate(
+            cur.u, cur.Y, cur.Y.shape[0], cur.twin, self.params.kernel, self.t0, self.h, cur.i, n_steps,
+            self.steps_per_table > 0, self.table, self.steps_per_table, self.split,
+            renorm_every if renorm_every > 0 else huge, tangent_log, float(twin_d0), twin_log,
+            sample_every if sample_every > 0 else huge, samples,
+            record_every if record_every > 0 else huge, records, regions, extent, self.numerics.runaway_bound,
+        )  # fmt: skip
+
     def derivative(self, t: float, u: np.ndarray) -> np.ndarray:
         """f(t, u), shape (dim,), evaluated directly (no table)."""
         du = np.empty(self.system.dim)
-        self.kernels.evaluate(float(t), np.asarray(u, dtype=np.float64), self.params.kernel, self._ebuf, du)
+        with compiling(self.system):
+            self.kernels.evaluate(float(t), np.asarray(u, dtype=np.float64), self.params.kernel, self._ebuf, du)
         return du
+
+
+@contextmanager
+def compiling(system: ForcedSystem):
+    """Turn a numba compilation failure of the system's functions into an InputError naming the system."""
+    try:
+        yield
+    except NumbaError as exc:
+        skip = ("During:", "Failed in ", "File ", "^", "<")
+        lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip() and not ln.strip().startswith(skip)]
+        detail = "; ".join(lines[:3])
+        raise InputError(f"system {system.name!r}: its numba functions (rhs, jac, excitation, switches) failed to "
+                         f"compile into the RK4 kernel: {detail}") from None  # fmt: skip
+

@@ -105,14 +105,21 @@ class Numerics:
         for name in ("transient_min_periods", "transient_max_periods", "transient_check_periods",
                      "measure_periods", "max_period", "lyapunov_batches", "k01_frequencies", "k01_max_samples"):
             _int_at_least(name, getattr(self, name), 1)
+        _int_at_least("seed", self.seed, 0)
+        for name in ("split_at_switches", "tabulate_excitation"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError(f"numerics {name} = {getattr(self, name)!r}; allowed: True or False")
         for name in ("transient_decay_multiples", "period_tol", "prominence", "renorm_time", "twin_separation",
                      "lle_zero_sigmas", "lle_zero_floor", "k01_threshold", "closed_curve_ratio",
-                     "attractor_match_tol", "attractor_extent_tol"):
+                     "attractor_match_tol", "attractor_extent_tol", "runaway_bound"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
                 raise InputError(f"numerics {name} = {value!r}; allowed: a finite number >= 0")
-        if not (math.isfinite(self.runaway_bound) and self.runaway_bound > 0):
+        if self.runaway_bound == 0:
             raise InputError(f"numerics runaway_bound = {self.runaway_bound}; allowed: a positive finite number")
+        if self.transient_max_periods < self.transient_min_periods:
+            raise InputError(f"numerics transient_max_periods = {self.transient_max_periods} is below "
+                             f"transient_min_periods = {self.transient_min_periods}; allowed: >= it")  # fmt: skip
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -235,7 +235,16 @@ def _diverged(system: ForcedSystem, run: Run, tr: Transient, thresholds) -> Clas
         system=system.name, params=run.params, label="diverged", period=None, cycles=None, loops=None, lle=nan,
         lle_twin=nan, lle_error=nan, lle_per_period=nan, k01=nan, section_spread=nan, closed_curve=nan,
         amplitude=nan, extent=np.full((2, system.dim), nan), transient=tr, contact=None, region_fractions={}, wording="diverged",
-        reasons=(f"state left |u| <= {run.numerics.runaway_bound:g} or became non-finite at t = {run.diverged_at:.6g}",),
+        reasons=(_divergence_reason(run),),
         thresholds=thresholds, final_state=run.cursor.u.copy(), diverged_at=run.diverged_at, steps_per_period=run.N,
         evidence=evidence,
     )  # fmt: skip
+
+
+def _divergence_reason(run: Run) -> str:
+    u = run.cursor.u
+    if not np.all(np.isfinite(u)):
+        return (f"the state became non-finite (NaN or inf) at t = {run.diverged_at:.6g}: the right-hand side "
+                "returned NaN or inf (e.g. sqrt or log of a negative number, a division by zero) or overflowed")  # fmt: skip
+    return f"the state left |u| <= runaway_bound = {run.numerics.runaway_bound:g} at t = {run.diverged_at:.6g}"
+

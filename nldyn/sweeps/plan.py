@@ -166,6 +166,7 @@ def run_point(system: ForcedSystem, params: ParamVector, u0: np.ndarray, options
         v = c.verification
         row.update(label_half_step=v.half_step, label_double_transient=v.double_transient, stable=v.stable)
     row["diverged_at"] = float("nan") if c.diverged_at is None else c.diverged_at
+    row["decided_by"] = "; ".join(c.reasons)
     k = options.coordinate
     row["amplitude"] = float(c.extent[1, k] - c.extent[0, k])
     row["transient_periods"] = c.transient.periods

@@ -1,0 +1,150 @@
+"""Reliability: fuzzed parameters, numerics and command lines give a result or the documented error
+naming the input; bad user functions are reported as such; identical inputs give identical bits."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from numba import njit
+
+import nldyn
+from nldyn import InputError
+from nldyn.cli import main
+from nldyn.models import duffing
+
+DUFF = duffing()
+NAMES = list(DUFF.parameter_names)
+values = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6), st.text(max_size=4),
+                   st.none(), st.booleans(), st.lists(st.floats(), max_size=2))  # fmt: skip
+keys = st.one_of(st.sampled_from(NAMES), st.text(min_size=1, max_size=8))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.dictionaries(keys, values, max_size=4))
+def test_fuzzed_parameter_dicts_give_a_vector_or_an_error_naming_the_key(d):
+    try:
+        p = DUFF.params(d)
+    except InputError as exc:
+        assert any(repr(k) in str(exc) for k in d), str(exc)
+    else:
+        for k, v in d.items():
+            assert p[k] == float(v)
+
+
+NUMERICS = nldyn.DEFAULT_NUMERICS.as_dict()
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from(list(NUMERICS)), values)
+def test_fuzzed_numerics_give_settings_or_an_error_naming_the_setting(name, value):
+    try:
+        nldyn.DEFAULT_NUMERICS.replace(**{name: value})
+    except InputError as exc:
+        assert name in str(exc)
+    except TypeError as exc:  # pragma: no cover - would be a bug: must be an InputError
+        pytest.fail(f"TypeError for {name}={value!r}: {exc}")
+
+
+def test_unknown_numerics_setting_is_named():
+    with pytest.raises(InputError, match="unknown numerics setting.*'stepz'"):
+        nldyn.DEFAULT_NUMERICS.replace(stepz=3)
+
+
+OPTION_VALUES = {
+    "--model": ["duffing", "linear-oscillator", "nope", "curve-face-gear:papr", ""],
+    "--param": ["omega", "gamma", "omgea", "1"],
+    "--range": ["1:1.2:2", "0:1:0", "2:1:3", "x", "1:2", "-1:1:2", "1e400:2:2"],
+    "--set": ["gamma=0.3", "gamma=x", "nope=1", "=1", "delta=-5", "omega=nan"],
+    "--numerics": ["measure_periods=0", "seed=x", "period_tol=-1", "frob=1", "steps_per_section=2", "seed=3"],
+    "--periods": ["2", "0", "-3", "x"],
+    "--transient": ["auto", "2", "-1", "x"],
+    "--workers": ["1", "0", "-2", "x"],
+    "--coordinate": ["x", "v", "7", "-1"],
+    "--direction": ["up", "both", "sideways"],
+    "--u0": ["0,0", "1", "a,b", "nan,0"],
+}
+
+
+@st.composite
+def command_lines(draw):
+    command = draw(st.sampled_from(["simulate", "sweep", "params", "numerics", "models", "frobnicate"]))
+    flags = draw(st.lists(st.sampled_from(list(OPTION_VALUES)), max_size=5, unique=True))
+    argv = [command]
+    for flag in flags:
+        argv += [flag, draw(st.sampled_from(OPTION_VALUES[flag]))]
+    return argv
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(argv=command_lines())
+def test_fuzzed_command_lines_exit_0_or_2_with_one_line(argv, tmp_path_factory, capsys):
+    out = tmp_path_factory.mktemp("cli")
+    # keep any run that is valid cheap and quiet
+    cheap = ["--out", str(out), "--quiet"]
+    if argv[0] == "sweep":
+        cheap += ["--no-plots", "--numerics", "measure_periods=2", "--numerics", "transient_max_periods=40"]
+        if "--workers" not in argv:
+            cheap += ["--workers", "1"]
+    if argv[0] == "simulate" and "--periods" not in argv:
+        cheap += ["--periods", "2"]
+    if argv[0] not in ("simulate", "sweep"):
+        cheap = []
+    code = main(argv + cheap)
+    err = capsys.readouterr().err
+    assert code in (0, 2), (argv, err)
+    if code == 2:
+        assert err.count("\n") == 1 and "Traceback" not in err and err.startswith("nldyn"), (argv, err)
+
+
+@njit
+def _uncompilable(t, u, p, du):
+    du[0] = u[1] + not_defined_anywhere  # noqa: F821
+    du[1] = -u[0]
+
+
+@njit
+def _nan_rhs(t, u, p, du):
+    du[0] = u[1]
+    du[1] = math.sqrt(-1.0 - u[0] * u[0])
+
+
+def _period(p):
+    return 2 * math.pi
+
+
+def test_a_rhs_that_does_not_compile_is_reported_as_such():
+    bad = nldyn.ForcedSystem(name="bad", rhs=_uncompilable, dim=2, period=_period, defaults={"a": 1.0})
+    with pytest.raises(InputError, match="system 'bad'.*failed to compile.*not_defined_anywhere"):
+        nldyn.classify(bad)
+
+
+def test_a_rhs_that_returns_nan_is_a_labelled_divergence():
+    bad = nldyn.ForcedSystem(name="nan", rhs=_nan_rhs, dim=2, period=_period, defaults={"a": 1.0})
+    c = nldyn.classify(bad)
+    assert c.label == "diverged" and c.diverged_at is not None
+    assert "non-finite (NaN or inf)" in c.reasons[0]
+    traj = nldyn.simulate(bad, periods=3)
+    assert traj.status == "diverged"
+
+
+def test_two_runs_are_bit_identical(gear):
+    a = nldyn.classify(gear, {"Omega": 0.8}, periods=40)
+    b = nldyn.classify(gear, {"Omega": 0.8}, periods=40)
+    pd.testing.assert_frame_equal(a.to_frame(), b.to_frame(), check_exact=True)
+    assert np.array_equal(a.evidence.full_sections, b.evidence.full_sections)
+    assert np.array_equal(a.evidence.tangent.history, b.evidence.tangent.history)
+
+
+def test_api_and_cli_sweeps_are_bit_identical(tmp_path):
+    args = ["sweep", "--model", "duffing", "--param", "gamma", "--range", "0.2:0.5:4", "--direction", "both",
+            "--workers", "1", "--quiet", "--no-plots", "--numerics", "measure_periods=40", "--out", str(tmp_path)]  # fmt: skip
+    assert main(args) == 0
+    cli = pd.read_csv(tmp_path / "sweep.csv")
+    api = nldyn.sweep(DUFF, "gamma", np.linspace(0.2, 0.5, 4), direction="both", workers=1, progress=False,
+                      numerics=nldyn.DEFAULT_NUMERICS.replace(measure_periods=40)).to_frame()  # fmt: skip
+    for col in ("gamma", "lle", "lle_twin", "lle_error", "k01", "amplitude", "final_x", "final_v", "initial_x"):
+        assert np.array_equal(cli[col].to_numpy(), api[col].to_numpy(), equal_nan=True), col
+    assert list(cli["label"]) == list(api["label"]) and list(cli["direction"]) == list(api["direction"])
