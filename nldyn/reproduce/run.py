@@ -1,7 +1,8 @@
 """``nldyn reproduce``: the whole reproduction of Lin, Liu & Gu (2014) in one folder.
 
 Steps (``nldyn/reproduce/steps.py``; each writes its CSVs, figures go to ``figures/``):
-1. the Omega sweep of the ``paper`` preset on [0.01, 5], up and down, against the paper's table;
+1. the Omega sweep of the ``paper`` preset on [0.01, 5], up and down, against the paper's table, and the
+   label of every grid point checked under half the step and twice the transient;
 2. the counterparts of Figs. 4-7 (classification verified by step halving and transient doubling);
 3. Fig. 8: the backlash study at Omega = 0.8;
 4. the regime map Omega x backlash;
@@ -72,11 +73,18 @@ def _report(o: steps.Output, settings: Settings, omega: dict, fig_rows, trend, e
              f"{elapsed:.0f} s on {omega['where']}. Model reading: preset 'paper' ({reading}). "
              f"{PRESET_NOTES['paper']}")  # fmt: skip
     rep.heading("Summary")
-    rep.bullets(_claims(t["regime_table"], omega["score"], t["boundaries"], fig_rows, trend))
+    rep.bullets(_claims(t["regime_table"], omega["score"], omega["stable"], t["boundaries"], fig_rows, trend))
     rep.heading("Regime table: the paper against nldyn")
     rep.text(f"Omega grid: {settings.omega_points} log-spaced points on [0.01, 5] (up sweep). How an nldyn result "
              f"is put in the paper's terms: {RULE}. Overall agreement {omega['score']['agreement']:.1%}.")  # fmt: skip
     rep.table(t["regime_table"], "regime_table.csv")
+    rep.heading("Numerical convergence of the labels", 3)
+    stab = t["label_stability"]
+    rep.text(f"Each Omega of the grid classified from rest at the default step, at half the step and with twice "
+             f"the transient: {int(stab['stable'].sum())} of {len(stab)} labels ({omega['stable']:.1%}) are the "
+             "same in all three runs. The points whose label is not stable:")  # fmt: skip
+    rep.table(t["unstable_labels"] if len(t["unstable_labels"]) else pd.DataFrame({"unstable points": ["none"]}),
+              "unstable_labels.csv")  # fmt: skip
     rep.heading("Boundaries", 3)
     rep.table(t["boundaries"], "boundaries.csv")
     for name in ("bifurcation", "regimes", "lyapunov"):
@@ -106,8 +114,9 @@ def _report(o: steps.Output, settings: Settings, omega: dict, fig_rows, trend, e
     return rep
 
 
-def _claims(regimes, overall, bounds, fig_rows, trend) -> list[str]:
+def _claims(regimes, overall, stable, bounds, fig_rows, trend) -> list[str]:
     lines = [f"Agreement with the paper's regime table: {overall['agreement']:.1%} of the Omega grid."]
+    lines.append(f"Labels stable under half the step and twice the transient: {stable:.1%} of the Omega grid.")
     for r in regimes.to_dict("records"):
         lines.append(f"Omega {r['Omega from']:g}-{r['Omega to']:g}, paper '{r['paper']}': nldyn finds "
                      f"{r['nldyn labels (count)'] or 'nothing'} (agreement {r['agreement']:.0%}).")  # fmt: skip

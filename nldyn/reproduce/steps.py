@@ -80,7 +80,20 @@ def omega_ranges(gear, o: Output, points: int) -> dict:
              "different attractors)")  # fmt: skip
     o.figure(plot.exponent(sw), "lyapunov", "Largest Lyapunov exponent against Omega (per unit tau, +- standard "
              "error)")  # fmt: skip
-    return {"sweep": sw, "score": score(up), "where": sw.meta["where"]}
+    stability = label_stability(gear, o, sw.axes[0].array())
+    return {"sweep": sw, "score": score(up), "where": sw.meta["where"], "stable": stability}
+
+
+def label_stability(gear, o: Output, omegas: np.ndarray) -> float:
+    """Every Omega of the grid classified from rest at h, h/2 and with twice the transient (table
+    label_stability; the unstable rows also in unstable_labels). Returns the fraction of stable labels."""
+    ver = sweep(gear, "Omega", omegas, seeding="fixed", verify=True, numerics=o.numerics, workers=o.workers,
+                progress=o.progress)  # fmt: skip
+    df = ver.to_frame()[["Omega", "label", "label_half_step", "label_double_transient", "stable", "lle", "lle_error",
+                         "k01"]]  # fmt: skip
+    o.table("label_stability", df)
+    o.table("unstable_labels", df[~df["stable"]])
+    return float(df["stable"].mean())
 
 
 def figure_points(gear, o: Output, names=tuple(FIGURES), verify: bool = True) -> list[dict]:
