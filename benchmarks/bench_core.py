@@ -13,6 +13,7 @@ Timings are the best of --repeat runs. Runs in about two minutes (most of it col
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import math
 import os
@@ -33,6 +34,8 @@ from nldyn.models._backlash import oscillator_rhs
 from nldyn.models.curve_face_gear import B_BAR, ZETA  # noqa: E402
 from nldyn.models.curve_face_gear import excite as gear_excite
 from nldyn.models.duffing import rhs as duffing_rhs
+
+cfg = importlib.import_module("nldyn.models.curve_face_gear")  # the module (nldyn.models exports the factory)
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -148,6 +151,42 @@ def step_costs(n, repeat):
     return rows
 
 
+C_SOURCE = ROOT / "benchmarks" / "c" / "gear_rk4.c"
+C_FLAGS = ["-O3", "-march=native"]  # numba also compiles for the host CPU; no -ffast-math, like nldyn
+
+
+def c_reference(n, repeat):
+    """(direct ns/step, tabulated ns/step, relative difference of the final state from nldyn's kernel with
+    splitting off) for the C loops of benchmarks/c/gear_rk4.c, built here with gcc; None without gcc."""
+    gear = curve_face_gear()
+    p = gear.params(Omega=0.8)
+    plan = plan_steps(gear, p)
+    kv = p.kernel
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = Path(tmp) / "gear_rk4"
+        try:
+            subprocess.run(["gcc", *C_FLAGS, "-o", str(exe), str(C_SOURCE), "-lm"], check=True, capture_output=True)
+        except (OSError, subprocess.CalledProcessError):
+            return None
+        names = ["A", "K", "N1", "ALPHA_U_RAD", "FACE_WIDTH", "Q", "KM_MEAN", "W1", "OMEGA1", "I1", "I2", "T2",
+                 "R_CF", "RADIUS_SCALE", "INERTIA_SIGN", "FORCE_SCALE", "E1_BAR", "OMEGA", "PHI1", "ZETA", "B_BAR"]  # fmt: skip
+        args = [repr(float(kv[getattr(cfg, k)])) for k in names]
+        args += [repr(plan.h), "0.0", "0.0"]
+        best = None
+        for _ in range(repeat):
+            out = subprocess.run([str(exe), str(n), str(2 * plan.steps_per_period), *args], check=True,
+                                 capture_output=True, text=True).stdout.split()  # fmt: skip
+            vals = [float(x) for x in out]
+            best = vals if best is None else [min(best[0], vals[0]), min(best[1], vals[1]), *vals[2:]]
+    numerics = nldyn.DEFAULT_NUMERICS.replace(split_at_switches=False)
+    integ = Integrator(gear, p, plan.h, plan.steps_per_period, numerics=numerics)
+    cur = integ.cursor(np.zeros(2))
+    integ.advance(cur, n)
+    scale = np.abs(cur.u).max()
+    diff = float(np.abs(np.array(best[4:6]) - cur.u).max() / scale)
+    return best[0], best[1], diff
+
+
 START_PROBE = """
 import time
 t = time.perf_counter()
@@ -197,11 +236,22 @@ def main():
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
     costs = step_costs(args.steps, args.repeat)
+    c_ref = c_reference(args.steps, args.repeat)
     cold, warm = start_times()
     ns, orders = observed_orders()
     lines = ["| system | nldyn kernel (ns/step) | plain numba loop (ns/step) | ratio |", "| --- | ---: | ---: | ---: |"]
     for label, ours, plain in costs:
         lines.append(f"| {label} | {ours:.1f} | {plain:.1f} | {ours / plain:.2f} |")
+    if c_ref is not None:
+        c_direct, c_tab, c_diff = c_ref
+        ours_tab, ours_direct = costs[0][1], costs[1][1]
+        lines += ["", f"Against plain C (`benchmarks/c/gear_rk4.c`, gcc {' '.join(C_FLAGS)}, same RK4, same excitation, "
+                  f"no step splitting; its final state after {args.steps} steps differs from nldyn's kernel without "
+                  f"splitting by {c_diff:.1e} relative):", "",
+                  "| curve-face gear | nldyn (ns/step) | C (ns/step) | ratio |", "| --- | ---: | ---: | ---: |",
+                  f"| excitation tabulated | {ours_tab:.1f} | {c_tab:.1f} | {ours_tab / c_tab:.2f} |",
+                  f"| excitation direct | {ours_direct:.1f} | {c_direct:.1f} | {ours_direct / c_direct:.2f} |",
+                  "", f"Tabulation speeds nldyn's step up {ours_direct / ours_tab:.1f}x (C: {c_direct / c_tab:.1f}x)."]  # fmt: skip
     table = "\n".join(lines)
     order_rows = "\n".join(
         f"| {'split at |u| = b' if split else 'not split'} | {orders[split][0]:.2f} | "

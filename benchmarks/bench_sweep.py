@@ -6,9 +6,10 @@
   (default numerics, automatic transient, exponents by tangent and twin), independent points (fixed
   initial condition), on 1 core and on every core: wall time, points per second, speed-up, and whether
   the two frames are bit-identical.
-- The same work for --subset of those points (every k-th) with nldyn and with a scipy ``solve_ivp``
+- The same work for --subset of those points (every k-th) with nldyn, with a scipy ``solve_ivp``
   (RK45, rtol 1e-6, atol 1e-9) loop integrating the state and one tangent vector over the same time span
-  that nldyn integrated at each point. solve_ivp is timed over the first --scipy-span fraction of each
+  that nldyn integrated at each point, and with pynamicalsys's rk4 ``lyapunov`` at nldyn's step (installed
+  for the benchmark only). The peers are timed over the first --scipy-span fraction of each
   span and scaled linearly (its cost is proportional to the span; the full spans would take hours).
 Run time on 2 cores: about 10 minutes with the defaults.
 """
@@ -23,11 +24,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 from scipy.integrate import solve_ivp
 
 import nldyn
 from nldyn.integrator import plan_steps
 from nldyn.models import curve_face_gear
+from nldyn.models._backlash import oscillator_jac, oscillator_rhs
+from nldyn.models.curve_face_gear import excite
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -61,6 +65,43 @@ def scipy_point(system, omega, span_time, fraction):
     return (time.perf_counter() - t) / fraction, sol.nfev
 
 
+@njit
+def gear_f(time, u, p):  # pynamicalsys's signature: f(time, u, parameters) -> du
+    e = np.empty(2)
+    excite(time, p, e)
+    du = np.empty(2)
+    oscillator_rhs(u, p[-2], p[-1], e[0], e[1], du)
+    return du
+
+
+@njit
+def gear_jac(time, u, p):
+    e = np.empty(2)
+    excite(time, p, e)
+    J = np.empty((2, 2))
+    oscillator_jac(u, p[-2], p[-1], e[0], J)
+    return J
+
+
+def pynamicalsys_point(system, omega, span_time, fraction):
+    """Seconds pynamicalsys's rk4 ``lyapunov`` (same h as nldyn) needs for ``fraction`` of the span, scaled;
+    None if pynamicalsys is not installed."""
+    try:
+        from pynamicalsys import ContinuousDynamicalSystem
+    except ImportError:
+        return None
+    p = system.params(Omega=omega)
+    h = plan_steps(system, p, None, nldyn.DEFAULT_NUMERICS).h
+    ds = ContinuousDynamicalSystem(equations_of_motion=gear_f, jacobian=gear_jac, system_dimension=2,
+                                   number_of_parameters=p.kernel.size)  # fmt: skip
+    ds.integrator("rk4", time_step=h)
+    u0 = np.asarray(system.initial_state, float)
+    ds.lyapunov(u0, 20 * h, parameters=p.kernel)  # compile outside the clock
+    t = time.perf_counter()
+    ds.lyapunov(u0, span_time * fraction, parameters=p.kernel)
+    return (time.perf_counter() - t) / fraction
+
+
 def span_of(system, row, numerics):
     """Time nldyn integrated at a point: transient + window (+ one response period if periodic)."""
     plan = plan_steps(system, system.params(Omega=row["Omega"]), None, numerics)
@@ -87,11 +128,17 @@ def main():
     pick = values[:: max(1, args.points // args.subset)][: args.subset]
     sub, t_sub = timed_sweep(gear, pick, 1)
     sub_df = sub.to_frame().fillna({"period": 0})
-    scipy_s, nfev = 0.0, 0
+    scipy_s, nfev, peer_s = 0.0, 0, 0.0
     for _, row in sub_df.iterrows():
-        s, n = scipy_point(gear, row["Omega"], span_of(gear, row, nldyn.DEFAULT_NUMERICS), args.scipy_span)
+        span = span_of(gear, row, nldyn.DEFAULT_NUMERICS)
+        s, n = scipy_point(gear, row["Omega"], span, args.scipy_span)
         scipy_s += s
         nfev += n
+        peer = pynamicalsys_point(gear, row["Omega"], span, args.scipy_span)
+        peer_s = None if peer is None or peer_s is None else peer_s + peer
+    peer_row = ("| pynamicalsys `lyapunov` (its rk4 at nldyn's h, one exponent, over the same fraction, scaled) | "
+                f"{peer_s:.1f} | {peer_s / t_sub:.1f} |" if peer_s is not None else
+                "| pynamicalsys | not installed (`pip install pynamicalsys` for the comparison) | |")  # fmt: skip
     machine = (f"{platform.machine()}, {cores} cores, Python {platform.python_version()}, numba "
                f"{__import__('numba').__version__}")  # fmt: skip
     text = f"""## Sweeps
@@ -119,6 +166,10 @@ Same work on {len(pick)} of the points (every {max(1, args.points // args.subset
 | --- | ---: | ---: |
 | nldyn (classification, 1 core) | {t_sub:.2f} | 1 |
 | scipy `solve_ivp` RK45 loop (rtol 1e-6, atol 1e-9; {nfev} RHS calls over {args.scipy_span:.0%} of the spans, scaled) | {scipy_s:.1f} | {scipy_s / t_sub:.0f} |
+{peer_row}
+
+nldyn's time for these points includes the whole classification (transient detection, the section window,
+both exponents, the 0-1 test); the peers integrate the state and one tangent vector only.
 """
     print(text)
     if not args.no_write:

@@ -252,3 +252,43 @@ def test_cli_sweep_writes_outputs_and_one_line_errors(tmp_path):
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "must be > 0" in bad.stderr
     bad = _cli(["sweep", "--model", "duffing", "--param", "omega", "--range", "1:2:3", "--numerics", "seed=x"])
     assert bad.returncode == 2 and "--numerics 'seed=x'" in bad.stderr and "Traceback" not in bad.stderr
+
+
+KILL_DURING_WRITE = """
+import os, signal, sys
+import numpy as np
+import nldyn.sweeps.checkpoint as ck
+from nldyn.cli import main
+
+calls = {"n": 0}
+real_savez = np.savez
+
+
+def savez_then_die(fh, **arrays):  # the 6th point file: half written, then SIGKILL
+    calls["n"] += 1
+    if calls["n"] == 6:
+        fh.write(b"PK\\x03\\x04 half a zip")
+        fh.flush()
+        os.kill(os.getpid(), signal.SIGKILL)
+    real_savez(fh, **arrays)
+
+
+ck.np.savez = savez_then_die
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_sigkill_during_a_checkpoint_write_then_resume(tmp_path):
+    whole, killed = tmp_path / "whole", tmp_path / "killed"
+    assert _cli([*CLI_SWEEP, "--out", str(whole)]).returncode == 0
+    script = tmp_path / "die.py"
+    script.write_text(KILL_DURING_WRITE)
+    dead = subprocess.run([sys.executable, str(script), *CLI_SWEEP, "--out", str(killed)], capture_output=True,
+                          timeout=300)  # fmt: skip
+    assert dead.returncode == -signal.SIGKILL
+    points = killed / "checkpoint"
+    assert len(list(points.glob("point-*.npz"))) == 5 and len(list(points.glob(".tmp-*"))) == 1
+    resumed = _cli([*CLI_SWEEP, "--out", str(killed), "--resume"])
+    assert resumed.returncode == 0, resumed.stderr
+    pd.testing.assert_frame_equal(_rows(whole), _rows(killed), check_exact=True)
+    assert json.loads((killed / "sweep.json").read_text())["points_from_checkpoint"] == 5

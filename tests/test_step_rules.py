@@ -1,0 +1,34 @@
+"""Issue 6's numerical rules: the tabulated excitation equals direct evaluation to round-off, and at low
+Omega (where the natural period, not the mesh period, sets the step) labels and exponents do not change
+when the step is halved."""
+
+import numpy as np
+import pytest
+
+import nldyn
+
+
+@pytest.mark.parametrize("omega", [0.1, 0.8, 3.0])
+def test_tabulated_excitation_equals_direct_to_round_off(gear, omega):
+    # Not bit for bit: the table holds the excitation at t0 + j h/2 and is reused every period, while direct
+    # evaluation rounds t0 + i h + h/2 and the growing phase W1 t differently (1 ulp in the excitation, measured
+    # 4e-16 after one period, 4e-14 after 30). Stated tolerance: 1e-12 relative over 30 periods.
+    runs = []
+    for tabulated in (True, False):
+        num = nldyn.DEFAULT_NUMERICS.replace(tabulate_excitation=tabulated)
+        runs.append(nldyn.simulate(gear, {"Omega": omega}, periods=30, numerics=num, record=False).section)
+    tab, direct = runs
+    assert np.abs(tab - direct).max() <= 1e-12 * np.abs(direct).max()
+    assert np.abs(tab[:9] - direct[:9]).max() <= 4e-15 * np.abs(direct).max()
+
+
+@pytest.mark.parametrize("omega", [0.01, 0.03])
+def test_low_omega_labels_and_exponents_do_not_change_when_h_is_halved(gear, omega):
+    p = gear.params(Omega=omega)
+    plan = nldyn.integrator.plan_steps(gear, p)
+    assert plan.rule == "natural period"  # 256 steps per mesh period would be too few here
+    base = nldyn.classify(gear, p)
+    half = nldyn.classify(gear, p, steps_per_period=2 * base.steps_per_period)
+    assert half.label == base.label
+    assert half.lle == pytest.approx(base.lle, abs=2e-4)  # the zero band's floor (lle_zero_floor)
+    assert half.lle_twin == pytest.approx(base.lle_twin, abs=2e-4)
