@@ -55,6 +55,8 @@ def integrate_entry(u, Y, m, twin, p, t0, h, i0, n_steps, tabulated, table, step
                      record, region_counts, extent, bound)
 
 
+{specialised}
+
 @njit(cache={cache})
 def tabulate_entry(p, t0, h, table):
     tabulate(p, t0, h, table)
@@ -85,7 +87,42 @@ def render(name: str, funcs: dict[str, object], imports: dict[str, tuple[str, st
         flavour = None if funcs[role] is None else (True if role in ("EXCITE", "SWITCH") else has_exc)
         lines.append("\n@njit(inline=\"always\")\n" + _ADAPTERS[(role, flavour)])
     kernel = _KERNEL_SOURCE.read_text()
-    return "\n".join(lines) + "\n\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + kernel + _ENTRIES.format(cache=cache)
+    specialised = "\n".join(_SPECIALISED.format(cache=cache, m=m, tab=tab, mode=_MODE[tab])
+                            for m in range(MAX_STATIC_TANGENTS + 1) for tab in (True, False))  # fmt: skip
+    return ("\n".join(lines) + "\n\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + kernel
+            + _ENTRIES.format(cache=cache, specialised=specialised))  # fmt: skip
+
+
+# One entry per (tangent count, excitation mode) with both as constants, so that a call from Python takes
+# numba's fast dispatch path; a call of integrate_entry with plain ints re-resolves its literal arguments
+# each time (about 6 ms per call). Each entry compiles on its first call only.
+MAX_STATIC_TANGENTS = 6
+_MODE = {True: "tab", False: "direct"}
+_SPECIALISED = """
+@njit(cache={cache})
+def integrate_m{m}_{mode}(u, Y, twin, p, t0, h, i0, n_steps, table, steps_per_table, split, renorm_every,
+                          tangent_log, twin_d0, twin_log, sample_every, samples, record_every, record,
+                          region_counts, extent, bound):
+    return integrate_entry(u, Y, {m}, twin, p, t0, h, i0, n_steps, {tab}, table, steps_per_table, split,
+                           renorm_every, tangent_log, twin_d0, twin_log, sample_every, samples, record_every,
+                           record, region_counts, extent, bound)
+"""
+
+
+def _dispatcher(module):
+    """integrate(u, Y, m, twin, p, ..., tabulated, ...) -> the specialised entry for (m, tabulated)."""
+    entries = {(m, tab): getattr(module, f"integrate_m{m}_{_MODE[tab]}")
+               for m in range(MAX_STATIC_TANGENTS + 1) for tab in (True, False)}  # fmt: skip
+    generic = module.integrate_entry
+
+    def integrate(u, Y, m, twin, p, t0, h, i0, n_steps, tabulated, table, *rest):
+        entry = entries.get((int(m), bool(tabulated)))
+        if entry is None:
+            return generic(u, Y, m, twin, p, t0, h, i0, n_steps, tabulated, table, *rest)
+        return entry(u, Y, twin, p, t0, h, i0, n_steps, table, *rest)
+
+    integrate.entries = entries  # the numba dispatchers, for cache statistics
+    return integrate
 
 
 @dataclass(frozen=True)
@@ -168,7 +205,7 @@ def _bind(name: str, funcs: dict[str, object], paths: dict | None) -> Kernels:
     module = types.ModuleType(module_name)
     module.__dict__.update(funcs)
     exec(compile(source, f"<{module_name}>", "exec"), module.__dict__)
-    return Kernels(module.integrate_entry, module.tabulate_entry, module.evaluate_entry, False, module_name)
+    return Kernels(_dispatcher(module), module.tabulate_entry, module.evaluate_entry, False, module_name)
 
 
 def _safe(name: str) -> str:
@@ -209,4 +246,4 @@ def _load_file(module_name: str, source: str) -> Kernels:
         module = importlib.util.module_from_spec(spec)
         sys.modules[module_name] = module  # numba's cache rebuilds the environment by module name
         spec.loader.exec_module(module)
-    return Kernels(module.integrate_entry, module.tabulate_entry, module.evaluate_entry, True, module_name)
+    return Kernels(_dispatcher(module), module.tabulate_entry, module.evaluate_entry, True, module_name)

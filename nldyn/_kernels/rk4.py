@@ -210,7 +210,7 @@ def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, k1, k2, k3, k4, k
     return pieces
 
 
-@njit
+@njit(inline="always")
 def twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, out, g, side,
               k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs, no_Y):  # fmt: skip
     """One (split) step of the twin trajectory ``tw``, in place. Not inlined: it is only used by the

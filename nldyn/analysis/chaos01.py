@@ -10,6 +10,22 @@ K is near 0 for regular dynamics and near 1 for chaotic dynamics.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def mean_square_displacement(p, q, n_cut):
+    """M(n) = mean_j [(p[j+n] - p[j])^2 + (q[j+n] - q[j])^2] for n = 1 .. n_cut; p, q (N,)."""
+    N = p.shape[0]
+    M = np.empty(n_cut)
+    for n in range(1, n_cut + 1):
+        acc = 0.0
+        for j in range(N - n):
+            dp = p[j + n] - p[j]
+            dq = q[j + n] - q[j]
+            acc += dp * dp + dq * dq
+        M[n - 1] = acc / (N - n)
+    return M
 
 
 def zero_one_test(phi: np.ndarray, n_frequencies: int = 64, seed: int = 0) -> float:
@@ -33,7 +49,7 @@ def zero_one_test(phi: np.ndarray, n_frequencies: int = 64, seed: int = 0) -> fl
     for i, c in enumerate(cs):
         p = np.cumsum(phi * np.cos(j * c))
         q = np.cumsum(phi * np.sin(j * c))
-        M = np.array([np.mean((p[n:] - p[:-n]) ** 2 + (q[n:] - q[:-n]) ** 2) for n in ns])
+        M = mean_square_displacement(p, q, n_cut)
         D = M - mean_sq * (1 - np.cos(ns * c)) / (1 - np.cos(c))
         sd = D.std()
         ks[i] = 0.0 if sd == 0 else np.corrcoef(ns, D)[0, 1]
