@@ -208,6 +208,42 @@ def start_times():
     return cold, warm
 
 
+FIRST_CLASSIFY = """
+import time
+t = time.perf_counter()
+import nldyn
+from nldyn.models import curve_face_gear
+g = curve_face_gear()
+t1 = time.perf_counter()
+nldyn.classify(g, {"Omega": 0.8})
+t2 = time.perf_counter()
+nldyn.classify(g, {"Omega": 0.8})
+t3 = time.perf_counter()
+print(t1 - t, t2 - t1, t3 - t2)
+"""
+
+
+def reproduce_start(cold: bool):
+    """Wall time of `nldyn reproduce --quick` with empty caches (cold) and again (warm), and in a warm new
+    process: import time, first classify, second classify (their difference is loading the kernels)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NLDYN_CACHE_DIR=os.path.join(tmp, "k"), NUMBA_CACHE_DIR=os.path.join(tmp, "numba"))
+        if not cold:
+            env = dict(os.environ)
+
+        def quick():
+            t = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "nldyn", "reproduce", "--quick", "--quiet", "--out",
+                            os.path.join(tmp, "out")], env=env, check=True, capture_output=True)  # fmt: skip
+            return time.perf_counter() - t
+
+        first = quick()
+        second = quick()
+        probe = subprocess.run([sys.executable, "-c", FIRST_CLASSIFY], env=env, capture_output=True, text=True,
+                               check=True).stdout.split()  # fmt: skip
+    return first, second, [float(x) for x in probe]
+
+
 def observed_orders():
     spur = spur_gear()
     p = spur.params(Omega=1.3, zeta=0.05, alpha=0.2, b=1.0, F_mean=0.1, e_amp=0.3)
@@ -238,6 +274,7 @@ def main():
     costs = step_costs(args.steps, args.repeat)
     c_ref = c_reference(args.steps, args.repeat)
     cold, warm = start_times()
+    rq_cold, rq_warm, (t_import, t_first, t_second) = reproduce_start(cold=True)
     ns, orders = observed_orders()
     lines = ["| system | nldyn kernel (ns/step) | plain numba loop (ns/step) | ratio |", "| --- | ---: | ---: | ---: |"]
     for label, ours, plain in costs:
@@ -262,6 +299,8 @@ def main():
         date=time.strftime("%Y-%m-%d"), machine=f"{platform.machine()}, {os.cpu_count()} cores, Python "
         f"{platform.python_version()}, numba {__import__('numba').__version__}", steps=args.steps,
         repeat=args.repeat, table=table, cold=cold, warm=warm, ns=", ".join(map(str, ns)), orders=order_rows,
+        rq_cold=rq_cold, rq_warm=rq_warm, t_import=t_import, t_first=t_first, t_second=t_second,
+        t_load=t_first - t_second,
     )  # fmt: skip
     print(report)
     if not args.no_write:
@@ -303,6 +342,17 @@ A new Python process that imports nldyn and integrates 2 excitation periods of t
 | --- | ---: |
 | cold (empty numba and nldyn caches: everything compiles) | {cold:.1f} |
 | warm (second process, kernels from the on-disk cache) | {warm:.2f} |
+
+`nldyn reproduce --quick` in a new process:
+
+| caches | seconds |
+| --- | ---: |
+| cold (empty numba and nldyn caches: every kernel specialisation compiles) | {rq_cold:.0f} |
+| warm (the same command again) | {rq_warm:.0f} |
+
+In a warm new process: `import nldyn` {t_import:.2f} s; the first gear `classify` {t_first:.2f} s, the
+second {t_second:.2f} s, so loading the compiled kernels from the cache costs {t_load:.2f} s (target: under
+2 s of compilation in a warm start; nothing compiles then).
 
 ### Order of accuracy at the backlash kink
 

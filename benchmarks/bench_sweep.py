@@ -38,9 +38,9 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _docs import write_section  # noqa: E402
 
 
-def timed_sweep(system, values, workers):
+def timed_sweep(system, values, workers, numerics=nldyn.DEFAULT_NUMERICS):
     t = time.perf_counter()
-    sw = nldyn.sweep(system, "Omega", values, seeding="fixed", workers=workers, progress=False)
+    sw = nldyn.sweep(system, "Omega", values, seeding="fixed", workers=workers, progress=False, numerics=numerics)
     return sw, time.perf_counter() - t
 
 
@@ -122,6 +122,8 @@ def main():
     cores = os.cpu_count() or 1
     one, t1 = timed_sweep(gear, values, 1)
     many, tn = timed_sweep(gear, values, cores)
+    tangent_only, t_tan = timed_sweep(gear, values, cores, nldyn.DEFAULT_NUMERICS.replace(twin_exponent=False))
+    same_labels = (tangent_only.to_frame()["label"] == one.to_frame()["label"]).mean()
     df1, dfn = one.to_frame(), many.to_frame()
     identical = df1.equals(dfn)
     counts = ", ".join(f"{lab} {n}" for lab, n in df1["label"].value_counts().items())
@@ -153,8 +155,10 @@ window with tangent and twin exponents), independent points (`seeding="fixed"`).
 | --- | ---: | ---: | ---: |
 | 1 core | {t1:.1f} | {args.points / t1:.1f} | 1.00 |
 | {cores} cores (process pool) | {tn:.1f} | {args.points / tn:.1f} | {t1 / tn:.2f} |
+| {cores} cores, tangent exponent only (`twin_exponent=False`) | {t_tan:.1f} | {args.points / t_tan:.1f} | {t1 / t_tan:.2f} |
 
-The two frames are {'bit-identical' if identical else 'NOT identical'}. Target (issue 4): speed-up >= 1.8 on 2
+The 1-core and {cores}-core frames are {'bit-identical' if identical else 'NOT identical'}; without the twin
+cross-check {same_labels:.1%} of the labels are the same (the twin only adds `lle_twin`). Target (issue 4): speed-up >= 1.8 on 2
 cores; issue 6 asks for the whole sweep in under 20 s on 2 cores.
 
 Continuation (`seeding="continue"`) runs each direction as one chain: a 1-D sweep in one direction uses one

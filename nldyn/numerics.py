@@ -47,6 +47,11 @@ class Numerics:
     # --- measurement --------------------------------------------------------------------------------
     measure_periods: int = 200
     """Full periods in the measuring window (sections, exponents, 0-1 test) after the transient."""
+    measure_min_periods: int = 40
+    """Adaptive window (classify with the default window): after this many periods, and every
+    transient_check_periods after that, the window ends early once the full-period section repeats and the
+    largest exponent is negative beyond its zero band (a settled periodic response); at most
+    measure_periods. Set it equal to measure_periods for a fixed window."""
     # --- periodicity --------------------------------------------------------------------------------
     period_tol: float = 1e-6
     """Section points repeat if they agree within this fraction of the attractor's size."""
@@ -59,6 +64,9 @@ class Numerics:
     """Tangent vectors and the twin are renormalised at most this many time units apart."""
     twin_separation: float = 1e-8
     """Initial and renormalised twin distance, as a fraction of max(1, |u|) at the start."""
+    twin_exponent: bool = True
+    """classify also estimates the exponent from a twin trajectory (a cross-check of the tangent method);
+    off, the measuring window costs about half (lle_twin is then NaN)."""
     lyapunov_batches: int = 8
     """The error estimate is the standard error over this many batches of renormalisation blocks."""
     lle_zero_sigmas: float = 4.0
@@ -103,10 +111,11 @@ class Numerics:
         _int_at_least("min_steps_per_period", self.min_steps_per_period, 1)
         _int_at_least("max_record_rows", self.max_record_rows, 2)
         for name in ("transient_min_periods", "transient_max_periods", "transient_check_periods",
-                     "measure_periods", "max_period", "lyapunov_batches", "k01_frequencies", "k01_max_samples"):
+                     "measure_periods", "measure_min_periods", "max_period", "lyapunov_batches", "k01_frequencies",
+                     "k01_max_samples"):
             _int_at_least(name, getattr(self, name), 1)
         _int_at_least("seed", self.seed, 0)
-        for name in ("split_at_switches", "tabulate_excitation"):
+        for name in ("split_at_switches", "tabulate_excitation", "twin_exponent"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"numerics {name} = {getattr(self, name)!r}; allowed: True or False")
         for name in ("transient_decay_multiples", "period_tol", "prominence", "renorm_time", "twin_separation",

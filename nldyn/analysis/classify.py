@@ -36,7 +36,8 @@ from .verify import Verification, verification
 _WORDS = {1: "single", 2: "two", 3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight", 9: "nine",
           10: "ten", 11: "eleven", 12: "twelve"}  # fmt: skip
 THRESHOLD_NAMES = ("period_tol", "max_period", "prominence", "lle_zero_sigmas", "lle_zero_floor", "k01_threshold",
-                   "closed_curve_ratio", "measure_periods", "transient_min_periods", "transient_max_periods")  # fmt: skip
+                   "closed_curve_ratio", "measure_periods", "measure_min_periods", "transient_min_periods",
+                   "transient_max_periods")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -166,15 +167,17 @@ def classify(
         return dataclasses.replace(base, verification=verification(base, half, longer))
     run = Run(system, params, u0, steps_per_period, numerics)
     tr = run.settle(transient)
-    win = run.measure(periods, tangents=1, twin=True) if run.status == "ok" else None
+    use_twin = numerics.twin_exponent or system.jac is None  # without a Jacobian the twin is the only method
     num = numerics
+    T = run.plan.period
+    stop = None if periods is not None else (lambda w: _settled(w, num, T))
+    win = run.measure(periods, tangents=1, twin=use_twin, stop=stop) if run.status == "ok" else None
     thresholds = {k: getattr(num, k) for k in THRESHOLD_NAMES}
     if win is None or win.status != "ok":
         return _diverged(system, run, tr, thresholds)
-    T = run.plan.period
     tangent = exponent_from_logs(win.tangent_log, win.block_time, num.lyapunov_batches, T, "tangent") \
         if win.tangent_log.size else None  # fmt: skip
-    twin = exponent_from_logs(win.twin_log, win.block_time, num.lyapunov_batches, T, "twin")
+    twin = exponent_from_logs(win.twin_log, win.block_time, num.lyapunov_batches, T, "twin") if use_twin else None
     main = tangent or twin
     lam, err = main.value, main.error
     zero_band = max(num.lle_zero_sigmas * (err if np.isfinite(err) else 0.0), num.lle_zero_floor)
@@ -219,7 +222,7 @@ def classify(
                         dominant_frequencies(wave[:, 0], run.plan.h) if wave.size else [])  # fmt: skip
     return Classification(
         system=system.name, params=run.params, label=label, period=p, cycles=cycles, loops=loops,
-        lle=tangent.value if tangent else np.nan, lle_twin=twin.value, lle_error=err,
+        lle=tangent.value if tangent else np.nan, lle_twin=twin.value if twin else np.nan, lle_error=err,
         lle_per_period=lam * T, k01=k01, section_spread=spread, closed_curve=ratio,
         amplitude=float(win.extent[1, 0] - win.extent[0, 0]), extent=win.extent.copy(), transient=tr, contact=describe(fractions) if describe else None,
         region_fractions=fractions, wording=wording(label), reasons=tuple(reasons), thresholds=thresholds,
@@ -247,4 +250,17 @@ def _divergence_reason(run: Run) -> str:
         return (f"the state became non-finite (NaN or inf) at t = {run.diverged_at:.6g}: the right-hand side "
                 "returned NaN or inf (e.g. sqrt or log of a negative number, a division by zero) or overflowed")  # fmt: skip
     return f"the state left |u| <= runaway_bound = {run.numerics.runaway_bound:g} at t = {run.diverged_at:.6g}"
+
+
+def _settled(win, num: Numerics, period: float) -> bool:
+    """The adaptive window's stopping rule: the full-period section repeats and the largest exponent is
+    below minus its zero band, so more periods cannot change the label (periodic)."""
+    logs = win.tangent_log if win.tangent_log.size else win.twin_log
+    if logs.size < 2 * num.lyapunov_batches:
+        return False
+    ex = exponent_from_logs(logs, win.block_time, num.lyapunov_batches, period, "stop")
+    band = max(num.lle_zero_sigmas * (ex.error if np.isfinite(ex.error) else np.inf), num.lle_zero_floor)
+    if not ex.value < -band:
+        return False
+    return detect_period(win.full, num.period_tol, num.max_period, extent_scale(win.extent)) is not None
 

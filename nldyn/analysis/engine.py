@@ -143,9 +143,12 @@ class Run:
     def _transient(self, periods: int, mode: str, outcome: str) -> Transient:
         return Transient(periods, periods * self.plan.period, mode, outcome)
 
-    def measure(self, periods: int | None = None, tangents: int = 1, twin: bool = True) -> Window:
+    def measure(self, periods: int | None = None, tangents: int = 1, twin: bool = True, stop=None) -> Window:
         """Advance ``periods`` (default ``numerics.measure_periods``) full periods sampling every base
-        section, with ``tangents`` tangent vectors (none if the system has no Jacobian) and a twin."""
+        section, with ``tangents`` tangent vectors (none if the system has no Jacobian) and a twin.
+
+        ``stop(window) -> bool``, if given, is asked after ``numerics.measure_min_periods`` periods and then
+        every ``numerics.transient_check_periods``: True ends the window early (the adaptive window)."""
         periods = self.numerics.measure_periods if periods is None else int(periods)
         if periods < 1:
             raise InputError(f"periods = {periods!r}; allowed: an integer >= 1")
@@ -153,19 +156,35 @@ class Run:
         d0 = self.integ.twin_distance(cur)
         self.integ.attach(cur, tangents if self.system.jac is not None else 0, d0 if twin else 0.0)
         every = self.renorm_every()
-        chunk = self.advance(periods, sample_every=self.plan.steps_per_section, renorm_every=every, twin_d0=d0)
         has_tangent = cur.Y.shape[0] > 0
+        chunks = []
+        done = 0
+        step = periods if stop is None else min(periods, self.numerics.measure_min_periods)
+        while True:
+            chunks.append(self.advance(step, sample_every=self.plan.steps_per_section, renorm_every=every,
+                                       twin_d0=d0))  # fmt: skip
+            done += step
+            window = self._window(chunks, every, has_tangent, twin)
+            if done >= periods or self.status != "ok" or stop is None or stop(window):
+                break
+            step = min(self.numerics.transient_check_periods, periods - done)
         self.integ.attach(cur)
+        return window
+
+    def _window(self, chunks: list[Chunk], every: int, has_tangent: bool, twin: bool) -> Window:
+        cur = self.cursor
+        samples = np.concatenate([c.samples for c in chunks])
         S = self.plan.sections
+        extent = np.array([np.min([c.extent[0] for c in chunks], axis=0), np.max([c.extent[1] for c in chunks], axis=0)])
         return Window(
-            sections=chunk.samples,
-            section_t=self.integ.time(chunk.sample_steps),
-            full=chunk.samples[S - 1 :: S],
-            tangent_log=chunk.tangent_log[:, 0] if has_tangent else np.empty(0),
-            twin_log=chunk.twin_log if twin else np.empty(0),
+            sections=samples,
+            section_t=self.integ.time(np.concatenate([c.sample_steps for c in chunks])),
+            full=samples[S - 1 :: S],
+            tangent_log=np.concatenate([c.tangent_log[:, 0] for c in chunks]) if has_tangent else np.empty(0),
+            twin_log=np.concatenate([c.twin_log for c in chunks]) if twin else np.empty(0),
             block_time=every * self.plan.h,
-            region_counts=chunk.region_counts,
-            extent=chunk.extent,
+            region_counts=np.sum([c.region_counts for c in chunks], axis=0),
+            extent=extent,
             status=self.status,
             diverged_at=self.diverged_at,
             final_state=cur.u.copy(),
