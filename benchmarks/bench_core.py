@@ -323,8 +323,9 @@ crossed), counts the contact state, and checks for divergence.
 
 {table}
 
-Targets: within 1.2x of the plain loop (issue 2) and within 1.2x of C (issue 6, C reference about 19 ns
-tabulated, 155 ns direct). Where a ratio is above 1.2 the target is not met yet.
+Targets: within 1.2x of the plain numba loop (issue 2) and of the C reference (issue 6). Where a ratio is
+above 1.2 the target is not met yet. Even the plain numba loop is about 2x slower than C here: its
+scratch vectors are heap arrays, where C keeps the stage values in registers.
 
 What made the kernel fast (from 500 ns/step in its first version; see `nldyn/_kernels/rk4.py`):
 - no function passed as an argument (it also defeats numba's on-disk cache);

@@ -105,7 +105,7 @@ def pynamicalsys_point(system, omega, span_time, fraction):
 def span_of(system, row, numerics):
     """Time nldyn integrated at a point: transient + window (+ one response period if periodic)."""
     plan = plan_steps(system, system.params(Omega=row["Omega"]), None, numerics)
-    periods = row["transient_periods"] + numerics.measure_periods + (row["period"] if row["period"] > 0 else 0)
+    periods = row["transient_periods"] + row["window_periods"] + (row["period"] if row["period"] > 0 else 0)
     return periods * plan.period
 
 
@@ -127,6 +127,7 @@ def main():
     df1, dfn = one.to_frame(), many.to_frame()
     identical = df1.equals(dfn)
     counts = ", ".join(f"{lab} {n}" for lab, n in df1["label"].value_counts().items())
+    window_counts = ", ".join(f"{n} points {w}" for w, n in df1["window_periods"].value_counts().sort_index().items())
     pick = values[:: max(1, args.points // args.subset)][: args.subset]
     sub, t_sub = timed_sweep(gear, pick, 1)
     sub_df = sub.to_frame().fillna({"period": 0})
@@ -148,8 +149,10 @@ def main():
 Written by `python benchmarks/bench_sweep.py` on {time.strftime('%Y-%m-%d')} ({machine}).
 
 A {args.points}-point log-spaced Omega sweep of the curve-face gear model (`curve-face-gear`, defaults) on
-[0.01, 5], every point classified at default numerics (automatic transient, {nldyn.DEFAULT_NUMERICS.measure_periods}-period
-window with tangent and twin exponents), independent points (`seeding="fixed"`). Labels: {counts}.
+[0.01, 5], every point classified at default numerics: automatic transient, the step rule of
+docs/numerics.md (natural period at low Omega), the adaptive measuring window
+({nldyn.DEFAULT_NUMERICS.measure_min_periods}-{nldyn.DEFAULT_NUMERICS.measure_periods} periods, here
+{window_counts}) with tangent and twin exponents; independent points (`seeding="fixed"`). Labels: {counts}.
 
 | run | wall time (s) | points/s | speed-up |
 | --- | ---: | ---: | ---: |
@@ -158,8 +161,8 @@ window with tangent and twin exponents), independent points (`seeding="fixed"`).
 | {cores} cores, tangent exponent only (`twin_exponent=False`) | {t_tan:.1f} | {args.points / t_tan:.1f} | {t1 / t_tan:.2f} |
 
 The 1-core and {cores}-core frames are {'bit-identical' if identical else 'NOT identical'}; without the twin
-cross-check {same_labels:.1%} of the labels are the same (the twin only adds `lle_twin`). Target (issue 4): speed-up >= 1.8 on 2
-cores; issue 6 asks for the whole sweep in under 20 s on 2 cores.
+cross-check {same_labels:.1%} of the labels are the same (the twin only adds `lle_twin`). Targets: speed-up >= 1.8 on 2 cores
+(issues 4 and 6); the whole sweep under 20 s on 2 cores (issue 6).
 
 Continuation (`seeding="continue"`) runs each direction as one chain: a 1-D sweep in one direction uses one
 core, `direction="both"` two.

@@ -170,6 +170,7 @@ def run_point(system: ForcedSystem, params: ParamVector, u0: np.ndarray, options
     k = options.coordinate
     row["amplitude"] = float(c.extent[1, k] - c.extent[0, k])
     row["transient_periods"] = c.transient.periods
+    row["window_periods"] = int(c.evidence.full_sections.shape[0])
     row["transient_outcome"] = c.transient.outcome
     for name, value in c.region_fractions.items():
         row[f"fraction_{name.replace(' ', '_')}"] = value
