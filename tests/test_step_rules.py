@@ -32,3 +32,16 @@ def test_low_omega_labels_and_exponents_do_not_change_when_h_is_halved(gear, ome
     assert half.label == base.label
     assert half.lle == pytest.approx(base.lle, abs=2e-4)  # the zero band's floor (lle_zero_floor)
     assert half.lle_twin == pytest.approx(base.lle_twin, abs=2e-4)
+
+
+def test_adaptive_window_ends_early_only_for_settled_periodic_responses(gear, duff):
+    fixed_window = nldyn.DEFAULT_NUMERICS.replace(measure_min_periods=200)
+    for omega in (0.3, 1.0, 5.0):
+        quick = nldyn.classify(gear, {"Omega": omega})
+        full = nldyn.classify(gear, {"Omega": omega}, numerics=fixed_window)
+        assert quick.evidence.full_sections.shape[0] == 40 and full.evidence.full_sections.shape[0] == 200
+        assert quick.label == full.label
+        assert abs(quick.lle - full.lle) <= 4 * max(quick.lle_error, full.lle_error)
+    chaotic = nldyn.classify(duff, duff.params(gamma=0.5))  # Jordan & Smith's chaotic case: the whole window
+    assert chaotic.label == "chaotic" and chaotic.evidence.full_sections.shape[0] == 200
+    assert nldyn.classify(gear, {"Omega": 1.0}, periods=60).evidence.full_sections.shape[0] == 60  # explicit: fixed
