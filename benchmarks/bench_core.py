@@ -69,6 +69,32 @@ def plain_gear_tabulated(u, p, table, steps_per_period, h, n):
             u[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
+@njit(inline="always")
+def _gear_rhs_scalar(u0, u1, zeta, b, kappa, force):
+    dz = u0 - b if u0 > b else (u0 + b if u0 < -b else 0.0)
+    return u1, -2.0 * zeta * u1 - kappa * dz + force
+
+
+@njit
+def scalar_gear_tabulated(u, p, table, steps_per_period, h, n):
+    """The same tabulated RK4 with the stage values in scalar locals instead of scratch arrays."""
+    zeta, b = p[ZETA], p[B_BAR]
+    x0, x1 = u[0], u[1]
+    row = 0
+    half = 0.5 * h
+    for _ in range(n):
+        r0 = 2 * row
+        row = row + 1 if row + 1 < steps_per_period else 0
+        r2 = 2 * row
+        a0, a1 = _gear_rhs_scalar(x0, x1, zeta, b, table[r0, 0], table[r0, 1])
+        b0, b1 = _gear_rhs_scalar(x0 + half * a0, x1 + half * a1, zeta, b, table[r0 + 1, 0], table[r0 + 1, 1])
+        c0, c1 = _gear_rhs_scalar(x0 + half * b0, x1 + half * b1, zeta, b, table[r0 + 1, 0], table[r0 + 1, 1])
+        d0, d1 = _gear_rhs_scalar(x0 + h * c0, x1 + h * c1, zeta, b, table[r2, 0], table[r2, 1])
+        x0 += h / 6.0 * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
+        x1 += h / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+    u[0], u[1] = x0, x1
+
+
 @njit
 def plain_gear_direct(u, p, h, n):
     k1, k2, k3, k4, us, e = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
@@ -136,6 +162,8 @@ def step_costs(n, repeat):
             table = integ.table.copy()
             plain = best_ns(lambda k: plain_gear_tabulated(np.zeros(2), kv, table, plan.steps_per_period, plan.h, k),
                             n, repeat)  # fmt: skip
+            scalar = best_ns(lambda k: scalar_gear_tabulated(np.zeros(2), kv, table, plan.steps_per_period, plan.h,
+                                                              k), n, repeat)  # fmt: skip
         else:
             plain = best_ns(lambda k: plain_gear_direct(np.zeros(2), kv, plan.h, k), n, repeat)
         rows.append((f"curve-face gear, excitation {label}", ours, plain))
@@ -148,6 +176,7 @@ def step_costs(n, repeat):
     kv = np.array(p.kernel)
     plain = best_ns(lambda k: plain_duffing(np.array([0.1, 0.0]), kv, plan.h, k), n, repeat)
     rows.append(("Duffing", ours, plain))
+    rows.append(("curve-face gear, tabulated, numba loop with scalar locals", scalar, scalar))
     return rows
 
 
@@ -277,17 +306,23 @@ def main():
     rq_cold, rq_warm, (t_import, t_first, t_second) = reproduce_start(cold=True)
     ns, orders = observed_orders()
     lines = ["| system | nldyn kernel (ns/step) | plain numba loop (ns/step) | ratio |", "| --- | ---: | ---: | ---: |"]
-    for label, ours, plain in costs:
+    for label, ours, plain in costs[:3]:
         lines.append(f"| {label} | {ours:.1f} | {plain:.1f} | {ours / plain:.2f} |")
     if c_ref is not None:
         c_direct, c_tab, c_diff = c_ref
-        ours_tab, ours_direct = costs[0][1], costs[1][1]
+        ours_tab, ours_direct, scalar_tab = costs[0][1], costs[1][1], costs[3][1]
         lines += ["", f"Against plain C (`benchmarks/c/gear_rk4.c`, gcc {' '.join(C_FLAGS)}, same RK4, same excitation, "
                   f"no step splitting; its final state after {args.steps} steps differs from nldyn's kernel without "
                   f"splitting by {c_diff:.1e} relative):", "",
                   "| curve-face gear | nldyn (ns/step) | C (ns/step) | ratio |", "| --- | ---: | ---: | ---: |",
                   f"| excitation tabulated | {ours_tab:.1f} | {c_tab:.1f} | {ours_tab / c_tab:.2f} |",
                   f"| excitation direct | {ours_direct:.1f} | {c_direct:.1f} | {ours_direct / c_direct:.2f} |",
+                  f"| tabulated, numba loop with scalar locals (not nldyn) | {scalar_tab:.1f} | {c_tab:.1f} | "
+                  f"{scalar_tab / c_tab:.2f} |", "",
+                  "With the stage values in scalar locals numba comes within reach of C; nldyn's kernel keeps them "
+                  "in scratch arrays (the right-hand side API writes into `du`), which numba cannot keep in "
+                  "registers. A scalar (tuple-returning) right-hand side generated per dimension is the way to "
+                  "the 1.2x target.",
                   "", f"Tabulation speeds nldyn's step up {ours_direct / ours_tab:.1f}x (C: {c_direct / c_tab:.1f}x)."]  # fmt: skip
     table = "\n".join(lines)
     order_rows = "\n".join(
