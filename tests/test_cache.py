@@ -29,3 +29,16 @@ def test_second_process_hits_the_cache():
     _probe()  # compiles if this machine has not yet
     warm = _probe()
     assert warm["cached"] and warm["hits"] >= 1 and warm["misses"] == 0
+
+
+def test_cache_command_reports_and_clears(tmp_path, monkeypatch, capsys):
+    from nldyn.cli import main
+
+    monkeypatch.setenv("NLDYN_CACHE_DIR", str(tmp_path))
+    (tmp_path / "kernels" / "__pycache__").mkdir(parents=True)
+    (tmp_path / "kernels" / "nldyn_kernel_x_0123.py").write_text("# generated")
+    (tmp_path / "kernels" / "__pycache__" / "nldyn_kernel_x_0123.integrate-1.py311.nbi").write_bytes(b"0" * 1000)
+    assert main(["cache"]) == 0
+    assert "1 kernel modules, 2 files" in capsys.readouterr().out
+    assert main(["cache", "--clear"]) == 0
+    assert not (tmp_path / "kernels").exists()

@@ -8,7 +8,7 @@ from pathlib import Path
 from .._version import __version__
 from ..errors import InputError
 from ..numerics import DEFAULT_NUMERICS
-from . import reproduce, sweep, validate
+from . import cache, reproduce, sweep, validate
 from .common import Parser, assignments, floats, model, write_json
 
 
@@ -107,6 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_parser(sub)
     reproduce.add_parser(sub)
     validate.add_parser(sub)
+    cache.add_parser(sub)
 
     numerics = sub.add_parser("numerics", help="print every numerical setting and threshold")
     numerics.set_defaults(func=cmd_numerics)
