@@ -43,30 +43,37 @@ from _docs import write_section  # noqa: E402
 
 
 # --- plain hand-written loops: the same right-hand sides, no nldyn machinery -------------------------
+@njit(inline="always")
+def plain_gear_step(u, zeta, b, e0, e1, e2, h, k1, k2, k3, k4, us):
+    """One RK4 step of the gear oscillator with the excitation (kappa, F) at t, t + h/2, t + h in e0, e1, e2."""
+    oscillator_rhs(u, zeta, b, e0[0], e0[1], k1)
+    for j in range(2):
+        us[j] = u[j] + 0.5 * h * k1[j]
+    oscillator_rhs(us, zeta, b, e1[0], e1[1], k2)
+    for j in range(2):
+        us[j] = u[j] + 0.5 * h * k2[j]
+    oscillator_rhs(us, zeta, b, e1[0], e1[1], k3)
+    for j in range(2):
+        us[j] = u[j] + h * k3[j]
+    oscillator_rhs(us, zeta, b, e2[0], e2[1], k4)
+    for j in range(2):
+        u[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
 @njit
 def plain_gear_tabulated(u, p, table, steps_per_period, h, n):
-    k1, k2, k3, k4, us, e = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
+    k1, k2, k3, k4, us = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
+    e0, e1, e2 = np.empty(2), np.empty(2), np.empty(2)
     zeta, b = p[ZETA], p[B_BAR]
     row = 0
     for _ in range(n):
         r0 = 2 * row
         row = row + 1 if row + 1 < steps_per_period else 0
         r2 = 2 * row
-        e[0], e[1] = table[r0, 0], table[r0, 1]
-        oscillator_rhs(u, zeta, b, e[0], e[1], k1)
-        for j in range(2):
-            us[j] = u[j] + 0.5 * h * k1[j]
-        e[0], e[1] = table[r0 + 1, 0], table[r0 + 1, 1]
-        oscillator_rhs(us, zeta, b, e[0], e[1], k2)
-        for j in range(2):
-            us[j] = u[j] + 0.5 * h * k2[j]
-        oscillator_rhs(us, zeta, b, e[0], e[1], k3)
-        for j in range(2):
-            us[j] = u[j] + h * k3[j]
-        e[0], e[1] = table[r2, 0], table[r2, 1]
-        oscillator_rhs(us, zeta, b, e[0], e[1], k4)
-        for j in range(2):
-            u[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        e0[0], e0[1] = table[r0, 0], table[r0, 1]
+        e1[0], e1[1] = table[r0 + 1, 0], table[r0 + 1, 1]
+        e2[0], e2[1] = table[r2, 0], table[r2, 1]
+        plain_gear_step(u, zeta, b, e0, e1, e2, h, k1, k2, k3, k4, us)
 
 
 @njit(inline="always")
@@ -97,25 +104,15 @@ def scalar_gear_tabulated(u, p, table, steps_per_period, h, n):
 
 @njit
 def plain_gear_direct(u, p, h, n):
-    k1, k2, k3, k4, us, e = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
+    k1, k2, k3, k4, us = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
+    e0, e1, e2 = np.empty(2), np.empty(2), np.empty(2)
     zeta, b = p[ZETA], p[B_BAR]
     for i in range(n):
         t = i * h
-        gear_excite(t, p, e)
-        oscillator_rhs(u, zeta, b, e[0], e[1], k1)
-        for j in range(2):
-            us[j] = u[j] + 0.5 * h * k1[j]
-        gear_excite(t + 0.5 * h, p, e)
-        oscillator_rhs(us, zeta, b, e[0], e[1], k2)
-        for j in range(2):
-            us[j] = u[j] + 0.5 * h * k2[j]
-        oscillator_rhs(us, zeta, b, e[0], e[1], k3)
-        for j in range(2):
-            us[j] = u[j] + h * k3[j]
-        gear_excite(t + h, p, e)
-        oscillator_rhs(us, zeta, b, e[0], e[1], k4)
-        for j in range(2):
-            u[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        gear_excite(t, p, e0)
+        gear_excite(t + 0.5 * h, p, e1)
+        gear_excite(t + h, p, e2)
+        plain_gear_step(u, zeta, b, e0, e1, e2, h, k1, k2, k3, k4, us)
 
 
 @njit

@@ -7,7 +7,6 @@ import pytest
 from numba import njit
 
 import nldyn
-from nldyn.models import duffing as duffing_module
 
 
 @njit(cache=True)

@@ -113,18 +113,26 @@ class Classification:
         lines.append("  thresholds: " + ", ".join(f"{k}={v}" for k, v in self.thresholds.items()))
         return "\n".join(lines)
 
-    def to_frame(self) -> pd.DataFrame:
-        """One row: the scalar results and the parameters."""
+    def summary(self, coordinate: int = 0) -> dict:
+        """The scalar results as a flat dict (one sweep row): ``amplitude`` is max - min of state component
+        ``coordinate`` over the window; ``diverged_at`` NaN if the run did not diverge."""
         row = {k: getattr(self, k) for k in ("label", "period", "cycles", "loops", "lle", "lle_twin", "lle_error",
                                              "lle_per_period", "k01", "section_spread", "closed_curve",
-                                             "amplitude", "contact", "wording")}  # fmt: skip
-        row.update(transient_periods=self.transient.periods, transient_outcome=self.transient.outcome)
+                                             "contact", "wording")}  # fmt: skip
+        row["amplitude"] = float(self.extent[1, coordinate] - self.extent[0, coordinate])
+        row["diverged_at"] = float("nan") if self.diverged_at is None else self.diverged_at
+        row["decided_by"] = "; ".join(self.reasons)
+        row.update(transient_periods=self.transient.periods, transient_outcome=self.transient.outcome,
+                   window_periods=int(self.evidence.full_sections.shape[0]))  # fmt: skip
         if self.verification is not None:
             v = self.verification
             row.update(label_half_step=v.half_step, label_double_transient=v.double_transient, stable=v.stable)
         row.update({f"fraction_{k.replace(' ', '_')}": v for k, v in self.region_fractions.items()})
-        row.update(dict(self.params))
-        return pd.DataFrame([row])
+        return row
+
+    def to_frame(self) -> pd.DataFrame:
+        """One row: the scalar results (:meth:`summary`) and the parameters."""
+        return pd.DataFrame([{**self.summary(), **dict(self.params)}])
 
 
 def wording(label: str) -> str:

@@ -77,7 +77,7 @@ def cmd_numerics(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> Parser:
     parser = Parser(prog="nldyn", description="Nonlinear dynamics of forced oscillators.")
     parser.add_argument("--version", action="version", version=f"nldyn {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)

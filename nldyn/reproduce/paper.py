@@ -29,10 +29,17 @@ FIG8 = {"omega": 0.8, "backlash": (20.0, 100.0)}  # total backlash 2b [um]
 PAPER_NINE = 9  # "nine peaks in a cycle": z1 / gcd(z1, n1) mesh periods per excitation period
 
 
+def in_regime(omega, low: float, high: float):
+    """Whether ``omega`` (a number or an array) lies in the paper's range [low, high): a boundary value
+    belongs to the higher range, the last range includes its upper end."""
+    omega = np.asarray(omega, dtype=float)
+    return (omega >= low) & ((omega <= high) if high == REGIMES[-1][1] else (omega < high))
+
+
 def paper_label(omega: float) -> str:
-    """The paper's label at ``omega`` (a boundary value belongs to the higher range)."""
+    """The paper's label at ``omega``."""
     for low, high, label, _, _ in REGIMES:
-        if low <= omega < high or (omega == high == REGIMES[-1][1]):
+        if in_regime(omega, low, high):
             return label
     return "outside the paper's range"
 
@@ -70,7 +77,7 @@ def score(df: pd.DataFrame, param: str = "Omega") -> dict:
     cmp = compare(df, param)
     out = {"agreement": float(cmp["agrees"].mean()) if len(cmp) else math.nan}
     for low, high, label, _, _ in REGIMES:
-        sel = (cmp[param] >= low) & (cmp[param] < high if high != REGIMES[-1][1] else cmp[param] <= high)
+        sel = in_regime(cmp[param], low, high)
         out[f"agreement {low:g}-{high:g}"] = float(cmp.loc[sel, "agrees"].mean()) if sel.any() else math.nan
     return out
 

@@ -16,7 +16,8 @@ from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..sweeps import sweep
 from .calibration import calibrate
 from .figures import response_study
-from .paper import FIG8, FIGURES, REGIMES, backlash_trend, boundaries, compare, paper_class, paper_label, score
+from .paper import (FIG8, FIGURES, REGIMES, backlash_trend, boundaries, compare, in_regime, paper_class, paper_label,
+                    score)
 
 
 @dataclass
@@ -51,8 +52,7 @@ def regime_table(df: pd.DataFrame) -> pd.DataFrame:
     cmp = compare(df)
     rows = []
     for low, high, label, fig, _ in REGIMES:
-        last = high == REGIMES[-1][1]
-        sel = cmp[(cmp["Omega"] >= low) & ((cmp["Omega"] <= high) if last else (cmp["Omega"] < high))]
+        sel = cmp[in_regime(cmp["Omega"], low, high)]
         found = ", ".join(f"{k} x{v}" for k, v in sel["label"].value_counts().items())
         rows.append({"Omega from": low, "Omega to": high, "paper": label, "paper figure": fig,
                      "nldyn labels (count)": found, "points": len(sel),

@@ -76,11 +76,11 @@ def sweep(
     _check_prefixes(chains, done, checkpoint)
     start = time.perf_counter()
     executor = make_executor(workers, scheduler, scheduler_timeout)
-    if not isinstance(executor, SerialExecutor):
-        _check_picklable(system, executor)
     try:
-        if not isinstance(executor, SerialExecutor) and len(done) < len(tasks):
-            _compile(spec, tasks[0])  # once here: forked workers inherit it, local Dask workers load it from disk
+        if not isinstance(executor, SerialExecutor):
+            _check_picklable(system)
+            if len(done) < len(tasks):
+                _compile(spec, tasks[0])  # once here: forked workers inherit it, local Dask workers load it
         results = _run(spec, chains, done, executor, store, progress)
     except BaseException:  # Ctrl-C included: finished points are already in the checkpoint
         executor.close(wait=False)
@@ -126,13 +126,12 @@ def _spec(system, param, values, param2, values2, params, direction, seeding, in
                      PointOptions(transient, periods, steps_per_period, int(coordinate), verify))  # fmt: skip
 
 
-def _check_picklable(system: ForcedSystem, executor) -> None:
+def _check_picklable(system: ForcedSystem) -> None:
     import pickle
 
     try:
         pickle.dumps(system)
     except Exception as exc:  # noqa: BLE001 - any pickling failure has the same remedy
-        executor.close(wait=False)
         raise InputError(f"system {system.name!r} cannot be sent to worker processes ({exc}); define its "
                          "functions at module level (no lambdas or closures) or run with workers=1") from None  # fmt: skip
 

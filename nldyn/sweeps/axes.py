@@ -56,10 +56,8 @@ def make_axis(system: ForcedSystem, name: str, values, log: bool | None = None) 
         if not np.all(d > 0):
             raise InputError(f"values of {name!r} must be strictly increasing (no repeats); "
                              "sweep downwards with direction='down'")  # fmt: skip
-    for v in (arr.min(), arr.max()):
-        system.params(**{name: float(v)})  # raises with the allowed range
-    if param.integer and not np.all(arr == np.round(arr)):
-        raise InputError(f"values of {name!r} must be whole numbers; allowed: {param.allowed()}")
+    for v in arr:
+        param.check(float(v))  # raises with the allowed range (and for non-whole values of integers)
     if log is None:
         log = bool(arr.size > 2 and arr.min() > 0 and np.allclose(np.diff(np.log(arr)), np.log(arr[1] / arr[0]),
                                                                     rtol=1e-6, atol=0))  # fmt: skip

@@ -150,10 +150,6 @@ def initial_states(system: ForcedSystem, initial_conditions, box, seed: int) -> 
     return arr
 
 
-ROW_SCALARS = ("label", "period", "cycles", "loops", "lle", "lle_twin", "lle_error", "lle_per_period", "k01",
-               "section_spread", "closed_curve", "contact", "diverged_at")  # fmt: skip
-
-
 def run_point(system: ForcedSystem, params: ParamVector, u0: np.ndarray, options: PointOptions,
               numerics: Numerics) -> dict:  # fmt: skip
     """Classify one point. Returns a plain dict (cheap to pickle): ``row`` (scalars), ``sections``
@@ -161,19 +157,7 @@ def run_point(system: ForcedSystem, params: ParamVector, u0: np.ndarray, options
     (dim,). Runs in worker processes: it must not touch the disk."""
     c = classify(system, params, transient=options.transient, periods=options.periods, u0=u0,
                  steps_per_period=options.steps_per_period, numerics=numerics, verify=options.verify)  # fmt: skip
-    row = {k: getattr(c, k) for k in ROW_SCALARS}
-    if c.verification is not None:
-        v = c.verification
-        row.update(label_half_step=v.half_step, label_double_transient=v.double_transient, stable=v.stable)
-    row["diverged_at"] = float("nan") if c.diverged_at is None else c.diverged_at
-    row["decided_by"] = "; ".join(c.reasons)
-    k = options.coordinate
-    row["amplitude"] = float(c.extent[1, k] - c.extent[0, k])
-    row["transient_periods"] = c.transient.periods
-    row["window_periods"] = int(c.evidence.full_sections.shape[0])
-    row["transient_outcome"] = c.transient.outcome
-    for name, value in c.region_fractions.items():
-        row[f"fraction_{name.replace(' ', '_')}"] = value
+    row = c.summary(options.coordinate)
     return {
         "row": row,
         "sections": np.ascontiguousarray(c.evidence.full_sections),

@@ -123,17 +123,15 @@ def build_sweep(spec: SweepSpec, tasks: list[PointTask], points: list[dict], met
         at_point[t.values].append(t.index)
     attractor = [0] * len(tasks)
     coexisting = [1] * len(tasks)
-    for idx in at_point.values():
-        summary = [{**points[i]["row"], "sections": points[i]["sections"], "extent": points[i]["extent"]}
-                   for i in idx]  # fmt: skip
-        ids = group_attractors(summary, spec.numerics)
-        for i, a in zip(idx, ids):
-            attractor[i], coexisting[i] = a, len(set(ids))
     hysteresis = [False] * len(tasks)
     for idx in at_point.values():
+        responses = [{**points[i]["row"], "sections": points[i]["sections"], "extent": points[i]["extent"]}
+                     for i in idx]  # fmt: skip
+        ids = group_attractors(responses, spec.numerics)
         by_ic: dict[int, dict[str, int]] = defaultdict(dict)
-        for i in idx:
-            by_ic[tasks[i].ic][tasks[i].direction] = attractor[i]
+        for i, a in zip(idx, ids):
+            attractor[i], coexisting[i] = a, len(set(ids))
+            by_ic[tasks[i].ic][tasks[i].direction] = a
         for i in idx:
             d = by_ic[tasks[i].ic]
             hysteresis[i] = "up" in d and "down" in d and d["up"] != d["down"]
