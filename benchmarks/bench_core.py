@@ -182,8 +182,10 @@ C_FLAGS = ["-O3", "-march=native"]  # numba also compiles for the host CPU; no -
 
 
 def c_reference(n, repeat):
-    """(direct ns/step, tabulated ns/step, relative difference of the final state from nldyn's kernel with
-    splitting off) for the C loops of benchmarks/c/gear_rk4.c, built here with gcc; None without gcc."""
+    """The C loops of benchmarks/c/gear_rk4.c, built here with gcc, against nldyn's kernel on the same work;
+    None without gcc. Returns a dict: ns per step of the C runs (direct, tabulated, split), ns per step of
+    nldyn's kernel without and with splitting, the relative difference of the final states (tabulated vs
+    nldyn without splitting, split vs nldyn with splitting) and the extra pieces of both split runs."""
     gear = curve_face_gear()
     p = gear.params(Omega=0.8)
     plan = plan_steps(gear, p)
@@ -203,14 +205,21 @@ def c_reference(n, repeat):
             out = subprocess.run([str(exe), str(n), str(2 * plan.steps_per_period), *args], check=True,
                                  capture_output=True, text=True).stdout.split()  # fmt: skip
             vals = [float(x) for x in out]
-            best = vals if best is None else [min(best[0], vals[0]), min(best[1], vals[1]), *vals[2:]]
-    numerics = nldyn.DEFAULT_NUMERICS.replace(split_at_switches=False)
-    integ = Integrator(gear, p, plan.h, plan.steps_per_period, numerics=numerics)
-    cur = integ.cursor(np.zeros(2))
-    integ.advance(cur, n)
-    scale = np.abs(cur.u).max()
-    diff = float(np.abs(np.array(best[4:6]) - cur.u).max() / scale)
-    return best[0], best[1], diff
+            best = vals if best is None else [*np.minimum(best[:3], vals[:3]), *vals[3:]]
+    c_direct, c_tab, c_split = best[:3]
+    ours, diff, extra = {}, {}, {}
+    for split in (False, True):
+        numerics = nldyn.DEFAULT_NUMERICS.replace(split_at_switches=split)
+        integ = Integrator(gear, p, plan.h, plan.steps_per_period, numerics=numerics)
+        ours[split] = best_ns(lambda k: integ.advance(integ.cursor(np.zeros(2)), k), n, repeat)
+        cur = integ.cursor(np.zeros(2))
+        chunk = integ.advance(cur, n)
+        c_final = np.array(best[7:9] if split else best[5:7])
+        diff[split] = float(np.abs(c_final - cur.u).max() / np.abs(cur.u).max())
+        extra[split] = chunk.extra_pieces
+    return {"c_direct": c_direct, "c_tab": c_tab, "c_split": c_split, "ours_whole": ours[False],
+            "ours_split": ours[True], "diff_whole": diff[False], "diff_split": diff[True],
+            "pieces_c": int(best[9]), "pieces_ours": extra[True]}
 
 
 START_PROBE = """
@@ -306,21 +315,22 @@ def main():
     for label, ours, plain in costs[:3]:
         lines.append(f"| {label} | {ours:.1f} | {plain:.1f} | {ours / plain:.2f} |")
     if c_ref is not None:
-        c_direct, c_tab, c_diff = c_ref
-        ours_tab, ours_direct, scalar_tab = costs[0][1], costs[1][1], costs[3][1]
-        lines += ["", f"Against plain C (`benchmarks/c/gear_rk4.c`, gcc {' '.join(C_FLAGS)}, same RK4, same excitation, "
-                  f"no step splitting; its final state after {args.steps} steps differs from nldyn's kernel without "
-                  f"splitting by {c_diff:.1e} relative):", "",
-                  "| curve-face gear | nldyn (ns/step) | C (ns/step) | ratio |", "| --- | ---: | ---: | ---: |",
-                  f"| excitation tabulated | {ours_tab:.1f} | {c_tab:.1f} | {ours_tab / c_tab:.2f} |",
-                  f"| excitation direct | {ours_direct:.1f} | {c_direct:.1f} | {ours_direct / c_direct:.2f} |",
-                  f"| tabulated, numba loop with scalar locals (not nldyn) | {scalar_tab:.1f} | {c_tab:.1f} | "
-                  f"{scalar_tab / c_tab:.2f} |", "",
-                  "With the stage values in scalar locals numba comes within reach of C; nldyn's kernel keeps them "
-                  "in scratch arrays (the right-hand side API writes into `du`), which numba cannot keep in "
-                  "registers. A scalar (tuple-returning) right-hand side generated per dimension is the way to "
-                  "the 1.2x target.",
-                  "", f"Tabulation speeds nldyn's step up {ours_direct / ours_tab:.1f}x (C: {c_direct / c_tab:.1f}x)."]  # fmt: skip
+        c = c_ref
+        ours_direct, scalar_tab = costs[1][1], costs[3][1]
+        rows = [("excitation direct, no splitting", ours_direct, c["c_direct"]),
+                ("excitation tabulated, no splitting", c["ours_whole"], c["c_tab"]),
+                ("excitation tabulated, steps split at the gap edges (nldyn's default)", c["ours_split"],
+                 c["c_split"]),
+                ("tabulated, hand-written numba loop with scalar locals (not nldyn)", scalar_tab, c["c_tab"])]  # fmt: skip
+        lines += ["", f"Against plain C (`benchmarks/c/gear_rk4.c`, gcc {' '.join(C_FLAGS)}), the same RK4 with the "
+                  f"same excitation; the split run also redoes a step that crosses a gap edge in pieces ending "
+                  f"on it, as nldyn does. Over {args.steps} steps the final states differ from nldyn's by "
+                  f"{c['diff_whole']:.1e} relative without splitting and {c['diff_split']:.1e} with it; the split "
+                  f"runs added {c['pieces_c']} (C) and {c['pieces_ours']} (nldyn) pieces.", "",
+                  "| curve-face gear | nldyn (ns/step) | C (ns/step) | ratio |", "| --- | ---: | ---: | ---: |"]
+        lines += [f"| {label} | {ours:.1f} | {ref:.1f} | {ours / ref:.2f} |" for label, ours, ref in rows]
+        lines += ["", f"Tabulation speeds nldyn's step up {ours_direct / c['ours_whole']:.1f}x "
+                  f"(C: {c['c_direct'] / c['c_tab']:.1f}x)."]  # fmt: skip
     table = "\n".join(lines)
     order_rows = "\n".join(
         f"| {'split at |u| = b' if split else 'not split'} | {orders[split][0]:.2f} | "

@@ -1,11 +1,17 @@
 /* Plain C reference for benchmarks/bench_core.py: classical fixed-step RK4 of the curve-face gear model
  * (eq. 18, MODEL.md reading), excitation evaluated directly (3 evaluations per step: t, t + h/2, t + h)
- * or read from a table of the stage times (rows j*h/2 over one excitation period), the dead zone without
- * step splitting. Benchmark code only: not part of the package.
+ * or read from a table of the stage times (rows j*h/2 over one excitation period). Three runs:
+ *   direct      excitation evaluated directly, no step splitting;
+ *   tabulated   excitation from the table, no step splitting;
+ *   split       excitation from the table, and a step that crosses a gap edge (u = +-b) is redone in pieces
+ *               ending on the edge: nldyn's algorithm (nldyn/_kernels/rk4.py, split_step and _crossing),
+ *               the crossing found by Illinois regula falsi on the cubic Hermite interpolant of the step,
+ *               the pieces integrated with the excitation evaluated directly.
+ * Benchmark code only: not part of the package.
  *
  *   gear_rk4 STEPS ROWS A K N1 ALPHA_U FACE_WIDTH Q KM_MEAN W1 OMEGA1 I1 I2 T2 R SCALE SIGN FORCE_SCALE
  *            E1_BAR OMEGA PHI1 ZETA B H U0 V0
- * prints: ns/step direct, ns/step tabulated, final u and v of each run.
+ * prints: ns/step direct, tabulated, split; final u and v of each run; extra pieces of the split run.
  */
 #include <math.h>
 #include <stdio.h>
@@ -40,8 +46,10 @@ static inline void rhs(const double *u, const double *e, double *du) {
     du[1] = -2.0 * ZETA * u[1] - e[0] * dead_zone(u[0]) + e[1];
 }
 
-static inline void step(double t, double h, double *u, const double *e0, const double *e1, const double *e2) {
-    double k1[2], k2[2], k3[2], k4[2], us[2], half = 0.5 * h;
+/* one RK4 step from u into out (may be u); k1 = f(t, u) on return */
+static inline void step_into(double h, const double *u, double *out, const double *e0, const double *e1,
+                             const double *e2, double *k1) {
+    double k2[2], k3[2], k4[2], us[2], half = 0.5 * h;
     rhs(u, e0, k1);
     us[0] = u[0] + half * k1[0]; us[1] = u[1] + half * k1[1];
     rhs(us, e1, k2);
@@ -50,8 +58,81 @@ static inline void step(double t, double h, double *u, const double *e0, const d
     us[0] = u[0] + h * k3[0]; us[1] = u[1] + h * k3[1];
     rhs(us, e2, k4);
     double sixth = h / 6.0;
-    u[0] += sixth * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
-    u[1] += sixth * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
+    out[0] = u[0] + sixth * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
+    out[1] = u[1] + sixth * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
+}
+
+static inline void step(double t, double h, double *u, const double *e0, const double *e1, const double *e2) {
+    double k1[2];
+    (void)t;
+    step_into(h, u, u, e0, e1, e2, k1);
+}
+
+/* --- step splitting at the gap edges g0 = u - b, g1 = u + b (nldyn's split_step) --- */
+#define MAX_PIECES 4
+#define ROOT_ITERATIONS 60
+#define ROOT_TOL 1e-14
+
+static inline double edge(int k, const double *u) { return k == 0 ? u[0] - B : u[0] + B; }
+
+static void hermite(double th, double len, const double *ua, const double *fa, const double *ub,
+                    const double *fb, double *out) {
+    double t2 = th * th, t3 = t2 * th;
+    double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = t3 - 2.0 * t2 + th, h01 = -2.0 * t3 + 3.0 * t2, h11 = t3 - t2;
+    for (int i = 0; i < 2; i++) out[i] = h00 * ua[i] + h10 * len * fa[i] + h01 * ub[i] + h11 * len * fb[i];
+}
+
+static double crossing(int k, double len, const double *ua, const double *fa, const double *ub, const double *fb) {
+    double lo = 0.0, hi = 1.0, glo = edge(k, ua), ghi = edge(k, ub), uh[2];
+    if (glo == 0.0 || (glo > 0.0) == (ghi > 0.0)) return 0.0;
+    int side = 0;
+    for (int it = 0; it < ROOT_ITERATIONS; it++) {
+        double th = (lo * ghi - hi * glo) / (ghi - glo);
+        if (!(lo < th && th < hi)) th = 0.5 * (lo + hi);
+        hermite(th, len, ua, fa, ub, fb, uh);
+        double gm = edge(k, uh);
+        if ((gm > 0.0) == (ghi > 0.0)) { hi = th; ghi = gm; if (side == 1) glo *= 0.5; side = 1; }
+        else { lo = th; glo = gm; if (side == -1) ghi *= 0.5; side = -1; }
+        if (hi - lo < ROOT_TOL) break;
+    }
+    return hi;
+}
+
+static inline int crossed(const double *u, const int *sides) {
+    return ((edge(0, u) > 0.0) != sides[0]) || ((edge(1, u) > 0.0) != sides[1]);
+}
+
+static void direct_step(double t, double h, const double *u, double *out, double *k1) {
+    double e0[2], e1[2], e2[2];
+    excite(t, e0); excite(t + 0.5 * h, e1); excite(t + h, e2);
+    step_into(h, u, out, e0, e1, e2, k1);
+}
+
+/* redo the step t -> t + h from u (trial end in out, k1 = f(t, u)) in pieces ending on the edges */
+static int split_step(double t, double h, const double *u, double *out, double *k1, int *sides) {
+    double cu[2] = {u[0], u[1]}, fa[2], fb[2], e[2], done = 0.0;
+    int pieces = 0;
+    while (pieces < MAX_PIECES && crossed(out, sides)) {
+        double len = (1.0 - done) * h, theta = 1.0;
+        int first = -1;
+        fa[0] = k1[0]; fa[1] = k1[1];
+        excite(t + h, e);
+        rhs(out, e, fb);
+        for (int k = 0; k < 2; k++) {
+            if ((edge(k, out) > 0.0) != sides[k]) {
+                double th = crossing(k, len, cu, fa, out, fb);
+                if (th < theta) { theta = th; first = k; }
+            }
+        }
+        if (first < 0 || theta * len <= ROOT_TOL * h || theta >= 1.0) break;
+        direct_step(t + done * h, theta * len, cu, out, k1);
+        cu[0] = out[0]; cu[1] = out[1];
+        sides[first] = !sides[first];
+        done = done + theta * (1.0 - done);
+        pieces++;
+        direct_step(t + done * h, (1.0 - done) * h, cu, out, k1);
+    }
+    return pieces;
 }
 
 static double now(void) {
@@ -90,7 +171,25 @@ int main(int argc, char **argv) {
         r = r2;
     }
     double tab = (now() - t_start) / steps * 1e9;
-    printf("%.3f %.3f %.17g %.17g %.17g %.17g\n", direct, tab, ud, vd, u[0], u[1]);
+    double ut = u[0], vt = u[1];
+    /* tabulated with step splitting at the gap edges */
+    u[0] = u0; u[1] = v0;
+    int sides[2] = {edge(0, u) > 0.0, edge(1, u) > 0.0};
+    long extra = 0;
+    t_start = now();
+    r = 0;
+    for (long i = 0; i < steps; i++) {
+        long r1 = r + 1, r2 = r + 2 == rows ? 0 : r + 2;
+        double out[2], k1[2];
+        step_into(h, u, out, table + 2 * r, table + 2 * r1, table + 2 * r2, k1);
+        if (crossed(out, sides)) extra += split_step(i * h, h, u, out, k1, sides);
+        sides[0] = edge(0, out) > 0.0; sides[1] = edge(1, out) > 0.0;
+        u[0] = out[0]; u[1] = out[1];
+        r = r2;
+    }
+    double split = (now() - t_start) / steps * 1e9;
+    printf("%.3f %.3f %.3f %.17g %.17g %.17g %.17g %.17g %.17g %ld\n", direct, tab, split, ud, vd, ut, vt, u[0],
+           u[1], extra);
     free(table);
     return 0;
 }

@@ -1,19 +1,26 @@
 """Fixed-step classical RK4 kernels, generic over a system's numba functions.
 
 This file is a kernel *source*: :mod:`nldyn._kernels.binding` compiles it once per system, in a generated
-module that first binds the system's functions to the four adapter globals used here:
+module that first binds the system's functions and sizes to the globals used here:
 
     _rhs(t, u, p, e, du)      du = f(t, u)        (e: excitation vector, ignored by systems without one)
     _jac(t, u, p, e, J)       J = df/du           (no-op for systems without a Jacobian)
     _excite(t, p, e)          e = time-only part  (no-op for systems without one)
     _switch(u, p, g) -> bool  g = switching functions; False for systems without switches
     HAS_EXCITATION            whether the system declares a time-only part (compile-time constant)
+    DIM, N_SWITCH             state dimension and number of switching functions (constants)
+    EXC_BUF, SWITCH_BUF       lengths of the excitation and switch buffers (sizes, at least 1)
+    vector, matrix, array3, flags
+                              scratch arrays of constant shape: on the stack (scratch.py), or on the heap
+                              for systems too large for the stack
 
 Performance rules learned the hard way (see docs/performance.md):
 - no function is passed as an argument: numba turns a function-valued argument into a run-time address
   unless LLVM happens to inline the callee, and such code cannot be cached on disk;
 - no array view (``a[i]``) is made in the step: each view is a reference-counted struct, which cost
   more than the arithmetic of a step. Stages have their own arrays; table rows are copied;
+- scratch arrays of the step live on the stack with constant shapes, so LLVM keeps the stage values in
+  registers (40 -> 18 ns per gear step); they are never handed to a function that is not inlined;
 - code for a feature that is off must not be compiled at all (LLVM optimises the whole loop worse
   around it): the number of tangent vectors ``m`` is a compile-time literal and HAS_EXCITATION a
   constant, so a plain run carries no tangent and no table code.
@@ -211,22 +218,68 @@ def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, k1, k2, k3, k4, k
 
 
 @njit(inline="always")
+def copy_vector(dst, src):
+    """dst[:] = src (1-D, same length), without views."""
+    for j in range(src.shape[0]):
+        dst[j] = src[j]
+
+
+@njit(inline="always")
+def copy_rows(dst, src, m):
+    """dst[:m] = src[:m] (2-D, rows of the same length), without views."""
+    for a in range(m):
+        for j in range(src.shape[1]):
+            dst[a, j] = src[a, j]
+
+
+@njit
+def heap_scratch(m, d, n_exc, n_switch):
+    """The heap arrays of :func:`split_on_heap`: u, Y, out_u, out_Y, g, side, k1 .. k4, kY, us, Ys, J, e, sc,
+    sY, gs (m tangents, state dimension d, excitation and switch buffer lengths)."""
+    mm = max(m, 1)
+    return (np.empty(d), np.empty((mm, d)), np.empty(d), np.empty((mm, d)), np.empty(n_switch),
+            np.empty(n_switch, dtype=np.bool_), np.empty(d), np.empty(d), np.empty(d), np.empty(d),
+            np.empty((4, mm, d)), np.empty(d), np.empty((mm, d)), np.empty((d, d)), np.empty(n_exc),
+            np.empty((4, d)), np.empty((mm, d)), np.empty(n_switch))  # fmt: skip
+
+
+@njit(inline="always")
+def split_on_heap(t, h, table, u, Y, m, p, out_u, out_Y, g, side, k1, heap):
+    """:func:`split_step` on heap copies of the (stack) arrays it reads and writes: a stack array passed to a
+    function that is not inlined would escape, and LLVM would keep all of it in memory (see scratch.py)."""
+    hu, hY, hout, houtY, hg, hside, hk1, hk2, hk3, hk4, hkY, hus, hYs, hJ, he, sc, sY, gs = heap
+    copy_vector(hu, u)
+    copy_rows(hY, Y, m)
+    copy_vector(hout, out_u)
+    copy_rows(houtY, out_Y, m)
+    copy_vector(hg, g)
+    copy_vector(hside, side)
+    copy_vector(hk1, k1)
+    pieces = split_step(t, h, table, hu, hY, m, p, hout, houtY, hg, hside,
+                        hk1, hk2, hk3, hk4, hkY, hus, hYs, hJ, he, sc, sY, gs)  # fmt: skip
+    copy_vector(out_u, hout)
+    copy_rows(out_Y, houtY, m)
+    copy_vector(g, hg)
+    copy_vector(side, hside)
+    return pieces
+
+
+@njit(inline="always")
 def twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, out, g, side,
-              k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs, no_Y):  # fmt: skip
-    """One (split) step of the twin trajectory ``tw``, in place. Not inlined: it is only used by the
-    two-trajectory exponent, and keeping a second RK4 copy out of the main loop halves compile time."""
+              k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap):  # fmt: skip
+    """One (split) step of the twin trajectory ``tw``, in place, for the two-trajectory exponent."""
     rk4(t, h, tabulated, r0, r1, r2, table, tw, no_Y, 0, p, out, no_Y, k1, k2, k3, k4, kY, us, Ys, J, e)
     if has_switch:
         _switch(out, p, g)
         if split and crossed(g, side):
-            split_step(t, h, table, tw, no_Y, 0, p, out, no_Y, g, side, k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs)
+            split_on_heap(t, h, table, tw, no_Y, 0, p, out, no_Y, g, side, k1, heap)
         for k in range(side.shape[0]):
             side[k] = g[k] > 0.0
     for j in range(tw.shape[0]):
         tw[j] = out[j]
 
 
-@njit
+@njit(inline="always")
 def renormalise(Y, m, logs, row):
     """Modified Gram-Schmidt on the first m rows of Y; logs[row, a] = log of the a-th R diagonal."""
     d = Y.shape[1]
@@ -246,7 +299,7 @@ def renormalise(Y, m, logs, row):
             Y[a, i] /= norm
 
 
-@njit
+@njit(inline="always")
 def rescale_twin(tw, u, d0):
     """Put the twin back at distance d0 from u along the current separation; return log(dist / d0).
 
@@ -275,6 +328,14 @@ def _finite_within(u, bound):
 
 
 @njit(inline="always")
+def _finite_logs(logs, row, m):
+    for a in range(m):
+        if not math.isfinite(logs[row, a]):
+            return False
+    return True
+
+
+@njit(inline="always")
 def _until(i, every):
     """Steps from global step i to the next multiple of ``every`` (1 .. every)."""
     return every - i % every
@@ -282,15 +343,17 @@ def _until(i, every):
 
 @njit
 def integrate(
-    u, Y, m, twin, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
+    u_io, Y_io, m, twin, twinned, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
     renorm_every, tangent_log, twin_d0, twin_log,
-    sample_every, samples, record_every, record, region_counts, extent, bound,
+    sample_every, samples, record_every, record, region_counts, extent_io, bound,
 ):  # fmt: skip
-    """Advance ``u`` (and tangents ``Y``, twin trajectory ``twin``) by ``n_steps`` steps from step ``i0``.
+    """Advance ``u_io`` (and tangents ``Y_io``, twin trajectory ``twin``) by ``n_steps`` steps from step ``i0``.
 
-    Shapes: u (d,), Y (m, d) (m a compile-time literal, may be 0), twin (k, d) with k in {0, 1}, table
-    (2N, n_exc) with N = steps_per_table, used if ``tabulated`` (a compile-time literal), tangent_log
-    (blocks, m), twin_log (blocks,), samples (n_samples, d), record (n_records, d), region_counts (2**n_switch,).
+    Shapes: u_io (DIM,), Y_io (m, DIM) (m a compile-time literal, may be 0), twin (k, DIM) with k = 1 if
+    ``twinned`` else 0, table (2N, N_EXC) with N = steps_per_table, used if ``tabulated``; ``twinned``,
+    ``tabulated`` and ``split`` (split steps at the switching surfaces) are compile-time literals; tangent_log
+    (blocks, m), twin_log (blocks,), samples (n_samples, DIM), record (n_records, DIM), region_counts
+    (2**N_SWITCH,), extent_io (2, DIM): running minimum and maximum of each coordinate.
 
     Every ``sample_every`` steps (global index) the state goes to ``samples``, every ``record_every`` to
     ``record``; every ``renorm_every`` steps the tangents are orthonormalised and the twin rescaled to
@@ -298,31 +361,31 @@ def integrate(
 
     Returns (status, steps done, samples written, records written, blocks written, extra pieces).
     """
-    d = u.shape[0]
-    n_switch = int(round(math.log2(region_counts.shape[0])))
-    n_exc = table.shape[1]
-    k1, k2, k3, k4, us = np.empty(d), np.empty(d), np.empty(d), np.empty(d), np.empty(d)
-    kY = np.empty((4, max(m, 1), d))
-    Ys, sY, new_Y = np.empty((max(m, 1), d)), np.empty((max(m, 1), d)), np.empty((max(m, 1), d))
-    J = np.empty((d, d))
-    e = np.empty(max(n_exc, 1))
-    sc = np.empty((4, d))
-    gs = np.empty(max(n_switch, 1))
-    new_u = np.empty(d)
-    no_Y = np.empty((0, d))
-    g = np.empty(max(n_switch, 1))
-    side = np.zeros(max(n_switch, 1), dtype=np.bool_)
+    # Working copies and scratch on the stack (scratch.py): the step then runs in registers.
+    u, new_u, tw, tw_new = vector(DIM), vector(DIM), vector(DIM), vector(DIM)
+    k1, k2, k3, k4, us = vector(DIM), vector(DIM), vector(DIM), vector(DIM), vector(DIM)
+    Y, new_Y, Ys, no_Y = matrix(m, DIM), matrix(m, DIM), matrix(m, DIM), matrix(0, DIM)
+    kY = array3(4, m, DIM)
+    J = matrix(DIM, DIM)
+    e = vector(EXC_BUF)
+    g, g_tw = vector(SWITCH_BUF), vector(SWITCH_BUF)
+    side, side_tw = flags(SWITCH_BUF), flags(SWITCH_BUF)
+    extent = matrix(2, DIM)
+    copy_vector(u, u_io)
+    copy_rows(Y, Y_io, m)
+    copy_rows(extent, extent_io, 2)
+    heap = heap_scratch(m, DIM, EXC_BUF, SWITCH_BUF)  # for the rare split path
     has_switch = _switch(u, p, g)
-    for k in range(n_switch):
+    for k in range(N_SWITCH):
         side[k] = g[k] > 0.0
-    has_twin = twin.shape[0] > 0
-    tw = twin[0] if has_twin else new_u
-    tw_new = np.empty(d)
-    g_tw = np.empty(max(n_switch, 1))
-    side_tw = np.zeros(max(n_switch, 1), dtype=np.bool_)
-    if has_twin and _switch(tw, p, g_tw):
-        for k in range(n_switch):
-            side_tw[k] = g_tw[k] > 0.0
+    if twinned:
+        for j in range(DIM):
+            tw[j] = twin[0, j]
+        if _switch(tw, p, g_tw):
+            for k in range(N_SWITCH):
+                side_tw[k] = g_tw[k] > 0.0
+    status = OK
+    done = n_steps
     ns = 0
     nr = 0
     nb = 0
@@ -347,52 +410,56 @@ def integrate(
         if has_switch:
             _switch(new_u, p, g)
             if split and crossed(g, side):
-                extra += split_step(t, h, table, u, Y, m, p, new_u, new_Y, g, side,
-                                    k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs)  # fmt: skip
+                extra += split_on_heap(t, h, table, u, Y, m, p, new_u, new_Y, g, side, k1, heap)
             code = 0
-            for k in range(n_switch):
+            for k in range(N_SWITCH):
                 side[k] = g[k] > 0.0
                 if side[k]:
                     code += 1 << k
             region_counts[code] += 1
-        if has_twin:
+        if twinned:
             twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, tw_new, g_tw, side_tw,
-                      k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs, no_Y)  # fmt: skip
-        for j in range(d):
+                      k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap)  # fmt: skip
+        for j in range(DIM):
             u[j] = new_u[j]
             if u[j] < extent[0, j]:
                 extent[0, j] = u[j]
             if u[j] > extent[1, j]:
                 extent[1, j] = u[j]
-        for a in range(m):
-            for j in range(d):
-                Y[a, j] = new_Y[a, j]
+        copy_rows(Y, new_Y, m)
         if not _finite_within(u, bound):
-            return DIVERGED, n + 1, ns, nr, nb, extra
+            status, done = DIVERGED, n + 1
+            break
         to_renorm -= 1
-        if to_renorm == 0 and (m > 0 or has_twin):
+        if to_renorm == 0 and (m > 0 or twinned):
             to_renorm = renorm_every
             if m > 0:
                 renormalise(Y, m, tangent_log, nb)
-                for a in range(m):
-                    if not math.isfinite(tangent_log[nb, a]):
-                        return TANGENT_OVERFLOW, n + 1, ns, nr, nb, extra
-            if has_twin:
+                if not _finite_logs(tangent_log, nb, m):
+                    status, done = TANGENT_OVERFLOW, n + 1
+                    break
+            if twinned:
                 twin_log[nb] = rescale_twin(tw, u, twin_d0)
             nb += 1
         to_sample -= 1
         if to_sample == 0 and ns < samples.shape[0]:
             to_sample = sample_every
-            for j in range(d):
+            for j in range(DIM):
                 samples[ns, j] = u[j]
             ns += 1
         to_record -= 1
         if to_record == 0 and nr < record.shape[0]:
             to_record = record_every
-            for j in range(d):
+            for j in range(DIM):
                 record[nr, j] = u[j]
             nr += 1
-    return OK, n_steps, ns, nr, nb, extra
+    copy_vector(u_io, u)
+    copy_rows(Y_io, Y, m)
+    copy_rows(extent_io, extent, 2)
+    if twinned:
+        for j in range(DIM):
+            twin[0, j] = tw[j]
+    return status, done, ns, nr, nb, extra
 
 
 @njit
