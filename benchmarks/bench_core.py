@@ -179,47 +179,62 @@ def step_costs(n, repeat):
 
 C_SOURCE = ROOT / "benchmarks" / "c" / "gear_rk4.c"
 C_FLAGS = ["-O3", "-march=native"]  # numba also compiles for the host CPU; no -ffast-math, like nldyn
+# gcc contracts a*b + c into one fused multiply-add by default (-ffp-contract=fast), a different rounding from
+# nldyn's (numba with fastmath off never fuses); with contraction off the C arithmetic is nldyn's, to the bit.
+C_BUILDS = {"same arithmetic": ["-ffp-contract=off"], "gcc default (fused multiply-add)": []}
 
 
-def c_reference(n, repeat):
-    """The C loops of benchmarks/c/gear_rk4.c, built here with gcc, against nldyn's kernel on the same work;
-    None without gcc. Returns a dict: ns per step of the C runs (direct, tabulated, split), ns per step of
-    nldyn's kernel without and with splitting, the relative difference of the final states (tabulated vs
-    nldyn without splitting, split vs nldyn with splitting) and the extra pieces of both split runs."""
-    gear = curve_face_gear()
-    p = gear.params(Omega=0.8)
-    plan = plan_steps(gear, p)
-    kv = p.kernel
+def run_c(n, repeat, extra_flags, plan, kv):
+    """Best ns per step of the three C runs (direct, tabulated, split), their final states (3, 2) and the
+    extra pieces of the split run; None without gcc."""
     with tempfile.TemporaryDirectory() as tmp:
         exe = Path(tmp) / "gear_rk4"
         try:
-            subprocess.run(["gcc", *C_FLAGS, "-o", str(exe), str(C_SOURCE), "-lm"], check=True, capture_output=True)
+            subprocess.run(["gcc", *C_FLAGS, *extra_flags, "-o", str(exe), str(C_SOURCE), "-lm"], check=True,
+                           capture_output=True)  # fmt: skip
         except (OSError, subprocess.CalledProcessError):
             return None
         names = ["A", "K", "N1", "ALPHA_U_RAD", "FACE_WIDTH", "Q", "KM_MEAN", "W1", "OMEGA1", "I1", "I2", "T2",
                  "R_CF", "RADIUS_SCALE", "INERTIA_SIGN", "FORCE_SCALE", "E1_BAR", "OMEGA", "PHI1", "ZETA", "B_BAR"]  # fmt: skip
-        args = [repr(float(kv[getattr(cfg, k)])) for k in names]
-        args += [repr(plan.h), "0.0", "0.0"]
-        best = None
-        for _ in range(repeat):
-            out = subprocess.run([str(exe), str(n), str(2 * plan.steps_per_period), *args], check=True,
-                                 capture_output=True, text=True).stdout.split()  # fmt: skip
-            vals = [float(x) for x in out]
-            best = vals if best is None else [*np.minimum(best[:3], vals[:3]), *vals[3:]]
-    c_direct, c_tab, c_split = best[:3]
-    ours, diff, extra = {}, {}, {}
-    for split in (False, True):
-        numerics = nldyn.DEFAULT_NUMERICS.replace(split_at_switches=split)
+        args = [repr(float(kv[getattr(cfg, k)])) for k in names] + [repr(plan.h), "0.0", "0.0"]
+        runs = [subprocess.run([str(exe), str(n), str(2 * plan.steps_per_period), *args], check=True,
+                               capture_output=True, text=True).stdout.split() for _ in range(repeat)]  # fmt: skip
+    vals = np.array(runs, dtype=float)
+    return vals[:, :3].min(axis=0), vals[0, 3:9].reshape(3, 2), int(vals[0, 9])
+
+
+def c_reference(n, repeat):
+    """nldyn's tabulated gear kernel, without and with step splitting, against the C loops of
+    benchmarks/c/gear_rk4.c built here with gcc (each build of C_BUILDS); None without gcc.
+
+    Returns {"ours": {split: ns}, "ours_final": {split: state}, "pieces": nldyn's extra pieces, "builds":
+    {build: {"ns": (direct, tabulated, split), "diff": {split: max relative difference of the final state
+    from nldyn's}, "pieces": extra pieces}}}."""
+    gear = curve_face_gear()
+    p = gear.params(Omega=0.8)
+    plan = plan_steps(gear, p)
+    out = {"ours": {}, "ours_final": {}, "builds": {}}
+    for split in (False, True, "direct"):
+        numerics = nldyn.DEFAULT_NUMERICS.replace(split_at_switches=split is True,
+                                                  tabulate_excitation=split != "direct")  # fmt: skip
         integ = Integrator(gear, p, plan.h, plan.steps_per_period, numerics=numerics)
-        ours[split] = best_ns(lambda k: integ.advance(integ.cursor(np.zeros(2)), k), n, repeat)
+        steps = n if split != "direct" else max(n // 10, 1000)
+        out["ours"][split] = best_ns(lambda k: integ.advance(integ.cursor(np.zeros(2)), k), steps, repeat)
         cur = integ.cursor(np.zeros(2))
         chunk = integ.advance(cur, n)
-        c_final = np.array(best[7:9] if split else best[5:7])
-        diff[split] = float(np.abs(c_final - cur.u).max() / np.abs(cur.u).max())
-        extra[split] = chunk.extra_pieces
-    return {"c_direct": c_direct, "c_tab": c_tab, "c_split": c_split, "ours_whole": ours[False],
-            "ours_split": ours[True], "diff_whole": diff[False], "diff_split": diff[True],
-            "pieces_c": int(best[9]), "pieces_ours": extra[True]}
+        out["ours_final"][split] = cur.u.copy()
+        if split is True:
+            out["pieces"] = chunk.extra_pieces
+    for build, flags in C_BUILDS.items():
+        got = run_c(n, repeat, flags, plan, p.kernel)
+        if got is None:
+            return None
+        ns, finals, pieces = got
+        row = {"direct": 0, False: 1, True: 2}  # C's final states: direct, tabulated, split
+        diff = {split: float(np.abs(finals[i] - out["ours_final"][split]).max() / np.abs(finals[i]).max())
+                for split, i in row.items()}  # fmt: skip
+        out["builds"][build] = {"ns": tuple(float(x) for x in ns), "diff": diff, "pieces": pieces}
+    return out
 
 
 START_PROBE = """
@@ -315,22 +330,30 @@ def main():
     for label, ours, plain in costs[:3]:
         lines.append(f"| {label} | {ours:.1f} | {plain:.1f} | {ours / plain:.2f} |")
     if c_ref is not None:
-        c = c_ref
-        ours_direct, scalar_tab = costs[1][1], costs[3][1]
-        rows = [("excitation direct, no splitting", ours_direct, c["c_direct"]),
-                ("excitation tabulated, no splitting", c["ours_whole"], c["c_tab"]),
-                ("excitation tabulated, steps split at the gap edges (nldyn's default)", c["ours_split"],
-                 c["c_split"]),
-                ("tabulated, hand-written numba loop with scalar locals (not nldyn)", scalar_tab, c["c_tab"])]  # fmt: skip
-        lines += ["", f"Against plain C (`benchmarks/c/gear_rk4.c`, gcc {' '.join(C_FLAGS)}), the same RK4 with the "
-                  f"same excitation; the split run also redoes a step that crosses a gap edge in pieces ending "
-                  f"on it, as nldyn does. Over {args.steps} steps the final states differ from nldyn's by "
-                  f"{c['diff_whole']:.1e} relative without splitting and {c['diff_split']:.1e} with it; the split "
-                  f"runs added {c['pieces_c']} (C) and {c['pieces_ours']} (nldyn) pieces.", "",
-                  "| curve-face gear | nldyn (ns/step) | C (ns/step) | ratio |", "| --- | ---: | ---: | ---: |"]
-        lines += [f"| {label} | {ours:.1f} | {ref:.1f} | {ours / ref:.2f} |" for label, ours, ref in rows]
-        lines += ["", f"Tabulation speeds nldyn's step up {ours_direct / c['ours_whole']:.1f}x "
-                  f"(C: {c['c_direct'] / c['c_tab']:.1f}x)."]  # fmt: skip
+        scalar_tab = costs[3][1]
+        ours = c_ref["ours"]
+        ours_direct = ours["direct"]
+        lines += ["", f"Against plain C (`benchmarks/c/gear_rk4.c`, gcc {' '.join(C_FLAGS)}): the same RK4 with the "
+                  f"same excitation, once without splitting and once redoing a step that crosses a gap edge in "
+                  f"pieces ending on it, as nldyn does ({args.steps} steps at Omega = 0.8; nldyn added "
+                  f"{c_ref['pieces']} pieces). gcc fuses multiply-adds by default, which rounds differently; "
+                  "built with `-ffp-contract=off` the C code does nldyn's arithmetic and ends on the same state.",
+                  "", "| curve-face gear | nldyn (ns/step) | C build | C (ns/step) | ratio | final state vs nldyn |",
+                  "| --- | ---: | --- | ---: | ---: | ---: |"]  # fmt: skip
+        for build, res in c_ref["builds"].items():
+            c_direct, c_tab, c_split = res["ns"]
+            same = lambda d: "identical" if d == 0.0 else f"{d:.1e} relative"  # noqa: E731
+            lines += [f"| tabulated, no splitting | {ours[False]:.1f} | {build} | {c_tab:.1f} | "
+                      f"{ours[False] / c_tab:.2f} | {same(res['diff'][False])} |",
+                      f"| tabulated, split at the gap edges (nldyn's default) | {ours[True]:.1f} | {build} | "
+                      f"{c_split:.1f} | {ours[True] / c_split:.2f} | {same(res['diff'][True])}, "
+                      f"{res['pieces']} pieces |",
+                      f"| direct, no splitting | {ours_direct:.1f} | {build} | {c_direct:.1f} | "
+                      f"{ours_direct / c_direct:.2f} | {same(res['diff']['direct'])} |"]  # fmt: skip
+        c_tab_default = c_ref["builds"]["gcc default (fused multiply-add)"]["ns"][1]
+        lines += ["", f"A hand-written numba loop of the tabulated step with scalar locals instead of arrays takes "
+                  f"{scalar_tab:.1f} ns ({scalar_tab / c_tab_default:.2f}x the default C build).", "",
+                  f"Tabulation speeds nldyn's step up {ours_direct / ours[False]:.1f}x."]  # fmt: skip
     table = "\n".join(lines)
     order_rows = "\n".join(
         f"| {'split at |u| = b' if split else 'not split'} | {orders[split][0]:.2f} | "
@@ -349,7 +372,10 @@ def main():
         write_section(ROOT / "docs" / "performance.md", "core", report)
         (ROOT / "benchmarks" / "last_core.json").write_text(json.dumps(
             {"costs": costs, "cold_s": cold, "warm_s": warm,
-             "orders": {str(k): v[0] for k, v in orders.items()}}, indent=2))  # fmt: skip
+             "orders": {str(k): v[0] for k, v in orders.items()},
+             "c": None if c_ref is None else {"ours_ns": {str(k): v for k, v in c_ref["ours"].items()},
+                                              "builds": {b: r["ns"] for b, r in c_ref["builds"].items()}}},
+            indent=2))  # fmt: skip
 
 
 TEMPLATE = """## RK4 core
@@ -365,16 +391,23 @@ crossed), counts the contact state, and checks for divergence.
 
 {table}
 
-Targets: within 1.2x of the plain numba loop (issue 2) and of the C reference (issue 6). Where a ratio is
-above 1.2 the target is not met yet. Even the plain numba loop is about 2x slower than C here: its
-scratch vectors are heap arrays, where C keeps the stage values in registers.
+Targets: within 1.2x of the plain numba loop (issue 2) and of the C reference of the same algorithm
+(issue 6). Where a ratio is above 1.2 the target is not met. The plain numba loop is what a careful user
+writes: its scratch vectors are heap arrays, so its stage values go through memory.
 
 What made the kernel fast (from 500 ns/step in its first version; see `nldyn/_kernels/rk4.py`):
 - no function passed as an argument (it also defeats numba's on-disk cache);
 - no array views in the step (each is a reference-counted struct);
-- features that are off are not compiled in: the tangent count and the excitation mode are compile-time
-  literals, so a plain run carries neither tangent code nor the direct-excitation branch (which alone cost
-  about 70 ns per step even when never taken);
+- the step's scratch arrays live on the stack with shapes that are compile-time constants
+  (`nldyn/_kernels/scratch.py`), so LLVM keeps the stage values in registers (45 -> 22 ns per gear step);
+  the rare split path works on heap copies, so that no stack array escapes into a call;
+- features that are off are not compiled in: the tangent count, the excitation mode, the twin trajectory
+  and step splitting are compile-time literals, so a plain run carries no tangent, twin, table-free or
+  split code (compiled-in but unused twin and split code cost 3 and 2.5 ns per step);
+- the crossing search stops when the switching function is exactly zero (regula falsi stalled there
+  and bisected 30 more times: 800 -> 180 ns per crossing);
+- the gear model evaluates cos and sin of the pitch angle once per excitation evaluation and its
+  equation functions are inlined into it (131 -> 73 ns per evaluation);
 - counters instead of integer modulo for sampling and table rows.
 
 ### Start-up

@@ -138,7 +138,19 @@ class Numerics:
         lines = ["nldyn numerics (override with numerics=DEFAULT_NUMERICS.replace(...))"]
         for name, value in self.as_dict().items():
             lines.append(f"  {name:<32} {value!s:<12} {docs.get(name, '')}")
+        from ._kernels import rk4  # compiled into the kernels, so not overridable per call
+
+        lines.append("compile-time constants of the RK4 kernel (nldyn/_kernels/rk4.py)")
+        for name, doc in _KERNEL_CONSTANTS.items():
+            lines.append(f"  {name:<32} {getattr(rk4, name)!s:<12} {doc}")
         return "\n".join(lines)
+
+
+_KERNEL_CONSTANTS = {
+    "MAX_PIECES": "Most pieces one RK4 step is split into at switching surfaces.",
+    "ROOT_ITERATIONS": "Most regula-falsi iterations to locate one crossing.",
+    "ROOT_TOL": "Crossing located to this fraction of the step (or where the switching function is 0).",
+}
 
 
 def _int_at_least(name: str, value, low: int) -> None:

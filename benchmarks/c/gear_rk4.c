@@ -91,6 +91,7 @@ static double crossing(int k, double len, const double *ua, const double *fa, co
         if (!(lo < th && th < hi)) th = 0.5 * (lo + hi);
         hermite(th, len, ua, fa, ub, fb, uh);
         double gm = edge(k, uh);
+        if (gm == 0.0) return th;
         if ((gm > 0.0) == (ghi > 0.0)) { hi = th; ghi = gm; if (side == 1) glo *= 0.5; side = 1; }
         else { lo = th; glo = gm; if (side == -1) ghi *= 0.5; side = -1; }
         if (hi - lo < ROOT_TOL) break;

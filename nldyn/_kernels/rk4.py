@@ -107,7 +107,7 @@ def rk4(t, h, tabulated, r0, r1, r2, table, u, Y, m, p, out_u, out_Y, k1, k2, k3
             out_Y[a, i] = Y[a, i] + sixth * (kY[0, a, i] + 2.0 * kY[1, a, i] + 2.0 * kY[2, a, i] + kY[3, a, i])
 
 
-@njit
+@njit(inline="always")
 def hermite(theta, length, ua, fa, ub, fb, out):
     """Cubic Hermite interpolant at fraction theta of a piece of the given length, into ``out``.
 
@@ -122,7 +122,7 @@ def hermite(theta, length, ua, fa, ub, fb, out):
         out[i] = h00 * ua[i] + h10 * length * fa[i] + h01 * ub[i] + h11 * length * fb[i]
 
 
-@njit
+@njit(inline="always")
 def _crossing(k, p, length, ua, fa, ub, fb, uh, g):
     """Fraction in (0, 1] where g_k of the Hermite interpolant changes sign (Illinois regula falsi);
     0 if g_k does not change sign between the ends."""
@@ -141,6 +141,8 @@ def _crossing(k, p, length, ua, fa, ub, fb, uh, g):
         hermite(theta, length, ua, fa, ub, fb, uh)
         _switch(uh, p, g)
         gm = g[k]
+        if gm == 0.0:  # on the surface to the last bit; regula falsi would stall and bisect from here
+            return theta
         if (gm > 0.0) == (ghi > 0.0):
             hi, ghi = theta, gm
             if side == 1:
@@ -166,35 +168,34 @@ def crossed(g, side):
 
 
 @njit
-def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, k1, k2, k3, k4, kY, us, Ys, J, e, sc, sY, gs):
+def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u):
     """Redo the step t -> t + h from (u, Y) in pieces that end on the switching surfaces.
 
-    Called when the full trial step already in (out_u, out_Y), with k1 = f(t, u), crossed a surface;
+    Called when the full trial step already in (out_u, out_Y), with f_u = f(t, u), crossed a surface;
     ``side`` holds the side of each surface at u and is updated; ``g`` holds the switching functions at
     out_u on return. The crossing is located on the cubic Hermite interpolant of the trial, a piece is
     integrated up to it, and the rest of the step is tried again from there (at most MAX_PIECES pieces).
-    Scratch ``sc`` (4, d): piece start, f there, f at the trial end, interpolant; ``sY`` (m, d),
-    ``gs`` (n_switch,). Returns the number of pieces added. (Rare path: views of ``sc`` are fine here.)
+    The pieces evaluate the excitation directly (their stage times are not on the table's grid). Its
+    arguments are heap arrays (see :func:`split_on_heap`); its own scratch is on its stack. Returns the
+    number of pieces added.
     """
-    d = u.shape[0]
-    ns = side.shape[0]
-    cu, fa, fb, uh = sc[0], sc[1], sc[2], sc[3]
-    for i in range(d):
-        cu[i] = u[i]
-    for a in range(m):
-        for i in range(d):
-            sY[a, i] = Y[a, i]
+    cu, fa, fb, uh = vector(DIM), vector(DIM), vector(DIM), vector(DIM)  # piece start, f there, f at end
+    k1, k2, k3, k4, us = vector(DIM), vector(DIM), vector(DIM), vector(DIM), vector(DIM)
+    kY, Ys, sY = array3(4, m, DIM), matrix(m, DIM), matrix(m, DIM)
+    J, e, gs = matrix(DIM, DIM), vector(EXC_BUF), vector(SWITCH_BUF)
+    copy_vector(cu, u)
+    copy_vector(k1, f_u)
+    copy_rows(sY, Y, m)
     done = 0.0  # fraction of h already integrated
     pieces = 0
     while pieces < MAX_PIECES and crossed(g, side):
         length = (1.0 - done) * h
-        for i in range(d):
-            fa[i] = k1[i]
+        copy_vector(fa, k1)
         _excite(t + h, p, e)
         _rhs(t + h, out_u, p, e, fb)
         theta = 1.0
         first = -1
-        for k in range(ns):
+        for k in range(N_SWITCH):
             if (g[k] > 0.0) != side[k]:
                 th = _crossing(k, p, length, cu, fa, out_u, fb, uh, gs)
                 if th < theta:
@@ -203,11 +204,8 @@ def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, k1, k2, k3, k4, k
             break
         rk4(t + done * h, theta * length, False, -1, -1, -1, table, cu, sY, m, p, out_u, out_Y,
             k1, k2, k3, k4, kY, us, Ys, J, e)  # fmt: skip
-        for i in range(d):
-            cu[i] = out_u[i]
-        for a in range(m):
-            for i in range(d):
-                sY[a, i] = out_Y[a, i]
+        copy_vector(cu, out_u)
+        copy_rows(sY, out_Y, m)
         side[first] = not side[first]
         done = done + theta * (1.0 - done)
         pieces += 1
@@ -233,30 +231,25 @@ def copy_rows(dst, src, m):
 
 
 @njit
-def heap_scratch(m, d, n_exc, n_switch):
-    """The heap arrays of :func:`split_on_heap`: u, Y, out_u, out_Y, g, side, k1 .. k4, kY, us, Ys, J, e, sc,
-    sY, gs (m tangents, state dimension d, excitation and switch buffer lengths)."""
-    mm = max(m, 1)
-    return (np.empty(d), np.empty((mm, d)), np.empty(d), np.empty((mm, d)), np.empty(n_switch),
-            np.empty(n_switch, dtype=np.bool_), np.empty(d), np.empty(d), np.empty(d), np.empty(d),
-            np.empty((4, mm, d)), np.empty(d), np.empty((mm, d)), np.empty((d, d)), np.empty(n_exc),
-            np.empty((4, d)), np.empty((mm, d)), np.empty(n_switch))  # fmt: skip
+def heap_scratch(m):
+    """The heap arrays of :func:`split_on_heap`: u, Y, out_u, out_Y, g, side, f_u."""
+    return (np.empty(DIM), np.empty((max(m, 1), DIM)), np.empty(DIM), np.empty((max(m, 1), DIM)),
+            np.empty(SWITCH_BUF), np.empty(SWITCH_BUF, dtype=np.bool_), np.empty(DIM))  # fmt: skip
 
 
 @njit(inline="always")
-def split_on_heap(t, h, table, u, Y, m, p, out_u, out_Y, g, side, k1, heap):
+def split_on_heap(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u, heap):
     """:func:`split_step` on heap copies of the (stack) arrays it reads and writes: a stack array passed to a
     function that is not inlined would escape, and LLVM would keep all of it in memory (see scratch.py)."""
-    hu, hY, hout, houtY, hg, hside, hk1, hk2, hk3, hk4, hkY, hus, hYs, hJ, he, sc, sY, gs = heap
+    hu, hY, hout, houtY, hg, hside, hf = heap
     copy_vector(hu, u)
     copy_rows(hY, Y, m)
     copy_vector(hout, out_u)
     copy_rows(houtY, out_Y, m)
     copy_vector(hg, g)
     copy_vector(hside, side)
-    copy_vector(hk1, k1)
-    pieces = split_step(t, h, table, hu, hY, m, p, hout, houtY, hg, hside,
-                        hk1, hk2, hk3, hk4, hkY, hus, hYs, hJ, he, sc, sY, gs)  # fmt: skip
+    copy_vector(hf, f_u)
+    pieces = split_step(t, h, table, hu, hY, m, p, hout, houtY, hg, hside, hf)
     copy_vector(out_u, hout)
     copy_rows(out_Y, houtY, m)
     copy_vector(g, hg)
@@ -374,7 +367,7 @@ def integrate(
     copy_vector(u, u_io)
     copy_rows(Y, Y_io, m)
     copy_rows(extent, extent_io, 2)
-    heap = heap_scratch(m, DIM, EXC_BUF, SWITCH_BUF)  # for the rare split path
+    heap = heap_scratch(m)  # for the rare split path
     has_switch = _switch(u, p, g)
     for k in range(N_SWITCH):
         side[k] = g[k] > 0.0

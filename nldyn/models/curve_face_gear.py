@@ -73,22 +73,22 @@ DERIVED = ("a", "R", "radius_scale", "m_e", "omega0", "q", "b_bar", "e1_bar", "f
 
 
 # --- time-only part: eqs. (1)-(5), (8)-(13), (16), (7) -----------------------------------------------
-@njit(cache=True)
-def stiffness_ratio(theta1, p):
-    """kappa = k_m(theta1) / km_mean, eqs. (10)-(13) with k1 = k2."""
-    alpha_m = eq.pressure_angle(theta1, p[A], p[K], p[N1], p[ALPHA_U_RAD], p[MU_FORMULA])
+@njit(cache=True, inline="always")
+def stiffness_ratio(c, s, p):
+    """kappa = k_m(theta1) / km_mean, eqs. (10)-(13) with k1 = k2; (c, s) = eq.angle_terms(theta1)."""
+    alpha_m = eq.pressure_angle(c, s, p[A], p[K], p[N1], p[ALPHA_U_RAD], p[MU_FORMULA])
     k2 = eq.tooth_stiffness(p[FACE_WIDTH], alpha_m, p[Q])
     return eq.mesh_stiffness(k2, k2) / p[KM_MEAN]
 
 
-@njit(cache=True)
-def mesh_force(theta1, p):
-    """F_m of eq. (16) [N] with T1 from eqs. (3)-(5)."""
+@njit(cache=True, inline="always")
+def mesh_force(c, s, p):
+    """F_m of eq. (16) [N] with T1 from eqs. (3)-(5); (c, s) = eq.angle_terms(theta1)."""
     a, k, n1, R = p[A], p[K], p[N1], p[R_CF]
-    beta2 = eq.driven_acceleration(theta1, p[OMEGA1], a, k, n1, R)
+    beta2 = eq.driven_acceleration(c, s, p[OMEGA1], a, k, n1, R)
     inertial = p[INERTIA_SIGN] * p[I2] * beta2
-    T1 = eq.input_torque(p[T2], inertial, eq.transmission_ratio(theta1, a, k, n1, R))
-    rb1 = p[RADIUS_SCALE] * eq.pitch_radius(theta1, a, k, n1)
+    T1 = eq.input_torque(p[T2], inertial, eq.transmission_ratio(c, a, k, R))
+    rb1 = p[RADIUS_SCALE] * eq.pitch_radius(c, a, k)
     rb2 = p[RADIUS_SCALE] * R
     return eq.equivalent_force(T1, p[T2], inertial, p[I1], p[I2], rb1, rb2)
 
@@ -96,9 +96,9 @@ def mesh_force(theta1, p):
 @njit(cache=True)
 def excite(t, p, e):
     """e = [kappa(tau), total right-hand side of eq. (18)] at tau = t."""
-    theta1 = p[W1] * t
-    e[0] = stiffness_ratio(theta1, p)
-    e[1] = mesh_force(theta1, p) * p[FORCE_SCALE] + eq.ste_term(t, p[E1_BAR], p[OMEGA], p[PHI1])
+    c, s = eq.angle_terms(p[W1] * t, p[K], p[N1])
+    e[0] = stiffness_ratio(c, s, p)
+    e[1] = mesh_force(c, s, p) * p[FORCE_SCALE] + eq.ste_term(t, p[E1_BAR], p[OMEGA], p[PHI1])
 
 
 # The state part of eq. (18) is the shared backlash oscillator (_backlash.rhs, .jac, .switch), which reads
@@ -110,7 +110,8 @@ def pressure_angle_range(a, k, n1, alpha_u, mu_formula, n):
     """(min, max) of alpha_m [rad] and max |cos alpha_m| over one revolution sampled at n points."""
     lo, hi, cmax = np.inf, -np.inf, 0.0
     for j in range(n):
-        am = eq.pressure_angle(2.0 * math.pi * j / n, a, k, n1, alpha_u, mu_formula)
+        c, s = eq.angle_terms(2.0 * math.pi * j / n, k, n1)
+        am = eq.pressure_angle(c, s, a, k, n1, alpha_u, mu_formula)
         lo, hi, cmax = min(lo, am), max(hi, am), max(cmax, abs(math.cos(am)))
     return lo, hi, cmax
 
@@ -165,8 +166,9 @@ def derived(params: ParamVector) -> dict[str, float]:
     out = {name: float(kv[len(PARAMETERS) + i]) for i, name in enumerate(DERIVED)}
     lo, hi, _ = pressure_angle_range(kv[A], kv[K], kv[N1], kv[ALPHA_U_RAD], kv[MU_FORMULA], 4096)
     th = 2.0 * np.pi * np.arange(2048) / 2048 / kv[N1]
-    kappa = np.array([stiffness_ratio(x, kv) for x in th])
-    force = np.array([mesh_force(x, kv) for x in th]) * kv[FORCE_SCALE]
+    terms = [eq.angle_terms(x, kv[K], kv[N1]) for x in th]
+    kappa = np.array([stiffness_ratio(c, s, kv) for c, s in terms])
+    force = np.array([mesh_force(c, s, kv) for c, s in terms]) * kv[FORCE_SCALE]
     out.update(
         alpha_m_min_deg=math.degrees(lo), alpha_m_max_deg=math.degrees(hi),
         kappa_min=float(kappa.min()), kappa_max_sampled=float(kappa.max()), kappa_mean=float(kappa.mean()),
