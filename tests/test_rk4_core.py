@@ -109,3 +109,28 @@ def test_step_rule_uses_natural_period_at_low_omega(spur):
     assert fast.rule == "section" and fast.steps_per_section == 256
     t_nat = 2 * math.pi / math.sqrt(1.2)
     assert slow.rule == "natural period" and slow.h <= t_nat / 32
+
+
+def test_heap_scratch_kernel_equals_the_stack_kernel_to_the_bit(spur, monkeypatch):
+    # Systems too large for stack scratch (nldyn/_kernels/scratch.py) get heap arrays of the same shapes:
+    # the same arithmetic, so the same bits. Bound here with the stack rule switched off (its own module,
+    # cached on disk like the others).
+    from nldyn._kernels import binding
+
+    p = spur.params(Omega=1.3, zeta=0.05, alpha=0.2, b=1.0, F_mean=0.1, e_amp=0.3)
+    integ = Integrator(spur, p, 2 * math.pi / 1.3 / 64, 64)
+    monkeypatch.setattr(binding, "on_stack", lambda dim: False)
+    funcs = binding._functions(spur)
+    paths = {role: binding._import_path(fn) if fn is not None else None for role, fn in funcs.items()}
+    heap = binding._bind("spur-heap", funcs, (spur.dim, 2, 2), paths)
+    assert heap.cached
+    assert "heap as vector" in binding.render("x", binding._functions(spur), (2, 2, 2), None, cache=False)
+    runs = []
+    for kernels in (integ.kernels, heap):
+        integ.kernels = kernels
+        cur = integ.cursor([0.5, 0.2], tangents=1, twin_d0=1e-8)
+        chunk = integ.advance(cur, 64 * 30, sample_every=64, renorm_every=16, twin_d0=1e-8)
+        assert chunk.extra_pieces > 0  # the split path ran
+        runs.append((cur.u, cur.Y, cur.twin, chunk.samples, chunk.tangent_log, chunk.twin_log, chunk.extent))
+    for a, b in zip(*runs):
+        np.testing.assert_array_equal(a, b)
