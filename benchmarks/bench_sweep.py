@@ -1,6 +1,6 @@
 """Benchmark of sweeps; rewrites the "sweep" section of docs/performance.md.
 
-    python benchmarks/bench_sweep.py [--points 400] [--subset 10] [--scipy-span 0.05] [--no-write]
+    python benchmarks/bench_sweep.py [--points 400] [--subset 10] [--scipy-span 0.05] [--repeat 3] [--no-write]
 
 - A --points log-spaced Omega sweep of the curve-face gear model on [0.01, 5] with classification
   (default numerics, automatic transient, exponents by tangent and twin), independent points (fixed
@@ -17,6 +17,7 @@ Run time on 2 cores: about 10 minutes with the defaults.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import sys
@@ -38,10 +39,16 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _docs import write_section  # noqa: E402
 
 
-def timed_sweep(system, values, workers, numerics=nldyn.DEFAULT_NUMERICS):
-    t = time.perf_counter()
-    sw = nldyn.sweep(system, "Omega", values, seeding="fixed", workers=workers, progress=False, numerics=numerics)
-    return sw, time.perf_counter() - t
+def timed_sweep(system, values, workers, numerics=nldyn.DEFAULT_NUMERICS, repeat=1):
+    """(sweep, best wall time of ``repeat`` runs); the kernels it needs are compiled or loaded first."""
+    nldyn.classify(system, {"Omega": float(values[0])}, transient=1, periods=1, numerics=numerics)
+    best = math.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        sw = nldyn.sweep(system, "Omega", values, seeding="fixed", workers=workers, progress=False,
+                         numerics=numerics)  # fmt: skip
+        best = min(best, time.perf_counter() - t)
+    return sw, best
 
 
 def scipy_point(system, omega, span_time, fraction):
@@ -114,22 +121,24 @@ def main():
     ap.add_argument("--points", type=int, default=400)
     ap.add_argument("--subset", type=int, default=10)
     ap.add_argument("--scipy-span", type=float, default=0.05)
+    ap.add_argument("--repeat", type=int, default=3, help="best of this many runs of each full sweep")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
     gear = curve_face_gear()
     values = np.geomspace(0.01, 5.0, args.points)
     nldyn.classify(gear, {"Omega": 1.0}, periods=2)  # compile / load the kernels outside the timings
     cores = os.cpu_count() or 1
-    one, t1 = timed_sweep(gear, values, 1)
-    many, tn = timed_sweep(gear, values, cores)
-    tangent_only, t_tan = timed_sweep(gear, values, cores, nldyn.DEFAULT_NUMERICS.replace(twin_exponent=False))
+    one, t1 = timed_sweep(gear, values, 1, repeat=args.repeat)
+    many, tn = timed_sweep(gear, values, cores, repeat=args.repeat)
+    tangent_only, t_tan = timed_sweep(gear, values, cores, nldyn.DEFAULT_NUMERICS.replace(twin_exponent=False),
+                                      repeat=args.repeat)  # fmt: skip
     same_labels = (tangent_only.to_frame()["label"] == one.to_frame()["label"]).mean()
     df1, dfn = one.to_frame(), many.to_frame()
     identical = df1.equals(dfn)
     counts = ", ".join(f"{lab} {n}" for lab, n in df1["label"].value_counts().items())
     window_counts = ", ".join(f"{n} points {w}" for w, n in df1["window_periods"].value_counts().sort_index().items())
     pick = values[:: max(1, args.points // args.subset)][: args.subset]
-    sub, t_sub = timed_sweep(gear, pick, 1)
+    sub, t_sub = timed_sweep(gear, pick, 1, repeat=args.repeat)
     sub_df = sub.to_frame().fillna({"period": 0})
     scipy_s, nfev, peer_s = 0.0, 0, 0.0
     for _, row in sub_df.iterrows():
@@ -153,6 +162,7 @@ A {args.points}-point log-spaced Omega sweep of the curve-face gear model (`curv
 docs/numerics.md (natural period at low Omega), the adaptive measuring window
 ({nldyn.DEFAULT_NUMERICS.measure_min_periods}-{nldyn.DEFAULT_NUMERICS.measure_periods} periods, here
 {window_counts}) with tangent and twin exponents; independent points (`seeding="fixed"`). Labels: {counts}.
+Wall times are the best of {args.repeat} runs (they vary by about 5 % from run to run on this machine).
 
 | run | wall time (s) | points/s | speed-up |
 | --- | ---: | ---: | ---: |

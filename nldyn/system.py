@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from ._importable import reduce_by_name
 from .errors import InputError
 
 
@@ -99,6 +100,8 @@ class Excitation:
     size: int
     names: tuple[str, ...] = ()
 
+    __reduce__ = reduce_by_name
+
 
 @dataclass(frozen=True)
 class Switches:
@@ -114,6 +117,8 @@ class Switches:
     size: int
     region_names: Mapping[int, str] = field(default_factory=dict)
     describe: Callable[[Mapping[str, float]], str] | None = None
+
+    __reduce__ = reduce_by_name
 
 
 class ParamVector(Mapping):
@@ -231,6 +236,8 @@ class ForcedSystem:
     description: str = ""
     time_scale: Callable[[ParamVector], float] | None = None
     state_units: tuple[str, ...] | None = None
+
+    __reduce__ = reduce_by_name  # numba functions of importable modules travel by name (_importable.py)
 
     def __post_init__(self):
         if not isinstance(self.dim, (int, np.integer)) or self.dim < 1:

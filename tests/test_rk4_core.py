@@ -121,7 +121,7 @@ def test_heap_scratch_kernel_equals_the_stack_kernel_to_the_bit(spur, monkeypatc
     integ = Integrator(spur, p, 2 * math.pi / 1.3 / 64, 64)
     monkeypatch.setattr(binding, "on_stack", lambda dim: False)
     funcs = binding._functions(spur)
-    paths = {role: binding._import_path(fn) if fn is not None else None for role, fn in funcs.items()}
+    paths = {role: binding.import_path(fn) if fn is not None else None for role, fn in funcs.items()}
     heap = binding._bind("spur-heap", funcs, (spur.dim, 2, 2), paths)
     assert heap.cached
     assert "heap as vector" in binding.render("x", binding._functions(spur), (2, 2, 2), None, cache=False)

@@ -101,3 +101,22 @@ def test_numerics_prints_every_setting():
         assert name in text
     with pytest.raises(nldyn.InputError, match="unknown numerics"):
         nldyn.DEFAULT_NUMERICS.replace(step=3)
+
+
+def test_pickling_sends_importable_numba_functions_by_name(gear):
+    # A system goes to a worker process with every sweep point: importable numba functions travel as
+    # (module, name) and come back as the very dispatchers of this process; others travel by value.
+    import pickle
+
+    blob = pickle.dumps(gear)
+    back = pickle.loads(blob)
+    assert len(blob) < 8000  # was 16 kB with numba's by-value pickling
+    assert back.rhs is gear.rhs and back.excitation.function is gear.excitation.function
+    assert back.switches.function is gear.switches.function and back.params(Omega=0.5) == gear.params(Omega=0.5)
+
+    @njit
+    def local_rhs(t, u, p, du):  # a closure-like local function: not importable, so by value
+        du[0] = -p[0] * u[0]
+
+    copy = pickle.loads(pickle.dumps(nldyn.ForcedSystem(name="decay", rhs=local_rhs, dim=1, defaults={"k": 1.0})))
+    assert copy.rhs.py_func.__code__ == local_rhs.py_func.__code__  # (numba returns its own copy in-process)

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numba
 
+from .._importable import import_path
 from ..system import ForcedSystem
 from .scratch import MAX_STACK_BYTES
 
@@ -178,7 +179,7 @@ def cache_dir() -> Path:
 def kernels_for(system: ForcedSystem) -> Kernels:
     """The kernels of ``system``, generated and loaded at most once per process per set of functions."""
     funcs = _functions(system)
-    paths = {role: (_import_path(fn) if fn is not None else None) for role, fn in funcs.items()}
+    paths = {role: (import_path(fn) if fn is not None else None) for role, fn in funcs.items()}
     importable = all(paths[r] is not None for r, fn in funcs.items() if fn is not None)
     # importable functions are keyed by name: a system unpickled in a worker process finds the kernels
     # of the original instead of compiling a copy of its own
@@ -201,23 +202,6 @@ def _functions(system: ForcedSystem) -> dict[str, object]:
         "JAC": system.jac,
         "SWITCH": system.switches.function if system.switches else None,
     }
-
-
-def _import_path(fn) -> tuple[str, str] | None:
-    """(module, qualname) if ``fn`` can be re-imported by name in another process, else None."""
-    py = getattr(fn, "py_func", None)
-    if py is None:
-        return None
-    mod, qual = py.__module__, py.__qualname__
-    if mod in (None, "__main__") or "<" in qual or "." in qual:
-        return None
-    try:
-        named = getattr(importlib.import_module(mod), qual)
-    except Exception:  # noqa: BLE001 - any import failure means "not importable"
-        return None
-    # a copy made by pickling (numba pickles the Python function by value) counts if its code is the same
-    same = named is fn or getattr(getattr(named, "py_func", None), "__code__", None) == py.__code__
-    return (mod, qual) if same else None
 
 
 def _bind(name: str, funcs: dict[str, object], sizes: tuple[int, int, int], paths: dict | None) -> Kernels:

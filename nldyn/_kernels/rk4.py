@@ -22,8 +22,9 @@ Performance rules learned the hard way (see docs/performance.md):
 - scratch arrays of the step live on the stack with constant shapes, so LLVM keeps the stage values in
   registers (40 -> 18 ns per gear step); they are never handed to a function that is not inlined;
 - code for a feature that is off must not be compiled at all (LLVM optimises the whole loop worse
-  around it): the number of tangent vectors ``m`` is a compile-time literal and HAS_EXCITATION a
-  constant, so a plain run carries no tangent and no table code.
+  around it): the number of tangent vectors ``m``, the excitation mode, the twin trajectory and step
+  splitting are compile-time literals (one entry per combination, see binding.py) and HAS_EXCITATION a
+  constant, so a plain run carries no tangent, twin, split or table code.
 
 Conventions: time of step ``i`` is ``t0 + i*h`` (never accumulated); no array is allocated inside the
 step loop; fastmath is off. Status codes of :func:`integrate`: OK, DIVERGED, TANGENT_OVERFLOW.

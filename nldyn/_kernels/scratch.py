@@ -3,8 +3,9 @@
 A heap array made by ``np.empty`` lives behind a pointer that LLVM cannot prove private, so every stage
 value goes through memory: the gear step costs about 40 ns with heap scratch and 18 ns with the same
 arithmetic on stack arrays, which LLVM promotes to registers once the loops over their (constant) length are
-unrolled. ``stack(n0[, n1[, n2]])`` returns a C-contiguous float64 array (``stack_flags`` a bool vector) of
-that shape in the calling function's stack frame: no allocation, no reference count.
+unrolled. ``stack(n0)``, ``stack2(n0, n1)`` and ``stack3(n0, n1, n2)`` return a C-contiguous float64 array
+of that shape (``stack_flags(n0)`` a bool vector) in the calling function's stack frame: no allocation, no
+reference count, contents undefined until written.
 
 Rules for the caller (the kernel source in rk4.py obeys them):
 - every dimension must be a compile-time integer (a literal or a module-level constant);

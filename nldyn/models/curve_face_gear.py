@@ -15,6 +15,7 @@ provenance; the reading switches of MODEL.md are parameters with a finite set of
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -117,6 +118,7 @@ def pressure_angle_range(a, k, n1, alpha_u, mu_formula, n):
 
 
 # --- derived quantities (Python, once per parameter point) -----------------------------------------
+@functools.lru_cache(maxsize=4096)  # pure, and a sweep over Omega asks for the same geometry at every point
 def semi_major_axis(module_mm: float, z1: float, k: float, n1: float, n: int = 4096) -> float:
     """a [m] closing the noncircular pitch curve: its length equals pi * module * z1.
 
@@ -129,6 +131,11 @@ def semi_major_axis(module_mm: float, z1: float, k: float, n1: float, n: int = 4
     drho = -(1.0 - k * k) * n1 * k * np.sin(n1 * th) / (c * c)
     length_per_a = np.mean(np.hypot(rho, drho)) * 2.0 * np.pi
     return math.pi * module_mm * 1e-3 * z1 / length_per_a
+
+
+@functools.lru_cache(maxsize=4096)
+def _max_cos_pressure_angle(a: float, k: float, n1: float, alpha_u: float, mu_formula: float) -> float:
+    return pressure_angle_range(a, k, n1, alpha_u, mu_formula, 4096)[2]
 
 
 def prepare(values: np.ndarray) -> np.ndarray:
@@ -148,7 +155,7 @@ def prepare(values: np.ndarray) -> np.ndarray:
         w1 = v[OMEGA] / (sections * n1)
     alpha_u = math.radians(v[ALPHA_U])
     q = eq.tooth_compliance_q(z1, z2, v[X1], v[X2])
-    _, _, cos_max = pressure_angle_range(a, k, n1, alpha_u, v[MU_FORMULA], 4096)
+    cos_max = _max_cos_pressure_angle(a, k, n1, alpha_u, v[MU_FORMULA])
     kappa_max = 0.75 * v[FACE_WIDTH] * cos_max / q * 1e6 / v[KM_MEAN]
     derived = {
         "a": a, "R": R, "radius_scale": scale, "m_e": m_e, "omega0": omega0, "q": q,

@@ -193,6 +193,7 @@ def _run(spec: SweepSpec, chains, done: dict, executor, store, progress: bool) -
 
 
 def _compile(spec: SweepSpec, task) -> None:
-    """Compile the kernels a point needs (a one-period run) before worker processes are forked."""
+    """Compile the kernels a point needs (one period of transient, one of measurement: the two kernel
+    specialisations a point uses) before worker processes are forked."""
     run_point(spec.system, point_params(spec, task), spec.initial_states[0],
-              PointOptions(transient=0, periods=1, steps_per_period=spec.options.steps_per_period), spec.numerics)
+              PointOptions(transient=1, periods=1, steps_per_period=spec.options.steps_per_period), spec.numerics)
