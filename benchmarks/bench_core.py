@@ -399,7 +399,7 @@ What made the kernel fast (from 500 ns/step in its first version; see `nldyn/_ke
 - no function passed as an argument (it also defeats numba's on-disk cache);
 - no array views in the step (each is a reference-counted struct);
 - the step's scratch arrays live on the stack with shapes that are compile-time constants
-  (`nldyn/_kernels/scratch.py`), so LLVM keeps the stage values in registers (45 -> 22 ns per gear step);
+  (`nldyn/_kernels/scratch.py`), so LLVM keeps the stage values in registers (45 -> 20 ns per gear step);
   the rare split path works on heap copies, so that no stack array escapes into a call;
 - features that are off are not compiled in: the tangent count, the excitation mode, the twin trajectory
   and step splitting are compile-time literals, so a plain run carries no tangent, twin, table-free or

@@ -20,7 +20,7 @@ Performance rules learned the hard way (see docs/performance.md):
 - no array view (``a[i]``) is made in the step: each view is a reference-counted struct, which cost
   more than the arithmetic of a step. Stages have their own arrays; table rows are copied;
 - scratch arrays of the step live on the stack with constant shapes, so LLVM keeps the stage values in
-  registers (40 -> 18 ns per gear step); they are never handed to a function that is not inlined;
+  registers (45 -> 20 ns per gear step); they are never handed to a function that is not inlined;
 - code for a feature that is off must not be compiled at all (LLVM optimises the whole loop worse
   around it): the number of tangent vectors ``m``, the excitation mode, the twin trajectory and step
   splitting are compile-time literals (one entry per combination, see binding.py) and HAS_EXCITATION a
