@@ -265,8 +265,9 @@ def twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, out,
     rk4(t, h, tabulated, r0, r1, r2, table, tw, no_Y, 0, p, out, no_Y, k1, k2, k3, k4, kY, us, Ys, J, e)
     if has_switch:
         _switch(out, p, g)
-        if split and crossed(g, side):
-            split_on_heap(t, h, table, tw, no_Y, 0, p, out, no_Y, g, side, k1, heap)
+        if split:
+            if crossed(g, side):
+                split_on_heap(t, h, table, tw, no_Y, 0, p, out, no_Y, g, side, k1, heap)
         for k in range(side.shape[0]):
             side[k] = g[k] > 0.0
     for j in range(tw.shape[0]):
@@ -403,8 +404,9 @@ def integrate(
         rk4(t, h, tabulated, r0, r1, r2, table, u, Y, m, p, new_u, new_Y, k1, k2, k3, k4, kY, us, Ys, J, e)
         if has_switch:
             _switch(new_u, p, g)
-            if split and crossed(g, side):
-                extra += split_on_heap(t, h, table, u, Y, m, p, new_u, new_Y, g, side, k1, heap)
+            if split:  # not "split and ...": numba prunes a branch on a literal only when it stands alone
+                if crossed(g, side):
+                    extra += split_on_heap(t, h, table, u, Y, m, p, new_u, new_Y, g, side, k1, heap)
             code = 0
             for k in range(N_SWITCH):
                 side[k] = g[k] > 0.0
