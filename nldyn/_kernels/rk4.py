@@ -345,7 +345,7 @@ def integrate(
     """Advance ``u_io`` (and tangents ``Y_io``, twin trajectory ``twin``) by ``n_steps`` steps from step ``i0``.
 
     Shapes: u_io (DIM,), Y_io (m, DIM) (m a compile-time literal, may be 0), twin (k, DIM) with k = 1 if
-    ``twinned`` else 0, table (2N, N_EXC) with N = steps_per_table, used if ``tabulated``; ``twinned``,
+    ``twinned`` else 0, table (2N, excitation size) with N = steps_per_table, used if ``tabulated``; ``twinned``,
     ``tabulated`` and ``split`` (split steps at the switching surfaces) are compile-time literals; tangent_log
     (blocks, m), twin_log (blocks,), samples (n_samples, DIM), record (n_records, DIM), region_counts
     (2**N_SWITCH,), extent_io (2, DIM): running minimum and maximum of each coordinate.
