@@ -270,8 +270,7 @@ def twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, out,
                 split_on_heap(t, h, table, tw, no_Y, 0, p, out, no_Y, g, side, k1, heap)
         for k in range(side.shape[0]):
             side[k] = g[k] > 0.0
-    for j in range(tw.shape[0]):
-        tw[j] = out[j]
+    copy_vector(tw, out)
 
 
 @njit(inline="always")
