@@ -33,14 +33,10 @@ def _literal_dims(dims):
     return [max(0, n.literal_value) for n in dims]
 
 
-def _make_stack(context, builder, dtype, shape):
-    count = 1
-    for n in shape:
-        count *= n
+def _make_stack(context, builder, dtype, shape, count):
     itemsize = context.get_abi_sizeof(context.get_data_type(dtype))
     arrty = types.Array(dtype, len(shape), "C")
-    # at least one element: a zero-length alloca is legal but some LLVM versions mistreat it
-    data = cgutils.alloca_once(builder, context.get_data_type(dtype), size=max(count, 1))
+    data = cgutils.alloca_once(builder, context.get_data_type(dtype), size=count)
     strides, stride = [], itemsize
     for n in reversed(shape):
         strides.insert(0, stride)
@@ -65,6 +61,8 @@ def _intrinsic_for(dtype, ndim):
         shape = _literal_dims(dims)
         if shape is None:
             return None
+        # elements allocated, counting a zero dimension as one (like the strides): a zero-length alloca is
+        # legal but some LLVM versions mistreat it
         count = 1
         for n in shape:
             count *= max(n, 1)
@@ -72,7 +70,7 @@ def _intrinsic_for(dtype, ndim):
             raise ValueError(f"stack scratch of shape {tuple(shape)} exceeds {MAX_STACK_BYTES} bytes")
 
         def codegen(context, builder, sig, args):
-            return _make_stack(context, builder, dtype, shape)
+            return _make_stack(context, builder, dtype, shape, count)
 
         return types.Array(dtype, ndim, "C")(*dims), codegen
 
