@@ -2,7 +2,8 @@
 
 A numba RK4 core for du/dt = f(t, u, p) (:class:`ForcedSystem`, :func:`simulate`), analysers
 (:func:`poincare`, :func:`event_section`, :func:`lyapunov`, :func:`lyapunov_spectrum`, :func:`zero_one_test`,
-:func:`classify`), parameter sweeps (:func:`sweep`), figures (:mod:`nldyn.plot`, imported on first use),
+:func:`classify`), parameter sweeps (:func:`sweep`), calibration of unstated parameters against a published table
+(:func:`calibrate`), figures (:mod:`nldyn.plot`, imported on first use),
 shipped models in :mod:`nldyn.models`, and every numerical setting in :data:`DEFAULT_NUMERICS`.
 """
 
@@ -11,6 +12,7 @@ from .analysis.chaos01 import zero_one_test
 from .analysis.classify import Classification, classify
 from .analysis.lyapunov import Exponent, Spectrum, lyapunov, lyapunov_spectrum
 from .analysis.sections import Section, event_section, poincare
+from .calibration import Calibration, Range, calibrate
 from .errors import InputError
 from .numerics import DEFAULT_NUMERICS, Numerics
 from .simulate import Trajectory, simulate
@@ -18,9 +20,9 @@ from .sweeps import Sweep, sweep
 from .system import Excitation, ForcedSystem, Parameter, ParamVector, Switches
 
 __all__ = [
-    "DEFAULT_NUMERICS", "Classification", "Excitation", "Exponent", "ForcedSystem", "InputError", "Numerics",
-    "Parameter", "ParamVector", "Section", "Spectrum", "Sweep", "Switches", "Trajectory", "__version__",
-    "classify", "event_section", "lyapunov", "lyapunov_spectrum", "plot", "poincare", "simulate", "sweep",
+    "Calibration", "DEFAULT_NUMERICS", "Classification", "Excitation", "Exponent", "ForcedSystem", "InputError", "Numerics",
+    "Parameter", "ParamVector", "Range", "Section", "Spectrum", "Sweep", "Switches", "Trajectory", "__version__",
+    "calibrate", "classify", "event_section", "lyapunov", "lyapunov_spectrum", "plot", "poincare", "simulate", "sweep",
     "zero_one_test",
 ]  # fmt: skip
 

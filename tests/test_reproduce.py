@@ -86,10 +86,28 @@ def test_backlash_trend_claims():
     assert not backlash_trend(rows)["chaotic at some 2b > 100 um"]
 
 
-def test_paper_preset_and_model_names():
+def test_paper_preset_is_the_shipped_calibrations_best_and_that_calibration_is_current():
+    from nldyn.reproduce import calibration as cal
+
+    stored = cal.load()
+    assert cal.is_current(stored.summary), "model, space, grids or numerics changed: rerun nldyn calibrate"
     paper = get("curve-face-gear:paper").params()
-    assert (paper["I2"], paper["inertia_sign"], paper["k"]) == (0.083, -1.0, 0.05)
+    assert {k: paper[k] for k in cal.SPACE} == stored.summary["best"]
+    assert stored.summary["evaluated"] == len(stored.readings) >= cal.BUDGET - 10
     assert get("curve-face-gear").params()["I2"] == 0.83
+
+
+def test_shipped_holdout_score_is_reproduced_to_the_bit():
+    from nldyn.reproduce import calibration as cal
+
+    stored = cal.load()
+    best = stored.readings[stored.readings["best"]].iloc[0]
+    grid = "linear 400"
+    frame, _ = cal.rescore([stored.summary["best"]], {grid: cal.HOLDOUT_GRIDS[grid]}, progress=False)
+    assert frame.loc[0, f"score [{grid}]"] == best[f"score [holdout {grid}]"] == stored.summary["holdout"][grid]
+
+
+def test_model_names():
     with pytest.raises(ValueError, match="preset = 'papr'"):
         get("curve-face-gear:papr")
 
@@ -104,12 +122,14 @@ def quick_report(tmp_path_factory):
 def test_reproduce_quick_writes_reports_csvs_and_figures(quick_report):
     out = quick_report
     for name in ("report.md", "report.html", "regime_table.csv", "boundaries.csv", "figures.csv", "backlash.csv",
-                 "calibration.csv", "parameters.csv", "omega_sweep.csv", "omega_sweep_vs_paper.csv",
+                 "calibration_best.csv", "calibration_readings.csv", "calibration_tradeoffs.csv",
+                 "calibration_ceilings.csv", "calibration_plane_k_e1.csv", "parameters.csv", "omega_sweep.csv", "omega_sweep_vs_paper.csv",
                  "map_omega_backlash.csv"):  # fmt: skip
         assert (out / name).stat().st_size > 0, name
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
     for name in ("bifurcation.png", "lyapunov.png", "regimes.png", "map_omega_backlash.png", "fig04.png",
-                 "fig05.png", "fig06.png", "fig07.png", "fig08_backlash_20.png", "fig08_backlash_100.png"):  # fmt: skip
+                 "fig05.png", "fig06.png", "fig07.png", "fig08_backlash_20.png", "fig08_backlash_100.png",
+                 "calibration_plane_k_e1.png", "calibration_plane_k_I2.png"):  # fmt: skip
         assert name in pngs
     md = (out / "report.md").read_text()
     html = (out / "report.html").read_text()

@@ -12,6 +12,8 @@ def add_parser(sub) -> None:
     p.add_argument("--quick", action="store_true", help="small grids (about 20 s); default about 1.5 minutes on 2 cores")
     p.add_argument("--out", default="nldyn-out/reproduce", help="output folder (default nldyn-out/reproduce)")
     p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    p.add_argument("--recalibrate", action="store_true", help="run the calibration's full search (about 20 min on "
+                   "2 cores) instead of re-scoring the stored one")  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
     p.set_defaults(func=run)
 
@@ -20,7 +22,8 @@ def run(args: argparse.Namespace) -> int:
     from ..reproduce.run import reproduce
 
     start = time.perf_counter()
-    tables = reproduce(Path(args.out), quick=args.quick, workers=args.workers, progress=not args.quiet)
+    tables = reproduce(Path(args.out), quick=args.quick, workers=args.workers, progress=not args.quiet,
+                       recalibrate=args.recalibrate)
     if not args.quiet:
         regimes = tables["regime_table"]
         print(f"nldyn reproduce: {time.perf_counter() - start:.0f} s -> {Path(args.out) / 'report.html'}")

@@ -187,15 +187,18 @@ def derived(params: ParamVector) -> dict[str, float]:
 
 PRESETS: dict[str, dict[str, float]] = {
     "model-md": {},
-    "paper": {"I2": 0.083, "inertia_sign": -1.0, "k": 0.05},
+    "paper": {"k": 0.000211, "e1": 1.064, "I2": 0.02552, "alpha_u": 20.36, "inertia_sign": -1.0,
+              "speed_coupling": 1.0, "radius_convention": 1.0},
 }
 """Parameter defaults per preset (only the values that differ from PARAMETERS)."""
 PRESET_NOTES = {
     "model-md": "Table 1 with MODEL.md's suggested values for what the paper does not state.",
-    "paper": ("Best of 18 readings in the calibration study (studies/calibration.py, 24 log-spaced Omega values on "
-              "[0.01, 5], 2026-12-12): I2 = 0.083 kg m^2 (a radius of gyration of 70 mm instead of 223 mm), the "
-              "kinematic sign of the inertial torque, k = 0.05, coupled input speed. It agrees with the paper on "
-              "only 4 of the 24 values (16.7 %); no reading reproduces the paper's chaotic range."),
+    "paper": ("Calibrated: the best held-out reading of `nldyn calibrate --model curve-face-gear --budget 500` "
+              "(Sobol screen and pattern search over k, e1, I2, alpha_u and the three reading switches; "
+              "docs/reproduction.md): k = 0.000211 (an almost circular pitch curve), e1 = 1.064 um, "
+              "I2 = 0.02552 kg m^2, alpha_u = 20.36 deg, kinematic sign of the inertial torque, coupled "
+              "input speed, base radii. Held-out agreement 82.5 % on a 400-point linear Omega grid and 36.5 % "
+              "on a 400-point log grid (at most 41.5 % while 0.01-0.38 stays periodic)."),
 }
 
 

@@ -1,65 +1,244 @@
-"""Calibration: which reading of what the paper leaves unstated reproduces its regime table best?
+"""The paper's calibration problem: which reading of what Lin, Liu & Gu (2014) leave unstated reproduces
+their regime table best?
 
-A *reading* is a set of overrides of the curve-face gear model's assumed parameters and reading
-switches (MODEL.md). Stage A crosses the three that change the forcing most (I2 = 0.83 or 0.083, the sign
-of the inertial torque, coupled or fixed input speed); stage B varies k, e1, the radius convention and the
-mu formula one at a time around the best of stage A. Each reading is scored by a fixed-seeding sweep on a
-log-spaced Omega grid: the fraction of grid points whose class agrees with the paper, and the boundaries.
+The search space (docs/reproduction.md): the eccentricity k, the STE amplitude e1, the inertia I2, the
+tool pressure angle alpha_u, the sign of the inertial torque, the input-speed coupling and the radius
+convention; every other parameter at Table 1. The mu formula is not searched: the printed arctan makes
+the stiffness negative on half the cycle and diverges (a reported check, :func:`mu_check`). The target
+is the regime table with its comparison rule (:func:`nldyn.reproduce.paper.target`), scored on a
+48-point log grid and a 48-point linear grid of Omega on [0.01, 5]; the best readings are re-scored on
+400-point log and linear grids that share only their end points with the search grids.
+
+``nldyn calibrate --model curve-face-gear`` runs :func:`run` and writes the files :func:`save` lists;
+the package ships them in ``nldyn/reproduce/data/`` (:func:`load_shipped`), so that ``nldyn reproduce``
+re-scores the best few readings instead of searching again.
 """
 
 from __future__ import annotations
 
-import itertools
+import json
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from ..calibration import CALIBRATION_NUMERICS, Range, calibrate, fingerprint_digest, non_dominated, score_readings
+from ..calibration.api import calibration_fingerprint
+from ..calibration.search import Strategy
+from ..calibration.space import make_space, round_value
 from ..models import curve_face_gear
-from ..numerics import DEFAULT_NUMERICS, Numerics
-from ..sweeps import sweep
-from .paper import boundaries, score
+from .paper import REGIMES, low_range_share, target
 
-STAGE_A = {"I2": (0.83, 0.083), "inertia_sign": (1.0, -1.0, 0.0), "speed_coupling": (1.0, 0.0)}
-STAGE_B = {"k": (0.05, 0.15), "e1": (5.0, 20.0), "radius_convention": (1.0,), "mu_formula": (1.0,)}
-QUICK_A = {"I2": (0.83, 0.083), "inertia_sign": (1.0, 0.0)}
-
-
-def describe(reading: dict) -> str:
-    return ", ".join(f"{k}={v:g}" for k, v in reading.items()) or "MODEL.md defaults"
-
-
-def evaluate(reading: dict, omegas: np.ndarray, numerics: Numerics, workers, progress: bool) -> tuple[dict, pd.DataFrame]:
-    """Score one reading: (summary row, the sweep's frame)."""
-    gear = curve_face_gear()
-    sw = sweep(gear, "Omega", omegas, params=reading, seeding="fixed", numerics=numerics, workers=workers,
-               progress=progress)  # fmt: skip
-    df = sw.to_frame()
-    row = {"reading": describe(reading), **reading, **score(df)}
-    for b in boundaries(df):
-        row[f"boundary {b['paper']:g}"] = b["found"]
-    row["labels"] = ", ".join(f"{k} {v}" for k, v in df["label"].value_counts().items())
-    return row, df
+SPACE = {
+    "k": Range(1e-4, 0.3, log=True),
+    "e1": Range(1.0, 100.0, log=True),
+    "I2": Range(0.005, 1.0, log=True),
+    "alpha_u": Range(14.5, 25.0),
+    "inertia_sign": (1.0, -1.0, 0.0),
+    "speed_coupling": (1.0, 0.0),
+    "radius_convention": (0.0, 1.0),
+}
+SEARCH_GRIDS = {"log": np.geomspace(0.01, 5.0, 48), "linear": np.linspace(0.01, 5.0, 48)}
+HOLDOUT_GRIDS = {"log 400": np.geomspace(0.01, 5.0, 400), "linear 400": np.linspace(0.01, 5.0, 400)}
+PLANES = (("k", "e1"), ("k", "I2"))
+"""Sensitivity maps: agreement and boundaries over these parameter planes, the others at the best reading."""
+PLANE_POINTS = 12
+BUDGET = 500
+SEED = 0
+HOLDOUT_TOP = 5
+RANGE_COLUMNS = [f"agreement {lo:g}-{hi:g}" for lo, hi, *_ in REGIMES]
+DATA = Path(__file__).parent / "data"
 
 
-def calibrate(omegas: np.ndarray, quick: bool = False, numerics: Numerics = DEFAULT_NUMERICS, workers=None,
-              progress: bool = True) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:  # fmt: skip
-    """Run both stages (stage A only, reduced, with ``quick``). Returns the score table, best first, and the
-    sweep frame of every reading by its description."""
-    rows, frames = [], {}
-    grid = QUICK_A if quick else STAGE_A
-    readings = [dict(zip(grid, combo)) for combo in itertools.product(*grid.values())]
-    for r in readings:
-        row, df = evaluate(r, omegas, numerics, workers, progress)
+def gear():
+    """The model the calibration starts from: Table 1 with MODEL.md's suggested assumptions."""
+    return curve_face_gear(preset="model-md")
+
+
+def fingerprint() -> dict:
+    """Every input of the paper's calibration but the budget (the model, space, grids, numerics, seed)."""
+    g = gear()
+    held = {k: np.asarray(v, dtype=float) for k, v in HOLDOUT_GRIDS.items()}
+    return calibration_fingerprint(g, g.params(), "Omega", make_space(g, SPACE, "Omega").describe(), SEARCH_GRIDS,
+                                   held, CALIBRATION_NUMERICS, {}, SEED, Strategy(), target)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Result:
+    """A calibration of the paper's problem as the report uses it (searched now or loaded from files)."""
+
+    readings: pd.DataFrame
+    planes: dict[tuple[str, str], pd.DataFrame]
+    summary: dict
+
+
+def run(budget: int = BUDGET, workers=None, scheduler=None, checkpoint=None, resume: bool = False,
+        progress: bool = True, plane_points: int = PLANE_POINTS) -> Result:  # fmt: skip
+    """Search the space, then map the sensitivity planes around the best reading (their points journalled
+    in the same ``checkpoint``)."""
+    g = gear()
+    cal = calibrate(g, SPACE, target, SEARCH_GRIDS, param="Omega", budget=budget, holdout=HOLDOUT_GRIDS,
+                    holdout_top=HOLDOUT_TOP, workers=workers, scheduler=scheduler, checkpoint=checkpoint,
+                    resume=resume, seed=SEED, progress=progress)  # fmt: skip
+    planes = {}
+    for x, y in PLANES:
+        readings = plane_readings(cal.best, x, y, plane_points)
+        frame, _ = score_readings(g, readings, target, SEARCH_GRIDS, param="Omega", workers=workers,
+                                  scheduler=scheduler, checkpoint=checkpoint, resume=checkpoint is not None,
+                                  progress=progress, desc=f"sensitivity {x} x {y}")  # fmt: skip
+        planes[(x, y)] = frame
+    summary = {"fingerprint": fingerprint_digest(fingerprint()), "best": cal.best, "best_reading": cal.best_reading,
+               "search_score": cal.search_score, "holdout_score": cal.holdout_score, "holdout": cal.holdout,
+               "overfit": cal.overfit, **{k: cal.meta[k] for k in ("budget", "seed", "where", "evaluated",
+                                                                    "wall_time_s", "nldyn_version")}}  # fmt: skip
+    return Result(cal.to_frame(), planes, summary)
+
+
+def plane_readings(best: dict, x: str, y: str, n: int) -> list[dict]:
+    """``n`` x ``n`` readings over the plane (x, y) on the space's ranges, the rest at ``best``."""
+    sp = make_space(gear(), SPACE, "Omega")
+    ranges = dict(sp.ranges)
+    xs = [ranges[x].decode(u) for u in np.linspace(0, 1, n)]
+    ys = [ranges[y].decode(u) for u in np.linspace(0, 1, n)]
+    return [{**best, x: round_value(a), y: round_value(b)} for b in ys for a in xs]
+
+
+def save(result: Result, folder: Path) -> list[Path]:
+    """Write ``calibration_readings.csv``, ``calibration_plane_<x>_<y>.csv`` and ``calibration.json``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = [folder / "calibration_readings.csv"]
+    result.readings.to_csv(paths[0], index=False, float_format="%.10g")
+    for (x, y), frame in result.planes.items():
+        paths.append(folder / f"calibration_plane_{x}_{y}.csv")
+        frame.to_csv(paths[-1], index=False, float_format="%.10g")
+    paths.append(folder / "calibration.json")
+    paths[-1].write_text(json.dumps(result.summary, indent=1, default=float))
+    return paths
+
+
+def load(folder: Path = DATA) -> Result:
+    """A calibration written by :func:`save` (by default the one shipped with the package)."""
+    summary = json.loads((folder / "calibration.json").read_text())
+    readings = pd.read_csv(folder / "calibration_readings.csv")
+    planes = {(x, y): pd.read_csv(folder / f"calibration_plane_{x}_{y}.csv") for x, y in PLANES}
+    return Result(readings, planes, summary)
+
+
+def is_current(summary: dict) -> bool:
+    """Whether a stored calibration was made with today's model, space, grids and numerics."""
+    return summary.get("fingerprint") == fingerprint_digest(fingerprint())
+
+
+def top_readings(readings: pd.DataFrame, n: int) -> pd.DataFrame:
+    """The ``n`` best readings by held-out score (then search score)."""
+    held = readings[readings["holdout score"].notna()] if "holdout score" in readings else readings.iloc[:0]
+    pool = held if len(held) else readings
+    key = ["holdout score", "score"] if len(held) else ["score"]
+    return pool.sort_values(key + ["reading"], ascending=[False] * len(key) + [True], kind="stable").head(n)
+
+
+def rescore(readings: list[dict], grids: dict, workers=None, progress: bool = True) -> tuple[pd.DataFrame, list]:
+    """Score given readings on given grids (the report's check of the stored scores)."""
+    return score_readings(gear(), readings, target, grids, param="Omega", workers=workers, progress=progress,
+                          desc=f"re-score {len(readings)} calibrated readings")  # fmt: skip
+
+
+def range_scores(frame: pd.DataFrame, grids) -> pd.DataFrame:
+    """Per paper range, the mean agreement over ``grids`` (names), as columns RANGE_COLUMNS."""
+    out = frame.copy()
+    for col in RANGE_COLUMNS:
+        out[col] = frame[[f"{col} [{g}]" for g in grids]].mean(axis=1)
+    return out
+
+
+def tradeoffs(readings: pd.DataFrame) -> pd.DataFrame:
+    """The non-dominated readings over the four paper ranges (mean agreement over the search grids)."""
+    scored = range_scores(readings[readings["status"] == "ok"], SEARCH_GRIDS)
+    return non_dominated(scored.sort_values("score", ascending=False, kind="stable"), RANGE_COLUMNS)
+
+
+def ceilings(grids: dict) -> dict[str, float]:
+    """Per grid, the highest agreement possible while the range 0.01-0.38 stays periodic."""
+    return {name: 1.0 - low_range_share(v) for name, v in grids.items()}
+
+
+def ceiling_table() -> pd.DataFrame:
+    """Per grid: its size, the share of 0.01-0.38 and the highest agreement possible with that range periodic."""
+    grids = {**SEARCH_GRIDS, **HOLDOUT_GRIDS}
+    return pd.DataFrame([{"grid": g, "points": len(v), "share of 0.01-0.38": 1 - c,
+                          "highest agreement with 0.01-0.38 periodic": c}
+                         for (g, v), c in zip(grids.items(), ceilings(grids).values())])  # fmt: skip
+
+
+def _describe(row) -> str:
+    return ", ".join(f"{k} = {row[k]:.4g}" for k in SPACE)
+
+
+def summary_table(top: pd.DataFrame, rescored: pd.DataFrame, grids: dict, quick: bool) -> pd.DataFrame:
+    """The best stored readings with their search score, stored held-out score and this run's re-score on
+    ``grids`` (per grid, per paper range, boundary 3); ``same as stored`` compares the re-score with the
+    stored held-out score to the bit (not applicable with ``quick``, which re-scores on the search grids)."""
+    rows = []
+    for (_, t), (_, r) in zip(top.iterrows(), rescored.iterrows()):
+        row = {"reading": int(t["reading"]), "values": _describe(t), "search score": t["score"],
+               "stored held-out score": t.get("holdout score", np.nan), "re-scored": r["score"]}  # fmt: skip
+        row.update({f"agreement [{g}]": r[f"score [{g}]"] for g in grids})
+        row.update({c: np.mean([r[f"{c} [{g}]"] for g in grids]) for c in RANGE_COLUMNS})
+        row.update({f"boundary 3 [{g}]": r[f"boundary 3 [{g}]"] for g in grids})
+        row["same as stored"] = "n/a (quick)" if quick else bool(r["score"] == t.get("holdout score", np.nan))
+        row["labels"] = r["labels"]
         rows.append(row)
-        frames[row["reading"]] = df
-    if not quick:
-        best = max(rows, key=lambda r: r["agreement"])
-        base = {k: best[k] for k in grid}
-        for name, values in STAGE_B.items():
-            for v in values:
-                r = {**base, name: v}
-                row, df = evaluate(r, omegas, numerics, workers, progress)
-                rows.append(row)
-                frames[row["reading"]] = df
-    table = pd.DataFrame(rows).sort_values("agreement", ascending=False, kind="stable").reset_index(drop=True)
-    return table, frames
+    return pd.DataFrame(rows)
+
+
+def tradeoff_table(readings: pd.DataFrame) -> pd.DataFrame:
+    """:func:`tradeoffs` with the reading's values in one column, per-range agreement and boundary 3."""
+    front = tradeoffs(readings)
+    out = pd.DataFrame({"reading": front["reading"].astype(int), "values": [_describe(r) for _, r in front.iterrows()],
+                        "score": front["score"]})  # fmt: skip
+    for c in RANGE_COLUMNS:
+        out[c] = front[c]
+    out["boundary 3 [log]"] = front["boundary 3 [log]"]
+    out["boundary 3 [linear]"] = front["boundary 3 [linear]"]
+    return out.reset_index(drop=True)
+
+
+def plane_columns(frame: pd.DataFrame) -> tuple[list[str], list[str]]:
+    """The columns of a sensitivity map to draw (mean over the search grids), with their titles."""
+    frame["agreement"] = frame[[f"score [{g}]" for g in SEARCH_GRIDS]].mean(axis=1)
+    cols, titles = ["agreement"], ["agreement, overall"]
+    for c in RANGE_COLUMNS:
+        frame[c] = frame[[f"{c} [{g}]" for g in SEARCH_GRIDS]].mean(axis=1)
+        cols.append(c)
+        titles.append(f"agreement, Omega {c.split()[-1]} ({_range_label(c)})")
+    for b in ("0.38", "3"):
+        frame[f"boundary {b}"] = frame[[f"boundary {b} [{g}]" for g in SEARCH_GRIDS]].mean(axis=1)
+        cols.append(f"boundary {b}")
+        titles.append(f"Omega of boundary {b} (white: not found)")
+    return cols, titles
+
+
+def _range_label(column: str) -> str:
+    lo = float(column.split()[-1].split("-")[0])
+    return next(label for low, _, label, *_ in REGIMES if low == lo)
+
+
+def physical_table(best: dict) -> pd.DataFrame:
+    """What a reading means physically, next to MODEL.md's defaults: the pitch-radius variation, the mesh
+    stiffness variation, and the mesh force (the right-hand side of eq. 18, in um of static deflection)
+    over one shaft half-turn at Omega = 1 and 5, against its mean T2 term."""
+    from ..models.curve_face_gear import derived
+
+    g = gear()
+    rows = []
+    for name, reading in (("MODEL.md defaults", {}), ("best reading", best)):
+        for omega in (1.0, 5.0):
+            d = derived(g.params(Omega=omega, **reading))
+            k = g.params(**reading)["k"]
+            rows.append({"reading": name, "Omega": omega, "k": k,
+                         "pitch radius r(theta1) / mean": f"{(1 - k) / (1 - k * k):.5f} .. {(1 + k) / (1 - k * k):.5f}",
+                         "kappa min": d["kappa_min"], "kappa max": d["kappa_max_sampled"],
+                         "force min [um]": d["force_min"], "force mean [um]": d["force_mean"],
+                         "force max [um]": d["force_max"]})  # fmt: skip
+    return pd.DataFrame(rows)

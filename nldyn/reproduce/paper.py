@@ -130,3 +130,21 @@ def backlash_trend(rows: pd.DataFrame) -> dict:
                                                       > r.loc[small, "settling_time"]),  # fmt: skip
         "chaotic at some 2b > 100 um": bool((r.loc[r.index > large, "label"] == "chaotic").any()),
     }
+
+
+def target(df: pd.DataFrame, param: str = "Omega") -> dict:
+    """The paper's regime table as a calibration target (:func:`nldyn.calibrate`): ``score`` is the
+    fraction of rows agreeing with the paper; also the agreement per paper range and where each boundary
+    is found (NaN when it is not)."""
+    out = score(df, param)
+    result = {"score": out.pop("agreement"), **out}
+    for b in boundaries(df, param):
+        result[f"boundary {b['paper']:g}"] = b["found"]
+    return result
+
+
+def low_range_share(omegas) -> float:
+    """The share of ``omegas`` in the paper's chaotic range 0.01-0.38. With periodic responses there (as
+    every reading's exponents say), 1 - this share is the highest agreement possible on that grid."""
+    low, high = REGIMES[0][0], REGIMES[0][1]
+    return float(np.mean(in_regime(omegas, low, high)))

@@ -6,7 +6,8 @@ Steps (``nldyn/reproduce/steps.py``; each writes its CSVs, figures go to ``figur
 2. the counterparts of Figs. 4-7 (classification verified by step halving and transient doubling);
 3. Fig. 8: the backlash study at Omega = 0.8;
 4. the regime map Omega x backlash;
-5. the calibration of the unstated quantities (scores of every reading);
+5. the calibration of the unstated quantities: the stored search (``nldyn/reproduce/data``, or run again
+   with ``recalibrate``), its best readings re-scored on held-out grids, trade-offs, sensitivity maps;
 6. report.md and report.html (the same content; the HTML has the figures embedded).
 """
 
@@ -24,6 +25,7 @@ from ..models import curve_face_gear
 from ..models.curve_face_gear import PRESET_NOTES, PRESETS
 from . import steps
 from .paper import RULE
+from .calibration_report import calibration_section
 from .report import Report
 
 
@@ -32,21 +34,25 @@ class Settings:
     """Sizes of the reproduction (``QUICK`` for tests and a first look, ``FULL`` by default)."""
 
     omega_points: int
-    calibration_points: int
     map_omegas: int
     map_backlash: tuple[float, ...]
     backlash: tuple[float, ...]
     quick: bool
 
 
-FULL = Settings(omega_points=120, calibration_points=24, map_omegas=24, map_backlash=(10, 20, 40, 60, 100, 150),
+FULL = Settings(omega_points=120, map_omegas=24, map_backlash=(10, 20, 40, 60, 100, 150),
                 backlash=(10, 20, 40, 60, 100, 150, 200, 300, 400), quick=False)  # fmt: skip
-QUICK = Settings(omega_points=10, calibration_points=6, map_omegas=5, map_backlash=(20, 100), backlash=(20, 100, 300),
+QUICK = Settings(omega_points=10, map_omegas=5, map_backlash=(20, 100), backlash=(20, 100, 300),
                  quick=True)  # fmt: skip
 
 
-def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, workers=None, progress: bool = True) -> dict:
-    """Run the reproduction into ``out`` (see the module docstring). Returns the tables by name."""
+def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, workers=None, progress: bool = True,
+              recalibrate: bool = False) -> dict:  # fmt: skip
+    """Run the reproduction into ``out`` (see the module docstring). Returns the tables by name.
+
+    ``recalibrate`` runs the calibration's full search (about 20 minutes on 2 cores) instead of re-scoring
+    the stored one.
+    """
     settings = QUICK if quick else FULL
     start = time.perf_counter()
     o = steps.Output(Path(out), workers=workers, progress=progress)
@@ -55,17 +61,17 @@ def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, work
     fig_rows = steps.figure_points(gear, o)
     trend = steps.backlash_study(gear, o, settings.backlash)
     steps.regime_map(gear, o, settings.map_omegas, settings.map_backlash)
-    steps.calibration(o, settings.calibration_points, settings.quick)
+    calib = steps.calibration(o, settings.quick, recalibrate)
     base = gear.params()
     o.table("parameters", pd.DataFrame([{"name": p.name, "value": base[p.name], "unit": p.unit,
                                          "provenance": p.provenance, "description": p.description}
                                         for p in gear.parameters]))  # fmt: skip
     elapsed = time.perf_counter() - start
-    _report(o, settings, omega, fig_rows, trend, elapsed).write(o.out)
+    _report(o, settings, omega, fig_rows, trend, calib, elapsed).write(o.out)
     return o.tables
 
 
-def _report(o: steps.Output, settings: Settings, omega: dict, fig_rows, trend, elapsed: float) -> Report:
+def _report(o: steps.Output, settings: Settings, omega: dict, fig_rows, trend, calib: dict, elapsed: float) -> Report:
     t, f = o.tables, o.figures
     rep = Report("nldyn reproduction of Lin, Liu & Gu (2014): curve-face gear regimes")
     reading = ", ".join(f"{k} = {v:g}" for k, v in PRESETS["paper"].items())
@@ -102,11 +108,7 @@ def _report(o: steps.Output, settings: Settings, omega: dict, fig_rows, trend, e
         rep.figure(*f[name])
     rep.heading("Regime map Omega x backlash")
     rep.figure(*f["map_omega_backlash"])
-    rep.heading("Calibration of what the paper leaves unstated")
-    rep.text(f"Each reading scored on {settings.calibration_points} log-spaced Omega points (fixed initial "
-             "condition), best first. The preset 'paper' is the best reading of the calibration study "
-             "(studies/calibration.py, docs/reproduction.md); this table holds this run's own scores.")  # fmt: skip
-    rep.table(t["calibration"], "calibration.csv")
+    calibration_section(rep, t, f, calib)
     rep.heading("Parameters of the 'paper' preset, with provenance")
     rep.table(t["parameters"], "parameters.csv")
     rep.heading("Files")

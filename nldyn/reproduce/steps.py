@@ -14,7 +14,7 @@ import pandas as pd
 from .. import plot
 from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..sweeps import sweep
-from .calibration import calibrate
+from . import calibration as cal
 from .figures import response_study
 from .paper import (FIG8, FIGURES, REGIMES, backlash_trend, boundaries, compare, in_regime, paper_class, paper_label,
                     score)
@@ -143,9 +143,40 @@ def regime_map(gear, o: Output, omegas: int, backlash) -> None:
     o.figure(plot.regime_map(mp), "map_omega_backlash", "Label over Omega (log) and total backlash 2b [um]")
 
 
-def calibration(o: Output, points: int, quick: bool) -> pd.DataFrame:
-    """Scores of every reading (table calibration)."""
-    table, _ = calibrate(np.geomspace(0.01, 5.0, points), quick=quick, numerics=o.numerics, workers=o.workers,
-                         progress=o.progress)  # fmt: skip
-    o.table("calibration", table)
-    return table
+def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int = cal.BUDGET) -> dict:
+    """The calibration of the unstated quantities: the stored search (shipped with the package, or run
+    again with ``recalibrate``), its best readings re-scored on the held-out grids (the search grids with
+    ``quick``), the trade-offs between the paper's ranges, the ceilings and the sensitivity maps (tables
+    calibration_*, figures calibration_plane_*)."""
+    if recalibrate:
+        stored = cal.run(budget=budget, workers=o.workers, checkpoint=o.out / "calibration" / "checkpoint",
+                         resume=(o.out / "calibration" / "checkpoint").exists(), progress=o.progress)  # fmt: skip
+        cal.save(stored, o.out / "calibration")
+    else:
+        stored = cal.load()
+    grids = cal.SEARCH_GRIDS if quick else cal.HOLDOUT_GRIDS
+    top = cal.top_readings(stored.readings, 1 if quick else 3)
+    names = list(cal.SPACE)
+    rescored, frames = cal.rescore([{k: float(r[k]) for k in names} for r in top.to_dict("records")], grids,
+                                   o.workers, o.progress)  # fmt: skip
+    o.table("calibration_best", cal.summary_table(top, rescored, grids, quick))
+    o.table("calibration_tradeoffs", cal.tradeoff_table(stored.readings))
+    o.table("calibration_ceilings", cal.ceiling_table())
+    o.table("calibration_physical", cal.physical_table(stored.summary["best"]))
+    mu_grid = {"log": cal.SEARCH_GRIDS["log"][:: 12 if quick else 1]}
+    mu, _ = cal.rescore([{**stored.summary["best"], "mu_formula": 1.0}], mu_grid, o.workers, o.progress)
+    o.table("calibration_mu_check", mu[["mu_formula", "score", "labels", "status"]].assign(
+        grid=f"{len(mu_grid['log'])} log-spaced Omega on [0.01, 5]", reading="best reading with the printed arctan"))
+    readings = stored.readings.copy()
+    o.table("calibration_readings", readings)
+    units = {"k": "-", "e1": "um", "I2": "kg m^2", "alpha_u": "deg"}
+    for (x, y), frame in stored.planes.items():
+        o.table(f"calibration_plane_{x}_{y}", frame)
+        cols, titles = cal.plane_columns(frame)
+        o.figure(plot.calibration_map(frame, x, y, cols, titles=titles, units=units, best=stored.summary["best"],
+                                     boundary_limits=(0.1, 5.0)),
+                 f"calibration_plane_{x}_{y}", f"Sensitivity over {x} x {y} (the other quantities at the best "
+                 "reading, cross): agreement with the paper overall and per range, mean of the 48-point log and "
+                 "linear grids; where the boundaries are found (white: not found)")  # fmt: skip
+    return {"stored": stored, "rescored": rescored, "top": top, "grids": grids, "current": cal.is_current(stored.summary),
+            "best_frames": frames[0], "quick": quick, "recalibrated": recalibrate}  # fmt: skip

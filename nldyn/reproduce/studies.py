@@ -60,5 +60,4 @@ def regime_map(gear, o, quick):
 
 
 def calibration(gear, o, quick):
-    s = QUICK if quick else FULL
-    return steps.calibration(o, s.calibration_points, quick)
+    return steps.calibration(o, quick)

@@ -4,11 +4,9 @@ down, on local cores or a Dask cluster, checkpointed point by point."""
 from __future__ import annotations
 
 import time
-from collections import deque
 from collections.abc import Mapping
 
 import numpy as np
-from tqdm.auto import tqdm
 
 from .._version import __version__
 from ..errors import InputError
@@ -17,7 +15,8 @@ from ..system import ForcedSystem, ParamVector
 from .axes import make_axis
 from .checkpoint import Checkpoint
 from .executors import SerialExecutor, make_executor
-from .plan import DIRECTIONS, SEEDINGS, PointOptions, SweepSpec, check_choice, initial_states, point_params, run_point
+from .plan import DIRECTIONS, SEEDINGS, PointOptions, SweepSpec, check_choice, initial_states
+from .runner import Job, compile_kernels, run_jobs
 from .result import Sweep, build_sweep
 
 
@@ -63,7 +62,7 @@ def sweep(
     continues an interrupted sweep (same inputs required). Results are bit-identical whichever way they
     run. Diverging points are labelled "diverged", never raised.
     """
-    spec = _spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
+    spec = make_spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
                  transient, periods, steps_per_period, coordinate, verify, numerics)  # fmt: skip
     chains = spec.chains()
     tasks = [t for chain in chains for t in chain]
@@ -77,11 +76,13 @@ def sweep(
     start = time.perf_counter()
     executor = make_executor(workers, scheduler, scheduler_timeout)
     try:
+        job = Job(spec, chains)
         if not isinstance(executor, SerialExecutor):
-            _check_picklable(system)
+            check_picklable(system)
             if len(done) < len(tasks):
-                _compile(spec, tasks[0])  # once here: forked workers inherit it, local Dask workers load it
-        results = _run(spec, chains, done, executor, store, progress)
+                compile_kernels(job)  # once here: forked workers inherit it, local Dask workers load it
+        record = (lambda _, task, res: store.save(task.index, res)) if store is not None else None
+        results = run_jobs([job], [done], executor, record, progress, desc=f"sweep {system.name}")[0]
     except BaseException:  # Ctrl-C included: finished points are already in the checkpoint
         executor.close(wait=False)
         raise
@@ -92,14 +93,9 @@ def sweep(
     return build_sweep(spec, tasks, [results[t.index] for t in tasks], meta)
 
 
-def _spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
+def make_spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
           transient, periods, steps_per_period, coordinate, verify, numerics) -> SweepSpec:  # fmt: skip
-    if not isinstance(system, ForcedSystem):
-        raise InputError(f"system must be a ForcedSystem, got {type(system).__name__}")
-    if system.autonomous:
-        raise InputError(f"system {system.name!r} is autonomous; sweeps classify forced systems")
-    if not isinstance(numerics, Numerics):
-        raise InputError(f"numerics must be a Numerics, got {type(numerics).__name__}")
+    check_forced(system, numerics, "sweeps classify forced systems")
     check_choice("direction", direction, DIRECTIONS)
     check_choice("seeding", seeding, SEEDINGS)
     if seeding == "fixed" and direction != "up":
@@ -126,7 +122,17 @@ def _spec(system, param, values, param2, values2, params, direction, seeding, in
                      PointOptions(transient, periods, steps_per_period, int(coordinate), verify))  # fmt: skip
 
 
-def _check_picklable(system: ForcedSystem) -> None:
+def check_forced(system, numerics, why: str) -> None:
+    """``system`` a forced (not autonomous) ForcedSystem and ``numerics`` a Numerics, or InputError."""
+    if not isinstance(system, ForcedSystem):
+        raise InputError(f"system must be a ForcedSystem, got {type(system).__name__}")
+    if system.autonomous:
+        raise InputError(f"system {system.name!r} is autonomous; {why}")
+    if not isinstance(numerics, Numerics):
+        raise InputError(f"numerics must be a Numerics, got {type(numerics).__name__}")
+
+
+def check_picklable(system: ForcedSystem) -> None:
     import pickle
 
     try:
@@ -143,57 +149,3 @@ def _check_prefixes(chains, done: dict, folder) -> None:
         if any(flags[k] and not flags[k - 1] for k in range(1, len(flags))):
             raise InputError(f"checkpoint {str(folder)!r} has a gap inside continuation chain {chain[0].chain}; "
                              "it was not written by this sweep")  # fmt: skip
-
-
-def _seed(spec: SweepSpec, chain, position: int, results: dict) -> tuple[np.ndarray, str]:
-    ic = spec.initial_states[chain[position].ic]
-    if position == 0:
-        return ic, "initial condition"
-    prev = results[chain[position - 1].index]
-    final = np.asarray(prev["final_state"], dtype=float)
-    if prev["row"]["label"] == "diverged" or not np.all(np.isfinite(final)):
-        return ic, "initial condition (previous point diverged)"
-    return final, "previous point"
-
-
-def _run(spec: SweepSpec, chains, done: dict, executor, store, progress: bool) -> dict:
-    results = dict(done)
-    next_pos = [sum(t.index in done for t in chain) for chain in chains]
-    ready = deque(c for c, chain in enumerate(chains) if next_pos[c] < len(chain))
-    limit = 1 if executor.workers == 1 else 2 * executor.workers
-    in_flight: dict = {}
-    total = sum(len(c) for c in chains)
-    bar = tqdm(total=total, initial=len(done), disable=not progress, delay=2.0, unit="point",
-               desc=f"sweep {spec.system.name}")  # fmt: skip
-    try:
-        while ready or in_flight:
-            while ready and len(in_flight) < limit:
-                c = ready.popleft()
-                chain = chains[c]
-                task = chain[next_pos[c]]
-                u0, seeded = _seed(spec, chain, next_pos[c], results)
-                fut = executor.submit(run_point, spec.system, point_params(spec, task), u0, spec.options,
-                                      spec.numerics)  # fmt: skip
-                in_flight[fut] = (c, task, u0, seeded)
-            for fut in executor.wait_any(list(in_flight)):
-                c, task, u0, seeded = in_flight.pop(fut)
-                res = fut.result()
-                res["row"]["seeded_from"] = seeded
-                res["row"].update({f"initial_{s}": float(x) for s, x in zip(spec.system.state_names, u0)})
-                if store is not None:
-                    store.save(task.index, res)
-                results[task.index] = res
-                bar.update(1)
-                next_pos[c] += 1
-                if next_pos[c] < len(chains[c]):
-                    ready.append(c)
-    finally:
-        bar.close()
-    return results
-
-
-def _compile(spec: SweepSpec, task) -> None:
-    """Compile the kernels a point needs (one period of transient, one of measurement: the two kernel
-    specialisations a point uses) before worker processes are forked."""
-    run_point(spec.system, point_params(spec, task), spec.initial_states[0],
-              PointOptions(transient=1, periods=1, steps_per_period=spec.options.steps_per_period), spec.numerics)

@@ -1,0 +1,92 @@
+"""Benchmark of the paper's calibration; rewrites the "calibration" section of docs/performance.md.
+
+    python benchmarks/bench_calibrate.py [--budget 500] [--no-write]
+
+- The search of ``nldyn calibrate --model curve-face-gear`` (nldyn/reproduce/calibration.py) with
+  --budget readings on the 48 + 48-point Omega grid, on every core, no checkpoint, kernels already
+  compiled: wall time of the search and of the held-out re-scoring, readings and points per second.
+- The cost of one reading on the search grid by input-speed reading (coupled, fixed), which explains
+  the total: with a fixed input speed a full excitation period is up to 311 mesh periods at Omega = 5.
+Run time on 2 cores: about 20 minutes with the defaults.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+import nldyn
+from nldyn.calibration import score_readings
+from nldyn.reproduce import calibration as cal
+from nldyn.reproduce.paper import target
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from _docs import write_section  # noqa: E402
+
+COUPLED = {"k": 0.05, "e1": 30.0, "I2": 0.05, "alpha_u": 20.0, "inertia_sign": -1.0, "speed_coupling": 1.0,
+           "radius_convention": 0.0}  # fmt: skip
+
+
+def reading_cost(reading: dict) -> tuple[float, int]:
+    """Wall seconds of one reading on the search grids, on every core, and its number of points."""
+    t = time.perf_counter()
+    frame, frames = score_readings(cal.gear(), [reading], target, cal.SEARCH_GRIDS, progress=False)
+    points = len(np.unique(np.concatenate(list(cal.SEARCH_GRIDS.values()))))
+    return time.perf_counter() - t, points
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--budget", type=int, default=cal.BUDGET)
+    ap.add_argument("--no-write", action="store_true")
+    args = ap.parse_args()
+    g = cal.gear()
+    nldyn.classify(g, {"Omega": 1.0}, transient=1, periods=1, numerics=cal.CALIBRATION_NUMERICS)  # compile/load
+    costs = {name: reading_cost({**COUPLED, "speed_coupling": sc}) for name, sc in (("coupled", 1.0), ("fixed", 0.0))}
+    start = time.perf_counter()
+    c = nldyn.calibrate(g, cal.SPACE, target, cal.SEARCH_GRIDS, budget=args.budget, holdout=cal.HOLDOUT_GRIDS,
+                        holdout_top=cal.HOLDOUT_TOP, seed=cal.SEED, progress=True)  # fmt: skip
+    total = time.perf_counter() - start
+    df = c.to_frame()
+    n_points = len(np.unique(np.concatenate(list(cal.SEARCH_GRIDS.values()))))
+    held_points = len(np.unique(np.concatenate(list(cal.HOLDOUT_GRIDS.values()))))
+    fixed = int((df["speed_coupling"] == 0).sum())
+    text = f"""## Calibration
+
+Written by `python benchmarks/bench_calibrate.py` on {time.strftime('%Y-%m-%d')} ({platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, numba {numba.__version__}).
+
+The search of `nldyn calibrate --model curve-face-gear` (space, grids and strategy in docs/reproduction.md),
+budget {args.budget}, on {c.meta['where']}, no checkpoint, kernels already compiled; numerics
+`CALIBRATION_NUMERICS` (the defaults without the twin exponent).
+
+| what | value |
+| --- | ---: |
+| readings evaluated | {len(df)} (screen {int((df['stage'] == 'screen').sum())}, refinement {int((df['stage'] == 'refine').sum())}; {fixed} with a fixed input speed) |
+| points per reading (search grids) | {n_points} |
+| search and held-out re-scoring of the best {cal.HOLDOUT_TOP} ({held_points} points each) | {total / 60:.1f} min |
+| readings per second | {len(df) / total:.2f} |
+| best search score / held-out score | {c.search_score:.3f} / {c.holdout_score:.3f} |
+| one reading, coupled input speed | {costs['coupled'][0]:.2f} s |
+| one reading, fixed input speed | {costs['fixed'][0]:.2f} s |
+
+Target (issue 12): a 500-reading calibration on the 96-point grid in at most 15 minutes on 2 cores. A
+reading with a fixed input speed costs {costs['fixed'][0] / costs['coupled'][0]:.0f}x a coupled one: its full
+excitation period is the shaft's half-turn, up to 311 mesh periods at Omega = 5, and the transient and
+measuring windows count full periods. The screen's successive halving drops those readings after its first
+rung when they score worse.
+"""
+    print(text)
+    if not args.no_write:
+        write_section(ROOT / "docs" / "performance.md", "calibration", text)
+
+
+if __name__ == "__main__":
+    main()

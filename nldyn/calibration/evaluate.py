@@ -1,0 +1,146 @@
+"""Scoring readings: one fixed-seeding sweep per reading over the union of the named grids, scored by the
+target on each grid.
+
+A *target* is any callable ``target(frame) -> float | Mapping`` that scores one sweep frame (the rows of
+one grid, as :meth:`nldyn.Sweep.to_frame` gives them): a number, or a mapping with the entry ``"score"``
+and any other named numbers (per-range scores, boundaries), which are kept as columns. Higher is better.
+The score of a reading is the mean of its grids' scores.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError
+from ..numerics import Numerics
+from ..sweeps.api import make_spec
+from ..sweeps.plan import run_point
+from ..sweeps.result import build_sweep
+from ..sweeps.runner import Job, compile_kernels, run_jobs
+from ..system import ForcedSystem, ParamVector
+
+
+_DEFAULT_OPTIONS = {"transient": "auto", "periods": None, "steps_per_period": None}
+
+
+def compact_point(system, params, u0, options, numerics) -> dict:
+    """:func:`run_point` without the section points (a calibration scores rows only; fixed seeding has one
+    response per grid point, so no attractor grouping needs them)."""
+    res = run_point(system, params, u0, options, numerics)
+    res["sections"] = np.empty((0, system.dim))
+    return res
+
+
+def make_grids(system: ForcedSystem, param: str, values, what: str = "values") -> dict[str, np.ndarray]:
+    """``values`` (an array, or a mapping name -> array) as named grids, each validated like a sweep axis."""
+    from ..sweeps.axes import make_axis
+
+    grids = dict(values) if isinstance(values, Mapping) else {"grid": values}
+    if not grids:
+        raise InputError(f"{what} is an empty mapping; allowed: an array of {param} values or a mapping name -> array")
+    out = {}
+    for name, v in grids.items():
+        if not isinstance(name, str) or not name:
+            raise InputError(f"{what} key {name!r}; allowed: a non-empty string naming the grid")
+        try:
+            out[name] = make_axis(system, param, v).array()
+        except InputError as exc:
+            raise InputError(f"{what} {name!r}: {exc}") from None
+    return out
+
+
+def target_result(target: Callable, frame: pd.DataFrame, grid: str) -> dict[str, float]:
+    """The target's verdict on one grid's frame as a dict with a finite-or-NaN float ``score``."""
+    try:
+        out = target(frame)
+    except Exception as exc:  # noqa: BLE001 - a user callable: name it and what it raised
+        raise InputError(f"target {getattr(target, '__name__', target)!r} raised {type(exc).__name__} on grid "
+                         f"{grid!r}: {exc}") from None  # fmt: skip
+    if isinstance(out, Mapping):
+        if "score" not in out:
+            raise InputError(f"target returned a mapping without 'score' (keys: {', '.join(map(str, out))})")
+        items = dict(out)
+    else:
+        items = {"score": out}
+    clean = {}
+    for k, v in items.items():
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise InputError(f"target returned {k!r} = {v!r}; allowed: real numbers")
+        clean[str(k)] = float(v)
+    return clean
+
+
+@dataclass
+class Evaluator:
+    """Scores readings of ``system`` (overrides on top of ``base``) on ``grids`` of ``param``, through one
+    executor, reusing and appending to ``journal`` (or nothing)."""
+
+    system: ForcedSystem
+    param: str
+    base: ParamVector
+    target: Callable
+    grids: dict[str, np.ndarray]
+    numerics: Numerics
+    options: dict
+    executor: object
+    journal: object = None
+    progress: bool = True
+    compiled: bool = False
+
+    def evaluate(self, readings: list[dict], desc: str) -> tuple[list[dict], list[dict]]:
+        """One result per reading (``score``, per-grid target entries ``"<name> [<grid>]"``, ``labels``,
+        ``status``) and its frames by grid name (empty for an invalid reading)."""
+        union = np.unique(np.concatenate(list(self.grids.values())))
+        jobs, where, results = [], [], [None] * len(readings)
+        for n, reading in enumerate(readings):
+            try:
+                spec = make_spec(self.system, self.param, union, param2=None, values2=None,
+                                 params=self.system.params(self.base, **reading), direction="up", seeding="fixed",
+                                 initial_conditions=None, ic_box=None, coordinate=0, verify=False,
+                                 numerics=self.numerics, **{**_DEFAULT_OPTIONS, **self.options})  # fmt: skip
+            except InputError as exc:
+                results[n] = ({"score": math.nan, "status": f"invalid: {exc}"}, {})
+                continue
+            jobs.append(Job(spec, spec.chains(), compact_point))
+            where.append(n)
+        if jobs:
+            self._run(jobs, where, results, desc)
+        return [r[0] for r in results], [r[1] for r in results]
+
+    def _run(self, jobs: list[Job], where: list[int], results: list, desc: str) -> None:
+        digests = [j.spec.digest() for j in jobs]
+        stored = self.journal.done if self.journal is not None else {}
+        done = [dict(stored.get(d, {})) for d in digests]
+        if not self.compiled and any(len(d) < j.size for d, j in zip(done, jobs)):
+            compile_kernels(jobs[0])  # before the pool forks; workers inherit the compiled kernels
+            self.compiled = True
+        record = None
+        if self.journal is not None:
+            def record(j, task, res):
+                self.journal.append(digests[j], task.index, res)
+                stored.setdefault(digests[j], {})[task.index] = res
+        points = run_jobs(jobs, done, self.executor, record, self.progress, desc)
+        for job, n, pts in zip(jobs, where, points):
+            tasks = [t for chain in job.chains for t in chain]
+            frame = build_sweep(job.spec, tasks, [pts[t.index] for t in tasks], {}).to_frame()
+            results[n] = self._score(frame)
+
+    def _score(self, frame: pd.DataFrame) -> tuple[dict, dict]:
+        row: dict = {}
+        frames, scores = {}, []
+        for name, grid in self.grids.items():
+            sub = frame[frame[self.param].isin(grid)].reset_index(drop=True)
+            frames[name] = sub
+            verdict = target_result(self.target, sub, name)
+            scores.append(verdict["score"])
+            row.update({f"{k} [{name}]": v for k, v in verdict.items()})
+        row = {"score": float(np.mean(scores)) if all(math.isfinite(s) for s in scores) else math.nan, **row}
+        counts = frame["label"].value_counts()
+        row["labels"] = ", ".join(f"{k} {v}" for k, v in counts.items())
+        row["status"] = "ok"
+        return row, frames

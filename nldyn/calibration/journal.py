@@ -1,0 +1,127 @@
+"""The calibration checkpoint: an append-only journal of finished sweep points, one JSON line each.
+
+Layout of a checkpoint folder::
+
+    manifest.json    what wrote it (the calibration's fingerprint, for the reader) and the format version
+    points.jsonl     one line per finished point: the digest of its sweep, its index, its row, extent and
+                     final state (floats written by repr, so they read back to the bit)
+    .lock            held (fcntl.flock) by the one process writing to the folder
+
+Points are keyed by the digest of their sweep (:meth:`SweepSpec.digest`), which covers every input that
+changes a result, so a point is only ever reused for exactly the sweep that computed it; a resumed or
+enlarged calibration (a larger budget, another held-out grid) recomputes nothing it has. Each line is
+written and flushed at once, so a SIGKILL loses no finished point; a line cut short by a kill is the
+last one and is dropped on resume. The file is synced to disk every :data:`SYNC_SECONDS`.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+MANIFEST, POINTS, LOCK = "manifest.json", "points.jsonl", ".lock"
+FORMAT = "nldyn calibration journal 1"
+SYNC_SECONDS = 2.0
+
+
+class Journal:
+    """An open checkpoint folder (see the module docstring); ``close()`` releases it."""
+
+    def __init__(self, folder, fingerprint: dict, resume: bool):
+        if not isinstance(folder, (str, os.PathLike)):
+            raise InputError(f"checkpoint = {folder!r}; allowed: a folder path")
+        self.folder = Path(folder)
+        if not isinstance(resume, bool):
+            raise InputError(f"resume = {resume!r}; allowed: True or False")
+        manifest = self.folder / MANIFEST
+        if manifest.exists() and not resume:
+            raise InputError(f"checkpoint folder {str(self.folder)!r} already holds a calibration; resume it "
+                             "(resume=True, --resume) or choose another folder")  # fmt: skip
+        if not manifest.exists() and self.folder.exists() and any(self.folder.iterdir()):
+            raise InputError(f"checkpoint folder {str(self.folder)!r} is not empty and holds no calibration; "
+                             "choose another folder")  # fmt: skip
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            self._lock = open(self.folder / LOCK, "a")  # noqa: SIM115 - held until close()
+        except OSError as exc:
+            raise InputError(f"checkpoint folder {str(self.folder)!r} cannot be written ({exc.strerror})") from None
+        try:
+            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lock.close()
+            raise InputError(f"checkpoint folder {str(self.folder)!r} is in use by another running calibration") from None
+        if manifest.exists():
+            self._check(manifest)
+        else:
+            manifest.write_text(json.dumps({"format": FORMAT, "fingerprint": fingerprint}, indent=1, sort_keys=True))
+        self.done = self._read()
+        self._file = open(self.folder / POINTS, "a")  # noqa: SIM115 - appended to until close()
+        self._synced = time.monotonic()
+
+    def _check(self, manifest: Path) -> None:
+        try:
+            stored = json.loads(manifest.read_text())
+            ok = isinstance(stored, dict) and stored.get("format") == FORMAT
+        except (OSError, ValueError):
+            ok = False
+        if not ok:
+            self.close()
+            raise InputError(f"checkpoint manifest {str(manifest)!r} is not an nldyn calibration journal; "
+                             "choose another folder")  # fmt: skip
+
+    def _read(self) -> dict[str, dict[int, dict]]:
+        """Every finished point by sweep digest and index. A damaged last line (a kill during its write) is
+        cut off; damage anywhere else is an error."""
+        path = self.folder / POINTS
+        if not path.exists():
+            return {}
+        data = path.read_bytes()
+        done: dict[str, dict[int, dict]] = {}
+        lines = data.split(b"\n")
+        good = 0
+        for n, line in enumerate(lines):
+            if not line:
+                if n < len(lines) - 1:
+                    raise InputError(f"checkpoint file {str(path)!r} has an empty line {n + 1}; it is damaged")
+                continue
+            try:
+                rec = json.loads(line)
+                point = {"row": rec["row"], "sections": np.empty((0, len(rec["final"]))),
+                         "extent": np.array(rec["extent"], dtype=float), "final_state": np.array(rec["final"], dtype=float)}  # fmt: skip
+                done.setdefault(str(rec["d"]), {})[int(rec["i"])] = point
+            except (ValueError, KeyError, TypeError):
+                if n == len(lines) - 1:  # cut short by a kill: drop it
+                    break
+                raise InputError(f"checkpoint file {str(path)!r} is damaged at line {n + 1}; delete the folder "
+                                 "to start again") from None  # fmt: skip
+            good += len(line) + 1
+        if good < len(data):
+            with open(path, "r+b") as fh:
+                fh.truncate(good)
+        return done
+
+    def append(self, digest: str, index: int, result: dict) -> None:
+        rec = {"d": digest, "i": int(index), "row": result["row"],
+               "extent": np.asarray(result["extent"]).tolist(), "final": np.asarray(result["final_state"]).tolist()}  # fmt: skip
+        self._file.write(json.dumps(rec) + "\n")
+        self._file.flush()  # in the OS from here on: a SIGKILL of this process cannot lose it
+        if time.monotonic() - self._synced > SYNC_SECONDS:
+            os.fsync(self._file.fileno())
+            self._synced = time.monotonic()
+
+    def close(self) -> None:
+        f = getattr(self, "_file", None)
+        if f is not None and not f.closed:
+            f.flush()
+            os.fsync(f.fileno())
+            f.close()
+        if not self._lock.closed:
+            fcntl.flock(self._lock, fcntl.LOCK_UN)
+            self._lock.close()

@@ -1,0 +1,54 @@
+"""``nldyn calibrate``: the calibration of a model's unstated quantities against its paper's table."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from ..errors import InputError
+
+PROBLEMS = ("curve-face-gear",)
+"""Models with a registered calibration problem (search space, target table, grids)."""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("calibrate", help="search the unstated quantities of a model for the reading that "
+                       "reproduces its paper's regime table best")  # fmt: skip
+    p.add_argument("--model", required=True, help=f"model with a calibration problem: {', '.join(PROBLEMS)}")
+    p.add_argument("--budget", type=int, default=500, help="readings evaluated by the search (default 500)")
+    p.add_argument("--out", default="nldyn-out/calibrate", help="output folder (default nldyn-out/calibrate)")
+    p.add_argument("--resume", action="store_true", help="continue the calibration checkpointed in --out")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    p.add_argument("--scheduler", default=None, help="dask scheduler address, e.g. tcp://HOST:8786")
+    p.add_argument("--plane-points", type=int, default=12, help="points per axis of each sensitivity map (default 12)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.model not in PROBLEMS:
+        raise InputError(f"--model {args.model!r} has no calibration problem; allowed: {', '.join(PROBLEMS)} "
+                         "(calibrate any model from Python with nldyn.calibrate)")  # fmt: skip
+    if args.budget < 1 or args.plane_points < 2:
+        raise InputError("--budget must be >= 1 and --plane-points >= 2")
+    from ..reproduce import calibration
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {str(out)!r} is a file; allowed: a folder")
+    start = time.perf_counter()
+    result = calibration.run(budget=args.budget, workers=args.workers, scheduler=args.scheduler,
+                             checkpoint=out / "checkpoint", resume=args.resume, progress=not args.quiet,
+                             plane_points=args.plane_points)  # fmt: skip
+    paths = calibration.save(result, out)
+    if not args.quiet:
+        s = result.summary
+        best = ", ".join(f"{k} = {v:g}" for k, v in s["best"].items())
+        print(f"nldyn calibrate: {s['evaluated']} readings, {time.perf_counter() - start:.0f} s -> {out}")
+        print(f"  best: {best}")
+        print(f"  search score {s['search_score']:.3f}, held-out {s['holdout_score']:.3f} "
+              f"({', '.join(f'{k} {v:.3f}' for k, v in s['holdout'].items())}){'  OVERFIT' if s['overfit'] else ''}")
+        for p in paths:
+            print(f"  {p.name}")
+    return 0

@@ -1,0 +1,86 @@
+"""Calibration figures: a score or a found boundary over a plane of two parameters (sensitivity maps)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+
+def _axis_values(frame: pd.DataFrame, name: str) -> np.ndarray:
+    return np.unique(frame[name].to_numpy(dtype=float))
+
+
+def _is_log(values: np.ndarray) -> bool:
+    return bool(values.size > 2 and values.min() > 0
+                and np.allclose(np.diff(np.log(values)), np.log(values[1] / values[0]), rtol=1e-2))  # fmt: skip
+
+
+def _edges(values: np.ndarray, log: bool) -> np.ndarray:
+    """Cell edges around grid values: midpoints (geometric on a log axis), half a step beyond the ends."""
+    v = np.log(values) if log else values
+    if v.size == 1:
+        e = np.array([v[0] - 0.5, v[0] + 0.5])
+    else:
+        mid = 0.5 * (v[1:] + v[:-1])
+        e = np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+    return np.exp(e) if log else e
+
+
+def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, titles: list[str] | None = None,
+                    units: dict[str, str] | None = None, best: dict | None = None, ncols: int = 4,
+                    score_limits: tuple[float, float] = (0.0, 1.0),
+                    boundary_limits: tuple[float, float] | None = None) -> Figure:  # fmt: skip
+    """One panel per entry of ``columns`` over the grid (``x``, ``y``) of ``frame`` (one row per grid point).
+
+    Parameters
+    ----------
+    frame : DataFrame
+        Rows of :func:`nldyn.calibration.score_readings` over the product of the x and y values.
+    x, y : str
+        The parameters of the plane (log axes where the values are geometrically spaced).
+    columns : list of str
+        Columns to draw. A column whose name starts with "boundary" is drawn on a log colour scale of the
+        swept parameter; the others on ``score_limits``. Missing values (NaN: no boundary found) are white.
+    titles : list of str, optional
+        Panel titles (default: the column names).
+    units : mapping, optional
+        Units of x and y for the axis labels.
+    best : mapping, optional
+        A reading to mark with a cross (e.g. the calibration's best).
+    score_limits, boundary_limits : (low, high)
+        Colour ranges of the score panels and (log scale, default the data's range) of the boundary panels.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.colors import LogNorm
+
+    xs, ys = _axis_values(frame, x), _axis_values(frame, y)
+    xlog, ylog = _is_log(xs), _is_log(ys)
+    xe, ye = _edges(xs, xlog), _edges(ys, ylog)
+    rows = -(-len(columns) // ncols)
+    fig = Figure(figsize=(3.3 * min(ncols, len(columns)), 2.9 * rows), layout="constrained")
+    axes = fig.subplots(rows, min(ncols, len(columns)), squeeze=False).ravel()
+    units = units or {}
+    for ax, col, title in zip(axes, columns, titles or columns):
+        grid = frame.pivot_table(index=y, columns=x, values=col, aggfunc="first").reindex(index=ys, columns=xs)
+        z = np.ma.masked_invalid(grid.to_numpy(dtype=float))
+        if col.startswith("boundary"):
+            finite = z.compressed()
+            limits = boundary_limits or ((finite.min(), finite.max()) if finite.size else (1.0, 10.0))
+            mesh = ax.pcolormesh(xe, ye, z, shading="flat", cmap="viridis", norm=LogNorm(*limits))
+        else:
+            mesh = ax.pcolormesh(xe, ye, z, shading="flat", cmap="magma", vmin=score_limits[0], vmax=score_limits[1])
+        fig.colorbar(mesh, ax=ax, shrink=0.85, format="%.3g")
+        ax.set_xscale("log" if xlog else "linear")
+        ax.set_yscale("log" if ylog else "linear")
+        ax.set_xlabel(f"{x} [{units[x]}]" if units.get(x) else x)
+        ax.set_ylabel(f"{y} [{units[y]}]" if units.get(y) else y)
+        ax.set_title(title, fontsize=9)
+        if best is not None:
+            ax.plot([best[x]], [best[y]], marker="x", color="cyan", markersize=8, mew=2)
+    for ax in axes[len(columns):]:
+        ax.set_visible(False)
+    return fig
