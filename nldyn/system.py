@@ -71,7 +71,11 @@ class Parameter:
             raise InputError(
                 f"parameter {self.name!r} must be a real number, got {value!r}; allowed: {self.allowed()}"
             )
-        x = float(value)
+        try:
+            x = float(value)
+        except OverflowError:
+            raise InputError(f"parameter {self.name!r} = a {len(str(int(value)))}-digit integer is too large; "
+                             f"allowed: {self.allowed()}") from None
         if not math.isfinite(x):
             raise InputError(f"parameter {self.name!r} = {x} is not finite; allowed: {self.allowed()}")
         if self.choices is not None:

@@ -7,12 +7,14 @@ so the labels on a grid of gamma pin delta to a narrow interval; the single-well
 gives period 1 everywhere. The target is the table of the system's own labels at delta = 0.3, alpha = -1.
 """
 
+import contextlib
 import os
 import signal
 import subprocess
 import sys
 import textwrap
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -116,12 +118,12 @@ def target(df):
 FAST = nldyn.DEFAULT_NUMERICS.replace(measure_periods=60, transient_max_periods=400, twin_exponent=False,
                                       steps_per_section=128)
 nldyn.calibrate(duffing(), {{"delta": nldyn.Range(0.1, 0.5), "alpha": (1.0, -1.0)}}, target,
-                np.linspace(0.2, 0.2875, 8), param="gamma", budget=24, numerics=FAST, workers=1, progress=False,
+                np.linspace(0.2, 0.2875, 8), param="gamma", budget=24, numerics=FAST, workers=2, progress=False,
                 checkpoint=sys.argv[1], **{{"transient": "auto"}})
 """
 
 
-def test_resume_after_sigkill_gives_the_same_result(duff, table, own_labels, tmp_path):
+def test_resume_after_sigkill_of_a_two_worker_run_gives_the_same_result(duff, table, own_labels, tmp_path):
     whole = _calibrate(duff, own_labels, budget=24)
     script = tmp_path / "calibrate.py"
     script.write_text(textwrap.dedent(KILLED.format(labels=list(table.values()))))
@@ -134,17 +136,24 @@ def test_resume_after_sigkill_gives_the_same_result(duff, table, own_labels, tmp
             break
         assert proc.poll() is None, proc.stderr.read().decode()
         time.sleep(0.05)
-    os.kill(proc.pid, signal.SIGKILL)
+    children = Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()
+    os.kill(proc.pid, signal.SIGKILL)  # its pool workers may outlive it: they must not block the resume
     proc.wait()
     journalled = (folder / POINTS).read_bytes().count(b"\n")
     assert 40 <= journalled < 24 * 8
     with pytest.raises(InputError, match="already holds a calibration"):
         _calibrate(duff, own_labels, budget=24, checkpoint=folder)
+    assert any(Path(f"/proc/{c}").exists() for c in children)  # orphaned workers still alive (see issue 16)
     resumed = _calibrate(duff, own_labels, budget=24, checkpoint=folder, resume=True)
     pd.testing.assert_frame_equal(whole.to_frame(), resumed.to_frame(), check_exact=True)
-    assert resumed.meta["journal_points"] == 24 * 8
+    assert resumed.meta["points_from_checkpoint"] == journalled
+    assert resumed.meta["points_from_checkpoint"] + resumed.meta["points_computed"] == 24 * 8
     again = _calibrate(duff, own_labels, budget=24, checkpoint=folder, resume=True)  # nothing left to compute
     pd.testing.assert_frame_equal(whole.to_frame(), again.to_frame(), check_exact=True)
+    assert again.meta["points_computed"] == 0
+    for pid in children:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(int(pid), signal.SIGKILL)
 
 
 def test_journal_drops_a_cut_last_line_and_refuses_damage(tmp_path):
@@ -191,6 +200,23 @@ def test_search_finds_a_known_plateau_and_keeps_its_budget(duff):
     screen = [s.reading for s in small if s.stage == "screen"]
     assert [s.reading for s in steps][: len(screen)] == screen  # a larger budget keeps the Sobol prefix
     assert len(search(sp, evaluate, 17, seed=3)) == 17
+    assert len(steps) == 120 and max(s.candidate for s in steps if s.candidate is not None) >= 4  # restarts
+
+
+def test_screen_halving_drops_a_worse_choice_after_the_first_rung(duff):
+    sp = _toy_space(duff)
+
+    def evaluate(readings, stage):  # alpha = +1 is always worse
+        return [{"score": r["delta"] - (1.0 if r["alpha"] == 1.0 else 0.0)} for r in readings]
+
+    steps = search(sp, evaluate, 200, seed=1)
+    screen = [s.reading for s in steps if s.stage == "screen"]
+    assert sum(r["alpha"] == 1.0 for r in screen) == Strategy().first_rung
+    assert sum(r["alpha"] == -1.0 for r in screen) > 4 * Strategy().first_rung
+    assert len(screen) <= 100  # within screen_fraction x budget
+    full = search(sp, evaluate, 200, seed=1, strategy=Strategy(halving=False))
+    # one cross: 2^5 = 32 points per choice, the largest power of 2 with 2 x 32 <= 0.5 x 200
+    assert sum(s.reading["alpha"] == 1.0 for s in full if s.stage == "screen") == 32
 
 
 @pytest.mark.parametrize("space, match", [
@@ -214,6 +240,7 @@ def test_bad_space_is_an_input_error_naming_it(duff, own_labels, space, match):
     (lambda: Range(0, 1, log=True), "low must be > 0"),
     (lambda: Range(float("nan"), 1), "finite real number"),
     (lambda: Range("0", 1), "finite real number"),
+    (lambda: Range(0, 10**400), "finite real number"),
     (lambda: Strategy(screen_fraction=0), "screen_fraction"),
     (lambda: Strategy(min_step=0.5, initial_step=0.25), "exceeds initial_step"),
 ])  # fmt: skip
@@ -230,7 +257,16 @@ def test_bad_range_or_strategy(make, match):
     ({"budget": 1}, "budget = 1; allowed: an integer >= 2"),
     ({"budget": 2.5}, "budget = 2.5"),
     ({"values": []}, "values 'grid'.*empty"),
-    ({"values": {"a": GAMMA}, "holdout": {"a": GAMMA}}, "repeat search grid names"),
+    ({"values": {"holdout a": GAMMA}, "holdout": {"a": GAMMA}}, "start with 'holdout '"),
+    ({"values": {"a[1]": GAMMA}}, "without brackets"),
+    ({"values": ["0.2", "0.3"]}, "1-D sequence of real numbers"),
+    ({"values": [0.2, 10**400]}, "1-D sequence of real numbers"),
+    ({"budget": 10**7}, "at most 1000000"),
+    ({"target": lambda df: 10**400}, "too large for a float"),
+    ({"target": lambda df: {"score": 1.0, 1: 2.0}}, "strings without brackets"),
+    ({"target": lambda df: float("nan")}, "non-finite score for every reading"),
+    ({"progress": "no"}, "progress = 'no'"),
+    ({"checkpoint": "/dev/null"}, "is not a folder"),
     ({"resume": True}, "resume=True needs the checkpoint"),
     ({"param": 3}, "param = 3"),
     ({"seed": -1}, "seed = -1"),
@@ -240,9 +276,44 @@ def test_bad_range_or_strategy(make, match):
 def test_bad_target_and_options_are_input_errors(duff, own_labels, kw, match):
     kw = {"target": own_labels, "values": GAMMA, "budget": 4, **kw}
     target, values = kw.pop("target"), kw.pop("values")
+    kw = {"workers": 1, "progress": False, **kw}
     with pytest.raises(InputError, match=match):
-        nldyn.calibrate(duff, SPACE, target, values, param=kw.pop("param", "gamma"), numerics=FAST, workers=1,
-                        progress=False, **kw)  # fmt: skip
+        nldyn.calibrate(duff, SPACE, target, values, param=kw.pop("param", "gamma"), numerics=FAST, **kw)
+
+
+def test_plain_arrays_for_search_and_holdout_grids(duff):
+    def period_one(df):
+        return float((df["label"] == "1-cycle").mean())
+
+    cal = _calibrate(duff, period_one, budget=4, holdout=np.linspace(0.205, 0.2825, 5), holdout_top=1)
+    assert {"score [grid]", "score [holdout grid]"} <= set(cal.to_frame().columns)
+
+
+def test_a_bad_execution_option_leaves_no_checkpoint_behind(duff, own_labels, tmp_path):
+    folder = tmp_path / "ckpt"
+    with pytest.raises(InputError, match="workers = 0"):
+        _calibrate(duff, own_labels, budget=4, checkpoint=folder, workers=0)
+    assert not folder.exists()
+    assert _calibrate(duff, own_labels, budget=4, checkpoint=folder).meta["points_computed"] == 4 * 8
+
+
+def test_a_journal_line_edited_by_hand_is_refused(duff, own_labels, tmp_path):
+    folder = tmp_path / "ckpt"
+    _calibrate(duff, own_labels, budget=4, checkpoint=folder)
+    path = folder / POINTS
+    lines = path.read_text().splitlines()
+    lines[3] = lines[3].replace('"label": "1-cycle"', '"label": "chaotic"', 1)
+    assert '"chaotic"' in lines[3]
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(InputError, match="damaged at line 4"):
+        _calibrate(duff, own_labels, budget=4, checkpoint=folder, resume=True)
+
+
+def test_score_readings_refuses_unknown_or_swept_names(duff, own_labels):
+    for reading, match in (({"delat": 0.3}, "unknown parameter 'delat'"), ({"gamma": 0.3}, "other than 'gamma'"),
+                           ({1: 0.3}, "reading key 1"), ({"delta": 10**400}, "too large")):  # fmt: skip
+        with pytest.raises(InputError, match=match):
+            score_readings(duff, [reading], own_labels, GAMMA, param="gamma", numerics=FAST, workers=1, progress=False)
 
 
 def test_invalid_readings_are_recorded_not_raised(gear):
@@ -252,9 +323,26 @@ def test_invalid_readings_are_recorded_not_raised(gear):
                                    workers=1)  # fmt: skip
     assert list(frame["status"]) == ["ok", "ok"] and frames[1]["grid"]["Omega"].tolist() == [0.8, 1.0]
     assert frame.loc[0, "labels"].startswith("diverged")  # the printed arctan: negative stiffness, runaway
-    bad, frames = score_readings(gear, [{"k": 2.0}], target, [0.8], progress=False, workers=1)
-    assert bad.loc[0, "status"].startswith("invalid: parameter 'k' = 2") and np.isnan(bad.loc[0, "score"])
-    assert frames == [{}]
+
+
+
+def _refuses_strong_damping(values):  # a derived-quantity rule of a user model: delta > 0.4 is refused
+    if values[0] > 0.4:
+        raise InputError(f"delta = {values[0]:g} leaves the model's validity (<= 0.4)")
+    return values
+
+
+def test_readings_the_model_refuses_are_recorded_not_raised(duff, own_labels):
+    import dataclasses
+
+    picky = dataclasses.replace(duff, prepare=_refuses_strong_damping)
+    frame, frames = score_readings(picky, [{"delta": 0.3}, {"delta": 0.45}], own_labels, GAMMA, param="gamma",
+                                   numerics=FAST, workers=1, progress=False)  # fmt: skip
+    assert frame.loc[0, "status"] == "ok" and frame.loc[1, "status"].startswith("invalid: delta = 0.45 leaves")
+    assert np.isnan(frame.loc[1, "score"]) and frames[1] == {} and len(frames[0]["grid"]) == len(GAMMA)
+    cal = _calibrate(picky, own_labels, budget=16)
+    df = cal.to_frame()
+    assert (df.loc[df["delta"] > 0.4, "status"].str.startswith("invalid")).all() and cal.best["delta"] <= 0.4
 
 
 def test_non_dominated_rows():

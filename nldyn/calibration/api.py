@@ -45,8 +45,14 @@ def _check_int(name: str, value, low: int) -> int:
     return int(value)
 
 
-def _check_common(system, param, target, numerics, options) -> None:
+MAX_BUDGET = 1_000_000
+"""The largest budget accepted (a million readings is weeks of computing on a workstation)."""
+
+
+def _check_common(system, param, target, numerics, options, progress) -> None:
     check_forced(system, numerics, "calibration sweeps a forced system")
+    if not isinstance(progress, bool):
+        raise InputError(f"progress = {progress!r}; allowed: True or False")
     if not isinstance(param, str):
         raise InputError(f"param = {param!r}; allowed: the name of the swept parameter")
     system.parameter(param)
@@ -62,17 +68,12 @@ def _session(system, workers, scheduler, scheduler_timeout, checkpoint, resume, 
     """An executor (and a journal if ``checkpoint``), closed on exit whatever happens."""
     if resume and checkpoint is None:
         raise InputError("resume=True needs the checkpoint folder of the interrupted calibration (checkpoint=...)")
-    journal = Journal(checkpoint, fingerprint, resume) if checkpoint is not None else None
-    try:
-        executor = make_executor(workers, scheduler, scheduler_timeout)
-    except BaseException:
-        if journal is not None:
-            journal.close()
-        raise
-    ok = False
+    executor = make_executor(workers, scheduler, scheduler_timeout)  # bad workers or scheduler: nothing on disk yet
+    journal, ok = None, False
     try:
         if not isinstance(executor, SerialExecutor):
             check_picklable(system)
+        journal = Journal(checkpoint, fingerprint, resume) if checkpoint is not None else None
         yield executor, journal
         ok = True
     finally:
@@ -153,19 +154,23 @@ def calibrate(
     InputError
         For a bad ``space``, ``target``, grid, budget or execution option, naming the input.
     """
-    _check_common(system, param, target, numerics, options)
+    _check_common(system, param, target, numerics, options, progress)
     sp = make_space(system, space, param)
     grids = make_grids(system, param, values, "values")
     held = make_grids(system, param, holdout, "holdout") if holdout is not None else {}
-    if set(held) & set(grids):
-        raise InputError(f"holdout grid names {sorted(set(held) & set(grids))} repeat search grid names")
+    clash = sorted(g for g in grids if g.startswith("holdout "))
+    if clash:
+        raise InputError(f"search grid names {clash} start with 'holdout ', which names the held-out grids' columns")
     combos = len(sp.combinations())
     budget = _check_int("budget", budget, combos)
+    if budget > MAX_BUDGET:
+        raise InputError(f"budget = {budget}; allowed: at most {MAX_BUDGET} readings")
     holdout_top = _check_int("holdout_top", holdout_top, 1)
     seed = _check_int("seed", seed, 0)
     if not isinstance(strategy, Strategy):
         raise InputError(f"strategy must be a nldyn.calibration.Strategy, got {type(strategy).__name__}")
-    if isinstance(overfit_margin, bool) or not isinstance(overfit_margin, (int, float)) or not 0 <= overfit_margin <= 1:
+    if isinstance(overfit_margin, (bool, np.bool_)) or not isinstance(overfit_margin, (int, float, np.integer, np.floating)) \
+            or not 0 <= overfit_margin <= 1:
         raise InputError(f"overfit_margin = {overfit_margin!r}; allowed: a number in [0, 1]")
     base = system.coerce(params)
     fingerprint = calibration_fingerprint(system, base, param, sp.describe(), grids, held, numerics, options, seed, strategy, target)
@@ -182,8 +187,8 @@ def calibrate(
         steps = search(sp, evaluate, budget, seed, strategy)
         records = [{"reading": n, "stage": s.stage, "candidate": s.candidate, "round": s.round, **s.reading,
                     **s.result} for n, s in enumerate(steps)]  # fmt: skip
-        chosen, frames = _holdout(records, sp.names, held, holdout_top, ev)
-        where, from_journal = ex.where, sum(len(v) for v in journal.done.values()) if journal else 0
+        chosen, frames, hold_ev = _holdout(records, sp.names, held, holdout_top, ev)
+        where = ex.where
     best = max(chosen, key=lambda r: (_finite(r.get("holdout score", math.nan)), _finite(r["score"]), -r["reading"]))
     hscore = best.get("holdout score", math.nan)
     return Calibration(
@@ -193,7 +198,8 @@ def calibrate(
         overfit=bool(math.isfinite(hscore) and hscore < best["score"] - overfit_margin), overfit_margin=overfit_margin,
         holdout_frames=frames,
         meta={"nldyn_version": __version__, "budget": budget, "seed": seed, "where": where, "evaluated": len(records),
-              "wall_time_s": time.perf_counter() - start, "journal_points": from_journal, "fingerprint": fingerprint},
+              "wall_time_s": time.perf_counter() - start, "points_computed": ev.computed + hold_ev.computed,
+              "points_from_checkpoint": ev.reused + hold_ev.reused, "fingerprint": fingerprint},
     )  # fmt: skip
 
 
@@ -203,16 +209,19 @@ def _finite(x: float) -> float:
 
 def _holdout(records: list[dict], names, held: dict, top: int, ev: Evaluator) -> tuple[list[dict], dict]:
     """Score the ``top`` best readings of the search on the held-out grids (in place: columns ``holdout
-    score`` and ``<entry> [holdout <grid>]``). Returns the readings to choose from and their frames."""
+    score`` and ``<entry> [holdout <grid>]``). Returns the readings to choose from, their frames and the
+    evaluator used."""
     ranked = sorted((r for r in records if math.isfinite(r["score"])), key=lambda r: (-r["score"], r["reading"]))
     if not ranked:
-        raise InputError("no reading of the space could be evaluated (every one is invalid); see the status column "
-                         f"of the readings, e.g. {records[0]['status']!r}")  # fmt: skip
+        invalid = [r["status"] for r in records if r["status"] != "ok"]
+        why = (f"every reading is invalid, e.g. {invalid[0]!r}" if len(invalid) == len(records) else
+               "the target returned a non-finite score for every reading that could be evaluated")  # fmt: skip
+        raise InputError(f"no reading has a finite score: {why}")
     chosen = ranked[:top] if held else ranked[:1]
-    if not held:
-        return chosen, {}
     hold = Evaluator(ev.system, ev.param, ev.base, ev.target, held, ev.numerics, ev.options, ev.executor, ev.journal,
                      ev.progress, ev.compiled)  # fmt: skip
+    if not held:
+        return chosen, {}, hold
     readings = [{k: r[k] for k in names} for r in chosen]
     results, frames = hold.evaluate(readings, f"calibrate held-out grids ({len(chosen)} readings)")
     out = {}
@@ -220,7 +229,7 @@ def _holdout(records: list[dict], names, held: dict, top: int, ev: Evaluator) ->
         r["holdout score"] = res["score"]
         r.update({k.replace(" [", " [holdout ", 1): v for k, v in res.items() if " [" in k})
         out[r["reading"]] = fr
-    return chosen, out
+    return chosen, out, hold
 
 
 def calibration_fingerprint(system, base, param, space, grids, held, numerics, options, seed, strategy, target) -> dict:
@@ -250,9 +259,14 @@ def score_readings(system: ForcedSystem, readings: list[Mapping], target: Callab
     ``labels``, ``status``) and, per reading, its sweep frames by grid name. Sensitivity maps are
     :func:`score_readings` over a product of two parameters' values.
     """
-    _check_common(system, param, target, numerics, options)
-    if not isinstance(readings, (list, tuple)) or not all(isinstance(r, Mapping) for r in readings):
-        raise InputError("readings must be a list of mappings parameter name -> value")
+    _check_common(system, param, target, numerics, options, progress)
+    if not isinstance(readings, (list, tuple)) or not readings or not all(isinstance(r, Mapping) for r in readings):
+        raise InputError("readings must be a non-empty list of mappings parameter name -> value")
+    for r in readings:
+        for k, v in r.items():
+            if not isinstance(k, str) or k == param:
+                raise InputError(f"reading key {k!r}; allowed: a parameter name of {system.name!r} other than {param!r}")
+            system.parameter(k).check(v)
     grids = make_grids(system, param, values, "values")
     base = system.coerce(params)
     fingerprint = calibration_fingerprint(system, base, param, "given readings", grids, {}, numerics, options, 0, None, target)

@@ -45,8 +45,8 @@ def make_grids(system: ForcedSystem, param: str, values, what: str = "values") -
         raise InputError(f"{what} is an empty mapping; allowed: an array of {param} values or a mapping name -> array")
     out = {}
     for name, v in grids.items():
-        if not isinstance(name, str) or not name:
-            raise InputError(f"{what} key {name!r}; allowed: a non-empty string naming the grid")
+        if not isinstance(name, str) or not name or "[" in name or "]" in name:
+            raise InputError(f"{what} key {name!r}; allowed: a non-empty string naming the grid, without brackets")
         try:
             out[name] = make_axis(system, param, v).array()
         except InputError as exc:
@@ -57,7 +57,7 @@ def make_grids(system: ForcedSystem, param: str, values, what: str = "values") -
 def target_result(target: Callable, frame: pd.DataFrame, grid: str) -> dict[str, float]:
     """The target's verdict on one grid's frame as a dict with a finite-or-NaN float ``score``."""
     try:
-        out = target(frame)
+        out = target(frame.copy())  # a target that edits its frame cannot change the stored one
     except Exception as exc:  # noqa: BLE001 - a user callable: name it and what it raised
         raise InputError(f"target {getattr(target, '__name__', target)!r} raised {type(exc).__name__} on grid "
                          f"{grid!r}: {exc}") from None  # fmt: skip
@@ -69,9 +69,14 @@ def target_result(target: Callable, frame: pd.DataFrame, grid: str) -> dict[str,
         items = {"score": out}
     clean = {}
     for k, v in items.items():
+        if not isinstance(k, str) or "[" in k or "]" in k:
+            raise InputError(f"target returned the key {k!r}; allowed: strings without brackets")
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
             raise InputError(f"target returned {k!r} = {v!r}; allowed: real numbers")
-        clean[str(k)] = float(v)
+        try:
+            clean[k] = float(v)
+        except OverflowError:
+            raise InputError(f"target returned {k!r} = a {len(str(int(v)))}-digit integer, too large for a float") from None
     return clean
 
 
@@ -91,6 +96,10 @@ class Evaluator:
     journal: object = None
     progress: bool = True
     compiled: bool = False
+    computed: int = 0
+    """Points computed by this evaluator (the others came from the journal)."""
+    reused: int = 0
+    """Points taken from the journal."""
 
     def evaluate(self, readings: list[dict], desc: str) -> tuple[list[dict], list[dict]]:
         """One result per reading (``score``, per-grid target entries ``"<name> [<grid>]"``, ``labels``,
@@ -116,6 +125,8 @@ class Evaluator:
         digests = [j.spec.digest() for j in jobs]
         stored = self.journal.done if self.journal is not None else {}
         done = [dict(stored.get(d, {})) for d in digests]
+        self.reused += sum(len(d) for d in done)
+        self.computed += sum(j.size - len(d) for d, j in zip(done, jobs))
         if not self.compiled and any(len(d) < j.size for d, j in zip(done, jobs)):
             compile_kernels(jobs[0])  # before the pool forks; workers inherit the compiled kernels
             self.compiled = True

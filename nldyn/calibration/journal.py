@@ -5,18 +5,21 @@ Layout of a checkpoint folder::
     manifest.json    what wrote it (the calibration's fingerprint, for the reader) and the format version
     points.jsonl     one line per finished point: the digest of its sweep, its index, its row, extent and
                      final state (floats written by repr, so they read back to the bit)
-    .lock            held (fcntl.flock) by the one process writing to the folder
+    .lock            locked (fcntl.lockf, a POSIX record lock: released when the writing process dies,
+                     and not inherited by the worker processes it forks) by the one process writing here
 
 Points are keyed by the digest of their sweep (:meth:`SweepSpec.digest`), which covers every input that
 changes a result, so a point is only ever reused for exactly the sweep that computed it; a resumed or
-enlarged calibration (a larger budget, another held-out grid) recomputes nothing it has. Each line is
-written and flushed at once, so a SIGKILL loses no finished point; a line cut short by a kill is the
+enlarged calibration (a larger budget, another held-out grid) recomputes nothing it has. Each line carries
+the digest of its content, so a line edited by hand is found and refused. Each line is written and flushed
+at once, so a SIGKILL loses no finished point; a line cut short by a kill is the
 last one and is dropped on resume. The file is synced to disk every :data:`SYNC_SECONDS`.
 """
 
 from __future__ import annotations
 
 import fcntl
+import hashlib
 import json
 import os
 import time
@@ -27,8 +30,9 @@ import numpy as np
 from ..errors import InputError
 
 MANIFEST, POINTS, LOCK = "manifest.json", "points.jsonl", ".lock"
-FORMAT = "nldyn calibration journal 1"
+FORMAT = "nldyn calibration journal 2"
 SYNC_SECONDS = 2.0
+_HELD: set[str] = set()  # folders this process holds (POSIX record locks do not exclude their own process)
 
 
 class Journal:
@@ -40,11 +44,13 @@ class Journal:
         self.folder = Path(folder)
         if not isinstance(resume, bool):
             raise InputError(f"resume = {resume!r}; allowed: True or False")
+        if self.folder.exists() and not self.folder.is_dir():
+            raise InputError(f"checkpoint = {str(self.folder)!r} is not a folder")
         manifest = self.folder / MANIFEST
         if manifest.exists() and not resume:
             raise InputError(f"checkpoint folder {str(self.folder)!r} already holds a calibration; resume it "
                              "(resume=True, --resume) or choose another folder")  # fmt: skip
-        if not manifest.exists() and self.folder.exists() and any(self.folder.iterdir()):
+        if not manifest.exists() and self.folder.exists() and any(p.name != LOCK for p in self.folder.iterdir()):
             raise InputError(f"checkpoint folder {str(self.folder)!r} is not empty and holds no calibration; "
                              "choose another folder")  # fmt: skip
         try:
@@ -52,29 +58,41 @@ class Journal:
             self._lock = open(self.folder / LOCK, "a")  # noqa: SIM115 - held until close()
         except OSError as exc:
             raise InputError(f"checkpoint folder {str(self.folder)!r} cannot be written ({exc.strerror})") from None
+        self._key = str(self.folder.resolve())
         try:
-            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            if self._key in _HELD:
+                raise OSError
+            fcntl.lockf(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             self._lock.close()
             raise InputError(f"checkpoint folder {str(self.folder)!r} is in use by another running calibration") from None
-        if manifest.exists():
-            self._check(manifest)
-        else:
-            manifest.write_text(json.dumps({"format": FORMAT, "fingerprint": fingerprint}, indent=1, sort_keys=True))
-        self.done = self._read()
-        self._file = open(self.folder / POINTS, "a")  # noqa: SIM115 - appended to until close()
+        _HELD.add(self._key)
+        try:
+            if manifest.exists():
+                self._check(manifest)
+            else:
+                text = json.dumps({"format": FORMAT, "fingerprint": fingerprint}, indent=1, sort_keys=True)
+                manifest.write_text(text)
+            self.done = self._read()
+            self._file = open(self.folder / POINTS, "a")  # noqa: SIM115 - appended to until close()
+        except OSError as exc:
+            self.close()
+            raise InputError(f"checkpoint folder {str(self.folder)!r} cannot be used ({exc.strerror}: "
+                             f"{exc.filename})") from None  # fmt: skip
         self._synced = time.monotonic()
 
     def _check(self, manifest: Path) -> None:
         try:
             stored = json.loads(manifest.read_text())
-            ok = isinstance(stored, dict) and stored.get("format") == FORMAT
+            found = stored.get("format") if isinstance(stored, dict) else None
         except (OSError, ValueError):
-            ok = False
-        if not ok:
+            found = None
+        if found != FORMAT:
             self.close()
-            raise InputError(f"checkpoint manifest {str(manifest)!r} is not an nldyn calibration journal; "
-                             "choose another folder")  # fmt: skip
+            what = (f"was written in another journal format ({found!r}, this version reads {FORMAT!r})"
+                    if isinstance(found, str) and found.startswith("nldyn calibration journal") else
+                    "is not an nldyn calibration journal")  # fmt: skip
+            raise InputError(f"checkpoint manifest {str(manifest)!r} {what}; choose another folder")
 
     def _read(self) -> dict[str, dict[int, dict]]:
         """Every finished point by sweep digest and index. A damaged last line (a kill during its write) is
@@ -92,11 +110,9 @@ class Journal:
                     raise InputError(f"checkpoint file {str(path)!r} has an empty line {n + 1}; it is damaged")
                 continue
             try:
-                rec = json.loads(line)
-                point = {"row": rec["row"], "sections": np.empty((0, len(rec["final"]))),
-                         "extent": np.array(rec["extent"], dtype=float), "final_state": np.array(rec["final"], dtype=float)}  # fmt: skip
-                done.setdefault(str(rec["d"]), {})[int(rec["i"])] = point
-            except (ValueError, KeyError, TypeError):
+                digest, point = _parse(line)
+                done.setdefault(digest, {})[point.pop("index")] = point
+            except (ValueError, KeyError, TypeError, AttributeError):
                 if n == len(lines) - 1:  # cut short by a kill: drop it
                     break
                 raise InputError(f"checkpoint file {str(path)!r} is damaged at line {n + 1}; delete the folder "
@@ -108,9 +124,10 @@ class Journal:
         return done
 
     def append(self, digest: str, index: int, result: dict) -> None:
-        rec = {"d": digest, "i": int(index), "row": result["row"],
-               "extent": np.asarray(result["extent"]).tolist(), "final": np.asarray(result["final_state"]).tolist()}  # fmt: skip
-        self._file.write(json.dumps(rec) + "\n")
+        body = json.dumps({"d": digest, "i": int(index), "row": result["row"],
+                           "extent": np.asarray(result["extent"]).tolist(),
+                           "final": np.asarray(result["final_state"]).tolist()})  # fmt: skip
+        self._file.write(f'{{"h": "{_hash(body)}", "p": {body}}}\n')
         self._file.flush()  # in the OS from here on: a SIGKILL of this process cannot lose it
         if time.monotonic() - self._synced > SYNC_SECONDS:
             os.fsync(self._file.fileno())
@@ -122,6 +139,29 @@ class Journal:
             f.flush()
             os.fsync(f.fileno())
             f.close()
-        if not self._lock.closed:
-            fcntl.flock(self._lock, fcntl.LOCK_UN)
-            self._lock.close()
+        lock = getattr(self, "_lock", None)
+        if lock is not None and not lock.closed:
+            fcntl.lockf(lock, fcntl.LOCK_UN)
+            lock.close()
+            _HELD.discard(self._key)
+
+
+def _hash(body: str) -> str:
+    return hashlib.sha256(body.encode()).hexdigest()[:16]
+
+
+def _parse(line: bytes) -> tuple[str, dict]:
+    """(sweep digest, point) of one journal line; ValueError if it is damaged or was edited."""
+    outer = json.loads(line)
+    body = json.dumps(outer["p"])
+    if not isinstance(outer["h"], str) or outer["h"] != _hash(body):
+        raise ValueError("content digest does not match")
+    rec = outer["p"]
+    if not isinstance(rec["row"], dict) or not isinstance(rec["d"], str) or isinstance(rec["i"], bool):
+        raise ValueError("malformed record")
+    final = np.array(rec["final"], dtype=float)
+    extent = np.array(rec["extent"], dtype=float)
+    if final.ndim != 1 or extent.shape != (2, final.size):
+        raise ValueError("malformed state")
+    return rec["d"], {"index": int(rec["i"]), "row": rec["row"], "sections": np.empty((0, final.size)),
+                      "extent": extent, "final_state": final}  # fmt: skip

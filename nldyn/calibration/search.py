@@ -61,12 +61,12 @@ class Strategy:
         checks = {"screen_fraction": (0.0, 1.0), "initial_step": (0.0, 1.0), "min_step": (0.0, 1.0)}
         for name, (lo, hi) in checks.items():
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo < v <= hi:
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not lo < v <= hi:
                 raise InputError(f"Strategy {name} = {v!r}; allowed: a number in ({lo:g}, {hi:g}]")
-        if isinstance(self.candidates, bool) or not isinstance(self.candidates, int) or self.candidates < 0:
+        if isinstance(self.candidates, bool) or not isinstance(self.candidates, (int, np.integer)) or self.candidates < 0:
             raise InputError(f"Strategy candidates = {self.candidates!r}; allowed: an integer >= 0")
-        if isinstance(self.first_rung, bool) or not isinstance(self.first_rung, int) or self.first_rung < 1 or (
-                self.first_rung & (self.first_rung - 1)):
+        if isinstance(self.first_rung, bool) or not isinstance(self.first_rung, (int, np.integer)) or self.first_rung < 1 or (
+                int(self.first_rung) & (int(self.first_rung) - 1)):
             raise InputError(f"Strategy first_rung = {self.first_rung!r}; allowed: a power of 2 (1, 2, 4, ...)")
         if not isinstance(self.halving, bool):
             raise InputError(f"Strategy halving = {self.halving!r}; allowed: True or False")

@@ -36,7 +36,11 @@ class Range:
             v = getattr(self, name)
             if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
                 raise InputError(f"Range {name} = {v!r}; allowed: a finite real number")
-            if not math.isfinite(float(v)):
+            try:
+                finite = math.isfinite(float(v))
+            except OverflowError:
+                finite = False
+            if not finite:
                 raise InputError(f"Range {name} = {v!r}; allowed: a finite real number")
         if not isinstance(self.log, (bool, np.bool_)):
             raise InputError(f"Range log = {self.log!r}; allowed: True or False")

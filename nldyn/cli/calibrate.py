@@ -30,8 +30,12 @@ def run(args: argparse.Namespace) -> int:
     if args.model not in PROBLEMS:
         raise InputError(f"--model {args.model!r} has no calibration problem; allowed: {', '.join(PROBLEMS)} "
                          "(calibrate any model from Python with nldyn.calibrate)")  # fmt: skip
-    if args.budget < 1 or args.plane_points < 2:
-        raise InputError("--budget must be >= 1 and --plane-points >= 2")
+    if not 1 <= args.budget <= 1_000_000:
+        raise InputError(f"--budget {args.budget}; allowed: an integer in [1, 1000000]")
+    if not 2 <= args.plane_points <= 100:
+        raise InputError(f"--plane-points {args.plane_points}; allowed: an integer in [2, 100]")
+    if not args.out.strip():
+        raise InputError("--out ''; allowed: a folder path")
     from ..reproduce import calibration
 
     out = Path(args.out)

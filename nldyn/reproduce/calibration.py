@@ -91,7 +91,8 @@ def run(budget: int = BUDGET, workers=None, scheduler=None, checkpoint=None, res
     summary = {"fingerprint": fingerprint_digest(fingerprint()), "best": cal.best, "best_reading": cal.best_reading,
                "search_score": cal.search_score, "holdout_score": cal.holdout_score, "holdout": cal.holdout,
                "overfit": cal.overfit, **{k: cal.meta[k] for k in ("budget", "seed", "where", "evaluated",
-                                                                    "wall_time_s", "nldyn_version")}}  # fmt: skip
+                                                                    "wall_time_s", "points_computed",
+                                                                    "points_from_checkpoint", "nldyn_version")}}  # fmt: skip
     return Result(cal.to_frame(), planes, summary)
 
 

@@ -33,7 +33,8 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
              f"[0.01, 5] (fixed initial condition; the score is the mean of the two grids' agreement); the "
              f"{cal.HOLDOUT_TOP} best are re-scored on 400-point log and linear grids that share only their end "
              f"points with the search grids. {s['evaluated']} readings, budget {s['budget']}, seed {s['seed']}, "
-             f"{s['wall_time_s'] / 60:.1f} min on {s['where']}. Source: {source}; {current}.")  # fmt: skip
+             f"{s['wall_time_s'] / 60:.1f} min on {s['where']} ({s.get('points_computed', 'n/a')} points computed, "
+             f"{s.get('points_from_checkpoint', 'n/a')} taken from its checkpoint). Source: {source}; {current}.")  # fmt: skip
     gap = s["search_score"] - s["holdout_score"]
     verdict = (f"OVERFIT: the held-out agreement is {gap:.1%} below the search score"
                if gap > OVERFIT_MARGIN else f"no overfitting (held-out within {OVERFIT_MARGIN:.0%} of the search score)")

@@ -42,10 +42,14 @@ def make_axis(system: ForcedSystem, name: str, values, log: bool | None = None) 
     if param.choices is not None:
         raise InputError(f"parameter {name!r} is a reading switch (choices {param.choices}); sweep it by "
                          "running one sweep per choice")  # fmt: skip
+    raw = np.atleast_1d(values if isinstance(values, np.ndarray) else np.asarray(values, dtype=object))
+    if isinstance(values, (str, bytes)) or raw.ndim != 1 or raw.dtype.kind not in "iufO" or any(
+            v is None or isinstance(v, (str, bytes, bool, complex)) for v in raw.tolist()):
+        raise InputError(f"values of {name!r} = {values!r}; allowed: a 1-D sequence of real numbers")
     try:
-        arr = np.asarray(values, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise InputError(f"values of {name!r} = {values!r}; allowed: a sequence of numbers") from None
+        arr = raw.astype(float)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"values of {name!r} = {values!r}; allowed: a 1-D sequence of real numbers") from None
     if arr.size == 0:
         raise InputError(f"values of {name!r} are empty; allowed: at least one value")
     if not np.all(np.isfinite(arr)):
