@@ -88,11 +88,11 @@ def run(budget: int = BUDGET, workers=None, scheduler=None, checkpoint=None, res
                                   scheduler=scheduler, checkpoint=checkpoint, resume=checkpoint is not None,
                                   progress=progress, desc=f"sensitivity {x} x {y}")  # fmt: skip
         planes[(x, y)] = frame
+    meta = ("budget", "seed", "where", "evaluated", "wall_time_s", "points_computed", "points_from_checkpoint",
+            "nldyn_version")
     summary = {"fingerprint": fingerprint_digest(fingerprint()), "best": cal.best, "best_reading": cal.best_reading,
                "search_score": cal.search_score, "holdout_score": cal.holdout_score, "holdout": cal.holdout,
-               "overfit": cal.overfit, **{k: cal.meta[k] for k in ("budget", "seed", "where", "evaluated",
-                                                                    "wall_time_s", "points_computed",
-                                                                    "points_from_checkpoint", "nldyn_version")}}  # fmt: skip
+               "overfit": cal.overfit, "overfit_margin": cal.overfit_margin, **{k: cal.meta[k] for k in meta}}  # fmt: skip
     return Result(cal.to_frame(), planes, summary)
 
 

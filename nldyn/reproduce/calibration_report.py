@@ -9,10 +9,6 @@ from ..models.curve_face_gear import PRESETS
 from . import calibration as cal
 from .report import Report
 
-OVERFIT_MARGIN = 0.10
-"""The report flags overfitting when a held-out agreement falls more than this below the search score."""
-
-
 def _pct(x: float) -> str:
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.1%}"
 
@@ -35,9 +31,9 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
              f"points with the search grids. {s['evaluated']} readings, budget {s['budget']}, seed {s['seed']}, "
              f"{s['wall_time_s'] / 60:.1f} min on {s['where']} ({s.get('points_computed', 'n/a')} points computed, "
              f"{s.get('points_from_checkpoint', 'n/a')} taken from its checkpoint). Source: {source}; {current}.")  # fmt: skip
-    gap = s["search_score"] - s["holdout_score"]
-    verdict = (f"OVERFIT: the held-out agreement is {gap:.1%} below the search score"
-               if gap > OVERFIT_MARGIN else f"no overfitting (held-out within {OVERFIT_MARGIN:.0%} of the search score)")
+    gap, margin = s["search_score"] - s["holdout_score"], s.get("overfit_margin", 0.10)
+    verdict = (f"OVERFIT: the held-out agreement is {gap:.1%} below the search score (more than {margin:.0%})"
+               if s["overfit"] else f"no overfitting (held-out within {margin:.0%} of the search score)")
     preset = PRESETS["paper"]
     same = all(math.isclose(preset.get(k, math.nan), v, rel_tol=0, abs_tol=0) for k, v in best.items())
     rep.bullets([

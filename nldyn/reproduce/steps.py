@@ -150,7 +150,8 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
     calibration_*, figures calibration_plane_*)."""
     if recalibrate:
         stored = cal.run(budget=budget, workers=o.workers, checkpoint=o.out / "calibration" / "checkpoint",
-                         resume=(o.out / "calibration" / "checkpoint").exists(), progress=o.progress)  # fmt: skip
+                         resume=(o.out / "calibration" / "checkpoint").exists(), progress=o.progress,
+                         plane_points=3 if quick else cal.PLANE_POINTS)  # fmt: skip
         cal.save(stored, o.out / "calibration")
     else:
         stored = cal.load()
