@@ -375,3 +375,20 @@ def test_cli_calibrate_refuses_models_without_a_problem_and_bad_folders(tmp_path
     assert main(["calibrate", "--model", "curve-face-gear", "--out", str(afile)]) == 2
     assert "is a file" in capsys.readouterr().err
     assert main(["calibrate", "--model", "curve-face-gear", "--budget", "0", "--out", str(tmp_path / "o")]) == 2
+
+
+def test_the_docs_example_runs_as_written(capsys):
+    """docs/calibration.md's example, with the planted-truth test's shorter windows (FAST) passed in."""
+    import re
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "calibration.md").read_text()
+    code = re.search(r"```python\n(.*?)```", doc, flags=re.S).group(1)
+    code = code.replace('seeding="fixed", progress=False)', 'seeding="fixed", progress=False, numerics=FAST)')
+    code = code.replace("budget=60,", "budget=60, numerics=FAST, progress=False,")
+    assert code.count("numerics=FAST") == 2
+    namespace = {"FAST": FAST}
+    exec(compile(code, "docs/calibration.md", "exec"), namespace)
+    cal = namespace["cal"]
+    assert "calibration of 'duffing' over gamma" in capsys.readouterr().out
+    assert {"score [grid]", "score [holdout grid]"} <= set(cal.to_frame().columns)
+    assert cal.holdout_score >= 0.8 and cal.best["alpha"] == -1.0

@@ -13,8 +13,14 @@ PROBLEMS = ("curve-face-gear",)
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("calibrate", help="search the unstated quantities of a model for the reading that "
-                       "reproduces its paper's regime table best")  # fmt: skip
+    about = ("search the unstated quantities of a model for the reading that reproduces its paper's regime table "
+             "best: a Sobol screen and a pattern search scored on 48 log + 48 linear Omega values, the best "
+             "readings re-scored on 400-point held-out grids, then sensitivity maps around the best; writes "
+             "calibration_readings.csv, calibration_plane_*.csv and calibration.json; checkpointed point by point "
+             "in OUT/checkpoint (about 15 minutes for the search and 5 for the maps on 2 cores, "
+             "docs/performance.md)")  # fmt: skip
+    p = sub.add_parser("calibrate", help="search a model's unstated quantities against its paper's regime table",
+                       description=about)  # fmt: skip
     p.add_argument("--model", required=True, help=f"model with a calibration problem: {', '.join(PROBLEMS)}")
     p.add_argument("--budget", type=int, default=500, help="readings evaluated by the search (default 500)")
     p.add_argument("--out", default="nldyn-out/calibrate", help="output folder (default nldyn-out/calibrate)")

@@ -17,20 +17,22 @@ def _is_log(values: np.ndarray) -> bool:
 
 
 def _edges(values: np.ndarray, log: bool) -> np.ndarray:
-    """Cell edges around grid values: midpoints (geometric on a log axis), half a step beyond the ends."""
+    """Cell edges around grid values: midpoints (geometric on a log axis); the outer cells end at the first
+    and last value, so no cell reaches beyond the searched range."""
     v = np.log(values) if log else values
     if v.size == 1:
         e = np.array([v[0] - 0.5, v[0] + 0.5])
     else:
-        mid = 0.5 * (v[1:] + v[:-1])
-        e = np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+        e = np.concatenate([[v[0]], 0.5 * (v[1:] + v[:-1]), [v[-1]]])
     return np.exp(e) if log else e
 
 
 def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, titles: list[str] | None = None,
                     units: dict[str, str] | None = None, best: dict | None = None, ncols: int = 4,
                     score_limits: tuple[float, float] = (0.0, 1.0),
-                    boundary_limits: tuple[float, float] | None = None) -> Figure:  # fmt: skip
+                    boundary_limits: tuple[float, float] | None = None, limits: dict | None = None,
+                    score_label: str = "agreement", boundary_label: str = "Omega",
+                    boundary_ticks=None, xlog: bool | None = None, ylog: bool | None = None) -> Figure:  # fmt: skip
     """One panel per entry of ``columns`` over the grid (``x``, ``y``) of ``frame`` (one row per grid point).
 
     Parameters
@@ -50,6 +52,14 @@ def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, 
         A reading to mark with a cross (e.g. the calibration's best).
     score_limits, boundary_limits : (low, high)
         Colour ranges of the score panels and (log scale, default the data's range) of the boundary panels.
+    limits : mapping, optional
+        Column -> (low, high): a colour range for that panel alone.
+    score_label, boundary_label : str
+        Colour-bar labels of the score and the boundary panels.
+    boundary_ticks : sequence of float, optional
+        Colour-bar ticks of the boundary panels (e.g. the published boundaries).
+    xlog, ylog : bool, optional
+        Log axes (default: where the values are geometrically spaced).
 
     Returns
     -------
@@ -58,7 +68,8 @@ def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, 
     from matplotlib.colors import LogNorm
 
     xs, ys = _axis_values(frame, x), _axis_values(frame, y)
-    xlog, ylog = _is_log(xs), _is_log(ys)
+    xlog = _is_log(xs) if xlog is None else xlog
+    ylog = _is_log(ys) if ylog is None else ylog
     xe, ye = _edges(xs, xlog), _edges(ys, ylog)
     rows = -(-len(columns) // ncols)
     fig = Figure(figsize=(3.3 * min(ncols, len(columns)), 2.9 * rows), layout="constrained")
@@ -69,11 +80,15 @@ def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, 
         z = np.ma.masked_invalid(grid.to_numpy(dtype=float))
         if col.startswith("boundary"):
             finite = z.compressed()
-            limits = boundary_limits or ((finite.min(), finite.max()) if finite.size else (1.0, 10.0))
-            mesh = ax.pcolormesh(xe, ye, z, shading="flat", cmap="viridis", norm=LogNorm(*limits))
+            lim = (limits or {}).get(col) or boundary_limits or ((finite.min(), finite.max()) if finite.size else (1, 10))
+            mesh = ax.pcolormesh(xe, ye, z, shading="flat", cmap="viridis", norm=LogNorm(*lim))
+            bar = fig.colorbar(mesh, ax=ax, shrink=0.85, format="%.3g", label=boundary_label)
+            if boundary_ticks is not None:
+                bar.set_ticks([t for t in boundary_ticks if lim[0] <= t <= lim[1]])
         else:
-            mesh = ax.pcolormesh(xe, ye, z, shading="flat", cmap="magma", vmin=score_limits[0], vmax=score_limits[1])
-        fig.colorbar(mesh, ax=ax, shrink=0.85, format="%.3g")
+            lo, hi = (limits or {}).get(col) or score_limits
+            mesh = ax.pcolormesh(xe, ye, z, shading="flat", cmap="magma", vmin=lo, vmax=hi)
+            fig.colorbar(mesh, ax=ax, shrink=0.85, format="%.3g", label=score_label)
         ax.set_xscale("log" if xlog else "linear")
         ax.set_yscale("log" if ylog else "linear")
         ax.set_xlabel(f"{x} [{units[x]}]" if units.get(x) else x)

@@ -52,7 +52,7 @@ DATA = Path(__file__).parent / "data"
 
 
 def gear():
-    """The model the calibration starts from: Table 1 with MODEL.md's suggested assumptions."""
+    """The model the calibration starts from: Table 1 with the suggested values of docs/gear_model.md for what the paper does not state."""
     return curve_face_gear(preset="model-md")
 
 
@@ -97,12 +97,15 @@ def run(budget: int = BUDGET, workers=None, scheduler=None, checkpoint=None, res
 
 
 def plane_readings(best: dict, x: str, y: str, n: int) -> list[dict]:
-    """``n`` x ``n`` readings over the plane (x, y) on the space's ranges, the rest at ``best``."""
-    sp = make_space(gear(), SPACE, "Omega")
-    ranges = dict(sp.ranges)
-    xs = [ranges[x].decode(u) for u in np.linspace(0, 1, n)]
-    ys = [ranges[y].decode(u) for u in np.linspace(0, 1, n)]
-    return [{**best, x: round_value(a), y: round_value(b)} for b in ys for a in xs]
+    """Readings over the plane (x, y): ``n`` evenly spaced values of each on the space's ranges (log ranges in
+    log), plus the best reading's own value of each, so that the map contains the best reading; the other
+    quantities at ``best``."""
+    ranges = dict(make_space(gear(), SPACE, "Omega").ranges)
+
+    def axis(name):
+        return sorted({round_value(ranges[name].decode(u)) for u in np.linspace(0, 1, n)} | {best[name]})
+
+    return [{**best, x: a, y: b} for b in axis(y) for a in axis(x)]
 
 
 def save(result: Result, folder: Path) -> list[Path]:
@@ -213,7 +216,7 @@ def plane_columns(frame: pd.DataFrame) -> tuple[list[str], list[str]]:
         frame[c] = frame[[f"{c} [{g}]" for g in SEARCH_GRIDS]].mean(axis=1)
         cols.append(c)
         titles.append(f"agreement, Omega {c.split()[-1]} ({_range_label(c)})")
-    for b in ("0.38", "3"):
+    for b in ("0.38", "3"):  # the mean over the grids on which the boundary is found
         frame[f"boundary {b}"] = frame[[f"boundary {b} [{g}]" for g in SEARCH_GRIDS]].mean(axis=1)
         cols.append(f"boundary {b}")
         titles.append(f"Omega of boundary {b} (white: not found)")
@@ -226,14 +229,14 @@ def _range_label(column: str) -> str:
 
 
 def physical_table(best: dict) -> pd.DataFrame:
-    """What a reading means physically, next to MODEL.md's defaults: the pitch-radius variation, the mesh
+    """What a reading means physically, next to the model-md preset: the pitch-radius variation, the mesh
     stiffness variation, and the mesh force (the right-hand side of eq. 18, in um of static deflection)
     over one shaft half-turn at Omega = 1 and 5, against its mean T2 term."""
     from ..models.curve_face_gear import derived
 
     g = gear()
     rows = []
-    for name, reading in (("MODEL.md defaults", {}), ("best reading", best)):
+    for name, reading in (("model-md preset", {}), ("best reading", best)):
         for omega in (1.0, 5.0):
             d = derived(g.params(Omega=omega, **reading))
             k = g.params(**reading)["k"]

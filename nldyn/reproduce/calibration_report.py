@@ -20,20 +20,26 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
     values = ", ".join(f"{k} = {v:g}" for k, v in best.items())
     rep.heading("Calibration of what the paper leaves unstated")
     source = ("searched in this run (--recalibrate)" if calib.get("recalibrated") else
-              "the search stored with the package (nldyn/reproduce/data, written by `nldyn calibrate --model "
-              "curve-face-gear`)")  # fmt: skip
+              "the search stored with the package (nldyn/reproduce/data, written by nldyn calibrate --model "
+              "curve-face-gear)")  # fmt: skip
+    reuse = (f" (a resumed run: {s['points_computed']} points computed, {s['points_from_checkpoint']} taken from its "
+             "checkpoint; the search from scratch takes about 15 minutes on 2 cores, docs/performance.md)"
+             if s.get("points_from_checkpoint") else "")
     current = ("made with today's model, space, grids and numerics (fingerprint matches)" if calib["current"] else
                "STALE: made with other inputs than today's (fingerprint differs); rerun with --recalibrate")  # fmt: skip
     rep.text(f"Search space: {'; '.join(make_space(cal.gear(), cal.SPACE, 'Omega').describe())}; every other "
              f"quantity at Table 1. Each reading is scored on 48 log-spaced plus 48 linearly spaced Omega values on "
-             f"[0.01, 5] (fixed initial condition; the score is the mean of the two grids' agreement); the "
-             f"{cal.HOLDOUT_TOP} best are re-scored on 400-point log and linear grids that share only their end "
-             f"points with the search grids. {s['evaluated']} readings, budget {s['budget']}, seed {s['seed']}, "
-             f"{s['wall_time_s'] / 60:.1f} min on {s['where']} ({s.get('points_computed', 'n/a')} points computed, "
-             f"{s.get('points_from_checkpoint', 'n/a')} taken from its checkpoint). Source: {source}; {current}.")  # fmt: skip
+             f"[0.01, 5] (fixed initial condition; the score is the mean of the two grids' agreement); the search "
+             f"scored its {cal.HOLDOUT_TOP} best on 400-point log and linear grids that share only their end points "
+             f"with the search grids, and this run re-scores the best {len(tables['calibration_best'])}. "
+             f"{s['evaluated']} readings, budget {s['budget']}, seed {s['seed']}, {s['wall_time_s'] / 60:.1f} min on "
+             f"{s['where']}{reuse}. Source: {source}; {current}.")  # fmt: skip
     gap, margin = s["search_score"] - s["holdout_score"], s.get("overfit_margin", 0.10)
-    verdict = (f"OVERFIT: the held-out agreement is {gap:.1%} below the search score (more than {margin:.0%})"
-               if s["overfit"] else f"no overfitting (held-out within {margin:.0%} of the search score)")
+    verdict = (f"OVERFIT: the held-out agreement is {gap:.3f} below the search score (more than {margin:.2f})"
+               if s["overfit"] else f"no overfitting (the held-out agreement is within {margin:.2f} of the search score)")
+    readings = stored.readings
+    tied = readings[readings["holdout score"] == s["holdout_score"]] if "holdout score" in readings else readings.iloc[:0]
+    spread = ", ".join(f"{k} {tied[k].min():.4g}-{tied[k].max():.4g}" for k in best if tied[k].nunique() > 1)
     preset = PRESETS["paper"]
     same = all(math.isclose(preset.get(k, math.nan), v, rel_tol=0, abs_tol=0) for k, v in best.items())
     rep.bullets([
@@ -41,6 +47,8 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
         + ("this reading." if same else "NOT this reading (the stored calibration is newer than the preset)."),
         f"Search score {_pct(s['search_score'])}; held-out {_pct(s['holdout_score'])} "
         f"({', '.join(f'{g} {_pct(v)}' for g, v in s['holdout'].items())}): {verdict}.",
+        (f"{len(tied)} readings tie on this held-out score; they differ in {spread}: the data do not pin those "
+         "values closer." if spread else "No other held-out reading ties with it."),
         "Ceiling while 0.01-0.38 stays periodic (as every exponent there says): "
         + ", ".join(f"{r['grid']} {_pct(r['highest agreement with 0.01-0.38 periodic'])}"
                     for _, r in tables["calibration_ceilings"].iterrows()) + ".",
@@ -59,7 +67,7 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
     rep.heading("What the best reading means physically", 3)
     phys = tables["calibration_physical"]
     rep.text("The inertial torque I2 beta2 grows as k I2 Omega^2 (beta2 is proportional to k omega1^2 for small k, "
-             "and omega1 = Omega omega0 / z1). Under MODEL.md's defaults (k = 0.1, I2 = 0.83) it swamps the load "
+             "and omega1 = Omega omega0 / z1). Under the model-md preset (k = 0.1, I2 = 0.83) it swamps the load "
              "torque at every Omega of the paper; the sensitivity map over k x I2 shows the nine-cycle range "
              "0.96-3 only along a ridge of small k I2. The mesh force (right-hand side of eq. 18, in um of static "
              "deflection) over one shaft half-turn:")  # fmt: skip

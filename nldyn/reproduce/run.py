@@ -79,7 +79,8 @@ def _report(o: steps.Output, settings: Settings, omega: dict, fig_rows, trend, c
              f"{elapsed:.0f} s on {omega['where']}. Model reading: preset 'paper' ({reading}). "
              f"{PRESET_NOTES['paper']}")  # fmt: skip
     rep.heading("Summary")
-    rep.bullets(_claims(t["regime_table"], omega["score"], omega["stable"], t["boundaries"], fig_rows, trend))
+    rep.bullets(_claims(t["regime_table"], omega["score"], omega["stable"], t["boundaries"], fig_rows, trend)
+                + [_calibration_claim(calib)])
     rep.heading("Regime table: the paper against nldyn")
     rep.text(f"Omega grid: {settings.omega_points} log-spaced points on [0.01, 5] (up sweep). How an nldyn result "
              f"is put in the paper's terms: {RULE}. Overall agreement {omega['score']['agreement']:.1%}.")  # fmt: skip
@@ -116,8 +117,17 @@ def _report(o: steps.Output, settings: Settings, omega: dict, fig_rows, trend, c
     return rep
 
 
+def _calibration_claim(calib: dict) -> str:
+    s = calib["stored"].summary
+    held = ", ".join(f"{g} {v:.1%}" for g, v in s["holdout"].items())
+    return (f"Calibration: the preset 'paper' is the best of {s['evaluated']} readings searched jointly; on grids the "
+            f"search never saw it agrees with the paper on {held} of the Omega values (mean {s['holdout_score']:.1%}; "
+            "fixed initial condition). The numbers above come from the 120-point log grid with continuation.")  # fmt: skip
+
+
 def _claims(regimes, overall, stable, bounds, fig_rows, trend) -> list[str]:
-    lines = [f"Agreement with the paper's regime table: {overall['agreement']:.1%} of the Omega grid."]
+    lines = [f"Agreement with the paper's regime table: {overall['agreement']:.1%} of the 120-point log-spaced Omega "
+             "grid (up sweep)."]
     lines.append(f"Labels stable under half the step and twice the transient: {stable:.1%} of the Omega grid.")
     for r in regimes.to_dict("records"):
         lines.append(f"Omega {r['Omega from']:g}-{r['Omega to']:g}, paper '{r['paper']}': nldyn finds "

@@ -170,14 +170,19 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
         grid=f"{len(mu_grid['log'])} log-spaced Omega on [0.01, 5]", reading="best reading with the printed arctan"))
     readings = stored.readings.copy()
     o.table("calibration_readings", readings)
-    units = {"k": "-", "e1": "um", "I2": "kg m^2", "alpha_u": "deg"}
+    units = {"k": "-", "e1": "µm", "I2": "kg m²", "alpha_u": "°"}
+    ceiling = float(np.mean(list(cal.ceilings(cal.SEARCH_GRIDS).values())))  # of the mean over the grids
     for (x, y), frame in stored.planes.items():
         o.table(f"calibration_plane_{x}_{y}", frame)
         cols, titles = cal.plane_columns(frame)
         o.figure(plot.calibration_map(frame, x, y, cols, titles=titles, units=units, best=stored.summary["best"],
-                                     boundary_limits=(0.1, 5.0)),
+                                     boundary_limits=(0.1, 5.0), limits={"agreement": (0.0, ceiling)},
+                                     score_label="agreement (fraction)", boundary_label="Omega",
+                                     boundary_ticks=(0.1, 0.38, 0.96, 2.0, 3.0, 5.0),
+                                     xlog=cal.SPACE[x].log, ylog=cal.SPACE[y].log),
                  f"calibration_plane_{x}_{y}", f"Sensitivity over {x} x {y} (the other quantities at the best "
-                 "reading, cross): agreement with the paper overall and per range, mean of the 48-point log and "
-                 "linear grids; where the boundaries are found (white: not found)")  # fmt: skip
+                 "reading, cross, which the map contains): agreement with the paper overall (colour scale up to its "
+                 "ceiling) and per range, mean of the 48-point log and linear grids; where the boundaries are found, "
+                 "mean of the grids that find them (white: not found)")  # fmt: skip
     return {"stored": stored, "rescored": rescored, "top": top, "grids": grids, "current": cal.is_current(stored.summary),
             "best_frames": frames[0], "quick": quick, "recalibrated": recalibrate}  # fmt: skip
