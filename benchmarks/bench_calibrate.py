@@ -7,7 +7,7 @@
   compiled: wall time of the search and of the held-out re-scoring, readings and points per second.
 - The cost of one reading on the search grid by input-speed reading (coupled, fixed), which explains
   the total: with a fixed input speed a full excitation period is up to 311 mesh periods at Omega = 5.
-Run time on 2 cores: about 20 minutes with the defaults.
+Run time on 2 cores: about 15 minutes with the defaults (it is not part of run_all.py).
 """
 
 from __future__ import annotations

@@ -6,7 +6,8 @@ Runs bench_core.py (step costs against a plain numba loop and plain C built here
 order at the kink), bench_sweep.py (the 400-point gear sweep on 1 and all cores, scipy and pynamicalsys
 ratios) and bench_analysers.py, then prints docs/performance.md. About 5 minutes on 2 cores, most of it the
 scipy and pynamicalsys comparisons and cold compilation (--quick: fewer steps and a 100-point sweep).
-Do not run other work meanwhile: it skews the timings.
+Do not run other work meanwhile: it skews the timings. The calibration benchmark (bench_calibrate.py, about
+15 minutes) runs on its own and writes the "calibration" section.
 """
 
 import argparse
