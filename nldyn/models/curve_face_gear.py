@@ -193,7 +193,7 @@ PRESETS: dict[str, dict[str, float]] = {
 """Parameter defaults per preset (only the values that differ from PARAMETERS)."""
 PRESET_NOTES = {
     "model-md": "Table 1 with MODEL.md's suggested values for what the paper does not state.",
-    "paper": ("Calibrated: the best held-out reading of `nldyn calibrate --model curve-face-gear --budget 500` "
+    "paper": ("Calibrated: the best held-out reading of nldyn calibrate --model curve-face-gear --budget 500 "
               "(Sobol screen and pattern search over k, e1, I2, alpha_u and the three reading switches; "
               "docs/reproduction.md): k = 0.000211 (an almost circular pitch curve), e1 = 1.064 um, "
               "I2 = 0.02552 kg m^2, alpha_u = 20.36 deg, kinematic sign of the inertial torque, coupled "
