@@ -48,7 +48,7 @@ def two_tone() -> ForcedSystem:
 
 
 NO_SEPARATION = dict(alpha=0.0, zeta=0.06, b=20.0, F_mean=1.99, e_amp=10.0)
-"""MODEL.md's no-separation check on the spur-gear oscillator: kappa = 1, constant load, STE only."""
+"""docs/gear_model.md's no-separation check on the spur-gear oscillator: kappa = 1, constant load, STE only."""
 
 
 def steady_range(Omega: float) -> tuple[float, float, object]:
@@ -151,12 +151,13 @@ CASES: tuple[Case, ...] = (
          lambda: _duffing(0.50), lambda s: s.startswith("chaotic") and float(s.split("K ")[1]) > 0.8),
     Case("two incommensurate forcing frequencies", "quasi-periodic", "a torus: no section period, no chaos",
          "label", _two_tone, lambda s: s.startswith("quasi-periodic")),
-    Case("Mathieu, Omega 2, zeta 0.06, eps 0.22", "stable (lle < 0)", "threshold eps = 0.2399 (MODEL.md; Nayfeh "
-         "& Mook 1979, Sect. 5.2)", "sign", lambda: _mathieu(0.22), lambda x: x < 0),
-    Case("Mathieu, Omega 2, zeta 0.06, eps 0.26", "unstable (lle > 0)", "threshold eps = 0.2399 (MODEL.md)", "sign",
-         lambda: _mathieu(0.26), lambda x: x > 0),
+    Case("Mathieu, Omega 2, zeta 0.06, eps 0.22", "stable (lle < 0)",
+         "threshold eps = 0.2399 (docs/gear_model.md; Nayfeh & Mook 1979, Sect. 5.2)", "sign",
+         lambda: _mathieu(0.22), lambda x: x < 0),
+    Case("Mathieu, Omega 2, zeta 0.06, eps 0.26", "unstable (lle > 0)", "threshold eps = 0.2399 (docs/gear_model.md)",
+         "sign", lambda: _mathieu(0.26), lambda x: x > 0),
     Case("no-separation band at Omega 0.40", "u in [20.0883, 23.8917]", "b + F +- e1 Omega^2 / |1 - Omega^2 + "
-         "2 i zeta Omega| (MODEL.md)", "1e-3 absolute", lambda: list(steady_range(0.40)[:2]),
+         "2 i zeta Omega| (docs/gear_model.md)", "1e-3 absolute", lambda: list(steady_range(0.40)[:2]),
          lambda r: abs(r[0] - 20.0883) <= 1e-3 and abs(r[1] - 23.8917) <= 1e-3),
 )  # fmt: skip
 

@@ -1,4 +1,4 @@
-"""The gear models against MODEL.md's checks (shared/MODEL.md, read from Lin, Liu & Gu 2014)."""
+"""The gear models against docs/gear_model.md's checks (docs/gear_model.md, read from Lin, Liu & Gu 2014)."""
 
 import math
 
@@ -9,9 +9,9 @@ import nldyn
 from nldyn.models.curve_face_gear import derived, excite
 from nldyn.validation import NO_SEPARATION, steady_range
 
-# --- no-separation band (MODEL.md): kappa = 1, constant load, STE only; the band itself is a validate case
+# --- no-separation band (docs/gear_model.md): kappa = 1, constant load, STE only; the band itself is a validate case
 def test_contact_first_lost_near_omega_0_4077():
-    # A(Omega) = F_mean first at Omega = 0.4077 (MODEL.md); bisection on min(u) - b.
+    # A(Omega) = F_mean first at Omega = 0.4077 (docs/gear_model.md); bisection on min(u) - b.
     lo, hi = 0.40, 0.42
     for _ in range(8):
         mid = 0.5 * (lo + hi)
@@ -55,7 +55,7 @@ def test_excitation_repeats_after_exactly_nine_mesh_periods(gear):
 
 def test_printed_mu_formula_flips_cos_alpha_m(gear):
     d = derived(gear.params(mu_formula=1.0))
-    assert d["kappa_min"] < 0 < d["kappa_max_sampled"]  # cos(alpha_m) < 0 on half the cycle (MODEL.md)
+    assert d["kappa_min"] < 0 < d["kappa_max_sampled"]  # cos(alpha_m) < 0 on half the cycle (docs/gear_model.md)
 
 
 def test_inertial_torque_switch(gear):
@@ -88,6 +88,6 @@ def test_every_parameter_has_provenance(gear):
 
 
 def test_base_radius_reading_gives_the_load_of_the_no_separation_check(gear):
-    # MODEL.md's no-separation check uses F = 1.99: T2 / (R cos(alpha_u) km_mean l) with R = 71.285 mm.
+    # docs/gear_model.md's no-separation check uses F = 1.99: T2 / (R cos(alpha_u) km_mean l) with R = 71.285 mm.
     d = derived(gear.params(radius_convention=1.0, inertia_sign=0.0))
     assert d["force_mean"] == pytest.approx(1.990, abs=5e-4)

@@ -207,7 +207,7 @@ def _finite(x: float) -> float:
     return x if math.isfinite(x) else -math.inf
 
 
-def _holdout(records: list[dict], names, held: dict, top: int, ev: Evaluator) -> tuple[list[dict], dict]:
+def _holdout(records: list[dict], names, held: dict, top: int, ev: Evaluator) -> tuple[list[dict], dict, Evaluator]:
     """Score the ``top`` best readings of the search on the held-out grids (in place: columns ``holdout
     score`` and ``<entry> [holdout <grid>]``). Returns the readings to choose from, their frames and the
     evaluator used."""

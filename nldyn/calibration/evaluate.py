@@ -19,6 +19,7 @@ import pandas as pd
 from ..errors import InputError
 from ..numerics import Numerics
 from ..sweeps.api import make_spec
+from ..sweeps.axes import make_axis
 from ..sweeps.plan import run_point
 from ..sweeps.result import build_sweep
 from ..sweeps.runner import Job, compile_kernels, run_jobs
@@ -38,8 +39,6 @@ def compact_point(system, params, u0, options, numerics) -> dict:
 
 def make_grids(system: ForcedSystem, param: str, values, what: str = "values") -> dict[str, np.ndarray]:
     """``values`` (an array, or a mapping name -> array) as named grids, each validated like a sweep axis."""
-    from ..sweeps.axes import make_axis
-
     grids = dict(values) if isinstance(values, Mapping) else {"grid": values}
     if not grids:
         raise InputError(f"{what} is an empty mapping; allowed: an array of {param} values or a mapping name -> array")
@@ -134,7 +133,6 @@ class Evaluator:
         if self.journal is not None:
             def record(j, task, res):
                 self.journal.append(digests[j], task.index, res)
-                stored.setdefault(digests[j], {})[task.index] = res
         points = run_jobs(jobs, done, self.executor, record, self.progress, desc)
         for job, n, pts in zip(jobs, where, points):
             tasks = [t for chain in job.chains for t in chain]

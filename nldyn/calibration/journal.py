@@ -128,6 +128,7 @@ class Journal:
                            "extent": np.asarray(result["extent"]).tolist(),
                            "final": np.asarray(result["final_state"]).tolist()})  # fmt: skip
         self._file.write(f'{{"h": "{_hash(body)}", "p": {body}}}\n')
+        self.done.setdefault(digest, {})[int(index)] = result
         self._file.flush()  # in the OS from here on: a SIGKILL of this process cannot lose it
         if time.monotonic() - self._synced > SYNC_SECONDS:
             os.fsync(self._file.fileno())

@@ -1,6 +1,6 @@
 """The backlash (dead-zone) oscillator shared by the gear models.
 
-State part, nondimensional: u'' + 2 zeta u' + kappa(t) f(u) = F(t), with the dead zone f of MODEL.md eq. (6):
+State part, nondimensional: u'' + 2 zeta u' + kappa(t) f(u) = F(t), with the dead zone f of docs/gear_model.md eq. (6):
 f(u) = u - b (u > b), 0 (|u| <= b), u + b (u < -b); b is half the total backlash. The time-only part
 (kappa, F) is each model's own excitation, passed in ``e = [kappa, F]``.
 

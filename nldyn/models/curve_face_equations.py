@@ -1,6 +1,6 @@
 """Equations (1)-(18) of Lin, Liu & Gu (2014), the orthogonal curve-face gear drive, one function each.
 
-Numbers in the names refer to the paper's equations as read in ``shared/MODEL.md``. All functions are
+Numbers in the names refer to the paper's equations as read in ``docs/gear_model.md``. All functions are
 scalar numba functions, callable from Python too. SI units unless a name says otherwise. Functions of the
 pitch angle theta1 take its two terms (c, s) from :func:`angle_terms`.
 """
@@ -75,7 +75,7 @@ def tooth_compliance_q(zv1, zv2, x1, x2):
 def radius_tangent_angle(c, s, a, k, n1, mu_formula):
     """Eq. (11): mu, the angle from the radius vector to the pitch-curve tangent [rad].
 
-    ``mu_formula`` 0: atan2(r, r') in (0, pi), pi/2 on a circle (MODEL.md's reading). 1: the printed
+    ``mu_formula`` 0: atan2(r, r') in (0, pi), pi/2 on a circle (docs/gear_model.md's reading). 1: the printed
     arctan(r / r') in (-pi/2, pi/2), which jumps by pi where r' changes sign.
     """
     r = pitch_radius(c, a, k)

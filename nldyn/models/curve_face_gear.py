@@ -1,4 +1,4 @@
-"""Curve-face gear drive of Lin, Liu & Gu (2014), eq. (18), as read in ``shared/MODEL.md``.
+"""Curve-face gear drive of Lin, Liu & Gu (2014), eq. (18), as read in ``docs/gear_model.md``.
 
 Nondimensional (tau = omega0 t, u = x / l with l = 1 um, so u is in micrometres):
 
@@ -8,7 +8,7 @@ kappa = k_m(t) / km_mean from eqs. (8)-(13); F_m from eqs. (3)-(5), (16); f the 
 time-only part (kappa, total forcing) is declared as the excitation so the core can tabulate it.
 
 Every value of Table 1 and every quantity the paper leaves unstated is a named parameter with its
-provenance; the reading switches of MODEL.md are parameters with a finite set of values. See
+provenance; the reading switches of docs/gear_model.md are parameters with a finite set of values. See
 ``docs/gear_model.md``.
 """
 
@@ -192,7 +192,7 @@ PRESETS: dict[str, dict[str, float]] = {
 }
 """Parameter defaults per preset (only the values that differ from PARAMETERS)."""
 PRESET_NOTES = {
-    "model-md": "Table 1 with MODEL.md's suggested values for what the paper does not state.",
+    "model-md": "Table 1 with docs/gear_model.md's suggested values for what the paper does not state.",
     "paper": ("Calibrated: the best held-out reading of nldyn calibrate --model curve-face-gear --budget 500 "
               "(Sobol screen and pattern search over k, e1, I2, alpha_u and the three reading switches; "
               "docs/reproduction.md): k = 0.000211 (an almost circular pitch curve), e1 = 1.064 um, "
@@ -226,8 +226,9 @@ def curve_face_gear(preset: str = "model-md") -> ForcedSystem:
     """The orthogonal curve-face gear drive (state: u [um], u' [um per unit tau]); the swept
     parameter is ``Omega``. One full excitation period is ``sections`` mesh periods (9 for Table 1).
 
-    ``preset``: ``"model-md"`` (Table 1 and the suggested assumptions of MODEL.md) or ``"paper"`` (the
-    reading that reproduces the paper's regime table best, see ``PRESETS`` and docs/reproduction.md).
+    ``preset``: ``"model-md"`` (Table 1 and the suggested assumptions of docs/gear_model.md) or
+    ``"paper"`` (the reading that reproduces the paper's regime table best, see ``PRESETS`` and
+    docs/reproduction.md).
     A preset only changes parameter defaults; every value stays overridable.
     """
     if preset not in PRESETS:

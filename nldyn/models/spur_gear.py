@@ -2,7 +2,7 @@
 
 Nondimensional: u'' + 2 zeta u' + (1 + alpha cos(Omega t)) f(u) = F_mean + e_amp Omega^2 cos(Omega t + phi_e),
 f the dead zone of half width b. With alpha = 0 it is the constant-stiffness backlash oscillator of the
-MODEL.md no-separation check; with b = F_mean = e_amp = 0 it is the damped Mathieu equation.
+docs/gear_model.md no-separation check; with b = F_mean = e_amp = 0 it is the damped Mathieu equation.
 """
 
 import math

@@ -148,12 +148,18 @@ def rescore(readings: list[dict], grids: dict, workers=None, progress: bool = Tr
                           desc=f"re-score {len(readings)} calibrated readings")  # fmt: skip
 
 
+def grid_means(frame: pd.DataFrame, entries: dict[str, str], grids) -> pd.DataFrame:
+    """``frame`` with a column per ``entries`` item (new name -> target entry): the entry's mean over ``grids``
+    (names; NaN values, e.g. a boundary not found on one grid, are left out of the mean)."""
+    out = frame.copy()
+    for name, entry in entries.items():
+        out[name] = frame[[f"{entry} [{g}]" for g in grids]].mean(axis=1)
+    return out
+
+
 def range_scores(frame: pd.DataFrame, grids) -> pd.DataFrame:
     """Per paper range, the mean agreement over ``grids`` (names), as columns RANGE_COLUMNS."""
-    out = frame.copy()
-    for col in RANGE_COLUMNS:
-        out[col] = frame[[f"{col} [{g}]" for g in grids]].mean(axis=1)
-    return out
+    return grid_means(frame, {c: c for c in RANGE_COLUMNS}, grids)
 
 
 def tradeoffs(readings: pd.DataFrame) -> pd.DataFrame:
@@ -208,19 +214,14 @@ def tradeoff_table(readings: pd.DataFrame) -> pd.DataFrame:
     return out.reset_index(drop=True)
 
 
-def plane_columns(frame: pd.DataFrame) -> tuple[list[str], list[str]]:
-    """The columns of a sensitivity map to draw (mean over the search grids), with their titles."""
-    frame["agreement"] = frame[[f"score [{g}]" for g in SEARCH_GRIDS]].mean(axis=1)
-    cols, titles = ["agreement"], ["agreement, overall"]
-    for c in RANGE_COLUMNS:
-        frame[c] = frame[[f"{c} [{g}]" for g in SEARCH_GRIDS]].mean(axis=1)
-        cols.append(c)
-        titles.append(f"agreement, Omega {c.split()[-1]} ({_range_label(c)})")
-    for b in ("0.38", "3"):  # the mean over the grids on which the boundary is found
-        frame[f"boundary {b}"] = frame[[f"boundary {b} [{g}]" for g in SEARCH_GRIDS]].mean(axis=1)
-        cols.append(f"boundary {b}")
-        titles.append(f"Omega of boundary {b} (white: not found)")
-    return cols, titles
+def plane_columns(frame: pd.DataFrame) -> tuple[pd.DataFrame, list[str], list[str]]:
+    """A sensitivity map's frame with the columns to draw (means over the search grids), their names and
+    titles: the agreement overall and per paper range, and where the boundaries 0.38 and 3 are found."""
+    bounds = {f"boundary {b}": f"boundary {b}" for b in ("0.38", "3")}
+    entries = {"agreement": "score", **{c: c for c in RANGE_COLUMNS}, **bounds}
+    titles = (["agreement, overall"] + [f"agreement, Omega {c.split()[-1]} ({_range_label(c)})" for c in RANGE_COLUMNS]
+              + [f"Omega of {b} (white: not found)" for b in bounds])  # fmt: skip
+    return grid_means(frame, entries, SEARCH_GRIDS), list(entries), titles
 
 
 def _range_label(column: str) -> str:

@@ -1,4 +1,4 @@
-"""What Lin, Liu & Gu (2014) report, and how a classification is compared with it (``shared/MODEL.md``).
+"""What Lin, Liu & Gu (2014) report, and how a classification is compared with it (``docs/gear_model.md``).
 
 The paper labels regimes by eye from plots: "chaotic", "nine-cycle" (nine peaks per cycle, a
 high-frequency wave on a low-frequency wave, nine ellipses in the phase portrait) and "single-cycle" (like

@@ -168,14 +168,13 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
     mu, _ = cal.rescore([{**stored.summary["best"], "mu_formula": 1.0}], mu_grid, o.workers, o.progress)
     o.table("calibration_mu_check", mu[["mu_formula", "score", "labels", "status"]].assign(
         grid=f"{len(mu_grid['log'])} log-spaced Omega on [0.01, 5]", reading="best reading with the printed arctan"))
-    readings = stored.readings.copy()
-    o.table("calibration_readings", readings)
+    o.table("calibration_readings", stored.readings)
     units = {"k": "-", "e1": "µm", "I2": "kg m²", "alpha_u": "°"}
     ceiling = float(np.mean(list(cal.ceilings(cal.SEARCH_GRIDS).values())))  # of the mean over the grids
     for (x, y), frame in stored.planes.items():
         o.table(f"calibration_plane_{x}_{y}", frame)
-        cols, titles = cal.plane_columns(frame)
-        o.figure(plot.calibration_map(frame, x, y, cols, titles=titles, units=units, best=stored.summary["best"],
+        drawn, cols, titles = cal.plane_columns(frame)
+        o.figure(plot.calibration_map(drawn, x, y, cols, titles=titles, units=units, best=stored.summary["best"],
                                      boundary_limits=(0.1, 5.0), limits={"agreement": (0.0, ceiling)},
                                      score_label="agreement (fraction)", boundary_label="Omega",
                                      boundary_ticks=(0.1, 0.38, 0.96, 2.0, 3.0, 5.0),
