@@ -11,20 +11,23 @@ from ._version import __version__
 from .analysis.chaos01 import zero_one_test
 from .analysis.classify import Classification, classify
 from .analysis.lyapunov import Exponent, Spectrum, lyapunov, lyapunov_spectrum
+from .analysis.regimes import Regime
+from .analysis.results import PointResult
 from .analysis.sections import Section, event_section, poincare
 from .calibration import Calibration, Range, calibrate
 from .errors import InputError
 from .numerics import DEFAULT_NUMERICS, Numerics
+from .settings import RunSettings
 from .simulate import Trajectory, simulate
 from .sweeps import Sweep, sweep
 from .system import Excitation, ForcedSystem, Parameter, ParamVector, Switches
 
 __all__ = [
-    "Calibration", "DEFAULT_NUMERICS", "Classification", "Excitation", "Exponent", "ForcedSystem", "InputError", "Numerics",
-    "Parameter", "ParamVector", "Range", "Section", "Spectrum", "Sweep", "Switches", "Trajectory", "__version__",
-    "calibrate", "classify", "event_section", "lyapunov", "lyapunov_spectrum", "plot", "poincare", "simulate", "sweep",
-    "zero_one_test",
-]  # fmt: skip
+    "Calibration", "DEFAULT_NUMERICS", "Classification", "Excitation", "Exponent", "ForcedSystem", "InputError",
+    "Numerics", "Parameter", "ParamVector", "PointResult", "Range", "Regime", "RunSettings", "Section", "Spectrum",
+    "Sweep", "Switches", "Trajectory", "__version__", "calibrate", "classify", "event_section", "lyapunov",
+    "lyapunov_spectrum", "plot", "poincare", "simulate", "sweep", "zero_one_test",
+]
 
 
 def __getattr__(name):  # matplotlib loads only when a figure is asked for

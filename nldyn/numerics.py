@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .errors import InputError
 
@@ -33,8 +33,10 @@ class Numerics:
     runaway_bound: float = 1e8
     """A state component with |u| above this (or non-finite) ends the run as 'diverged'."""
     # --- output ------------------------------------------------------------------------------------
-    max_record_rows: int = 200_000
+    max_record_rows: int = field(default=200_000, metadata={"changes_results": False})
     """Default cap on recorded trajectory rows (decimation chosen to stay below it)."""
+    simulate_periods: int = 300
+    """Full excitation periods ``simulate`` integrates when not told."""
     # --- transients ---------------------------------------------------------------------------------
     transient_min_periods: int = 20
     """Transient: at least this many full excitation periods are discarded."""
@@ -44,6 +46,8 @@ class Numerics:
     """Automatic transient: give up (and say so) after this many full periods."""
     transient_check_periods: int = 40
     """Automatic transient: the section is tested for convergence every this many full periods."""
+    autonomous_transient_fraction: float = 0.1
+    """Autonomous systems, transient "auto": this fraction of the measured duration is discarded first."""
     # --- measurement --------------------------------------------------------------------------------
     measure_periods: int = 200
     """Full periods in the measuring window (sections, exponents, 0-1 test) after the transient."""
@@ -94,6 +98,10 @@ class Numerics:
     """Two non-periodic responses with the same label are the same attractor if the minima and maxima of
     every state component agree within this fraction of the attractor size."""
 
+    # --- scheduling (sweeps) ---------------------------------------------------------------------
+    points_in_flight_per_worker: int = field(default=2, metadata={"changes_results": False})
+    """Sweeps keep this many points per worker submitted, so a worker never waits for the next one."""
+
     def replace(self, **changes) -> Numerics:
         """A copy with some settings changed (validated)."""
         unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
@@ -112,7 +120,7 @@ class Numerics:
         _int_at_least("max_record_rows", self.max_record_rows, 2)
         for name in ("transient_min_periods", "transient_max_periods", "transient_check_periods",
                      "measure_periods", "measure_min_periods", "max_period", "lyapunov_batches", "k01_frequencies",
-                     "k01_max_samples"):
+                     "k01_max_samples", "simulate_periods", "points_in_flight_per_worker"):
             _int_at_least(name, getattr(self, name), 1)
         _int_at_least("seed", self.seed, 0)
         for name in ("split_at_switches", "tabulate_excitation", "twin_exponent"):
@@ -120,7 +128,7 @@ class Numerics:
                 raise InputError(f"numerics {name} = {getattr(self, name)!r}; allowed: True or False")
         for name in ("transient_decay_multiples", "period_tol", "prominence", "renorm_time", "twin_separation",
                      "lle_zero_sigmas", "lle_zero_floor", "k01_threshold", "closed_curve_ratio",
-                     "attractor_match_tol", "attractor_extent_tol", "runaway_bound"):
+                     "attractor_match_tol", "attractor_extent_tol", "runaway_bound", "autonomous_transient_fraction"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
                 raise InputError(f"numerics {name} = {value!r}; allowed: a finite number >= 0")
@@ -132,6 +140,12 @@ class Numerics:
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
+
+    def fingerprint(self) -> dict:
+        """The settings that can change a result, as exact strings (repr), for checkpoint digests: all but
+        those that only shape output or scheduling (``max_record_rows``, ``points_in_flight_per_worker``)."""
+        return {f.name: repr(getattr(self, f.name)) for f in dataclasses.fields(self)
+                if f.metadata.get("changes_results", True)}
 
     def __str__(self) -> str:
         docs = _field_docs()

@@ -11,7 +11,8 @@ import pandas as pd
 
 from .errors import InputError
 from .integrator import Integrator, StepPlan, plan_steps
-from .numerics import DEFAULT_NUMERICS, Numerics
+from .numerics import Numerics
+from .settings import RunSettings, run_settings
 from .system import ForcedSystem, ParamVector
 
 
@@ -74,6 +75,7 @@ def simulate(
     system: ForcedSystem,
     params: ParamVector | Mapping[str, float] | None = None,
     *,
+    settings: RunSettings | None = None,
     periods: int | None = None,
     steps_per_period: int | None = None,
     duration: float | None = None,
@@ -82,16 +84,23 @@ def simulate(
     t0: float = 0.0,
     record: bool = True,
     record_every: int | None = None,
-    numerics: Numerics = DEFAULT_NUMERICS,
+    numerics: Numerics | None = None,
 ) -> Trajectory:
-    """Integrate ``system`` with fixed-step RK4.
+    """Integrate ``system`` with fixed-step RK4 from ``u0`` (the system's initial state by default).
 
-    Periodically forced systems take ``periods`` (full excitation periods, default 300) and optionally
-    ``steps_per_period`` (default from :func:`nldyn.integrator.plan_steps`). Autonomous systems take
-    ``duration`` and ``dt``. ``record_every`` (steps) decimates the stored trajectory; by default every
-    step is stored up to ``numerics.max_record_rows`` rows. A diverging run is returned with
-    ``status="diverged"``, never raised.
+    Periodically forced systems take ``periods`` (full excitation periods, default
+    ``numerics.simulate_periods``) and optionally ``steps_per_period`` (default from
+    :func:`nldyn.integrator.plan_steps`). Autonomous systems take ``duration`` and ``dt``. ``settings``
+    (:class:`~nldyn.RunSettings`, whose transient must be "auto": nothing is discarded) replaces
+    ``periods``, ``steps_per_period``, ``u0`` and ``numerics``. ``record_every`` (steps) decimates the
+    stored trajectory; by default every step is stored up to ``numerics.max_record_rows`` rows. A run that
+    diverges is returned with ``status="diverged"``, never raised.
     """
+    settings = run_settings(settings, periods=periods, steps_per_period=steps_per_period, u0=u0, numerics=numerics)
+    if settings.transient != "auto":
+        raise InputError(f"simulate records from the start: transient = {settings.transient!r} is not used; "
+                         "classify or poincare discard a transient")
+    periods, steps_per_period, u0, numerics = settings.periods, settings.steps_per_period, settings.u0, settings.numerics
     params = system.coerce(params)
     if system.autonomous:
         if periods is not None or steps_per_period is not None:
@@ -108,9 +117,7 @@ def simulate(
     else:
         if duration is not None or dt is not None:
             raise InputError(f"system {system.name!r} is forced: use periods= and steps_per_period=")
-        periods = 300 if periods is None else periods
-        if isinstance(periods, bool) or not isinstance(periods, (int, np.integer)) or periods < 1:
-            raise InputError(f"periods = {periods!r}; allowed: an integer >= 1")
+        periods = numerics.simulate_periods if periods is None else periods
         plan = plan_steps(system, params, steps_per_period, numerics)
         h, n_steps, sample_every = plan.h, int(periods) * plan.steps_per_period, plan.steps_per_section
     if record_every is None:

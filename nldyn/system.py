@@ -114,13 +114,15 @@ class Switches:
     ``function(u, p, g)`` fills ``g`` of length ``size``. The integrator can split an RK4 step at a sign
     change of any g_k so that the step keeps 4th order, and it counts the time spent in each sign pattern
     (``region_names`` maps a pattern code sum_k [g_k > 0] * 2**k to a name). ``describe``, optional,
-    turns the named fractions into a one-phrase state (the gear models: "no impact", ...).
+    turns the named fractions into the system's own diagnostics, a mapping of names to numbers or strings
+    (the gear models: ``{"contact": "no impact"}``, ...), which classifications carry as ``diagnostics``
+    and sweep tables as columns of those names.
     """
 
     function: Callable
     size: int
     region_names: Mapping[int, str] = field(default_factory=dict)
-    describe: Callable[[Mapping[str, float]], str] | None = None
+    describe: Callable[[Mapping[str, float]], Mapping[str, object]] | None = None
 
     __reduce__ = reduce_by_name
 

@@ -38,8 +38,8 @@ def test_parallel_sweep_is_bit_identical_to_serial(gear, gear_serial):
     a, b = gear_serial.to_frame(), parallel.to_frame()
     assert len(a) == 40 and a["label"].notna().all()
     pd.testing.assert_frame_equal(a, b, check_exact=True)
-    for p, q in zip(gear_serial.points, parallel.points):
-        assert np.array_equal(p["sections"], q["sections"]) and np.array_equal(p["final_state"], q["final_state"])
+    for p, q in zip(gear_serial.results, parallel.results):
+        assert np.array_equal(p.sections, q.sections) and np.array_equal(p.final_state, q.final_state)
 
 
 def test_dask_local_cluster_sweep_is_bit_identical(gear, gear_serial):
@@ -140,7 +140,7 @@ def test_plots_and_saved_files(duff, tmp_path):
     assert meta["params"]["beta"] == 0.05 and meta["numerics"]["measure_periods"] == 60
     assert meta["seed"] == nldyn.DEFAULT_NUMERICS.seed and meta["nldyn_version"] == nldyn.__version__
     with np.load(tmp_path / "sweep_sections.npz") as z:
-        assert np.array_equal(z["point_0"], sw.points[0]["sections"])
+        assert np.array_equal(z["point_0"], sw.results[0].sections)
     assert all(p.exists() for p in paths)
 
 

@@ -6,45 +6,46 @@ import numpy as np
 
 from ..numerics import Numerics
 from .periodicity import extent_scale
+from .regimes import Regime
 
 
-def same_attractor(a: dict, b: dict, numerics: Numerics) -> bool:
-    """``a``, ``b``: dicts with ``label``, ``period`` (full periods or None), ``sections`` (n, dim)
-    full-period section points and ``extent`` (2, dim), as sweep points hold them.
+def same_attractor(a, b, numerics: Numerics) -> bool:
+    """``a``, ``b``: classifications (``regime``, ``label``, ``period`` in full periods or None,
+    ``sections`` (n, dim) full-period section points, ``extent`` (2, dim)).
 
-    Periodic: same period and every one of a's last ``period`` section points within
+    Periodic: same label and period, and every one of a's last ``period`` section points within
     ``attractor_match_tol`` x size of one of b's (the phase along the cycle does not matter). Otherwise:
     same label and extents within ``attractor_extent_tol`` x size. Two diverged runs count as the same.
     """
-    if a["label"] != b["label"]:
+    if a.label != b.label:
         return False
-    if a["label"] == "diverged":
+    if a.regime is Regime.DIVERGED:
         return True
-    scale = max(extent_scale(a["extent"]), extent_scale(b["extent"]))
-    p = a["period"]
-    if p is not None and b["period"] == p:
-        pa, pb = np.asarray(a["sections"])[-p:], np.asarray(b["sections"])[-p:]
+    scale = max(extent_scale(a.extent), extent_scale(b.extent))
+    p = a.period
+    if p is not None and b.period == p:
+        pa, pb = np.asarray(a.sections)[-p:], np.asarray(b.sections)[-p:]
         if pa.shape[0] < p or pb.shape[0] < p:
             return False
         gaps = np.abs(pa[:, None, :] - pb[None, :, :]).max(axis=2).min(axis=1)
         return bool(gaps.max() <= numerics.attractor_match_tol * scale)
-    if p is not None or b["period"] is not None:
+    if p is not None or b.period is not None:
         return False
-    gap = np.abs(np.asarray(a["extent"]) - np.asarray(b["extent"])).max()
+    gap = np.abs(np.asarray(a.extent) - np.asarray(b.extent)).max()
     return bool(gap <= numerics.attractor_extent_tol * scale)
 
 
-def group_attractors(points: list[dict], numerics: Numerics) -> list[int]:
-    """Attractor id of each point (0, 1, ... in order of first appearance): points that are the
-    :func:`same_attractor` as an earlier group's first member join that group."""
-    firsts: list[dict] = []
+def group_attractors(results: list, numerics: Numerics) -> list[int]:
+    """Attractor id of each result (0, 1, ... in order of first appearance): results whose
+    ``same_attractor(other, numerics)`` holds with an earlier group's first member join that group."""
+    firsts: list = []
     ids = []
-    for pt in points:
+    for r in results:
         for k, ref in enumerate(firsts):
-            if same_attractor(pt, ref, numerics):
+            if r.same_attractor(ref, numerics):
                 ids.append(k)
                 break
         else:
-            firsts.append(pt)
+            firsts.append(r)
             ids.append(len(firsts) - 1)
     return ids

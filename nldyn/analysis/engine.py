@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..integrator import Chunk, Cursor, Integrator, StepPlan, plan_steps
-from ..numerics import DEFAULT_NUMERICS, Numerics
+from ..settings import RunSettings
 from ..system import ForcedSystem, ParamVector
 from .periodicity import detect_period, extent_scale, section_spread
 
@@ -51,32 +51,34 @@ class Window:
     region_counts: np.ndarray
     extent: np.ndarray
     status: str
-    diverged_at: float | None
+    stopped_at: float | None
     final_state: np.ndarray
     final_time: float
 
 
 class Run:
-    """A forced system at one parameter point with its step plan, integrator and cursor."""
+    """A forced system at one parameter point with its step plan, integrator and cursor.
 
-    def __init__(
-        self,
-        system: ForcedSystem,
-        params: ParamVector | Mapping | None,
-        u0=None,
-        steps_per_period: int | None = None,
-        numerics: Numerics = DEFAULT_NUMERICS,
-    ):
+    ``status`` is ``"ok"`` until a kernel call ends early; then it keeps that call's status for good:
+    ``"diverged"`` (the state became non-finite or left ``numerics.runaway_bound``) or ``"tangent overflow"``
+    (a tangent vector's growth over one renormalisation block was not finite, the state still fine), and
+    ``stopped_at`` is the time it happened.
+    """
+
+    def __init__(self, system: ForcedSystem, params: ParamVector | Mapping | None, settings: RunSettings,
+                 record: bool = False):
         if system.autonomous:
             raise InputError(f"system {system.name!r} is autonomous: use the dt/duration analysers")
         self.system = system
         self.params = system.coerce(params)
-        self.numerics = numerics
-        self.plan: StepPlan = plan_steps(system, self.params, steps_per_period, numerics)
+        self.settings = settings
+        self.numerics = numerics = settings.numerics
+        self.plan: StepPlan = plan_steps(system, self.params, settings.steps_per_period, numerics)
         self.integ = Integrator(system, self.params, self.plan.h, self.plan.steps_per_period, 0.0, numerics)
-        self.cursor: Cursor = self.integ.cursor(u0)
+        self.cursor: Cursor = self.integ.cursor(settings.u0)
         self.status = "ok"
-        self.diverged_at: float | None = None
+        self.stopped_at: float | None = None
+        self.recorder = Recorder(self.cursor, self.plan.steps_per_section, numerics.max_record_rows) if record else None
 
     # -- pieces -------------------------------------------------------------------------------------
     @property
@@ -84,10 +86,15 @@ class Run:
         return self.plan.steps_per_period
 
     def advance(self, periods: int, **kw) -> Chunk:
+        if self.recorder is not None:  # what is recorded does not change the arithmetic of a step
+            kw.setdefault("sample_every", self.plan.steps_per_section)
+            kw.setdefault("record_every", self.recorder.stride)
         chunk = self.integ.advance(self.cursor, periods * self.N, **kw)
+        if self.recorder is not None:
+            self.recorder.take(chunk)
         if chunk.status != "ok" and self.status == "ok":
-            self.status = "diverged"
-            self.diverged_at = float(self.integ.time(self.cursor.i))
+            self.status = chunk.status
+            self.stopped_at = float(self.integ.time(self.cursor.i))
         return chunk
 
     def min_transient_periods(self) -> int:
@@ -108,15 +115,14 @@ class Run:
         return max(d for d in range(1, limit + 1) if S % d == 0)
 
     # -- phases ------------------------------------------------------------------------------------
-    def settle(self, transient: int | str = "auto") -> Transient:
-        """Discard a transient: ``transient`` full periods, or ``"auto"`` (see :class:`Transient`)."""
+    def settle(self) -> Transient:
+        """Discard the settings' transient: a number of full periods, or ``"auto"`` (see :class:`Transient`)."""
         num = self.numerics
+        transient = self.settings.forced_transient()
         if transient != "auto":
-            if isinstance(transient, bool) or not isinstance(transient, (int, np.integer)) or transient < 0:
-                raise InputError(f"transient = {transient!r}; allowed: 'auto' or an integer >= 0 (periods)")
             if transient:
-                self.advance(int(transient))
-            return self._transient(int(transient), "fixed", "fixed" if self.status == "ok" else "diverged")
+                self.advance(transient)
+            return self._transient(transient, "fixed", "fixed" if self.status == "ok" else self.status)
         done = self.min_transient_periods()
         self.advance(done)
         window = max(num.transient_check_periods, 2 * num.max_period)
@@ -138,20 +144,18 @@ class Run:
                 previous = mismatch
             if done >= num.transient_max_periods:
                 return self._transient(done, "auto", "cap reached")
-        return self._transient(done, "auto", "diverged")
+        return self._transient(done, "auto", self.status)
 
     def _transient(self, periods: int, mode: str, outcome: str) -> Transient:
         return Transient(periods, periods * self.plan.period, mode, outcome)
 
-    def measure(self, periods: int | None = None, tangents: int = 1, twin: bool = True, stop=None) -> Window:
-        """Advance ``periods`` (default ``numerics.measure_periods``) full periods sampling every base
-        section, with ``tangents`` tangent vectors (none if the system has no Jacobian) and a twin.
+    def measure(self, tangents: int = 1, twin: bool = True, stop=None) -> Window:
+        """Advance the settings' ``periods`` (default ``numerics.measure_periods``) full periods sampling
+        every base section, with ``tangents`` tangent vectors (none if the system has no Jacobian) and a twin.
 
         ``stop(window) -> bool``, if given, is asked after ``numerics.measure_min_periods`` periods and then
         every ``numerics.transient_check_periods``: True ends the window early (the adaptive window)."""
-        periods = self.numerics.measure_periods if periods is None else int(periods)
-        if periods < 1:
-            raise InputError(f"periods = {periods!r}; allowed: an integer >= 1")
+        periods = self.settings.periods or self.numerics.measure_periods
         cur = self.cursor
         d0 = self.integ.twin_distance(cur)
         self.integ.attach(cur, tangents if self.system.jac is not None else 0, d0 if twin else 0.0)
@@ -186,7 +190,47 @@ class Run:
             region_counts=np.sum([c.region_counts for c in chunks], axis=0),
             extent=extent,
             status=self.status,
-            diverged_at=self.diverged_at,
+            stopped_at=self.stopped_at,
             final_state=cur.u.copy(),
             final_time=float(self.integ.time(cur.i)),
         )
+
+
+class Recorder:
+    """The trajectory of a run from its first step: every ``stride``-th state, the stride doubling whenever
+    more than ``max_rows`` would be kept (so the record is as dense as the cap allows, for a run whose length
+    is not known in advance), and every base-section sample."""
+
+    def __init__(self, cursor: Cursor, steps_per_section: int, max_rows: int):
+        self.stride = 1
+        self.max_rows = max_rows
+        self.steps_per_section = steps_per_section
+        self.steps = [np.array([cursor.i], dtype=np.int64)]
+        self.states = [cursor.u[None, :].copy()]
+        self.section_steps: list[np.ndarray] = []
+        self.sections: list[np.ndarray] = []
+        self.region_counts: np.ndarray | None = None
+        self.extra_pieces = 0
+
+    def take(self, chunk: Chunk) -> None:
+        counts = chunk.region_counts
+        self.region_counts = counts.copy() if self.region_counts is None else self.region_counts + counts
+        self.extra_pieces += chunk.extra_pieces
+        keep = chunk.record_steps % self.stride == 0
+        self.steps.append(chunk.record_steps[keep])
+        self.states.append(chunk.records[keep])
+        sel = chunk.sample_steps % self.steps_per_section == 0
+        self.section_steps.append(chunk.sample_steps[sel])
+        self.sections.append(chunk.samples[sel])
+        while sum(s.size for s in self.steps) > self.max_rows:
+            self.stride *= 2
+            steps, states = np.concatenate(self.steps), np.concatenate(self.states)
+            keep = steps % self.stride == 0
+            self.steps, self.states = [steps[keep]], [states[keep]]
+
+    def record(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(steps (n,), states (n, dim), section steps (m,), section states (m, dim))."""
+        dim = self.states[0].shape[1]
+        sections = np.concatenate(self.sections) if self.sections else np.empty((0, dim))
+        section_steps = np.concatenate(self.section_steps) if self.section_steps else np.empty(0, dtype=np.int64)
+        return np.concatenate(self.steps), np.concatenate(self.states), section_steps, sections

@@ -20,7 +20,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from ..numerics import DEFAULT_NUMERICS, Numerics
+from ..numerics import Numerics
+from ..settings import RunSettings, run_settings
 from ..system import ForcedSystem, ParamVector
 from .engine import Run, Transient
 
@@ -59,17 +60,16 @@ def exponent_from_logs(logs: np.ndarray, block_time: float, batches: int, period
     return Exponent(value, per_period, error, history, times, method, transient)
 
 
-def _autonomous_exponent(system, params, method, transient, u0, dt, duration, numerics) -> Exponent:
+def _autonomous_exponent(system, params, method, settings: RunSettings, dt, duration) -> Exponent:
     from ..integrator import Integrator
 
+    numerics = settings.numerics
     for name, v in (("dt", dt), ("duration", duration)):
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
             raise InputError(f"{name} = {v!r}; allowed: a positive number (required for autonomous systems)")
-    t_tr = duration / 10 if transient == "auto" else transient
-    if isinstance(t_tr, bool) or not isinstance(t_tr, (int, float)) or t_tr < 0:
-        raise InputError(f"transient = {transient!r}; allowed: 'auto' or a time >= 0 (autonomous systems)")
+    t_tr = duration * numerics.autonomous_transient_fraction if settings.transient == "auto" else settings.transient
     integ = Integrator(system, system.coerce(params), float(dt), None, numerics=numerics)
-    cur = integ.cursor(u0)
+    cur = integ.cursor(settings.u0)
     integ.advance(cur, int(round(t_tr / dt)))
     every = max(1, int(numerics.renorm_time / dt))
     d0 = integ.twin_distance(cur)
@@ -96,51 +96,61 @@ def lyapunov(
     params: ParamVector | Mapping | None = None,
     *,
     method: str = "tangent",
+    settings: RunSettings | None = None,
     periods: int | None = None,
     transient: int | float | str = "auto",
     u0=None,
     steps_per_period: int | None = None,
     dt: float | None = None,
     duration: float | None = None,
-    numerics: Numerics = DEFAULT_NUMERICS,
+    numerics: Numerics | None = None,
 ) -> Exponent:
     """Largest Lyapunov exponent by ``method`` ``"tangent"`` or ``"twin"``.
 
     Forced systems: the transient is discarded first (``"auto"`` or a number of full periods), then
     ``periods`` (default ``numerics.measure_periods``) full periods are measured. Autonomous systems take
-    ``dt`` and ``duration`` (measured time) and ``transient`` as a time (``"auto"``: duration / 10).
+    ``dt`` and ``duration`` (measured time) and ``transient`` as a time (``"auto"``: the fraction
+    ``numerics.autonomous_transient_fraction`` of the duration). ``settings`` (:class:`~nldyn.RunSettings`)
+    replaces ``periods``, ``transient``, ``u0``, ``steps_per_period`` and ``numerics``.
     """
+    settings = run_settings(settings, periods=periods, transient=transient, u0=u0, steps_per_period=steps_per_period,
+                            numerics=numerics)
     if method not in ("tangent", "twin"):
         raise InputError(f"method = {method!r}; allowed: 'tangent', 'twin'")
     if method == "tangent" and system.jac is None:
         raise InputError(f"system {system.name!r} has no Jacobian: use method='twin'")
     if system.autonomous:
-        return _autonomous_exponent(system, params, method, transient, u0, dt, duration, numerics)
-    run = Run(system, params, u0, steps_per_period, numerics)
-    tr = run.settle(transient)
-    win = run.measure(periods, tangents=1 if method == "tangent" else 0, twin=method == "twin")
+        return _autonomous_exponent(system, params, method, settings, dt, duration)
+    run = Run(system, params, settings)
+    tr = run.settle()
+    win = run.measure(tangents=1 if method == "tangent" else 0, twin=method == "twin")
     logs = win.tangent_log if method == "tangent" else win.twin_log
-    return exponent_from_logs(logs, win.block_time, numerics.lyapunov_batches, run.plan.period, method, tr)
+    return exponent_from_logs(logs, win.block_time, run.numerics.lyapunov_batches, run.plan.period, method, tr)
 
 
 def lyapunov_spectrum(
     system: ForcedSystem,
     params: ParamVector | Mapping | None = None,
     *,
+    settings: RunSettings | None = None,
     periods: int | None = None,
     transient: int | str = "auto",
     u0=None,
     steps_per_period: int | None = None,
-    numerics: Numerics = DEFAULT_NUMERICS,
+    numerics: Numerics | None = None,
 ) -> Spectrum:
-    """All ``dim`` exponents by QR re-orthonormalisation of ``dim`` tangent vectors (needs a Jacobian)."""
+    """All ``dim`` exponents by QR re-orthonormalisation of ``dim`` tangent vectors (needs a Jacobian).
+    ``settings`` or the keywords as in :func:`lyapunov`."""
+    settings = run_settings(settings, periods=periods, transient=transient, u0=u0, steps_per_period=steps_per_period,
+                            numerics=numerics)
     if system.jac is None:
         raise InputError(f"system {system.name!r} has no Jacobian: the spectrum needs jac=")
-    run = Run(system, params, u0, steps_per_period, numerics)
-    tr = run.settle(transient)
+    run = Run(system, params, settings)
+    numerics = run.numerics
+    tr = run.settle()
     d = system.dim
     run.integ.attach(run.cursor, tangents=d)
-    chunk = run.advance(numerics.measure_periods if periods is None else int(periods), renorm_every=run.renorm_every())
+    chunk = run.advance(settings.periods or numerics.measure_periods, renorm_every=run.renorm_every())
     logs = chunk.tangent_log
     block = run.renorm_every() * run.plan.h
     ests = [exponent_from_logs(logs[:, a], block, numerics.lyapunov_batches, run.plan.period, "qr") for a in range(d)]

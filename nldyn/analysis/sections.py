@@ -12,6 +12,7 @@ from .._kernels.rk4 import hermite
 from ..errors import InputError
 from ..integrator import Integrator
 from ..numerics import DEFAULT_NUMERICS, Numerics
+from ..settings import RunSettings, run_settings
 from ..system import ForcedSystem, ParamVector
 from .engine import Run, Transient
 
@@ -41,25 +42,29 @@ def poincare(
     *,
     points: int = 200,
     every: int | str = "period",
+    settings: RunSettings | None = None,
     transient: int | str = "auto",
     u0=None,
     steps_per_period: int | None = None,
-    numerics: Numerics = DEFAULT_NUMERICS,
+    numerics: Numerics | None = None,
 ) -> Section:
     """Stroboscopic section of a forced system: ``points`` samples, one every ``every`` base sections.
 
     ``every="period"`` samples once per full excitation period (9 mesh periods for the curve-face gear),
     ``every=1`` once per base section (its mesh period), any integer multiple otherwise. Samples land
-    exactly on RK4 steps. ``transient`` as in :meth:`nldyn.analysis.engine.Run.settle`.
+    exactly on RK4 steps. ``transient`` as in :meth:`nldyn.analysis.engine.Run.settle`; ``settings``
+    (:class:`~nldyn.RunSettings`) replaces ``transient``, ``u0``, ``steps_per_period`` and ``numerics``.
     """
-    run = Run(system, params, u0, steps_per_period, numerics)
+    settings = run_settings(settings, transient=transient, u0=u0, steps_per_period=steps_per_period,
+                            numerics=numerics)
+    run = Run(system, params, settings)
     if every == "period":
         every = run.plan.sections
     if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
         raise InputError(f"every = {every!r}; allowed: 'period' or an integer >= 1 (base sections)")
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 1:
         raise InputError(f"points = {points!r}; allowed: an integer >= 1")
-    tr = run.settle(transient)
+    tr = run.settle()
     stride = int(every) * run.plan.steps_per_section
     chunk = run.integ.advance(run.cursor, int(points) * stride, sample_every=stride)
     return Section(chunk.samples, run.integ.time(chunk.sample_steps), stride * run.plan.h, int(every), tr,

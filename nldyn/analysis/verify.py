@@ -23,6 +23,11 @@ class Verification:
     def stable(self) -> bool:
         return self.label == self.half_step == self.double_transient
 
+    def row(self) -> dict:
+        """The columns a sweep row shows."""
+        return {"label_half_step": self.half_step, "label_double_transient": self.double_transient,
+                "stable": self.stable}
+
     def __str__(self) -> str:
         verdict = "stable" if self.stable else "NOT stable"
         return (f"label {verdict}: {self.label} (h, {self.steps_per_period} steps/period), {self.half_step} "

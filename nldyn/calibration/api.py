@@ -239,7 +239,7 @@ def calibration_fingerprint(system, base, param, space, grids, held, numerics, o
         "params": {k: repr(float(v)) for k, v in base.items()}, "space": space,
         "grids": {k: [repr(float(x)) for x in v] for k, v in grids.items()},
         "holdout": {k: [repr(float(x)) for x in v] for k, v in held.items()},
-        "numerics": {k: repr(v) for k, v in numerics.as_dict().items()}, "options": {k: repr(v) for k, v in options.items()},
+        "numerics": numerics.fingerprint(), "options": {k: repr(v) for k, v in options.items()},
         "seed": seed, "strategy": repr(strategy), "search_version": SEARCH_VERSION, "target": getattr(target, "__qualname__", repr(target)),
     }  # fmt: skip
 

@@ -9,6 +9,7 @@ The score of a reading is the mean of its grids' scores.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -16,25 +17,24 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..analysis.classify import Classification, classify
+from ..analysis.results import decode
 from ..errors import InputError
 from ..numerics import Numerics
+from ..settings import RunSettings
 from ..sweeps.api import make_spec
 from ..sweeps.axes import make_axis
-from ..sweeps.plan import run_point
 from ..sweeps.result import build_sweep
 from ..sweeps.runner import Job, compile_kernels, run_jobs
 from ..system import ForcedSystem, ParamVector
 
 
-_DEFAULT_OPTIONS = {"transient": "auto", "periods": None, "steps_per_period": None}
-
-
-def compact_point(system, params, u0, options, numerics) -> dict:
-    """:func:`run_point` without the section points (a calibration scores rows only; fixed seeding has one
-    response per grid point, so no attractor grouping needs them)."""
-    res = run_point(system, params, u0, options, numerics)
-    res["sections"] = np.empty((0, system.dim))
-    return res
+def compact_classify(system: ForcedSystem, params: ParamVector, *, settings: RunSettings) -> Classification:
+    """:func:`nldyn.classify` without the section points and the evidence: a calibration scores table rows
+    only, and with fixed seeding (one response per grid point) no attractor grouping needs the sections.
+    An analysis in the sense of :mod:`nldyn.analysis.protocol`."""
+    c = classify(system, params, settings=settings)
+    return dataclasses.replace(c, sections=np.empty((0, system.dim)), evidence=None)
 
 
 def make_grids(system: ForcedSystem, param: str, values, what: str = "values") -> dict[str, np.ndarray]:
@@ -109,12 +109,13 @@ class Evaluator:
             try:
                 spec = make_spec(self.system, self.param, union, param2=None, values2=None,
                                  params=self.system.params(self.base, **reading), direction="up", seeding="fixed",
-                                 initial_conditions=None, ic_box=None, coordinate=0, verify=False,
-                                 numerics=self.numerics, **{**_DEFAULT_OPTIONS, **self.options})  # fmt: skip
+                                 initial_conditions=None, ic_box=None,
+                                 settings=RunSettings(numerics=self.numerics, **self.options),
+                                 analyse=compact_classify)
             except InputError as exc:
                 results[n] = ({"score": math.nan, "status": f"invalid: {exc}"}, {})
                 continue
-            jobs.append(Job(spec, spec.chains(), compact_point))
+            jobs.append(Job(spec, spec.chains()))
             where.append(n)
         if jobs:
             self._run(jobs, where, results, desc)
@@ -123,7 +124,8 @@ class Evaluator:
     def _run(self, jobs: list[Job], where: list[int], results: list, desc: str) -> None:
         digests = [j.spec.digest() for j in jobs]
         stored = self.journal.done if self.journal is not None else {}
-        done = [dict(stored.get(d, {})) for d in digests]
+        done = [{i: decode(Classification, *record, self.system) for i, record in stored.get(d, {}).items()}
+                for d in digests]
         self.reused += sum(len(d) for d in done)
         self.computed += sum(j.size - len(d) for d, j in zip(done, jobs))
         if not self.compiled and any(len(d) < j.size for d, j in zip(done, jobs)):
@@ -136,7 +138,7 @@ class Evaluator:
         points = run_jobs(jobs, done, self.executor, record, self.progress, desc)
         for job, n, pts in zip(jobs, where, points):
             tasks = [t for chain in job.chains for t in chain]
-            frame = build_sweep(job.spec, tasks, [pts[t.index] for t in tasks], {}).to_frame()
+            frame = build_sweep(job.spec, tasks, pts, {}).to_frame()
             results[n] = self._score(frame)
 
     def _score(self, frame: pd.DataFrame) -> tuple[dict, dict]:

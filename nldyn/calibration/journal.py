@@ -3,8 +3,9 @@
 Layout of a checkpoint folder::
 
     manifest.json    what wrote it (the calibration's fingerprint, for the reader) and the format version
-    points.jsonl     one line per finished point: the digest of its sweep, its index, its row, extent and
-                     final state (floats written by repr, so they read back to the bit)
+    points.jsonl     one line per finished point: the digest of its sweep, its index and its result's
+                     fields and arrays (nldyn.analysis.results.encode; floats written by repr, so they read
+                     back to the bit)
     .lock            locked (fcntl.lockf, a POSIX record lock: released when the writing process dies,
                      and not inherited by the worker processes it forks) by the one process writing here
 
@@ -27,10 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.results import encode
 from ..errors import InputError
 
 MANIFEST, POINTS, LOCK = "manifest.json", "points.jsonl", ".lock"
-FORMAT = "nldyn calibration journal 2"
+FORMAT = "nldyn calibration journal 3"
 SYNC_SECONDS = 2.0
 _HELD: set[str] = set()  # folders this process holds (POSIX record locks do not exclude their own process)
 
@@ -94,14 +96,15 @@ class Journal:
                     "is not an nldyn calibration journal")  # fmt: skip
             raise InputError(f"checkpoint manifest {str(manifest)!r} {what}; choose another folder")
 
-    def _read(self) -> dict[str, dict[int, dict]]:
-        """Every finished point by sweep digest and index. A damaged last line (a kill during its write) is
+    def _read(self) -> dict[str, dict[int, tuple[dict, dict]]]:
+        """Every finished point by sweep digest and index, as (fields, arrays) for
+        :func:`nldyn.analysis.results.decode`. A damaged last line (a kill during its write) is
         cut off; damage anywhere else is an error."""
         path = self.folder / POINTS
         if not path.exists():
             return {}
         data = path.read_bytes()
-        done: dict[str, dict[int, dict]] = {}
+        done: dict[str, dict[int, tuple[dict, dict]]] = {}
         lines = data.split(b"\n")
         good = 0
         for n, line in enumerate(lines):
@@ -110,8 +113,8 @@ class Journal:
                     raise InputError(f"checkpoint file {str(path)!r} has an empty line {n + 1}; it is damaged")
                 continue
             try:
-                digest, point = _parse(line)
-                done.setdefault(digest, {})[point.pop("index")] = point
+                digest, index, record = _parse(line)
+                done.setdefault(digest, {})[index] = record
             except (ValueError, KeyError, TypeError, AttributeError):
                 if n == len(lines) - 1:  # cut short by a kill: drop it
                     break
@@ -123,12 +126,12 @@ class Journal:
                 fh.truncate(good)
         return done
 
-    def append(self, digest: str, index: int, result: dict) -> None:
-        body = json.dumps({"d": digest, "i": int(index), "row": result["row"],
-                           "extent": np.asarray(result["extent"]).tolist(),
-                           "final": np.asarray(result["final_state"]).tolist()})  # fmt: skip
+    def append(self, digest: str, index: int, result) -> None:
+        fields, arrays = encode(result)
+        shaped = {k: {"shape": list(v.shape), "data": v.ravel().tolist()} for k, v in arrays.items()}
+        body = json.dumps({"d": digest, "i": int(index), "fields": fields, "arrays": shaped})
         self._file.write(f'{{"h": "{_hash(body)}", "p": {body}}}\n')
-        self.done.setdefault(digest, {})[int(index)] = result
+        self.done.setdefault(digest, {})[int(index)] = (fields, arrays)
         self._file.flush()  # in the OS from here on: a SIGKILL of this process cannot lose it
         if time.monotonic() - self._synced > SYNC_SECONDS:
             os.fsync(self._file.fileno())
@@ -151,18 +154,15 @@ def _hash(body: str) -> str:
     return hashlib.sha256(body.encode()).hexdigest()[:16]
 
 
-def _parse(line: bytes) -> tuple[str, dict]:
-    """(sweep digest, point) of one journal line; ValueError if it is damaged or was edited."""
+def _parse(line: bytes) -> tuple[str, int, tuple[dict, dict]]:
+    """(sweep digest, point index, (fields, arrays)) of one journal line; ValueError if it is damaged or
+    was edited."""
     outer = json.loads(line)
     body = json.dumps(outer["p"])
     if not isinstance(outer["h"], str) or outer["h"] != _hash(body):
         raise ValueError("content digest does not match")
     rec = outer["p"]
-    if not isinstance(rec["row"], dict) or not isinstance(rec["d"], str) or isinstance(rec["i"], bool):
+    if not isinstance(rec["fields"], dict) or not isinstance(rec["d"], str) or isinstance(rec["i"], bool):
         raise ValueError("malformed record")
-    final = np.array(rec["final"], dtype=float)
-    extent = np.array(rec["extent"], dtype=float)
-    if final.ndim != 1 or extent.shape != (2, final.size):
-        raise ValueError("malformed state")
-    return rec["d"], {"index": int(rec["i"]), "row": rec["row"], "sections": np.empty((0, final.size)),
-                      "extent": extent, "final_state": final}  # fmt: skip
+    arrays = {k: np.array(v["data"], dtype=float).reshape(v["shape"]) for k, v in rec["arrays"].items()}
+    return rec["d"], int(rec["i"]), (rec["fields"], arrays)

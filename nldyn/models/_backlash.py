@@ -53,14 +53,15 @@ def gap_edges(u, b, g):
     g[1] = u[0] + b
 
 
-def contact_state(fractions) -> str:
-    """'no impact' (always in contact), 'single-sided impact' (contact is lost but the back flank is never
-    hit) or 'double-sided impact' (the back flank is hit), from the region fractions."""
+def contact_state(fractions) -> dict[str, str]:
+    """The gear's diagnostic ``contact``: 'no impact' (always in contact), 'single-sided impact' (contact is
+    lost but the back flank is never hit) or 'double-sided impact' (the back flank is hit), from the region
+    fractions."""
     if fractions.get("back contact", 0.0) > 0.0:
-        return "double-sided impact"
+        return {"contact": "double-sided impact"}
     if fractions.get("separated", 0.0) > 0.0:
-        return "single-sided impact"
-    return "no impact"
+        return {"contact": "single-sided impact"}
+    return {"contact": "no impact"}
 
 
 def kernel_tail(zeta: float, b: float) -> np.ndarray:

@@ -8,31 +8,40 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
+from ..analysis.regimes import Regime
 from ..sweeps.result import Sweep
 
-_FIXED = {"quasi-periodic": "#2ca02c", "chaotic": "#d62728", "unresolved": "#9e9e9e", "diverged": "#000000"}
+_FIXED = {Regime.QUASI_PERIODIC: "#2ca02c", Regime.CHAOTIC: "#d62728", Regime.UNRESOLVED: "#9e9e9e",
+          Regime.DIVERGED: "#000000"}
 _CYCLES = ["#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#aec7e8",
-           "#ffbb78", "#c5b0d5", "#c49c94"]  # fmt: skip
+           "#ffbb78", "#c5b0d5", "#c49c94"]
+_REGIME_ORDER = list(Regime)
 
 
-def _order(label: str) -> tuple:
-    head = label.partition("-cycle")[0]
-    if label.endswith("-cycle") and head.isdigit():
-        return (0, int(head), label)
-    return (1, list(_FIXED).index(label) if label in _FIXED else len(_FIXED), label)
-
-
-def label_colors(labels) -> dict[str, str]:
-    """A colour per label: n-cycles in order of n from a categorical palette, then quasi-periodic green,
-    chaotic red, unresolved grey, diverged black."""
+def label_colors(results) -> dict[str, str]:
+    """A colour per display label of ``results`` (objects with ``regime``, ``cycles`` and ``label``, e.g.
+    classifications): periodic responses in order of their cycle count from a categorical palette, then
+    quasi-periodic green, chaotic red, unresolved grey, diverged black."""
+    keys = {}
+    for r in results:
+        keys[r.label] = (_REGIME_ORDER.index(r.regime), r.cycles if r.cycles is not None else -1, r.label)
     out, k = {}, 0
-    for lab in sorted(set(labels), key=_order):
-        if lab in _FIXED:
-            out[lab] = _FIXED[lab]
+    for label, (order, _, _) in sorted(keys.items(), key=lambda kv: kv[1]):
+        regime = _REGIME_ORDER[order]
+        if regime in _FIXED:
+            out[label] = _FIXED[regime]
         else:
-            out[lab] = _CYCLES[k % len(_CYCLES)]
+            out[label] = _CYCLES[k % len(_CYCLES)]
             k += 1
     return out
+
+
+def _colors_of(sw: Sweep, frame=None) -> dict[str, str]:
+    """The colours of the labels present (in ``frame`` if given, else in the whole sweep)."""
+    if frame is None:
+        return label_colors(sw.results)
+    present = set(frame["label"])
+    return label_colors([r for r in sw.results if r.label in present])
 
 
 def _directions(sw: Sweep, direction: str | None) -> list[str]:
@@ -64,7 +73,7 @@ def bifurcation(sw: Sweep, coordinate: int | None = None, direction: str | None 
     per direction (up, down)."""
     dirs = _directions(sw, direction)
     k = sw.coordinate if coordinate is None else coordinate
-    colors = label_colors(p["row"]["label"] for p in sw.points)
+    colors = _colors_of(sw)
     fig = Figure(figsize=(11, 3.2 * len(dirs) + 0.6), layout="constrained")
     axes = np.atleast_1d(fig.subplots(len(dirs), 1, sharex=True, squeeze=False)[:, 0])
     for ax, d in zip(axes, dirs):
@@ -101,7 +110,7 @@ def regime_strip(sw: Sweep) -> Figure:
     """The label along the first swept parameter, one strip per (direction, initial condition); a cross
     marks values where the up and down sweeps end on different attractors (hysteresis)."""
     df = sw.to_frame()
-    colors = label_colors(df["label"])
+    colors = _colors_of(sw, df)
     cmap = ListedColormap(list(colors.values()))
     groups = list(df.groupby(["direction", "ic"], sort=False))
     fig = Figure(figsize=(11, 0.7 * len(groups) + 1.4), layout="constrained")
@@ -153,7 +162,7 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0) -> Figure:
     df = sw.to_frame()
     df = df[df["ic"] == ic]
     dirs = _directions(sw, direction)
-    colors = label_colors(df["label"])
+    colors = _colors_of(sw, df)
     cmap = ListedColormap(list(colors.values()))
     ax1, ax2 = sw.axes
     fig = Figure(figsize=(5.5 * len(dirs) + 1.8, 4.6), layout="constrained")

@@ -14,6 +14,8 @@ import math
 import numpy as np
 import pandas as pd
 
+from ..analysis.regimes import Regime
+
 REGIMES = (
     # (Omega from, Omega to, the paper's label, figure, the paper's description)
     (0.01, 0.38, "chaotic", "Fig. 4 (Omega = 0.1)",
@@ -44,11 +46,13 @@ def paper_label(omega: float) -> str:
     return "outside the paper's range"
 
 
-def paper_class(label: str, cycles, loops) -> str:
-    """nldyn's result in the paper's vocabulary: "chaotic" stays; a periodic response whose loops all
-    coincide (``loops == 1``) is a "single-cycle"; one with nine prominent maxima and visibly different
-    loops is a "nine-cycle"; anything else keeps nldyn's label (e.g. "11-cycle", "quasi-periodic")."""
-    if label == "chaotic":
+def paper_class(regime, label: str, cycles, loops) -> str:
+    """nldyn's result in the paper's vocabulary: chaotic stays "chaotic"; a response whose full-period
+    section repeats (its cycles are counted; the paper judges by eye, whatever the exponent) with all
+    loops coinciding (``loops == 1``) is a "single-cycle"; one with nine prominent maxima and visibly
+    different loops is a "nine-cycle"; anything else keeps nldyn's label (e.g. "11-cycle",
+    "quasi-periodic"). ``regime`` a :class:`~nldyn.analysis.regimes.Regime` or its value."""
+    if Regime(regime) is Regime.CHAOTIC:
         return "chaotic"
     if cycles is None or (isinstance(cycles, float) and math.isnan(cycles)) or pd.isna(cycles):
         return label
@@ -67,7 +71,7 @@ def compare(df: pd.DataFrame, param: str = "Omega") -> pd.DataFrame:
     """``df`` with the columns ``paper`` (the paper's label), ``ours`` (paper_class) and ``agrees``."""
     out = df.copy()
     out["paper"] = [paper_label(w) for w in out[param]]
-    out["ours"] = [paper_class(a, b, c) for a, b, c in zip(out["label"], out["cycles"], out["loops"])]
+    out["ours"] = [paper_class(*r) for r in zip(out["regime"], out["label"], out["cycles"], out["loops"])]
     out["agrees"] = out["paper"] == out["ours"]
     return out
 
@@ -128,7 +132,7 @@ def backlash_trend(rows: pd.DataFrame) -> dict:
         "larger amplitude at 2b = 100 than 20 um": bool(r.loc[large, "amplitude"] > r.loc[small, "amplitude"]),
         "longer transient at 2b = 100 than 20 um": bool(r.loc[large, "settling_time"]
                                                       > r.loc[small, "settling_time"]),  # fmt: skip
-        "chaotic at some 2b > 100 um": bool((r.loc[r.index > large, "label"] == "chaotic").any()),
+        "chaotic at some 2b > 100 um": bool((r.loc[r.index > large, "regime"] == Regime.CHAOTIC.value).any()),
     }
 
 

@@ -15,7 +15,8 @@ from .. import plot
 from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..sweeps import sweep
 from . import calibration as cal
-from .figures import response_study
+from ..analysis.study import study
+from .figures import response_figure
 from .paper import (FIG8, FIGURES, REGIMES, backlash_trend, boundaries, compare, in_regime, paper_class, paper_label,
                     score)
 
@@ -97,39 +98,37 @@ def label_stability(gear, o: Output, omegas: np.ndarray) -> float:
 
 
 def figure_points(gear, o: Output, names=tuple(FIGURES), verify: bool = True) -> list[dict]:
-    """Figs. 4-7 (table figures; one figure per point)."""
+    """Figs. 4-7 (table figures; one figure per point, drawn from the classified run itself)."""
     rows = []
     for name in names:
         omega = FIGURES[name]
-        study = response_study(gear, gear.params(Omega=omega), name,
-                               f"{name}: Omega = {omega:g} (paper: {paper_label(omega)})", o.numerics, verify)  # fmt: skip
-        c, v = study.classification, study.classification.verification
+        st = study(gear, gear.params(Omega=omega), numerics=o.numerics, verify=verify)
+        c, v = st.classification, st.classification.verification
         rows.append({"figure": name, "Omega": omega, "paper": paper_label(omega), "nldyn label": c.label,
-                     "paper terms": paper_class(c.label, c.cycles, c.loops), "cycles": c.cycles, "loops": c.loops,
-                     "lle": c.lle, "lle_error": c.lle_error, "lle_twin": c.lle_twin, "k01": c.k01,
+                     "paper terms": paper_class(c.regime, c.label, c.cycles, c.loops), "cycles": c.cycles,
+                     "loops": c.loops, "lle": c.lle, "lle_error": c.lle_error, "lle_twin": c.lle_twin, "k01": c.k01,
                      "section_spread": c.section_spread, "transient_periods": c.transient.periods,
                      "label h/2": v.half_step if v else None, "label 2x transient": v.double_transient if v else None,
-                     "stable": v.stable if v else None, "contact": c.contact})  # fmt: skip
-        o.figure(study.figure, name, f"{name}: Omega = {omega:g}; paper: {paper_label(omega)}")
+                     "stable": v.stable if v else None, "contact": c.diagnostics.get("contact")})
+        title = f"{name}: Omega = {omega:g} (paper: {paper_label(omega)})"
+        o.figure(response_figure(gear, st, title), name, f"{name}: Omega = {omega:g}; paper: {paper_label(omega)}")
     o.table("figures", pd.DataFrame(rows))
     return rows
 
 
 def backlash_study(gear, o: Output, values) -> dict:
-    """Fig. 8: classification at Omega = 0.8 for each total backlash 2b in ``values`` [um] (table backlash),
-    the trend claims, and the responses at 2b = 20 and 100 um."""
+    """Fig. 8: each total backlash 2b in ``values`` [um] at Omega = 0.8, studied from rest (table backlash:
+    classification and settling time, one integration per value), the trend claims, and the responses at
+    2b = 20 and 100 um drawn from the same runs."""
     bl = sweep(gear, "backlash", sorted(set(values) | set(FIG8["backlash"])), params={"Omega": FIG8["omega"]},
-               seeding="fixed", numerics=o.numerics, workers=o.workers, progress=o.progress)  # fmt: skip
-    df = bl.to_frame()[["backlash", "label", "cycles", "loops", "amplitude", "transient_periods", "lle",
-                        "lle_error", "k01", "contact"]].copy()  # fmt: skip
-    settled = []
-    for b in df["backlash"]:
-        st = response_study(gear, gear.params(Omega=FIG8["omega"], backlash=b), f"fig08_backlash_{b:g}",
-                            f"fig08: Omega = 0.8, 2b = {b:g} um", o.numerics, verify=False)  # fmt: skip
-        settled.append(st.settling_time)
+               seeding="fixed", analyse=study, numerics=o.numerics, workers=o.workers, progress=o.progress)
+    df = bl.to_frame()[["backlash", "regime", "label", "cycles", "loops", "amplitude", "settling_time",
+                        "transient_periods", "lle", "lle_error", "k01", "contact"]].copy()
+    for task, st in zip(bl.tasks, bl.results):
+        b = dict(task.values)["backlash"]
         if b in FIG8["backlash"]:
-            o.figure(st.figure, f"fig08_backlash_{b:g}", f"Omega = 0.8, total backlash 2b = {b:g} um")
-    df.insert(df.columns.get_loc("transient_periods"), "settling_time", settled)
+            fig = response_figure(gear, st, f"fig08: Omega = 0.8, 2b = {b:g} um")
+            o.figure(fig, f"fig08_backlash_{b:g}", f"Omega = 0.8, total backlash 2b = {b:g} um")
     o.table("backlash", df)
     return backlash_trend(df)
 

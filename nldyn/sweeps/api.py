@@ -1,21 +1,25 @@
-"""``nldyn.sweep``: classify a forced system over a 1-D or 2-D parameter grid, with continuation up and
-down, on local cores or a Dask cluster, checkpointed point by point."""
+"""``nldyn.sweep``: analyse a forced system over a 1-D or 2-D parameter grid (classify by default), with
+continuation up and down, on local cores or a Dask cluster, checkpointed point by point."""
 
 from __future__ import annotations
 
+import functools
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
 from .._version import __version__
+from ..analysis.classify import classify
+from ..analysis.protocol import result_type
 from ..errors import InputError
-from ..numerics import DEFAULT_NUMERICS, Numerics
+from ..numerics import Numerics
+from ..settings import RunSettings, run_settings
 from ..system import ForcedSystem, ParamVector
 from .axes import make_axis
 from .checkpoint import Checkpoint
 from .executors import SerialExecutor, make_executor
-from .plan import DIRECTIONS, SEEDINGS, PointOptions, SweepSpec, check_choice, initial_states
+from .plan import DIRECTIONS, SEEDINGS, SweepSpec, check_choice, initial_states
 from .runner import Job, compile_kernels, run_jobs
 from .result import Sweep, build_sweep
 
@@ -32,12 +36,14 @@ def sweep(
     seeding: str = "continue",
     initial_conditions=None,
     ic_box=None,
+    analyse: Callable = classify,
+    settings: RunSettings | None = None,
     transient: int | str = "auto",
     periods: int | None = None,
     steps_per_period: int | None = None,
     coordinate: int = 0,
     verify: bool = False,
-    numerics: Numerics = DEFAULT_NUMERICS,
+    numerics: Numerics | None = None,
     workers: int | None = None,
     scheduler=None,
     scheduler_timeout: float = 10.0,
@@ -45,7 +51,7 @@ def sweep(
     resume: bool = False,
     progress: bool = True,
 ) -> Sweep:
-    """Classify ``system`` at every value of ``param`` (and of ``param2`` for a 2-D regime map).
+    """Analyse ``system`` at every value of ``param`` (and of ``param2`` for a 2-D regime map).
 
     ``values`` (n,) strictly increasing; ``direction`` "up", "down" or "both" (both continuation
     sweeps, to expose hysteresis); ``seeding`` "continue" (each point starts from the previous point's
@@ -53,8 +59,10 @@ def sweep(
     "fixed" (every point starts from the initial condition; direction must be "up").
     ``initial_conditions``: None, an integer n (n - 1 extra states drawn from ``ic_box`` with
     ``numerics.seed``) or an array (n, dim); each gives its own chains, and coexisting attractors are
-    reported. ``transient``, ``periods``, ``steps_per_period`` and ``numerics`` are passed to
-    :func:`nldyn.classify`; ``coordinate`` is the state component whose range is the row's amplitude and
+    reported. ``analyse`` is the analysis run at every point (:func:`nldyn.classify` by default; any
+    function following :mod:`nldyn.analysis.protocol`, e.g. a :func:`functools.partial` of one), with
+    ``settings`` (:class:`~nldyn.RunSettings`) or the keywords ``transient``, ``periods``,
+    ``steps_per_period`` and ``numerics``; ``coordinate`` is the state component whose range is the row's amplitude and
     whose section points the bifurcation diagram shows; ``verify=True`` re-classifies every point with half
     the step and twice the transient (columns ``label_half_step``, ``label_double_transient``, ``stable``). ``workers``: None = all local cores, 1 = this
     process; ``scheduler``: a ``dask.distributed`` Client or scheduler address (then ``workers`` is
@@ -62,15 +70,25 @@ def sweep(
     continues an interrupted sweep (same inputs required). Results are bit-identical whichever way they
     run. Diverging points are labelled "diverged", never raised.
     """
+    settings = run_settings(settings, transient=transient, periods=periods, steps_per_period=steps_per_period,
+                            numerics=numerics)
+    if not isinstance(verify, bool):
+        raise InputError(f"verify = {verify!r}; allowed: True or False")
+    if verify:
+        if analyse is not classify:
+            raise InputError("verify=True re-classifies every point; with another analysis bind its own options "
+                             "with functools.partial")
+        analyse = functools.partial(classify, verify=True)
     spec = make_spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
-                 transient, periods, steps_per_period, coordinate, verify, numerics)  # fmt: skip
+                     settings, analyse, coordinate)
     chains = spec.chains()
     tasks = [t for chain in chains for t in chain]
     if not isinstance(resume, bool):
         raise InputError(f"resume = {resume!r}; allowed: True or False")
     if resume and checkpoint is None:
         raise InputError("resume=True needs the checkpoint folder of the interrupted sweep (checkpoint=...)")
-    store = Checkpoint(checkpoint, spec.fingerprint(), spec.digest(), resume) if checkpoint is not None else None
+    store = (Checkpoint(checkpoint, spec.fingerprint(), spec.digest(), resume, spec.result_type, system)
+             if checkpoint is not None else None)
     done = store.load(len(tasks)) if store else {}
     _check_prefixes(chains, done, checkpoint)
     start = time.perf_counter()
@@ -90,12 +108,14 @@ def sweep(
     meta = {"nldyn_version": __version__, "seed": spec.numerics.seed, "where": executor.where,
             "wall_time_s": time.perf_counter() - start, "points_computed": len(tasks) - len(done),
             "points_from_checkpoint": len(done)}  # fmt: skip
-    return build_sweep(spec, tasks, [results[t.index] for t in tasks], meta)
+    return build_sweep(spec, tasks, results, meta)
 
 
 def make_spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
-          transient, periods, steps_per_period, coordinate, verify, numerics) -> SweepSpec:  # fmt: skip
-    check_forced(system, numerics, "sweeps classify forced systems")
+              settings: RunSettings, analyse: Callable, coordinate: int = 0) -> SweepSpec:
+    """The validated :class:`SweepSpec` of a sweep (every argument as :func:`sweep` takes it)."""
+    check_forced(system, settings.numerics, "sweeps run forced systems")
+    result_type(analyse)  # rule 2 of the protocol, checked before any work
     check_choice("direction", direction, DIRECTIONS)
     check_choice("seeding", seeding, SEEDINGS)
     if seeding == "fixed" and direction != "up":
@@ -111,15 +131,15 @@ def make_spec(system, param, values, param2, values2, params, direction, seeding
     if isinstance(coordinate, bool) or not isinstance(coordinate, (int, np.integer)) or not 0 <= coordinate < system.dim:
         raise InputError(f"coordinate = {coordinate!r}; allowed: an integer in [0, {system.dim - 1}] "
                          f"({', '.join(system.state_names)})")  # fmt: skip
-    if not isinstance(verify, bool):
-        raise InputError(f"verify = {verify!r}; allowed: True or False")
+    if settings.u0 is not None:
+        raise InputError("settings.u0 is each point's seed in a sweep; give initial_conditions= instead")
     base = system.coerce(params)
     for a in axes:  # every grid corner is valid with the base parameters (derived quantities included)
         for v in (a.values[0], a.values[-1]):
             system.params(base, **{a.name: v})
     return SweepSpec(system, base, tuple(axes), direction, seeding,
-                     initial_states(system, initial_conditions, ic_box, numerics.seed), numerics,
-                     PointOptions(transient, periods, steps_per_period, int(coordinate), verify))  # fmt: skip
+                     initial_states(system, initial_conditions, ic_box, settings.numerics.seed), settings, analyse,
+                     int(coordinate))
 
 
 def check_forced(system, numerics, why: str) -> None:

@@ -3,7 +3,7 @@
 Layout of a checkpoint folder::
 
     manifest.json         the sweep's fingerprint (every input that changes a result) and its digest
-    point-000123.npz      the result of point 123: its row (JSON), section points, extent, final state
+    point-000123.npz      the result of point 123: its fields (JSON, floats by repr) and array fields
 
 A point file is written to a temporary name in the same folder, flushed to disk and renamed; a kill at
 any moment leaves either the complete file or a temporary one, which is ignored (and removed) on resume.
@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.results import decode, encode
 from ..errors import InputError
 
 MANIFEST = "manifest.json"
@@ -43,9 +44,11 @@ def _atomic_write(path: Path, write) -> None:
 class Checkpoint:
     """A checkpoint folder for one sweep (see the module docstring)."""
 
-    def __init__(self, folder: str | os.PathLike, fingerprint: dict, digest: str, resume: bool):
+    def __init__(self, folder: str | os.PathLike, fingerprint: dict, digest: str, resume: bool, result_type: type,
+                 system):
         self.folder = Path(folder)
         self.digest = digest
+        self.result_type, self.system = result_type, system
         manifest = self.folder / MANIFEST
         if manifest.exists():
             if not resume:
@@ -78,18 +81,19 @@ class Checkpoint:
     def path(self, index: int) -> Path:
         return self.folder / f"point-{index:06d}.npz"
 
-    def save(self, index: int, result: dict) -> None:
-        row = json.dumps(result["row"])  # floats round-trip exactly (repr); NaN allowed
+    def save(self, index: int, result) -> None:
+        fields, arrays = encode(result)
+        text = json.dumps(fields)  # floats round-trip exactly (repr); NaN allowed
 
         def write(fh):
-            np.savez(fh, row=np.array(row), sections=result["sections"], extent=result["extent"],
-                     final_state=result["final_state"], digest=np.array(self.digest))  # fmt: skip
+            np.savez(fh, fields=np.array(text), digest=np.array(self.digest),
+                     **{f"array_{k}": v for k, v in arrays.items()})
 
         _atomic_write(self.path(index), write)
 
-    def load(self, n_points: int) -> dict[int, dict]:
-        """Every finished point: index -> result (as :func:`run_point` returned it)."""
-        done: dict[int, dict] = {}
+    def load(self, n_points: int) -> dict:
+        """Every finished point: index -> result (of the sweep's result type)."""
+        done: dict = {}
         for p in sorted(self.folder.iterdir()):
             m = _POINT.match(p.name)
             if not m:
@@ -99,11 +103,11 @@ class Checkpoint:
                 with np.load(p, allow_pickle=False) as z:
                     if str(z["digest"]) != self.digest:
                         raise ValueError("written by a different sweep")
-                    done[index] = {"row": json.loads(str(z["row"])), "sections": z["sections"],
-                                   "extent": z["extent"], "final_state": z["final_state"]}  # fmt: skip
-            except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+                    arrays = {k[len("array_"):]: z[k] for k in z.files if k.startswith("array_")}
+                    done[index] = decode(self.result_type, json.loads(str(z["fields"])), arrays, self.system)
+            except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
                 raise InputError(f"checkpoint file {str(p)!r} is damaged ({exc}); delete it to recompute that "
-                                 "point") from None  # fmt: skip
+                                 "point") from None
             if index >= n_points:
                 raise InputError(f"checkpoint file {str(p)!r} names point {index}, but the sweep has {n_points}")
         return done

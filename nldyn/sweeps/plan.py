@@ -10,13 +10,16 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.classify import classify
+from ..analysis.protocol import analysis_name, result_type
+from ..analysis.results import PointResult
 from ..errors import InputError
 from ..numerics import Numerics
+from ..settings import RunSettings
 from ..system import ForcedSystem, ParamVector
 from .axes import Axis
 
@@ -38,17 +41,6 @@ class PointTask:
 
 
 @dataclass(frozen=True)
-class PointOptions:
-    """What :func:`run_point` passes on to :func:`nldyn.classify`."""
-
-    transient: int | str = "auto"
-    periods: int | None = None
-    steps_per_period: int | None = None
-    coordinate: int = 0
-    verify: bool = False
-
-
-@dataclass(frozen=True)
 class SweepSpec:
     """Everything that determines a sweep's results (and therefore its checkpoint fingerprint)."""
 
@@ -58,8 +50,17 @@ class SweepSpec:
     direction: str
     seeding: str
     initial_states: np.ndarray  # (n_ic, dim)
-    numerics: Numerics
-    options: PointOptions
+    settings: RunSettings  # shared by every point; u0 is each point's seed
+    analysis: Callable
+    coordinate: int = 0  # the state component the table's amplitude and the diagrams show (not a result input)
+
+    @property
+    def numerics(self) -> Numerics:
+        return self.settings.numerics
+
+    @property
+    def result_type(self) -> type[PointResult]:
+        return result_type(self.analysis)
 
     def chains(self) -> list[list[PointTask]]:
         """The chains in a fixed order: for each value of the second axis (2-D maps), each direction,
@@ -99,8 +100,8 @@ class SweepSpec:
             "direction": self.direction,
             "seeding": self.seeding,
             "initial_states": [[repr(float(x)) for x in u] for u in self.initial_states],
-            "numerics": {k: repr(v) for k, v in self.numerics.as_dict().items()},
-            "options": {k: repr(v) for k, v in vars(self.options).items()},
+            "settings": self.settings.fingerprint(),
+            "analysis": analysis_name(self.analysis),
         }
 
     def digest(self) -> str:
@@ -150,20 +151,19 @@ def initial_states(system: ForcedSystem, initial_conditions, box, seed: int) -> 
     return arr
 
 
-def run_point(system: ForcedSystem, params: ParamVector, u0: np.ndarray, options: PointOptions,
-              numerics: Numerics) -> dict:  # fmt: skip
-    """Classify one point. Returns a plain dict (cheap to pickle): ``row`` (scalars), ``sections``
-    (n_full, dim) full-period section points of the measuring window, ``extent`` (2, dim), ``final_state``
-    (dim,). Runs in worker processes: it must not touch the disk."""
-    c = classify(system, params, transient=options.transient, periods=options.periods, u0=u0,
-                 steps_per_period=options.steps_per_period, numerics=numerics, verify=options.verify)  # fmt: skip
-    row = c.summary(options.coordinate)
-    return {
-        "row": row,
-        "sections": np.ascontiguousarray(c.evidence.full_sections),
-        "extent": c.extent,
-        "final_state": c.final_state,
-    }
+def run_point(analysis: Callable, system: ForcedSystem, params: ParamVector, settings: RunSettings) -> PointResult:
+    """``analysis(system, params, settings=settings)``, checked against the protocol (docs/architecture.md).
+    Runs in worker processes: it must not touch the disk."""
+    result = analysis(system, params, settings=settings)
+    expected = result_type(analysis)
+    if not isinstance(result, expected):
+        raise InputError(f"analysis {analysis_name(analysis)} returned a {type(result).__name__}; its return "
+                         f"annotation promises a {expected.__name__}")
+    state = getattr(result, "final_state", None)
+    if not isinstance(state, np.ndarray) or state.shape != (system.dim,):
+        raise InputError(f"analysis {analysis_name(analysis)}: its result's final_state must be an array of shape "
+                         f"({system.dim},), got {state!r}")
+    return result
 
 
 def point_params(spec: SweepSpec, task: PointTask) -> ParamVector:

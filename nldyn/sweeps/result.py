@@ -13,21 +13,26 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.attractors import group_attractors
+from ..analysis.protocol import analysis_name
+from ..analysis.results import PointResult
 from ..numerics import Numerics
+from ..settings import RunSettings
 from ..system import ParamVector
 from .axes import Axis
 from .plan import PointTask, SweepSpec
+from .runner import seed_state
 
 
 @dataclass(frozen=True)
 class Sweep:
     """Results of :func:`nldyn.sweep`.
 
-    ``points[i]`` is the result of ``tasks[i]``: ``row`` (scalar results), ``sections`` (n_full, dim)
-    full-period section points of the measuring window, ``extent`` (2, dim), ``final_state`` (dim,).
-    ``attractor[i]`` numbers the distinct attractors found at task i's grid point (0, 1, ...);
-    ``coexisting[i]`` is how many there are there; ``hysteresis[i]`` is True where the up and the down
-    sweep (same initial condition) end on different attractors. ``meta``: version, timing, where it ran.
+    ``results[i]`` is the analysis result of ``tasks[i]`` (a :class:`~nldyn.Classification` by default),
+    unchanged; ``start_states[i]`` (dim,) the state it started from and ``seeded_from[i]`` where that
+    state came from; ``initial_states`` (n_ic, dim) the chains' initial conditions. If the result type can compare attractors (``same_attractor``): ``attractor[i]``
+    numbers the distinct attractors found at task i's grid point (0, 1, ...), ``coexisting[i]`` how many
+    there are there, ``hysteresis[i]`` True where the up and the down sweep (same initial condition) end on
+    different attractors; otherwise the three are None. ``meta``: version, timing, where it ran.
     """
 
     system: str
@@ -37,49 +42,61 @@ class Sweep:
     direction: str
     seeding: str
     initial_states: np.ndarray
-    numerics: Numerics
+    settings: RunSettings
+    analysis: str
     coordinate: int
     tasks: tuple[PointTask, ...]
-    points: tuple[dict, ...] = field(repr=False)
-    attractor: tuple[int, ...] = field(repr=False)
-    coexisting: tuple[int, ...] = field(repr=False)
-    hysteresis: tuple[bool, ...] = field(repr=False)
+    results: tuple[PointResult, ...] = field(repr=False)
+    start_states: tuple[np.ndarray, ...] = field(repr=False)
+    seeded_from: tuple[str, ...] = field(repr=False)
+    attractor: tuple[int, ...] | None = field(repr=False)
+    coexisting: tuple[int, ...] | None = field(repr=False)
+    hysteresis: tuple[bool, ...] | None = field(repr=False)
     meta: dict = field(repr=False)
 
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(a.name for a in self.axes)
 
+    @property
+    def numerics(self) -> Numerics:
+        return self.settings.numerics
+
     def to_frame(self) -> pd.DataFrame:
         """One row per (grid point, direction, initial condition), sorted by the swept values (second axis
-        first), then direction and initial condition. ``index`` is the point's position in the sweep."""
+        first), then direction and initial condition. ``index`` is the point's position in the sweep; the
+        result's columns come from its type (:meth:`PointResult.row`)."""
         records = []
-        for task, pt, a, n, h in zip(self.tasks, self.points, self.attractor, self.coexisting, self.hysteresis):
+        for n, (task, res) in enumerate(zip(self.tasks, self.results)):
             rec = {"index": task.index, **dict(task.values), "direction": task.direction, "ic": task.ic,
-                   "chain": task.chain, "step": task.position}  # fmt: skip
-            rec.update(pt["row"])
-            rec.update(attractor=a, coexisting=n, hysteresis=h)
-            rec.update({f"final_{s}": float(x) for s, x in zip(self.state_names, pt["final_state"])})
+                   "chain": task.chain, "step": task.position}
+            rec.update(res.row(self.coordinate))
+            rec["seeded_from"] = self.seeded_from[n]
+            rec.update({f"initial_{s}": float(x) for s, x in zip(self.state_names, self.start_states[n])})
+            if self.attractor is not None:
+                rec.update(attractor=self.attractor[n], coexisting=self.coexisting[n], hysteresis=self.hysteresis[n])
+            rec.update({f"final_{s}": float(x) for s, x in zip(self.state_names, res.final_state)})
             records.append(rec)
         df = pd.DataFrame.from_records(records)
-        df = df.astype({"period": "Int64", "cycles": "Int64", "loops": "Int64"})  # None where not periodic
+        types = {k: v for k, v in type(self.results[0]).dtypes().items() if k in df} if self.results else {}
+        df = df.astype(types)
         keys = list(reversed(self.names)) + ["direction", "ic"]
         return df.sort_values(keys, kind="stable").reset_index(drop=True)
 
     def section_points(self, coordinate: int | None = None, direction: str | None = None):
         """Bifurcation-diagram data: (values (n,), points (n,), labels (n,)) with one entry per section
-        point of every row (first axis value, section coordinate, the row's label)."""
+        point of every result that has ``sections`` (first axis value, section coordinate, its label)."""
         k = self.coordinate if coordinate is None else coordinate
         xs, ys, labels = [], [], []
-        for task, pt in zip(self.tasks, self.points):
+        for task, res in zip(self.tasks, self.results):
             if direction is not None and task.direction != direction:
                 continue
-            sec = np.asarray(pt["sections"])
+            sec = np.asarray(getattr(res, "sections", np.empty((0, 0))))
             if sec.size == 0:
                 continue
             xs.append(np.full(sec.shape[0], task.values[0][1]))
             ys.append(sec[:, k])
-            labels.append(np.full(sec.shape[0], pt["row"]["label"], dtype=object))
+            labels.append(np.full(sec.shape[0], getattr(res, "label", ""), dtype=object))
         if not xs:
             return np.empty(0), np.empty(0), np.empty(0, dtype=object)
         return np.concatenate(xs), np.concatenate(ys), np.concatenate(labels)
@@ -94,6 +111,8 @@ class Sweep:
             "seeding": self.seeding,
             "initial_states": self.initial_states.tolist(),
             "coordinate": self.coordinate,
+            "analysis": self.analysis,
+            "settings": {k: v for k, v in vars(self.settings).items() if k != "numerics"},
             "numerics": self.numerics.as_dict(),
             **self.meta,
         }
@@ -107,7 +126,8 @@ class Sweep:
         paths = [folder / f"{stem}.csv", folder / f"{stem}.json", folder / f"{stem}_sections.npz"]
         df.to_csv(paths[0], index=False, float_format="%.17g")
         paths[1].write_text(json.dumps(self.metadata(), indent=1, default=str))
-        np.savez_compressed(paths[2], **{f"point_{t.index}": p["sections"] for t, p in zip(self.tasks, self.points)})
+        np.savez_compressed(paths[2], **{f"point_{t.index}": np.asarray(getattr(r, "sections", np.empty((0, 0))))
+                                         for t, r in zip(self.tasks, self.results)})
         try:
             import pyarrow  # noqa: F401
         except ImportError:
@@ -116,18 +136,35 @@ class Sweep:
         return paths + [folder / f"{stem}.parquet"]
 
 
-def build_sweep(spec: SweepSpec, tasks: list[PointTask], points: list[dict], meta: dict) -> Sweep:
-    """Assemble the result: group the responses at each grid point into attractors and mark hysteresis."""
-    at_point: dict[tuple, list[int]] = defaultdict(list)
+def build_sweep(spec: SweepSpec, tasks: list[PointTask], results: dict[int, PointResult], meta: dict) -> Sweep:
+    """Assemble the result: the seeds of every point, and, where the result type can compare attractors,
+    the responses at each grid point grouped into attractors and hysteresis marked."""
+    chains: dict[int, list[PointTask]] = defaultdict(list)
     for t in tasks:
-        at_point[t.values].append(t.index)
+        chains[t.chain].append(t)
+    seeds = {t.index: seed_state(spec, chains[t.chain], t.position, results) for t in tasks}
+    ordered = [results[t.index] for t in tasks]
+    grouped = hasattr(spec.result_type, "same_attractor")
+    attractor, coexisting, hysteresis = (_attractors(spec, tasks, ordered) if grouped else (None, None, None))
+    return Sweep(
+        system=spec.system.name, state_names=tuple(spec.system.state_names), params=spec.base, axes=spec.axes,
+        direction=spec.direction, seeding=spec.seeding, initial_states=spec.initial_states, settings=spec.settings,
+        analysis=analysis_name(spec.analysis), coordinate=spec.coordinate, tasks=tuple(tasks),
+        results=tuple(ordered), start_states=tuple(np.asarray(seeds[t.index][0], dtype=float) for t in tasks),
+        seeded_from=tuple(seeds[t.index][1] for t in tasks), attractor=attractor, coexisting=coexisting,
+        hysteresis=hysteresis, meta=meta,
+    )
+
+
+def _attractors(spec: SweepSpec, tasks: list[PointTask], results: list[PointResult]):
+    at_point: dict[tuple, list[int]] = defaultdict(list)
+    for n, t in enumerate(tasks):
+        at_point[t.values].append(n)
     attractor = [0] * len(tasks)
     coexisting = [1] * len(tasks)
     hysteresis = [False] * len(tasks)
     for idx in at_point.values():
-        responses = [{**points[i]["row"], "sections": points[i]["sections"], "extent": points[i]["extent"]}
-                     for i in idx]  # fmt: skip
-        ids = group_attractors(responses, spec.numerics)
+        ids = group_attractors([results[i] for i in idx], spec.numerics)
         by_ic: dict[int, dict[str, int]] = defaultdict(dict)
         for i, a in zip(idx, ids):
             attractor[i], coexisting[i] = a, len(set(ids))
@@ -135,9 +172,4 @@ def build_sweep(spec: SweepSpec, tasks: list[PointTask], points: list[dict], met
         for i in idx:
             d = by_ic[tasks[i].ic]
             hysteresis[i] = "up" in d and "down" in d and d["up"] != d["down"]
-    return Sweep(
-        system=spec.system.name, state_names=tuple(spec.system.state_names), params=spec.base, axes=spec.axes,
-        direction=spec.direction, seeding=spec.seeding, initial_states=spec.initial_states,
-        numerics=spec.numerics, coordinate=spec.options.coordinate, tasks=tuple(tasks), points=tuple(points),
-        attractor=tuple(attractor), coexisting=tuple(coexisting), hysteresis=tuple(hysteresis), meta=meta,
-    )  # fmt: skip
+    return tuple(attractor), tuple(coexisting), tuple(hysteresis)

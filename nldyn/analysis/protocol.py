@@ -1,0 +1,79 @@
+"""The analysis protocol: what a function must do to be swept by :func:`nldyn.sweep` (``analyse=``).
+
+An *analysis* computes one frozen result at one parameter point. ``nldyn.classify`` is one; an exponent
+alone, sections alone, a periodic-orbit refinement are others. A sweep runs it at every point, serially,
+in a process pool or on a Dask cluster, seeds continuation chains from it, checkpoints it and tabulates
+it, without knowing what it computes. The rules (docs/architecture.md repeats them):
+
+1. **Signature.** ``analysis(system, params, *, settings) -> R``: a :class:`~nldyn.ForcedSystem`, its
+   validated :class:`~nldyn.ParamVector` and a :class:`~nldyn.RunSettings` whose ``u0`` is the point's
+   initial state. Other options are bound beforehand with :func:`functools.partial`.
+2. **Declared result type.** The return annotation names ``R``, a frozen dataclass derived from
+   :class:`~nldyn.analysis.results.PointResult`. The sweep reads it to decode checkpoints.
+3. **Continuation state.** ``R`` has a field ``final_state``, shape (dim,): the state the next point of a
+   continuation chain starts from. ``R.restart`` (True if that state is not finite) restarts the chain
+   from its initial condition.
+4. **Deterministic.** The result depends only on ``(system, params, settings)``: no clock, no global
+   state, randomness only from ``settings.numerics.seed``. This is what makes serial, pool and Dask runs
+   bit-identical and checkpoints safe to resume.
+5. **No side effects.** It does not write files or print; it may run in another process or machine.
+6. **Failure is a result.** A run that diverges returns a result that says so (a status field); only
+   invalid *inputs* raise, as :class:`~nldyn.InputError`.
+7. **Importable.** For worker processes and Dask it is a module-level function (or a partial of one)
+   whose module the workers can import; its result's fields are plain values and arrays.
+8. **Columns from fields.** The table a sweep gives is derived from ``R``'s fields
+   (:mod:`nldyn.analysis.results`); optional hooks: a ``sections`` array (n, dim) for bifurcation
+   diagrams, ``same_attractor(other, numerics)`` for coexistence and hysteresis, ``extra_columns``.
+9. **Named.** Its qualified name (with the partial's arguments) enters the checkpoint fingerprint, so
+   results of another analysis are never mixed in.
+"""
+
+from __future__ import annotations
+
+import enum
+import functools
+import typing
+from collections.abc import Callable
+
+from ..errors import InputError
+from .results import PointResult
+
+
+def analysis_name(analysis: Callable) -> str:
+    """A stable, readable name: ``module.qualname``, with a partial's bound arguments (callables and enums
+    by name, never by address)."""
+    if isinstance(analysis, functools.partial):
+        parts = [_describe(a) for a in analysis.args]
+        parts += [f"{k}={_describe(v)}" for k, v in sorted(analysis.keywords.items())]
+        return f"{analysis_name(analysis.func)}({', '.join(parts)})"
+    module = getattr(analysis, "__module__", None) or "?"
+    return f"{module}.{getattr(analysis, '__qualname__', type(analysis).__qualname__)}"
+
+
+def _describe(value) -> str:
+    if isinstance(value, (tuple, list)):
+        inner = ", ".join(_describe(v) for v in value)
+        return f"({inner},)" if isinstance(value, tuple) and len(value) == 1 else f"({inner})"
+    if isinstance(value, enum.Enum):
+        return f"{type(value).__qualname__}.{value.name}"
+    if callable(value):
+        return analysis_name(value)
+    return repr(value)
+
+
+def result_type(analysis: Callable) -> type[PointResult]:
+    """The result type an analysis declares by its return annotation (rule 2), or InputError."""
+    target = analysis
+    while isinstance(target, functools.partial):
+        target = target.func
+    if not callable(target):
+        raise InputError(f"analyse = {analysis!r}; allowed: a function (system, params, *, settings) -> result")
+    try:
+        hint = typing.get_type_hints(target).get("return")
+    except Exception as exc:  # noqa: BLE001 - any failure to resolve means the rule is not met
+        raise InputError(f"analysis {analysis_name(analysis)}: its return annotation cannot be resolved ({exc})"
+                         ) from None
+    if not (isinstance(hint, type) and issubclass(hint, PointResult)):
+        raise InputError(f"analysis {analysis_name(analysis)} must declare its result type, a PointResult "
+                         f"subclass, as its return annotation (found {hint!r}); see nldyn.analysis.protocol")
+    return hint

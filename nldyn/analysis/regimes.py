@@ -1,0 +1,126 @@
+"""The regimes a response can be in, and the rules that decide between them.
+
+A rule reads the measured :class:`Facts` of a response and either decides (returns its
+:class:`Regime` and the reason, in words) or passes (returns None). :func:`nldyn.classify` applies its
+``rules`` in order; the first that decides wins, and a response no rule decides is ``UNRESOLVED``.
+This is the extension point: a new rule is one function, put where it should act in the tuple passed as
+``classify(..., rules=(my_rule, *DEFAULT_RULES))`` (or, for a sweep,
+``analyse=functools.partial(classify, rules=...)``). Divergence is decided before any rule (a diverged
+run has no facts).
+
+The default rules, in order (docs/numerics.md, "How a label is decided"):
+
+1. periodic section, exponent significantly positive        -> UNRESOLVED (the evidence conflicts)
+2. periodic section                                          -> PERIODIC
+3. no period, exponent significantly positive, 0-1 K high    -> CHAOTIC
+4. no period, exponent not significantly positive, the section a closed curve and K low
+                                                             -> QUASI_PERIODIC
+   (not "indistinguishable from 0": a damped system driven at two incommensurate frequencies has a
+   negative largest exponent, its second phase not being a state variable)
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from ..errors import InputError
+from ..numerics import Numerics
+
+
+class Regime(enum.Enum):
+    """What a response is. The display label adds the cycle count of a periodic response ("9-cycle")."""
+
+    PERIODIC = "periodic"
+    QUASI_PERIODIC = "quasi-periodic"
+    CHAOTIC = "chaotic"
+    UNRESOLVED = "unresolved"
+    DIVERGED = "diverged"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass(frozen=True)
+class Facts:
+    """What was measured on a response, as the rules read it.
+
+    ``period`` full excitation periods after which the full-period section repeats (None: it does not,
+    up to ``numerics.max_period``); ``cycles`` prominent maxima of the first state component per response
+    period and ``loops`` how many of those loops differ visibly (None if not periodic); ``lle`` the largest
+    exponent (per unit time) and ``zero_band`` the band around 0 within which it counts as not positive;
+    ``k01`` the 0-1 test's K; ``spread`` how far the section is from repeating (fraction of the attractor
+    size); ``closed_curve`` the closed-curve ratio of the section; ``coordinate`` the name of the first
+    state component.
+    """
+
+    period: int | None
+    cycles: int | None
+    loops: int | None
+    lle: float
+    zero_band: float
+    k01: float
+    spread: float
+    closed_curve: float
+    coordinate: str
+    numerics: Numerics
+
+
+Rule = Callable[[Facts], "tuple[Regime, str] | None"]
+
+
+def periodic_but_positive(f: Facts):
+    if f.period and f.lle > f.zero_band:
+        return Regime.UNRESOLVED, f"but the largest exponent {f.lle:.3g} > {f.zero_band:.3g} is positive"
+    return None
+
+
+def periodic(f: Facts):
+    if f.period:
+        return Regime.PERIODIC, f"{f.cycles} prominent maxima of {f.coordinate} per response period"
+    return None
+
+
+def chaotic(f: Facts):
+    n = f.numerics
+    if not f.period and f.lle > f.zero_band and f.k01 > n.k01_threshold:
+        return Regime.CHAOTIC, (f"section does not repeat (spread {f.spread:.3g}); exponent {f.lle:.3g} > "
+                                f"{f.zero_band:.3g}; K = {f.k01:.2f} > {n.k01_threshold}")
+    return None
+
+
+def quasi_periodic(f: Facts):
+    n = f.numerics
+    if not f.period and f.lle <= f.zero_band and f.closed_curve <= n.closed_curve_ratio and f.k01 < n.k01_threshold:
+        return Regime.QUASI_PERIODIC, (f"section does not repeat (spread {f.spread:.3g}); exponent {f.lle:.3g} <= "
+                                       f"{f.zero_band:.3g}; closed-curve ratio {f.closed_curve:.3g} <= "
+                                       f"{n.closed_curve_ratio}, K = {f.k01:.2f}")
+    return None
+
+
+DEFAULT_RULES: tuple[Rule, ...] = (periodic_but_positive, periodic, chaotic, quasi_periodic)
+
+
+def decide(facts: Facts, rules: tuple[Rule, ...] = DEFAULT_RULES) -> tuple[Regime, str]:
+    """The first rule's decision, or UNRESOLVED with the facts that no rule settled."""
+    for rule in rules:
+        verdict = rule(facts)
+        if verdict is not None:
+            regime, reason = verdict
+            if not isinstance(regime, Regime) or not isinstance(reason, str):
+                raise InputError(f"rule {getattr(rule, '__name__', rule)!r} returned {verdict!r}; a rule returns "
+                                "None or (Regime, reason string)")
+            return regime, reason
+    if facts.period:
+        return Regime.UNRESOLVED, "periodic, but no rule applies"
+    return Regime.UNRESOLVED, (f"section does not repeat (spread {facts.spread:.3g}); exponent {facts.lle:.3g} "
+                               f"(zero band {facts.zero_band:.3g}), K = {facts.k01:.2f}, closed-curve ratio "
+                               f"{facts.closed_curve:.3g}: no rule applies")
+
+
+def display_label(regime: Regime, cycles: int | None) -> str:
+    """The label printed and plotted: "<cycles>-cycle" for a periodic response, else the regime's name."""
+    if regime is Regime.PERIODIC and cycles is not None:
+        return f"{cycles}-cycle"
+    return regime.value

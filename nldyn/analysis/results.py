@@ -1,0 +1,202 @@
+"""The typed result of one analysed point, and how it becomes table columns and checkpoint records.
+
+Every analysis a sweep can run returns a frozen dataclass derived from :class:`PointResult`. Its fields
+are the single description of what it holds:
+
+- a scalar field (number, string, bool, enum, ``int | None``) is a column of the same name;
+- a nested frozen dataclass (the transient, the verification) gives its own columns, prefixed by the
+  field name, or those of its ``row()`` method if it has one;
+- a mapping of names to scalars gives one column per entry (``prefix`` + name);
+- an array field is not a column; it is stored in checkpoints as an array;
+- :func:`column` metadata renames a column (``name=``), prefixes a mapping's (``prefix=``), joins a tuple
+  of strings (``join=``), or keeps a field out of the table (``shown=False``) or of checkpoints
+  (``stored=False``: it is restored as its default, e.g. heavy evidence kept for interactive use only).
+
+:meth:`PointResult.row` and :meth:`PointResult.dtypes` give the columns, :func:`encode` and :func:`decode`
+the exact round trip through JSON (floats by repr) and arrays.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import functools
+import types
+import typing
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..system import ParamVector
+
+
+def column(*, name: str | None = None, prefix: str | None = None, join: str | None = None, shown: bool = True,
+           stored: bool = True, group: bool = False, default=dataclasses.MISSING):
+    """A dataclass field with table/checkpoint metadata (see the module docstring); ``group=True``: an
+    optional nested dataclass whose columns are absent, not empty, when it is None."""
+    meta = {"name": name, "prefix": prefix, "join": join, "shown": shown, "stored": stored, "group": group}
+    return dataclasses.field(default=default, metadata=meta, repr=shown)
+
+
+@dataclasses.dataclass(frozen=True)
+class PointResult:
+    """Base of every point result. Subclasses are frozen dataclasses with a ``final_state`` (dim,) field,
+    the state the next point of a continuation chain starts from."""
+
+    @property
+    def restart(self) -> bool:
+        """True if a continuation chain must restart from its initial condition after this point (the
+        run diverged or its final state is not finite)."""
+        state = getattr(self, "final_state", None)
+        return state is None or not np.all(np.isfinite(state))
+
+    def extra_columns(self, coordinate: int = 0) -> dict:
+        """Columns computed from several fields (e.g. the display label); ``coordinate`` is the state
+        component a sweep reports (its amplitude, its section points). None by default."""
+        return {}
+
+    def row(self, coordinate: int = 0) -> dict:
+        """The result as one table row: :meth:`extra_columns` first, then the fields' columns."""
+        out = dict(self.extra_columns(coordinate))
+        hints = _hints(type(self))
+        for f in dataclasses.fields(self):
+            if f.metadata.get("shown", True):
+                value = getattr(self, f.name)
+                if value is None and _optional(hints[f.name], float):
+                    value = float("nan")  # a float column, NaN where there is no value
+                out.update(value.row(coordinate) if isinstance(value, PointResult) else _columns(f, value))
+        return out
+
+    def __repr__(self) -> str:
+        shown = ", ".join(f"{k}={v!r}" for k, v in self.row().items())
+        return f"{type(self).__name__}({shown})"
+
+    @classmethod
+    def dtypes(cls) -> dict[str, str]:
+        """pandas dtypes of the columns that need one: ``int | None`` fields are nullable integers."""
+        hints, out = _hints(cls), {}
+        for f in dataclasses.fields(cls):
+            if not f.metadata.get("shown", True):
+                continue
+            hint = hints[f.name]
+            if isinstance(hint, type) and issubclass(hint, PointResult):
+                out.update(hint.dtypes())
+            elif _optional(hint, int):
+                out[_name(f)] = "Int64"
+        return out
+
+
+def _name(f: dataclasses.Field) -> str:
+    return f.metadata.get("name") or f.name
+
+
+def _columns(f: dataclasses.Field, value) -> dict:
+    meta = f.metadata
+    if isinstance(value, np.ndarray) or (value is None and meta.get("group")):
+        return {}
+    if dataclasses.is_dataclass(value):
+        if hasattr(value, "row"):
+            return dict(value.row())
+        return {f"{f.name}_{k.name}": _scalar(getattr(value, k.name)) for k in dataclasses.fields(value)}
+    if isinstance(value, Mapping) and not isinstance(value, ParamVector):
+        prefix = meta.get("prefix") or ""
+        return {f"{prefix}{k.replace(' ', '_')}": _scalar(v) for k, v in value.items()}
+    if isinstance(value, ParamVector):
+        return {}
+    if isinstance(value, tuple) and meta.get("join") is not None:
+        return {_name(f): meta["join"].join(map(str, value))}
+    return {_name(f): _scalar(value)}
+
+
+def _scalar(value):
+    if isinstance(value, enum.Enum):
+        return value.value
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+@functools.cache
+def _hints(cls) -> dict:
+    return typing.get_type_hints(cls)
+
+
+def _optional(hint, kind: type) -> bool:
+    """Whether ``hint`` is ``kind | None``."""
+    return typing.get_origin(hint) in (typing.Union, types.UnionType) and set(typing.get_args(hint)) == {kind, type(None)}
+
+
+# --- checkpoint records -------------------------------------------------------------------------------
+def encode(result) -> tuple[dict, dict[str, np.ndarray]]:
+    """(JSON-able fields, array fields) of a frozen dataclass result; fields with ``stored=False`` are left
+    out. Floats stay Python floats, so ``json.dumps`` writes them by repr and they read back to the bit."""
+    fields, arrays = {}, {}
+    for f in _stored(result):
+        value = getattr(result, f.name)
+        if isinstance(value, np.ndarray):
+            arrays[f.name] = value
+        else:
+            fields[f.name] = _plain(value)
+    return fields, arrays
+
+
+def _stored(obj) -> list[dataclasses.Field]:
+    return [f for f in dataclasses.fields(obj) if f.metadata.get("stored", True)]
+
+
+def _plain(value):
+    if isinstance(value, enum.Enum):
+        return value.value
+    if isinstance(value, ParamVector):
+        return {k: float(v) for k, v in value.items()}
+    if dataclasses.is_dataclass(value):
+        return {f.name: _plain(getattr(value, f.name)) for f in _stored(value)}
+    if isinstance(value, np.ndarray):  # nested in a dataclass field: inline, with its shape
+        return {"shape": list(value.shape), "data": value.ravel().tolist()}
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def decode(cls, fields: Mapping, arrays: Mapping[str, np.ndarray], system):
+    """The result of type ``cls`` that :func:`encode` gave ``fields`` and ``arrays`` for; ``system`` (the
+    ForcedSystem) rebuilds parameter vectors. Fields not stored take their defaults. KeyError, TypeError
+    or ValueError if the record does not fit ``cls``."""
+    hints = _hints(cls)
+    values = {}
+    for f in _stored(cls):
+        if f.name in arrays:
+            values[f.name] = np.asarray(arrays[f.name], dtype=float)
+        else:
+            values[f.name] = _typed(hints[f.name], fields[f.name], system)
+    return cls(**values)
+
+
+def _typed(hint, value, system):
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        inner = [a for a in args if a is not type(None)]
+        return _typed(inner[0], value, system) if len(inner) == 1 else value
+    if hint is ParamVector:
+        return system.coerce(dict(value))
+    if isinstance(hint, type) and issubclass(hint, enum.Enum):
+        return hint(value)
+    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
+        return decode(hint, value, {}, system)
+    if hint is np.ndarray:
+        return np.array(value["data"], dtype=float).reshape(value["shape"])
+    if origin is tuple:
+        return tuple(value)
+    if hint is float:
+        return float(value)
+    if hint is int and not isinstance(value, bool):
+        return int(value)
+    if isinstance(value, dict):
+        return dict(value)
+    return value

@@ -1,0 +1,130 @@
+"""How a run is set up: what every analyser repeats (initial state, transient, window, step, numerics).
+
+:class:`RunSettings` is the one object ``classify``, ``lyapunov``, ``lyapunov_spectrum``, ``poincare``,
+``simulate`` and ``sweep`` take (``settings=``); their keyword arguments of the same names build one
+through :func:`run_settings`, so every option is spelled, defaulted and validated once, here. The
+parameter point is not part of it: a sweep shares one ``RunSettings`` over all its points and changes only
+the initial state from point to point (continuation).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+from .numerics import DEFAULT_NUMERICS, Numerics
+
+AUTO = "auto"
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """One run's set-up.
+
+    Attributes
+    ----------
+    u0 : tuple of float or None
+        Initial state (dim,); None: the system's ``initial_state``.
+    transient : int, float or "auto"
+        Forced systems: full excitation periods discarded, or "auto" (until the full-period section
+        repeats or stops converging, see ``Run.settle``). Autonomous systems: a time, or "auto"
+        (``numerics.autonomous_transient_fraction`` of the measured duration).
+    periods : int or None
+        Full excitation periods measured after the transient; None: the analyser's default
+        (``numerics.measure_periods``, adaptive in ``classify``; ``numerics.simulate_periods`` in
+        ``simulate``).
+    steps_per_period : int or None
+        RK4 steps per full period (a multiple of the sections per period); None: the step rule of
+        ``nldyn.integrator.plan_steps``.
+    numerics : Numerics
+        Every tolerance and threshold.
+    """
+
+    u0: tuple[float, ...] | None = None
+    transient: int | float | str = AUTO
+    periods: int | None = None
+    steps_per_period: int | None = None
+    numerics: Numerics = DEFAULT_NUMERICS
+
+    def __post_init__(self):
+        if self.u0 is not None:
+            object.__setattr__(self, "u0", _state(self.u0))
+        t = self.transient
+        if t != AUTO and (isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating))
+                          or not math.isfinite(t) or t < 0):
+            raise InputError(f"transient = {t!r}; allowed: 'auto' or a number >= 0 (full periods for forced "
+                             "systems, a time for autonomous ones)")
+        for name in ("periods", "steps_per_period"):
+            v = getattr(self, name)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1):
+                raise InputError(f"{name} = {v!r}; allowed: None or an integer >= 1")
+            if v is not None:
+                object.__setattr__(self, name, int(v))
+        if not isinstance(self.numerics, Numerics):
+            raise InputError(f"numerics must be a Numerics, got {type(self.numerics).__name__}")
+
+    def replace(self, **changes) -> RunSettings:
+        """A copy with some settings changed (validated)."""
+        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
+        if unknown:
+            raise InputError(f"unknown run setting(s) {sorted(unknown)}; known: {', '.join(self.names())}")
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def names(cls) -> list[str]:
+        return [f.name for f in dataclasses.fields(cls)]
+
+    def forced_transient(self) -> int | str:
+        """The transient of a forced system: "auto" or an integer number of full periods."""
+        t = self.transient
+        if t == AUTO:
+            return AUTO
+        if float(t) != int(t):
+            raise InputError(f"transient = {t!r}; allowed for a forced system: 'auto' or an integer >= 0 (periods)")
+        return int(t)
+
+    def fingerprint(self) -> dict:
+        """Every entry as an exact string (floats by repr), for checkpoint and journal digests."""
+        return {"u0": None if self.u0 is None else [repr(x) for x in self.u0], "transient": repr(self.transient),
+                "periods": repr(self.periods), "steps_per_period": repr(self.steps_per_period),
+                "numerics": self.numerics.fingerprint()}
+
+
+def _state(u0) -> tuple[float, ...]:
+    try:
+        arr = np.array(u0, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"initial state u0 = {u0!r}; allowed: a sequence of finite numbers") from None
+    if arr.size == 0 or not np.all(np.isfinite(arr)):
+        raise InputError(f"initial state u0 = {u0!r}; allowed: a non-empty sequence of finite numbers")
+    return tuple(float(x) for x in arr)
+
+
+def run_settings(settings: RunSettings | None = None, **keywords) -> RunSettings:
+    """``settings``, or one built from the keywords a caller gave (None or the default: not given).
+
+    An analyser's ``u0=``, ``transient=``, ``periods=``, ``steps_per_period=`` and ``numerics=`` keywords
+    go through here; giving both ``settings`` and one of them is an error (which would win is not obvious).
+    """
+    given = {k: v for k, v in keywords.items() if not _is_default(k, v)}
+    if settings is None:
+        return RunSettings(**given)
+    if not isinstance(settings, RunSettings):
+        raise InputError(f"settings must be a RunSettings, got {type(settings).__name__}")
+    if given:
+        raise InputError(f"give either settings= or {', '.join(sorted(given))}=, not both")
+    return settings
+
+
+_DEFAULTS = {f.name: f.default for f in dataclasses.fields(RunSettings)}
+
+
+def _is_default(name: str, value) -> bool:
+    if name not in _DEFAULTS:
+        raise InputError(f"unknown run setting {name!r}; known: {', '.join(_DEFAULTS)}")
+    default = _DEFAULTS[name]
+    return value is None or value is default or (isinstance(value, str) and value == default)
