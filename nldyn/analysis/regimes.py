@@ -107,11 +107,11 @@ def decide(facts: Facts, rules: tuple[Rule, ...] = DEFAULT_RULES) -> tuple[Regim
     for rule in rules:
         verdict = rule(facts)
         if verdict is not None:
-            regime, reason = verdict
-            if not isinstance(regime, Regime) or not isinstance(reason, str):
+            if not (isinstance(verdict, tuple) and len(verdict) == 2 and isinstance(verdict[0], Regime)
+                    and isinstance(verdict[1], str)):
                 raise InputError(f"rule {getattr(rule, '__name__', rule)!r} returned {verdict!r}; a rule returns "
                                 "None or (Regime, reason string)")
-            return regime, reason
+            return verdict
     if facts.period:
         return Regime.UNRESOLVED, "periodic, but no rule applies"
     return Regime.UNRESOLVED, (f"section does not repeat (spread {facts.spread:.3g}); exponent {facts.lle:.3g} "

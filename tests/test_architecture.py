@@ -1,0 +1,247 @@
+"""The typed-result architecture (issue 13): an analysis of our own swept without touching sweep code
+(serial, 2 workers, Dask; checkpoints), a regime rule added through the public extension point, distinct
+run statuses, the exact checkpoint round trip of a typed result, one run settings object, and a figure's
+point integrated once."""
+
+import dataclasses
+import functools
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from numba import njit
+
+import nldyn
+from nldyn import InputError, Regime, RunSettings
+from nldyn.analysis.regimes import DEFAULT_RULES, Facts, decide
+from nldyn.analysis.results import PointResult, decode, encode
+from nldyn.analysis.study import study
+from nldyn.models import linear_oscillator, spur_gear
+
+FAST = nldyn.DEFAULT_NUMERICS.replace(measure_periods=30, steps_per_section=64, transient_max_periods=200)
+
+
+def assert_same_row(a: dict, b: dict) -> None:
+    """Rows equal to the bit, NaN equal to NaN."""
+    pd.testing.assert_frame_equal(pd.DataFrame([a]), pd.DataFrame([b]), check_exact=True)
+
+
+# --- a toy analysis, written as a user would, following nldyn.analysis.protocol ----------------------
+@dataclasses.dataclass(frozen=True)
+class Amplitude(PointResult):
+    """Peak-to-peak range of x after the transient, and the number of periods it was measured over."""
+
+    peak_to_peak: float
+    periods: int
+    final_state: np.ndarray
+
+
+def amplitude_only(system, params, *, settings) -> Amplitude:
+    traj = nldyn.simulate(system, params, settings=settings.replace(transient="auto"))
+    x = traj.u[traj.t >= traj.t[-1] / 2, 0]  # the second half: the linear oscillator has settled by then
+    return Amplitude(float(x.max() - x.min()), traj.section.shape[0], traj.final_state)
+
+
+def _closed_form_range(p) -> float:
+    """2 X of the steady state (Rao, Mechanical Vibrations, eq. 3.29)."""
+    z, wn, F, w = p["zeta"], p["omega_n"], p["F"], p["omega"]
+    return 2.0 * F / math.hypot(wn * wn - w * w, 2.0 * z * wn * w)
+
+
+def _amplitude_sweep(**kw):
+    lin = linear_oscillator()
+    return nldyn.sweep(lin, "omega", [0.5, 0.9, 1.3], params={"zeta": 0.2}, analyse=amplitude_only, periods=60,
+                       numerics=FAST, progress=False, **kw)
+
+
+@pytest.fixture(scope="module")
+def amplitude_serial():
+    return _amplitude_sweep(workers=1)
+
+
+def test_a_new_analysis_is_swept_and_tabulated_from_its_fields(amplitude_serial):
+    df = amplitude_serial.to_frame()
+    assert list(df.columns[:9]) == ["index", "omega", "direction", "ic", "chain", "step", "peak_to_peak", "periods",
+                                    "seeded_from"]
+    assert "label" not in df and "attractor" not in df  # no classification, no attractor grouping
+    lin = linear_oscillator()
+    for _, row in df.iterrows():  # steady-state range against the closed form, 1e-3 relative (64 steps/period)
+        expected = _closed_form_range(lin.params(zeta=0.2, omega=row["omega"]))
+        assert row["peak_to_peak"] == pytest.approx(expected, rel=1e-3)
+    assert (df["periods"] == 60).all()
+    assert list(df["seeded_from"]) == ["initial condition", "previous point", "previous point"]
+
+
+def test_the_new_analysis_is_bit_identical_with_two_workers_and_checkpoints(amplitude_serial, tmp_path):
+    pooled = _amplitude_sweep(workers=2, checkpoint=tmp_path / "cp")
+    pd.testing.assert_frame_equal(amplitude_serial.to_frame(), pooled.to_frame(), check_exact=True)
+    resumed = _amplitude_sweep(workers=1, checkpoint=tmp_path / "cp", resume=True)
+    assert resumed.meta["points_from_checkpoint"] == 3 and resumed.meta["points_computed"] == 0
+    assert all(isinstance(r, Amplitude) for r in resumed.results)
+    pd.testing.assert_frame_equal(amplitude_serial.to_frame(), resumed.to_frame(), check_exact=True)
+
+
+def test_the_new_analysis_runs_on_dask(amplitude_serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        on_dask = _amplitude_sweep(scheduler=cluster.scheduler_address)
+    assert "dask cluster" in on_dask.meta["where"]
+    pd.testing.assert_frame_equal(amplitude_serial.to_frame(), on_dask.to_frame(), check_exact=True)
+
+
+def not_annotated(system, params, *, settings):
+    return amplitude_only(system, params, settings=settings)
+
+
+def claims_amplitude(system, params, *, settings) -> Amplitude:
+    return nldyn.classify(system, params, settings=settings)
+
+
+def test_analyses_that_break_the_protocol_are_refused_by_name():
+    lin = linear_oscillator()
+    with pytest.raises(InputError, match="not_annotated must declare its result type"):
+        nldyn.sweep(lin, "omega", [0.9], analyse=not_annotated, workers=1, progress=False)
+    with pytest.raises(InputError, match="claims_amplitude returned a Classification.*promises a Amplitude"):
+        nldyn.sweep(lin, "omega", [0.9], analyse=claims_amplitude, numerics=FAST, workers=1, progress=False)
+
+
+# --- a regime rule added through the public extension point ----------------------------------------
+def _facts(**kw):
+    base = dict(period=None, cycles=None, loops=None, lle=0.3, zero_band=0.01, k01=0.2, spread=0.4,
+                closed_curve=3.0, coordinate="x", numerics=nldyn.DEFAULT_NUMERICS)
+    return Facts(**{**base, **kw})
+
+
+def positive_exponent_is_chaotic(f: Facts):
+    """A stricter field's rule: a significantly positive exponent is chaos, whatever the 0-1 test says."""
+    if not f.period and f.lle > f.zero_band:
+        return Regime.CHAOTIC, f"exponent {f.lle:.3g} > {f.zero_band:.3g} (0-1 test not required)"
+    return None
+
+
+def test_default_rules_leave_a_positive_exponent_with_low_k_unresolved():
+    regime, reason = decide(_facts())
+    assert regime is Regime.UNRESOLVED and "no rule applies" in reason
+
+
+def test_a_new_rule_is_one_function_in_the_rules_tuple():
+    regime, reason = decide(_facts(), (positive_exponent_is_chaotic, *DEFAULT_RULES))
+    assert regime is Regime.CHAOTIC and "0-1 test not required" in reason
+    assert decide(_facts(period=1, cycles=2, lle=-0.1))[0] is Regime.PERIODIC  # periodic rules still apply
+
+
+def every_response_unresolved(f: Facts):
+    return Regime.UNRESOLVED, "rule under test: nothing is decided"
+
+
+def test_a_rule_reaches_classify_and_sweeps_with_workers(spur):
+    plain = nldyn.classify(spur, numerics=FAST)
+    assert plain.regime is Regime.PERIODIC
+    ruled = nldyn.classify(spur, numerics=FAST, rules=(every_response_unresolved, *DEFAULT_RULES))
+    assert ruled.regime is Regime.UNRESOLVED and ruled.label == "unresolved"
+    assert ruled.reasons[-1] == "rule under test: nothing is decided"
+    assert ruled.lle == plain.lle and np.array_equal(ruled.final_state, plain.final_state)  # same run
+    analyse = functools.partial(nldyn.classify, rules=(every_response_unresolved, *DEFAULT_RULES))
+    sw = nldyn.sweep(spur, "Omega", [0.8, 1.2], analyse=analyse, numerics=FAST, workers=2, progress=False)
+    assert (sw.to_frame()["label"] == "unresolved").all()
+    assert "rules=(tests" in sw.analysis or "rules=(test_architecture" in sw.analysis
+
+
+def bad(f):
+    return "chaotic"
+
+
+def test_a_rule_that_returns_garbage_is_named():
+    with pytest.raises(InputError, match="rule 'bad' returned 'chaotic'"):
+        decide(_facts(), (bad,))
+
+
+# --- statuses: diverged and tangent overflow are distinct ---------------------------------------------
+@njit
+def _steep_rhs(t, u, p, du):
+    du[0] = -u[0] + math.cos(t)
+
+
+@njit
+def _steep_jac(t, u, p, J):
+    J[0, 0] = 1e300  # wrong on purpose: the tangent overflows while the state stays bounded
+
+
+@njit
+def _runaway_rhs(t, u, p, du):
+    du[0] = u[0] * u[0] + math.cos(t)  # blows up in finite time from u = 1
+
+
+def _one_dim(name, rhs, jac=None):
+    return nldyn.ForcedSystem(name=name, rhs=rhs, jac=jac, dim=1,
+                              defaults={"a": nldyn.Parameter("a", 1.0, 0.0, 2.0, "-", "unused")},
+                              period=lambda p: 2 * math.pi, initial_state=(1.0,), state_names=("x",))
+
+
+def test_tangent_overflow_is_its_own_status_with_its_own_reason():
+    c = nldyn.classify(_one_dim("steep-jacobian", _steep_rhs, _steep_jac), transient=2, numerics=FAST)
+    assert c.status == "tangent overflow" and c.regime is Regime.UNRESOLVED and c.diverged_at is None
+    assert "tangent vector's growth" in c.reasons[0] and "state stayed finite" in c.reasons[0]
+    assert np.all(np.isfinite(c.final_state)) and c.restart
+
+
+def test_divergence_is_its_own_status_with_its_own_reason():
+    c = nldyn.classify(_one_dim("runaway", _runaway_rhs), transient=2, numerics=FAST)
+    assert c.status == "diverged" and c.regime is Regime.DIVERGED and c.label == "diverged"
+    assert c.diverged_at is not None and 0 < c.diverged_at < 2 * 2 * math.pi
+    assert "runaway_bound" in c.reasons[0] or "non-finite" in c.reasons[0]
+    assert "tangent" not in c.reasons[0]
+
+
+# --- the typed result round trip ---------------------------------------------------------------------
+def test_a_classification_survives_its_checkpoint_record_exactly(spur):
+    c = nldyn.classify(spur, spur.params(Omega=1.3), numerics=FAST, verify=True)
+    fields, arrays = encode(c)
+    back = decode(type(c), fields, arrays, spur)
+    assert back.evidence is None and c.evidence is not None  # evidence is for interactive use only
+    assert_same_row(dataclasses.replace(c, evidence=None).row(), back.row())
+    for name in ("sections", "extent", "final_state"):
+        assert np.array_equal(getattr(c, name), getattr(back, name))
+    assert back.verification == c.verification and back.transient == c.transient
+    assert back.regime is c.regime and back.params == c.params
+
+
+def test_table_types_come_from_the_fields(spur):
+    df = nldyn.classify(spur, numerics=FAST).to_frame()
+    assert str(df["period"].dtype) == "Int64" and str(df["cycles"].dtype) == "Int64"
+    assert {"regime", "label", "contact", "status", "decided_by", "transient_outcome", "fraction_contact"} <= set(df)
+    assert df.loc[0, "contact"] in ("no impact", "single-sided impact", "double-sided impact")
+
+
+# --- one run-settings object ------------------------------------------------------------------------
+def test_settings_and_keywords_say_the_same_thing_once(spur):
+    s = RunSettings(transient=30, periods=40, numerics=FAST)
+    a = nldyn.classify(spur, settings=s)
+    b = nldyn.classify(spur, transient=30, periods=40, numerics=FAST)
+    assert_same_row(a.row(), b.row())
+    lam = nldyn.lyapunov(spur, settings=s)
+    assert lam.value == pytest.approx(a.lle, abs=0)  # the same window, the same tangent
+    with pytest.raises(InputError, match="either settings= or periods="):
+        nldyn.classify(spur, settings=s, periods=10)
+    with pytest.raises(InputError, match="transient = -1"):
+        RunSettings(transient=-1)
+    with pytest.raises(InputError, match="periods = 0"):
+        RunSettings(periods=0)
+    with pytest.raises(InputError, match="unknown run setting"):
+        s.replace(period=3)
+
+
+# --- a figure's point is integrated once ---------------------------------------------------------------
+def test_a_study_is_the_classification_plus_the_run_it_was_read_from(spur):
+    p = spur.params(Omega=1.3)
+    st = study(spur, p, numerics=FAST)
+    c = nldyn.classify(spur, p, numerics=FAST)
+    assert_same_row(st.classification.row(), c.row())  # recording does not change a bit
+    traj = st.trajectory
+    assert np.array_equal(traj.u[0], spur.initial_state) and traj.t[0] == 0.0
+    assert np.array_equal(traj.final_state, c.final_state)
+    assert traj.u.shape[0] <= FAST.max_record_rows
+    assert traj.section_t[-1] == pytest.approx(traj.final_time)
+    assert 0 < st.settling_time < traj.final_time
