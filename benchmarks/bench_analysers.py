@@ -68,7 +68,7 @@ def classify_split(repeat):
 def lorenz_times(repeat):
     dt, transient, span = 0.005, 100.0, 1000.0
     ours_ms, ours = timed(lambda: nldyn.lyapunov(lorenz(), method="tangent", dt=dt, duration=span,
-                                                 transient=transient).value, repeat)  # fmt: skip
+                                                 transient=transient).value, repeat)
     try:
         from pynamicalsys import ContinuousDynamicalSystem
     except ImportError:
@@ -78,7 +78,7 @@ def lorenz_times(repeat):
     u0 = np.array([1.0, 1.0, 1.0])
     theirs_ms, theirs = timed(lambda: float(np.atleast_1d(ds.lyapunov(u0, span + transient, parameters=[10.0, 28.0, 8 / 3],
                                                                       transient_time=transient, num_exponents=1))[0]),
-                              repeat)  # fmt: skip
+                              repeat)
     return ours_ms, ours, theirs_ms, theirs
 
 
@@ -94,7 +94,7 @@ def main():
         peer = "pynamicalsys is not installed here: `pip install pynamicalsys` and rerun for the comparison."
     else:
         peer = (f"| pynamicalsys 1.x `lyapunov` (rk4, QR) | {theirs_ms:.0f} | {theirs:.4f} |\n\n"
-                f"Ratio pynamicalsys / nldyn: {theirs_ms / ours_ms:.1f}x.")  # fmt: skip
+                f"Ratio pynamicalsys / nldyn: {theirs_ms / ours_ms:.1f}x.")
     report = f"""# Performance of the analysers
 
 Written by `python benchmarks/bench_analysers.py` on {time.strftime("%Y-%m-%d")} ({platform.machine()},

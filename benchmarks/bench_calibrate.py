@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _docs import write_section  # noqa: E402
 
 COUPLED = {"k": 0.05, "e1": 30.0, "I2": 0.05, "alpha_u": 20.0, "inertia_sign": -1.0, "speed_coupling": 1.0,
-           "radius_convention": 0.0}  # fmt: skip
+           "radius_convention": 0.0}
 
 
 def reading_cost(reading: dict) -> tuple[float, int]:
@@ -53,7 +53,7 @@ def main():
     costs = {name: reading_cost({**COUPLED, "speed_coupling": sc}) for name, sc in (("coupled", 1.0), ("fixed", 0.0))}
     start = time.perf_counter()
     c = nldyn.calibrate(g, cal.SPACE, target, cal.SEARCH_GRIDS, budget=args.budget, holdout=cal.HOLDOUT_GRIDS,
-                        holdout_top=cal.HOLDOUT_TOP, seed=cal.SEED, progress=True)  # fmt: skip
+                        holdout_top=cal.HOLDOUT_TOP, seed=cal.SEED, progress=True)
     total = time.perf_counter() - start
     df = c.to_frame()
     n_points = len(np.unique(np.concatenate(list(cal.SEARCH_GRIDS.values()))))

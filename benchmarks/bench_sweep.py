@@ -46,7 +46,7 @@ def timed_sweep(system, values, workers, numerics=nldyn.DEFAULT_NUMERICS, repeat
     for _ in range(repeat):
         t = time.perf_counter()
         sw = nldyn.sweep(system, "Omega", values, seeding="fixed", workers=workers, progress=False,
-                         numerics=numerics)  # fmt: skip
+                         numerics=numerics)
         best = min(best, time.perf_counter() - t)
     return sw, best
 
@@ -100,7 +100,7 @@ def pynamicalsys_point(system, omega, span_time, fraction):
     p = system.params(Omega=omega)
     h = plan_steps(system, p, None, nldyn.DEFAULT_NUMERICS).h
     ds = ContinuousDynamicalSystem(equations_of_motion=gear_f, jacobian=gear_jac, system_dimension=2,
-                                   number_of_parameters=p.kernel.size)  # fmt: skip
+                                   number_of_parameters=p.kernel.size)
     ds.integrator("rk4", time_step=h)
     u0 = np.asarray(system.initial_state, float)
     ds.lyapunov(u0, 20 * h, parameters=p.kernel)  # compile outside the clock
@@ -131,7 +131,7 @@ def main():
     one, t1 = timed_sweep(gear, values, 1, repeat=args.repeat)
     many, tn = timed_sweep(gear, values, cores, repeat=args.repeat)
     tangent_only, t_tan = timed_sweep(gear, values, cores, nldyn.DEFAULT_NUMERICS.replace(twin_exponent=False),
-                                      repeat=args.repeat)  # fmt: skip
+                                      repeat=args.repeat)
     same_labels = (tangent_only.to_frame()["label"] == one.to_frame()["label"]).mean()
     df1, dfn = one.to_frame(), many.to_frame()
     identical = df1.equals(dfn)
@@ -150,9 +150,9 @@ def main():
         peer_s = None if peer is None or peer_s is None else peer_s + peer
     peer_row = ("| pynamicalsys `lyapunov` (its rk4 at nldyn's h, one exponent, over the same fraction, scaled) | "
                 f"{peer_s:.1f} | {peer_s / t_sub:.1f} |" if peer_s is not None else
-                "| pynamicalsys | not installed (`pip install pynamicalsys` for the comparison) | |")  # fmt: skip
+                "| pynamicalsys | not installed (`pip install pynamicalsys` for the comparison) | |")
     machine = (f"{platform.machine()}, {cores} cores, Python {platform.python_version()}, numba "
-               f"{__import__('numba').__version__}")  # fmt: skip
+               f"{__import__('numba').__version__}")
     text = f"""## Sweeps
 
 Written by `python benchmarks/bench_sweep.py` on {time.strftime('%Y-%m-%d')} ({machine}).

@@ -24,7 +24,7 @@ def main():
     args = ap.parse_args()
     runs = [["bench_core.py"] + (["--steps", "500000", "--repeat", "3"] if args.quick else []),
             ["bench_sweep.py"] + (["--points", "100"] if args.quick else []),
-            ["bench_analysers.py"] + (["--repeat", "3"] if args.quick else [])]  # fmt: skip
+            ["bench_analysers.py"] + (["--repeat", "3"] if args.quick else [])]
     for script, *extra in runs:
         print(f"== {script} {' '.join(extra)}", flush=True)
         subprocess.run([sys.executable, str(HERE / script), *extra], check=True, stdout=subprocess.DEVNULL)

@@ -130,13 +130,14 @@ class Numerics:
                      "lle_zero_sigmas", "lle_zero_floor", "k01_threshold", "closed_curve_ratio",
                      "attractor_match_tol", "attractor_extent_tol", "runaway_bound", "autonomous_transient_fraction"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
+            finite = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+            if not (finite and value >= 0):
                 raise InputError(f"numerics {name} = {value!r}; allowed: a finite number >= 0")
         if self.runaway_bound == 0:
             raise InputError(f"numerics runaway_bound = {self.runaway_bound}; allowed: a positive finite number")
         if self.transient_max_periods < self.transient_min_periods:
             raise InputError(f"numerics transient_max_periods = {self.transient_max_periods} is below "
-                             f"transient_min_periods = {self.transient_min_periods}; allowed: >= it")  # fmt: skip
+                             f"transient_min_periods = {self.transient_min_periods}; allowed: >= it")
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -100,26 +100,10 @@ def simulate(
     if settings.transient != "auto":
         raise InputError(f"simulate records from the start: transient = {settings.transient!r} is not used; "
                          "classify or poincare discard a transient")
-    periods, steps_per_period, u0, numerics = settings.periods, settings.steps_per_period, settings.u0, settings.numerics
+    periods, steps_per_period = settings.periods, settings.steps_per_period
+    u0, numerics = settings.u0, settings.numerics
     params = system.coerce(params)
-    if system.autonomous:
-        if periods is not None or steps_per_period is not None:
-            raise InputError(f"system {system.name!r} is autonomous: use duration= and dt=, not periods")
-        if dt is None or duration is None:
-            raise InputError(f"system {system.name!r} is autonomous: duration= and dt= are required")
-        for name, v in (("dt", dt), ("duration", duration)):
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise InputError(f"{name} = {v!r}; allowed: a positive finite number")
-        n_steps = int(round(duration / dt))
-        if n_steps < 1:
-            raise InputError(f"duration = {duration!r} is shorter than one step dt = {dt!r}")
-        plan, h, sample_every = None, float(dt), 0
-    else:
-        if duration is not None or dt is not None:
-            raise InputError(f"system {system.name!r} is forced: use periods= and steps_per_period=")
-        periods = numerics.simulate_periods if periods is None else periods
-        plan = plan_steps(system, params, steps_per_period, numerics)
-        h, n_steps, sample_every = plan.h, int(periods) * plan.steps_per_period, plan.steps_per_section
+    plan, h, n_steps, sample_every = _time_grid(system, params, periods, steps_per_period, duration, dt, numerics)
     if record_every is None:
         record_every = max(1, math.ceil(n_steps / numerics.max_record_rows)) if record else 0
     elif isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) or record_every < 1:
@@ -149,6 +133,28 @@ def simulate(
         time_scale=None if system.time_scale is None else float(system.time_scale(params)),
     )
 
+
+
+def _time_grid(system, params, periods, steps_per_period, duration, dt, numerics):
+    """(step plan or None, h, steps, sample_every) of a forced run of ``periods`` or an autonomous run of
+    ``duration`` with step ``dt``."""
+    if system.autonomous:
+        if periods is not None or steps_per_period is not None:
+            raise InputError(f"system {system.name!r} is autonomous: use duration= and dt=, not periods")
+        if dt is None or duration is None:
+            raise InputError(f"system {system.name!r} is autonomous: duration= and dt= are required")
+        for name, v in (("dt", dt), ("duration", duration)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise InputError(f"{name} = {v!r}; allowed: a positive finite number")
+        n_steps = int(round(duration / dt))
+        if n_steps < 1:
+            raise InputError(f"duration = {duration!r} is shorter than one step dt = {dt!r}")
+        return None, float(dt), n_steps, 0
+    if duration is not None or dt is not None:
+        raise InputError(f"system {system.name!r} is forced: use periods= and steps_per_period=")
+    periods = numerics.simulate_periods if periods is None else periods
+    plan = plan_steps(system, params, steps_per_period, numerics)
+    return plan, plan.h, int(periods) * plan.steps_per_period, plan.steps_per_section
 
 def region_fractions(system: ForcedSystem, counts: np.ndarray) -> dict[str, float]:
     """Map switch sign-pattern step counts to named fractions (empty for systems without switches)."""

@@ -44,7 +44,7 @@ def two_tone_period(p):
 
 def two_tone() -> ForcedSystem:
     return ForcedSystem(name="two-tone", rhs=two_tone_rhs, jac=two_tone_jac, dim=2, defaults={"zeta": 0.1},
-                        period=two_tone_period)  # fmt: skip
+                        period=two_tone_period)
 
 
 NO_SEPARATION = dict(alpha=0.0, zeta=0.06, b=20.0, F_mean=1.99, e_amp=10.0)
@@ -159,7 +159,7 @@ CASES: tuple[Case, ...] = (
     Case("no-separation band at Omega 0.40", "u in [20.0883, 23.8917]", "b + F +- e1 Omega^2 / |1 - Omega^2 + "
          "2 i zeta Omega| (docs/gear_model.md)", "1e-3 absolute", lambda: list(steady_range(0.40)[:2]),
          lambda r: abs(r[0] - 20.0883) <= 1e-3 and abs(r[1] - 23.8917) <= 1e-3),
-)  # fmt: skip
+)
 
 
 def run_case(case: Case) -> Outcome:
@@ -188,4 +188,4 @@ def table(outcomes: list[Outcome]) -> pd.DataFrame:
     return pd.DataFrame([{"case": o.case.name, "expected": o.case.expected, "source": o.case.source,
                           "obtained": o.error or _show(o.obtained), "tolerance": o.case.tolerance,
                           "result": "pass" if o.passed else "FAIL", "seconds": round(o.seconds, 2)}
-                         for o in outcomes])  # fmt: skip
+                         for o in outcomes])

@@ -44,7 +44,7 @@ def test_poincare_sections_land_on_mesh_and_full_periods(gear):
 
 def test_event_section_of_lorenz_lies_on_the_plane(lor):
     sec = nldyn.event_section(lor, normal=[0, 0, 1], offset=27.0, direction=-1, dt=0.01, duration=100.0,
-                              transient=10.0)  # fmt: skip
+                              transient=10.0)
     assert sec.points.shape[0] > 50
     assert np.allclose(sec.points[:, 2], 27.0, atol=1e-9)
 

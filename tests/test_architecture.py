@@ -17,7 +17,7 @@ from nldyn import InputError, Regime, RunSettings
 from nldyn.analysis.regimes import DEFAULT_RULES, Facts, decide
 from nldyn.analysis.results import PointResult, decode, encode
 from nldyn.analysis.study import study
-from nldyn.models import linear_oscillator, spur_gear
+from nldyn.models import linear_oscillator
 
 FAST = nldyn.DEFAULT_NUMERICS.replace(measure_periods=30, steps_per_section=64, transient_max_periods=200)
 

@@ -28,7 +28,7 @@ from nldyn.calibration.search import search
 from nldyn.calibration.space import make_space
 
 FAST = nldyn.DEFAULT_NUMERICS.replace(measure_periods=60, transient_max_periods=400, twin_exponent=False,
-                                      steps_per_section=128)  # fmt: skip
+                                      steps_per_section=128)
 GAMMA = np.linspace(0.2, 0.2875, 8)
 TRUTH = {"delta": 0.3, "alpha": -1.0}
 SPACE = {"delta": Range(0.1, 0.5), "alpha": (1.0, -1.0)}
@@ -83,7 +83,7 @@ def test_dask_cluster_gives_the_same_calibration(duff, own_labels):
     distributed = pytest.importorskip("distributed")
     serial = _calibrate(duff, own_labels, budget=8, workers=1)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:  # fmt: skip
+                                  dashboard_address=None) as cluster:
         on_dask = _calibrate(duff, own_labels, budget=8, workers=None, scheduler=cluster.scheduler_address)
     assert "dask cluster" in on_dask.meta["where"]
     pd.testing.assert_frame_equal(serial.to_frame(), on_dask.to_frame(), check_exact=True)
@@ -179,7 +179,7 @@ def test_journal_drops_a_cut_last_line_and_refuses_damage(tmp_path):
 
 def _toy_space(duff):
     return make_space(duff, {"delta": Range(0.0, 1.0), "gamma": Range(1e-3, 1.0, log=True), "alpha": (1.0, -1.0)},
-                      "omega")  # fmt: skip
+                      "omega")
 
 
 def test_search_finds_a_known_plateau_and_keeps_its_budget(duff):
@@ -229,7 +229,7 @@ def test_screen_halving_drops_a_worse_choice_after_the_first_rung(duff):
     ({"delta": (0.1, 0.1)}, "repeats a choice"),
     ({"delta": ("a",)}, "must be a real number"),
     ({"delta": 0.3}, "allowed: nldyn.Range"),
-])  # fmt: skip
+])
 def test_bad_space_is_an_input_error_naming_it(duff, own_labels, space, match):
     with pytest.raises(InputError, match=match):
         nldyn.calibrate(duff, space, own_labels, GAMMA, param="gamma", budget=4, progress=False)
@@ -243,7 +243,7 @@ def test_bad_space_is_an_input_error_naming_it(duff, own_labels, space, match):
     (lambda: Range(0, 10**400), "finite real number"),
     (lambda: Strategy(screen_fraction=0), "screen_fraction"),
     (lambda: Strategy(min_step=0.5, initial_step=0.25), "exceeds initial_step"),
-])  # fmt: skip
+])
 def test_bad_range_or_strategy(make, match):
     with pytest.raises(InputError, match=match):
         make()
@@ -272,7 +272,7 @@ def test_bad_range_or_strategy(make, match):
     ({"seed": -1}, "seed = -1"),
     ({"overfit_margin": 2}, "overfit_margin"),
     ({"frobnicate": 1}, "unknown options"),
-])  # fmt: skip
+])
 def test_bad_target_and_options_are_input_errors(duff, own_labels, kw, match):
     kw = {"target": own_labels, "values": GAMMA, "budget": 4, **kw}
     target, values = kw.pop("target"), kw.pop("values")
@@ -311,7 +311,7 @@ def test_a_journal_line_edited_by_hand_is_refused(duff, own_labels, tmp_path):
 
 def test_score_readings_refuses_unknown_or_swept_names(duff, own_labels):
     for reading, match in (({"delat": 0.3}, "unknown parameter 'delat'"), ({"gamma": 0.3}, "other than 'gamma'"),
-                           ({1: 0.3}, "reading key 1"), ({"delta": 10**400}, "too large")):  # fmt: skip
+                           ({1: 0.3}, "reading key 1"), ({"delta": 10**400}, "too large")):
         with pytest.raises(InputError, match=match):
             score_readings(duff, [reading], own_labels, GAMMA, param="gamma", numerics=FAST, workers=1, progress=False)
 
@@ -320,7 +320,7 @@ def test_invalid_readings_are_recorded_not_raised(gear):
     from nldyn.reproduce.paper import target
 
     frame, frames = score_readings(gear, [{"mu_formula": 1.0}, {"k": 0.05}], target, [0.8, 1.0], progress=False,
-                                   workers=1)  # fmt: skip
+                                   workers=1)
     assert list(frame["status"]) == ["ok", "ok"] and frames[1]["grid"]["Omega"].tolist() == [0.8, 1.0]
     assert frame.loc[0, "labels"].startswith("diverged")  # the printed arctan: negative stiffness, runaway
 
@@ -337,7 +337,7 @@ def test_readings_the_model_refuses_are_recorded_not_raised(duff, own_labels):
 
     picky = dataclasses.replace(duff, prepare=_refuses_strong_damping)
     frame, frames = score_readings(picky, [{"delta": 0.3}, {"delta": 0.45}], own_labels, GAMMA, param="gamma",
-                                   numerics=FAST, workers=1, progress=False)  # fmt: skip
+                                   numerics=FAST, workers=1, progress=False)
     assert frame.loc[0, "status"] == "ok" and frame.loc[1, "status"].startswith("invalid: delta = 0.45 leaves")
     assert np.isnan(frame.loc[1, "score"]) and frames[1] == {} and len(frames[0]["grid"]) == len(GAMMA)
     cal = _calibrate(picky, own_labels, budget=16)
@@ -359,7 +359,7 @@ def test_paper_target_and_ceilings():
     assert abs((1 - ceil["log 400"]) - np.log(38) / np.log(500)) < 0.005
     assert abs((1 - ceil["linear 400"]) - 0.37 / 4.99) < 0.005
     df = pd.DataFrame({"Omega": [0.1, 0.8, 1.0, 4.0], "label": ["1-cycle", "9-cycle", "9-cycle", "1-cycle"],
-                       "cycles": [1, 9, 9, 1], "loops": [1, 4, 4, 1]})  # fmt: skip
+                       "cycles": [1, 9, 9, 1], "loops": [1, 4, 4, 1]})
     t = target(df)
     assert t["score"] == 0.75 and t["agreement 0.01-0.38"] == 0.0 and t["agreement 3-5"] == 1.0
     assert abs(t["boundary 3"] - np.sqrt(1.0 * 4.0)) < 1e-12

@@ -13,7 +13,7 @@ from nldyn.cli import main
 def test_simulate_writes_csv_json_png(tmp_path, capsys):
     out = tmp_path / "run"
     rc = main(["simulate", "--model", "curve-face-gear", "--set", "Omega=0.8", "--set", "I2=0.083",
-               "--periods", "12", "--out", str(out)])  # fmt: skip
+               "--periods", "12", "--out", str(out)])
     assert rc == 0
     traj = pd.read_csv(out / "trajectory.csv")
     assert list(traj.columns) == ["t", "t_s", "u", "v"]

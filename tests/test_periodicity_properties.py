@@ -10,7 +10,7 @@ from nldyn.analysis.periodicity import cycles_per_period, detect_period
 
 @settings(max_examples=60, deadline=None)
 @given(n=st.integers(1, 40), reps=st.integers(3, 6), dim=st.integers(1, 3), seed=st.integers(0, 2**31 - 1),
-       noise=st.floats(0.0, 0.4))  # fmt: skip
+       noise=st.floats(0.0, 0.4))
 def test_period_found_with_noise_below_tolerance(n, reps, dim, seed, noise):
     rng = np.random.default_rng(seed)
     base = rng.uniform(-1, 1, (n, dim))

@@ -18,7 +18,7 @@ from nldyn.models import duffing
 DUFF = duffing()
 NAMES = list(DUFF.parameter_names)
 values = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6), st.text(max_size=4),
-                   st.none(), st.booleans(), st.lists(st.floats(), max_size=2))  # fmt: skip
+                   st.none(), st.booleans(), st.lists(st.floats(), max_size=2))
 keys = st.one_of(st.sampled_from(NAMES), st.text(min_size=1, max_size=8))
 
 
@@ -140,11 +140,11 @@ def test_two_runs_are_bit_identical(gear):
 
 def test_api_and_cli_sweeps_are_bit_identical(tmp_path):
     args = ["sweep", "--model", "duffing", "--param", "gamma", "--range", "0.2:0.5:4", "--direction", "both",
-            "--workers", "1", "--quiet", "--no-plots", "--numerics", "measure_periods=40", "--out", str(tmp_path)]  # fmt: skip
+            "--workers", "1", "--quiet", "--no-plots", "--numerics", "measure_periods=40", "--out", str(tmp_path)]
     assert main(args) == 0
     cli = pd.read_csv(tmp_path / "sweep.csv")
     api = nldyn.sweep(DUFF, "gamma", np.linspace(0.2, 0.5, 4), direction="both", workers=1, progress=False,
-                      numerics=nldyn.DEFAULT_NUMERICS.replace(measure_periods=40)).to_frame()  # fmt: skip
+                      numerics=nldyn.DEFAULT_NUMERICS.replace(measure_periods=40)).to_frame()
     for col in ("gamma", "lle", "lle_twin", "lle_error", "k01", "amplitude", "final_x", "final_v", "initial_x"):
         assert np.array_equal(cli[col].to_numpy(), api[col].to_numpy(), equal_nan=True), col
     assert list(cli["label"]) == list(api["label"]) and list(cli["direction"]) == list(api["direction"])

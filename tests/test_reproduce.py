@@ -23,7 +23,7 @@ STUDIES = sorted((ROOT / "studies").glob("*.py"))
 
 def test_paper_table_lookup():
     assert [paper_label(w) for w in (0.01, 0.1, 0.38, 0.8, 0.96, 1.0, 3.0, 5.0)] == [
-        "chaotic", "chaotic", "nine-cycle", "nine-cycle", "nine-cycle", "nine-cycle", "single-cycle", "single-cycle"]  # fmt: skip
+        "chaotic", "chaotic", "nine-cycle", "nine-cycle", "nine-cycle", "nine-cycle", "single-cycle", "single-cycle"]
     assert paper_label(6.0) == "outside the paper's range"
 
 
@@ -63,7 +63,7 @@ def _frame(omegas, labels, cycles, loops):
 def test_score_and_boundaries_on_a_known_table():
     om = np.array([0.05, 0.2, 0.3, 0.5, 0.7, 0.9, 1.5, 2.5, 4.0, 4.5])
     labels = ["chaotic", "chaotic", "9-cycle", "9-cycle", "9-cycle", "9-cycle", "9-cycle", "1-cycle", "1-cycle",
-              "1-cycle"]  # fmt: skip
+              "1-cycle"]
     cycles = [None, None, 9, 9, 9, 9, 9, 1, 1, 1]
     loops = [None, None, 5, 5, 5, 5, 5, 1, 1, 1]
     df = _frame(om, labels, cycles, loops)
@@ -80,7 +80,7 @@ def test_score_and_boundaries_on_a_known_table():
 
 def test_backlash_trend_claims():
     rows = pd.DataFrame({"backlash": [20.0, 100.0, 300.0], "label": ["1-cycle", "1-cycle", "chaotic"],
-                         "amplitude": [1.0, 2.0, 3.0], "settling_time": [50.0, 80.0, np.nan]})  # fmt: skip
+                         "amplitude": [1.0, 2.0, 3.0], "settling_time": [50.0, 80.0, np.nan]})
     assert all(backlash_trend(rows).values())
     rows.loc[2, "label"] = "1-cycle"
     assert not backlash_trend(rows)["chaotic at some 2b > 100 um"]
@@ -123,13 +123,14 @@ def test_reproduce_quick_writes_reports_csvs_and_figures(quick_report):
     out = quick_report
     for name in ("report.md", "report.html", "regime_table.csv", "boundaries.csv", "figures.csv", "backlash.csv",
                  "calibration_best.csv", "calibration_readings.csv", "calibration_tradeoffs.csv",
-                 "calibration_ceilings.csv", "calibration_plane_k_e1.csv", "parameters.csv", "omega_sweep.csv", "omega_sweep_vs_paper.csv",
-                 "map_omega_backlash.csv"):  # fmt: skip
+                 "calibration_ceilings.csv", "calibration_plane_k_e1.csv", "parameters.csv", "omega_sweep.csv",
+                 "omega_sweep_vs_paper.csv",
+                 "map_omega_backlash.csv"):
         assert (out / name).stat().st_size > 0, name
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
     for name in ("bifurcation.png", "lyapunov.png", "regimes.png", "map_omega_backlash.png", "fig04.png",
                  "fig05.png", "fig06.png", "fig07.png", "fig08_backlash_20.png", "fig08_backlash_100.png",
-                 "calibration_plane_k_e1.png", "calibration_plane_k_I2.png"):  # fmt: skip
+                 "calibration_plane_k_e1.png", "calibration_plane_k_I2.png"):
         assert name in pngs
     md = (out / "report.md").read_text()
     html = (out / "report.html").read_text()

@@ -45,7 +45,7 @@ def test_parallel_sweep_is_bit_identical_to_serial(gear, gear_serial):
 def test_dask_local_cluster_sweep_is_bit_identical(gear, gear_serial):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:  # fmt: skip
+                                  dashboard_address=None) as cluster:
         on_dask = _gear_sweep(gear, scheduler=cluster.scheduler_address)
     assert "dask cluster" in on_dask.meta["where"]
     pd.testing.assert_frame_equal(gear_serial.to_frame(), on_dask.to_frame(), check_exact=True)
@@ -87,19 +87,19 @@ def test_duffing_hysteresis_matches_harmonic_balance(duff):
     down = marked[marked["direction"] == "down"]["amplitude"].to_numpy()
     assert np.all(up > 2.5 * down)
     parallel = nldyn.sweep(duff, "omega", w, params=HARD, direction="both", numerics=HARD_NUM, workers=2,
-                           progress=False)  # fmt: skip
+                           progress=False)
     pd.testing.assert_frame_equal(df, parallel.to_frame(), check_exact=True)
 
 
 def test_several_initial_conditions_find_both_attractors(duff):
     sw = nldyn.sweep(duff, "omega", [1.25], params=HARD, seeding="fixed", initial_conditions=[[0.0, 0.0], [4.0, 0.0]],
-                     numerics=HARD_NUM, workers=1, progress=False)  # fmt: skip
+                     numerics=HARD_NUM, workers=1, progress=False)
     df = sw.to_frame()
     assert list(df["attractor"]) == [0, 1] and list(df["coexisting"]) == [2, 2]
     drawn = nldyn.sweep(duff, "omega", [1.4], params=HARD, seeding="fixed", initial_conditions=3, numerics=HARD_NUM,
-                        workers=1, progress=False)  # fmt: skip
+                        workers=1, progress=False)
     again = nldyn.sweep(duff, "omega", [1.4], params=HARD, seeding="fixed", initial_conditions=3, numerics=HARD_NUM,
-                        workers=1, progress=False)  # fmt: skip
+                        workers=1, progress=False)
     assert np.array_equal(drawn.initial_states, again.initial_states) and drawn.initial_states.shape == (3, 2)
     assert (drawn.to_frame()["coexisting"] == 1).all()  # a single attractor off the jump region
 
@@ -107,7 +107,7 @@ def test_several_initial_conditions_find_both_attractors(duff):
 def test_diverging_points_are_labelled_and_the_sweep_finishes(duff):
     # softening Duffing: the forcing drives the state over the potential barrier at large gamma
     sw = nldyn.sweep(duff, "gamma", np.linspace(0.1, 1.5, 8), params=dict(alpha=1.0, beta=-1.0, delta=0.1, omega=1.0),
-                     numerics=FAST, workers=1, progress=False)  # fmt: skip
+                     numerics=FAST, workers=1, progress=False)
     df = sw.to_frame()
     diverged = df[df["label"] == "diverged"]
     assert 0 < len(diverged) < len(df)
@@ -120,7 +120,7 @@ def test_diverging_points_are_labelled_and_the_sweep_finishes(duff):
 
 def test_two_parameter_map(spur):
     sw = nldyn.sweep(spur, "Omega", np.linspace(0.5, 1.5, 4), param2="b", values2=[0.0, 1.0], numerics=FAST,
-                     workers=1, progress=False)  # fmt: skip
+                     workers=1, progress=False)
     df = sw.to_frame()
     assert len(df) == 8 and set(df["b"]) == {0.0, 1.0} and df.groupby("b").size().tolist() == [4, 4]
     fig = nldyn.plot.regime_map(sw)
@@ -129,7 +129,7 @@ def test_two_parameter_map(spur):
 
 def test_plots_and_saved_files(duff, tmp_path):
     sw = nldyn.sweep(duff, "omega", np.linspace(1.0, 1.6, 7), params=HARD, direction="both", numerics=HARD_NUM,
-                     workers=1, progress=False)  # fmt: skip
+                     workers=1, progress=False)
     for make in (nldyn.plot.bifurcation, nldyn.plot.regime_strip, nldyn.plot.exponent):
         make(sw).savefig(tmp_path / f"{make.__name__}.png")
     paths = sw.save(tmp_path)
@@ -172,7 +172,7 @@ def test_bad_sweep_inputs_name_the_input(duff, kwargs, message):
     "text, log, message",
     [("1:5", False, "START:STOP:COUNT"), ("5:1:10", False, "START > STOP"), ("0:5:10", True, "must be > 0"),
      ("1:5:0", False, "COUNT = 0"), ("1:5:x", False, "COUNT must be an integer"), ("1:1:3", False, "START = STOP")],
-)  # fmt: skip
+)
 def test_bad_ranges(text, log, message):
     with pytest.raises(InputError, match=message):
         parse_range(text, log)
@@ -187,7 +187,7 @@ def test_parse_range_values():
 # --- checkpoints ---------------------------------------------------------------------------------------
 CLI_SWEEP = ["sweep", "--model", "duffing", "--param", "omega", "--range", "1:1.6:24", "--direction", "both",
              "--workers", "1", "--no-plots", "--quiet"] + [f"--set={k}={v}" for k, v in HARD.items()] + \
-            ["--numerics", "measure_periods=60"]  # fmt: skip
+            ["--numerics", "measure_periods=60"]
 
 
 def _cli(args, **kw):
@@ -204,7 +204,7 @@ def test_sigkill_half_way_then_resume_loses_and_repeats_nothing(tmp_path):
     assert done.returncode == 0, done.stderr
     n = len(_rows(whole))
     proc = subprocess.Popen([sys.executable, "-m", "nldyn", *CLI_SWEEP, "--out", str(killed)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     points = killed / "checkpoint"
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and len(list(points.glob("point-*.npz"))) < n // 2:
@@ -243,7 +243,7 @@ def test_damaged_or_foreign_checkpoints_are_refused(duff, tmp_path):
 def test_cli_sweep_writes_outputs_and_one_line_errors(tmp_path):
     out = tmp_path / "cli"
     done = _cli(["sweep", "--model", "duffing", "--param", "omega", "--range", "1:1.6:5", "--set", "delta=0.1",
-                 "--numerics", "measure_periods=30", "--out", str(out), "--workers", "1"])  # fmt: skip
+                 "--numerics", "measure_periods=30", "--out", str(out), "--workers", "1"])
     assert done.returncode == 0, done.stderr
     assert "duffing: 5 rows" in done.stdout
     for name in ("sweep.csv", "sweep.json", "bifurcation.png", "regimes.png", "lyapunov.png"):
@@ -284,7 +284,7 @@ def test_sigkill_during_a_checkpoint_write_then_resume(tmp_path):
     script = tmp_path / "die.py"
     script.write_text(KILL_DURING_WRITE)
     dead = subprocess.run([sys.executable, str(script), *CLI_SWEEP, "--out", str(killed)], capture_output=True,
-                          timeout=300)  # fmt: skip
+                          timeout=300)
     assert dead.returncode == -signal.SIGKILL
     points = killed / "checkpoint"
     assert len(list(points.glob("point-*.npz"))) == 5 and len(list(points.glob(".tmp-*"))) == 1

@@ -24,8 +24,14 @@ from ..system import ForcedSystem, ParamVector
 from .chaos01 import zero_one_test
 from .engine import Run, Transient, Window
 from .lyapunov import Exponent, exponent_from_logs
-from .periodicity import (cycles_per_period, detect_period, distinct_loops, dominant_frequencies, extent_scale,
-                          section_spread)
+from .periodicity import (
+    cycles_per_period,
+    detect_period,
+    distinct_loops,
+    dominant_frequencies,
+    extent_scale,
+    section_spread,
+)
 from .quasiperiodic import closed_curve_ratio
 from .regimes import DEFAULT_RULES, Facts, Regime, Rule, decide, display_label
 from .results import PointResult, column

@@ -166,7 +166,7 @@ class Run:
         step = periods if stop is None else min(periods, self.numerics.measure_min_periods)
         while True:
             chunks.append(self.advance(step, sample_every=self.plan.steps_per_section, renorm_every=every,
-                                       twin_d0=d0))  # fmt: skip
+                                       twin_d0=d0))
             done += step
             window = self._window(chunks, every, has_tangent, twin)
             if done >= periods or self.status != "ok" or stop is None or stop(window):
@@ -179,7 +179,8 @@ class Run:
         cur = self.cursor
         samples = np.concatenate([c.samples for c in chunks])
         S = self.plan.sections
-        extent = np.array([np.min([c.extent[0] for c in chunks], axis=0), np.max([c.extent[1] for c in chunks], axis=0)])
+        extent = np.array([np.min([c.extent[0] for c in chunks], axis=0),
+                           np.max([c.extent[1] for c in chunks], axis=0)])
         return Window(
             sections=samples,
             section_t=self.integ.time(np.concatenate([c.sample_steps for c in chunks])),

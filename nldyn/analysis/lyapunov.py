@@ -45,7 +45,7 @@ class Exponent:
 
 
 def exponent_from_logs(logs: np.ndarray, block_time: float, batches: int, period: float | None, method: str,
-                       transient: Transient | None = None) -> Exponent:  # fmt: skip
+                       transient: Transient | None = None) -> Exponent:
     """Exponent estimate from the log growth of each renormalisation block (blocks,)."""
     logs = np.asarray(logs, dtype=float)
     if logs.size == 0:

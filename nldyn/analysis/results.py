@@ -123,7 +123,8 @@ def _hints(cls) -> dict:
 
 def _optional(hint, kind: type) -> bool:
     """Whether ``hint`` is ``kind | None``."""
-    return typing.get_origin(hint) in (typing.Union, types.UnionType) and set(typing.get_args(hint)) == {kind, type(None)}
+    union = typing.get_origin(hint) in (typing.Union, types.UnionType)
+    return union and set(typing.get_args(hint)) == {kind, type(None)}
 
 
 # --- checkpoint records -------------------------------------------------------------------------------

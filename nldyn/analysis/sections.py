@@ -68,7 +68,7 @@ def poincare(
     stride = int(every) * run.plan.steps_per_section
     chunk = run.integ.advance(run.cursor, int(points) * stride, sample_every=stride)
     return Section(chunk.samples, run.integ.time(chunk.sample_steps), stride * run.plan.h, int(every), tr,
-                   system.state_names)  # fmt: skip
+                   system.state_names)
 
 
 def event_section(
@@ -105,7 +105,7 @@ def event_section(
     steps = np.concatenate([[first], chunk.record_steps])
     g = U @ n - offset
     lo = np.nonzero((g[:-1] < 0) & (g[1:] >= 0) if direction > 0 else
-                    (g[:-1] > 0) & (g[1:] <= 0) if direction < 0 else (g[:-1] * g[1:] < 0))[0]  # fmt: skip
+                    (g[:-1] > 0) & (g[1:] <= 0) if direction < 0 else (g[:-1] * g[1:] < 0))[0]
     pts, times = [], []
     for k in lo:
         ta, tb = integ.time(steps[k]), integ.time(steps[k + 1])

@@ -11,10 +11,10 @@ def settling_time(times: np.ndarray, points: np.ndarray, orbit: np.ndarray, tol:
     ``orbit`` (m, dim) the samples of one period of the settled orbit at the same phases. NaN if the last
     sample is still farther than ``tol``."""
     P = np.asarray(points, dtype=float)
-    O = np.asarray(orbit, dtype=float)
-    if P.shape[0] == 0 or O.shape[0] == 0:
+    orbit = np.asarray(orbit, dtype=float)
+    if P.shape[0] == 0 or orbit.shape[0] == 0:
         return float("nan")
-    gaps = np.abs(P[:, None, :] - O[None, :, :]).max(axis=2).min(axis=1)
+    gaps = np.abs(P[:, None, :] - orbit[None, :, :]).max(axis=2).min(axis=1)
     far = np.nonzero(gaps > tol)[0]
     if far.size == 0:
         return float(times[0])

@@ -32,13 +32,13 @@ class Verification:
         verdict = "stable" if self.stable else "NOT stable"
         return (f"label {verdict}: {self.label} (h, {self.steps_per_period} steps/period), {self.half_step} "
                 f"(h/2), {self.double_transient} (2x transient); exponents {self.lle:.4g}, "
-                f"{self.lle_half_step:.4g}, {self.lle_double_transient:.4g}")  # fmt: skip
+                f"{self.lle_half_step:.4g}, {self.lle_double_transient:.4g}")
 
 
 def verification(base, half, longer) -> Verification:
     """Combine three Classification objects (baseline, half step, double transient)."""
     return Verification(base.label, half.label, longer.label, _lam(base), _lam(half), _lam(longer),
-                        base.steps_per_period)  # fmt: skip
+                        base.steps_per_period)
 
 
 def _lam(c) -> float:

@@ -33,6 +33,8 @@ from .result import Calibration
 from .search import SEARCH_VERSION, Strategy, search
 from .space import make_space
 
+DEFAULT_STRATEGY = Strategy()
+
 CALIBRATION_NUMERICS = DEFAULT_NUMERICS.replace(twin_exponent=False)
 """The default numerics of a calibration: the defaults without the twin exponent. The twin only
 cross-checks the tangent exponent (the label is decided on the tangent exponent when the system has a
@@ -93,7 +95,7 @@ def calibrate(
     budget: int = 200,
     holdout=None,
     holdout_top: int = 5,
-    strategy: Strategy = Strategy(),
+    strategy: Strategy = DEFAULT_STRATEGY,
     overfit_margin: float = 0.10,
     numerics: Numerics = CALIBRATION_NUMERICS,
     workers: int | None = None,
@@ -155,6 +157,43 @@ def calibrate(
         For a bad ``space``, ``target``, grid, budget or execution option, naming the input.
     """
     _check_common(system, param, target, numerics, options, progress)
+    sp, grids, held, budget, holdout_top, seed = _checked(system, space, param, values, holdout, budget, holdout_top,
+                                                          seed, strategy, overfit_margin)
+    base = system.coerce(params)
+    fingerprint = calibration_fingerprint(system, base, param, sp.describe(), grids, held, numerics, options, seed,
+                                          strategy, target)
+    start = time.perf_counter()
+    with _session(system, workers, scheduler, scheduler_timeout, checkpoint, resume, fingerprint) as (ex, journal):
+        ev = Evaluator(system, param, base, target, grids, numerics, options, ex, journal, progress)
+        rounds = {"n": 0}
+
+        def evaluate(readings, stage):
+            rounds["n"] += 1
+            desc = f"calibrate {stage} batch {rounds['n']} ({len(readings)} readings)"
+            return ev.evaluate(readings, desc)[0]
+
+        steps = search(sp, evaluate, budget, seed, strategy)
+        records = [{"reading": n, "stage": s.stage, "candidate": s.candidate, "round": s.round, **s.reading,
+                    **s.result} for n, s in enumerate(steps)]
+        chosen, frames, hold_ev = _holdout(records, sp.names, held, holdout_top, ev)
+        where = ex.where
+    best = max(chosen, key=lambda r: (_finite(r.get("holdout score", math.nan)), _finite(r["score"]), -r["reading"]))
+    hscore = best.get("holdout score", math.nan)
+    return Calibration(
+        system=system.name, param=param, space=sp, grids=grids, holdout_grids=held, records=tuple(records),
+        best={k: best[k] for k in sp.names}, best_reading=best["reading"], search_score=best["score"],
+        holdout_score=hscore, holdout={g: best.get(f"score [holdout {g}]", math.nan) for g in held},
+        overfit=bool(math.isfinite(hscore) and hscore < best["score"] - overfit_margin), overfit_margin=overfit_margin,
+        holdout_frames=frames,
+        meta={"nldyn_version": __version__, "budget": budget, "seed": seed, "where": where, "evaluated": len(records),
+              "wall_time_s": time.perf_counter() - start, "points_computed": ev.computed + hold_ev.computed,
+              "points_from_checkpoint": ev.reused + hold_ev.reused, "fingerprint": fingerprint},
+    )
+
+
+
+def _checked(system, space, param, values, holdout, budget, holdout_top, seed, strategy, overfit_margin):
+    """The validated search space, grids, held-out grids, budget, held-out count and seed of a calibration."""
     sp = make_space(system, space, param)
     grids = make_grids(system, param, values, "values")
     held = make_grids(system, param, holdout, "holdout") if holdout is not None else {}
@@ -169,39 +208,11 @@ def calibrate(
     seed = _check_int("seed", seed, 0)
     if not isinstance(strategy, Strategy):
         raise InputError(f"strategy must be a nldyn.calibration.Strategy, got {type(strategy).__name__}")
-    if isinstance(overfit_margin, (bool, np.bool_)) or not isinstance(overfit_margin, (int, float, np.integer, np.floating)) \
+    real = (int, float, np.integer, np.floating)
+    if isinstance(overfit_margin, (bool, np.bool_)) or not isinstance(overfit_margin, real) \
             or not 0 <= overfit_margin <= 1:
         raise InputError(f"overfit_margin = {overfit_margin!r}; allowed: a number in [0, 1]")
-    base = system.coerce(params)
-    fingerprint = calibration_fingerprint(system, base, param, sp.describe(), grids, held, numerics, options, seed, strategy, target)
-    start = time.perf_counter()
-    with _session(system, workers, scheduler, scheduler_timeout, checkpoint, resume, fingerprint) as (ex, journal):
-        ev = Evaluator(system, param, base, target, grids, numerics, options, ex, journal, progress)
-        rounds = {"n": 0}
-
-        def evaluate(readings, stage):
-            rounds["n"] += 1
-            desc = f"calibrate {stage} batch {rounds['n']} ({len(readings)} readings)"
-            return ev.evaluate(readings, desc)[0]
-
-        steps = search(sp, evaluate, budget, seed, strategy)
-        records = [{"reading": n, "stage": s.stage, "candidate": s.candidate, "round": s.round, **s.reading,
-                    **s.result} for n, s in enumerate(steps)]  # fmt: skip
-        chosen, frames, hold_ev = _holdout(records, sp.names, held, holdout_top, ev)
-        where = ex.where
-    best = max(chosen, key=lambda r: (_finite(r.get("holdout score", math.nan)), _finite(r["score"]), -r["reading"]))
-    hscore = best.get("holdout score", math.nan)
-    return Calibration(
-        system=system.name, param=param, space=sp, grids=grids, holdout_grids=held, records=tuple(records),
-        best={k: best[k] for k in sp.names}, best_reading=best["reading"], search_score=best["score"],
-        holdout_score=hscore, holdout={g: best.get(f"score [holdout {g}]", math.nan) for g in held},
-        overfit=bool(math.isfinite(hscore) and hscore < best["score"] - overfit_margin), overfit_margin=overfit_margin,
-        holdout_frames=frames,
-        meta={"nldyn_version": __version__, "budget": budget, "seed": seed, "where": where, "evaluated": len(records),
-              "wall_time_s": time.perf_counter() - start, "points_computed": ev.computed + hold_ev.computed,
-              "points_from_checkpoint": ev.reused + hold_ev.reused, "fingerprint": fingerprint},
-    )  # fmt: skip
-
+    return sp, grids, held, budget, holdout_top, seed
 
 def _finite(x: float) -> float:
     return x if math.isfinite(x) else -math.inf
@@ -215,11 +226,11 @@ def _holdout(records: list[dict], names, held: dict, top: int, ev: Evaluator) ->
     if not ranked:
         invalid = [r["status"] for r in records if r["status"] != "ok"]
         why = (f"every reading is invalid, e.g. {invalid[0]!r}" if len(invalid) == len(records) else
-               "the target returned a non-finite score for every reading that could be evaluated")  # fmt: skip
+               "the target returned a non-finite score for every reading that could be evaluated")
         raise InputError(f"no reading has a finite score: {why}")
     chosen = ranked[:top] if held else ranked[:1]
     hold = Evaluator(ev.system, ev.param, ev.base, ev.target, held, ev.numerics, ev.options, ev.executor, ev.journal,
-                     ev.progress, ev.compiled)  # fmt: skip
+                     ev.progress, ev.compiled)
     if not held:
         return chosen, {}, hold
     readings = [{k: r[k] for k in names} for r in chosen]
@@ -240,8 +251,9 @@ def calibration_fingerprint(system, base, param, space, grids, held, numerics, o
         "grids": {k: [repr(float(x)) for x in v] for k, v in grids.items()},
         "holdout": {k: [repr(float(x)) for x in v] for k, v in held.items()},
         "numerics": numerics.fingerprint(), "options": {k: repr(v) for k, v in options.items()},
-        "seed": seed, "strategy": repr(strategy), "search_version": SEARCH_VERSION, "target": getattr(target, "__qualname__", repr(target)),
-    }  # fmt: skip
+        "seed": seed, "strategy": repr(strategy), "search_version": SEARCH_VERSION,
+        "target": getattr(target, "__qualname__", repr(target)),
+    }
 
 
 def fingerprint_digest(fingerprint: dict) -> str:
@@ -252,7 +264,7 @@ def fingerprint_digest(fingerprint: dict) -> str:
 def score_readings(system: ForcedSystem, readings: list[Mapping], target: Callable, values, *, param: str = "Omega",
                    params=None, numerics: Numerics = CALIBRATION_NUMERICS, workers=None, scheduler=None,
                    scheduler_timeout: float = 10.0, checkpoint=None, resume: bool = False, progress: bool = True,
-                   desc: str = "score readings", **options) -> tuple[pd.DataFrame, list[dict]]:  # fmt: skip
+                   desc: str = "score readings", **options) -> tuple[pd.DataFrame, list[dict]]:
     """Score given readings on given grids, as :func:`calibrate` scores each of its readings.
 
     Returns a frame with one row per reading (its values, ``score``, the target's entries per grid,
@@ -265,11 +277,13 @@ def score_readings(system: ForcedSystem, readings: list[Mapping], target: Callab
     for r in readings:
         for k, v in r.items():
             if not isinstance(k, str) or k == param:
-                raise InputError(f"reading key {k!r}; allowed: a parameter name of {system.name!r} other than {param!r}")
+                raise InputError(f"reading key {k!r}; allowed: a parameter name of {system.name!r} other than "
+                                 f"{param!r}")
             system.parameter(k).check(v)
     grids = make_grids(system, param, values, "values")
     base = system.coerce(params)
-    fingerprint = calibration_fingerprint(system, base, param, "given readings", grids, {}, numerics, options, 0, None, target)
+    fingerprint = calibration_fingerprint(system, base, param, "given readings", grids, {}, numerics, options, 0, None,
+                                          target)
     with _session(system, workers, scheduler, scheduler_timeout, checkpoint, resume, fingerprint) as (ex, journal):
         ev = Evaluator(system, param, base, target, grids, numerics, options, ex, journal, progress)
         results, frames = ev.evaluate([dict(r) for r in readings], desc)

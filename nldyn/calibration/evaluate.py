@@ -59,7 +59,7 @@ def target_result(target: Callable, frame: pd.DataFrame, grid: str) -> dict[str,
         out = target(frame.copy())  # a target that edits its frame cannot change the stored one
     except Exception as exc:  # noqa: BLE001 - a user callable: name it and what it raised
         raise InputError(f"target {getattr(target, '__name__', target)!r} raised {type(exc).__name__} on grid "
-                         f"{grid!r}: {exc}") from None  # fmt: skip
+                         f"{grid!r}: {exc}") from None
     if isinstance(out, Mapping):
         if "score" not in out:
             raise InputError(f"target returned a mapping without 'score' (keys: {', '.join(map(str, out))})")
@@ -75,7 +75,8 @@ def target_result(target: Callable, frame: pd.DataFrame, grid: str) -> dict[str,
         try:
             clean[k] = float(v)
         except OverflowError:
-            raise InputError(f"target returned {k!r} = a {len(str(int(v)))}-digit integer, too large for a float") from None
+            digits = len(str(int(v)))
+            raise InputError(f"target returned {k!r} = a {digits}-digit integer, too large for a float") from None
     return clean
 
 

@@ -51,10 +51,10 @@ class Journal:
         manifest = self.folder / MANIFEST
         if manifest.exists() and not resume:
             raise InputError(f"checkpoint folder {str(self.folder)!r} already holds a calibration; resume it "
-                             "(resume=True, --resume) or choose another folder")  # fmt: skip
+                             "(resume=True, --resume) or choose another folder")
         if not manifest.exists() and self.folder.exists() and any(p.name != LOCK for p in self.folder.iterdir()):
             raise InputError(f"checkpoint folder {str(self.folder)!r} is not empty and holds no calibration; "
-                             "choose another folder")  # fmt: skip
+                             "choose another folder")
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
             self._lock = open(self.folder / LOCK, "a")  # noqa: SIM115 - held until close()
@@ -67,7 +67,8 @@ class Journal:
             fcntl.lockf(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             self._lock.close()
-            raise InputError(f"checkpoint folder {str(self.folder)!r} is in use by another running calibration") from None
+            raise InputError(f"checkpoint folder {str(self.folder)!r} is in use by another running "
+                             "calibration") from None
         _HELD.add(self._key)
         try:
             if manifest.exists():
@@ -80,7 +81,7 @@ class Journal:
         except OSError as exc:
             self.close()
             raise InputError(f"checkpoint folder {str(self.folder)!r} cannot be used ({exc.strerror}: "
-                             f"{exc.filename})") from None  # fmt: skip
+                             f"{exc.filename})") from None
         self._synced = time.monotonic()
 
     def _check(self, manifest: Path) -> None:
@@ -93,7 +94,7 @@ class Journal:
             self.close()
             what = (f"was written in another journal format ({found!r}, this version reads {FORMAT!r})"
                     if isinstance(found, str) and found.startswith("nldyn calibration journal") else
-                    "is not an nldyn calibration journal")  # fmt: skip
+                    "is not an nldyn calibration journal")
             raise InputError(f"checkpoint manifest {str(manifest)!r} {what}; choose another folder")
 
     def _read(self) -> dict[str, dict[int, tuple[dict, dict]]]:
@@ -119,7 +120,7 @@ class Journal:
                 if n == len(lines) - 1:  # cut short by a kill: drop it
                     break
                 raise InputError(f"checkpoint file {str(path)!r} is damaged at line {n + 1}; delete the folder "
-                                 "to start again") from None  # fmt: skip
+                                 "to start again") from None
             good += len(line) + 1
         if good < len(data):
             with open(path, "r+b") as fh:

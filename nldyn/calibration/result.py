@@ -58,7 +58,7 @@ class Calibration:
         hold = ", ".join(f"{k} {v:.3f}" for k, v in self.holdout.items())
         lines = [f"calibration of {self.system!r} over {self.param}: {len(self.records)} readings",
                  f"  best (reading {self.best_reading}): {values}",
-                 f"  search score {self.search_score:.3f}; held-out {self.holdout_score:.3f} ({hold or 'no grids'})"]  # fmt: skip
+                 f"  search score {self.search_score:.3f}; held-out {self.holdout_score:.3f} ({hold or 'no grids'})"]
         if self.overfit:
             lines.append(f"  OVERFIT: the held-out score is more than {self.overfit_margin:.0%} below the search score")
         return "\n".join(lines)

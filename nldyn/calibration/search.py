@@ -63,10 +63,13 @@ class Strategy:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not lo < v <= hi:
                 raise InputError(f"Strategy {name} = {v!r}; allowed: a number in ({lo:g}, {hi:g}]")
-        if isinstance(self.candidates, bool) or not isinstance(self.candidates, (int, np.integer)) or self.candidates < 0:
+        def is_int(v):
+            return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+        if not is_int(self.candidates) or self.candidates < 0:
             raise InputError(f"Strategy candidates = {self.candidates!r}; allowed: an integer >= 0")
-        if isinstance(self.first_rung, bool) or not isinstance(self.first_rung, (int, np.integer)) or self.first_rung < 1 or (
-                int(self.first_rung) & (int(self.first_rung) - 1)):
+        rung = self.first_rung
+        if not is_int(rung) or rung < 1 or (int(rung) & (int(rung) - 1)):
             raise InputError(f"Strategy first_rung = {self.first_rung!r}; allowed: a power of 2 (1, 2, 4, ...)")
         if not isinstance(self.halving, bool):
             raise InputError(f"Strategy halving = {self.halving!r}; allowed: True or False")
@@ -142,7 +145,7 @@ class _Candidate:
 
 
 def search(space: Space, evaluate: Callable[[list[dict], str], list[dict]], budget: int, seed: int,
-           strategy: Strategy = Strategy()) -> list[Step]:  # fmt: skip
+           strategy: Strategy = Strategy()) -> list[Step]:
     """Run the search. ``evaluate(readings, stage)`` returns one dict per reading with a ``score``
     (higher is better, NaN for a reading that cannot be evaluated). Returns every evaluated reading."""
     steps: list[Step] = []
@@ -199,7 +202,7 @@ def _start(screened, cache, strategy: Strategy, used: list[_Candidate]) -> list[
         if score == -math.inf:
             break
         distinct = all(combo != c.combo or np.max(np.abs(x - c.x), initial=0.0) > strategy.initial_step
-                       for c in chosen + used)  # fmt: skip
+                       for c in chosen + used)
         if distinct:
             number = len(used) + len(chosen)
             chosen.append(_Candidate(number, x.copy(), dict(combo), reading, score, strategy.initial_step))

@@ -101,7 +101,8 @@ class Space:
 
     def decode(self, x, combo: Mapping[str, float]) -> dict[str, float]:
         """The reading at unit coordinates ``x`` (dim,) with the choices ``combo``."""
-        reading = {name: round_value(r.decode(float(xi)), name in self.integer) for (name, r), xi in zip(self.ranges, x)}
+        reading = {name: round_value(r.decode(float(xi)), name in self.integer)
+                   for (name, r), xi in zip(self.ranges, x)}
         reading.update({name: float(combo[name]) for name, _ in self.choices})
         return reading
 
@@ -111,7 +112,7 @@ class Space:
 
     def describe(self) -> list[str]:
         return ([f"{n} in {r.describe()}" for n, r in self.ranges]
-                + [f"{n} in {{{', '.join(f'{v:g}' for v in vals)}}}" for n, vals in self.choices])  # fmt: skip
+                + [f"{n} in {{{', '.join(f'{v:g}' for v in vals)}}}" for n, vals in self.choices])
 
 
 def make_space(system: ForcedSystem, space, swept: str) -> Space:
@@ -120,7 +121,7 @@ def make_space(system: ForcedSystem, space, swept: str) -> Space:
     allowed values, every choice allowed. Raises InputError naming the entry."""
     if not isinstance(space, Mapping) or not space:
         raise InputError(f"space = {space!r}; allowed: a non-empty mapping parameter name -> nldyn.Range(low, "
-                         "high[, log=True]) or a sequence of choices")  # fmt: skip
+                         "high[, log=True]) or a sequence of choices")
     ranges, choices, integer = [], [], []
     for name, entry in space.items():
         if not isinstance(name, str):
@@ -131,13 +132,13 @@ def make_space(system: ForcedSystem, space, swept: str) -> Space:
         if isinstance(entry, Range):
             if param.choices is not None:
                 raise InputError(f"space entry {name!r} is a reading switch ({param.allowed()}); give its choices "
-                                 "as a tuple, not a Range")  # fmt: skip
+                                 "as a tuple, not a Range")
             for v in (entry.low, entry.high):
                 try:
                     param.check(float(v))
                 except InputError as exc:
                     raise InputError(f"space entry {name!r} = {entry.describe()} leaves the parameter's range: "
-                                     f"{exc}") from None  # fmt: skip
+                                     f"{exc}") from None
             ranges.append((name, entry))
             if param.integer:
                 integer.append(name)
@@ -156,5 +157,5 @@ def make_space(system: ForcedSystem, space, swept: str) -> Space:
             choices.append((name, tuple(checked)))
         else:
             raise InputError(f"space entry {name!r} = {entry!r}; allowed: nldyn.Range(low, high[, log=True]) or a "
-                             "sequence of choices")  # fmt: skip
+                             "sequence of choices")
     return Space(tuple(ranges), tuple(choices), tuple(integer))

@@ -18,9 +18,9 @@ def add_parser(sub) -> None:
              "readings re-scored on 400-point held-out grids, then sensitivity maps around the best; writes "
              "calibration_readings.csv, calibration_plane_*.csv and calibration.json; checkpointed point by point "
              "in OUT/checkpoint (about 15 minutes for the search and 5 for the maps on 2 cores, "
-             "docs/performance.md)")  # fmt: skip
+             "docs/performance.md)")
     p = sub.add_parser("calibrate", help="search a model's unstated quantities against its paper's regime table",
-                       description=about)  # fmt: skip
+                       description=about)
     p.add_argument("--model", required=True, help=f"model with a calibration problem: {', '.join(PROBLEMS)}")
     p.add_argument("--budget", type=int, default=500, help="readings evaluated by the search (default 500)")
     p.add_argument("--out", default="nldyn-out/calibrate", help="output folder (default nldyn-out/calibrate)")
@@ -35,7 +35,7 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.model not in PROBLEMS:
         raise InputError(f"--model {args.model!r} has no calibration problem; allowed: {', '.join(PROBLEMS)} "
-                         "(calibrate any model from Python with nldyn.calibrate)")  # fmt: skip
+                         "(calibrate any model from Python with nldyn.calibrate)")
     if not 1 <= args.budget <= 1_000_000:
         raise InputError(f"--budget {args.budget}; allowed: an integer in [1, 1000000]")
     if not 2 <= args.plane_points <= 100:
@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     result = calibration.run(budget=args.budget, workers=args.workers, scheduler=args.scheduler,
                              checkpoint=out / "checkpoint", resume=args.resume, progress=not args.quiet,
-                             plane_points=args.plane_points)  # fmt: skip
+                             plane_points=args.plane_points)
     paths = calibration.save(result, out)
     if not args.quiet:
         s = result.summary

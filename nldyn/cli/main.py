@@ -20,10 +20,10 @@ def cmd_simulate(args) -> int:
     params = system.params(assignments(args.set))
     if system.autonomous:
         traj = simulate(system, params, dt=args.dt, duration=args.duration, u0=floats(args.u0, "--u0"),
-                        record_every=args.record_every)  # fmt: skip
+                        record_every=args.record_every)
     else:
         traj = simulate(system, params, periods=args.periods, steps_per_period=args.steps_per_period,
-                        u0=floats(args.u0, "--u0"), record_every=args.record_every)  # fmt: skip
+                        u0=floats(args.u0, "--u0"), record_every=args.record_every)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     traj.to_frame().to_csv(out / "trajectory.csv", index=False)

@@ -13,7 +13,7 @@ def add_parser(sub) -> None:
     p.add_argument("--out", default="nldyn-out/reproduce", help="output folder (default nldyn-out/reproduce)")
     p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
     p.add_argument("--recalibrate", action="store_true", help="run the calibration's full search (about 20 min on "
-                   "2 cores) instead of re-scoring the stored one")  # fmt: skip
+                   "2 cores) instead of re-scoring the stored one")
     p.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
     p.set_defaults(func=run)
 

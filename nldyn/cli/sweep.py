@@ -53,7 +53,8 @@ def _coordinate(system, text) -> int:
     try:
         return int(text)
     except ValueError:
-        raise InputError(f"--coordinate {text!r}; allowed: an index or one of {', '.join(system.state_names)}") from None
+        names = ", ".join(system.state_names)
+        raise InputError(f"--coordinate {text!r}; allowed: an index or one of {names}") from None
 
 
 def _transient(text: str):
@@ -87,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
         transient=_transient(args.transient), periods=args.periods, coordinate=_coordinate(system, args.coordinate),
         numerics=numerics_overrides(args.numerics), workers=args.workers, scheduler=args.scheduler,
         checkpoint=out / "checkpoint", resume=args.resume, progress=not args.quiet,
-    )  # fmt: skip
+    )
     written = sw.save(out)
     if not args.no_plots:
         figures = {"bifurcation": plot.bifurcation, "regimes": plot.regime_strip, "lyapunov": plot.exponent}
@@ -102,5 +103,5 @@ def run(args: argparse.Namespace) -> int:
         counts = ", ".join(f"{lab} {n}" for lab, n in df["label"].value_counts().items())
         print(f"{system.name}: {len(df)} rows ({counts}); hysteresis at {int(df['hysteresis'].sum())} rows; "
               f"{sw.meta['points_computed']} computed, {sw.meta['points_from_checkpoint']} from checkpoint, "
-              f"{sw.meta['wall_time_s']:.1f} s on {sw.meta['where']} -> {out}")  # fmt: skip
+              f"{sw.meta['wall_time_s']:.1f} s on {sw.meta['where']} -> {out}")
     return 0

@@ -13,7 +13,7 @@ def _axis_values(frame: pd.DataFrame, name: str) -> np.ndarray:
 
 def _is_log(values: np.ndarray) -> bool:
     return bool(values.size > 2 and values.min() > 0
-                and np.allclose(np.diff(np.log(values)), np.log(values[1] / values[0]), rtol=1e-2))  # fmt: skip
+                and np.allclose(np.diff(np.log(values)), np.log(values[1] / values[0]), rtol=1e-2))
 
 
 def _edges(values: np.ndarray, log: bool) -> np.ndarray:
@@ -32,7 +32,7 @@ def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, 
                     score_limits: tuple[float, float] = (0.0, 1.0),
                     boundary_limits: tuple[float, float] | None = None, limits: dict | None = None,
                     score_label: str = "agreement", boundary_label: str = "Omega",
-                    boundary_ticks=None, xlog: bool | None = None, ylog: bool | None = None) -> Figure:  # fmt: skip
+                    boundary_ticks=None, xlog: bool | None = None, ylog: bool | None = None) -> Figure:
     """One panel per entry of ``columns`` over the grid (``x``, ``y``) of ``frame`` (one row per grid point).
 
     Parameters
@@ -80,7 +80,8 @@ def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, 
         z = np.ma.masked_invalid(grid.to_numpy(dtype=float))
         if col.startswith("boundary"):
             finite = z.compressed()
-            lim = (limits or {}).get(col) or boundary_limits or ((finite.min(), finite.max()) if finite.size else (1, 10))
+            span = (finite.min(), finite.max()) if finite.size else (1, 10)
+            lim = (limits or {}).get(col) or boundary_limits or span
             mesh = ax.pcolormesh(xe, ye, z, shading="flat", cmap="viridis", norm=LogNorm(*lim))
             bar = fig.colorbar(mesh, ax=ax, shrink=0.85, format="%.3g", label=boundary_label)
             if boundary_ticks is not None:

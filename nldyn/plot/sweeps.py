@@ -117,7 +117,7 @@ def regime_strip(sw: Sweep) -> Figure:
     ax = fig.subplots()
     axis = sw.axes[0]
     edges = _edges(axis.array(), axis.log)
-    for row, ((d, ic), g) in enumerate(groups):
+    for row, (_, g) in enumerate(groups):
         g = g.sort_values(axis.name)
         pos = np.searchsorted(axis.array(), g[axis.name].to_numpy())
         codes = np.full(axis.size, np.nan)
@@ -126,7 +126,7 @@ def regime_strip(sw: Sweep) -> Figure:
         hyst = g[g["hysteresis"]]
         if len(hyst):
             ax.plot(hyst[axis.name], np.full(len(hyst), row + 0.4), "kx", ms=4,
-                    label="up and down differ" if row == 0 else None)  # fmt: skip
+                    label="up and down differ" if row == 0 else None)
     if df["hysteresis"].any():
         ax.legend(loc="lower right", fontsize=8)
     ax.set_yticks([r + 0.4 for r in range(len(groups))], [f"{d}, ic {ic}" for (d, ic), _ in groups])
@@ -174,7 +174,7 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0) -> Figure:
         j = np.searchsorted(ax1.array(), g[ax1.name].to_numpy())
         grid[i, j] = _codes(g["label"], colors)
         ax.pcolormesh(_edges(ax1.array(), ax1.log), _edges(ax2.array(), ax2.log), grid, cmap=cmap,
-                      vmin=-0.5, vmax=len(colors) - 0.5)  # fmt: skip
+                      vmin=-0.5, vmax=len(colors) - 0.5)
         _xaxis(ax, ax1)
         if ax2.log:
             ax.set_yscale("log")

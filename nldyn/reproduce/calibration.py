@@ -52,7 +52,8 @@ DATA = Path(__file__).parent / "data"
 
 
 def gear():
-    """The model the calibration starts from: Table 1 with the suggested values of docs/gear_model.md for what the paper does not state."""
+    """The model the calibration starts from: Table 1 with the suggested values of docs/gear_model.md for what
+    the paper does not state."""
     return curve_face_gear(preset="model-md")
 
 
@@ -61,7 +62,7 @@ def fingerprint() -> dict:
     g = gear()
     held = {k: np.asarray(v, dtype=float) for k, v in HOLDOUT_GRIDS.items()}
     return calibration_fingerprint(g, g.params(), "Omega", make_space(g, SPACE, "Omega").describe(), SEARCH_GRIDS,
-                                   held, CALIBRATION_NUMERICS, {}, SEED, Strategy(), target)  # fmt: skip
+                                   held, CALIBRATION_NUMERICS, {}, SEED, Strategy(), target)
 
 
 @dataclass(frozen=True)
@@ -74,25 +75,25 @@ class Result:
 
 
 def run(budget: int = BUDGET, workers=None, scheduler=None, checkpoint=None, resume: bool = False,
-        progress: bool = True, plane_points: int = PLANE_POINTS) -> Result:  # fmt: skip
+        progress: bool = True, plane_points: int = PLANE_POINTS) -> Result:
     """Search the space, then map the sensitivity planes around the best reading (their points journalled
     in the same ``checkpoint``)."""
     g = gear()
     cal = calibrate(g, SPACE, target, SEARCH_GRIDS, param="Omega", budget=budget, holdout=HOLDOUT_GRIDS,
                     holdout_top=HOLDOUT_TOP, workers=workers, scheduler=scheduler, checkpoint=checkpoint,
-                    resume=resume, seed=SEED, progress=progress)  # fmt: skip
+                    resume=resume, seed=SEED, progress=progress)
     planes = {}
     for x, y in PLANES:
         readings = plane_readings(cal.best, x, y, plane_points)
         frame, _ = score_readings(g, readings, target, SEARCH_GRIDS, param="Omega", workers=workers,
                                   scheduler=scheduler, checkpoint=checkpoint, resume=checkpoint is not None,
-                                  progress=progress, desc=f"sensitivity {x} x {y}")  # fmt: skip
+                                  progress=progress, desc=f"sensitivity {x} x {y}")
         planes[(x, y)] = frame
     meta = ("budget", "seed", "where", "evaluated", "wall_time_s", "points_computed", "points_from_checkpoint",
             "nldyn_version")
     summary = {"fingerprint": fingerprint_digest(fingerprint()), "best": cal.best, "best_reading": cal.best_reading,
                "search_score": cal.search_score, "holdout_score": cal.holdout_score, "holdout": cal.holdout,
-               "overfit": cal.overfit, "overfit_margin": cal.overfit_margin, **{k: cal.meta[k] for k in meta}}  # fmt: skip
+               "overfit": cal.overfit, "overfit_margin": cal.overfit_margin, **{k: cal.meta[k] for k in meta}}
     return Result(cal.to_frame(), planes, summary)
 
 
@@ -145,7 +146,7 @@ def top_readings(readings: pd.DataFrame, n: int) -> pd.DataFrame:
 def rescore(readings: list[dict], grids: dict, workers=None, progress: bool = True) -> tuple[pd.DataFrame, list]:
     """Score given readings on given grids (the report's check of the stored scores)."""
     return score_readings(gear(), readings, target, grids, param="Omega", workers=workers, progress=progress,
-                          desc=f"re-score {len(readings)} calibrated readings")  # fmt: skip
+                          desc=f"re-score {len(readings)} calibrated readings")
 
 
 def grid_means(frame: pd.DataFrame, entries: dict[str, str], grids) -> pd.DataFrame:
@@ -178,7 +179,7 @@ def ceiling_table() -> pd.DataFrame:
     grids = {**SEARCH_GRIDS, **HOLDOUT_GRIDS}
     return pd.DataFrame([{"grid": g, "points": len(v), "share of 0.01-0.38": 1 - c,
                           "highest agreement with 0.01-0.38 periodic": c}
-                         for (g, v), c in zip(grids.items(), ceilings(grids).values())])  # fmt: skip
+                         for (g, v), c in zip(grids.items(), ceilings(grids).values())])
 
 
 def _describe(row) -> str:
@@ -192,7 +193,7 @@ def summary_table(top: pd.DataFrame, rescored: pd.DataFrame, grids: dict, quick:
     rows = []
     for (_, t), (_, r) in zip(top.iterrows(), rescored.iterrows()):
         row = {"reading": int(t["reading"]), "values": _describe(t), "search score": t["score"],
-               "stored held-out score": t.get("holdout score", np.nan), "re-scored": r["score"]}  # fmt: skip
+               "stored held-out score": t.get("holdout score", np.nan), "re-scored": r["score"]}
         row.update({f"agreement [{g}]": r[f"score [{g}]"] for g in grids})
         row.update({c: np.mean([r[f"{c} [{g}]"] for g in grids]) for c in RANGE_COLUMNS})
         row.update({f"boundary 3 [{g}]": r[f"boundary 3 [{g}]"] for g in grids})
@@ -206,7 +207,7 @@ def tradeoff_table(readings: pd.DataFrame) -> pd.DataFrame:
     """:func:`tradeoffs` with the reading's values in one column, per-range agreement and boundary 3."""
     front = tradeoffs(readings)
     out = pd.DataFrame({"reading": front["reading"].astype(int), "values": [_describe(r) for _, r in front.iterrows()],
-                        "score": front["score"]})  # fmt: skip
+                        "score": front["score"]})
     for c in RANGE_COLUMNS:
         out[c] = front[c]
     out["boundary 3 [log]"] = front["boundary 3 [log]"]
@@ -220,7 +221,7 @@ def plane_columns(frame: pd.DataFrame) -> tuple[pd.DataFrame, list[str], list[st
     bounds = {f"boundary {b}": f"boundary {b}" for b in ("0.38", "3")}
     entries = {"agreement": "score", **{c: c for c in RANGE_COLUMNS}, **bounds}
     titles = (["agreement, overall"] + [f"agreement, Omega {c.split()[-1]} ({_range_label(c)})" for c in RANGE_COLUMNS]
-              + [f"Omega of {b} (white: not found)" for b in bounds])  # fmt: skip
+              + [f"Omega of {b} (white: not found)" for b in bounds])
     return grid_means(frame, entries, SEARCH_GRIDS), list(entries), titles
 
 
@@ -245,5 +246,5 @@ def physical_table(best: dict) -> pd.DataFrame:
                          "pitch radius r(theta1) / mean": f"{(1 - k) / (1 - k * k):.5f} .. {(1 + k) / (1 - k * k):.5f}",
                          "kappa min": d["kappa_min"], "kappa max": d["kappa_max_sampled"],
                          "force min [um]": d["force_min"], "force mean [um]": d["force_mean"],
-                         "force max [um]": d["force_max"]})  # fmt: skip
+                         "force max [um]": d["force_max"]})
     return pd.DataFrame(rows)

@@ -24,7 +24,7 @@ REGIMES = (
      "high-frequency wave on a low-frequency wave, nine peaks per cycle, nine ellipses"),
     (0.96, 3.0, "nine-cycle", "Fig. 6 (Omega = 1)", "nine-cycle, but irregular within each cycle"),
     (3.0, 5.0, "single-cycle", "Fig. 7 (Omega = 5)", "single-cycle, like a simple harmonic"),
-)  # fmt: skip
+)
 BOUNDARIES = (0.38, 0.96, 3.0)
 FIGURES = {"fig04": 0.1, "fig05": 0.8, "fig06": 1.0, "fig07": 5.0}
 FIG8 = {"omega": 0.8, "backlash": (20.0, 100.0)}  # total backlash 2b [um]
@@ -64,7 +64,7 @@ def paper_class(regime, label: str, cycles, loops) -> str:
 
 
 RULE = ("chaotic -> chaotic; periodic with all loops coinciding (loops = 1) -> single-cycle; periodic with "
-        "9 prominent maxima per response period and loops > 1 -> nine-cycle; anything else keeps nldyn's label")  # fmt: skip
+        "9 prominent maxima per response period and loops > 1 -> nine-cycle; anything else keeps nldyn's label")
 
 
 def compare(df: pd.DataFrame, param: str = "Omega") -> pd.DataFrame:
@@ -80,7 +80,7 @@ def score(df: pd.DataFrame, param: str = "Omega") -> dict:
     """Fraction of the rows whose class agrees with the paper, overall and per paper range."""
     cmp = compare(df, param)
     out = {"agreement": float(cmp["agrees"].mean()) if len(cmp) else math.nan}
-    for low, high, label, _, _ in REGIMES:
+    for low, high, _, _, _ in REGIMES:
         sel = in_regime(cmp[param], low, high)
         out[f"agreement {low:g}-{high:g}"] = float(cmp.loc[sel, "agrees"].mean()) if sel.any() else math.nan
     return out
@@ -101,7 +101,7 @@ def boundaries(df: pd.DataFrame, param: str = "Omega") -> list[dict]:
         left, right = REGIMES[k][2], REGIMES[k + 1][2]
         window = cmp[(cmp[param] >= edges[k]) & (cmp[param] <= edges[k + 2])]
         row = {"paper": b, "left": left, "right": right, "found": math.nan, "rows agreeing": 0,
-               "rows": len(window), "note": ""}  # fmt: skip
+               "rows": len(window), "note": ""}
         if left == right:
             row["note"] = "same label on both sides: not separable by label"
         else:
@@ -131,7 +131,7 @@ def backlash_trend(rows: pd.DataFrame) -> dict:
     return {
         "larger amplitude at 2b = 100 than 20 um": bool(r.loc[large, "amplitude"] > r.loc[small, "amplitude"]),
         "longer transient at 2b = 100 than 20 um": bool(r.loc[large, "settling_time"]
-                                                      > r.loc[small, "settling_time"]),  # fmt: skip
+                                                      > r.loc[small, "settling_time"]),
         "chaotic at some 2b > 100 um": bool((r.loc[r.index > large, "regime"] == Regime.CHAOTIC.value).any()),
     }
 

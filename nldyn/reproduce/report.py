@@ -76,13 +76,13 @@ class Report:
             elif kind == "figure":
                 data = base64.b64encode(b[1].read_bytes()).decode()
                 body.append(f"<figure><img src='data:image/png;base64,{data}' alt='{html.escape(b[2])}'>"
-                            f"<figcaption>{html.escape(b[2])}</figcaption></figure>")  # fmt: skip
+                            f"<figcaption>{html.escape(b[2])}</figcaption></figure>")
         style = ("body{font-family:sans-serif;max-width:1250px;margin:2em auto;line-height:1.4}"
                  "table.t{border-collapse:collapse;font-size:13px;margin:.5em 0}"
                  "table.t td,table.t th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
-                 "img{max-width:100%}figcaption{font-style:italic;font-size:13px}.csv{font-size:12px;color:#555}")  # fmt: skip
+                 "img{max-width:100%}figcaption{font-style:italic;font-size:13px}.csv{font-size:12px;color:#555}")
         return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(self.title)}</title>"
-                f"<style>{style}</style></head><body>{''.join(body)}</body></html>")  # fmt: skip
+                f"<style>{style}</style></head><body>{''.join(body)}</body></html>")
 
 
 def _fmt(x) -> str:

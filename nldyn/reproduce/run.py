@@ -24,8 +24,8 @@ from .._version import __version__
 from ..models import curve_face_gear
 from ..models.curve_face_gear import PRESET_NOTES, PRESETS
 from . import steps
-from .paper import RULE
 from .calibration_report import calibration_section
+from .paper import RULE
 from .report import Report
 
 
@@ -41,13 +41,13 @@ class Settings:
 
 
 FULL = Settings(omega_points=120, map_omegas=24, map_backlash=(10, 20, 40, 60, 100, 150),
-                backlash=(10, 20, 40, 60, 100, 150, 200, 300, 400), quick=False)  # fmt: skip
+                backlash=(10, 20, 40, 60, 100, 150, 200, 300, 400), quick=False)
 QUICK = Settings(omega_points=10, map_omegas=5, map_backlash=(20, 100), backlash=(20, 100, 300),
-                 quick=True)  # fmt: skip
+                 quick=True)
 
 
 def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, workers=None, progress: bool = True,
-              recalibrate: bool = False) -> dict:  # fmt: skip
+              recalibrate: bool = False) -> dict:
     """Run the reproduction into ``out`` (see the module docstring). Returns the tables by name.
 
     ``recalibrate`` runs the calibration's full search (about 20 minutes on 2 cores) instead of re-scoring
@@ -65,7 +65,7 @@ def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, work
     base = gear.params()
     o.table("parameters", pd.DataFrame([{"name": p.name, "value": base[p.name], "unit": p.unit,
                                          "provenance": p.provenance, "description": p.description}
-                                        for p in gear.parameters]))  # fmt: skip
+                                        for p in gear.parameters]))
     elapsed = time.perf_counter() - start
     _report(o, settings, omega, fig_rows, trend, calib, elapsed).write(o.out)
     return o.tables
@@ -77,28 +77,28 @@ def _report(o: steps.Output, settings: Settings, omega: dict, fig_rows, trend, c
     reading = ", ".join(f"{k} = {v:g}" for k, v in PRESETS["paper"].items())
     rep.text(f"nldyn {__version__}, {'quick' if settings.quick else 'default'} settings ({asdict(settings)}), "
              f"{elapsed:.0f} s on {omega['where']}. Model reading: preset 'paper' ({reading}). "
-             f"{PRESET_NOTES['paper']}")  # fmt: skip
+             f"{PRESET_NOTES['paper']}")
     rep.heading("Summary")
     rep.bullets(_claims(t["regime_table"], omega["score"], omega["stable"], t["boundaries"], fig_rows, trend)
                 + [_calibration_claim(calib)])
     rep.heading("Regime table: the paper against nldyn")
     rep.text(f"Omega grid: {settings.omega_points} log-spaced points on [0.01, 5] (up sweep). How an nldyn result "
-             f"is put in the paper's terms: {RULE}. Overall agreement {omega['score']['agreement']:.1%}.")  # fmt: skip
+             f"is put in the paper's terms: {RULE}. Overall agreement {omega['score']['agreement']:.1%}.")
     rep.table(t["regime_table"], "regime_table.csv")
     rep.heading("Numerical convergence of the labels", 3)
     stab = t["label_stability"]
     rep.text(f"Each Omega of the grid classified from rest at the default step, at half the step and with twice "
              f"the transient: {int(stab['stable'].sum())} of {len(stab)} labels ({omega['stable']:.1%}) are the "
-             "same in all three runs. The points whose label is not stable:")  # fmt: skip
+             "same in all three runs. The points whose label is not stable:")
     rep.table(t["unstable_labels"] if len(t["unstable_labels"]) else pd.DataFrame({"unstable points": ["none"]}),
-              "unstable_labels.csv")  # fmt: skip
+              "unstable_labels.csv")
     rep.heading("Boundaries", 3)
     rep.table(t["boundaries"], "boundaries.csv")
     for name in ("bifurcation", "regimes", "lyapunov"):
         rep.figure(*f[name])
     rep.heading("Figs. 4-7: the paper's four responses")
     rep.text("Each point is classified at default numerics and again with half the step and with twice the "
-             "transient; the panels show the exponent's convergence, the section points and the decision trail.")  # fmt: skip
+             "transient; the panels show the exponent's convergence, the section points and the decision trail.")
     rep.table(t["figures"], "figures.csv")
     for name in ("fig04", "fig05", "fig06", "fig07"):
         rep.figure(*f[name])
@@ -122,7 +122,7 @@ def _calibration_claim(calib: dict) -> str:
     held = ", ".join(f"{g} {v:.1%}" for g, v in s["holdout"].items())
     return (f"Calibration: the preset 'paper' is the best of {s['evaluated']} readings searched jointly; on grids the "
             f"search never saw it agrees with the paper on {held} of the Omega values (mean {s['holdout_score']:.1%}; "
-            "fixed initial condition). The numbers above come from the 120-point log grid with continuation.")  # fmt: skip
+            "fixed initial condition). The numbers above come from the 120-point log grid with continuation.")
 
 
 def _claims(regimes, overall, stable, bounds, fig_rows, trend) -> list[str]:
@@ -131,7 +131,7 @@ def _claims(regimes, overall, stable, bounds, fig_rows, trend) -> list[str]:
     lines.append(f"Labels stable under half the step and twice the transient: {stable:.1%} of the Omega grid.")
     for r in regimes.to_dict("records"):
         lines.append(f"Omega {r['Omega from']:g}-{r['Omega to']:g}, paper '{r['paper']}': nldyn finds "
-                     f"{r['nldyn labels (count)'] or 'nothing'} (agreement {r['agreement']:.0%}).")  # fmt: skip
+                     f"{r['nldyn labels (count)'] or 'nothing'} (agreement {r['agreement']:.0%}).")
     for b in bounds.to_dict("records"):
         found = "not found" if np.isnan(b["found"]) else f"found at {b['found']:.3g}"
         note = f"; {b['note']}" if b["note"] else ""
@@ -140,7 +140,7 @@ def _claims(regimes, overall, stable, bounds, fig_rows, trend) -> list[str]:
         stable = "stable" if r["stable"] else "NOT stable"
         lines.append(f"{r['figure']} (Omega = {r['Omega']:g}): paper '{r['paper']}', nldyn '{r['nldyn label']}' "
                      f"('{r['paper terms']}'), exponent {r['lle']:.3g} +- {r['lle_error']:.1g}, K = {r['k01']:.2f}, "
-                     f"label {stable} under h/2 and 2x transient.")  # fmt: skip
+                     f"label {stable} under h/2 and 2x transient.")
     for claim, ok in trend.items():
         lines.append(f"Fig. 8, {claim}: {'holds' if ok else 'does not hold'}.")
     return lines

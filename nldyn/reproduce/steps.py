@@ -12,13 +12,23 @@ import numpy as np
 import pandas as pd
 
 from .. import plot
+from ..analysis.study import study
 from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..sweeps import sweep
 from . import calibration as cal
-from ..analysis.study import study
 from .figures import response_figure
-from .paper import (FIG8, FIGURES, REGIMES, backlash_trend, boundaries, compare, in_regime, paper_class, paper_label,
-                    score)
+from .paper import (
+    FIG8,
+    FIGURES,
+    REGIMES,
+    backlash_trend,
+    boundaries,
+    compare,
+    in_regime,
+    paper_class,
+    paper_label,
+    score,
+)
 
 
 @dataclass
@@ -57,7 +67,7 @@ def regime_table(df: pd.DataFrame) -> pd.DataFrame:
         found = ", ".join(f"{k} x{v}" for k, v in sel["label"].value_counts().items())
         rows.append({"Omega from": low, "Omega to": high, "paper": label, "paper figure": fig,
                      "nldyn labels (count)": found, "points": len(sel),
-                     "agreement": float(sel["agrees"].mean()) if len(sel) else np.nan})  # fmt: skip
+                     "agreement": float(sel["agrees"].mean()) if len(sel) else np.nan})
     return pd.DataFrame(rows)
 
 
@@ -65,22 +75,22 @@ def omega_ranges(gear, o: Output, points: int) -> dict:
     """Omega sweep on [0.01, 5], up and down, against the paper's table (tables regime_table,
     boundaries, omega_sweep_vs_paper; figures bifurcation, regimes, lyapunov)."""
     sw = sweep(gear, "Omega", np.geomspace(0.01, 5.0, points), direction="both", numerics=o.numerics,
-               workers=o.workers, progress=o.progress)  # fmt: skip
+               workers=o.workers, progress=o.progress)
     sw.save(o.out, stem="omega_sweep")
     o.tables["omega_sweep"] = sw.to_frame()
     up = sw.to_frame()
     up = up[up["direction"] == "up"].reset_index(drop=True)
     cmp = compare(up)
     o.table("omega_sweep_vs_paper", cmp[["Omega", "label", "cycles", "loops", "lle", "lle_error", "k01", "paper",
-                                         "ours", "agrees", "hysteresis", "contact"]])  # fmt: skip
+                                         "ours", "agrees", "hysteresis", "contact"]])
     o.table("regime_table", regime_table(up))
     o.table("boundaries", pd.DataFrame(boundaries(up)))
     o.figure(plot.bifurcation(sw), "bifurcation", "Bifurcation diagram: full-period section points of u against "
-             "Omega, coloured by label")  # fmt: skip
+             "Omega, coloured by label")
     o.figure(plot.regime_strip(sw), "regimes", "Regime strip along Omega (a cross: up and down sweeps end on "
-             "different attractors)")  # fmt: skip
+             "different attractors)")
     o.figure(plot.exponent(sw), "lyapunov", "Largest Lyapunov exponent against Omega (per unit tau, +- standard "
-             "error)")  # fmt: skip
+             "error)")
     stability = label_stability(gear, o, sw.axes[0].array())
     return {"sweep": sw, "score": score(up), "where": sw.meta["where"], "stable": stability}
 
@@ -89,9 +99,9 @@ def label_stability(gear, o: Output, omegas: np.ndarray) -> float:
     """Every Omega of the grid classified from rest at h, h/2 and with twice the transient (table
     label_stability; the unstable rows also in unstable_labels). Returns the fraction of stable labels."""
     ver = sweep(gear, "Omega", omegas, seeding="fixed", verify=True, numerics=o.numerics, workers=o.workers,
-                progress=o.progress)  # fmt: skip
+                progress=o.progress)
     df = ver.to_frame()[["Omega", "label", "label_half_step", "label_double_transient", "stable", "lle", "lle_error",
-                         "k01"]]  # fmt: skip
+                         "k01"]]
     o.table("label_stability", df)
     o.table("unstable_labels", df[~df["stable"]])
     return float(df["stable"].mean())
@@ -136,7 +146,7 @@ def backlash_study(gear, o: Output, values) -> dict:
 def regime_map(gear, o: Output, omegas: int, backlash) -> None:
     """The 2-D map Omega x total backlash (files map_omega_backlash.*, figure map_omega_backlash)."""
     mp = sweep(gear, "Omega", np.geomspace(0.01, 5.0, omegas), param2="backlash", values2=list(backlash),
-               numerics=o.numerics, workers=o.workers, progress=o.progress)  # fmt: skip
+               numerics=o.numerics, workers=o.workers, progress=o.progress)
     mp.save(o.out, stem="map_omega_backlash")
     o.tables["map_omega_backlash"] = mp.to_frame()
     o.figure(plot.regime_map(mp), "map_omega_backlash", "Label over Omega (log) and total backlash 2b [um]")
@@ -150,7 +160,7 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
     if recalibrate:
         stored = cal.run(budget=budget, workers=o.workers, checkpoint=o.out / "calibration" / "checkpoint",
                          resume=(o.out / "calibration" / "checkpoint").exists(), progress=o.progress,
-                         plane_points=3 if quick else cal.PLANE_POINTS)  # fmt: skip
+                         plane_points=3 if quick else cal.PLANE_POINTS)
         cal.save(stored, o.out / "calibration")
     else:
         stored = cal.load()
@@ -158,7 +168,7 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
     top = cal.top_readings(stored.readings, 1 if quick else 3)
     names = list(cal.SPACE)
     rescored, frames = cal.rescore([{k: float(r[k]) for k in names} for r in top.to_dict("records")], grids,
-                                   o.workers, o.progress)  # fmt: skip
+                                   o.workers, o.progress)
     o.table("calibration_best", cal.summary_table(top, rescored, grids, quick))
     o.table("calibration_tradeoffs", cal.tradeoff_table(stored.readings))
     o.table("calibration_ceilings", cal.ceiling_table())
@@ -181,6 +191,7 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
                  f"calibration_plane_{x}_{y}", f"Sensitivity over {x} x {y} (the other quantities at the best "
                  "reading, cross, which the map contains): agreement with the paper overall (colour scale up to its "
                  "ceiling) and per range, mean of the 48-point log and linear grids; where the boundaries are found, "
-                 "mean of the grids that find them (white: not found)")  # fmt: skip
-    return {"stored": stored, "rescored": rescored, "top": top, "grids": grids, "current": cal.is_current(stored.summary),
-            "best_frames": frames[0], "quick": quick, "recalibrated": recalibrate}  # fmt: skip
+                 "mean of the grids that find them (white: not found)")
+    return {"stored": stored, "rescored": rescored, "top": top, "grids": grids,
+            "current": cal.is_current(stored.summary),
+            "best_frames": frames[0], "quick": quick, "recalibrated": recalibrate}

@@ -27,7 +27,7 @@ def main(name: str, doc: str, step, argv=None) -> steps.Output:
     """Run ``step(gear, output, quick)`` for the study ``name`` and print what it wrote."""
     args = _parse(doc, argv)
     o = steps.Output(args.out or f"nldyn-out/studies/{name}", workers=args.workers, progress=not args.quiet,
-                     numerics=QUICK_NUMERICS if args.quick else DEFAULT_NUMERICS)  # fmt: skip
+                     numerics=QUICK_NUMERICS if args.quick else DEFAULT_NUMERICS)
     start = time.perf_counter()
     result = step(curve_face_gear(preset="paper"), o, args.quick)
     print(f"{name}: {time.perf_counter() - start:.1f} s -> {o.out}")

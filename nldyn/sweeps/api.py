@@ -20,8 +20,8 @@ from .axes import make_axis
 from .checkpoint import Checkpoint
 from .executors import SerialExecutor, make_executor
 from .plan import DIRECTIONS, SEEDINGS, SweepSpec, check_choice, initial_states
-from .runner import Job, compile_kernels, run_jobs
 from .result import Sweep, build_sweep
+from .runner import Job, compile_kernels, run_jobs
 
 
 def sweep(
@@ -62,13 +62,15 @@ def sweep(
     reported. ``analyse`` is the analysis run at every point (:func:`nldyn.classify` by default; any
     function following :mod:`nldyn.analysis.protocol`, e.g. a :func:`functools.partial` of one), with
     ``settings`` (:class:`~nldyn.RunSettings`) or the keywords ``transient``, ``periods``,
-    ``steps_per_period`` and ``numerics``; ``coordinate`` is the state component whose range is the row's amplitude and
-    whose section points the bifurcation diagram shows; ``verify=True`` re-classifies every point with half
-    the step and twice the transient (columns ``label_half_step``, ``label_double_transient``, ``stable``). ``workers``: None = all local cores, 1 = this
-    process; ``scheduler``: a ``dask.distributed`` Client or scheduler address (then ``workers`` is
-    ignored; an address that does not answer within ``scheduler_timeout`` seconds is an error). ``checkpoint``: a folder; every finished point is saved there at once, and ``resume=True``
-    continues an interrupted sweep (same inputs required). Results are bit-identical whichever way they
-    run. Diverging points are labelled "diverged", never raised.
+    ``steps_per_period`` and ``numerics``; ``coordinate`` is the state component whose range is the row's
+    amplitude and whose section points the bifurcation diagram shows; ``verify=True`` re-classifies every
+    point with half the step and twice the transient (columns ``label_half_step``,
+    ``label_double_transient``, ``stable``). ``workers``: None = all local cores, 1 = this process;
+    ``scheduler``: a ``dask.distributed`` Client or scheduler address (then ``workers`` is ignored; an
+    address that does not answer within ``scheduler_timeout`` seconds is an error). ``checkpoint``: a
+    folder; every finished point is saved there at once, and ``resume=True`` continues an interrupted
+    sweep (same inputs required). Results are bit-identical whichever way they run. Diverging points are
+    labelled "diverged", never raised.
     """
     settings = run_settings(settings, transient=transient, periods=periods, steps_per_period=steps_per_period,
                             numerics=numerics)
@@ -83,20 +85,13 @@ def sweep(
                      settings, analyse, coordinate)
     chains = spec.chains()
     tasks = [t for chain in chains for t in chain]
-    if not isinstance(resume, bool):
-        raise InputError(f"resume = {resume!r}; allowed: True or False")
-    if resume and checkpoint is None:
-        raise InputError("resume=True needs the checkpoint folder of the interrupted sweep (checkpoint=...)")
-    store = (Checkpoint(checkpoint, spec.fingerprint(), spec.digest(), resume, spec.result_type, system)
-             if checkpoint is not None else None)
-    done = store.load(len(tasks)) if store else {}
-    _check_prefixes(chains, done, checkpoint)
+    store, done = _open_checkpoint(spec, chains, checkpoint, resume)
     start = time.perf_counter()
     executor = make_executor(workers, scheduler, scheduler_timeout)
     try:
         job = Job(spec, chains)
         if not isinstance(executor, SerialExecutor):
-            check_picklable(system)
+            check_picklable(system, spec.analysis)
             if len(done) < len(tasks):
                 compile_kernels(job)  # once here: forked workers inherit it, local Dask workers load it
         record = (lambda _, task, res: store.save(task.index, res)) if store is not None else None
@@ -107,8 +102,22 @@ def sweep(
     executor.close()
     meta = {"nldyn_version": __version__, "seed": spec.numerics.seed, "where": executor.where,
             "wall_time_s": time.perf_counter() - start, "points_computed": len(tasks) - len(done),
-            "points_from_checkpoint": len(done)}  # fmt: skip
+            "points_from_checkpoint": len(done)}
     return build_sweep(spec, tasks, results, meta)
+
+
+def _open_checkpoint(spec: SweepSpec, chains, checkpoint, resume) -> tuple[Checkpoint | None, dict]:
+    """The checkpoint store (or None) and the points it already holds."""
+    if not isinstance(resume, bool):
+        raise InputError(f"resume = {resume!r}; allowed: True or False")
+    if resume and checkpoint is None:
+        raise InputError("resume=True needs the checkpoint folder of the interrupted sweep (checkpoint=...)")
+    if checkpoint is None:
+        return None, {}
+    store = Checkpoint(checkpoint, spec.fingerprint(), spec.digest(), resume, spec.result_type, spec.system)
+    done = store.load(sum(len(c) for c in chains))
+    _check_prefixes(chains, done, checkpoint)
+    return store, done
 
 
 def make_spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
@@ -120,7 +129,7 @@ def make_spec(system, param, values, param2, values2, params, direction, seeding
     check_choice("seeding", seeding, SEEDINGS)
     if seeding == "fixed" and direction != "up":
         raise InputError(f"direction = {direction!r} needs seeding='continue' (with a fixed initial condition "
-                         "the order of the points does not matter)")  # fmt: skip
+                         "the order of the points does not matter)")
     axes = [make_axis(system, param, values)]
     if (param2 is None) != (values2 is None):
         raise InputError("a 2-D map needs both param2 and values2")
@@ -128,9 +137,10 @@ def make_spec(system, param, values, param2, values2, params, direction, seeding
         if param2 == param:
             raise InputError(f"param2 = {param2!r} is the same parameter as param")
         axes.append(make_axis(system, param2, values2))
-    if isinstance(coordinate, bool) or not isinstance(coordinate, (int, np.integer)) or not 0 <= coordinate < system.dim:
+    is_int = isinstance(coordinate, (int, np.integer)) and not isinstance(coordinate, bool)
+    if not (is_int and 0 <= coordinate < system.dim):
         raise InputError(f"coordinate = {coordinate!r}; allowed: an integer in [0, {system.dim - 1}] "
-                         f"({', '.join(system.state_names)})")  # fmt: skip
+                         f"({', '.join(system.state_names)})")
     if settings.u0 is not None:
         raise InputError("settings.u0 is each point's seed in a sweep; give initial_conditions= instead")
     base = system.coerce(params)
@@ -152,14 +162,18 @@ def check_forced(system, numerics, why: str) -> None:
         raise InputError(f"numerics must be a Numerics, got {type(numerics).__name__}")
 
 
-def check_picklable(system: ForcedSystem) -> None:
+def check_picklable(system: ForcedSystem, analysis: Callable | None = None) -> None:
+    """InputError unless ``system`` (and ``analysis``) can be sent to worker processes."""
     import pickle
 
-    try:
-        pickle.dumps(system)
-    except Exception as exc:  # noqa: BLE001 - any pickling failure has the same remedy
-        raise InputError(f"system {system.name!r} cannot be sent to worker processes ({exc}); define its "
-                         "functions at module level (no lambdas or closures) or run with workers=1") from None  # fmt: skip
+    for what, obj in ((f"system {system.name!r}", system), (f"analysis {analysis!r}", analysis)):
+        if obj is None:
+            continue
+        try:
+            pickle.dumps(obj)
+        except Exception as exc:  # noqa: BLE001 - any pickling failure has the same remedy
+            raise InputError(f"{what} cannot be sent to worker processes ({exc}); define its functions at module "
+                             "level (no lambdas or closures) or run with workers=1") from None
 
 
 def _check_prefixes(chains, done: dict, folder) -> None:
@@ -168,4 +182,4 @@ def _check_prefixes(chains, done: dict, folder) -> None:
         flags = [t.index in done for t in chain]
         if any(flags[k] and not flags[k - 1] for k in range(1, len(flags))):
             raise InputError(f"checkpoint {str(folder)!r} has a gap inside continuation chain {chain[0].chain}; "
-                             "it was not written by this sweep")  # fmt: skip
+                             "it was not written by this sweep")

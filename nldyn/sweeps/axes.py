@@ -33,15 +33,15 @@ def make_axis(system: ForcedSystem, name: str, values, log: bool | None = None) 
     """Validate a swept parameter and its values against the system's documented range.
 
     ``values``: a sequence of numbers (at least one, finite, strictly increasing, each inside the
-    parameter's range; sweep downwards with ``direction="down"``). ``log`` is recorded for plots; if None it is guessed from the
-    spacing (geometric spacing of positive values).
+    parameter's range; sweep downwards with ``direction="down"``). ``log`` is recorded for plots; if None it
+    is guessed from the spacing (geometric spacing of positive values).
     """
     if not isinstance(name, str):
         raise InputError(f"swept parameter name = {name!r}; allowed: one of {', '.join(system.defaults)}")
     param = system.parameter(name)  # unknown names raise, with close matches
     if param.choices is not None:
         raise InputError(f"parameter {name!r} is a reading switch (choices {param.choices}); sweep it by "
-                         "running one sweep per choice")  # fmt: skip
+                         "running one sweep per choice")
     raw = np.atleast_1d(values if isinstance(values, np.ndarray) else np.asarray(values, dtype=object))
     if isinstance(values, (str, bytes)) or raw.ndim != 1 or raw.dtype.kind not in "iufO" or any(
             v is None or isinstance(v, (str, bytes, bool, complex)) for v in raw.tolist()):
@@ -54,17 +54,17 @@ def make_axis(system: ForcedSystem, name: str, values, log: bool | None = None) 
         raise InputError(f"values of {name!r} are empty; allowed: at least one value")
     if not np.all(np.isfinite(arr)):
         raise InputError(f"values of {name!r} contain NaN or inf; allowed: finite numbers in "
-                         f"{param.allowed()}")  # fmt: skip
+                         f"{param.allowed()}")
     if arr.size > 1:
         d = np.diff(arr)
         if not np.all(d > 0):
             raise InputError(f"values of {name!r} must be strictly increasing (no repeats); "
-                             "sweep downwards with direction='down'")  # fmt: skip
+                             "sweep downwards with direction='down'")
     for v in arr:
         param.check(float(v))  # raises with the allowed range (and for non-whole values of integers)
     if log is None:
         log = bool(arr.size > 2 and arr.min() > 0 and np.allclose(np.diff(np.log(arr)), np.log(arr[1] / arr[0]),
-                                                                    rtol=1e-6, atol=0))  # fmt: skip
+                                                                    rtol=1e-6, atol=0))
     return Axis(name, tuple(float(v) for v in arr), bool(log))
 
 
@@ -92,7 +92,7 @@ def parse_range(text: str, log: bool = False, option: str = "--range") -> np.nda
         raise InputError(f"{option} {text!r}: START and STOP must be finite")
     if stop < start:
         raise InputError(f"{option} {text!r}: START > STOP; allowed: START < STOP (use --direction down "
-                         "to sweep downwards)")  # fmt: skip
+                         "to sweep downwards)")
     if count == 1 and start != stop:
         raise InputError(f"{option} {text!r}: COUNT = 1 needs START = STOP")
     if count > 1 and start == stop:

@@ -53,12 +53,12 @@ class Checkpoint:
         if manifest.exists():
             if not resume:
                 raise InputError(f"checkpoint folder {str(self.folder)!r} already holds a sweep; resume it "
-                                 "(resume=True, --resume) or choose another folder")  # fmt: skip
+                                 "(resume=True, --resume) or choose another folder")
             self._check_manifest(manifest, fingerprint)
         else:
             if self.folder.exists() and any(_POINT.match(p.name) for p in self.folder.iterdir()):
                 raise InputError(f"checkpoint folder {str(self.folder)!r} has point files but no {MANIFEST}; "
-                                 "it is not a usable checkpoint: delete it or choose another folder")  # fmt: skip
+                                 "it is not a usable checkpoint: delete it or choose another folder")
             self.folder.mkdir(parents=True, exist_ok=True)
             text = json.dumps({"digest": digest, "fingerprint": fingerprint}, indent=1, sort_keys=True)
             _atomic_write(manifest, lambda fh: fh.write(text.encode()))
@@ -71,12 +71,12 @@ class Checkpoint:
             old_digest, old = stored["digest"], stored["fingerprint"]
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise InputError(f"checkpoint manifest {str(manifest)!r} is unreadable ({exc}); delete the folder "
-                             "to start again") from None  # fmt: skip
+                             "to start again") from None
         if old_digest != self.digest:
             differ = sorted(k for k in set(old) | set(fingerprint) if old.get(k) != fingerprint.get(k))
             raise InputError(f"checkpoint in {str(self.folder)!r} belongs to a different sweep (differs in: "
                              f"{', '.join(differ) or 'version'}); resume with the same inputs or choose another "
-                             "folder")  # fmt: skip
+                             "folder")
 
     def path(self, index: int) -> Path:
         return self.folder / f"point-{index:06d}.npz"

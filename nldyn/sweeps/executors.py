@@ -65,7 +65,7 @@ class DaskExecutor:
             import distributed
         except ImportError:
             raise InputError("scheduler given but dask.distributed is not installed; "
-                             "pip install 'nldyn[dask]'") from None  # fmt: skip
+                             "pip install 'nldyn[dask]'") from None
         self._distributed = distributed
         if isinstance(scheduler, distributed.Client):
             self.client, self._own = scheduler, False
@@ -75,7 +75,7 @@ class DaskExecutor:
             except (OSError, TimeoutError, ValueError) as exc:
                 raise InputError(f"scheduler {scheduler!r} did not answer within {timeout:g} s ({exc}); "
                                  "allowed: the address of a running dask scheduler, e.g. tcp://127.0.0.1:8786"
-                                 ) from None  # fmt: skip
+                                 ) from None
             self._own = True
         else:
             raise InputError(f"scheduler = {scheduler!r}; allowed: a dask.distributed Client or an address string")

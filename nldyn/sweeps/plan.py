@@ -136,7 +136,7 @@ def initial_states(system: ForcedSystem, initial_conditions, box, seed: int) -> 
             low, high = (np.broadcast_to(np.asarray(b, dtype=float), (system.dim,)) for b in box)
             if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and np.all(low <= high)):
                 raise InputError(f"ic_box = {box!r}; allowed: (low, high), finite, low <= high, each of size "
-                                 f"{system.dim}")  # fmt: skip
+                                 f"{system.dim}")
         rng = np.random.default_rng(seed)
         drawn = rng.uniform(low, high, size=(n - 1, system.dim))
         return np.vstack([u0[None, :], drawn])
@@ -144,10 +144,10 @@ def initial_states(system: ForcedSystem, initial_conditions, box, seed: int) -> 
         arr = np.array(initial_conditions, dtype=float, ndmin=2)
     except (TypeError, ValueError):
         raise InputError(f"initial_conditions = {initial_conditions!r}; allowed: None, an integer >= 1 or an "
-                         f"array (n, {system.dim})") from None  # fmt: skip
+                         f"array (n, {system.dim})") from None
     if arr.ndim != 2 or arr.shape[1] != system.dim or arr.shape[0] < 1 or not np.all(np.isfinite(arr)):
         raise InputError(f"initial_conditions has shape {arr.shape}; allowed: finite values, shape (n, "
-                         f"{system.dim})")  # fmt: skip
+                         f"{system.dim})")
     return arr
 
 

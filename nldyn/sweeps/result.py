@@ -29,7 +29,8 @@ class Sweep:
 
     ``results[i]`` is the analysis result of ``tasks[i]`` (a :class:`~nldyn.Classification` by default),
     unchanged; ``start_states[i]`` (dim,) the state it started from and ``seeded_from[i]`` where that
-    state came from; ``initial_states`` (n_ic, dim) the chains' initial conditions. If the result type can compare attractors (``same_attractor``): ``attractor[i]``
+    state came from; ``initial_states`` (n_ic, dim) the chains' initial conditions. If the result type
+    can compare attractors (``same_attractor``): ``attractor[i]``
     numbers the distinct attractors found at task i's grid point (0, 1, ...), ``coexisting[i]`` how many
     there are there, ``hysteresis[i]`` True where the up and the down sweep (same initial condition) end on
     different attractors; otherwise the three are None. ``meta``: version, timing, where it ran.
