@@ -103,7 +103,7 @@ Written by `python benchmarks/bench_analysers.py` on {time.strftime("%Y-%m-%d")}
 ## One `classify` call, curve-face gear model, Omega = 0.8, default numerics
 
 Result: {c.label}, transient {c.transient.periods} periods ({c.transient.outcome}), then
-{c.evidence.full_sections.shape[0]} measured excitation periods (the adaptive window stopped early: settled periodic
+{c.sections.shape[0]} measured excitation periods (the adaptive window stopped early: settled periodic
 response; 9 mesh periods each, 2304 steps per period). The parts below are timed with the full
 {c.thresholds['measure_periods']}-period window, as a chaotic response would get.
 

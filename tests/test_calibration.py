@@ -8,6 +8,7 @@ gives period 1 everywhere. The target is the table of the system's own labels at
 """
 
 import contextlib
+import dataclasses
 import os
 import signal
 import subprocess
@@ -21,7 +22,8 @@ import pandas as pd
 import pytest
 
 import nldyn
-from nldyn import InputError, Range
+from nldyn import InputError, PointResult, Range
+from nldyn.analysis.results import decode
 from nldyn.calibration import Strategy, non_dominated, score_readings
 from nldyn.calibration.journal import POINTS, Journal
 from nldyn.calibration.search import search
@@ -156,12 +158,20 @@ def test_resume_after_sigkill_of_a_two_worker_run_gives_the_same_result(duff, ta
             os.kill(int(pid), signal.SIGKILL)
 
 
+@dataclasses.dataclass(frozen=True)
+class _Toy(PointResult):
+    label: str
+    lle: float
+    extent: np.ndarray
+    final_state: np.ndarray
+
+
 def test_journal_drops_a_cut_last_line_and_refuses_damage(tmp_path):
     folder = tmp_path / "j"
     j = Journal(folder, {"x": 1}, resume=False)
     with pytest.raises(InputError, match="in use by another running calibration"):
         Journal(folder, {"x": 1}, resume=True)
-    res = {"row": {"label": "1-cycle", "lle": -0.1}, "extent": np.zeros((2, 2)), "final_state": np.array([0.1, 1 / 3])}
+    res = _Toy("1-cycle", -0.1, np.zeros((2, 2)), np.array([0.1, 1 / 3]))
     j.append("abc", 0, res)
     j.append("abc", 1, res)
     j.close()
@@ -169,7 +179,9 @@ def test_journal_drops_a_cut_last_line_and_refuses_damage(tmp_path):
     text = path.read_bytes()
     path.write_bytes(text + text[: len(text) // 3])  # a third line cut short by a kill
     k = Journal(folder, {"x": 1}, resume=True)
-    assert sorted(k.done["abc"]) == [0, 1] and k.done["abc"][1]["final_state"][1] == 1 / 3
+    fields, arrays = k.done["abc"][1]
+    assert sorted(k.done["abc"]) == [0, 1] and arrays["final_state"][1] == 1 / 3 and fields["lle"] == -0.1
+    assert decode(_Toy, fields, arrays, None).extent.shape == (2, 2)  # shapes survive, (0, dim) included
     k.close()
     assert path.read_bytes() == text
     path.write_bytes(b"{not json\n" + text)
@@ -302,7 +314,7 @@ def test_a_journal_line_edited_by_hand_is_refused(duff, own_labels, tmp_path):
     _calibrate(duff, own_labels, budget=4, checkpoint=folder)
     path = folder / POINTS
     lines = path.read_text().splitlines()
-    lines[3] = lines[3].replace('"label": "1-cycle"', '"label": "chaotic"', 1)
+    lines[3] = lines[3].replace('"regime": "periodic"', '"regime": "chaotic"', 1)
     assert '"chaotic"' in lines[3]
     path.write_text("\n".join(lines) + "\n")
     with pytest.raises(InputError, match="damaged at line 4"):
@@ -359,7 +371,7 @@ def test_paper_target_and_ceilings():
     assert abs((1 - ceil["log 400"]) - np.log(38) / np.log(500)) < 0.005
     assert abs((1 - ceil["linear 400"]) - 0.37 / 4.99) < 0.005
     df = pd.DataFrame({"Omega": [0.1, 0.8, 1.0, 4.0], "label": ["1-cycle", "9-cycle", "9-cycle", "1-cycle"],
-                       "cycles": [1, 9, 9, 1], "loops": [1, 4, 4, 1]})
+                       "regime": ["periodic"] * 4, "cycles": [1, 9, 9, 1], "loops": [1, 4, 4, 1]})
     t = target(df)
     assert t["score"] == 0.75 and t["agreement 0.01-0.38"] == 0.0 and t["agreement 3-5"] == 1.0
     assert abs(t["boundary 3"] - np.sqrt(1.0 * 4.0)) < 1e-12

@@ -134,7 +134,7 @@ def test_two_runs_are_bit_identical(gear):
     a = nldyn.classify(gear, {"Omega": 0.8}, periods=40)
     b = nldyn.classify(gear, {"Omega": 0.8}, periods=40)
     pd.testing.assert_frame_equal(a.to_frame(), b.to_frame(), check_exact=True)
-    assert np.array_equal(a.evidence.full_sections, b.evidence.full_sections)
+    assert np.array_equal(a.sections, b.sections)
     assert np.array_equal(a.evidence.tangent.history, b.evidence.tangent.history)
 
 

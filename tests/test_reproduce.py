@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from nldyn import Regime
 from nldyn.analysis.periodicity import cycles_per_period, distinct_loops
 from nldyn.analysis.transient import settling_time
 from nldyn.cli import main
@@ -28,12 +29,14 @@ def test_paper_table_lookup():
 
 
 def test_paper_vocabulary():
-    assert paper_class("chaotic", None, None) == "chaotic"
-    assert paper_class("9-cycle", 9, 1) == "single-cycle"  # nine coinciding loops look like one
-    assert paper_class("9-cycle", 9, 5) == "nine-cycle"
-    assert paper_class("1-cycle", 1, 1) == "single-cycle"
-    assert paper_class("11-cycle", 11, 4) == "11-cycle"
-    assert paper_class("quasi-periodic", np.nan, np.nan) == "quasi-periodic"
+    assert paper_class(Regime.CHAOTIC, "chaotic", None, None) == "chaotic"
+    assert paper_class("periodic", "9-cycle", 9, 1) == "single-cycle"  # nine coinciding loops look like one
+    assert paper_class(Regime.PERIODIC, "9-cycle", 9, 5) == "nine-cycle"
+    assert paper_class(Regime.PERIODIC, "1-cycle", 1, 1) == "single-cycle"
+    assert paper_class(Regime.PERIODIC, "11-cycle", 11, 4) == "11-cycle"
+    assert paper_class(Regime.QUASI_PERIODIC, "quasi-periodic", np.nan, np.nan) == "quasi-periodic"
+    # a repeating section with a positive exponent: the paper, judging by eye, sees its loops
+    assert paper_class(Regime.UNRESOLVED, "unresolved", 9, 3) == "nine-cycle"
 
 
 def test_distinct_loops_and_cycles():
@@ -57,7 +60,8 @@ def test_settling_time_on_a_damped_approach():
 
 
 def _frame(omegas, labels, cycles, loops):
-    return pd.DataFrame({"Omega": omegas, "label": labels, "cycles": cycles, "loops": loops})
+    regimes = ["periodic" if lab.endswith("-cycle") else lab for lab in labels]
+    return pd.DataFrame({"Omega": omegas, "regime": regimes, "label": labels, "cycles": cycles, "loops": loops})
 
 
 def test_score_and_boundaries_on_a_known_table():
@@ -79,10 +83,10 @@ def test_score_and_boundaries_on_a_known_table():
 
 
 def test_backlash_trend_claims():
-    rows = pd.DataFrame({"backlash": [20.0, 100.0, 300.0], "label": ["1-cycle", "1-cycle", "chaotic"],
+    rows = pd.DataFrame({"backlash": [20.0, 100.0, 300.0], "regime": ["periodic", "periodic", "chaotic"],
                          "amplitude": [1.0, 2.0, 3.0], "settling_time": [50.0, 80.0, np.nan]})
     assert all(backlash_trend(rows).values())
-    rows.loc[2, "label"] = "1-cycle"
+    rows.loc[2, "regime"] = "periodic"
     assert not backlash_trend(rows)["chaotic at some 2b > 100 um"]
 
 

@@ -39,9 +39,9 @@ def test_adaptive_window_ends_early_only_for_settled_periodic_responses(gear, du
     for omega in (0.3, 1.0, 5.0):
         quick = nldyn.classify(gear, {"Omega": omega})
         full = nldyn.classify(gear, {"Omega": omega}, numerics=fixed_window)
-        assert quick.evidence.full_sections.shape[0] == 40 and full.evidence.full_sections.shape[0] == 200
+        assert quick.sections.shape[0] == 40 and full.sections.shape[0] == 200
         assert quick.label == full.label
         assert abs(quick.lle - full.lle) <= 4 * max(quick.lle_error, full.lle_error)
     chaotic = nldyn.classify(duff, duff.params(gamma=0.5))  # Jordan & Smith's chaotic case: the whole window
-    assert chaotic.label == "chaotic" and chaotic.evidence.full_sections.shape[0] == 200
-    assert nldyn.classify(gear, {"Omega": 1.0}, periods=60).evidence.full_sections.shape[0] == 60  # explicit: fixed
+    assert chaotic.label == "chaotic" and chaotic.sections.shape[0] == 200
+    assert nldyn.classify(gear, {"Omega": 1.0}, periods=60).sections.shape[0] == 60  # explicit: fixed

@@ -77,7 +77,7 @@ def test_params_of_another_system_rejected(gear, duff):
 @pytest.mark.parametrize(
     "kwargs, pattern",
     [
-        (dict(periods=0), r"periods = 0; allowed: an integer >= 1"),
+        (dict(periods=0), r"periods = 0; allowed: None or an integer >= 1"),
         (dict(periods=2.5), r"periods = 2.5"),
         (dict(steps_per_period=2), r"steps_per_period = 2; allowed: an integer >= 4"),
         (dict(steps_per_period=100), r"multiple of the 9 sections"),
