@@ -1,13 +1,25 @@
 """The gear models against docs/gear_model.md's checks (docs/gear_model.md, read from Lin, Liu & Gu 2014)."""
 
+import importlib
 import math
 
 import numpy as np
 import pytest
 
 import nldyn
+import nldyn.models
+from nldyn.models import _backlash
+from nldyn.models import curve_face_equations as eq
+from nldyn.models._layout import KernelLayout
 from nldyn.models.curve_face_gear import derived, excite
 from nldyn.validation import NO_SEPARATION, steady_range
+
+# nldyn.models exports the factories under the modules' names
+curve_face_gear_module, spur_gear_module, duffing_module, linear_oscillator_module, lorenz_module = (
+    importlib.import_module(f"nldyn.models.{name}")
+    for name in ("curve_face_gear", "spur_gear", "duffing", "linear_oscillator", "lorenz")
+)
+
 
 # --- no-separation band (docs/gear_model.md): kappa = 1, constant load, STE only; the band itself is a validate case
 def test_contact_first_lost_near_omega_0_4077():
@@ -91,3 +103,121 @@ def test_base_radius_reading_gives_the_load_of_the_no_separation_check(gear):
     # docs/gear_model.md's no-separation check uses F = 1.99: T2 / (R cos(alpha_u) km_mean l) with R = 71.285 mm.
     d = derived(gear.params(radius_convention=1.0, inertia_sign=0.0))
     assert d["force_mean"] == pytest.approx(1.990, abs=5e-4)
+
+
+# --- kernel layouts: every index constant names its entry of the kernel vector -------------------------
+MODULES = {  # module -> (factory, aliases: constant -> entry name where the constant is not NAME.upper())
+    curve_face_gear_module: (curve_face_gear_module.curve_face_gear, {"R_CF": "R"}),
+    spur_gear_module: (spur_gear_module.spur_gear, {}),
+    duffing_module: (duffing_module.duffing, {}),
+    linear_oscillator_module: (linear_oscillator_module.linear_oscillator, {"WN": "omega_n", "FORCE": "F"}),
+    lorenz_module: (lorenz_module.lorenz, {}),
+}
+
+
+def test_layout_refuses_duplicate_names():
+    with pytest.raises(ValueError, match="'zeta' appears twice"):
+        KernelLayout(["Omega", "zeta"], ["zeta"])
+    with pytest.raises(ValueError, match="'b' appears twice"):
+        KernelLayout(["b", "Omega", "b"])
+    with pytest.raises(ValueError, match="appears twice"):  # a derived name may not shadow the oscillator slots
+        _backlash.kernel_layout(spur_gear_module.PARAMETERS, ["oscillator_b"])
+
+
+def test_layout_refuses_unknown_names():
+    layout = KernelLayout(["Omega", "zeta"], ["q"])
+    assert (layout["Omega"], layout["zeta"], layout.index("q"), layout.offset("q"), len(layout)) == (0, 1, 2, -1, 3)
+    with pytest.raises(KeyError, match="no entry 'omega'"):
+        layout["omega"]
+    with pytest.raises(ValueError, match=r"missing \['q'\], unknown \['w'\]"):
+        layout.vector(np.array([1.0, 2.0]), {"w": 3.0})
+    with pytest.raises(ValueError, match="3 values for 2 parameters"):
+        layout.vector(np.array([1.0, 2.0, 3.0]), {"q": 3.0})
+    assert layout.vector(np.array([1.0, 2.0]), {"q": 3.0}).tolist() == [1.0, 2.0, 3.0]
+
+
+def test_backlash_system_refuses_a_layout_of_other_parameters():
+    m = spur_gear_module
+    swapped = (m.PARAMETERS[1], m.PARAMETERS[0], *m.PARAMETERS[2:])
+    with pytest.raises(ValueError, match="does not match the parameters"):
+        _backlash.backlash_system("x", swapped, m._period, m.excite, m.prepare, layout=m.LAYOUT, description="")
+    no_slots = KernelLayout(p.name for p in m.PARAMETERS)
+    with pytest.raises(ValueError, match="oscillator slots"):
+        _backlash.backlash_system("x", m.PARAMETERS, m._period, m.excite, m.prepare, layout=no_slots,
+                                  description="")
+
+
+@pytest.mark.parametrize("module", list(MODULES), ids=lambda m: m.__name__.rpartition(".")[2])
+def test_index_constants_are_the_positions_of_their_names(module):
+    factory, aliases = MODULES[module]
+    system = factory()
+    layout = module.LAYOUT
+    p = system.params()
+    # the layout's parameters are the system's, in the system's order, and prepare fills exactly the layout
+    assert layout.parameters == system.parameter_names
+    assert p.kernel.size == len(layout)
+    constants = {k: v for k, v in vars(module).items() if k.isupper() and type(v) is int}
+    inverse = {name: const for const, name in aliases.items()}
+    expected = {inverse.get(name, name.upper()): name for name in layout.names if name not in _backlash.SLOTS}
+    assert set(constants) == set(expected)  # every integer constant is an index, every entry has one
+    for const, name in expected.items():
+        assert constants[const] == layout.names.index(name), const
+        if name in system.parameter_names:
+            assert constants[const] == system.parameter_names.index(name), const
+            assert p.kernel[constants[const]] == p[name]
+
+
+def test_curve_face_kernel_entries_hold_the_quantities_they_name():
+    m = curve_face_gear_module
+    gear = m.curve_face_gear()
+    p = gear.params(k=0.13, alpha_u=17.5, radius_convention=1.0, backlash=47.0, e1=3.3, Omega=1.7, I2=0.2,
+                    x1=0.1, x2=-0.05, zeta=0.07)
+    kv = p.kernel
+    k, z1, z2, n1 = p["k"], p["z1"], p["z2"], p["n1"]
+    a = m.semi_major_axis(p["module"], z1, k, n1)
+    R = z2 / z1 * a * math.sqrt(1 - k * k)
+    scale = math.cos(math.radians(17.5))
+    m_e = eq.equivalent_mass(p["I1"], p["I2"], scale * a * math.sqrt(1 - k * k), scale * R)
+    omega0 = math.sqrt(p["km_mean"] / m_e)
+    q = eq.tooth_compliance_q(z1, z2, 0.1, -0.05)
+    cos_max = m.pressure_angle_range(a, k, n1, math.radians(17.5), 0.0, 4096)[2]
+    expected = {
+        "a": a, "R": R, "radius_scale": scale, "m_e": m_e, "omega0": omega0, "q": q, "b_bar": 23.5, "e1_bar": 3.3,
+        "force_scale": 1 / (p["km_mean"] * 1e-6), "alpha_u_rad": math.radians(17.5), "w1": 1.7 / 18,
+        "omega1": 1.7 / 18 * omega0, "sections": 9.0, "kappa_max": 0.75 * 13.0 * cos_max / q * 1e6 / p["km_mean"],
+    }
+    assert set(expected) == set(m.DERIVED)
+    assert len({round(v, 12) for v in expected.values()}) == len(expected)  # distinct, so a swap would show
+    for name, value in expected.items():
+        assert kv[m.LAYOUT[name]] == pytest.approx(value, rel=1e-12), name
+        assert m.derived(p)[name] == kv[m.LAYOUT[name]]
+    assert kv[m.B_BAR] == 23.5 and kv[m.SECTIONS] == 9.0 and kv[m.OMEGA0] == pytest.approx(omega0, rel=1e-12)
+
+
+# --- the oscillator's slots: zeta and the half backlash, read by the shared right-hand side ----------
+@pytest.mark.parametrize("model, b_of", [
+    ("spur-gear", lambda p: p["b"]),
+    ("curve-face-gear", lambda p: 0.5 * p["backlash"]),  # b_bar = 2b / 2 in um, the length scale
+    ("curve-face-gear:paper", lambda p: 0.5 * p["backlash"]),
+])
+def test_oscillator_slots_hold_zeta_and_b(model, b_of):
+    system = nldyn.models.get(model)
+    module = spur_gear_module if model == "spur-gear" else curve_face_gear_module
+    p = system.params(zeta=0.0731, **({"b": 1.7} if model == "spur-gear" else {"backlash": 33.0}))
+    zeta, b = p["zeta"], b_of(p)
+    kv = p.kernel
+    assert module.LAYOUT.names[-2:] == _backlash.SLOTS
+    assert (module.LAYOUT.offset("oscillator_zeta"), module.LAYOUT.offset("oscillator_b")) == (
+        _backlash.ZETA_SLOT, _backlash.B_SLOT)
+    assert kv[_backlash.ZETA_SLOT] == zeta and kv[_backlash.B_SLOT] == b
+    assert kv[module.LAYOUT["oscillator_zeta"]] == zeta and kv[module.LAYOUT["oscillator_b"]] == b
+    # the compiled state part reads them: outside the gap f(u) = u - b, inside f = 0; g = (u - b, u + b)
+    e, du, g, J = np.array([1.3, 0.4]), np.empty(2), np.empty(2), np.empty((2, 2))
+    for u0, f in ((b + 2.0, 2.0), (0.5 * b, 0.0)):
+        _backlash.rhs(0.0, np.array([u0, 0.9]), kv, e, du)
+        assert du[1] == pytest.approx(-2 * zeta * 0.9 - 1.3 * f + 0.4, rel=1e-14)
+        _backlash.jac(0.0, np.array([u0, 0.9]), kv, e, J)
+        assert J[1, 1] == -2 * zeta and J[1, 0] == (-1.3 if f else 0.0)
+    _backlash.switch(np.array([0.25, 0.0]), kv, g)
+    assert g.tolist() == [0.25 - b, 0.25 + b]
+    assert system.decay_time(p) == pytest.approx(1 / zeta)

@@ -22,7 +22,7 @@ def get(name: str):
     base, _, preset = str(name).partition(":")
     if base not in REGISTRY:
         raise InputError(f"unknown model {name!r}; allowed: {', '.join(REGISTRY)} (curve-face-gear:paper for "
-                         "the calibrated preset)")  # fmt: skip
+                         "the calibrated preset)")
     if not preset:
         return REGISTRY[base]()
     if base != "curve-face-gear":

@@ -68,7 +68,7 @@ def tooth_compliance_q(zv1, zv2, x1, x2):
     return (
         0.04723 + 0.15551 / zv1 + 0.25791 / zv2 - 0.00635 * x1 - 0.11654 * x1 / zv1
         - 0.00193 * x2 - 0.24188 * x2 / zv2 + 0.00529 * x1 * x1 + 0.00182 * x2 * x2
-    )  # fmt: skip
+    )
 
 
 @njit(cache=True, inline="always")

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
-from ..system import Excitation, ForcedSystem, Parameter, ParamVector, Switches
+from ..system import ForcedSystem, Parameter, ParamVector
 from . import _backlash
 from . import curve_face_equations as eq
 
@@ -60,17 +60,55 @@ PARAMETERS = (
               provenance="assumed", choices=(1.0, -1.0, 0.0)),
     Parameter("radius_convention", 0.0, description="0: r_b = pitch radii r(t), R; 1: base radii (x cos alpha_u)",
               provenance="assumed", choices=(0.0, 1.0)),
-)  # fmt: skip
-
-(
-    OMEGA, ZETA, N1, N2, Z1, Z2, M1, M2, I1, I2, MODULE, FACE_WIDTH, KM_MEAN, BACKLASH, T2, K, ALPHA_U, E1,
-    PHI1, E0, X1, X2, SPEED_COUPLING, OMEGA1_FIXED, MU_FORMULA, INERTIA_SIGN, RADIUS_CONVENTION,
-) = range(len(PARAMETERS))  # fmt: skip
+)
 
 DERIVED = ("a", "R", "radius_scale", "m_e", "omega0", "q", "b_bar", "e1_bar", "force_scale", "alpha_u_rad",
-           "w1", "omega1", "sections", "kappa_max")  # fmt: skip
-(A, R_CF, RADIUS_SCALE, M_E, OMEGA0, Q, B_BAR, E1_BAR, FORCE_SCALE, ALPHA_U_RAD, W1, OMEGA1, SECTIONS,
- KAPPA_MAX) = range(len(PARAMETERS), len(PARAMETERS) + len(DERIVED))  # fmt: skip
+           "w1", "omega1", "sections", "kappa_max")
+"""Quantities ``prepare`` derives once per parameter point (SI unless noted); see ``derived()``."""
+
+LAYOUT = _backlash.kernel_layout(PARAMETERS, DERIVED)
+"""Kernel vector: PARAMETERS, then DERIVED, then the backlash oscillator's slots (zeta, b_bar)."""
+OMEGA = LAYOUT["Omega"]
+ZETA = LAYOUT["zeta"]
+N1 = LAYOUT["n1"]
+N2 = LAYOUT["n2"]
+Z1 = LAYOUT["z1"]
+Z2 = LAYOUT["z2"]
+M1 = LAYOUT["m1"]
+M2 = LAYOUT["m2"]
+I1 = LAYOUT["I1"]
+I2 = LAYOUT["I2"]
+MODULE = LAYOUT["module"]
+FACE_WIDTH = LAYOUT["face_width"]
+KM_MEAN = LAYOUT["km_mean"]
+BACKLASH = LAYOUT["backlash"]
+T2 = LAYOUT["T2"]
+K = LAYOUT["k"]
+ALPHA_U = LAYOUT["alpha_u"]
+E1 = LAYOUT["e1"]
+PHI1 = LAYOUT["phi1"]
+E0 = LAYOUT["e0"]
+X1 = LAYOUT["x1"]
+X2 = LAYOUT["x2"]
+SPEED_COUPLING = LAYOUT["speed_coupling"]
+OMEGA1_FIXED = LAYOUT["omega1_fixed"]
+MU_FORMULA = LAYOUT["mu_formula"]
+INERTIA_SIGN = LAYOUT["inertia_sign"]
+RADIUS_CONVENTION = LAYOUT["radius_convention"]
+A = LAYOUT["a"]
+R_CF = LAYOUT["R"]
+RADIUS_SCALE = LAYOUT["radius_scale"]
+M_E = LAYOUT["m_e"]
+OMEGA0 = LAYOUT["omega0"]
+Q = LAYOUT["q"]
+B_BAR = LAYOUT["b_bar"]
+E1_BAR = LAYOUT["e1_bar"]
+FORCE_SCALE = LAYOUT["force_scale"]
+ALPHA_U_RAD = LAYOUT["alpha_u_rad"]
+W1 = LAYOUT["w1"]
+OMEGA1 = LAYOUT["omega1"]
+SECTIONS = LAYOUT["sections"]
+KAPPA_MAX = LAYOUT["kappa_max"]
 
 
 # --- time-only part: eqs. (1)-(5), (8)-(13), (16), (7) -----------------------------------------------
@@ -103,7 +141,7 @@ def excite(t, p, e):
 
 
 # The state part of eq. (18) is the shared backlash oscillator (_backlash.rhs, .jac, .switch), which reads
-# zeta and b_bar from the kernel vector's tail.
+# zeta and b_bar from the oscillator's slots at the end of the kernel vector.
 
 
 @njit(cache=True)
@@ -139,7 +177,8 @@ def _max_cos_pressure_angle(a: float, k: float, n1: float, alpha_u: float, mu_fo
 
 
 def prepare(values: np.ndarray) -> np.ndarray:
-    """Kernel vector: the parameter values followed by the DERIVED quantities (SI unless noted)."""
+    """Kernel vector of LAYOUT: the parameter values, the DERIVED quantities (SI unless noted), the
+    oscillator's slots."""
     v = values
     k, n1, z1, z2 = v[K], v[N1], v[Z1], v[Z2]
     a = semi_major_axis(v[MODULE], z1, k, n1)
@@ -162,15 +201,14 @@ def prepare(values: np.ndarray) -> np.ndarray:
         "b_bar": 0.5 * v[BACKLASH] * 1e-6 / LENGTH_SCALE, "e1_bar": v[E1] * 1e-6 / LENGTH_SCALE,
         "force_scale": 1.0 / (v[KM_MEAN] * LENGTH_SCALE), "alpha_u_rad": alpha_u, "w1": w1,
         "omega1": w1 * omega0, "sections": float(sections), "kappa_max": kappa_max,
-    }  # fmt: skip
-    tail = _backlash.kernel_tail(v[ZETA], derived["b_bar"])
-    return np.concatenate([v, [derived[name] for name in DERIVED], tail])
+    }
+    return LAYOUT.vector(v, {**derived, **_backlash.slots(v[ZETA], derived["b_bar"])})
 
 
 def derived(params: ParamVector) -> dict[str, float]:
     """Derived quantities of a parameter point, by name (see DERIVED), plus kappa, alpha_m and forcing ranges."""
     kv = params.kernel
-    out = {name: float(kv[len(PARAMETERS) + i]) for i, name in enumerate(DERIVED)}
+    out = LAYOUT.read(kv, DERIVED)
     lo, hi, _ = pressure_angle_range(kv[A], kv[K], kv[N1], kv[ALPHA_U_RAD], kv[MU_FORMULA], 4096)
     th = 2.0 * np.pi * np.arange(2048) / 2048 / kv[N1]
     terms = [eq.angle_terms(x, kv[K], kv[N1]) for x in th]
@@ -181,7 +219,7 @@ def derived(params: ParamVector) -> dict[str, float]:
         kappa_min=float(kappa.min()), kappa_max_sampled=float(kappa.max()), kappa_mean=float(kappa.mean()),
         force_mean=float(force.mean()), force_min=float(force.min()), force_max=float(force.max()),
         time_unit_s=1.0 / out["omega0"],
-    )  # fmt: skip
+    )
     return out
 
 
@@ -218,10 +256,6 @@ def _time_scale(p: ParamVector) -> float:
     return 1.0 / p.kernel[OMEGA0]
 
 
-def _decay_time(p: ParamVector) -> float:
-    return 1.0 / max(p["zeta"], 1e-300)
-
-
 def curve_face_gear(preset: str = "model-md") -> ForcedSystem:
     """The orthogonal curve-face gear drive (state: u [um], u' [um per unit tau]); the swept
     parameter is ``Omega``. One full excitation period is ``sections`` mesh periods (9 for Table 1).
@@ -235,21 +269,11 @@ def curve_face_gear(preset: str = "model-md") -> ForcedSystem:
         raise InputError(f"preset = {preset!r}; allowed: {', '.join(map(repr, PRESETS))}")
     changes = PRESETS[preset]
     params = [dataclasses.replace(p, default=changes[p.name], provenance=f"preset {preset!r} (calibrated)")
-              if p.name in changes else p for p in PARAMETERS]  # fmt: skip
-    return ForcedSystem(
-        name="curve-face-gear",
-        rhs=_backlash.rhs,
-        jac=_backlash.jac,
-        dim=2,
-        defaults={p.name: p for p in params},
-        period=_period,
-        excitation=Excitation(excite, 2, ("kappa", "force")),
-        switches=Switches(_backlash.switch, 2, _backlash.REGION_NAMES, _backlash.contact_state),
-        prepare=prepare,
+              if p.name in changes else p for p in PARAMETERS]
+    return _backlash.backlash_system(
+        "curve-face-gear", params, _period, excite, prepare, layout=LAYOUT,
         sections_per_period=_sections,
         natural_period=_natural_period,
-        decay_time=_decay_time,
-        state_names=("u", "v"),
         state_units=("um", "um per unit tau"),
         time_scale=_time_scale,
         description="Lin, Liu & Gu (2014) orthogonal curve-face gear drive, eq. (18)"

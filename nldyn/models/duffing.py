@@ -9,8 +9,23 @@ import math
 from numba import njit
 
 from ..system import ForcedSystem, Parameter
+from ._layout import KernelLayout
 
-DELTA, ALPHA, BETA, GAMMA, OMEGA = range(5)
+PARAMETERS = (
+    Parameter("delta", 0.3, 0.0, 100.0, "1/time", "linear damping"),
+    Parameter("alpha", -1.0, -1e6, 1e6, "1/time^2", "linear stiffness"),
+    Parameter("beta", 1.0, -1e6, 1e6, "1/(x^2 time^2)", "cubic stiffness (>0 hardening)"),
+    Parameter("gamma", 0.5, -1e6, 1e6, "x/time^2", "forcing amplitude"),
+    Parameter("omega", 1.2, 1e-6, 1e6, "rad/time", "forcing frequency"),
+)
+
+LAYOUT = KernelLayout(p.name for p in PARAMETERS)
+"""Kernel vector: the parameters (no derived quantities)."""
+DELTA = LAYOUT["delta"]
+ALPHA = LAYOUT["alpha"]
+BETA = LAYOUT["beta"]
+GAMMA = LAYOUT["gamma"]
+OMEGA = LAYOUT["omega"]
 
 
 @njit(cache=True)
@@ -43,13 +58,7 @@ def duffing() -> ForcedSystem:
         rhs=rhs,
         jac=jac,
         dim=2,
-        defaults={
-            "delta": Parameter("delta", 0.3, 0.0, 100.0, "1/time", "linear damping"),
-            "alpha": Parameter("alpha", -1.0, -1e6, 1e6, "1/time^2", "linear stiffness"),
-            "beta": Parameter("beta", 1.0, -1e6, 1e6, "1/(x^2 time^2)", "cubic stiffness (>0 hardening)"),
-            "gamma": Parameter("gamma", 0.5, -1e6, 1e6, "x/time^2", "forcing amplitude"),
-            "omega": Parameter("omega", 1.2, 1e-6, 1e6, "rad/time", "forcing frequency"),
-        },
+        defaults={p.name: p for p in PARAMETERS},
         period=_period,
         decay_time=_decay_time,
         state_names=("x", "v"),

@@ -11,8 +11,21 @@ import numpy as np
 from numba import njit
 
 from ..system import ForcedSystem, Parameter
+from ._layout import KernelLayout
 
-ZETA, WN, FORCE, OMEGA = range(4)
+PARAMETERS = (
+    Parameter("zeta", 0.05, 0.0, 10.0, "-", "damping ratio"),
+    Parameter("omega_n", 1.0, 1e-6, 1e6, "rad/time", "natural frequency"),
+    Parameter("F", 1.0, -1e12, 1e12, "force/mass", "forcing amplitude"),
+    Parameter("omega", 0.8, 1e-6, 1e6, "rad/time", "forcing frequency"),
+)
+
+LAYOUT = KernelLayout(p.name for p in PARAMETERS)
+"""Kernel vector: the parameters (no derived quantities)."""
+ZETA = LAYOUT["zeta"]
+WN = LAYOUT["omega_n"]
+FORCE = LAYOUT["F"]
+OMEGA = LAYOUT["omega"]
 
 
 @njit(cache=True)
@@ -57,12 +70,7 @@ def linear_oscillator() -> ForcedSystem:
         rhs=rhs,
         jac=jac,
         dim=2,
-        defaults={
-            "zeta": Parameter("zeta", 0.05, 0.0, 10.0, "-", "damping ratio"),
-            "omega_n": Parameter("omega_n", 1.0, 1e-6, 1e6, "rad/time", "natural frequency"),
-            "F": Parameter("F", 1.0, -1e12, 1e12, "force/mass", "forcing amplitude"),
-            "omega": Parameter("omega", 0.8, 1e-6, 1e6, "rad/time", "forcing frequency"),
-        },
+        defaults={p.name: p for p in PARAMETERS},
         period=_period,
         natural_period=_natural_period,
         decay_time=_decay_time,

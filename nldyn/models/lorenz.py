@@ -3,8 +3,19 @@
 from numba import njit
 
 from ..system import ForcedSystem, Parameter
+from ._layout import KernelLayout
 
-SIGMA, RHO, BETA = range(3)
+PARAMETERS = (
+    Parameter("sigma", 10.0, 0.0, 1e4, "-", "Prandtl number"),
+    Parameter("rho", 28.0, 0.0, 1e4, "-", "reduced Rayleigh number"),
+    Parameter("beta", 8.0 / 3.0, 0.0, 1e4, "-", "geometric factor"),
+)
+
+LAYOUT = KernelLayout(p.name for p in PARAMETERS)
+"""Kernel vector: the parameters (no derived quantities)."""
+SIGMA = LAYOUT["sigma"]
+RHO = LAYOUT["rho"]
+BETA = LAYOUT["beta"]
 
 
 @njit(cache=True)
@@ -36,11 +47,7 @@ def lorenz() -> ForcedSystem:
         rhs=rhs,
         jac=jac,
         dim=3,
-        defaults={
-            "sigma": Parameter("sigma", 10.0, 0.0, 1e4, "-", "Prandtl number"),
-            "rho": Parameter("rho", 28.0, 0.0, 1e4, "-", "reduced Rayleigh number"),
-            "beta": Parameter("beta", 8.0 / 3.0, 0.0, 1e4, "-", "geometric factor"),
-        },
+        defaults={p.name: p for p in PARAMETERS},
         period=None,
         state_names=("x", "y", "z"),
         initial_state=(1.0, 1.0, 1.0),

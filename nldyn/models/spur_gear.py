@@ -7,13 +7,30 @@ docs/gear_model.md no-separation check; with b = F_mean = e_amp = 0 it is the da
 
 import math
 
-import numpy as np
 from numba import njit
 
-from ..system import Excitation, ForcedSystem, Parameter, Switches
+from ..system import ForcedSystem, Parameter
 from . import _backlash
 
-OMEGA, ZETA, ALPHA, B, F_MEAN, E_AMP, PHI_E = range(7)
+PARAMETERS = (
+    Parameter("Omega", 1.0, 1e-4, 100.0, "-", "mesh frequency / natural frequency"),
+    Parameter("zeta", 0.05, 0.0, 10.0, "-", "mesh damping ratio"),
+    Parameter("alpha", 0.2, 0.0, 0.99, "-", "stiffness variation amplitude"),
+    Parameter("b", 1.0, 0.0, 1e6, "-", "half backlash (units of the displacement scale)"),
+    Parameter("F_mean", 0.1, -1e9, 1e9, "-", "mean load"),
+    Parameter("e_amp", 0.0, -1e9, 1e9, "-", "static transmission error amplitude"),
+    Parameter("phi_e", 0.0, -2 * math.pi, 2 * math.pi, "rad", "STE phase"),
+)
+
+LAYOUT = _backlash.kernel_layout(PARAMETERS)
+"""Kernel vector: the parameters, then the backlash oscillator's slots (zeta, b)."""
+OMEGA = LAYOUT["Omega"]
+ZETA = LAYOUT["zeta"]
+ALPHA = LAYOUT["alpha"]
+B = LAYOUT["b"]
+F_MEAN = LAYOUT["F_mean"]
+E_AMP = LAYOUT["e_amp"]
+PHI_E = LAYOUT["phi_e"]
 
 
 @njit(cache=True)
@@ -25,8 +42,8 @@ def excite(t, p, e):
 
 
 def prepare(values):
-    """Kernel vector: the parameters, then the backlash oscillator's tail (zeta, b)."""
-    return np.concatenate([values, _backlash.kernel_tail(values[ZETA], values[B])])
+    """Kernel vector of LAYOUT: the parameters, then the oscillator's slots (zeta, b)."""
+    return LAYOUT.vector(values, _backlash.slots(values[ZETA], values[B]))
 
 
 def _period(p):
@@ -37,32 +54,9 @@ def _natural_period(p):
     return 2.0 * math.pi / math.sqrt(1.0 + abs(p["alpha"]))
 
 
-def _decay_time(p):
-    return 1.0 / max(p["zeta"], 1e-300)
-
-
 def spur_gear() -> ForcedSystem:
     """Spur-gear backlash oscillator (state: u, u'), time tau = omega_n t."""
-    return ForcedSystem(
-        name="spur-gear",
-        rhs=_backlash.rhs,
-        jac=_backlash.jac,
-        dim=2,
-        defaults={
-            "Omega": Parameter("Omega", 1.0, 1e-4, 100.0, "-", "mesh frequency / natural frequency"),
-            "zeta": Parameter("zeta", 0.05, 0.0, 10.0, "-", "mesh damping ratio"),
-            "alpha": Parameter("alpha", 0.2, 0.0, 0.99, "-", "stiffness variation amplitude"),
-            "b": Parameter("b", 1.0, 0.0, 1e6, "-", "half backlash (units of the displacement scale)"),
-            "F_mean": Parameter("F_mean", 0.1, -1e9, 1e9, "-", "mean load"),
-            "e_amp": Parameter("e_amp", 0.0, -1e9, 1e9, "-", "static transmission error amplitude"),
-            "phi_e": Parameter("phi_e", 0.0, -2 * math.pi, 2 * math.pi, "rad", "STE phase"),
-        },
-        period=_period,
-        excitation=Excitation(excite, 2, ("kappa", "force")),
-        switches=Switches(_backlash.switch, 2, _backlash.REGION_NAMES, _backlash.contact_state),
-        prepare=prepare,
-        natural_period=_natural_period,
-        decay_time=_decay_time,
-        state_names=("u", "v"),
-        description="Kahraman-Singh backlash oscillator",
+    return _backlash.backlash_system(
+        "spur-gear", PARAMETERS, _period, excite, prepare, layout=LAYOUT,
+        natural_period=_natural_period, description="Kahraman-Singh backlash oscillator",
     )
