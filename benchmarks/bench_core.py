@@ -25,113 +25,17 @@ import time
 from pathlib import Path
 
 import numpy as np
-from numba import njit
 
 import nldyn
 from nldyn.integrator import Integrator, plan_steps
 from nldyn.models import curve_face_gear, duffing, spur_gear
-from nldyn.models._backlash import oscillator_rhs
-from nldyn.models.curve_face_gear import B_BAR, ZETA  # noqa: E402
-from nldyn.models.curve_face_gear import excite as gear_excite
-from nldyn.models.duffing import rhs as duffing_rhs
 
 cfg = importlib.import_module("nldyn.models.curve_face_gear")  # the module (nldyn.models exports the factory)
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from _docs import write_section  # noqa: E402
-
-
-# --- plain hand-written loops: the same right-hand sides, no nldyn machinery -------------------------
-@njit(inline="always")
-def plain_gear_step(u, zeta, b, e0, e1, e2, h, k1, k2, k3, k4, us):
-    """One RK4 step of the gear oscillator with the excitation (kappa, F) at t, t + h/2, t + h in e0, e1, e2."""
-    oscillator_rhs(u, zeta, b, e0[0], e0[1], k1)
-    for j in range(2):
-        us[j] = u[j] + 0.5 * h * k1[j]
-    oscillator_rhs(us, zeta, b, e1[0], e1[1], k2)
-    for j in range(2):
-        us[j] = u[j] + 0.5 * h * k2[j]
-    oscillator_rhs(us, zeta, b, e1[0], e1[1], k3)
-    for j in range(2):
-        us[j] = u[j] + h * k3[j]
-    oscillator_rhs(us, zeta, b, e2[0], e2[1], k4)
-    for j in range(2):
-        u[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-
-
-@njit
-def plain_gear_tabulated(u, p, table, steps_per_period, h, n):
-    k1, k2, k3, k4, us = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
-    e0, e1, e2 = np.empty(2), np.empty(2), np.empty(2)
-    zeta, b = p[ZETA], p[B_BAR]
-    row = 0
-    for _ in range(n):
-        r0 = 2 * row
-        row = row + 1 if row + 1 < steps_per_period else 0
-        r2 = 2 * row
-        e0[0], e0[1] = table[r0, 0], table[r0, 1]
-        e1[0], e1[1] = table[r0 + 1, 0], table[r0 + 1, 1]
-        e2[0], e2[1] = table[r2, 0], table[r2, 1]
-        plain_gear_step(u, zeta, b, e0, e1, e2, h, k1, k2, k3, k4, us)
-
-
-@njit(inline="always")
-def _gear_rhs_scalar(u0, u1, zeta, b, kappa, force):
-    dz = u0 - b if u0 > b else (u0 + b if u0 < -b else 0.0)
-    return u1, -2.0 * zeta * u1 - kappa * dz + force
-
-
-@njit
-def scalar_gear_tabulated(u, p, table, steps_per_period, h, n):
-    """The same tabulated RK4 with the stage values in scalar locals instead of scratch arrays."""
-    zeta, b = p[ZETA], p[B_BAR]
-    x0, x1 = u[0], u[1]
-    row = 0
-    half = 0.5 * h
-    for _ in range(n):
-        r0 = 2 * row
-        row = row + 1 if row + 1 < steps_per_period else 0
-        r2 = 2 * row
-        a0, a1 = _gear_rhs_scalar(x0, x1, zeta, b, table[r0, 0], table[r0, 1])
-        b0, b1 = _gear_rhs_scalar(x0 + half * a0, x1 + half * a1, zeta, b, table[r0 + 1, 0], table[r0 + 1, 1])
-        c0, c1 = _gear_rhs_scalar(x0 + half * b0, x1 + half * b1, zeta, b, table[r0 + 1, 0], table[r0 + 1, 1])
-        d0, d1 = _gear_rhs_scalar(x0 + h * c0, x1 + h * c1, zeta, b, table[r2, 0], table[r2, 1])
-        x0 += h / 6.0 * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
-        x1 += h / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
-    u[0], u[1] = x0, x1
-
-
-@njit
-def plain_gear_direct(u, p, h, n):
-    k1, k2, k3, k4, us = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
-    e0, e1, e2 = np.empty(2), np.empty(2), np.empty(2)
-    zeta, b = p[ZETA], p[B_BAR]
-    for i in range(n):
-        t = i * h
-        gear_excite(t, p, e0)
-        gear_excite(t + 0.5 * h, p, e1)
-        gear_excite(t + h, p, e2)
-        plain_gear_step(u, zeta, b, e0, e1, e2, h, k1, k2, k3, k4, us)
-
-
-@njit
-def plain_duffing(u, p, h, n):
-    k1, k2, k3, k4, us = np.empty(2), np.empty(2), np.empty(2), np.empty(2), np.empty(2)
-    for i in range(n):
-        t = i * h
-        duffing_rhs(t, u, p, k1)
-        for j in range(2):
-            us[j] = u[j] + 0.5 * h * k1[j]
-        duffing_rhs(t + 0.5 * h, us, p, k2)
-        for j in range(2):
-            us[j] = u[j] + 0.5 * h * k2[j]
-        duffing_rhs(t + 0.5 * h, us, p, k3)
-        for j in range(2):
-            us[j] = u[j] + h * k3[j]
-        duffing_rhs(t + h, us, p, k4)
-        for j in range(2):
-            u[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+from _reference_loops import plain_duffing, plain_gear_direct, plain_gear_tabulated, scalar_gear_tabulated  # noqa: E402
 
 
 def best_ns(fn, n, repeat):
@@ -153,23 +57,25 @@ def step_costs(n, repeat):
         numerics = nldyn.DEFAULT_NUMERICS.replace(tabulate_excitation=tab)
         integ = Integrator(gear, p, plan.h, plan.steps_per_period, numerics=numerics)
         cur = integ.cursor()
-        ours = best_ns(lambda k: integ.advance(cur, k), n, repeat)
+        ours = best_ns(lambda k, integ=integ, cur=cur: integ.advance(cur, k), n, repeat)
         kv = np.array(p.kernel)
         if tab:
             table = integ.table.copy()
-            plain = best_ns(lambda k: plain_gear_tabulated(np.zeros(2), kv, table, plan.steps_per_period, plan.h, k),
-                            n, repeat)  # fmt: skip
-            scalar = best_ns(lambda k: scalar_gear_tabulated(np.zeros(2), kv, table, plan.steps_per_period, plan.h,
-                                                              k), n, repeat)  # fmt: skip
+            plain = best_ns(lambda k, kv=kv, table=table: plain_gear_tabulated(np.zeros(2), kv, table, plan.steps_per_period,
+                                                                              plan.h, k),
+                            n, repeat)
+            scalar = best_ns(lambda k, kv=kv, table=table: scalar_gear_tabulated(np.zeros(2), kv, table,
+                                                                                plan.steps_per_period, plan.h, k),
+                             n, repeat)
         else:
-            plain = best_ns(lambda k: plain_gear_direct(np.zeros(2), kv, plan.h, k), n, repeat)
+            plain = best_ns(lambda k, kv=kv: plain_gear_direct(np.zeros(2), kv, plan.h, k), n, repeat)
         rows.append((f"curve-face gear, excitation {label}", ours, plain))
     duff = duffing()
     p = duff.params()
     plan = plan_steps(duff, p)
     integ = Integrator(duff, p, plan.h, plan.steps_per_period)
     cur = integ.cursor()
-    ours = best_ns(lambda k: integ.advance(cur, k), n, repeat)
+    ours = best_ns(lambda k, integ=integ, cur=cur: integ.advance(cur, k), n, repeat)
     kv = np.array(p.kernel)
     plain = best_ns(lambda k: plain_duffing(np.array([0.1, 0.0]), kv, plan.h, k), n, repeat)
     rows.append(("Duffing", ours, plain))
@@ -191,14 +97,14 @@ def run_c(n, repeat, extra_flags, plan, kv):
         exe = Path(tmp) / "gear_rk4"
         try:
             subprocess.run(["gcc", *C_FLAGS, *extra_flags, "-o", str(exe), str(C_SOURCE), "-lm"], check=True,
-                           capture_output=True)  # fmt: skip
+                           capture_output=True)
         except (OSError, subprocess.CalledProcessError):
             return None
         names = ["A", "K", "N1", "ALPHA_U_RAD", "FACE_WIDTH", "Q", "KM_MEAN", "W1", "OMEGA1", "I1", "I2", "T2",
-                 "R_CF", "RADIUS_SCALE", "INERTIA_SIGN", "FORCE_SCALE", "E1_BAR", "OMEGA", "PHI1", "ZETA", "B_BAR"]  # fmt: skip
+                 "R_CF", "RADIUS_SCALE", "INERTIA_SIGN", "FORCE_SCALE", "E1_BAR", "OMEGA", "PHI1", "ZETA", "B_BAR"]
         args = [repr(float(kv[getattr(cfg, k)])) for k in names] + [repr(plan.h), "0.0", "0.0"]
         runs = [subprocess.run([str(exe), str(n), str(2 * plan.steps_per_period), *args], check=True,
-                               capture_output=True, text=True).stdout.split() for _ in range(repeat)]  # fmt: skip
+                               capture_output=True, text=True).stdout.split() for _ in range(repeat)]
     vals = np.array(runs, dtype=float)
     return vals[:, :3].min(axis=0), vals[0, 3:9].reshape(3, 2), int(vals[0, 9])
 
@@ -216,10 +122,10 @@ def c_reference(n, repeat):
     out = {"ours": {}, "ours_final": {}, "builds": {}}
     for split in (False, True, "direct"):
         numerics = nldyn.DEFAULT_NUMERICS.replace(split_at_switches=split is True,
-                                                  tabulate_excitation=split != "direct")  # fmt: skip
+                                                  tabulate_excitation=split != "direct")
         integ = Integrator(gear, p, plan.h, plan.steps_per_period, numerics=numerics)
         steps = n if split != "direct" else max(n // 10, 1000)
-        out["ours"][split] = best_ns(lambda k: integ.advance(integ.cursor(np.zeros(2)), k), steps, repeat)
+        out["ours"][split] = best_ns(lambda k, integ=integ: integ.advance(integ.cursor(np.zeros(2)), k), steps, repeat)
         cur = integ.cursor(np.zeros(2))
         chunk = integ.advance(cur, n)
         out["ours_final"][split] = cur.u.copy()
@@ -232,7 +138,7 @@ def c_reference(n, repeat):
         ns, finals, pieces = got
         row = {"direct": 0, False: 1, True: 2}  # C's final states: direct, tabulated, split
         diff = {split: float(np.abs(finals[i] - out["ours_final"][split]).max() / np.abs(finals[i]).max())
-                for split, i in row.items()}  # fmt: skip
+                for split, i in row.items()}
         out["builds"][build] = {"ns": tuple(float(x) for x in ns), "diff": diff, "pieces": pieces}
     return out
 
@@ -252,7 +158,7 @@ def start_times():
     with tempfile.TemporaryDirectory() as tmp:
         env = dict(os.environ, NLDYN_CACHE_DIR=tmp, NUMBA_CACHE_DIR=os.path.join(tmp, "numba"))
         run = lambda: float(subprocess.run([sys.executable, "-c", START_PROBE], env=env, capture_output=True,  # noqa: E731
-                                           text=True, check=True).stdout.split()[-1])  # fmt: skip
+                                           text=True, check=True).stdout.split()[-1])
         cold = run()
         warm = min(run() for _ in range(3))
     return cold, warm
@@ -284,13 +190,13 @@ def reproduce_start(cold: bool):
         def quick():
             t = time.perf_counter()
             subprocess.run([sys.executable, "-m", "nldyn", "reproduce", "--quick", "--quiet", "--out",
-                            os.path.join(tmp, "out")], env=env, check=True, capture_output=True)  # fmt: skip
+                            os.path.join(tmp, "out")], env=env, check=True, capture_output=True)
             return time.perf_counter() - t
 
         first = quick()
         second = quick()
         probe = subprocess.run([sys.executable, "-c", FIRST_CLASSIFY], env=env, capture_output=True, text=True,
-                               check=True).stdout.split()  # fmt: skip
+                               check=True).stdout.split()
     return first, second, [float(x) for x in probe]
 
 
@@ -339,7 +245,7 @@ def main():
                   f"{c_ref['pieces']} pieces). gcc fuses multiply-adds by default, which rounds differently; "
                   "built with `-ffp-contract=off` the C code does nldyn's arithmetic and ends on the same state.",
                   "", "| curve-face gear | nldyn (ns/step) | C build | C (ns/step) | ratio | final state vs nldyn |",
-                  "| --- | ---: | --- | ---: | ---: | ---: |"]  # fmt: skip
+                  "| --- | ---: | --- | ---: | ---: | ---: |"]
         for build, res in c_ref["builds"].items():
             c_direct, c_tab, c_split = res["ns"]
             same = lambda d: "identical" if d == 0.0 else f"{d:.1e} relative"  # noqa: E731
@@ -349,24 +255,24 @@ def main():
                       f"{c_split:.1f} | {ours[True] / c_split:.2f} | {same(res['diff'][True])}, "
                       f"{res['pieces']} pieces |",
                       f"| direct, no splitting | {ours_direct:.1f} | {build} | {c_direct:.1f} | "
-                      f"{ours_direct / c_direct:.2f} | {same(res['diff']['direct'])} |"]  # fmt: skip
+                      f"{ours_direct / c_direct:.2f} | {same(res['diff']['direct'])} |"]
         c_tab_default = c_ref["builds"]["gcc default (fused multiply-add)"]["ns"][1]
         lines += ["", f"A hand-written numba loop of the tabulated step with scalar locals instead of arrays takes "
                   f"{scalar_tab:.1f} ns ({scalar_tab / c_tab_default:.2f}x the default C build).", "",
-                  f"Tabulation speeds nldyn's step up {ours_direct / ours[False]:.1f}x."]  # fmt: skip
+                  f"Tabulation speeds nldyn's step up {ours_direct / ours[False]:.1f}x."]
     table = "\n".join(lines)
     order_rows = "\n".join(
         f"| {'split at |u| = b' if split else 'not split'} | {orders[split][0]:.2f} | "
         + ", ".join(f"{e:.2e}" for e in orders[split][1]) + " |"
         for split in (True, False)
-    )  # fmt: skip
+    )
     report = TEMPLATE.format(
         date=time.strftime("%Y-%m-%d"), machine=f"{platform.machine()}, {os.cpu_count()} cores, Python "
         f"{platform.python_version()}, numba {__import__('numba').__version__}", steps=args.steps,
         repeat=args.repeat, table=table, cold=cold, warm=warm, ns=", ".join(map(str, ns)), orders=order_rows,
         rq_cold=rq_cold, rq_warm=rq_warm, t_import=t_import, t_first=t_first, t_second=t_second,
         t_load=t_first - t_second,
-    )  # fmt: skip
+    )
     print(report)
     if not args.no_write:
         write_section(ROOT / "docs" / "performance.md", "core", report)
@@ -375,7 +281,7 @@ def main():
              "orders": {str(k): v[0] for k, v in orders.items()},
              "c": None if c_ref is None else {"ours_ns": {str(k): v for k, v in c_ref["ours"].items()},
                                               "builds": {b: r["ns"] for b, r in c_ref["builds"].items()}}},
-            indent=2))  # fmt: skip
+            indent=2))
 
 
 TEMPLATE = """## RK4 core
