@@ -31,7 +31,7 @@ from scipy.integrate import solve_ivp
 import nldyn
 from nldyn.integrator import plan_steps
 from nldyn.models import curve_face_gear
-from nldyn.models._backlash import oscillator_jac, oscillator_rhs
+from nldyn.models._backlash import B_SLOT, ZETA_SLOT, oscillator_jac, oscillator_rhs
 from nldyn.models.curve_face_gear import excite
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -77,7 +77,7 @@ def gear_f(time, u, p):  # pynamicalsys's signature: f(time, u, parameters) -> d
     e = np.empty(2)
     excite(time, p, e)
     du = np.empty(2)
-    oscillator_rhs(u, p[-2], p[-1], e[0], e[1], du)
+    oscillator_rhs(u, p[ZETA_SLOT], p[B_SLOT], e[0], e[1], du)
     return du
 
 
@@ -86,7 +86,7 @@ def gear_jac(time, u, p):
     e = np.empty(2)
     excite(time, p, e)
     J = np.empty((2, 2))
-    oscillator_jac(u, p[-2], p[-1], e[0], J)
+    oscillator_jac(u, p[ZETA_SLOT], p[B_SLOT], e[0], J)
     return J
 
 
