@@ -85,7 +85,9 @@ def build_parser() -> Parser:
     sim = sub.add_parser("simulate", help="integrate one trajectory; CSV, JSON and a response PNG")
     sim.add_argument("--model", required=True, help="shipped model (see `nldyn models`)")
     sim.add_argument("--set", action="append", metavar="NAME=VALUE", help="parameter override (repeatable)")
-    sim.add_argument("--periods", type=int, default=300, help="full excitation periods (default 300)")
+    sim.add_argument("--periods", type=int, default=None,
+                     help=f"full excitation periods (default numerics.simulate_periods, "
+                          f"{DEFAULT_NUMERICS.simulate_periods})")
     sim.add_argument("--steps-per-period", type=int, default=None, help="RK4 steps per full period")
     sim.add_argument("--dt", type=float, default=None, help="step size (autonomous models)")
     sim.add_argument("--duration", type=float, default=None, help="time span (autonomous models)")
