@@ -124,6 +124,12 @@ class Chunk:
 
 
 _STATUS = {_rk4.OK: "ok", _rk4.DIVERGED: "diverged", _rk4.TANGENT_OVERFLOW: "tangent overflow"}
+_NEVER = np.iinfo(np.int64).max
+
+
+def _every(n: int) -> int:
+    """A kernel interval from an ``advance`` option: 0 (never) becomes a step count no run reaches."""
+    return n if n > 0 else _NEVER
 
 
 class Integrator:
@@ -228,10 +234,18 @@ class Integrator:
         twin_log = np.empty(blocks)
         regions = np.zeros(2**self.n_switch, dtype=np.int64)
         extent = np.array([np.full(d, np.inf), np.full(d, -np.inf)])
+        # the kernel's arguments by name (nldyn/_kernels/signature.py describes each); a missing or unknown name
+        # is a TypeError of the generated dispatcher
         with compiling(self.system):
-            status, done, ns, nr, nb, extra = self._integrate(cur, n_steps, sample_every, samples, record_every,
-                                                              records, renorm_every, tangent_log, twin_d0, twin_log,
-                                                              regions, extent)  # fmt: skip
+            status, done, ns, nr, nb, extra = self.kernels.integrate(
+                u_io=cur.u, Y_io=cur.Y, m=cur.Y.shape[0], twin=cur.twin, twinned=cur.twin.shape[0] > 0,
+                p=self.params.kernel, t0=self.t0, h=self.h, i0=first, n_steps=n_steps,
+                tabulated=self.steps_per_table > 0, table=self.table, steps_per_table=self.steps_per_table,
+                split=self.split, renorm_every=_every(renorm_every), tangent_log=tangent_log, twin_d0=float(twin_d0),
+                twin_log=twin_log, sample_every=_every(sample_every), samples=samples,
+                record_every=_every(record_every), record=records, region_counts=regions, extent_io=extent,
+                bound=self.numerics.runaway_bound,
+            )
         cur.i += int(done)
 
         def steps_of(every, n):
@@ -243,18 +257,7 @@ class Integrator:
             samples[:ns], steps_of(sample_every, ns),
             records[:nr], steps_of(record_every, nr),
             tangent_log[:nb], twin_log[:nb], regions, extent, int(extra),
-        )  # fmt: skip
-
-    def _integrate(self, cur, n_steps, sample_every, samples, record_every, records, renorm_every, tangent_log,
-                   twin_d0, twin_log, regions, extent):  # fmt: skip
-        huge = np.iinfo(np.int64).max
-        return self.kernels.integrate(
-            cur.u, cur.Y, cur.Y.shape[0], cur.twin, self.params.kernel, self.t0, self.h, cur.i, n_steps,
-            self.steps_per_table > 0, self.table, self.steps_per_table, self.split,
-            renorm_every if renorm_every > 0 else huge, tangent_log, float(twin_d0), twin_log,
-            sample_every if sample_every > 0 else huge, samples,
-            record_every if record_every > 0 else huge, records, regions, extent, self.numerics.runaway_bound,
-        )  # fmt: skip
+        )
 
     def derivative(self, t: float, u: np.ndarray) -> np.ndarray:
         """f(t, u), shape (dim,), evaluated directly (no table)."""
@@ -274,5 +277,5 @@ def compiling(system: ForcedSystem):
         lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip() and not ln.strip().startswith(skip)]
         detail = "; ".join(lines[:3])
         raise InputError(f"system {system.name!r}: its numba functions (rhs, jac, excitation, switches) failed to "
-                         f"compile into the RK4 kernel: {detail}") from None  # fmt: skip
+                         f"compile into the RK4 kernel: {detail}") from None
 

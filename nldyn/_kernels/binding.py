@@ -7,10 +7,15 @@ and model sources, so editing either produces a new module rather than a stale c
 
 Functions that cannot be imported by name (defined in ``__main__``, a notebook or a closure) are bound the
 same way in memory, without the on-disk cache: they compile once per process.
+
+The entry points of ``integrate`` and the Python dispatcher that picks one (``integrate_call``, keyword
+arguments only) are generated from the description of the kernel's arguments in signature.py, and the
+kernel source is refused if its ``integrate`` does not take exactly those arguments in that order.
 """
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import importlib
 import importlib.util
@@ -19,6 +24,7 @@ import itertools
 import os
 import sys
 import tempfile
+import textwrap
 import threading
 import types
 from dataclasses import dataclass
@@ -29,6 +35,7 @@ import numba
 from .._importable import import_path
 from ..system import ForcedSystem
 from .scratch import MAX_STACK_BYTES
+from .signature import LITERALS, NAMES, describe
 
 _ROLES = ("RHS", "EXCITE", "JAC", "SWITCH")
 _SCRATCH = {
@@ -52,22 +59,6 @@ _ADAPTERS = {
 
 _ENTRIES = """
 @njit(cache={cache})
-def integrate_entry(u, Y, m, twin, twinned, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
-                    renorm_every, tangent_log, twin_d0, twin_log, sample_every, samples, record_every,
-                    record, region_counts, extent, bound):
-    # one specialisation per number of tangent vectors, excitation mode, twin and step splitting: code for
-    # a feature that is off costs time even when it is never run
-    literally(m)
-    literally(twinned)
-    literally(tabulated)
-    literally(split)
-    return integrate(u, Y, m, twin, twinned, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
-                     renorm_every, tangent_log, twin_d0, twin_log, sample_every, samples, record_every,
-                     record, region_counts, extent, bound)
-
-
-{specialised}
-@njit(cache={cache})
 def tabulate_entry(p, t0, h, table):
     tabulate(p, t0, h, table)
 
@@ -85,7 +76,7 @@ def on_stack(dim: int) -> bool:
 
 
 def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int],
-           imports: dict[str, tuple[str, str]] | None, cache: bool) -> str:  # fmt: skip
+           imports: dict[str, tuple[str, str]] | None, cache: bool) -> str:
     """Source of the kernel module of one system: header, adapters, the kernel source, cached entries.
 
     ``sizes``: (state dimension, excitation size, number of switching functions), 0 for absent parts.
@@ -108,48 +99,75 @@ def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int],
         flavour = None if funcs[role] is None else (True if role in ("EXCITE", "SWITCH") else has_exc)
         lines.append("\n@njit(inline=\"always\")\n" + _ADAPTERS[(role, flavour)])
     kernel = _KERNEL_SOURCE.read_text()
-    specialised = "\n".join(_SPECIALISED.format(cache=cache, name=_entry_name(*key), m=key[0], twinned=key[1],
-                                                 tabulated=key[2], split=key[3]) for key in _STATIC_KEYS)  # fmt: skip
+    check_signature(kernel)
     return ("\n".join(lines) + "\n\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + kernel
-            + _ENTRIES.format(cache=cache, specialised=specialised))  # fmt: skip
+            + integrate_entries(cache) + _ENTRIES.format(cache=cache))
 
 
-# One entry per (tangent count, twin, excitation mode, splitting) with all four as constants, so that a call
-# from Python takes numba's fast dispatch path; a call of integrate_entry with plain values re-resolves its
-# literal arguments each time (about 6 ms per call). Each entry compiles on its first call only.
-MAX_STATIC_TANGENTS = 6
-_STATIC_KEYS = tuple(itertools.product(range(MAX_STATIC_TANGENTS + 1), (False, True), (True, False), (True, False)))
-_SPECIALISED = """
-@njit(cache={cache})
-def {name}(u, Y, twin, p, t0, h, i0, n_steps, table, steps_per_table, renorm_every, tangent_log, twin_d0,
-           twin_log, sample_every, samples, record_every, record, region_counts, extent, bound):
-    return integrate_entry(u, Y, {m}, twin, {twinned}, p, t0, h, i0, n_steps, {tabulated}, table, steps_per_table,
-                           {split}, renorm_every, tangent_log, twin_d0, twin_log, sample_every, samples,
-                           record_every, record, region_counts, extent, bound)
-"""
+def kernel_parameters(source: str) -> tuple[str, ...]:
+    """The parameter names of ``integrate`` in a kernel source, in order (() if it defines none)."""
+    for node in ast.parse(source).body:
+        if isinstance(node, ast.FunctionDef) and node.name == "integrate":
+            a = node.args
+            rest = [v.arg for v in (a.vararg, a.kwarg) if v is not None]
+            return tuple(v.arg for v in a.posonlyargs + a.args + a.kwonlyargs) + tuple(rest)
+    return ()
 
 
-def _entry_name(m: int, twinned: bool, tabulated: bool, split: bool) -> str:
-    return (f"integrate_m{m}_{'twin' if twinned else 'single'}_{'tab' if tabulated else 'direct'}_"
-            f"{'split' if split else 'whole'}")  # fmt: skip
+def check_signature(source: str) -> None:
+    """Refuse a kernel source whose ``integrate`` parameters are not KERNEL_ARGS (signature.py), in order."""
+    found = kernel_parameters(source)
+    if found != NAMES:
+        raise RuntimeError(f"rk4.integrate has parameters {found}; nldyn/_kernels/signature.py describes {NAMES}: "
+                           "the two must list the same names in the same order")
 
 
-def _dispatcher(module):
-    """integrate(u, Y, m, twin, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split, ...) -> the
-    specialised entry for (m, twin present, tabulated, split)."""
-    entries = {key: getattr(module, _entry_name(*key)) for key in _STATIC_KEYS}
-    generic = module.integrate_entry
+# One entry per combination of the literal arguments (tangent count, twin, excitation mode, splitting) with
+# all of them as constants, so that a call from Python takes numba's fast dispatch path; a call of
+# integrate_entry with plain values re-resolves its literal arguments each time (about 6 ms per call). Each
+# entry compiles on its first call only.
+_STATIC_KEYS = tuple(itertools.product(*(a.values for a in LITERALS)))
 
-    def integrate(u, Y, m, twin, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split, *rest):
-        key = (int(m), twin.shape[0] > 0, bool(tabulated), bool(split))
-        entry = entries.get(key)
-        if entry is None:
-            return generic(u, Y, key[0], twin, key[1], p, t0, h, i0, n_steps, key[2], table, steps_per_table,
-                           key[3], *rest)  # fmt: skip
-        return entry(u, Y, twin, p, t0, h, i0, n_steps, table, steps_per_table, *rest)
 
-    integrate.entries = entries  # the numba dispatchers, for cache statistics
-    return integrate
+def _entry_name(key: tuple) -> str:
+    return "integrate_" + "_".join(f"{a.name}{int(v)}" for a, v in zip(LITERALS, key))
+
+
+def _line(indent: int, head: str, names, tail: str = ")") -> str:
+    """A line of generated code, ``head`` + comma-separated ``names`` + ``tail``, wrapped at 110 columns."""
+    return textwrap.fill(head + ", ".join(names) + tail, 110, initial_indent=" " * indent,
+                         subsequent_indent=" " * (indent + 8), break_long_words=False, break_on_hyphens=False)
+
+
+def integrate_entries(cache: bool) -> str:
+    """Generated source of integrate's entry points, all made from KERNEL_ARGS (signature.py):
+    ``integrate_entry`` (every argument; ``literally`` on the literal ones), one entry per combination of
+    literal values in _STATIC_KEYS with those values substituted by constants, the table ``INTEGRATE_ENTRIES``
+    of the latter, and ``integrate_call``, the Python dispatcher taking every argument by name."""
+    literal = [a.name for a in LITERALS]
+    plain = [n for n in NAMES if n not in literal]
+    out = [f"\n@njit(cache={cache})", _line(0, "def integrate_entry(", NAMES, "):"),
+           "    # one specialisation per value of each literal argument: code for a feature that is off costs time",
+           "    # even when it is never run (rk4.py)"]
+    out += [f"    literally({n})" for n in literal] + [_line(4, "return integrate(", NAMES) + "\n"]
+    for key in _STATIC_KEYS:
+        constants = dict(zip(literal, map(repr, key)))
+        out += [f"\n@njit(cache={cache})", _line(0, f"def {_entry_name(key)}(", plain, "):"),
+                _line(4, "return integrate_entry(", [constants.get(n, n) for n in NAMES]) + "\n"]
+    out += ["\nINTEGRATE_ENTRIES = {", *(f"    {key!r}: {_entry_name(key)}," for key in _STATIC_KEYS), "}\n"]
+    doc = textwrap.indent(describe(), "    ")
+    key = ", ".join(f"{type(a.values[0]).__name__}({a.name})" for a in LITERALS) + ("," if len(LITERALS) == 1 else "")
+    out += ["", _line(0, "def integrate_call(*, ", NAMES, "):"),
+            '    """integrate on the entry specialised for its literal arguments, every argument by name:\n',
+            f'{doc}\n    """',
+            f"    key = ({key})",
+            "    entry = INTEGRATE_ENTRIES.get(key)",
+            "    if entry is None:  # no specialised entry (many tangent vectors): literal dispatch at every call",
+            f"        {', '.join(literal)}{',' if len(literal) == 1 else ''} = key",
+            _line(8, "return integrate_entry(", NAMES),
+            _line(4, "return entry(", plain) + "\n",
+            "\nintegrate_call.entries = INTEGRATE_ENTRIES  # the numba dispatchers, for cache statistics\n\n"]
+    return "\n".join(out)
 
 
 @dataclass(frozen=True)
@@ -184,7 +202,7 @@ def kernels_for(system: ForcedSystem) -> Kernels:
     # importable functions are keyed by name: a system unpickled in a worker process finds the kernels
     # of the original instead of compiling a copy of its own
     sizes = (system.dim, system.excitation.size if system.excitation else 0,
-             system.switches.size if system.switches else 0)  # fmt: skip
+             system.switches.size if system.switches else 0)
     key = ("import", system.name, tuple(paths.values())) if importable else ("memory", tuple(funcs.values()))
     key += sizes
     with _LOCK:
@@ -219,7 +237,7 @@ def _bind(name: str, funcs: dict[str, object], sizes: tuple[int, int, int], path
     module = types.ModuleType(module_name)
     module.__dict__.update(funcs)
     exec(compile(source, f"<{module_name}>", "exec"), module.__dict__)
-    return Kernels(_dispatcher(module), module.tabulate_entry, module.evaluate_entry, False, module_name)
+    return _kernels(module, False)
 
 
 def _safe(name: str) -> str:
@@ -260,4 +278,8 @@ def _load_file(module_name: str, source: str) -> Kernels:
         module = importlib.util.module_from_spec(spec)
         sys.modules[module_name] = module  # numba's cache rebuilds the environment by module name
         spec.loader.exec_module(module)
-    return Kernels(_dispatcher(module), module.tabulate_entry, module.evaluate_entry, True, module_name)
+    return _kernels(module, True)
+
+
+def _kernels(module, cached: bool) -> Kernels:
+    return Kernels(module.integrate_call, module.tabulate_entry, module.evaluate_entry, cached, module.__name__)

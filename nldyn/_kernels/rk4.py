@@ -28,6 +28,12 @@ Performance rules learned the hard way (see docs/performance.md):
 
 Conventions: time of step ``i`` is ``t0 + i*h`` (never accumulated); no array is allocated inside the
 step loop; fastmath is off. Status codes of :func:`integrate`: OK, DIVERGED, TANGENT_OVERFLOW.
+
+Sizes: this file is longer than the 400 lines the project aims for because it is one kernel source,
+pasted whole into every generated module; splitting it would make the binding assemble the kernel from
+several files that share its generated globals. :func:`integrate` is longer than 60 lines because it is
+the one hot loop: its counters and running state are scalar locals, which helpers (inlined, since no stack
+array may be passed to a call) could only update by returning tuples of them; the loop reads better whole.
 """
 
 import math
@@ -204,14 +210,14 @@ def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u):
         if first < 0 or theta * length <= ROOT_TOL * h or theta >= 1.0:
             break
         rk4(t + done * h, theta * length, False, -1, -1, -1, table, cu, sY, m, p, out_u, out_Y,
-            k1, k2, k3, k4, kY, us, Ys, J, e)  # fmt: skip
+            k1, k2, k3, k4, kY, us, Ys, J, e)
         copy_vector(cu, out_u)
         copy_rows(sY, out_Y, m)
         side[first] = not side[first]
         done = done + theta * (1.0 - done)
         pieces += 1
         rk4(t + done * h, (1.0 - done) * h, False, -1, -1, -1, table, cu, sY, m, p, out_u, out_Y,
-            k1, k2, k3, k4, kY, us, Ys, J, e)  # fmt: skip
+            k1, k2, k3, k4, kY, us, Ys, J, e)
         _switch(out_u, p, g)
     return pieces
 
@@ -235,7 +241,7 @@ def copy_rows(dst, src, m):
 def heap_scratch(m):
     """The heap arrays of :func:`split_on_heap`: u, Y, out_u, out_Y, g, side, f_u."""
     return (np.empty(DIM), np.empty((max(m, 1), DIM)), np.empty(DIM), np.empty((max(m, 1), DIM)),
-            np.empty(SWITCH_BUF), np.empty(SWITCH_BUF, dtype=np.bool_), np.empty(DIM))  # fmt: skip
+            np.empty(SWITCH_BUF), np.empty(SWITCH_BUF, dtype=np.bool_), np.empty(DIM))
 
 
 @njit(inline="always")
@@ -260,7 +266,7 @@ def split_on_heap(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u, heap):
 
 @njit(inline="always")
 def twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, out, g, side,
-              k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap):  # fmt: skip
+              k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap):
     """One (split) step of the twin trajectory ``tw``, in place, for the two-trajectory exponent."""
     rk4(t, h, tabulated, r0, r1, r2, table, tw, no_Y, 0, p, out, no_Y, k1, k2, k3, k4, kY, us, Ys, J, e)
     if has_switch:
@@ -340,20 +346,12 @@ def integrate(
     u_io, Y_io, m, twin, twinned, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
     renorm_every, tangent_log, twin_d0, twin_log,
     sample_every, samples, record_every, record, region_counts, extent_io, bound,
-):  # fmt: skip
+):
     """Advance ``u_io`` (and tangents ``Y_io``, twin trajectory ``twin``) by ``n_steps`` steps from step ``i0``.
 
-    Shapes: u_io (DIM,), Y_io (m, DIM) (m a compile-time literal, may be 0), twin (k, DIM) with k = 1 if
-    ``twinned`` else 0, table (2N, excitation size) with N = steps_per_table, used if ``tabulated``; ``twinned``,
-    ``tabulated`` and ``split`` (split steps at the switching surfaces) are compile-time literals; tangent_log
-    (blocks, m), twin_log (blocks,), samples (n_samples, DIM), record (n_records, DIM), region_counts
-    (2**N_SWITCH,), extent_io (2, DIM): running minimum and maximum of each coordinate.
-
-    Every ``sample_every`` steps (global index) the state goes to ``samples``, every ``record_every`` to
-    ``record``; every ``renorm_every`` steps the tangents are orthonormalised and the twin rescaled to
-    distance ``twin_d0``, their log growth stored. Arrays are updated in place.
-
-    Returns (status, steps done, samples written, records written, blocks written, extra pieces).
+    The arguments (shapes, units, which are compile-time literals) and the returned tuple are described
+    once, by KERNEL_ARGS (in this order) and KERNEL_RETURNS in nldyn/_kernels/signature.py; the binding
+    refuses a source whose parameters differ. Arrays are updated in place.
     """
     # Working copies and scratch on the stack (scratch.py): the step then runs in registers.
     u, new_u, tw, tw_new = vector(DIM), vector(DIM), vector(DIM), vector(DIM)
@@ -414,7 +412,7 @@ def integrate(
             region_counts[code] += 1
         if twinned:
             twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, tw_new, g_tw, side_tw,
-                      k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap)  # fmt: skip
+                      k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap)
         for j in range(DIM):
             u[j] = new_u[j]
             if u[j] < extent[0, j]:
