@@ -21,8 +21,6 @@ from .errors import InputError
 from .numerics import DEFAULT_NUMERICS, Numerics
 from .system import ForcedSystem, ParamVector
 
-_EMPTY2 = np.empty((0, 1))
-
 
 @dataclass(frozen=True)
 class StepPlan:
