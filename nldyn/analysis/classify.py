@@ -173,6 +173,7 @@ def classify(
     numerics: Numerics | None = None,
     verify: bool = False,
     rules: tuple[Rule, ...] = DEFAULT_RULES,
+    evidence: bool = True,
 ) -> Classification:
     """Classify the response of a forced system at one parameter point.
 
@@ -189,6 +190,9 @@ def classify(
         :class:`~nldyn.analysis.verify.Verification` (``.verification.stable``).
     rules : tuple of rules
         The regime rules, applied in order (:mod:`nldyn.analysis.regimes`).
+    evidence : bool
+        Keep the :class:`Evidence` (exponent histories, base sections, waveform) for figures. It can be
+        megabytes per point (one history entry per renormalisation block), so sweeps leave it out.
 
     Returns
     -------
@@ -196,19 +200,21 @@ def classify(
     """
     settings = run_settings(settings, transient=transient, periods=periods, u0=u0, steps_per_period=steps_per_period,
                             numerics=numerics)
-    if not isinstance(verify, bool):
-        raise InputError(f"verify = {verify!r}; allowed: True or False")
+    for name, flag in (("verify", verify), ("evidence", evidence)):
+        if not isinstance(flag, bool):
+            raise InputError(f"{name} = {flag!r}; allowed: True or False")
     if not isinstance(rules, tuple) or not all(callable(r) for r in rules):
         raise InputError(f"rules = {rules!r}; allowed: a tuple of rule functions (nldyn.analysis.regimes)")
-    base = _classify(Run(system, params, settings), rules)
+    base = _classify(Run(system, params, settings), rules, evidence)
     if not verify:
         return base
-    half = _classify(Run(system, params, settings.replace(steps_per_period=2 * base.steps_per_period)), rules)
-    longer = _classify(Run(system, params, settings.replace(transient=max(1, 2 * base.transient.periods))), rules)
+    half = _classify(Run(system, params, settings.replace(steps_per_period=2 * base.steps_per_period)), rules, False)
+    longer = _classify(Run(system, params, settings.replace(transient=max(1, 2 * base.transient.periods))), rules,
+                       False)
     return dataclasses.replace(base, verification=verification(base, half, longer))
 
 
-def _classify(run: Run, rules: tuple[Rule, ...]) -> Classification:
+def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True) -> Classification:
     system, num = run.system, run.numerics
     tr = run.settle()
     use_twin = num.twin_exponent or system.jac is None  # without a Jacobian the twin is the only method
@@ -216,7 +222,7 @@ def _classify(run: Run, rules: tuple[Rule, ...]) -> Classification:
     stop = None if run.settings.periods is not None else (lambda w: _settled(w, num, T))
     win = run.measure(tangents=1, twin=use_twin, stop=stop) if run.status == "ok" else None
     if win is None or win.status != "ok":
-        return _stopped(run, tr)
+        return _stopped(run, tr, keep_evidence)
     tangent = exponent_from_logs(win.tangent_log, win.block_time, num.lyapunov_batches, T, "tangent") \
         if win.tangent_log.size else None
     twin = exponent_from_logs(win.twin_log, win.block_time, num.lyapunov_batches, T, "twin") if use_twin else None
@@ -241,7 +247,7 @@ def _classify(run: Run, rules: tuple[Rule, ...]) -> Classification:
     reasons.append(reason)
     fractions = region_fractions(system, win.region_counts)
     evidence = Evidence(win.sections, tangent, twin, wave_t, wave,
-                        dominant_frequencies(wave[:, 0], run.plan.h) if wave.size else [])
+                        dominant_frequencies(wave[:, 0], run.plan.h) if wave.size else []) if keep_evidence else None
     return Classification(
         system=system.name, params=run.params, regime=regime, period=p, cycles=cycles, loops=loops,
         lle=tangent.value if tangent else np.nan, lle_twin=twin.value if twin else np.nan, lle_error=err,
@@ -277,7 +283,7 @@ def _diagnostics(system: ForcedSystem, fractions: Mapping[str, float]) -> dict[s
     return dict(said)
 
 
-def _stopped(run: Run, tr: Transient) -> Classification:
+def _stopped(run: Run, tr: Transient, keep_evidence: bool) -> Classification:
     """The result of a run that ended early: diverged (the state) or tangent overflow (its tangent)."""
     nan, dim, system = float("nan"), run.system.dim, run.system
     u = run.cursor.u
@@ -294,7 +300,7 @@ def _stopped(run: Run, tr: Transient) -> Classification:
         diagnostics={}, status=run.status, diverged_at=run.stopped_at if regime is Regime.DIVERGED else None,
         reasons=(reason,), transient=tr, region_fractions={}, steps_per_period=run.N,
         thresholds=_thresholds(run.numerics), extent=np.full((2, dim), nan), sections=empty, final_state=u.copy(),
-        evidence=Evidence(empty, None, None, np.empty(0), empty, []),
+        evidence=Evidence(empty, None, None, np.empty(0), empty, []) if keep_evidence else None,
     )
 
 

@@ -62,9 +62,10 @@ def study(system: ForcedSystem, params: ParamVector | Mapping | None = None, *, 
     run = Run(system, params, settings, record=True)
     c = _classify(run, DEFAULT_RULES)
     if verify:
-        half = _classify(Run(system, params, settings.replace(steps_per_period=2 * c.steps_per_period)), DEFAULT_RULES)
+        half = _classify(Run(system, params, settings.replace(steps_per_period=2 * c.steps_per_period)),
+                         DEFAULT_RULES, False)
         longer = _classify(Run(system, params, settings.replace(transient=max(1, 2 * c.transient.periods))),
-                           DEFAULT_RULES)
+                           DEFAULT_RULES, False)
         c = dataclasses.replace(c, verification=verification(c, half, longer))
     traj = _trajectory(run)
     return Study(c, _settling(system, run, c, traj), traj)

@@ -36,7 +36,7 @@ def sweep(
     seeding: str = "continue",
     initial_conditions=None,
     ic_box=None,
-    analyse: Callable = classify,
+    analyse: Callable | None = None,
     settings: RunSettings | None = None,
     transient: int | str = "auto",
     periods: int | None = None,
@@ -59,8 +59,9 @@ def sweep(
     "fixed" (every point starts from the initial condition; direction must be "up").
     ``initial_conditions``: None, an integer n (n - 1 extra states drawn from ``ic_box`` with
     ``numerics.seed``) or an array (n, dim); each gives its own chains, and coexisting attractors are
-    reported. ``analyse`` is the analysis run at every point (:func:`nldyn.classify` by default; any
-    function following :mod:`nldyn.analysis.protocol`, e.g. a :func:`functools.partial` of one), with
+    reported. ``analyse`` is the analysis run at every point (None: :func:`nldyn.classify` without its
+    figure evidence, ``evidence=False``; any function following :mod:`nldyn.analysis.protocol`, e.g. a
+    :func:`functools.partial` of one), with
     ``settings`` (:class:`~nldyn.RunSettings`) or the keywords ``transient``, ``periods``,
     ``steps_per_period`` and ``numerics``; ``coordinate`` is the state component whose range is the row's
     amplitude and whose section points the bifurcation diagram shows; ``verify=True`` re-classifies every
@@ -76,11 +77,11 @@ def sweep(
                             numerics=numerics)
     if not isinstance(verify, bool):
         raise InputError(f"verify = {verify!r}; allowed: True or False")
-    if verify:
-        if analyse is not classify:
-            raise InputError("verify=True re-classifies every point; with another analysis bind its own options "
-                             "with functools.partial")
-        analyse = functools.partial(classify, verify=True)
+    if verify and analyse is not None:
+        raise InputError("verify=True re-classifies every point; with another analysis bind its own options "
+                         "with functools.partial")
+    if analyse is None:
+        analyse = functools.partial(classify, evidence=False, verify=True) if verify else SWEEP_CLASSIFY
     spec = make_spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
                      settings, analyse, coordinate)
     chains = spec.chains()
@@ -118,6 +119,10 @@ def _open_checkpoint(spec: SweepSpec, chains, checkpoint, resume) -> tuple[Check
     done = store.load(sum(len(c) for c in chains))
     _check_prefixes(chains, done, checkpoint)
     return store, done
+
+
+SWEEP_CLASSIFY = functools.partial(classify, evidence=False)
+"""The default analysis of a sweep: :func:`nldyn.classify` without its figure evidence."""
 
 
 def make_spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
