@@ -9,7 +9,7 @@ from pathlib import Path
 
 def add_parser(sub) -> None:
     p = sub.add_parser("reproduce", help="reproduce Lin, Liu & Gu (2014): report.html, report.md, CSVs, figures")
-    p.add_argument("--quick", action="store_true", help="small grids (about 20 s); default about 75 s on 2 cores")
+    p.add_argument("--quick", action="store_true", help="small grids (about 20 s); default about 65 s on 2 cores")
     p.add_argument("--out", default="nldyn-out/reproduce", help="output folder (default nldyn-out/reproduce)")
     p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
     p.add_argument("--recalibrate", action="store_true", help="run the calibration's full search (about 20 min on "
