@@ -5,6 +5,12 @@
 through :func:`run_settings`, so every option is spelled, defaulted and validated once, here. The
 parameter point is not part of it: a sweep shares one ``RunSettings`` over all its points and changes only
 the initial state from point to point (continuation).
+
+Who reads what: ``classify``, ``study``, ``lyapunov`` and ``lyapunov_spectrum`` read every entry;
+``poincare`` counts its samples with ``points=``, so ``periods`` must be None there; ``simulate`` integrates
+from ``u0`` and discards nothing, so ``transient`` must be "auto" there; ``sweep`` seeds every point itself
+(``initial_conditions=``), so ``u0`` must be None there. Each refuses, with an InputError, an entry it would
+otherwise ignore.
 """
 
 from __future__ import annotations

@@ -98,8 +98,9 @@ def simulate(
     """
     settings = run_settings(settings, periods=periods, steps_per_period=steps_per_period, u0=u0, numerics=numerics)
     if settings.transient != "auto":
-        raise InputError(f"simulate records from the start: transient = {settings.transient!r} is not used; "
-                         "classify or poincare discard a transient")
+        raise InputError(f"simulate integrates from u0 and discards nothing: settings.transient = "
+                         f"{settings.transient!r}; allowed: 'auto' (classify, poincare and lyapunov discard a "
+                         "transient)")
     periods, steps_per_period = settings.periods, settings.steps_per_period
     u0, numerics = settings.u0, settings.numerics
     params = system.coerce(params)

@@ -245,3 +245,117 @@ def test_a_study_is_the_classification_plus_the_run_it_was_read_from(spur):
     assert traj.u.shape[0] <= FAST.max_record_rows
     assert traj.section_t[-1] == pytest.approx(traj.final_time)
     assert 0 < st.settling_time < traj.final_time
+
+
+# --- the protocol's checks (found by an attack on the new inputs) ---------------------------------------
+@dataclasses.dataclass(frozen=True)
+class Clashing(PointResult):
+    omega: float  # the swept parameter's name: its values would be overwritten
+    final_state: np.ndarray
+
+
+def clashing(system, params, *, settings) -> Clashing:
+    return Clashing(1.0, np.array(system.initial_state))
+
+
+@dataclasses.dataclass(frozen=True)
+class Complex(PointResult):
+    z: complex
+    final_state: np.ndarray
+
+
+def complex_result(system, params, *, settings) -> Complex:
+    return Complex(1j, np.array(system.initial_state))
+
+
+def needs_ten_periods(system, params, *, settings) -> Amplitude:
+    if settings.periods is None or settings.periods < 10:
+        raise InputError(f"needs_ten_periods: periods = {settings.periods}; allowed: >= 10")
+    return amplitude_only(system, params, settings=settings)
+
+
+def test_result_columns_may_not_take_a_parameter_or_sweep_column_name():
+    lin = linear_oscillator()
+    with pytest.raises(InputError, match=r"columns \['omega'\].*reserved: index, direction"):
+        nldyn.sweep(lin, "omega", [0.9], analyse=clashing, workers=1, progress=False)
+
+
+def test_result_types_that_cannot_be_tabulated_or_stored_are_refused_before_any_point():
+    lin = linear_oscillator()
+    with pytest.raises(InputError, match="field 'z' has type <class 'complex'>"):
+        nldyn.sweep(lin, "omega", [0.9], analyse=complex_result, workers=1, progress=False)
+
+
+def test_run_options_bound_in_the_partial_are_refused():
+    lin = linear_oscillator()
+    with pytest.raises(InputError, match=r"binds the run option\(s\) \['periods'\].*give them to the sweep"):
+        nldyn.sweep(lin, "omega", [0.9], analyse=functools.partial(nldyn.classify, periods=50), periods=30,
+                    workers=1, progress=False)
+
+
+def test_the_warm_up_before_forking_does_not_impose_its_own_settings():
+    lin = linear_oscillator()
+    sw = nldyn.sweep(lin, "omega", [0.5, 0.9], params={"zeta": 0.2}, analyse=needs_ten_periods, periods=60,
+                     numerics=FAST, workers=2, progress=False)
+    assert len(sw.to_frame()) == 2
+
+
+def test_a_resume_with_another_analysis_is_refused(tmp_path):
+    lin = linear_oscillator()
+    args = dict(params={"zeta": 0.2}, periods=60, numerics=FAST, workers=1, progress=False)
+    nldyn.sweep(lin, "omega", [0.5, 0.9], analyse=amplitude_only, checkpoint=tmp_path / "cp", **args)
+    with pytest.raises(InputError, match=r"belongs to a different sweep \(differs in: settings|analysis"):
+        nldyn.sweep(lin, "omega", [0.5, 0.9], analyse=needs_ten_periods, checkpoint=tmp_path / "cp", resume=True,
+                    **args)
+
+
+def test_an_edited_analysis_module_changes_the_fingerprint(tmp_path, monkeypatch):
+    import importlib
+    import sys
+
+    from nldyn.analysis.protocol import analysis_fingerprint
+
+    source = (tmp_path / "my_analysis.py")
+    body = ("import numpy as np\nfrom test_architecture import Amplitude\n\n"
+            "def peak(system, params, *, settings) -> Amplitude:\n    return Amplitude({}, 1, np.zeros(2))\n")
+    source.write_text(body.format("1.0"))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = importlib.import_module("my_analysis")
+    before = analysis_fingerprint(module.peak)
+    source.write_text(body.format("2.0"))
+    module = importlib.reload(module)
+    after = analysis_fingerprint(module.peak)
+    sys.modules.pop("my_analysis", None)
+    assert before["name"] == after["name"] and before["fields"] == after["fields"]
+    assert before["source"] != after["source"]
+
+
+def mislabels_as_diverged(f: Facts):
+    return Regime.DIVERGED, "says so"
+
+
+def raises(f: Facts):
+    return 1 / 0
+
+
+def test_rules_cannot_claim_divergence_or_raise_anonymously():
+    with pytest.raises(InputError, match="rule 'mislabels_as_diverged' returned Regime.DIVERGED"):
+        decide(_facts(), (mislabels_as_diverged,))
+    with pytest.raises(InputError, match="rule 'raises' raised ZeroDivisionError"):
+        decide(_facts(), (raises,))
+    with pytest.raises(InputError, match="PERIODIC for a response whose section does not repeat"):
+        decide(_facts(), (lambda f: (Regime.PERIODIC, "no"),))
+
+
+def test_system_diagnostics_may_not_overwrite_classification_columns(spur):
+    sw = spur.switches
+    for said in ({"lle": 99.0}, {"contact": {"a": 1}}):
+        bad = dataclasses.replace(spur, name="spur-bad-describe",
+                                  switches=nldyn.Switches(sw.function, sw.size, sw.region_names,
+                                                          functools.partial(_constant, said)))
+        with pytest.raises(InputError, match="Switches.describe returned"):
+            nldyn.classify(bad, transient=5, periods=10, numerics=FAST)
+
+
+def _constant(value, fractions):
+    return value

@@ -34,7 +34,7 @@ from .periodicity import (
 )
 from .quasiperiodic import closed_curve_ratio
 from .regimes import DEFAULT_RULES, Facts, Regime, Rule, decide, display_label
-from .results import PointResult, column
+from .results import PointResult, column, column_names
 from .verify import Verification, verification
 
 THRESHOLD_NAMES = ("period_tol", "max_period", "prominence", "lle_zero_sigmas", "lle_zero_floor", "k01_threshold",
@@ -108,6 +108,8 @@ class Classification(PointResult):
     final_state: np.ndarray
     verification: Verification | None = column(group=True, default=None)
     evidence: Evidence | None = column(shown=False, stored=False, default=None)
+
+    EXTRA_COLUMNS = ("label", "amplitude", "window_periods")
 
     @property
     def label(self) -> str:
@@ -277,9 +279,13 @@ def _diagnostics(system: ForcedSystem, fractions: Mapping[str, float]) -> dict[s
     if describe is None:
         return {}
     said = describe(fractions)
-    if not isinstance(said, Mapping) or not all(isinstance(k, str) for k in said):
+    ok = isinstance(said, Mapping) and all(isinstance(k, str) and isinstance(v, (str, int, float)) for k, v in
+                                           said.items())
+    clash = sorted(set(said) & column_names(Classification)) if ok else []
+    if not ok or clash:
         raise InputError(f"system {system.name!r}: Switches.describe returned {said!r}; allowed: a mapping of "
-                         "names to numbers or strings")
+                         "names to numbers or strings" + (f", none named like a classification column ({clash})"
+                                                           if clash else ""))
     return dict(said)
 
 

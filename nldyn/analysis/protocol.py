@@ -24,19 +24,27 @@ it, without knowing what it computes. The rules (docs/architecture.md repeats th
 8. **Columns from fields.** The table a sweep gives is derived from ``R``'s fields
    (:mod:`nldyn.analysis.results`); optional hooks: a ``sections`` array (n, dim) for bifurcation
    diagrams, ``same_attractor(other, numerics)`` for coexistence and hysteresis, ``extra_columns``.
-9. **Named.** Its qualified name (with the partial's arguments) enters the checkpoint fingerprint, so
-   results of another analysis are never mixed in.
+9. **Named.** Its qualified name (with the partial's arguments), the fields of its result type and a digest
+   of the source of the modules defining it and its result type enter the checkpoint fingerprint, so
+   results of another analysis, or of an edited one, are never mixed in on resume. (An edit in another
+   module that the analysis calls is not seen: delete the checkpoint after such an edit.)
+10. **Run options in the settings.** Options that :class:`~nldyn.RunSettings` holds (``transient``,
+   ``periods``, ``u0``, ...) go to the sweep, never into the partial.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import functools
+import hashlib
+import inspect
+import sys
 import typing
 from collections.abc import Callable
 
 from ..errors import InputError
-from .results import PointResult
+from .results import PointResult, check_result_type
 
 
 def analysis_name(analysis: Callable) -> str:
@@ -66,8 +74,9 @@ def result_type(analysis: Callable) -> type[PointResult]:
     target = analysis
     while isinstance(target, functools.partial):
         target = target.func
-    if not callable(target):
-        raise InputError(f"analyse = {analysis!r}; allowed: a function (system, params, *, settings) -> result")
+    if not callable(target) or not (inspect.isfunction(target) or inspect.isbuiltin(target)):
+        raise InputError(f"analyse = {analysis!r}; allowed: a function (system, params, *, settings) -> result, "
+                         "or a functools.partial of one")
     try:
         hint = typing.get_type_hints(target).get("return")
     except Exception as exc:  # noqa: BLE001 - any failure to resolve means the rule is not met
@@ -76,4 +85,40 @@ def result_type(analysis: Callable) -> type[PointResult]:
     if not (isinstance(hint, type) and issubclass(hint, PointResult)):
         raise InputError(f"analysis {analysis_name(analysis)} must declare its result type, a PointResult "
                          f"subclass, as its return annotation (found {hint!r}); see nldyn.analysis.protocol")
+    check_result_type(hint)
     return hint
+
+
+def check_analysis(analysis: Callable) -> None:
+    """InputError unless ``analysis`` meets the rules that can be checked before it runs (2 and 10)."""
+    result_type(analysis)
+    bound = set()
+    target = analysis
+    while isinstance(target, functools.partial):
+        bound |= set(target.keywords)
+        target = target.func
+    from ..settings import RunSettings
+
+    clash = sorted(bound & set(RunSettings.names()))
+    if clash:
+        raise InputError(f"analysis {analysis_name(analysis)} binds the run option(s) {clash} in its partial; give "
+                         "them to the sweep (settings= or its keywords) instead")
+
+
+def analysis_fingerprint(analysis: Callable) -> dict:
+    """What identifies an analysis in a checkpoint: its name, its result type's fields and types, and a
+    digest of the source of the modules that define the analysis and the result type."""
+    target = analysis
+    while isinstance(target, functools.partial):
+        target = target.func
+    cls = result_type(analysis)
+    hints = typing.get_type_hints(cls)
+    fields = [f"{f.name}: {hints[f.name]!r}" for f in dataclasses.fields(cls)]
+    digest = hashlib.sha256()
+    for module in sorted({getattr(target, "__module__", None), cls.__module__} - {None}):
+        try:
+            digest.update(inspect.getsource(sys.modules[module]).encode())
+        except (KeyError, OSError, TypeError):
+            digest.update(f"<no source for {module}>".encode())
+    return {"name": analysis_name(analysis), "result_type": f"{cls.__module__}.{cls.__qualname__}",
+            "fields": fields, "source": digest.hexdigest()[:20]}

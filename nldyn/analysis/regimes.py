@@ -105,12 +105,21 @@ DEFAULT_RULES: tuple[Rule, ...] = (periodic_but_positive, periodic, chaotic, qua
 def decide(facts: Facts, rules: tuple[Rule, ...] = DEFAULT_RULES) -> tuple[Regime, str]:
     """The first rule's decision, or UNRESOLVED with the facts that no rule settled."""
     for rule in rules:
-        verdict = rule(facts)
+        name = getattr(rule, "__name__", repr(rule))
+        try:
+            verdict = rule(facts)
+        except Exception as exc:  # noqa: BLE001 - a user's rule: name it and what it raised
+            raise InputError(f"rule {name!r} raised {type(exc).__name__}: {exc}") from None
         if verdict is not None:
             if not (isinstance(verdict, tuple) and len(verdict) == 2 and isinstance(verdict[0], Regime)
                     and isinstance(verdict[1], str)):
-                raise InputError(f"rule {getattr(rule, '__name__', rule)!r} returned {verdict!r}; a rule returns "
-                                "None or (Regime, reason string)")
+                raise InputError(f"rule {name!r} returned {verdict!r}; a rule returns None or (Regime, reason string)")
+            if verdict[0] is Regime.DIVERGED:
+                raise InputError(f"rule {name!r} returned Regime.DIVERGED; divergence is the run's status, decided "
+                                 "before any rule")
+            if verdict[0] is Regime.PERIODIC and not facts.period:
+                raise InputError(f"rule {name!r} returned Regime.PERIODIC for a response whose section does not "
+                                 "repeat (facts.period is None)")
             return verdict
     if facts.period:
         return Regime.UNRESOLVED, "periodic, but no rule applies"

@@ -27,6 +27,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from ..errors import InputError
 from ..system import ParamVector
 
 
@@ -64,7 +65,12 @@ class PointResult:
                 value = getattr(self, f.name)
                 if value is None and _optional(hints[f.name], float):
                     value = float("nan")  # a float column, NaN where there is no value
-                out.update(value.row(coordinate) if isinstance(value, PointResult) else _columns(f, value))
+                cols = value.row(coordinate) if isinstance(value, PointResult) else _columns(f, value)
+                clash = sorted(set(cols) & set(out))
+                if clash:
+                    raise InputError(f"{type(self).__name__}: field {f.name!r} gives the column(s) {clash}, which "
+                                     "other fields already give; rename the field or the mapping's keys")
+                out.update(cols)
         return out
 
     def __repr__(self) -> str:
@@ -125,6 +131,58 @@ def _optional(hint, kind: type) -> bool:
     """Whether ``hint`` is ``kind | None``."""
     union = typing.get_origin(hint) in (typing.Union, types.UnionType)
     return union and set(typing.get_args(hint)) == {kind, type(None)}
+
+
+_SCALARS = (float, int, str, bool)
+
+
+def check_result_type(cls) -> None:
+    """InputError unless ``cls`` is a frozen dataclass derived from PointResult whose fields can be tabulated
+    and stored (rule 2 of the protocol): scalars, ``X | None``, enums, arrays, tuples, mappings of
+    scalars, parameter vectors and nested frozen dataclasses of those."""
+    if not (isinstance(cls, type) and issubclass(cls, PointResult)):
+        raise InputError(f"result type {cls!r} is not derived from nldyn.PointResult")
+    if "__dataclass_fields__" not in cls.__dict__ or not cls.__dataclass_params__.frozen:
+        raise InputError(f"result type {cls.__name__} must be a frozen dataclass (@dataclasses.dataclass(frozen=True))")
+    hints = _hints(cls)
+    for f in dataclasses.fields(cls):
+        if f.metadata.get("stored", True) or f.metadata.get("shown", True):
+            if not _supported(hints[f.name]):
+                raise InputError(f"result type {cls.__name__}: field {f.name!r} has type {hints[f.name]!r}; allowed: "
+                                 "float, int, str, bool, an Enum, numpy.ndarray, X | None, tuple, a mapping of "
+                                 "names to scalars, ParamVector or a frozen dataclass of those")
+
+
+def _supported(hint) -> bool:
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        return all(a is type(None) or _supported(a) for a in args)
+    if origin is tuple or origin in (Mapping, dict, typing.Mapping):
+        return True
+    if hint in _SCALARS or hint in (np.ndarray, ParamVector, object):
+        return True
+    if isinstance(hint, type) and issubclass(hint, enum.Enum):
+        return True
+    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
+        sub = _hints(hint)
+        return all(_supported(sub[f.name]) for f in dataclasses.fields(hint))
+    return False
+
+
+def column_names(cls) -> set[str]:
+    """The column names a result type's scalar fields give, known before any result exists (mappings and
+    ``extra_columns`` add theirs at run time; ``EXTRA_COLUMNS`` on the class may declare the latter)."""
+    hints, names = _hints(cls), set(getattr(cls, "EXTRA_COLUMNS", ()))
+    for f in dataclasses.fields(cls):
+        hint = hints[f.name]
+        if not f.metadata.get("shown", True) or hint is np.ndarray:
+            continue
+        if isinstance(hint, type) and issubclass(hint, PointResult):
+            names |= column_names(hint)
+        elif not (isinstance(hint, type) and dataclasses.is_dataclass(hint)) and typing.get_origin(hint) not in (
+                Mapping, dict, typing.Mapping):
+            names.add(_name(f))
+    return names
 
 
 # --- checkpoint records -------------------------------------------------------------------------------

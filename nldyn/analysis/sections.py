@@ -57,6 +57,9 @@ def poincare(
     """
     settings = run_settings(settings, transient=transient, u0=u0, steps_per_period=steps_per_period,
                             numerics=numerics)
+    if settings.periods is not None:
+        raise InputError(f"poincare counts its samples with points=, not settings.periods = {settings.periods}; "
+                         "allowed: settings with periods=None")
     run = Run(system, params, settings)
     if every == "period":
         every = run.plan.sections

@@ -11,7 +11,8 @@ import numpy as np
 
 from .._version import __version__
 from ..analysis.classify import classify
-from ..analysis.protocol import result_type
+from ..analysis.protocol import check_analysis, result_type
+from ..analysis.results import column_names
 from ..errors import InputError
 from ..numerics import Numerics
 from ..settings import RunSettings, run_settings
@@ -129,7 +130,8 @@ def make_spec(system, param, values, param2, values2, params, direction, seeding
               settings: RunSettings, analyse: Callable, coordinate: int = 0) -> SweepSpec:
     """The validated :class:`SweepSpec` of a sweep (every argument as :func:`sweep` takes it)."""
     check_forced(system, settings.numerics, "sweeps run forced systems")
-    result_type(analyse)  # rule 2 of the protocol, checked before any work
+    check_analysis(analyse)  # the rules that can be checked before any work
+    _check_column_names(system, analyse)
     check_choice("direction", direction, DIRECTIONS)
     check_choice("seeding", seeding, SEEDINGS)
     if seeding == "fixed" and direction != "up":
@@ -155,6 +157,22 @@ def make_spec(system, param, values, param2, values2, params, direction, seeding
     return SweepSpec(system, base, tuple(axes), direction, seeding,
                      initial_states(system, initial_conditions, ic_box, settings.numerics.seed), settings, analyse,
                      int(coordinate))
+
+
+BOOKKEEPING = ("index", "direction", "ic", "chain", "step", "seeded_from", "attractor", "coexisting", "hysteresis")
+"""The columns a sweep adds to every result row (and ``initial_<state>``, ``final_<state>``)."""
+
+
+def _check_column_names(system: ForcedSystem, analyse: Callable) -> None:
+    """A result column must not share its name with a parameter (the swept values would be overwritten)
+    or with the sweep's own columns."""
+    taken = set(BOOKKEEPING) | {f"{w}_{s}" for w in ("initial", "final") for s in system.state_names}
+    taken |= set(system.defaults)
+    clash = sorted(column_names(result_type(analyse)) & taken)
+    if clash:
+        raise InputError(f"the columns {clash} of the analysis' result have the names of parameters of "
+                         f"{system.name!r} or of the sweep's own columns; rename them (reserved: "
+                         f"{', '.join(BOOKKEEPING)}, initial_<state>, final_<state>, the parameter names)")
 
 
 def check_forced(system, numerics, why: str) -> None:
@@ -186,5 +204,6 @@ def _check_prefixes(chains, done: dict, folder) -> None:
     for chain in chains:
         flags = [t.index in done for t in chain]
         if any(flags[k] and not flags[k - 1] for k in range(1, len(flags))):
-            raise InputError(f"checkpoint {str(folder)!r} has a gap inside continuation chain {chain[0].chain}; "
-                             "it was not written by this sweep")
+            raise InputError(f"checkpoint {str(folder)!r} has a gap inside continuation chain {chain[0].chain} (a "
+                             "point file missing before finished ones: deleted, or not written by this sweep); "
+                             "delete the chain's later point files to recompute them, or the folder")

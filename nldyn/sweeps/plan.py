@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.protocol import analysis_name, result_type
+from ..analysis.protocol import analysis_fingerprint, analysis_name, result_type
 from ..analysis.results import PointResult
 from ..errors import InputError
 from ..numerics import Numerics
@@ -101,7 +101,7 @@ class SweepSpec:
             "seeding": self.seeding,
             "initial_states": [[repr(float(x)) for x in u] for u in self.initial_states],
             "settings": self.settings.fingerprint(),
-            "analysis": analysis_name(self.analysis),
+            "analysis": analysis_fingerprint(self.analysis),
         }
 
     def digest(self) -> str:

@@ -15,6 +15,7 @@ import pandas as pd
 from ..analysis.attractors import group_attractors
 from ..analysis.protocol import analysis_name
 from ..analysis.results import PointResult
+from ..errors import InputError
 from ..numerics import Numerics
 from ..settings import RunSettings
 from ..system import ParamVector
@@ -71,7 +72,12 @@ class Sweep:
         for n, (task, res) in enumerate(zip(self.tasks, self.results)):
             rec = {"index": task.index, **dict(task.values), "direction": task.direction, "ic": task.ic,
                    "chain": task.chain, "step": task.position}
-            rec.update(res.row(self.coordinate))
+            row = res.row(self.coordinate)
+            clash = sorted(set(row) & set(rec))
+            if clash:
+                raise InputError(f"the result of point {task.index} has the column(s) {clash}, which name a swept "
+                                 "parameter or a sweep column; rename them in the analysis' result")
+            rec.update(row)
             rec["seeded_from"] = self.seeded_from[n]
             rec.update({f"initial_{s}": float(x) for s, x in zip(self.state_names, self.start_states[n])})
             if self.attractor is not None:

@@ -16,6 +16,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from ..analysis.results import PointResult
+from ..errors import InputError
 from .plan import PointTask, SweepSpec, point_params, run_point
 
 
@@ -85,9 +86,13 @@ def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress:
 
 
 def compile_kernels(job: Job) -> None:
-    """Compile the kernels a point needs (one period of transient, one of measurement: the two kernel
-    specialisations a point uses) before worker processes are forked."""
+    """Compile the kernels a point needs before worker processes are forked (they inherit them): the
+    analysis runs once with one period of transient and one of measurement, the kernel specialisations a
+    point uses. An analysis that refuses these settings is not warmed up (its workers then compile)."""
     spec = job.spec
     task = job.chains[0][0]
-    run_point(spec.analysis, spec.system, point_params(spec, task),
-              spec.settings.replace(u0=spec.initial_states[0], transient=1, periods=1))
+    try:
+        run_point(spec.analysis, spec.system, point_params(spec, task),
+                  spec.settings.replace(u0=spec.initial_states[0], transient=1, periods=1))
+    except InputError:
+        pass  # the real first point reports it, with the user's own settings
