@@ -359,3 +359,11 @@ def test_system_diagnostics_may_not_overwrite_classification_columns(spur):
 
 def _constant(value, fractions):
     return value
+
+
+def test_the_shipped_result_types_pass_their_own_check():
+    from nldyn.analysis.results import check_result_type
+    from nldyn.analysis.study import Study
+
+    for cls in (nldyn.Classification, Study, Amplitude):
+        check_result_type(cls)  # a nested type's evidence and trajectory are neither tabulated nor stored

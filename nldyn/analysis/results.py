@@ -146,7 +146,7 @@ def check_result_type(cls) -> None:
         raise InputError(f"result type {cls.__name__} must be a frozen dataclass (@dataclasses.dataclass(frozen=True))")
     hints = _hints(cls)
     for f in dataclasses.fields(cls):
-        if f.metadata.get("stored", True) or f.metadata.get("shown", True):
+        if _kept(f):
             if not _supported(hints[f.name]):
                 raise InputError(f"result type {cls.__name__}: field {f.name!r} has type {hints[f.name]!r}; allowed: "
                                  "float, int, str, bool, an Enum, numpy.ndarray, X | None, tuple, a mapping of "
@@ -165,8 +165,13 @@ def _supported(hint) -> bool:
         return True
     if isinstance(hint, type) and dataclasses.is_dataclass(hint):
         sub = _hints(hint)
-        return all(_supported(sub[f.name]) for f in dataclasses.fields(hint))
+        return all(_supported(sub[f.name]) for f in dataclasses.fields(hint) if _kept(f))
     return False
+
+
+def _kept(f: dataclasses.Field) -> bool:
+    """Whether a field is tabulated or stored (a field that is neither may hold anything)."""
+    return f.metadata.get("stored", True) or f.metadata.get("shown", True)
 
 
 def column_names(cls) -> set[str]:
