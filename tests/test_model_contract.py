@@ -1,0 +1,166 @@
+"""The contract every system must meet (issue 14, item 7), checked over every shipped model and two systems
+written as a user would (a forced van der Pol oscillator with a Jacobian, a forced pendulum without):
+shapes, the right-hand side writes only du, the Jacobian against central differences, a positive period,
+a pickle round trip, and fourth-order convergence of one section point under step halving."""
+
+import math
+import pickle
+
+import numpy as np
+import pytest
+from numba import njit
+
+import nldyn
+from nldyn.integrator import plan_steps
+from nldyn.models import curve_face_gear, duffing, linear_oscillator, lorenz, spur_gear
+
+
+@njit(cache=True)
+def vdp_rhs(t, u, p, du):
+    """Forced van der Pol: x'' - d (1 - x^2) x' + x = a sin(w t) (Parlitz & Lauterborn 1987)."""
+    du[0] = u[1]
+    du[1] = p[0] * (1.0 - u[0] * u[0]) * u[1] - u[0] + p[1] * math.sin(p[2] * t)
+
+
+@njit(cache=True)
+def vdp_jac(t, u, p, J):
+    J[0, 0] = 0.0
+    J[0, 1] = 1.0
+    J[1, 0] = -2.0 * p[0] * u[0] * u[1] - 1.0
+    J[1, 1] = p[0] * (1.0 - u[0] * u[0])
+
+
+@njit(cache=True)
+def pendulum_rhs(t, u, p, du):
+    """Damped forced pendulum: x'' + c x' + sin x = F cos(w t)."""
+    du[0] = u[1]
+    du[1] = -p[0] * u[1] - math.sin(u[0]) + p[1] * math.cos(p[2] * t)
+
+
+def vdp_period(p):
+    return 2.0 * math.pi / p["w"]
+
+
+def van_der_pol():
+    return nldyn.ForcedSystem(name="user-van-der-pol", rhs=vdp_rhs, jac=vdp_jac, dim=2, period=vdp_period,
+                              defaults={"d": 5.0, "a": 5.0, "w": 2.466}, initial_state=(0.1, 0.0))
+
+
+def pendulum():
+    return nldyn.ForcedSystem(name="user-pendulum", rhs=pendulum_rhs, dim=2, period=vdp_period,
+                              defaults={"c": 0.2, "F": 1.2, "w": 0.67})
+
+
+SYSTEMS = {
+    "curve-face-gear model-md": lambda: curve_face_gear(),
+    "curve-face-gear paper": lambda: curve_face_gear("paper"),
+    "spur-gear": spur_gear,
+    "duffing": duffing,
+    "linear-oscillator": linear_oscillator,
+    "lorenz": lorenz,
+    "user van der Pol": van_der_pol,
+    "user pendulum": pendulum,
+}
+
+
+@pytest.fixture(scope="module", params=list(SYSTEMS))
+def system(request):
+    return SYSTEMS[request.param]()
+
+
+def _states(system, n=6):
+    """n states the system visits (a short run from its initial state), away from switching surfaces."""
+    if system.autonomous:
+        traj = nldyn.simulate(system, dt=0.01, duration=3.0)
+    else:
+        traj = nldyn.simulate(system, periods=3)
+    states = traj.u[np.linspace(traj.u.shape[0] // 3, traj.u.shape[0] - 1, 4 * n).astype(int)]
+    if system.switches is not None:  # keep clear of the gap edges, where f is not differentiable
+        g = np.empty(system.switches.size)
+        p = system.params().kernel
+        keep = []
+        for u in states:
+            system.switches.function(u, p, g)
+            if np.all(np.abs(g) > 1e-3):
+                keep.append(u)
+        states = np.array(keep)
+    assert len(states) >= n
+    return states[:: len(states) // n][:n]
+
+
+def _f(system, t, u, p):
+    """f(t, u) by the system's own functions, with its excitation evaluated at t."""
+    du = np.full(system.dim, np.nan)
+    if system.excitation is not None:
+        e = np.empty(system.excitation.size)
+        system.excitation.function(t, p, e)
+        system.rhs(t, u, p, e, du)
+    else:
+        system.rhs(t, u, p, du)
+    return du
+
+
+def test_shapes_and_a_positive_period(system):
+    p = system.params()
+    assert p.kernel.dtype == np.float64 and p.kernel.ndim == 1 and p.kernel.size >= len(system.defaults)
+    assert len(system.initial_state) == system.dim and len(system.state_names) == system.dim
+    if not system.autonomous:
+        T = system.full_period(p)
+        assert math.isfinite(T) and T > 0
+        assert system.sections(p) >= 1
+
+
+def test_rhs_writes_every_entry_of_du_and_nothing_else(system):
+    p = system.params().kernel
+    for u in _states(system):
+        u_before, p_before = u.copy(), p.copy()
+        du = _f(system, 0.3, u, p)
+        assert np.all(np.isfinite(du)), "rhs left an entry of du unwritten (NaN) or non-finite"
+        assert np.array_equal(u, u_before) and np.array_equal(p, p_before), "rhs wrote into u or p"
+
+
+def test_jacobian_matches_central_differences(system):
+    if system.jac is None:
+        pytest.skip("no Jacobian: the twin exponent serves it")
+    p = system.params().kernel
+    t = 0.3
+    for u in _states(system):
+        J = np.empty((system.dim, system.dim))
+        if system.excitation is not None:
+            e = np.empty(system.excitation.size)
+            system.excitation.function(t, p, e)
+            system.jac(t, u, p, e, J)
+        else:
+            system.jac(t, u, p, J)
+        for j in range(system.dim):
+            h = 1e-6 * max(1.0, abs(u[j]))
+            up, um = u.copy(), u.copy()
+            up[j] += h
+            um[j] -= h
+            column = (_f(system, t, up, p) - _f(system, t, um, p)) / (2 * h)
+            # central differences: error O(h^2 f''') plus rounding O(eps |f| / h), 1e-6 relative here
+            np.testing.assert_allclose(J[:, j], column, rtol=1e-6, atol=1e-6 * max(1.0, np.abs(column).max()))
+
+
+def test_pickle_round_trip_keeps_the_dynamics(system):
+    back = pickle.loads(pickle.dumps(system))
+    assert back.name == system.name and back.dim == system.dim
+    p, q = system.params(), back.params()
+    assert np.array_equal(p.kernel, q.kernel)
+    u = np.asarray(system.initial_state, dtype=float) + 0.1
+    assert np.array_equal(_f(system, 0.3, u, p.kernel), _f(back, 0.3, u, q.kernel))
+
+
+def test_one_section_point_converges_at_fourth_order(system):
+    """Errors of the state after a fixed time at N, 2N steps against 8N: their ratio is about 2^4 = 16 for
+    RK4; required > 10 (a lower order, e.g. an unsplit kink, gives about 4 or less)."""
+    if system.autonomous:
+        runs = [nldyn.simulate(system, dt=0.004 / k, duration=1.0, record=False).final_state for k in (1, 2, 8)]
+    else:
+        p = system.params()
+        base = plan_steps(system, p).steps_per_period // 4
+        n = max(base - base % system.sections(p), system.sections(p) * 8)
+        runs = [nldyn.simulate(system, p, periods=1, steps_per_period=k * n, record=False).final_state
+                for k in (1, 2, 8)]
+    e1, e2 = np.abs(runs[0] - runs[2]).max(), np.abs(runs[1] - runs[2]).max()
+    assert e2 > 0 and e1 / e2 > 10, f"errors {e1:.3g}, {e2:.3g}: ratio {e1 / e2:.3g}"
