@@ -164,3 +164,14 @@ def test_one_section_point_converges_at_fourth_order(system):
                 for k in (1, 2, 8)]
     e1, e2 = np.abs(runs[0] - runs[2]).max(), np.abs(runs[1] - runs[2]).max()
     assert e2 > 0 and e1 / e2 > 10, f"errors {e1:.3g}, {e2:.3g}: ratio {e1 / e2:.3g}"
+
+
+def test_the_largest_exponent_is_reported_with_or_without_a_jacobian():
+    """The pendulum has no Jacobian: its exponent is the twin estimate, named so (before, lle was NaN); the
+    van der Pol has one: the tangent estimate, cross-checked by the twin."""
+    num = nldyn.DEFAULT_NUMERICS.replace(measure_periods=60)
+    free = nldyn.classify(pendulum(), transient=100, numerics=num)
+    assert free.lle_method == "twin" and math.isfinite(free.lle) and free.lle == free.lle_twin
+    ruled = nldyn.classify(van_der_pol(), transient=100, numerics=num)
+    assert ruled.lle_method == "tangent" and math.isfinite(ruled.lle)
+    assert ruled.lle == pytest.approx(ruled.lle_twin, abs=4 * ruled.lle_error + 1e-4)

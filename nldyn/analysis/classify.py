@@ -72,9 +72,12 @@ class Classification(PointResult):
     periodic response with 9 cycles); ``period`` full excitation periods after which the full-period
     section repeats (None if not periodic); ``cycles`` prominent maxima of the first state component per
     response period; ``loops`` how many of those loops of the phase portrait differ visibly (1 when they
-    coincide); ``lle`` (tangent method) and ``lle_twin`` per unit time, ``lle_error`` their standard
-    error, ``lle_per_period`` per full period; ``k01`` the 0-1 test's K; ``section_spread`` how far the
-    section is from repeating (fraction of the attractor size; 0 for an exact repeat); ``closed_curve``
+    coincide); ``lle`` the largest exponent per unit time, the best estimate there is (the tangent method
+    when the system has a Jacobian, else the twin trajectory), ``lle_method`` which it is ("tangent",
+    "twin", or "none" for a run that ended early), ``lle_error`` its standard error, ``lle_twin`` the twin
+    estimate when it was made (a cross-check of the tangent one), ``lle_per_period`` per full period;
+    ``k01`` the 0-1 test's K; ``section_spread`` how far the section is from repeating (fraction of the
+    attractor size; 0 for an exact repeat); ``closed_curve``
     the section's closed-curve ratio; ``region_fractions`` the share of steps in each named switching
     region; ``diagnostics`` what the system says about them (its ``Switches.describe``, e.g. the gear's
     contact state); ``status`` "ok", "diverged" or "tangent overflow"; ``diverged_at`` when the run
@@ -89,6 +92,7 @@ class Classification(PointResult):
     cycles: int | None
     loops: int | None
     lle: float
+    lle_method: str
     lle_twin: float
     lle_error: float
     lle_per_period: float
@@ -142,8 +146,8 @@ class Classification(PointResult):
             f"{self.system}: {self.label}",
             f"  period {self.period} excitation periods, cycles {self.cycles} ({self.loops} distinct loops), "
             f"amplitude {self.amplitude:.6g}",
-            f"  largest exponent {self.lle:.6g} +- {self.lle_error:.2g} per unit time (twin {self.lle_twin:.6g}),"
-            f" {self.lle_per_period:.6g} per period",
+            f"  largest exponent {self.lle:.6g} +- {self.lle_error:.2g} per unit time ({self.lle_method}; twin "
+            f"{self.lle_twin:.6g}), {self.lle_per_period:.6g} per period",
             f"  0-1 test K = {self.k01:.3f}, section spread {self.section_spread:.3g}, "
             f"closed-curve ratio {self.closed_curve:.3g}",
             f"  transient {self.transient.periods} periods ({self.transient.mode}: {self.transient.outcome})",
@@ -252,7 +256,7 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True) -> 
                         dominant_frequencies(wave[:, 0], run.plan.h) if wave.size else []) if keep_evidence else None
     return Classification(
         system=system.name, params=run.params, regime=regime, period=p, cycles=cycles, loops=loops,
-        lle=tangent.value if tangent else np.nan, lle_twin=twin.value if twin else np.nan, lle_error=err,
+        lle=lam, lle_method=main.method, lle_twin=twin.value if twin else np.nan, lle_error=err,
         lle_per_period=lam * T, k01=facts.k01, section_spread=facts.spread, closed_curve=facts.closed_curve,
         diagnostics=_diagnostics(system, fractions), status="ok", diverged_at=None, reasons=tuple(reasons),
         transient=tr, region_fractions=fractions, steps_per_period=run.N, thresholds=_thresholds(num),
@@ -302,7 +306,8 @@ def _stopped(run: Run, tr: Transient, keep_evidence: bool) -> Classification:
     empty = np.empty((0, dim))
     return Classification(
         system=system.name, params=run.params, regime=regime, period=None, cycles=None, loops=None, lle=nan,
-        lle_twin=nan, lle_error=nan, lle_per_period=nan, k01=nan, section_spread=nan, closed_curve=nan,
+        lle_method="none", lle_twin=nan, lle_error=nan, lle_per_period=nan, k01=nan, section_spread=nan,
+        closed_curve=nan,
         diagnostics={}, status=run.status, diverged_at=run.stopped_at if regime is Regime.DIVERGED else None,
         reasons=(reason,), transient=tr, region_fractions={}, steps_per_period=run.N,
         thresholds=_thresholds(run.numerics), extent=np.full((2, dim), nan), sections=empty, final_state=u.copy(),

@@ -37,9 +37,6 @@ class Verification:
 
 def verification(base, half, longer) -> Verification:
     """Combine three Classification objects (baseline, half step, double transient)."""
-    return Verification(base.label, half.label, longer.label, _lam(base), _lam(half), _lam(longer),
+    return Verification(base.label, half.label, longer.label, base.lle, half.lle, longer.lle,
                         base.steps_per_period)
 
-
-def _lam(c) -> float:
-    return c.lle if c.lle == c.lle else c.lle_twin  # tangent if there is one, else twin

@@ -145,7 +145,7 @@ def exponent(sw: Sweep) -> Figure:
     ax = fig.subplots()
     for d, g in df.groupby("direction", sort=False):
         g = g[g["ic"] == 0].sort_values(axis.name)
-        lam = g["lle"].where(np.isfinite(g["lle"]), g["lle_twin"])
+        lam = g["lle"]
         ax.errorbar(g[axis.name], lam, yerr=g["lle_error"], fmt=".-", ms=3, lw=0.7, capsize=0, label=f"sweep {d}")
     ax.axhline(0.0, color="k", lw=0.6)
     ax.set_ylabel("largest Lyapunov exponent (1/time)")
