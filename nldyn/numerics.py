@@ -104,10 +104,7 @@ class Numerics:
 
     def replace(self, **changes) -> Numerics:
         """A copy with some settings changed (validated)."""
-        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
-        if unknown:
-            raise InputError(f"unknown numerics setting(s) {sorted(unknown)}; known: {', '.join(self.names())}")
-        return dataclasses.replace(self, **changes)
+        return checked_replace(self, "numerics", changes)
 
     @classmethod
     def names(cls) -> list[str]:
@@ -166,6 +163,16 @@ _KERNEL_CONSTANTS = {
     "ROOT_ITERATIONS": "Most regula-falsi iterations to locate one crossing.",
     "ROOT_TOL": "Crossing located to this fraction of the step (or where the switching function is 0).",
 }
+
+
+def checked_replace(obj, what: str, changes: dict):
+    """``dataclasses.replace(obj, **changes)`` after refusing, by name, a key that is not a field of ``obj``
+    (``what`` names the kind of setting in the message); the copy is validated by its ``__post_init__``."""
+    names = [f.name for f in dataclasses.fields(obj)]
+    unknown = set(changes) - set(names)
+    if unknown:
+        raise InputError(f"unknown {what} setting(s) {sorted(unknown)}; known: {', '.join(names)}")
+    return dataclasses.replace(obj, **changes)
 
 
 def _int_at_least(name: str, value, low: int) -> None:

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
-from .numerics import DEFAULT_NUMERICS, Numerics
+from .numerics import DEFAULT_NUMERICS, Numerics, checked_replace
 
 AUTO = "auto"
 
@@ -75,10 +75,7 @@ class RunSettings:
 
     def replace(self, **changes) -> RunSettings:
         """A copy with some settings changed (validated)."""
-        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
-        if unknown:
-            raise InputError(f"unknown run setting(s) {sorted(unknown)}; known: {', '.join(self.names())}")
-        return dataclasses.replace(self, **changes)
+        return checked_replace(self, "run", changes)
 
     @classmethod
     def names(cls) -> list[str]:

@@ -88,16 +88,20 @@ def _states(system, n=6):
     return states[:: len(states) // n][:n]
 
 
-def _f(system, t, u, p):
-    """f(t, u) by the system's own functions, with its excitation evaluated at t."""
-    du = np.full(system.dim, np.nan)
+def _call(system, fn, t, u, p, out):
+    """``fn(t, u, p, [e,] out)``, one of the system's functions, with its excitation e evaluated at t."""
     if system.excitation is not None:
         e = np.empty(system.excitation.size)
         system.excitation.function(t, p, e)
-        system.rhs(t, u, p, e, du)
+        fn(t, u, p, e, out)
     else:
-        system.rhs(t, u, p, du)
-    return du
+        fn(t, u, p, out)
+    return out
+
+
+def _f(system, t, u, p):
+    """f(t, u) by the system's own functions (entries it does not write stay NaN)."""
+    return _call(system, system.rhs, t, u, p, np.full(system.dim, np.nan))
 
 
 def test_shapes_and_a_positive_period(system):
@@ -125,13 +129,7 @@ def test_jacobian_matches_central_differences(system):
     p = system.params().kernel
     t = 0.3
     for u in _states(system):
-        J = np.empty((system.dim, system.dim))
-        if system.excitation is not None:
-            e = np.empty(system.excitation.size)
-            system.excitation.function(t, p, e)
-            system.jac(t, u, p, e, J)
-        else:
-            system.jac(t, u, p, J)
+        J = _call(system, system.jac, t, u, p, np.empty((system.dim, system.dim)))
         for j in range(system.dim):
             h = 1e-6 * max(1.0, abs(u[j]))
             up, um = u.copy(), u.copy()

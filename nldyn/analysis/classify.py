@@ -212,8 +212,13 @@ def classify(
     if not isinstance(rules, tuple) or not all(callable(r) for r in rules):
         raise InputError(f"rules = {rules!r}; allowed: a tuple of rule functions (nldyn.analysis.regimes)")
     base = _classify(Run(system, params, settings), rules, evidence)
-    if not verify:
-        return base
+    return verified(system, params, settings, rules, base) if verify else base
+
+
+def verified(system: ForcedSystem, params, settings: RunSettings, rules: tuple[Rule, ...],
+             base: Classification) -> Classification:
+    """``base`` with its :class:`~nldyn.analysis.verify.Verification`: the point classified again with half
+    the step and with twice the transient base discarded (fixed), without evidence."""
     half = _classify(Run(system, params, settings.replace(steps_per_period=2 * base.steps_per_period)), rules, False)
     longer = _classify(Run(system, params, settings.replace(transient=max(1, 2 * base.transient.periods))), rules,
                        False)

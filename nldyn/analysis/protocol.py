@@ -77,6 +77,12 @@ def result_type(analysis: Callable) -> type[PointResult]:
     if not callable(target) or not (inspect.isfunction(target) or inspect.isbuiltin(target)):
         raise InputError(f"analyse = {analysis!r}; allowed: a function (system, params, *, settings) -> result, "
                          "or a functools.partial of one")
+    return _declared(target)
+
+
+@functools.cache  # run_point asks at every point; a function unpickled in a worker is the same object
+def _declared(target: Callable) -> type[PointResult]:
+    analysis = target
     try:
         hint = typing.get_type_hints(target).get("return")
     except Exception as exc:  # noqa: BLE001 - any failure to resolve means the rule is not met
@@ -114,11 +120,16 @@ def analysis_fingerprint(analysis: Callable) -> dict:
     cls = result_type(analysis)
     hints = typing.get_type_hints(cls)
     fields = [f"{f.name}: {hints[f.name]!r}" for f in dataclasses.fields(cls)]
+    return {"name": analysis_name(analysis), "result_type": f"{cls.__module__}.{cls.__qualname__}",
+            "fields": fields, "source": _source_digest(target, cls)}
+
+
+@functools.cache  # a calibration asks once per reading; a reloaded module gives new objects, so a new key
+def _source_digest(target: Callable, cls: type) -> str:
     digest = hashlib.sha256()
     for module in sorted({getattr(target, "__module__", None), cls.__module__} - {None}):
         try:
             digest.update(inspect.getsource(sys.modules[module]).encode())
         except (KeyError, OSError, TypeError):
             digest.update(f"<no source for {module}>".encode())
-    return {"name": analysis_name(analysis), "result_type": f"{cls.__module__}.{cls.__qualname__}",
-            "fields": fields, "source": digest.hexdigest()[:20]}
+    return digest.hexdigest()[:20]

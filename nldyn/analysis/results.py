@@ -174,7 +174,8 @@ def _kept(f: dataclasses.Field) -> bool:
     return f.metadata.get("stored", True) or f.metadata.get("shown", True)
 
 
-def column_names(cls) -> set[str]:
+@functools.cache  # asked at every classification (the system's diagnostics may not take these names)
+def column_names(cls) -> frozenset[str]:
     """The column names a result type's scalar fields give, known before any result exists (mappings and
     ``extra_columns`` add theirs at run time; ``EXTRA_COLUMNS`` on the class may declare the latter)."""
     hints, names = _hints(cls), set(getattr(cls, "EXTRA_COLUMNS", ()))
@@ -187,7 +188,7 @@ def column_names(cls) -> set[str]:
         elif not (isinstance(hint, type) and dataclasses.is_dataclass(hint)) and typing.get_origin(hint) not in (
                 Mapping, dict, typing.Mapping):
             names.add(_name(f))
-    return names
+    return frozenset(names)
 
 
 # --- checkpoint records -------------------------------------------------------------------------------

@@ -8,7 +8,6 @@ It is an analysis in the sense of :mod:`nldyn.analysis.protocol`, so a sweep can
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -17,13 +16,12 @@ import numpy as np
 from ..settings import RunSettings, run_settings
 from ..simulate import Trajectory, region_fractions
 from ..system import ForcedSystem, ParamVector
-from .classify import Classification, _classify
+from .classify import Classification, _classify, verified
 from .engine import Run
 from .periodicity import extent_scale
 from .regimes import DEFAULT_RULES
 from .results import PointResult, column
 from .transient import settling_time
-from .verify import verification
 
 
 @dataclass(frozen=True, repr=False)
@@ -62,11 +60,7 @@ def study(system: ForcedSystem, params: ParamVector | Mapping | None = None, *, 
     run = Run(system, params, settings, record=True)
     c = _classify(run, DEFAULT_RULES)
     if verify:
-        half = _classify(Run(system, params, settings.replace(steps_per_period=2 * c.steps_per_period)),
-                         DEFAULT_RULES, False)
-        longer = _classify(Run(system, params, settings.replace(transient=max(1, 2 * c.transient.periods))),
-                           DEFAULT_RULES, False)
-        c = dataclasses.replace(c, verification=verification(c, half, longer))
+        c = verified(system, params, settings, DEFAULT_RULES, c)
     traj = _trajectory(run)
     return Study(c, _settling(system, run, c, traj), traj)
 
