@@ -1,10 +1,12 @@
 """Shipped models compile once per machine: a second Python process loads the kernel from numba's cache; the
 kernels folder is pruned beyond its size cap, oldest first."""
 
+import importlib
 import json
 import os
 import subprocess
 import sys
+import textwrap
 
 import pytest
 
@@ -138,3 +140,109 @@ def test_nldyn_cache_lists_each_system_with_its_versions(tmp_path, monkeypatch, 
     assert set(rows) == {"curve_face_gear", "duffing", "rhs"}
     assert "2 version(s)" in rows["curve_face_gear"] and "0.00 MB" in rows["curve_face_gear"]
     assert "script function" in rows["rhs"] and "1 version(s)" in rows["duffing"]
+
+
+def _write_package(root, files):
+    for name, text in files.items():
+        (root / name).write_text(textwrap.dedent(text))
+
+
+def test_an_edit_of_one_model_file_changes_only_the_digests_of_the_systems_using_it(tmp_path, monkeypatch):
+    """Issue 16, item 13: the kernel digest covers the files a system's functions come from (and the numba
+    functions they call, and the constants they freeze), not every file of their folder: an edit of one model
+    recompiled every model."""
+    from nldyn._kernels.binding import _digest, _functions
+    from nldyn._kernels.provenance import provenance
+    from nldyn.models import curve_face_gear, duffing
+
+    pkg = tmp_path / "digestpkg"
+    pkg.mkdir()
+    _write_package(pkg, {
+        "__init__.py": "",
+        "helpers.py": """
+            from numba import njit
+            K = 2.0
+
+            @njit
+            def spring(x):
+                return K * x
+            """,
+        "a.py": """
+            from numba import njit
+            from .helpers import spring
+            GAIN = 3.0
+
+            @njit
+            def rhs(t, u, p, du):
+                du[0] = u[1]
+                du[1] = -GAIN * spring(u[0])
+            """,
+        "b.py": """
+            from numba import njit
+
+            @njit
+            def rhs(t, u, p, du):
+                du[0] = u[1]
+                du[1] = -u[0]
+            """,
+    })
+    monkeypatch.syspath_prepend(str(tmp_path))
+    a = importlib.import_module("digestpkg.a")
+    b = importlib.import_module("digestpkg.b")
+
+    def digests():
+        return _digest("source", {"RHS": a.rhs}), _digest("source", {"RHS": b.rhs})
+
+    first = digests()
+    assert set(provenance([a.rhs]).files) == {"digestpkg.a", "digestpkg.helpers"}
+    assert set(provenance([b.rhs]).files) == {"digestpkg.b"}
+    (pkg / "b.py").write_text((pkg / "b.py").read_text() + "# an edit\n")
+    after_b = digests()
+    assert after_b[0] == first[0] and after_b[1] != first[1]
+    (pkg / "helpers.py").write_text((pkg / "helpers.py").read_text() + "# an edit\n")  # a calls into it
+    after_helpers = digests()
+    assert after_helpers[0] != after_b[0] and after_helpers[1] == after_b[1]
+    monkeypatch.setattr(a, "GAIN", 4.0)  # a frozen constant set at run time, no file changed
+    assert digests()[0] != after_helpers[0]
+
+    gear, duff = (set(provenance(_functions(s).values()).files) for s in (curve_face_gear(), duffing()))
+    assert duff == {"nldyn.models.duffing"}
+    assert {"nldyn.models.curve_face_gear", "nldyn.models.curve_face_equations"} <= gear
+    assert "nldyn.models.duffing" not in gear
+
+
+HOLDER = """
+import fcntl, os, sys
+fd = os.open(sys.argv[1], os.O_RDONLY)
+fcntl.flock(fd, fcntl.LOCK_SH)
+print("held", flush=True)
+sys.stdin.read()
+"""
+
+
+def test_a_new_version_prunes_the_stale_versions_of_the_same_system_but_not_one_a_process_holds(tmp_path,
+                                                                                              monkeypatch):
+    """Issue 16, item 13: writing a new version of a system's module deletes its older versions (the same
+    variant line), never another system's, and never one that a live process still has loaded (it holds a
+    shared lock on the file for as long as it runs)."""
+    from nldyn._kernels import binding
+    from nldyn._kernels.cache_folder import VARIANT, modules
+
+    monkeypatch.setenv("NLDYN_CACHE_DIR", str(tmp_path))
+    folder = tmp_path / "kernels"
+    for name, variant in (("nldyn_user_f_1", "same"), ("nldyn_user_f_0", "same"), ("nldyn_user_g_1", "other"),
+                          ("nldyn_kernel_f_1", "same")):  # a kernel module is never a version of a user module
+        _module(folder, name, 100, used=2_000_000)
+        (folder / f"{name}.py").write_text(f"{VARIANT}{variant}\n")
+    holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(folder / "nldyn_user_f_0.py")],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        binding._load_module("nldyn_user_f_2", f"{VARIANT}same\nX = 2\n")
+        assert sorted(modules(folder)) == ["nldyn_kernel_f_1", "nldyn_user_f_0", "nldyn_user_f_2", "nldyn_user_g_1"]
+    finally:
+        holder.communicate("")
+    binding._load_module("nldyn_user_f_3", f"{VARIANT}same\nX = 3\n")  # f_2 is held by this process
+    assert sorted(modules(folder)) == ["nldyn_kernel_f_1", "nldyn_user_f_2", "nldyn_user_f_3", "nldyn_user_g_1"]
+    for name in ("nldyn_user_f_2", "nldyn_user_f_3"):
+        sys.modules.pop(name)

@@ -23,7 +23,6 @@ import ast
 import hashlib
 import importlib
 import importlib.util
-import inspect
 import itertools
 import sys
 import textwrap
@@ -39,7 +38,19 @@ from .._importable import import_path
 from ..errors import InputError
 from ..system import ForcedSystem
 from . import notice
-from .cache_folder import cache_dir, cap_bytes, kernels_dir, prune, touch, trusted_kernels_dir, write_atomic
+from .cache_folder import (
+    VARIANT,
+    cache_dir,
+    cap_bytes,
+    hold,
+    kernels_dir,
+    prune,
+    prune_versions,
+    touch,
+    trusted_kernels_dir,
+    write_atomic,
+)
+from .provenance import provenance
 from .scratch import MAX_STACK_BYTES
 from .signature import LITERALS, NAMES, describe
 from .user_source import Unsupported, UserModule, user_module
@@ -52,6 +63,7 @@ _SCRATCH = {
     False: "heap as vector, heap2 as matrix, heap3 as array3, heap_flags as flags",
 }
 _KERNEL_SOURCE = Path(__file__).with_name("rk4.py")
+_SCRATCH_SOURCE = Path(__file__).with_name("scratch.py")
 
 # The Jacobian of a system without one: central differences of _rhs, column j with the step
 # FD_STEP * max(1, |u_j|). The truncation error of a central difference is h^2 |f'''| / 6, its rounding error
@@ -285,12 +297,8 @@ def _bind(name: str, funcs: dict[str, object], sizes: tuple[int, int, int], path
     """The kernels of one set of functions: a cached module importing them by ``paths`` (generated modules
     ``users`` among them), else (``paths`` None, or an unwritable cache folder) bound in memory."""
     if paths is not None:
-        source = render(name, funcs, sizes, paths, cache=True)
-        generated = {u.name for u in users}
-        # the kernel package itself too: the scratch intrinsics are compiled into the module
-        modules = [paths[r][0] for r in _ROLES if paths[r] is not None and paths[r][0] not in generated]
-        digest = _digest(source, [__name__] + modules + sorted({m for u in users for m in u.depends}))
-        module_name = f"nldyn_kernel_{_safe(name)}_{digest}"
+        source = _variant_line(name, sizes, paths, users) + render(name, funcs, sizes, paths, cache=True)
+        module_name = f"nldyn_kernel_{_safe(name)}_{_digest(source, funcs)}"
         try:
             _load_users(users)  # the kernel module imports them by name
             notice.watch(module_name, name)
@@ -312,22 +320,26 @@ def _safe(name: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in name)
 
 
-def _digest(source: str, modules: list[str]) -> str:
-    """Hash of the generated source (which holds the kernel source), the numba and Python versions, and
-    every ``.py`` file in the folder of each bound function's module (where its helpers live, e.g.
-    ``nldyn/models/``), so a change there gives a new kernel module instead of a stale cache hit while an
-    edit elsewhere (the CLI, the analysers) keeps the compiled kernels."""
+def _variant_line(name: str, sizes: tuple[int, int, int], paths: dict, users: list[UserModule]) -> str:
+    """First line of a kernel module: a hash of what stays the same across versions of one system's kernels
+    (its name, sizes and the functions' import paths, a generated module's by its origin), so that writing a
+    new version prunes the old ones (cache_folder.prune_versions)."""
+    origin = {u.name: u.origin for u in users}
+    roles = [None if paths[r] is None else origin.get(paths[r][0]) or ":".join(paths[r]) for r in _ROLES]
+    key = repr((name, sizes, roles)).encode()
+    return f"{VARIANT}{hashlib.sha256(key).hexdigest()[:16]}\n"
+
+
+def _digest(source: str, funcs: dict[str, object]) -> str:
+    """Hash of the generated source (which holds the kernel source), the numba, numpy and Python versions, the
+    scratch module the source imports, and the provenance of the system's functions: the files they and the
+    numba functions they call come from, and the values they freeze (provenance.py). An edit of one model
+    file gives new kernel modules to the systems that use it, and only to those."""
     h = hashlib.sha256(source.encode())
-    h.update(numba.__version__.encode())
-    h.update(sys.version.encode())
-    files: dict[str, Path] = {}  # name relative to the module's folder -> file (install path not hashed)
-    for name in modules:
-        folder = Path(inspect.getsourcefile(sys.modules[name])).parent
-        for f in folder.glob("*.py"):
-            files[f"{name.rpartition('.')[0]}/{f.name}"] = f
-    for rel in sorted(files):
-        h.update(rel.encode())
-        h.update(files[rel].read_bytes())
+    for version in (numba.__version__, np.__version__, sys.version):
+        h.update(version.encode() + b"\0")
+    h.update(_SCRATCH_SOURCE.read_bytes())
+    provenance(funcs.values()).update(h)
     return h.hexdigest()[:16]
 
 
@@ -349,13 +361,18 @@ def _load_file(module_name: str, source: str) -> Kernels:
 
 
 def _load_module(module_name: str, source: str) -> types.ModuleType:
-    """The generated module ``module_name``: written to the cache folder unless it is there already (the
-    folder is then pruned to its size cap), imported unless it is already, and marked as used now."""
+    """The generated module ``module_name``: written to the cache folder unless it is there already (the other
+    versions of it, and then the folder beyond its size cap, are pruned), held for this process, imported unless
+    it is already, and marked as used now."""
     folder = trusted_kernels_dir()
     path = folder / f"{module_name}.py"
-    new = not path.exists() or path.read_text() != source
-    if new:
-        write_atomic(path, source)
+    new = False
+    for _ in range(3):  # another process may prune it between the write and the lock
+        if not path.exists() or path.read_text() != source:
+            write_atomic(path, source)
+            new = True
+        if hold(path):
+            break
     module = sys.modules.get(module_name)
     if module is None:
         spec = importlib.util.spec_from_file_location(module_name, path)
@@ -364,6 +381,9 @@ def _load_module(module_name: str, source: str) -> types.ModuleType:
         spec.loader.exec_module(module)
     touch(path)
     if new:
+        variant = source.partition("\n")[0]
+        if variant.startswith(VARIANT):
+            prune_versions(folder, module_name, variant)
         prune(folder, cap_bytes())
     return module
 

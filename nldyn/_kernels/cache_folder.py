@@ -4,10 +4,19 @@ Every generated module (``nldyn_kernel_*``: a system's kernels; ``nldyn_user_*``
 see user_source.py) is one ``.py`` file plus the files numba and Python cache for it in ``__pycache__/``, all
 named after the module. Loading a module sets the access time of its ``.py`` file (not its modification time:
 numba checks that against its cache index), so pruning removes the modules used longest ago first.
+
+A process holds a shared ``flock`` on the ``.py`` file of every module it loaded, for as long as it runs; pruning
+deletes a module only while it holds the exclusive lock on it, so it never deletes one that a live process (a
+long sweep, another checkout sharing the cache) still uses. Two kinds of pruning:
+
+- :func:`prune_versions`, when a new module is written: the other versions of the same system (same variant
+  line: the same system name, sizes and function names, an older source) are stale and go;
+- :func:`prune`: beyond the size cap, whole modules, those used longest ago first.
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
 import math
 import os
@@ -24,6 +33,10 @@ with every specialisation it compiled takes 0.5 to 1 MB."""
 
 PREFIXES = ("nldyn_kernel_", "nldyn_user_")
 TIMES_FILE = "compile_times.json"
+VARIANT = "# nldyn variant "
+"""First line of every generated module: the prefix, then a hash of what makes it a version of one system."""
+
+_HELD: dict[str, int] = {}  # module name -> descriptor of its .py file, shared-locked while this process runs
 
 
 def cache_dir() -> Path:
@@ -93,10 +106,41 @@ def touch(path: Path) -> None:
         pass  # a read-only or vanished file is not worth failing a computation for
 
 
+def hold(path: Path) -> bool:
+    """Take a shared lock on the module file ``path`` for the rest of this process (pruning by any process
+    then spares it). False if the file is gone (pruned between writing and loading it: write it again)."""
+    name = path.name.split(".")[0]
+    if name in _HELD:
+        return True
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except FileNotFoundError:
+        return False
+    fcntl.flock(fd, fcntl.LOCK_SH)
+    try:
+        same = os.fstat(fd).st_ino == os.stat(path).st_ino
+    except FileNotFoundError:
+        same = False
+    if not same:
+        os.close(fd)
+        return False
+    _HELD[name] = fd
+    return True
+
+
+def prune_versions(folder: Path, module_name: str, variant: str) -> list[str]:
+    """Delete the other versions of ``module_name`` in ``folder``: the modules of the same kind whose first line
+    is the same ``variant`` line, unless a process holds them. Returns the deleted module names."""
+    prefix = next(p for p in PREFIXES if module_name.startswith(p))
+    stale = [name for name, files in modules(folder).items()
+             if name != module_name and name.startswith(prefix) and _variant(folder / f"{name}.py") == variant]
+    return [name for name in sorted(stale) if _delete(folder, name)]
+
+
 def prune(folder: Path, cap: float, keep=()) -> list[str]:
     """Delete whole modules, those used longest ago first, until the generated files in ``folder`` take at
-    most ``cap`` bytes; never a module named in ``keep`` or loaded in this process. Returns the deleted
-    module names."""
+    most ``cap`` bytes; never a module named in ``keep``, loaded in this process or held by another. Returns
+    the deleted module names."""
     found = modules(folder)
     sizes = {name: sum(_size(f) for f in files) for name, files in found.items()}
     total = sum(sizes.values())
@@ -105,16 +149,48 @@ def prune(folder: Path, cap: float, keep=()) -> list[str]:
     for name in sorted(found, key=lambda n: (_used(folder / f"{n}.py"), n)):
         if total <= cap:
             break
-        if name in spared:
+        if name in spared or not _delete(folder, name, found[name]):
             continue
-        for f in found[name]:
+        total -= sizes[name]
+        deleted.append(name)
+    return deleted
+
+
+def _variant(source: Path) -> str | None:
+    try:
+        with open(source) as fh:
+            line = fh.readline().rstrip("\n")
+    except (OSError, UnicodeDecodeError):
+        return None
+    return line if line.startswith(VARIANT) else None
+
+
+def _delete(folder: Path, name: str, files: list[Path] | None = None) -> bool:
+    """Delete the files of module ``name`` while holding the exclusive lock on its source; False (nothing
+    deleted) if a process holds it, this one included."""
+    if name in _HELD:
+        return False
+    files = files if files is not None else modules(folder).get(name, [])
+    source = folder / f"{name}.py"
+    try:
+        fd = os.open(source, os.O_RDONLY)
+    except FileNotFoundError:
+        fd = None  # only cache files left
+    try:
+        if fd is not None:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return False
+        for f in files:
             try:
                 f.unlink()
             except OSError:
                 pass
-        total -= sizes[name]
-        deleted.append(name)
-    return deleted
+        return True
+    finally:
+        if fd is not None:
+            os.close(fd)
 
 
 def _size(f: Path) -> int:
