@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba.core.errors import NumbaError
 
+from ._inputs import positive_int  # noqa: F401 - re-exported: the analysers import it from here
 from ._kernels import rk4 as _rk4
 from ._kernels.binding import kernels_for
 from .errors import InputError
@@ -129,13 +130,6 @@ def linearised_steps(system: ForcedSystem, params: ParamVector, T: float, sectio
             break
         per_section = need
     return per_section
-
-
-def positive_int(name: str, value, low: int = 1) -> int:
-    """``value`` as an int >= ``low`` (an integer type, not a bool), or an InputError naming it."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or int(value) < low:
-        raise InputError(f"{name} = {value!r}; allowed: an integer >= {low}")
-    return int(value)
 
 
 @dataclass

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._inputs import is_auto, is_integer, is_real, shown, state
 from .errors import InputError
 from .numerics import DEFAULT_NUMERICS, Numerics, checked_replace
 
@@ -46,12 +47,12 @@ class Hyperplane:
         except (TypeError, ValueError):
             n = np.empty(0)
         if n.size == 0 or not np.all(np.isfinite(n)) or not np.any(n):
-            raise InputError(f"section normal = {self.normal!r}; allowed: finite numbers, not all zero")
+            raise InputError(f"section normal = {shown(self.normal)}; allowed: finite numbers, not all zero")
         o = self.offset
-        if isinstance(o, bool) or not isinstance(o, (int, float, np.integer, np.floating)) or not math.isfinite(o):
-            raise InputError(f"section offset = {o!r}; allowed: a finite number")
-        if isinstance(self.direction, bool) or self.direction not in (-1, 0, 1):
-            raise InputError(f"section direction = {self.direction!r}; allowed: -1, 0, 1")
+        if not is_real(o):
+            raise InputError(f"section offset = {shown(o)}; allowed: a finite number")
+        if not is_integer(self.direction) or self.direction not in (-1, 0, 1):
+            raise InputError(f"section direction = {shown(self.direction)}; allowed: -1, 0, 1")
         object.__setattr__(self, "normal", tuple(float(x) for x in n))
         object.__setattr__(self, "offset", float(o))
         object.__setattr__(self, "direction", int(self.direction))
@@ -118,22 +119,20 @@ class RunSettings:
 
     def __post_init__(self):
         if self.u0 is not None:
-            object.__setattr__(self, "u0", _state(self.u0))
+            object.__setattr__(self, "u0", state("initial state u0", self.u0))
         t = self.transient
-        if t != AUTO and (isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating))
-                          or not math.isfinite(t) or t < 0):
-            raise InputError(f"transient = {t!r}; allowed: 'auto' or a number >= 0 (full periods for forced "
+        if not is_auto(t) and (not is_real(t) or t < 0):
+            raise InputError(f"transient = {shown(t)}; allowed: 'auto' or a number >= 0 (full periods for forced "
                              "systems, a time for autonomous ones)")
         for name in ("periods", "steps_per_period"):
             v = getattr(self, name)
-            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1):
-                raise InputError(f"{name} = {v!r}; allowed: None or an integer >= 1")
+            if v is not None and (not is_integer(v) or v < 1):
+                raise InputError(f"{name} = {shown(v)}; allowed: None or an integer >= 1")
             if v is not None:
                 object.__setattr__(self, name, int(v))
         dt = self.dt
-        if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating))
-                               or not finite(dt) or dt <= 0):
-            raise InputError(f"dt = {repr(dt):.40}; allowed: None or a positive finite number (the RK4 step of an "
+        if dt is not None and (not is_real(dt) or dt <= 0):
+            raise InputError(f"dt = {shown(dt)}; allowed: None or a positive finite number (the RK4 step of an "
                              "autonomous system)")
         if dt is not None:
             object.__setattr__(self, "dt", float(dt))
@@ -141,8 +140,8 @@ class RunSettings:
         if not isinstance(self.numerics, Numerics):
             raise InputError(f"numerics must be a Numerics, got {type(self.numerics).__name__}")
         obs = self.observable
-        if obs is not None and (isinstance(obs, bool) or not isinstance(obs, (int, np.integer, str))):
-            raise InputError(f"observable = {obs!r}; allowed: None, a state index or a state name")
+        if obs is not None and not (is_integer(obs) or isinstance(obs, str)):
+            raise InputError(f"observable = {shown(obs)}; allowed: None, a state index or a state name")
         if isinstance(obs, np.integer):
             object.__setattr__(self, "observable", int(obs))
 
@@ -157,7 +156,7 @@ class RunSettings:
     def forced_transient(self) -> int | str:
         """The transient of a forced system: "auto" or an integer number of full periods."""
         t = self.transient
-        if t == AUTO:
+        if is_auto(t):
             return AUTO
         if float(t) != int(t):
             raise InputError(f"transient = {t!r}; allowed for a forced system: 'auto' or an integer >= 0 (periods)")
@@ -184,20 +183,6 @@ def finite(x) -> bool:
         return math.isfinite(x)
     except OverflowError:
         return False
-
-
-def _state(u0) -> tuple[float, ...]:
-    try:
-        arr = np.array(u0, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"initial state u0 = {u0!r:.60}; allowed: a sequence of finite numbers") from None
-    if arr.ndim > 1:
-        raise InputError(f"initial state u0 has shape {arr.shape}; allowed: one state, a 1-D sequence of finite "
-                         "numbers")
-    arr = arr.reshape(-1)
-    if arr.size == 0 or not np.all(np.isfinite(arr)):
-        raise InputError(f"initial state u0 = {u0!r}; allowed: a non-empty sequence of finite numbers")
-    return tuple(float(x) for x in arr)
 
 
 def run_settings(settings: RunSettings | None = None, **keywords) -> RunSettings:

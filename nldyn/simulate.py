@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ._inputs import flag, positive_int
 from .errors import InputError
 from .integrator import Integrator, StepPlan, plan_steps
 from .numerics import Numerics
@@ -106,10 +107,11 @@ def simulate(
     params = system.coerce(params)
     plan, h, n_steps, sample_every = _time_grid(system, params, periods, steps_per_period, duration, dt, numerics,
                                                 settings.u0)
+    record = flag("record", record)
     if record_every is None:
         record_every = max(1, math.ceil(n_steps / numerics.max_record_rows)) if record else 0
-    elif isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) or record_every < 1:
-        raise InputError(f"record_every = {record_every!r}; allowed: an integer >= 1")
+    else:
+        record_every = positive_int("record_every", record_every)
     integ = Integrator(system, params, h, plan.steps_per_period if plan else None, t0, numerics)
     cur = integ.cursor(u0)
     start = cur.u.copy()
@@ -153,7 +155,8 @@ def _time_grid(system, params, periods, steps_per_period, duration, dt, numerics
             raise InputError(f"duration = {duration!r} is shorter than one step dt = {dt!r}")
         return None, float(dt), n_steps, 0
     if duration is not None or dt is not None:
-        raise InputError(f"system {system.name!r} is forced: use periods= and steps_per_period=")
+        raise InputError(f"dt and duration are for autonomous systems; {system.name!r} is forced: use periods= and "
+                         "steps_per_period=")
     periods = numerics.simulate_periods if periods is None else periods
     plan = plan_steps(system, params, steps_per_period, numerics, u0)
     return plan, plan.h, int(periods) * plan.steps_per_period, plan.steps_per_section

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from ._importable import reduce_by_name
+from ._inputs import component, flag, is_real, shown, state
 from .errors import InputError
 
 
@@ -53,11 +54,29 @@ class Parameter:
     integer: bool = False
 
     def __post_init__(self):
-        if not self.name.isidentifier():
-            raise InputError(f"parameter name {self.name!r} must be a Python identifier")
+        if not isinstance(self.name, str) or not self.name.isidentifier():
+            raise InputError(f"Parameter name = {shown(self.name)}; allowed: a Python identifier")
+        for what in ("lower", "upper"):
+            bound = getattr(self, what)
+            if not (is_real(bound) or (isinstance(bound, float) and math.isinf(bound))):
+                raise InputError(f"Parameter {self.name!r}: {what} = {shown(bound)}; allowed: a number or +-inf")
+            object.__setattr__(self, what, float(bound))
         if not self.lower <= self.upper:
-            raise InputError(f"parameter {self.name!r}: lower bound {self.lower} exceeds upper bound {self.upper}")
-        self.check(self.default)
+            raise InputError(f"Parameter {self.name!r}: lower bound {self.lower} exceeds upper bound {self.upper}")
+        for what in ("unit", "description", "provenance"):
+            if not isinstance(getattr(self, what), str):
+                raise InputError(f"Parameter {self.name!r}: {what} = {shown(getattr(self, what))}; allowed: a string")
+        object.__setattr__(self, "integer", flag(f"Parameter {self.name!r}: integer", self.integer))
+        if self.choices is not None:
+            values = self.choices
+            if not (isinstance(values, (tuple, list)) and values and all(is_real(v) for v in values)):
+                raise InputError(f"Parameter {self.name!r}: choices = {shown(values)}; allowed: None or a non-empty "
+                                 "tuple of finite numbers")
+            object.__setattr__(self, "choices", tuple(float(v) for v in values))
+        try:
+            self.check(self.default)
+        except InputError as exc:
+            raise InputError(f"Parameter {self.name!r}: default = {shown(self.default)}: {exc}") from None
 
     def allowed(self) -> str:
         """Human-readable allowed values, used in every error message."""
@@ -70,18 +89,19 @@ class Parameter:
         """Return ``value`` as a float or raise :class:`InputError` naming this parameter."""
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
             raise InputError(
-                f"parameter {self.name!r} must be a real number, got {value!r}; allowed: {self.allowed()}"
+                f"parameter {self.name!r} must be a real number, got {shown(value)}; allowed: {self.allowed()}"
             )
         try:
             x = float(value)
         except OverflowError:
-            raise InputError(f"parameter {self.name!r} = a {len(str(int(value)))}-digit integer is too large; "
+            raise InputError(f"parameter {self.name!r} = {shown(value)} is too large for a float; "
                              f"allowed: {self.allowed()}") from None
         if not math.isfinite(x):
             raise InputError(f"parameter {self.name!r} = {x} is not finite; allowed: {self.allowed()}")
         if self.choices is not None:
             if x not in self.choices:
-                raise InputError(f"parameter {self.name!r} = {_fmt(x)} is not allowed; allowed: {self.allowed()}")
+                raise InputError(f"parameter {self.name!r} = {_fmt(x)} is not one of its choices; allowed: "
+                                 f"{self.allowed()}")
         elif not self.lower <= x <= self.upper:
             raise InputError(f"parameter {self.name!r} = {_fmt(x)} is out of range; allowed: {self.allowed()}")
         if self.integer and x != int(x):
@@ -273,29 +293,45 @@ class ForcedSystem:
                     f"ForcedSystem {self.name!r}: {role} must be a numba @njit function, got {type(fn).__name__}"
                 )
         specs = []
+        for what in ("defaults", "bounds"):
+            if not isinstance(getattr(self, what), Mapping) and not (what == "bounds" and self.bounds is None):
+                raise InputError(f"ForcedSystem {self.name!r}: {what} = {shown(getattr(self, what))}; allowed: a "
+                                 "mapping of parameter names to " + ("default values or Parameters" if what ==
+                                                                      "defaults" else "(lower, upper) pairs"))
         bounds = dict(self.bounds or {})
+        for what, mapping in (("defaults", self.defaults), ("bounds", bounds)):
+            odd = [k for k in mapping if not isinstance(k, str)]
+            if odd:
+                raise InputError(f"ForcedSystem {self.name!r}: {what} has the key {shown(odd[0])}; allowed: parameter "
+                                 "names (strings)")
         for pname, spec in self.defaults.items():
             if isinstance(spec, Parameter):
                 if spec.name != pname:
                     raise InputError(f"ForcedSystem {self.name!r}: key {pname!r} names Parameter {spec.name!r}")
                 specs.append(spec)
-            else:
-                lo, hi = bounds.pop(pname, (-math.inf, math.inf))
-                specs.append(Parameter(pname, spec, lo, hi))
+                continue
+            pair = bounds.pop(pname, (-math.inf, math.inf))
+            if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
+                raise InputError(f"ForcedSystem {self.name!r}: bounds[{shown(pname)}] = {shown(pair)}; allowed: a "
+                                 "(lower, upper) pair")
+            try:
+                specs.append(Parameter(pname, spec, *pair))
+            except InputError as exc:
+                raise InputError(f"ForcedSystem {self.name!r}: defaults / bounds of {shown(pname)}: {exc}") from None
         if bounds:
             raise InputError(f"ForcedSystem {self.name!r}: bounds given for unknown parameters {sorted(bounds)}")
         object.__setattr__(self, "defaults", dict(self.defaults))
         object.__setattr__(self, "_specs", tuple(specs))
         names = tuple(s.name for s in specs)
-        object.__setattr__(self, "state_names", tuple(self.state_names or (f"u{i}" for i in range(self.dim))))
-        if len(self.state_names) != self.dim:
-            raise InputError(f"ForcedSystem {self.name!r}: {len(self.state_names)} state names for dim {self.dim}")
-        if len(set(self.state_names)) != self.dim or not all(isinstance(n, str) and n for n in self.state_names):
-            raise InputError(f"ForcedSystem {self.name!r}: state_names = {self.state_names!r}; allowed: {self.dim} "
+        given = self.state_names
+        names_ok = given is None or (isinstance(given, (tuple, list)) and len(given) == self.dim
+                                     and all(isinstance(n, str) and n for n in given) and len(set(given)) == self.dim)
+        if not names_ok:
+            raise InputError(f"ForcedSystem {self.name!r}: state_names = {shown(given)}; allowed: None or {self.dim} "
                              "different non-empty strings (each names columns such as final_<state>)")
-        u0 = tuple(float(x) for x in (self.initial_state or (0.0,) * self.dim))
-        if len(u0) != self.dim:
-            raise InputError(f"ForcedSystem {self.name!r}: initial_state has {len(u0)} entries, dim is {self.dim}")
+        object.__setattr__(self, "state_names", tuple(given or (f"u{i}" for i in range(self.dim))))
+        u0 = (0.0,) * self.dim if self.initial_state is None else state(
+            f"ForcedSystem {self.name!r}: initial_state", self.initial_state, self.dim)
         object.__setattr__(self, "initial_state", u0)
         object.__setattr__(self, "_names", names)
         object.__setattr__(self, "angles", self._angle_indices(self.angles))
@@ -311,13 +347,7 @@ class ForcedSystem:
 
     def state_index(self, which, role: str = "observable") -> int:
         """The index of a state component given by index (0 .. dim - 1) or by name (``state_names``)."""
-        if isinstance(which, str):
-            if which in self.state_names:
-                return self.state_names.index(which)
-        elif isinstance(which, (int, np.integer)) and not isinstance(which, (bool, np.bool_)) and 0 <= which < self.dim:
-            return int(which)
-        raise InputError(f"{role} = {which!r} for system {self.name!r}; allowed: an index in [0, {self.dim - 1}] or "
-                         f"one of {', '.join(self.state_names)}")
+        return component(role, which, self.state_names, f"for system {self.name!r}")
 
     def observable_index(self, which=None) -> int:
         """The state component read for cycles, the 0-1 test and amplitudes: ``which`` (an index or a state
@@ -349,6 +379,9 @@ class ForcedSystem:
 
     def parameter(self, name: str) -> Parameter:
         """The :class:`Parameter` called ``name`` (an error naming close matches otherwise)."""
+        if not isinstance(name, str):
+            raise InputError(f"parameter name {shown(name)} for system {self.name!r}: allowed: a string, one of "
+                             f"{', '.join(self._names)}")
         try:
             return self._specs[self._names.index(name)]
         except ValueError:
@@ -442,3 +475,14 @@ class ForcedSystem:
                 f"  {s.name:<22} {s.default:<12g} {s.allowed():<24} {s.unit:<10} {s.provenance:<9} {s.description}"
             )
         return "\n".join(rows)
+
+
+def check_system(system, *numerics) -> None:
+    """InputError unless ``system`` is a ForcedSystem (forced or autonomous) and ``numerics``, if given (None
+    included), a Numerics."""
+    from .numerics import Numerics
+
+    if not isinstance(system, ForcedSystem):
+        raise InputError(f"system must be a ForcedSystem, got {type(system).__name__} ({shown(system)})")
+    if numerics and not isinstance(numerics[0], Numerics):
+        raise InputError(f"numerics must be a Numerics, got {type(numerics[0]).__name__}")

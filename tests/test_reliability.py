@@ -216,7 +216,7 @@ def _system(**kw):
     (lambda: DUFF.params("gamma"), r"params\('gamma'\): the first argument is a mapping"),
     (lambda: nldyn.sweep(DUFF, "omega", [1.0], initial_conditions=10**9, workers=1, progress=False),
      r"initial_conditions = 1000000000; allowed: an integer in \[1, 100000\]"),
-    (lambda: nldyn.classify(DUFF, u0=[[0.1, 0.0]], transient=2, periods=2), r"u0 has shape \(1, 2\)"),
+    (lambda: nldyn.classify(DUFF, u0=[[0.1, 0.0]], transient=2, periods=2), r"u0 = .*\(shape \(1, 2\)\)"),
 ])
 def test_inputs_the_attack_found_accepted_or_crashing_are_input_errors(call, match):
     """Issue 16, items 8-11: each was a TypeError, ValueError, KeyError, AttributeError, an OverflowError, a

@@ -12,8 +12,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .._inputs import positive_int, shown
+from ..errors import InputError
+
 MIN_SAMPLES = 100
 """The test needs at least this many samples (its correlation runs over the first tenth of them)."""
+
+MAX_FREQUENCIES = 10_000
+"""The most frequencies c one test draws (each costs one pass over the series; the median settles by 100)."""
 
 
 @njit(cache=True)
@@ -32,11 +38,23 @@ def mean_square_displacement(p, q, n_cut):
 
 
 def zero_one_test(phi: np.ndarray, n_frequencies: int = 64, seed: int = 0) -> float:
-    """K of the 0-1 test for the observable series ``phi`` (N,), N >= 100; NaN if shorter.
+    """K of the 0-1 test for the observable series ``phi`` (N,), N >= 100; NaN if shorter or not finite.
+    ``n_frequencies`` (at most MAX_FREQUENCIES) random frequencies c are drawn with ``seed`` (an integer >= 0).
 
     A series that is constant to round-off (a fixed point of the section) returns 0.
     """
-    phi = np.asarray(phi, dtype=float)
+    try:
+        phi = np.asarray(phi, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"phi = {shown(phi)}; allowed: a 1-D series of numbers") from None
+    if phi.ndim != 1:
+        raise InputError(f"phi has shape {phi.shape}; allowed: a 1-D series of numbers")
+    n_frequencies = positive_int("n_frequencies", n_frequencies)
+    if n_frequencies > MAX_FREQUENCIES:
+        raise InputError(f"n_frequencies = {n_frequencies}; allowed: at most {MAX_FREQUENCIES}")
+    seed = positive_int("seed", seed, low=0)
+    if not np.all(np.isfinite(phi)):
+        return float("nan")
     N = phi.size
     if N < MIN_SAMPLES:
         return float("nan")

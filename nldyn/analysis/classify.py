@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .._inputs import flag
 from ..errors import InputError
 from ..numerics import Numerics
 from ..settings import RunSettings, run_settings
@@ -261,9 +262,7 @@ def classify(
     """
     settings = run_settings(settings, transient=transient, periods=periods, u0=u0, steps_per_period=steps_per_period,
                             dt=dt, section=section, numerics=numerics, observable=observable)
-    for name, flag in (("verify", verify), ("refine", refine), ("evidence", evidence)):
-        if not isinstance(flag, bool):
-            raise InputError(f"{name} = {flag!r}; allowed: True or False")
+    verify, refine, evidence = flag("verify", verify), flag("refine", refine), flag("evidence", evidence)
     if not isinstance(rules, tuple) or not all(callable(r) for r in rules):
         raise InputError(f"rules = {rules!r}; allowed: a tuple of rule functions (nldyn.analysis.regimes)")
     check_return_map(settings)

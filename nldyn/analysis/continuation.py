@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .._inputs import shown
 from ..errors import InputError
 from ..integrator import positive_int
 from ..numerics import Numerics
@@ -151,9 +152,13 @@ def _checked_param(system: ForcedSystem, param) -> str:
     return param
 
 
-def _checked_value(system: ForcedSystem, param: str, value) -> float:
-    """``value`` of ``param`` validated against its range (InputError naming the parameter otherwise)."""
-    return float(system.parameter(param).check(value))
+def _checked_value(system: ForcedSystem, param: str, value, what: str) -> float:
+    """``value`` of ``param`` validated against its range (an InputError naming ``what`` and the parameter)."""
+    spec = system.parameter(param)
+    try:
+        return float(spec.check(value))
+    except InputError as exc:
+        raise InputError(f"{what} = {shown(value)}: {exc}") from None
 
 
 def continuation(
@@ -210,7 +215,7 @@ def continuation(
     """
     check_forced(system, "continuation")
     param = _checked_param(system, param)
-    start, stop = _checked_value(system, param, start), _checked_value(system, param, stop)
+    start, stop = _checked_value(system, param, start, "start"), _checked_value(system, param, stop, "stop")
     if start == stop:
         raise InputError(f"start = stop = {start!r}; allowed: two different values of {param!r}")
     settings = run_settings(settings, u0=u0, transient=transient, steps_per_period=steps_per_period,
@@ -287,7 +292,7 @@ def switch_branch(
     lo, hi = float(branch.values.min()), float(branch.values.max())
     if stop is None:
         stop = hi if branch.values[-1] >= at.value else lo
-    stop = _checked_value(system, branch.param, stop)
+    stop = _checked_value(system, branch.param, stop, "stop")
     lo, hi = min(lo, stop), max(hi, stop)
     obs = system.observable_index(settings.observable)
     base = system.params(branch.params, **{branch.param: at.value})

@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import InputError
 from ..integrator import Chunk, Cursor, Integrator, StepPlan, plan_steps
 from ..settings import RunSettings
-from ..system import ForcedSystem, ParamVector
+from ..system import ForcedSystem, ParamVector, check_system
 from .periodicity import detect_period, extent_scale, section_spread
 
 
@@ -61,8 +61,7 @@ class Window:
 def make_run(system: ForcedSystem, params: ParamVector | Mapping | None, settings: RunSettings):
     """The run of one parameter point: a :class:`Run` for a forced system, a
     :class:`~nldyn.analysis.flow.FlowRun` (returns to a section in place of periods) for an autonomous one."""
-    if not isinstance(system, ForcedSystem):
-        raise InputError(f"system must be a ForcedSystem, got {type(system).__name__} ({system!r:.60})")
+    check_system(system)
     if system.autonomous:
         from .flow import FlowRun
 

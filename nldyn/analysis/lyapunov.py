@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .._inputs import choice
 from ..errors import InputError
 from ..integrator import Chunk, Integrator
 from ..numerics import Numerics
@@ -286,8 +287,7 @@ def lyapunov(
     """
     settings = run_settings(settings, periods=periods, transient=transient, u0=u0, steps_per_period=steps_per_period,
                             dt=dt, numerics=numerics)
-    if method not in ("tangent", "twin"):
-        raise InputError(f"method = {method!r}; allowed: 'tangent', 'twin'")
+    choice("method", method, ("tangent", "twin"))
     rtol = _rtol(rtol)
     tangent = method == "tangent"
     win = _Window(system, params, settings, duration, 1 if tangent else 0, not tangent)

@@ -11,11 +11,12 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .._inputs import is_integer, is_real, positive_int, shown, state
 from ..errors import InputError
 from ..integrator import Integrator
 from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..settings import Hyperplane, RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector
+from ..system import ForcedSystem, ParamVector, check_system
 from .crossings import Crossings
 from .engine import Transient, make_run
 
@@ -75,12 +76,11 @@ def poincare(
         raise InputError(f"poincare counts its samples with points=, not settings.periods = {settings.periods}; "
                          "allowed: settings with periods=None")
     run = make_run(system, params, settings)
-    if every == "period":
+    if isinstance(every, str) and every == "period":
         every = run.plan.sections
-    if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
-        raise InputError(f"every = {every!r}; allowed: 'period' or an integer >= 1 (base sections, or returns)")
-    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 1:
-        raise InputError(f"points = {points!r}; allowed: an integer >= 1")
+    if not is_integer(every) or every < 1:
+        raise InputError(f"every = {shown(every)}; allowed: 'period' or an integer >= 1 (base sections, or returns)")
+    points = positive_int("points", points)
     tr = run.settle()
     if system.autonomous:
         pts, times = run.returns(int(points) * int(every))
@@ -117,14 +117,18 @@ def event_section(
     trajectory streams through the plane in chunks of ``numerics.section_chunk_steps`` steps, so memory is
     O(chunk + crossings). :func:`poincare` does the same with an automatic transient and a default plane.
     """
-    n = np.asarray(normal, dtype=float).reshape(-1)
-    if n.shape != (system.dim,) or not np.any(n):
-        raise InputError(f"normal = {normal!r}; allowed: {system.dim} numbers, not all zero")
-    if direction not in (-1, 0, 1):
-        raise InputError(f"direction = {direction!r}; allowed: -1, 0, 1")
-    plane = Hyperplane(tuple(n), offset, direction)
+    check_system(system, numerics)
+    n = state("normal", normal, system.dim)
+    if not any(n):
+        raise InputError(f"normal = {shown(normal)}; allowed: {system.dim} numbers, not all zero")
+    for name, value, low in (("dt", dt, 0.0), ("duration", duration, 0.0), ("transient", transient, -1.0)):
+        if not is_real(value) or not value > low:
+            raise InputError(f"{name} = {shown(value)}; allowed: a finite number " + (">= 0" if low < 0 else "> 0"))
+    if not is_integer(direction) or direction not in (-1, 0, 1):
+        raise InputError(f"direction = {shown(direction)}; allowed: -1, 0, 1")
+    plane = Hyperplane(n, offset, direction)
     integ = Integrator(system, system.coerce(params), float(dt), None, numerics=numerics)
-    cur = integ.cursor(u0)
+    cur = integ.cursor(None if u0 is None else state("u0", u0, system.dim))
     if transient:
         integ.advance(cur, int(round(transient / dt)))
     crossings = Crossings(integ, plane, cur.u, cur.i)

@@ -25,7 +25,7 @@ from ..errors import InputError
 from ..integrator import Integrator, plan_steps, positive_int
 from ..numerics import Numerics
 from ..settings import RunSettings, finite, run_settings
-from ..system import ForcedSystem, ParamVector
+from ..system import ForcedSystem, ParamVector, check_system
 from .periodicity import difference, wrap
 from .results import PointResult, column
 
@@ -330,8 +330,7 @@ def refine(system: ForcedSystem, params: ParamVector, state: np.ndarray, period:
 
 
 def check_forced(system: ForcedSystem, what: str) -> None:
-    if not isinstance(system, ForcedSystem):
-        raise InputError(f"system must be a ForcedSystem, got {type(system).__name__} ({system!r:.60})")
+    check_system(system)
     if system.autonomous:
         raise InputError(f"{what}: system {system.name!r} is autonomous; shooting on the stroboscopic map needs "
                          "a forced system (a period() to return to). The periodic orbits of a flow, with the "

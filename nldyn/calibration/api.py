@@ -21,10 +21,12 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import pandas as pd
 
+from .._inputs import flag, positive_int
 from .._version import __version__
 from ..errors import InputError
 from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..sweeps.api import check_forced, check_picklable
+from ..sweeps.checkpoint import check_resume
 from ..sweeps.executors import SerialExecutor, make_executor
 from ..system import ForcedSystem
 from .evaluate import Evaluator, make_grids
@@ -41,20 +43,13 @@ cross-checks the tangent exponent (the label is decided on the tangent exponent 
 Jacobian, and on the twin when it has none, which stays on), and without it a point costs about half."""
 
 
-def _check_int(name: str, value, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise InputError(f"{name} = {value!r}; allowed: an integer >= {low}")
-    return int(value)
-
-
 MAX_BUDGET = 1_000_000
 """The largest budget accepted (a million readings is weeks of computing on a workstation)."""
 
 
 def _check_common(system, param, target, numerics, options, progress) -> None:
     check_forced(system, numerics, "calibration sweeps a forced system")
-    if not isinstance(progress, bool):
-        raise InputError(f"progress = {progress!r}; allowed: True or False")
+    flag("progress", progress)
     if not isinstance(param, str):
         raise InputError(f"param = {param!r}; allowed: the name of the swept parameter")
     system.parameter(param)
@@ -68,8 +63,7 @@ def _check_common(system, param, target, numerics, options, progress) -> None:
 @contextlib.contextmanager
 def _session(system, workers, scheduler, scheduler_timeout, checkpoint, resume, fingerprint):
     """An executor (and a journal if ``checkpoint``), closed on exit whatever happens."""
-    if resume and checkpoint is None:
-        raise InputError("resume=True needs the checkpoint folder of the interrupted calibration (checkpoint=...)")
+    check_resume(checkpoint, resume, "calibration")
     executor = make_executor(workers, scheduler, scheduler_timeout)  # bad workers or scheduler: nothing on disk yet
     journal, ok = None, False
     try:
@@ -201,11 +195,11 @@ def _checked(system, space, param, values, holdout, budget, holdout_top, seed, s
     if clash:
         raise InputError(f"search grid names {clash} start with 'holdout ', which names the held-out grids' columns")
     combos = len(sp.combinations())
-    budget = _check_int("budget", budget, combos)
+    budget = positive_int("budget", budget, combos)
     if budget > MAX_BUDGET:
         raise InputError(f"budget = {budget}; allowed: at most {MAX_BUDGET} readings")
-    holdout_top = _check_int("holdout_top", holdout_top, 1)
-    seed = _check_int("seed", seed, 0)
+    holdout_top = positive_int("holdout_top", holdout_top, 1)
+    seed = positive_int("seed", seed, 0)
     if not isinstance(strategy, Strategy):
         raise InputError(f"strategy must be a nldyn.calibration.Strategy, got {type(strategy).__name__}")
     real = (int, float, np.integer, np.floating)

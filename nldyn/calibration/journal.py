@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._inputs import flag
 from ..analysis.results import encode
 from ..errors import InputError
 
@@ -44,8 +45,7 @@ class Journal:
         if not isinstance(folder, (str, os.PathLike)):
             raise InputError(f"checkpoint = {folder!r}; allowed: a folder path")
         self.folder = Path(folder)
-        if not isinstance(resume, bool):
-            raise InputError(f"resume = {resume!r}; allowed: True or False")
+        resume = flag("resume", resume)
         if self.folder.exists() and not self.folder.is_dir():
             raise InputError(f"checkpoint = {str(self.folder)!r} is not a folder")
         manifest = self.folder / MANIFEST

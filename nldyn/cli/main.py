@@ -152,7 +152,10 @@ def describe_failure(exc: Exception) -> str:
     if isinstance(exc, MemoryError):
         return ("out of memory: the request is too large for this machine (fewer --periods, points in --range or "
                 "recorded rows)")
-    text = " ".join(str(exc).split())[:300]
+    try:
+        text = " ".join(str(exc).split())[:300]
+    except Exception:  # noqa: BLE001 - an exception whose message cannot be made still gets its line
+        text = "(its message could not be formatted)"
     return f"{type(exc).__name__}: {text} (set NLDYN_TRACEBACK=1 to see where; please report it if an option is fine)"
 
 

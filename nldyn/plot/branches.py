@@ -8,10 +8,14 @@ import textwrap
 from collections.abc import Sequence
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from .._inputs import choice, component, shown
 from ..analysis.continuation import KINDS, Branch
+from ..errors import InputError
+from ..system import check_system
 
 #: colour of a branch by its period (period-1, period-2, period-4, ... in sorted order; more periods cycle): dark
 #: colours outside the sweep palette of :func:`nldyn.plot.label_colors`, so that a branch drawn over a sweep's
@@ -25,12 +29,12 @@ _Y = ("section", "amplitude")
 def _as_list(branches) -> list[Branch]:
     items = [branches] if isinstance(branches, Branch) else list(branches) if isinstance(branches, Sequence) else None
     if not items or not all(isinstance(b, Branch) for b in items):
-        raise ValueError(f"branches = {branches!r:.80}; allowed: a Branch or a non-empty sequence of Branch objects")
+        raise InputError(f"branches = {shown(branches)}; allowed: a Branch or a non-empty sequence of Branch objects")
     if len({b.param for b in items}) != 1:
-        raise ValueError(f"branches continued in different parameters {sorted({b.param for b in items})}; allowed: "
+        raise InputError(f"branches continued in different parameters {sorted({b.param for b in items})}; allowed: "
                          "one parameter (one horizontal axis)")
     if len({b.state_names for b in items}) != 1:
-        raise ValueError("branches of systems with different state names; allowed: branches of one system")
+        raise InputError("branches of systems with different state names; allowed: branches of one system")
     return items
 
 
@@ -43,16 +47,7 @@ def period_colors(branches) -> dict[int, str]:
 def _coordinate(branch: Branch, coordinate) -> int:
     if coordinate is None:
         return branch.state_names.index(branch.observable)
-    if isinstance(coordinate, str):
-        if coordinate not in branch.state_names:
-            names = ", ".join(branch.state_names)
-            raise ValueError(f"coordinate = {coordinate!r}; allowed: an index or one of {names}")
-        return branch.state_names.index(coordinate)
-    if isinstance(coordinate, (bool, np.bool_)) or not isinstance(coordinate, (int, np.integer)) or not (
-            0 <= coordinate < len(branch.state_names)):
-        raise ValueError(f"coordinate = {coordinate!r}; allowed: an index 0 .. {len(branch.state_names) - 1} or one "
-                         f"of {', '.join(branch.state_names)}")
-    return int(coordinate)
+    return component("coordinate", coordinate, branch.state_names)
 
 
 def _runs(stable: np.ndarray) -> list[tuple[int, int, bool]]:
@@ -140,8 +135,7 @@ def draw_branches(ax, branches, coordinate=None, y: str = "section", colors: dic
     every curve at its located parameter (interpolated along the branch segment it lies on).
     """
     items = _as_list(branches)
-    if y not in _Y:
-        raise ValueError(f"y = {y!r}; allowed: {', '.join(map(repr, _Y))}")
+    choice("y", y, _Y)
     if colors is None:  # the periods drawn (a branch that could not start has no line)
         drawn = [b for b in items if len(b)]
         colors = period_colors(drawn) if drawn else {}
@@ -213,11 +207,15 @@ def branches(branches, coordinate=None, y: str = "section", ax=None, *, system=N
         second legend; the other parameters' values above the axes.
     """
     items = _as_list(branches)
+    if system is not None:
+        check_system(system)
     if ax is None:
         fig = Figure(figsize=(9.5, 4.6), layout="constrained")
         ax = fig.subplots()
-    else:
+    elif isinstance(ax, Axes):
         fig = ax.figure
+    else:
+        raise InputError(f"ax = {shown(ax)}; allowed: None or a matplotlib Axes")
     handles = draw_branches(ax, items, coordinate, y)
     drawn = next((b for b in items if len(b)), items[0])
     k = _coordinate(drawn, coordinate)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from matplotlib.figure import Figure
 
+from .._inputs import positive_int, shown
+from ..errors import InputError
 from ..simulate import Trajectory
 
 
@@ -13,6 +15,11 @@ def response(traj: Trajectory, steady_periods: int = 10, title: str | None = Non
     Panels: the first state component over the whole record; the same over the last ``steady_periods``
     full excitation periods; the phase portrait of that window with its stroboscopic section points.
     """
+    if not isinstance(traj, Trajectory):
+        raise InputError(f"traj = {shown(traj)}; allowed: a Trajectory (the result of nldyn.simulate)")
+    steady_periods = positive_int("steady_periods", steady_periods)
+    if title is not None and not isinstance(title, str):
+        raise InputError(f"title = {shown(title)}; allowed: None or a string")
     fig = Figure(figsize=(14, 4.2), layout="constrained")
     ax_all, ax_t, ax_p = fig.subplots(1, 3, width_ratios=(1.2, 1.2, 1))
     names = traj.state_names

@@ -8,7 +8,9 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
+from .._inputs import choice, component, is_integer, shown
 from ..analysis.regimes import Regime
+from ..errors import InputError
 from ..sweeps.result import Sweep
 
 _FIXED = {Regime.QUASI_PERIODIC: "#2ca02c", Regime.CHAOTIC: "#d62728", Regime.UNRESOLVED: "#9e9e9e",
@@ -46,13 +48,20 @@ def _colors_of(sw: Sweep, frame=None) -> dict[str, str]:
     return label_colors([r for r in sw.results if r.label in present])
 
 
+def _checked(sw, dims: int = 1) -> Sweep:
+    """``sw`` if it is a Sweep of at least ``dims`` swept parameters, else an InputError naming it."""
+    if not isinstance(sw, Sweep):
+        raise InputError(f"sw = {shown(sw)}; allowed: a Sweep (the result of nldyn.sweep)")
+    if len(sw.axes) < dims:
+        raise InputError("a regime map needs a 2-D sweep: sw has one swept parameter (give param2 and values2)")
+    return sw
+
+
 def _directions(sw: Sweep, direction: str | None) -> list[str]:
     present = sorted({t.direction for t in sw.tasks}, key=["up", "down", "fixed"].index)
     if direction is None:
         return present
-    if direction not in present:
-        raise ValueError(f"direction = {direction!r}; this sweep has {present}")
-    return [direction]
+    return [choice("direction", direction, tuple(present))]
 
 
 def _legend(fig: Figure, colors: dict[str, str]) -> None:
@@ -78,8 +87,8 @@ def bifurcation(sw: Sweep, coordinate: int | None = None, direction: str | None 
     panel as :func:`nldyn.plot.branches` draws them (section points of the same coordinate, stable solid,
     unstable dashed, a colour per period, bifurcations marked), with their own legends.
     """
-    dirs = _directions(sw, direction)
-    k = sw.coordinate if coordinate is None else coordinate
+    dirs = _directions(_checked(sw), direction)
+    k = sw.coordinate if coordinate is None else component("coordinate", coordinate, sw.state_names)
     colors = _colors_of(sw)
     overlay = None
     if branches is not None:
@@ -87,7 +96,7 @@ def bifurcation(sw: Sweep, coordinate: int | None = None, direction: str | None 
 
         overlay = _as_list(branches)
         if overlay[0].param != sw.axes[0].name or overlay[0].state_names != sw.state_names:
-            raise ValueError(f"branches in {overlay[0].param!r} of states {overlay[0].state_names}; allowed: branches "
+            raise InputError(f"branches in {overlay[0].param!r} of states {overlay[0].state_names}; allowed: branches "
                              f"in the swept {sw.axes[0].name!r} of the sweep's system (states {sw.state_names})")
     fig = Figure(figsize=(11, 3.2 * len(dirs) + 0.6), layout="constrained")
     axes = np.atleast_1d(fig.subplots(len(dirs), 1, sharex=True, squeeze=False)[:, 0])
@@ -135,7 +144,7 @@ def _codes(labels, colors: dict[str, str]) -> np.ndarray:
 def regime_strip(sw: Sweep) -> Figure:
     """The label along the first swept parameter, one strip per (direction, initial condition); a cross
     marks values where the up and down sweeps end on different attractors (hysteresis)."""
-    df = sw.to_frame()
+    df = _checked(sw).to_frame()
     colors = _colors_of(sw, df)
     cmap = ListedColormap(list(colors.values()))
     groups = list(df.groupby(["direction", "ic"], sort=False))
@@ -165,7 +174,7 @@ def regime_strip(sw: Sweep) -> Figure:
 def exponent(sw: Sweep) -> Figure:
     """Largest Lyapunov exponent (per unit time, with its standard error) against the first swept
     parameter, one series per direction."""
-    df = sw.to_frame()
+    df = _checked(sw).to_frame()
     axis = sw.axes[0]
     fig = Figure(figsize=(11, 3.8), layout="constrained")
     ax = fig.subplots()
@@ -183,8 +192,10 @@ def exponent(sw: Sweep) -> Figure:
 
 def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0) -> Figure:
     """2-D regime map (first axis horizontal, second vertical), one panel per direction."""
-    if len(sw.axes) != 2:
-        raise ValueError("regime_map needs a 2-D sweep (param2 and values2)")
+    _checked(sw, dims=2)
+    ics = int(sw.to_frame()["ic"].max()) + 1
+    if not is_integer(ic) or not 0 <= ic < ics:
+        raise InputError(f"ic = {shown(ic)}; allowed: an initial condition of the sweep, 0 .. {ics - 1}")
     df = sw.to_frame()
     df = df[df["ic"] == ic]
     dirs = _directions(sw, direction)

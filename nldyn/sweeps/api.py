@@ -9,6 +9,7 @@ import math
 import time
 from collections.abc import Callable, Mapping
 
+from .._inputs import choice, flag
 from .._version import __version__
 from ..analysis.classify import check_return_map, classify
 from ..analysis.protocol import check_analysis, result_type
@@ -16,11 +17,11 @@ from ..analysis.results import column_names
 from ..errors import InputError
 from ..numerics import Numerics
 from ..settings import RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector
+from ..system import ForcedSystem, ParamVector, check_system
 from .axes import make_axis
 from .checkpoint import Checkpoint, check_resume
 from .executors import SerialExecutor, make_executor
-from .plan import DIRECTIONS, SEEDINGS, SweepSpec, check_choice, initial_states
+from .plan import DIRECTIONS, SEEDINGS, SweepSpec, initial_states
 from .result import Sweep, build_sweep
 from .runner import Job, compile_kernels, run_jobs
 
@@ -86,6 +87,7 @@ def sweep(
     """
     settings = run_settings(settings, transient=transient, periods=periods, steps_per_period=steps_per_period,
                             dt=dt, section=section, numerics=numerics, observable=observable)
+    progress = flag("progress", progress)
     spec = make_spec(system, param, values, param2, values2, params, direction, seeding, initial_conditions, ic_box,
                      settings, _analysis(analyse, verify, refine), coordinate)
     chains = spec.chains()
@@ -134,10 +136,9 @@ def _finished(chains, done: dict) -> int:
 def _analysis(analyse: Callable | None, verify: bool, refine: bool = False) -> Callable:
     """The analysis a sweep runs: ``analyse``, or classify (verified with ``verify=True``, its periodic orbits
     refined with ``refine=True``)."""
-    for name, flag in (("verify", verify), ("refine", refine)):
-        if not isinstance(flag, bool):
-            raise InputError(f"{name} = {flag!r}; allowed: True or False")
-        if flag and analyse is not None:
+    verify, refine = flag("verify", verify), flag("refine", refine)
+    for name, on in (("verify", verify), ("refine", refine)):
+        if on and analyse is not None:
             raise InputError(f"{name}=True is an option of the default classification; with another analysis bind "
                              "its own options with functools.partial")
     if analyse is None:
@@ -174,8 +175,8 @@ def make_spec(system, param, values, param2, values2, params, direction, seeding
     check_system(system, settings.numerics)
     check_analysis(analyse)  # the rules that can be checked before any work
     _check_column_names(system, analyse)
-    check_choice("direction", direction, DIRECTIONS)
-    check_choice("seeding", seeding, SEEDINGS)
+    choice("direction", direction, DIRECTIONS)
+    choice("seeding", seeding, SEEDINGS)
     if seeding == "fixed" and direction != "up":
         raise InputError(f"direction = {direction!r} needs seeding='continue' (with a fixed initial condition "
                          "the order of the points does not matter)")
@@ -232,14 +233,6 @@ def _check_column_names(system: ForcedSystem, analyse: Callable) -> None:
         raise InputError(f"the columns {clash} of the analysis' result have the names of parameters of "
                          f"{system.name!r} or of the sweep's own columns; rename them (reserved: "
                          f"{', '.join(BOOKKEEPING)}, initial_<state>, final_<state>, the parameter names)")
-
-
-def check_system(system, numerics) -> None:
-    """``system`` a ForcedSystem (forced or autonomous) and ``numerics`` a Numerics, or InputError."""
-    if not isinstance(system, ForcedSystem):
-        raise InputError(f"system must be a ForcedSystem, got {type(system).__name__}")
-    if not isinstance(numerics, Numerics):
-        raise InputError(f"numerics must be a Numerics, got {type(numerics).__name__}")
 
 
 def check_forced(system, numerics, why: str) -> None:

@@ -15,12 +15,13 @@ from collections.abc import Mapping
 import numpy as np
 from tqdm.auto import tqdm
 
+from .._inputs import flag
 from ..analysis.continuation import Branch, continuation
 from ..analysis.protocol import _core_digest
 from ..errors import InputError
 from ..numerics import Numerics
 from ..settings import RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector
+from ..system import ForcedSystem, ParamVector, check_system
 from .api import check_picklable
 from .checkpoint import Checkpoint, check_resume
 from .executors import SerialExecutor, make_executor
@@ -67,10 +68,10 @@ def continue_branches(
         raise InputError(f"unknown continuation option(s) {sorted(unknown)}; known: {', '.join(_OPTIONS)}")
     settings = run_settings(settings, transient=transient, steps_per_period=steps_per_period, numerics=numerics,
                             observable=observable)
+    progress = flag("progress", progress)
     if settings.u0 is not None:
         raise InputError("continue_branches starts from each row of starts=; settings.u0 must be None")
-    if not isinstance(system, ForcedSystem):
-        raise InputError(f"system must be a ForcedSystem, got {type(system).__name__}")
+    check_system(system)
     try:
         states = np.array(starts, dtype=float)
     except (TypeError, ValueError):

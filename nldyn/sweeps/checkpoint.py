@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .._files import atomic
+from .._inputs import flag
 from ..analysis.results import decode, encode
 from ..errors import InputError
 
@@ -31,9 +32,7 @@ _POINT = re.compile(r"^point-(\d{6,})\.npz$")
 def check_resume(checkpoint, resume, what: str) -> None:
     """InputError unless ``resume`` is a bool and, if True, ``checkpoint`` names the folder of the interrupted
     ``what`` ("sweep", "run")."""
-    if not isinstance(resume, bool):
-        raise InputError(f"resume = {resume!r}; allowed: True or False")
-    if resume and checkpoint is None:
+    if flag("resume", resume) and checkpoint is None:
         raise InputError(f"resume=True needs the checkpoint folder of the interrupted {what} (checkpoint=...)")
 
 

@@ -109,12 +109,6 @@ class SweepSpec:
         return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
-def check_choice(name: str, value, allowed: tuple[str, ...]) -> str:
-    if value not in allowed:
-        raise InputError(f"{name} = {value!r}; allowed: {', '.join(map(repr, allowed))}")
-    return value
-
-
 MAX_INITIAL_CONDITIONS = 100_000
 """The most initial conditions a sweep draws or takes (each is a chain of points)."""
 
