@@ -18,6 +18,15 @@ import importlib
 import pickle
 import types
 
+MAIN_MODULES = ("__main__", "__mp_main__")
+"""The names a script's module has: in its own process, and re-imported in a spawned worker process."""
+
+
+def function_key(py) -> str:
+    """The name of the Python function ``py`` the same in a script and in its spawned workers: the qualified
+    name, after the module name unless that is the script's."""
+    return py.__qualname__ if py.__module__ in MAIN_MODULES else f"{py.__module__}.{py.__qualname__}"
+
 
 def import_path(fn) -> tuple[str, str] | None:
     """(module, qualname) if the numba function ``fn`` can be re-imported by name in another process, else

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from ._importable import reduce_by_name
-from ._inputs import component, flag, is_real, shown, state
+from ._inputs import component, flag, is_integer, is_real, shown, state
 from .errors import InputError
 
 
@@ -462,10 +462,14 @@ class ForcedSystem:
 
     def sections(self, params: ParamVector) -> int:
         """Number of base sections per full period (>= 1)."""
-        n = 1 if self.sections_per_period is None else int(self.sections_per_period(params))
-        if n < 1:
-            raise InputError(f"system {self.name!r}: sections_per_period() returned {n}, must be >= 1")
-        return n
+        if self.sections_per_period is None:
+            return 1
+        n = self.sections_per_period(params)
+        whole = is_integer(n) or (is_real(n) and float(n).is_integer())
+        if not whole or n < 1:
+            raise InputError(f"system {self.name!r}: sections_per_period() returned {shown(n)}; allowed: a whole "
+                             "number >= 1")
+        return int(n)
 
     def describe(self) -> str:
         """A table of the parameters: name, default, allowed, unit, provenance, description."""

@@ -1,6 +1,7 @@
 """Reliability: fuzzed parameters, numerics and command lines give a result or the documented error
 naming the input; bad user functions are reported as such; identical inputs give identical bits."""
 
+import json
 import math
 
 import numpy as np
@@ -185,7 +186,7 @@ def test_a_swept_parameter_named_like_a_sweep_column_is_refused(name):
 
 def test_duplicate_state_names_are_refused():
     """Issue 16, item 1: duplicate state names overwrote each other's initial_/final_ columns."""
-    with pytest.raises(InputError, match=r"state_names = \('x', 'x'\); allowed: 2 different non-empty strings"):
+    with pytest.raises(InputError, match=r"state_names = \('x', 'x'\); allowed: None or 2 different non-empty strings"):
         nldyn.ForcedSystem(name="twins", rhs=DUFF.rhs, dim=2, period=lambda p: 5.0, defaults={"a": 1.0},
                            state_names=("x", "x"))
 
@@ -368,3 +369,69 @@ def test_a_second_writer_on_a_checkpoint_folder_is_refused_while_the_first_holds
         assert live.exists()  # not removed by the refused run
     resumed = nldyn.sweep(DUFF, "omega", [1.0, 1.1], resume=True, **args)  # the lock is free again
     assert resumed.meta["points_from_checkpoint"] == 2 and not live.exists()
+
+
+@njit
+def _spring(x, out, k):
+    out[k] = -x
+
+
+@njit
+def _writes_past_du(t, u, p, du):
+    du[0] = u[1]
+    du[1] = -p[0] * u[0]
+    du[2] = 0.0  # dim is 2
+
+
+@njit
+def _reads_past_p(t, u, p, du):
+    du[0] = u[1]
+    du[1] = -p[3] * u[0]  # one parameter
+
+
+@njit
+def _helper_writes_past_du(t, u, p, du):
+    du[0] = u[1]
+    _spring(u[0], du, 2)
+
+
+@njit
+def _within_bounds(t, u, p, du):
+    du[0] = u[1]
+    _spring(u[0], du, 1)
+
+
+@pytest.mark.parametrize("rhs, match", [
+    (_writes_past_du, r"rhs indexes outside its arrays .*u and du have dim = 2 entries, p has 1"),
+    (_reads_past_p, r"rhs indexes outside its arrays"),
+    (_helper_writes_past_du, r"rhs indexes outside its arrays"),
+])
+def test_an_rhs_that_indexes_outside_its_arrays_is_refused_before_it_runs(rhs, match):
+    """Issue 16, item 11: numba does not check bounds, so an rhs writing du[dim] or reading past p corrupted
+    memory silently. Each user function now runs once as Python (a numba helper it calls too) on arrays of the
+    kernel's sizes before its kernels are bound; an IndexError there is an InputError naming the sizes."""
+    system = nldyn.ForcedSystem(name="bounds", rhs=rhs, dim=2, period=lambda p: 2 * math.pi, defaults={"k": 1.0})
+    with pytest.raises(InputError, match=match):
+        nldyn.simulate(system, periods=1, steps_per_period=16)
+    ok = nldyn.ForcedSystem(name="bounds", rhs=_within_bounds, dim=2, period=lambda p: 2 * math.pi, defaults={"k": 1.0})
+    assert nldyn.simulate(ok, periods=1, steps_per_period=16).status == "ok"
+
+
+def test_sections_per_period_must_return_a_whole_number():
+    """Issue 16, item 10: sections_per_period() returning 2.7 was truncated to 2 silently."""
+    for value in (2.7, None, "3", 0):
+        with pytest.raises(InputError, match=r"sections_per_period\(\) returned .*allowed: a whole number >= 1"):
+            _system(sections_per_period=lambda p, v=value: v).sections(DUFF.params())
+    assert _system(sections_per_period=lambda p: 3.0).sections(DUFF.params()) == 3
+
+
+def test_a_manifest_whose_fingerprint_is_a_list_is_an_input_error(tmp_path):
+    """Issue 16, item 3: a manifest whose fingerprint is a list gave an AttributeError traceback on resume."""
+    folder = tmp_path / "ck"
+    kw = dict(transient=2, periods=4, steps_per_period=64, workers=1, progress=False, checkpoint=folder)
+    nldyn.sweep(DUFF, "omega", [1.0, 1.1], **kw)
+    manifest = folder / "manifest.json"
+    data = json.loads(manifest.read_text())
+    manifest.write_text(json.dumps({**data, "fingerprint": [1, 2]}))
+    with pytest.raises(InputError, match=r"checkpoint manifest .* is unreadable .*fingerprint not a mapping"):
+        nldyn.sweep(DUFF, "omega", [1.0, 1.1], resume=True, **kw)

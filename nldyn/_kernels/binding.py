@@ -50,6 +50,7 @@ from .cache_folder import (
     trusted_kernels_dir,
     write_atomic,
 )
+from .probe import check_bounds
 from .provenance import provenance
 from .scratch import MAX_STACK_BYTES
 from .signature import LITERALS, NAMES, describe
@@ -255,6 +256,7 @@ def kernels_for(system: ForcedSystem) -> Kernels:
         key += sizes
         found = _BOUND.get(key)
         if found is None:
+            check_bounds(system)
             found = _bind(system.name, funcs, sizes, paths if importable else None, users, reason)
             _BOUND[key] = found
         return found

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._importable import MAIN_MODULES, function_key
 from .user_source import global_names, literal, user_code
 
 __all__ = ["Provenance", "provenance"]
@@ -75,7 +76,7 @@ def provenance(functions) -> Provenance:
         module = sys.modules.get(py.__module__)
         if module is not None and (path := _own_file(module)) is not None:
             files[module.__name__] = path
-        where = f"{py.__module__}.{py.__qualname__}"
+        where = function_key(py)
         for name, value in _reads(py):
             if hasattr(value, "py_func") or isinstance(value, types.ModuleType):
                 pending.append(value)
@@ -101,7 +102,7 @@ def _own_file(module: types.ModuleType) -> Path | None:
     ``__main__``, modules without a file)."""
     name = module.__name__
     file = getattr(module, "__file__", None)
-    if name == "__main__" or not file or not file.endswith(".py"):
+    if name in MAIN_MODULES or not file or not file.endswith(".py"):
         return None
     if name.partition(".")[0] != "nldyn" and not user_code(name):
         return None

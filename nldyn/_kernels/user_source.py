@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._importable import by_name, import_path, resolve
+from .._importable import by_name, function_key, import_path, resolve
 from .cache_folder import VARIANT
 
 PREFIX = "nldyn_user_"
@@ -61,7 +61,7 @@ def user_module(fn) -> UserModule:
     writer = _Writer()
     name = writer.function(fn)
     py = fn.py_func
-    origin = hashlib.sha256(f"{py.__code__.co_filename}\0{py.__module__}\0{py.__qualname__}".encode()).hexdigest()[:16]
+    origin = hashlib.sha256(f"{py.__code__.co_filename}\0{function_key(py)}".encode()).hexdigest()[:16]
     text = f"{VARIANT}{origin}\n" + writer.text()
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
     return UserModule(f"{PREFIX}{_safe(name)}_{digest}", text, name, origin)

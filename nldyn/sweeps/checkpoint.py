@@ -110,6 +110,8 @@ class Checkpoint:
         try:
             stored = json.loads(manifest.read_text())
             old_digest, old = stored["digest"], stored["fingerprint"]
+            if not isinstance(old, dict) or not isinstance(old_digest, str):
+                raise TypeError("its digest is not a string or its fingerprint not a mapping")
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise InputError(f"checkpoint manifest {str(manifest)!r} is unreadable ({exc}); delete the folder "
                              "to start again") from None
