@@ -49,7 +49,7 @@ def test_unknown_parameter_named_with_suggestion(gear):
         ("Omega", 1e9, r"'Omega' = 1e\+09 is out of range; allowed: \[0.001, 20\]"),
         ("Omega", float("nan"), r"'Omega' = nan is not finite"),
         ("zeta", -0.1, r"'zeta' = -0.1 is out of range"),
-        ("mu_formula", 0.5, r"'mu_formula' = 0.5 is not allowed; allowed: one of 0, 1"),
+        ("mu_formula", 0.5, r"'mu_formula' = 0.5 is not one of its choices; allowed: one of 0, 1"),
         ("z1", 18.5, r"'z1' = 18.5 must be a whole number"),
         ("k", "0.1", r"'k' must be a real number"),
     ],
