@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import reprlib
+import warnings
 
 import numpy as np
 
@@ -67,12 +68,21 @@ def positive_int(name: str, value, low: int = 1) -> int:
     return int(value)
 
 
+def real_array(name: str, value, allowed: str, ndmin: int = 0) -> np.ndarray:
+    """``value`` as a float array (any shape, at least ``ndmin`` dimensions), or an InputError naming it and
+    saying what is ``allowed``: for anything that is not numbers, and for complex numbers (numpy would drop
+    their imaginary part with only a warning)."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", np.exceptions.ComplexWarning)
+            return np.array(value, dtype=float, ndmin=ndmin)
+    except (TypeError, ValueError, OverflowError, np.exceptions.ComplexWarning):
+        raise InputError(f"{name} = {shown(value)}; allowed: {allowed}") from None
+
+
 def state(name: str, value, dim: int | None = None) -> tuple[float, ...]:
     """``value`` as one state: a non-empty 1-D sequence of finite numbers (``dim`` of them if given)."""
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{name} = {shown(value)}; allowed: a sequence of finite numbers") from None
+    arr = real_array(name, value, "a sequence of finite real numbers")
     if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
         shape = f" (shape {arr.shape})" if arr.ndim != 1 else ""
         raise InputError(f"{name} = {shown(value)}{shape}; allowed: one state, a non-empty 1-D sequence of finite "

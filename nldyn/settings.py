@@ -42,11 +42,8 @@ class Hyperplane:
     direction: int = 1
 
     def __post_init__(self):
-        try:
-            n = np.array(self.normal, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            n = np.empty(0)
-        if n.size == 0 or not np.all(np.isfinite(n)) or not np.any(n):
+        n = np.array(state("section normal", self.normal))
+        if not np.any(n):
             raise InputError(f"section normal = {shown(self.normal)}; allowed: finite numbers, not all zero")
         o = self.offset
         if not is_real(o):

@@ -3,7 +3,8 @@ computation without letting it (or an interrupted numba compilation) disturb the
 
 The child inherits the imported modules and the compiled kernels, so a call costs what it costs in the parent
 plus a fork (about 5 ms). A call still running after the budget is killed and reported as "running": its
-inputs passed validation and a real computation started.
+inputs passed validation and a real computation started. numpy's ComplexWarning (a complex value silently
+made real) is raised as an error in the call, so that it counts as an input that escaped.
 """
 
 from __future__ import annotations
@@ -16,12 +17,17 @@ import signal
 import sys
 import time
 import traceback
+import warnings
+
+import numpy as np
 
 
 def run_here(call) -> dict:
     """``call()`` in this process (for calls that compute nothing), reported as :func:`run_forked` does."""
     try:
-        call()
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", np.exceptions.ComplexWarning)
+            call()
     except Exception as exc:  # noqa: BLE001 - reported to the caller, which decides
         return _raised(exc)
     return {"outcome": "result"}
@@ -49,6 +55,7 @@ def run_forked(call, budget_s: float) -> dict:
         report = {"outcome": "result"}
         err = io.StringIO()
         sys.stderr = err
+        warnings.simplefilter("error", np.exceptions.ComplexWarning)  # a complex silently made real is an escape
         try:
             value = call()
             report["value"] = value if isinstance(value, (int, type(None))) else type(value).__name__

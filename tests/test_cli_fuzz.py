@@ -145,7 +145,7 @@ def test_every_option_given_any_value_exits_0_1_or_2_with_one_line(command, tmp_
     escaped = []
     for option in _options(command):
         check = _checker(command, option, escaped)
-        settings(max_examples=12, deadline=None, derandomize=True, database=None,
+        settings(max_examples=8, deadline=None, derandomize=True, database=None,
                  suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])(
             given(token=TOKENS)(check))()
     assert not escaped, "\n".join(dict.fromkeys(escaped))

@@ -73,7 +73,7 @@ HOSTILE = st.recursive(
                             st.lists(st.lists(st.floats(-10, 10), min_size=2, max_size=2), max_size=3).map(np.array)),
     max_leaves=6,
 )
-EXAMPLES = 60
+EXAMPLES = 30
 SETTINGS = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .._inputs import positive_int, shown
+from .._inputs import positive_int, real_array
 from ..errors import InputError
 
 MIN_SAMPLES = 100
@@ -43,10 +43,7 @@ def zero_one_test(phi: np.ndarray, n_frequencies: int = 64, seed: int = 0) -> fl
 
     A series that is constant to round-off (a fixed point of the section) returns 0.
     """
-    try:
-        phi = np.asarray(phi, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"phi = {shown(phi)}; allowed: a 1-D series of numbers") from None
+    phi = real_array("phi", phi, "a 1-D series of real numbers")
     if phi.ndim != 1:
         raise InputError(f"phi has shape {phi.shape}; allowed: a 1-D series of numbers")
     n_frequencies = positive_int("n_frequencies", n_frequencies)

@@ -15,7 +15,7 @@ from collections.abc import Mapping
 import numpy as np
 from tqdm.auto import tqdm
 
-from .._inputs import flag
+from .._inputs import flag, real_array
 from ..analysis.continuation import Branch, continuation
 from ..analysis.protocol import _core_digest
 from ..errors import InputError
@@ -72,10 +72,7 @@ def continue_branches(
     if settings.u0 is not None:
         raise InputError("continue_branches starts from each row of starts=; settings.u0 must be None")
     check_system(system)
-    try:
-        states = np.array(starts, dtype=float)
-    except (TypeError, ValueError):
-        states = np.empty(0)
+    states = real_array("starts", starts, f"an array (k, {system.dim}) of finite states, k >= 1")
     if states.ndim != 2 or states.shape[0] < 1 or states.shape[1] != system.dim or not np.all(np.isfinite(states)):
         raise InputError(f"starts = {starts!r:.80}; allowed: an array (k, {system.dim}) of finite states, k >= 1")
     base = system.coerce(params)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._inputs import real_array
 from ..analysis.protocol import analysis_fingerprint, analysis_name, result_type
 from ..analysis.results import PointResult
 from ..errors import InputError
@@ -118,7 +119,7 @@ def _box(box, dim: int) -> tuple[np.ndarray, np.ndarray]:
     allowed = f"ic_box = {box!r:.60}; allowed: (low, high), each a number or {dim} numbers, finite, low <= high"
     try:
         low, high = box
-        low, high = (np.broadcast_to(np.asarray(b, dtype=float), (dim,)) for b in (low, high))
+        low, high = (np.broadcast_to(real_array("ic_box", b, allowed), (dim,)) for b in (low, high))
     except (TypeError, ValueError):
         raise InputError(allowed) from None
     if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and np.all(low <= high)):
@@ -149,11 +150,8 @@ def initial_states(system: ForcedSystem, initial_conditions, box, seed: int) -> 
         rng = np.random.default_rng(seed)
         drawn = rng.uniform(low, high, size=(n - 1, system.dim))
         return np.vstack([u0[None, :], drawn])
-    try:
-        arr = np.array(initial_conditions, dtype=float, ndmin=2)
-    except (TypeError, ValueError):
-        raise InputError(f"initial_conditions = {initial_conditions!r}; allowed: None, an integer >= 1 or an "
-                         f"array (n, {system.dim})") from None
+    arr = real_array("initial_conditions", initial_conditions,
+                     f"None, an integer >= 1 or an array (n, {system.dim}) of real numbers", ndmin=2)
     if arr.ndim != 2 or arr.shape[1] != system.dim or arr.shape[0] < 1 or not np.all(np.isfinite(arr)):
         raise InputError(f"initial_conditions has shape {arr.shape}; allowed: finite values, shape (n, "
                          f"{system.dim})")
