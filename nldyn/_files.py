@@ -35,3 +35,19 @@ def write_text(path: str | os.PathLike, text: str) -> None:
     """``Path(path).write_text(text)``, atomically."""
     with atomic(path) as tmp:
         tmp.write_text(text)
+
+
+def write_parquet(frame, path: Path) -> bool:
+    """Write ``frame`` to ``path`` as Parquet (atomically) if pyarrow is installed; False if it is not."""
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:
+        return False
+    with atomic(path) as tmp:
+        frame.to_parquet(tmp, index=False)
+    return True
+
+
+def parquet_missing(path: Path) -> str:
+    """The one line that says ``path`` was not written, and how to get it."""
+    return f"{Path(path).name} not written: pyarrow is not installed (pip install pyarrow, or 'nldyn[all]')"

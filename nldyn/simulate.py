@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from ._inputs import flag, positive_int
+from ._show import Shown, number
 from .errors import InputError
 from .integrator import Integrator, StepPlan, plan_steps
 from .numerics import Numerics
@@ -17,8 +18,8 @@ from .settings import RunSettings, run_settings
 from .system import ForcedSystem, ParamVector
 
 
-@dataclass(frozen=True)
-class Trajectory:
+@dataclass(frozen=True, repr=False)
+class Trajectory(Shown):
     """A simulated trajectory.
 
     Attributes
@@ -37,6 +38,8 @@ class Trajectory:
     region_fractions : dict
         Fraction of steps spent in each region of the switching surfaces (e.g. contact states).
     final_state, final_time : the state and time where the run ended.
+    state_units : tuple of str or None
+        The system's declared unit of each state component (for axis labels).
     """
 
     system: str
@@ -55,6 +58,12 @@ class Trajectory:
     final_time: float
     extra_pieces: int
     time_scale: float | None = None
+    state_units: tuple[str, ...] | None = None
+
+    def _short(self) -> str:
+        span = f"t {number(self.t[0])} .. {number(self.t[-1])}" if self.t.size else "not recorded"
+        return (f"Trajectory({self.system!r}: {self.u.shape[0]} rows x {len(self.state_names)} states, {span}, "
+                f"h {number(self.h)}, {self.status})")
 
     def to_frame(self) -> pd.DataFrame:
         """The recorded trajectory: columns ``t``, ``t_s`` (seconds, for systems with a time scale) and
@@ -135,6 +144,7 @@ def simulate(
         final_time=float(integ.time(cur.i)),
         extra_pieces=chunk.extra_pieces,
         time_scale=None if system.time_scale is None else float(system.time_scale(params)),
+        state_units=system.state_units,
     )
 
 

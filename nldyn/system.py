@@ -32,6 +32,7 @@ import numpy as np
 
 from ._importable import reduce_by_name
 from ._inputs import component, flag, is_integer, is_real, shown, state
+from ._show import Shown
 from .errors import InputError
 
 
@@ -204,8 +205,8 @@ _NAME = re.compile(r"[A-Za-z0-9_.:+-]{1,120}")
 """What a system's name may hold: it is part of cache file names and of the generated kernel module's source."""
 
 
-@dataclass(frozen=True, eq=False)
-class ForcedSystem:
+@dataclass(frozen=True, eq=False, repr=False)
+class ForcedSystem(Shown):
     """A forced (or autonomous) ODE du/dt = f(t, u, p) with named parameters.
 
     Parameters
@@ -470,6 +471,26 @@ class ForcedSystem:
             raise InputError(f"system {self.name!r}: sections_per_period() returned {shown(n)}; allowed: a whole "
                              "number >= 1")
         return int(n)
+
+    def _short(self) -> str:
+        kind = "autonomous" if self.autonomous else "forced"
+        extra = (", excitation" if self.excitation else "") + (", switching surfaces" if self.switches else "")
+        return (f"ForcedSystem({self.name!r}: dim {self.dim} ({', '.join(self.state_names)}), "
+                f"{len(self._specs)} parameters, {kind}{extra})")
+
+    def __str__(self) -> str:
+        return self.describe()
+
+    def _repr_html_(self) -> str:
+        """The parameter table as HTML (a notebook cell's display)."""
+        import html
+
+        head = "".join(f"<th>{h}</th>" for h in ("name", "default", "allowed", "unit", "provenance", "description"))
+        rows = "".join("<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in (
+            s.name, f"{s.default:g}", s.allowed(), s.unit, s.provenance, s.description)) + "</tr>"
+            for s in self._specs)
+        return (f"<p><b>{html.escape(self.name)}</b>: {html.escape(self.description)} (dim {self.dim}, "
+                f"{'autonomous' if self.autonomous else 'forced'})</p><table><tr>{head}</tr>{rows}</table>")
 
     def describe(self) -> str:
         """A table of the parameters: name, default, allowed, unit, provenance, description."""

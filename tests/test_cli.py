@@ -75,3 +75,37 @@ def test_every_failure_reaching_the_command_line_is_one_error_line(argv, tmp_pat
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and err[0].startswith("nldyn: error: "), err
     assert "Traceback" not in err[0]
+
+
+def test_a_closed_pipe_ends_quietly():
+    """Issue 17: `nldyn models -v | head` ended in a BrokenPipeError traceback. The reader here closes the pipe
+    before anything is written; nldyn stops without a word on stderr."""
+    proc = subprocess.Popen([sys.executable, "-m", "nldyn", "models", "-v"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    proc.wait(timeout=60)
+    assert "Traceback" not in err and "Exception ignored" not in err and "BrokenPipe" not in err, err
+
+
+def test_a_second_run_into_the_same_out_names_the_flags_and_overwrite_starts_again(tmp_path, capsys):
+    """Issue 17: re-running into the same --out failed with Python wording ("resume=True"); there was no
+    --overwrite."""
+    argv = ["sweep", "--model", "duffing", "--param", "omega", "--range", "1:1.1:2", "--transient", "2",
+            "--periods", "4", "--workers", "1", "--no-plots", "--quiet", "--out", str(tmp_path / "run")]
+    assert main(argv) == 0
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "already holds a run: add --resume to continue it, --overwrite to start again" in err
+    assert "resume=True" not in err
+    assert main(argv + ["--overwrite"]) == 0
+    assert main(argv + ["--resume"]) == 0
+    assert main(argv + ["--resume", "--overwrite"]) == 2
+    assert "exclude each other" in capsys.readouterr().err
+
+
+def test_help_shows_the_defaults(capsys):
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "(default: up)" in out and "(default: nldyn-out/sweep)" in out

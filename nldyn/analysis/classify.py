@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .._inputs import flag
+from .._show import number
 from ..errors import InputError
 from ..numerics import Numerics
 from ..settings import RunSettings, run_settings
@@ -156,6 +157,10 @@ class Classification(PointResult):
         from .attractors import same_attractor
 
         return same_attractor(self, other, numerics)
+
+    def _short(self) -> str:
+        lle = "" if self.lle is None else f", lle {number(self.lle)} +- {number(self.lle_error)} per unit time"
+        return f"Classification({self.system!r}: {self.label}{lle}, amplitude {number(self.amplitude)})"
 
     def __str__(self) -> str:
         counted = "no counted maxima" if self.cycles is None else maxima(self.cycles)

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from .._inputs import shown
+from .._show import Shown, number
 from ..errors import InputError
 from ..integrator import positive_int
 from ..numerics import Numerics
@@ -37,7 +38,7 @@ from .tracing import KINDS, Bifurcation, Point, Tracer, norm, trace
 __all__ = ["KINDS", "Bifurcation", "Branch", "continuation", "switch_branch"]
 
 @dataclass(frozen=True, repr=False)
-class Branch:
+class Branch(Shown):
     """A continued branch of period-p orbits.
 
     ``values`` (n,) the parameter ``param`` at each point; ``states`` (n, dim) the orbits' fixed points at phase
@@ -106,7 +107,12 @@ class Branch:
         lines += [f"  {b}" for b in self.bifurcations] or ["  no bifurcation detected"]
         return "\n".join(lines)
 
-    __repr__ = __str__
+    def _short(self) -> str:
+        if not len(self):
+            return f"Branch({self.system!r}, period {self.period}: no points, {self.status})"
+        kinds = ", ".join(b.kind for b in self.bifurcations) or "no bifurcation"
+        return (f"Branch({self.system!r}, period {self.period}: {len(self)} points, {self.param} "
+                f"{number(self.values[0])} .. {number(self.values[-1])}, {kinds}; {self.status})")
 
 
 def _options(num: Numerics, ds, ds_min, ds_max, max_steps) -> tuple[float, float, float, int]:

@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from .._inputs import choice
+from .._show import Shown, number
 from ..errors import InputError
 from ..integrator import Chunk, Integrator
 from ..numerics import Numerics
@@ -43,8 +44,8 @@ def tangent_method(system: ForcedSystem, base: str = "tangent") -> str:
     return base if system.jac is not None else f"{base} ({FD_JACOBIAN})"
 
 
-@dataclass(frozen=True)
-class Exponent:
+@dataclass(frozen=True, repr=False)
+class Exponent(Shown):
     """One exponent estimate.
 
     ``value`` per unit time; ``per_period`` per full excitation period (None for autonomous systems);
@@ -72,6 +73,9 @@ class Exponent:
 
     def to_frame(self) -> pd.DataFrame:
         return pd.DataFrame({"time": self.history_time, "estimate": self.history})
+
+    def _short(self) -> str:
+        return f"Exponent({number(self.value)} +- {number(self.error)} per unit time, {self.method})"
 
 
 def standard_error(logs: np.ndarray, block_time: float, batches: int) -> float:
@@ -128,8 +132,8 @@ def exponent_from_logs(logs: np.ndarray, block_time: float, batches: int, period
     return Exponent(value, per_period, error, history, times, method, transient)
 
 
-@dataclass(frozen=True)
-class Spectrum:
+@dataclass(frozen=True, repr=False)
+class Spectrum(Shown):
     """All Lyapunov exponents (dim,), per unit time, largest first, with their standard errors and their
     sum; ``method`` "qr" or "qr (finite-difference Jacobian)"; ``measured_time`` the window's length;
     ``rtol`` and ``rtol_met`` as in :class:`Exponent` (for the largest exponent)."""
@@ -142,6 +146,10 @@ class Spectrum:
     measured_time: float = float("nan")
     rtol: float | None = None
     rtol_met: bool | None = None
+
+    def _short(self) -> str:
+        shown = ", ".join(f"{number(x)} +- {number(e)}" for x, e in zip(self.exponents, self.errors))
+        return f"Spectrum([{shown}] per unit time, sum {number(self.total)}, {self.method})"
 
 
 class _Window:

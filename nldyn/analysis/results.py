@@ -27,6 +27,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from .._show import Shown, number
 from ..errors import InputError
 from ..system import ParamVector
 
@@ -39,8 +40,8 @@ def column(*, name: str | None = None, prefix: str | None = None, join: str | No
     return dataclasses.field(default=default, metadata=meta, repr=shown)
 
 
-@dataclasses.dataclass(frozen=True)
-class PointResult:
+@dataclasses.dataclass(frozen=True, repr=False)
+class PointResult(Shown):
     """Base of every point result. Subclasses are frozen dataclasses with a ``final_state`` (dim,) field,
     the state the next point of a continuation chain starts from."""
 
@@ -75,9 +76,11 @@ class PointResult:
                 out.update(cols)
         return out
 
-    def __repr__(self) -> str:
-        shown = ", ".join(f"{k}={v!r}" for k, v in self.row().items())
-        return f"{type(self).__name__}({shown})"
+    def _short(self) -> str:
+        """The first five columns of the row (a subclass with more to say overrides it)."""
+        items = list(self.row().items())
+        shown = ", ".join(f"{k}={number(v)}" for k, v in items[:5])
+        return f"{type(self).__name__}({shown}{', ...' if len(items) > 5 else ''})"
 
     @classmethod
     def dtypes(cls) -> dict[str, str]:

@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 
 from .._inputs import is_integer, is_real, positive_int, shown, state
+from .._show import Shown
 from ..errors import InputError
 from ..integrator import Integrator
 from ..numerics import DEFAULT_NUMERICS, Numerics
@@ -21,8 +22,8 @@ from .crossings import Crossings
 from .engine import Transient, make_run
 
 
-@dataclass(frozen=True)
-class Section:
+@dataclass(frozen=True, repr=False)
+class Section(Shown):
     """Section points ``points`` (n, dim) at times ``times`` (n,); ``every`` base sections apart for a
     stroboscopic section (``interval`` in time units), or crossings of the hyperplane ``plane`` (``every``-th
     returns, ``interval`` None); ``transient`` says how the transient was discarded."""
@@ -39,6 +40,10 @@ class Section:
         df = pd.DataFrame(self.points, columns=list(self.state_names))
         df.insert(0, "t", self.times)
         return df
+
+    def _short(self) -> str:
+        every = "event section" if self.plane is not None and self.every is None else f"every {self.every}"
+        return f"Section({self.points.shape[0]} points of {', '.join(self.state_names)}, {every})"
 
 
 def poincare(

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .._show import number
 from ..errors import InputError
 from ..integrator import Integrator, plan_steps, positive_int
 from ..numerics import Numerics
@@ -232,6 +233,11 @@ class PeriodicOrbit(PointResult):
     def to_frame(self) -> pd.DataFrame:
         return pd.DataFrame([self.row()])
 
+    def _short(self) -> str:
+        return (f"PeriodicOrbit({self.system!r}: period {self.period}, {self.status}, residual "
+                f"{number(self.residual)}, max |mu| {number(self.max_abs_multiplier)}, "
+                f"{'stable' if self.stable else 'unstable'})")
+
     def __str__(self) -> str:
         mu = ", ".join(_fmt_multiplier(m) for m in self.multipliers)
         head = (f"periodic orbit of {self.system!r}, period {self.period} forcing period"
@@ -246,7 +252,6 @@ class PeriodicOrbit(PointResult):
                  f"  amplitude of {self.observable}   {self.amplitude:.6g} (range over the orbit)"]
         return "\n".join(lines)
 
-    __repr__ = __str__
 
 
 def multiplier_columns(multipliers: np.ndarray) -> dict:

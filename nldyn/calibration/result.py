@@ -8,11 +8,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .._show import Shown, number
 from .space import Space
 
 
-@dataclass(frozen=True)
-class Calibration:
+@dataclass(frozen=True, repr=False)
+class Calibration(Shown):
     """Every reading a calibration evaluated, and the best one.
 
     ``records``: one dict per evaluated reading, in evaluation order (see :meth:`to_frame`). ``best``: the
@@ -52,6 +53,11 @@ class Calibration:
         df["candidate"] = df["candidate"].astype("Int64")
         df["best"] = df["reading"] == self.best_reading
         return df
+
+    def _short(self) -> str:
+        best = ", ".join(f"{k}={number(v)}" for k, v in self.best.items())
+        return (f"Calibration({self.system!r} over {self.param}: {len(self.records)} readings, best {best}, "
+                f"search {number(self.search_score)}, held-out {number(self.holdout_score)})")
 
     def __str__(self) -> str:
         values = ", ".join(f"{k} = {v:g}" for k, v in self.best.items())

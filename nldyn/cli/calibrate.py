@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
+from .common import fresh_checkpoint
 
 PROBLEMS = ("curve-face-gear",)
 """Models with a registered calibration problem (search space, target table, grids)."""
@@ -25,6 +26,7 @@ def add_parser(sub) -> None:
     p.add_argument("--budget", type=int, default=500, help="readings evaluated by the search (default 500)")
     p.add_argument("--out", default="nldyn-out/calibrate", help="output folder (default nldyn-out/calibrate)")
     p.add_argument("--resume", action="store_true", help="continue the calibration checkpointed in --out")
+    p.add_argument("--overwrite", action="store_true", help="start again in an --out that holds an earlier calibration")
     p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
     p.add_argument("--scheduler", default=None, help="dask scheduler address, e.g. tcp://HOST:8786")
     p.add_argument("--plane-points", type=int, default=12, help="points per axis of each sensitivity map (default 12)")
@@ -47,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {str(out)!r} is a file; allowed: a folder")
+    fresh_checkpoint(out / "checkpoint", args.resume, args.overwrite, "--out")
     start = time.perf_counter()
     result = calibration.run(budget=args.budget, workers=args.workers, scheduler=args.scheduler,
                              checkpoint=out / "checkpoint", resume=args.resume, progress=not args.quiet,

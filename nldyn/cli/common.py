@@ -12,9 +12,41 @@ from ..errors import InputError
 from ..numerics import DEFAULT_NUMERICS, Numerics
 
 
+class HelpWithDefaults(argparse.HelpFormatter):
+    """Help texts end with the option's default, when it has one worth saying (not None, not False, not
+    already in the text)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if (default not in (None, False, argparse.SUPPRESS) and "%(default)" not in text and "default" not in text
+                and action.option_strings):
+            text += " (default: %(default)s)"
+        return text
+
+
 class Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", HelpWithDefaults)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, no usage dump
         raise InputError(f"{self.prog}: {message}")
+
+
+def fresh_checkpoint(folder: Path, resume: bool, overwrite: bool, flag: str) -> None:
+    """Before a checkpointed run into ``folder``: with ``--overwrite`` delete what an earlier run left there;
+    without it (and without ``--resume``) refuse a folder that holds one, naming the flags that decide."""
+    from ..sweeps.checkpoint import MANIFEST, clear
+
+    if resume and overwrite:
+        raise InputError("--resume and --overwrite exclude each other: continue the earlier run, or start again")
+    if overwrite:
+        clear(folder)
+    elif not resume and (Path(folder) / MANIFEST).exists():
+        raise InputError(f"{flag} {str(folder.parent if folder.name == 'checkpoint' else folder)!r} already holds "
+                         "a run: add --resume to continue it, --overwrite to start again, or choose another "
+                         f"{flag}")
 
 
 def assignments(items: list[str]) -> dict[str, float]:

@@ -12,16 +12,17 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .._files import atomic
+from .._files import atomic, parquet_missing, write_parquet
 from .._version import __version__
 from ..errors import InputError
-from .common import MODEL_HELP, assignments, floats, model, numerics_overrides, write_json
+from .common import MODEL_HELP, assignments, floats, fresh_checkpoint, model, numerics_overrides, write_json
 from .sweep import _component, _transient
 
 
@@ -52,6 +53,7 @@ def add_parser(sub) -> None:
                    "cores)")
     p.add_argument("--checkpoint", default=None, metavar="DIR", help="save each finished branch in DIR")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from --checkpoint DIR")
+    p.add_argument("--overwrite", action="store_true", help="start again in a --checkpoint DIR of an earlier run")
     p.add_argument("--out", default="nldyn-out/continue", help="output folder")
     p.add_argument("--no-plots", action="store_true", help="write no PNG")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
@@ -108,8 +110,11 @@ def _checked(args: argparse.Namespace):
         raise InputError(f"--ds {args.ds!r}; allowed: a positive finite number (arclength step)")
     if args.steps_per_period is not None and args.steps_per_period < 1:
         raise InputError(f"--steps-per-period {args.steps_per_period}; allowed: an integer >= 1")
-    if args.resume and args.checkpoint is None:
-        raise InputError("--resume needs --checkpoint DIR, the folder of the interrupted run")
+    if (args.resume or args.overwrite) and args.checkpoint is None:
+        raise InputError(f"--{'resume' if args.resume else 'overwrite'} needs --checkpoint DIR, the folder of the "
+                         "earlier run")
+    if args.checkpoint is not None:
+        fresh_checkpoint(Path(args.checkpoint), args.resume, args.overwrite, "--checkpoint")
     params = system.params(assignments(args.set))
     if args.param in assignments(args.set):
         raise InputError(f"--set {args.param}=...: {args.param!r} is the continuation parameter; give its values "
@@ -224,14 +229,10 @@ def run(args: argparse.Namespace) -> int:
     for path, frame in zip(written[:2], (points, bifs)):
         with atomic(path) as tmp:
             frame.to_csv(tmp, index=False, float_format="%.17g")
-    try:
-        import pyarrow  # noqa: F401
-    except ImportError:
-        pass
-    else:
-        with atomic(out / "branch.parquet") as tmp:
-            points.to_parquet(tmp, index=False)
+    if write_parquet(points, out / "branch.parquet"):
         written.append(out / "branch.parquet")
+    else:
+        print(f"nldyn: note: {parquet_missing(out / 'branch.parquet')}", file=sys.stderr)
     if not args.no_plots:
         fig = plot.branches([br for br, _ in items], system=system)
         with atomic(out / "branch.png") as tmp:
@@ -264,8 +265,6 @@ def run(args: argparse.Namespace) -> int:
               f"towards {stop:g}, {len(bifs)} bifurcation{'s' if len(bifs) != 1 else ''}, {wall:.1f} s -> {out}")
         print("\n".join(_summary(items, args.param)))
     if not any(len(br) for br, _ in items):
-        import sys
-
         print(f"nldyn: no branch could start: {items[0][0].status}", file=sys.stderr)
         return 1
     return 0

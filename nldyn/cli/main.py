@@ -127,7 +127,13 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         if getattr(args, "plot_periods", 1) < 1:
             raise InputError(f"--plot-periods {args.plot_periods}: allowed: an integer >= 1")
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()  # a closed pipe shows here, not as an "Exception ignored" at exit
+        return code
+    except BrokenPipeError:  # `nldyn models -v | head`: the reader is gone; stop quietly, as cat does
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     except InputError as exc:
         msg = str(exc)
         print(msg if msg.startswith("nldyn") else f"nldyn: error: {msg}", file=sys.stderr)

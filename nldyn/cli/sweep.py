@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import sys
+import warnings
 from pathlib import Path
 
 from .._files import atomic
 from ..errors import InputError
-from .common import MODEL_HELP, assignments, floats, model, numerics_overrides
+from .common import MODEL_HELP, assignments, floats, fresh_checkpoint, model, numerics_overrides
 
 
 def add_parser(sub) -> None:
@@ -41,6 +43,7 @@ def add_parser(sub) -> None:
     p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address, e.g. tcp://host:8786")
     p.add_argument("--out", default="nldyn-out/sweep", help="output folder (checkpoint in OUT/checkpoint)")
     p.add_argument("--resume", action="store_true", help="continue an interrupted sweep in --out")
+    p.add_argument("--overwrite", action="store_true", help="start again in an --out that holds an earlier sweep")
     p.add_argument("--no-plots", action="store_true", help="write no PNGs")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.set_defaults(func=run)
@@ -100,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
     elif args.range2 is not None:
         raise InputError("--range2 needs --param2")
     out = Path(args.out)
+    fresh_checkpoint(out / "checkpoint", args.resume, args.overwrite, "--out")
     sw = sweep(
         system, args.param, values, param2=args.param2, values2=values2, params=assignments(args.set),
         direction=args.direction, seeding=args.seeding, initial_conditions=args.ics,
@@ -109,7 +113,11 @@ def run(args: argparse.Namespace) -> int:
         numerics=numerics_overrides(args.numerics), workers=args.workers, scheduler=args.scheduler,
         checkpoint=out / "checkpoint", resume=args.resume, progress=not args.quiet,
     )
-    written = sw.save(out)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        written = sw.save(out)
+    for w in caught:  # one line each, not Python's two
+        print(f"nldyn: note: {w.message}", file=sys.stderr)
     if not args.no_plots:
         figures = {"bifurcation": plot.bifurcation, "regimes": plot.regime_strip, "lyapunov": plot.exponent}
         if len(sw.axes) == 2:

@@ -16,6 +16,7 @@ from .._inputs import choice, component, shown
 from ..analysis.continuation import KINDS, Branch
 from ..errors import InputError
 from ..system import check_system
+from .units import axis_label
 
 #: colour of a branch by its period (period-1, period-2, period-4, ... in sorted order; more periods cycle): dark
 #: colours outside the sweep palette of :func:`nldyn.plot.label_colors`, so that a branch drawn over a sweep's
@@ -112,17 +113,15 @@ def _label_x(param: str, system) -> str:
     unit = ""
     if system is not None and param in getattr(system, "parameter_names", ()):
         unit = system.parameter(param).unit
-    return f"{param} [{unit}]" if unit and unit != "-" else param
+    return axis_label(param, unit)
 
 
 def _label_y(branch: Branch, k: int, y: str, system) -> str:
-    units = getattr(system, "state_units", None) if system is not None else None
+    units = (getattr(system, "state_units", None) if system is not None else None) or ("",) * len(branch.state_names)
     if y == "amplitude":
         j = branch.state_names.index(branch.observable)
-        unit = f" [{units[j]}]" if units else ""
-        return f"amplitude of {branch.observable}{unit} (max - min over the orbit)"
-    unit = f" [{units[k]}]" if units else ""
-    return f"{branch.state_names[k]}{unit} at phase 0 of each forcing period"
+        return axis_label(f"amplitude of {branch.observable}", units[j], " (max - min over the orbit)")
+    return axis_label(branch.state_names[k], units[k], " at phase 0 of each forcing period")
 
 
 def draw_branches(ax, branches, coordinate=None, y: str = "section", colors: dict[int, str] | None = None,

@@ -3,41 +3,39 @@ Colours follow the label everywhere (:func:`label_colors`)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from .._inputs import choice, component, is_integer, shown
+from .._inputs import choice, component, is_integer, is_real, shown
 from ..analysis.regimes import Regime
 from ..errors import InputError
 from ..sweeps.result import Sweep
+from .palette import CHAOTIC, DIVERGED, QUASI_PERIODIC, UNRESOLVED, periodic_colors
+from .units import axis_label
 
-_FIXED = {Regime.QUASI_PERIODIC: "#2ca02c", Regime.CHAOTIC: "#d62728", Regime.UNRESOLVED: "#9e9e9e",
-          Regime.DIVERGED: "#000000"}
-_CYCLES = ["#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#aec7e8",
-           "#ffbb78", "#c5b0d5", "#c49c94"]
+_FIXED = {Regime.QUASI_PERIODIC: QUASI_PERIODIC, Regime.CHAOTIC: CHAOTIC, Regime.UNRESOLVED: UNRESOLVED,
+          Regime.DIVERGED: DIVERGED}
 _REGIME_ORDER = list(Regime)
 
 
 def label_colors(results) -> dict[str, str]:
     """A colour per display label of ``results`` (objects with ``regime``, ``period``, ``cycles`` and
-    ``label``, e.g. classifications): periodic responses in order of their period, then maxima count, from a
-    categorical palette, then quasi-periodic green, chaotic red, unresolved grey, diverged black."""
+    ``label``, e.g. classifications), never the same for two labels: periodic responses in order of their
+    period, then maxima count (:func:`nldyn.plot.palette.periodic_colors`), then quasi-periodic green, chaotic
+    red, unresolved grey, diverged black."""
     keys = {}
     for r in results:
         period = getattr(r, "period", None)
         keys[r.label] = (_REGIME_ORDER.index(r.regime), period if period is not None else -1,
                          r.cycles if r.cycles is not None else -1, r.label)
-    out, k = {}, 0
-    for label, (order, *_) in sorted(keys.items(), key=lambda kv: kv[1]):
-        regime = _REGIME_ORDER[order]
-        if regime in _FIXED:
-            out[label] = _FIXED[regime]
-        else:
-            out[label] = _CYCLES[k % len(_CYCLES)]
-            k += 1
-    return out
+    ordered = sorted(keys.items(), key=lambda kv: kv[1])
+    periodic = [label for label, (order, *_) in ordered if _REGIME_ORDER[order] not in _FIXED]
+    shades = dict(zip(periodic, periodic_colors(len(periodic))))
+    return {label: shades.get(label) or _FIXED[_REGIME_ORDER[order]] for label, (order, *_) in ordered}
 
 
 def _colors_of(sw: Sweep, frame=None) -> dict[str, str]:
@@ -65,29 +63,58 @@ def _directions(sw: Sweep, direction: str | None) -> list[str]:
 
 
 def _legend(fig: Figure, colors: dict[str, str]) -> None:
+    """The label legend right of the axes, in as many columns as its entries need to fit the figure's height
+    (8-point entries take about 13 points each)."""
     handles = [Patch(color=c, label=lab) for lab, c in colors.items()]
-    fig.legend(handles=handles, loc="outside right upper", fontsize=8, title="label")
+    rows = max(1, int((fig.get_figheight() * 72 - 36) // 13))
+    fig.legend(handles=handles, loc="outside right upper", fontsize=8, title="label",
+               ncols=max(1, math.ceil(len(handles) / rows)))
 
 
-def _xaxis(ax, axis) -> None:
+def _xaxis(ax, axis, sw: Sweep) -> None:
     if axis.log:
         ax.set_xscale("log")
-    ax.set_xlabel(axis.name)
+    ax.set_xlabel(axis_label(axis.name, sw.units.get(axis.name)))
 
 
 def _title(sw: Sweep, what: str) -> str:
     return f"{sw.system}: {what}"
 
 
-def bifurcation(sw: Sweep, coordinate: int | None = None, direction: str | None = None, branches=None) -> Figure:
-    """Section points of ``coordinate`` against the first swept parameter, coloured by label; one panel
-    per direction (up, down).
+def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str | None = None, branches=None, *,
+                 ylim: tuple[float, float] | None = None, marker_size: float | None = None) -> Figure:
+    """Section points of one state component against the first swept parameter, coloured by label.
 
-    ``branches`` (a Branch or a sequence of them, continued in the first swept parameter): drawn over every
-    panel as :func:`nldyn.plot.branches` draws them (section points of the same coordinate, stable solid,
-    unstable dashed, a colour per period, bifurcations marked), with their own legends.
+    Parameters
+    ----------
+    sw : Sweep
+        The result of :func:`nldyn.sweep`.
+    coordinate : int or str, optional
+        The state component (index or name) plotted; default the sweep's ``coordinate``.
+    direction : {"up", "down", "fixed"}, optional
+        One panel for this direction only; default one panel per direction present.
+    branches : Branch or sequence of Branch, optional
+        Continued in the first swept parameter: drawn over every panel as :func:`nldyn.plot.branches` draws
+        them (section points of the same component, stable solid, unstable dashed, a colour per period,
+        bifurcations marked), with their own legends.
+    ylim : (float, float), optional
+        The vertical range shown (points outside are clipped), e.g. to keep a large swing from flattening the
+        rest; default: all points.
+    marker_size : float, optional
+        Size of the section points (default 3, or 2 beyond 5000 points).
+
+    Returns
+    -------
+    Figure
+        One panel per direction; axes labelled with the declared units; a legend of the labels present, each
+        its own colour (:func:`label_colors`).
     """
     dirs = _directions(_checked(sw), direction)
+    if ylim is not None and not (isinstance(ylim, (tuple, list)) and len(ylim) == 2 and all(map(is_real, ylim))
+                                 and ylim[0] < ylim[1]):
+        raise InputError(f"ylim = {shown(ylim)}; allowed: None or (low, high), finite, low < high")
+    if marker_size is not None and not (is_real(marker_size) and marker_size > 0):
+        raise InputError(f"marker_size = {shown(marker_size)}; allowed: None or a positive number")
     k = sw.coordinate if coordinate is None else component("coordinate", coordinate, sw.state_names)
     colors = _colors_of(sw)
     overlay = None
@@ -103,7 +130,7 @@ def bifurcation(sw: Sweep, coordinate: int | None = None, direction: str | None 
     handles = None
     for ax, d in zip(axes, dirs):
         x, y, labels = sw.section_points(k, d)
-        size = 3.0 if x.size < 5000 else 2.0
+        size = marker_size or (3.0 if x.size < 5000 else 2.0)
         # over branches: larger points with a dark rim, so that they stand out on a line of their colour
         dots = {"ms": size, "mew": 0} if overlay is None else {"ms": size + 2.5, "mew": 0.4, "mec": "0.15", "zorder": 3}
         for lab, c in colors.items():
@@ -114,9 +141,11 @@ def bifurcation(sw: Sweep, coordinate: int | None = None, direction: str | None 
             from .branches import draw_branches
 
             handles = draw_branches(ax, overlay, k, "section", lw=1.1, zorder=2)
-        ax.set_ylabel(f"{sw.state_names[k]} at full-period section")
+        ax.set_ylabel(axis_label(sw.state_names[k], sw.units.get(sw.state_names[k]), " at the full-period section"))
         ax.set_title(f"sweep {d}" if d != "fixed" else "fixed initial condition", fontsize=9)
-        _xaxis(ax, sw.axes[0])
+        if ylim is not None:
+            ax.set_ylim(*ylim)
+        _xaxis(ax, sw.axes[0], sw)
     _legend(fig, colors)
     if handles is not None:
         period_handles, kind_handles = handles
@@ -165,7 +194,8 @@ def regime_strip(sw: Sweep) -> Figure:
     if df["hysteresis"].any():
         ax.legend(loc="lower right", fontsize=8)
     ax.set_yticks([r + 0.4 for r in range(len(groups))], [f"{d}, ic {ic}" for (d, ic), _ in groups])
-    _xaxis(ax, axis)
+    ax.set_ylabel("sweep direction,\ninitial condition", fontsize=8)
+    _xaxis(ax, axis, sw)
     _legend(fig, colors)
     fig.suptitle(_title(sw, "regimes along " + axis.name))
     return fig
@@ -183,8 +213,8 @@ def exponent(sw: Sweep) -> Figure:
         lam = g["lle"]
         ax.errorbar(g[axis.name], lam, yerr=g["lle_error"], fmt=".-", ms=3, lw=0.7, capsize=0, label=f"sweep {d}")
     ax.axhline(0.0, color="k", lw=0.6)
-    ax.set_ylabel("largest Lyapunov exponent (1/time)")
-    _xaxis(ax, axis)
+    ax.set_ylabel("largest Lyapunov exponent [1/time unit]")
+    _xaxis(ax, axis, sw)
     ax.legend(fontsize=8)
     fig.suptitle(_title(sw, "largest Lyapunov exponent"))
     return fig
@@ -212,10 +242,10 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0) -> Figure:
         grid[i, j] = _codes(g["label"], colors)
         ax.pcolormesh(_edges(ax1.array(), ax1.log), _edges(ax2.array(), ax2.log), grid, cmap=cmap,
                       vmin=-0.5, vmax=len(colors) - 0.5)
-        _xaxis(ax, ax1)
+        _xaxis(ax, ax1, sw)
         if ax2.log:
             ax.set_yscale("log")
-        ax.set_ylabel(ax2.name)
+        ax.set_ylabel(axis_label(ax2.name, sw.units.get(ax2.name)))
         ax.set_title(f"sweep {d}" if d != "fixed" else "fixed initial condition", fontsize=9)
     _legend(fig, colors)
     fig.suptitle(_title(sw, f"regime map {ax1.name} x {ax2.name}"))

@@ -15,11 +15,12 @@ Steps (``nldyn/reproduce/steps.py``; each writes its CSVs, figures go to ``figur
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from tqdm.auto import tqdm
 
 from .._version import __version__
 from ..models import curve_face_gear
@@ -28,6 +29,11 @@ from . import steps
 from .calibration_report import calibration_section
 from .paper import RULE
 from .report import Report
+
+STAGES = {"omega": "Omega ranges (up and down sweeps, verified)", "continuation": "branches of periodic orbits",
+          "figures": "Figs. 4-7 points", "backlash": "backlash study (Fig. 8)", "map": "Omega x backlash regime map",
+          "calibration": "calibration re-scored"}
+"""The stages of the reproduction, as its progress bar names them."""
 
 
 @dataclass(frozen=True)
@@ -56,14 +62,25 @@ def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, work
     """
     settings = QUICK if quick else FULL
     start = time.perf_counter()
-    o = steps.Output(Path(out), workers=workers, progress=progress)
+    o = steps.Output(Path(out), workers=workers, progress=False)  # one overall bar below, not one per sweep
     gear = curve_face_gear(preset="paper")
-    omega = steps.omega_ranges(gear, o, settings.omega_points)
-    branches = steps.continuation_step(gear, o, settings.quick, omega["sweep"])
-    fig_rows = steps.figure_points(gear, o)
-    trend = steps.backlash_study(gear, o, settings.backlash)
-    steps.regime_map(gear, o, settings.map_omegas, settings.map_backlash)
-    calib = steps.calibration(o, settings.quick, recalibrate)
+    stages = tqdm(total=len(STAGES), disable=not progress, unit="stage", desc="reproduce",
+                  bar_format="{desc}: {n}/{total} stages [{elapsed}] {postfix}")
+
+    def stage(name: str, run):
+        stages.set_postfix_str(STAGES[name])
+        result = run()
+        stages.update(1)
+        return result
+
+    omega = stage("omega", lambda: steps.omega_ranges(gear, o, settings.omega_points))
+    branches = stage("continuation", lambda: steps.continuation_step(gear, o, settings.quick, omega["sweep"]))
+    fig_rows = stage("figures", lambda: steps.figure_points(gear, o))
+    trend = stage("backlash", lambda: steps.backlash_study(gear, o, settings.backlash))
+    stage("map", lambda: steps.regime_map(gear, o, settings.map_omegas, settings.map_backlash))
+    calib = stage("calibration", lambda: steps.calibration(o, settings.quick, recalibrate))
+    stages.set_postfix_str("writing the report")
+    stages.close()
     base = gear.params()
     o.table("parameters", pd.DataFrame([{"name": p.name, "value": base[p.name], "unit": p.unit,
                                          "provenance": p.provenance, "description": p.description}
@@ -78,8 +95,11 @@ def _report(o: steps.Output, settings: Settings, omega: dict, branches: dict, fi
     t, f = o.tables, o.figures
     rep = Report("nldyn reproduction of Lin, Liu & Gu (2014): curve-face gear regimes")
     reading = ", ".join(f"{k} = {v:g}" for k, v in PRESETS["paper"].items())
-    rep.text(f"nldyn {__version__}, {'quick' if settings.quick else 'default'} settings ({asdict(settings)}), "
-             f"{elapsed:.0f} s on {omega['where']}. Model reading: preset 'paper' ({reading}). "
+    rep.text(f"Made by nldyn {__version__} with the {'quick' if settings.quick else 'default'} settings in "
+             f"{elapsed:.0f} s on {omega['where']}: an Omega grid of {settings.omega_points} points, a regime map of "
+             f"{settings.map_omegas} Omega x {len(settings.map_backlash)} backlash values "
+             f"({', '.join(f'{b:g}' for b in settings.map_backlash)} um) and a backlash study at "
+             f"{', '.join(f'{b:g}' for b in settings.backlash)} um. Model reading: preset 'paper' ({reading}). "
              f"{PRESET_NOTES['paper']}")
     rep.heading("Summary")
     rep.bullets(_claims(t["regime_table"], omega["score"], omega["stable"], t["boundaries"], fig_rows, trend)

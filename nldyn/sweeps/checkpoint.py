@@ -39,6 +39,25 @@ def check_resume(checkpoint, resume, what: str) -> None:
 LOCK = ".lock"
 
 
+def clear(folder: Path) -> None:
+    """Delete the checkpoint folder ``folder`` (a sweep's, a calibration's or a continuation's) to start again,
+    unless another run holds its lock (then an InputError). Only a folder with nldyn's own manifest or lock is
+    deleted."""
+    import shutil
+
+    folder = Path(folder)
+    if not folder.exists():
+        return
+    if not folder.is_dir() or not ((folder / MANIFEST).exists() or (folder / LOCK).exists()):
+        raise InputError(f"{str(folder)!r} is not an nldyn checkpoint folder (no {MANIFEST}); it is left alone")
+    held = _lock(folder)
+    try:
+        shutil.rmtree(folder)
+    finally:
+        if held is not None:
+            held.close()
+
+
 def _lock(folder: Path):
     """An exclusive lock on ``folder`` (fcntl.flock on its .lock file, released when the file is closed or the
     process ends); a second run on the same folder gets an InputError. No lock where fcntl is missing."""

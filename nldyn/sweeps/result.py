@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,7 +13,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .._files import atomic, write_text
+from .._files import atomic, parquet_missing, write_parquet, write_text
+from .._show import Shown, number
 from ..analysis.attractors import group_attractors
 from ..analysis.protocol import analysis_name
 from ..analysis.results import PointResult
@@ -25,8 +27,8 @@ from .plan import PointTask, SweepSpec
 from .runner import seed_state
 
 
-@dataclass(frozen=True)
-class Sweep:
+@dataclass(frozen=True, repr=False)
+class Sweep(Shown):
     """Results of :func:`nldyn.sweep`.
 
     ``results[i]`` is the analysis result of ``tasks[i]`` (a :class:`~nldyn.Classification` by default),
@@ -35,7 +37,8 @@ class Sweep:
     can compare attractors (``same_attractor``): ``attractor[i]``
     numbers the distinct attractors found at task i's grid point (0, 1, ...), ``coexisting[i]`` how many
     there are there, ``hysteresis[i]`` True where the up and the down sweep (same initial condition) end on
-    different attractors; otherwise the three are None. ``meta``: version, timing, where it ran.
+    different attractors; otherwise the three are None. ``meta``: version, timing, where it ran. ``units``:
+    the declared unit of each parameter and state component by name (for axis labels; "" if not declared).
     """
 
     system: str
@@ -56,6 +59,60 @@ class Sweep:
     coexisting: tuple[int, ...] | None = field(repr=False)
     hysteresis: tuple[bool, ...] | None = field(repr=False)
     meta: dict = field(repr=False)
+    units: dict = field(default_factory=dict, repr=False)
+
+    def _axes_text(self) -> str:
+        return " x ".join(f"{a.name} {number(a.values[0])} .. {number(a.values[-1])} ({a.size} values"
+                          f"{', log' if a.log else ''})" for a in self.axes)
+
+    def label_counts(self) -> dict[str, int]:
+        """How many points carry each label, most frequent first (results without a label: none)."""
+        counts: dict[str, int] = {}
+        for r in self.results:
+            label = getattr(r, "label", None)
+            if label is not None:
+                counts[label] = counts.get(label, 0) + 1
+        return dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
+
+    def _short(self) -> str:
+        labels = self.label_counts()
+        top = ", ".join(f"{k} x{v}" for k, v in list(labels.items())[:3]) + (", ..." if len(labels) > 3 else "")
+        ics = self.initial_states.shape[0]
+        return (f"Sweep({self.system!r}: {self._axes_text()}, {self.direction}, {ics} initial condition"
+                f"{'s' if ics != 1 else ''}, {len(self.tasks)} points" + (f"; {top})" if labels else ")"))
+
+    def __str__(self) -> str:
+        lines = [f"sweep of {self.system!r} by {self.analysis}: {self._axes_text()}",
+                 f"  direction {self.direction}, seeding {self.seeding}, {self.initial_states.shape[0]} initial "
+                 f"condition(s), {len(self.tasks)} points"]
+        lines += [f"  {v:>6}  {k}" for k, v in self.label_counts().items()]
+        return "\n".join(lines)
+
+    def _repr_html_(self) -> str:
+        import html
+
+        rows = "".join(f"<tr><td>{html.escape(k)}</td><td>{v}</td></tr>" for k, v in self.label_counts().items())
+        return (f"<p><b>sweep of {html.escape(self.system)}</b>: {html.escape(self._axes_text())}; direction "
+                f"{self.direction}, {len(self.tasks)} points</p>"
+                + (f"<table><tr><th>label</th><th>points</th></tr>{rows}</table>" if rows else ""))
+
+    @classmethod
+    def load(cls, folder: str | os.PathLike, stem: str = "sweep", system=None) -> Sweep:
+        """The sweep :meth:`save` wrote in ``folder``, equal to it field by field (its frame to the bit).
+
+        Parameters
+        ----------
+        folder : str or path
+            The folder given to :meth:`save` (``nldyn sweep --out``).
+        stem : str
+            The file stem given to :meth:`save`.
+        system : ForcedSystem, optional
+            The system the sweep ran (it rebuilds the parameter vectors); default: the shipped model of that
+            name, an InputError for a user system.
+        """
+        from .stored import read_state
+
+        return read_state(folder, stem, system)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -122,29 +179,32 @@ class Sweep:
             "analysis": self.analysis,
             "settings": {k: v for k, v in vars(self.settings).items() if k != "numerics"},
             "numerics": self.numerics.as_dict(),
+            "units": dict(self.units),
             **self.meta,
         }
 
     def save(self, folder: str | os.PathLike, stem: str = "sweep") -> list[Path]:
         """Write ``<stem>.csv`` (and ``<stem>.parquet`` if pyarrow is installed), ``<stem>.json``
-        (metadata) and ``<stem>_sections.npz`` (section points per row index). Returns the paths."""
+        (metadata), ``<stem>_sections.npz`` (section points per row index) and ``<stem>_state.json`` /
+        ``<stem>_state.npz`` (the whole sweep, which :meth:`load` reads back). Returns the paths."""
+        from .stored import write_state
+
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
         df = self.to_frame()
         paths = [folder / f"{stem}.csv", folder / f"{stem}.json", folder / f"{stem}_sections.npz"]
+        paths += write_state(self, folder, stem)
         with atomic(paths[0]) as tmp:
             df.to_csv(tmp, index=False, float_format="%.17g")
         write_text(paths[1], json.dumps(self.metadata(), indent=1, default=str))
         with atomic(paths[2]) as tmp:
             np.savez_compressed(tmp, **{f"point_{t.index}": np.asarray(getattr(r, "sections", np.empty((0, 0))))
                                         for t, r in zip(self.tasks, self.results)})
-        try:
-            import pyarrow  # noqa: F401
-        except ImportError:
+        parquet = folder / f"{stem}.parquet"
+        if not write_parquet(df, parquet):
+            warnings.warn(parquet_missing(parquet), stacklevel=2)
             return paths
-        with atomic(folder / f"{stem}.parquet") as tmp:
-            df.to_parquet(tmp, index=False)
-        return paths + [folder / f"{stem}.parquet"]
+        return paths + [parquet]
 
 
 def build_sweep(spec: SweepSpec, tasks: list[PointTask], results: dict[int, PointResult], meta: dict) -> Sweep:
@@ -163,8 +223,15 @@ def build_sweep(spec: SweepSpec, tasks: list[PointTask], results: dict[int, Poin
         analysis=analysis_name(spec.analysis), coordinate=spec.coordinate, tasks=tuple(tasks),
         results=tuple(ordered), start_states=tuple(np.asarray(seeds[t.index][0], dtype=float) for t in tasks),
         seeded_from=tuple(seeds[t.index][1] for t in tasks), attractor=attractor, coexisting=coexisting,
-        hysteresis=hysteresis, meta=meta,
+        hysteresis=hysteresis, meta=meta, units=system_units(spec.system),
     )
+
+
+def system_units(system) -> dict[str, str]:
+    """The declared unit of every parameter and state component of ``system``, by name."""
+    units = {p.name: p.unit for p in system.parameters}
+    units.update(zip(system.state_names, system.state_units or ("",) * system.dim))
+    return units
 
 
 def _attractors(spec: SweepSpec, tasks: list[PointTask], results: list[PointResult]):

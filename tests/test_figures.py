@@ -1,0 +1,138 @@
+"""Issue 17: figures read at a glance. Every label present has its own colour (the old 12-colour palette gave
+1-cycle and 13-cycle the same); every axis carries the declared units; legends fit inside the figure. Each
+plot function is rendered (Agg, at its own size) for a shipped model and for a user system."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import matplotlib
+import matplotlib.patches
+import numpy as np
+import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from numba import njit
+
+import nldyn
+from nldyn.analysis.regimes import Regime
+from nldyn.models import curve_face_gear, duffing
+from nldyn.plot.palette import BASE, periodic_colors
+
+DELTA_E_MIN = 10.0
+"""Smallest CIELAB distance accepted between two label colours (2.3 is a just-noticeable difference; the
+closest pair of tab20, a dark and a light blue, is 16.6)."""
+
+
+def _lab(colours):
+    from nldyn.plot.palette import _lab as lab
+
+    return lab(list(colours))
+
+
+def _labels(n_periodic: int):
+    out = [SimpleNamespace(regime=Regime.PERIODIC, period=p, cycles=c, label=f"period-{p} ({c} maxima)")
+           for p in range(1, n_periodic + 1) for c in (1,)]
+    out += [SimpleNamespace(regime=r, period=None, cycles=None, label=r.value)
+            for r in (Regime.QUASI_PERIODIC, Regime.CHAOTIC, Regime.UNRESOLVED, Regime.DIVERGED)]
+    return out
+
+
+@pytest.mark.parametrize("n", [1, 12, 13, 14, 15, 40, 80])
+def test_every_label_has_its_own_colour_however_many(n):
+    colors = nldyn.plot.label_colors(_labels(n))
+    assert len(colors) == n + 4 and len(set(colors.values())) == n + 4
+    lab = _lab(colors.values())
+    distance = np.linalg.norm(lab[:, None] - lab[None], axis=2)
+    np.fill_diagonal(distance, np.inf)
+    assert distance.min() >= DELTA_E_MIN, distance.min()
+    assert colors["period-1 (1 maxima)"] == BASE[0] and colors[Regime.CHAOTIC.value] == "#d62728"
+    assert periodic_colors(n)[:14] == list(BASE[:n])
+
+
+def _render(fig):
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return canvas.get_renderer()
+
+
+def _check_figure(fig, *, units: tuple[str, ...] = ()):
+    """Legends inside the figure with distinct colours, every axis labelled, the units shown."""
+    renderer = _render(fig)
+    box = fig.bbox
+    text = []
+    for legend in fig.legends + [ax.get_legend() for ax in fig.axes if ax.get_legend()]:
+        ext = legend.get_window_extent(renderer)
+        assert ext.x0 >= box.x0 - 1 and ext.x1 <= box.x1 + 1 and ext.y0 >= box.y0 - 1 and ext.y1 <= box.y1 + 1, \
+            f"legend {legend.get_title().get_text()!r} outside the figure: {ext} vs {box}"
+        colours = [matplotlib.colors.to_hex(h.get_facecolor()) for h in legend.legend_handles
+                   if isinstance(h, matplotlib.patches.Patch)]
+        assert len(colours) == len(set(colours)), colours
+    for ax in fig.axes:
+        if not ax.get_visible() or not ax.has_data():
+            continue
+        assert ax.get_xlabel() and ax.get_ylabel(), (ax.get_title(), ax.get_xlabel(), ax.get_ylabel())
+        text += [ax.get_xlabel(), ax.get_ylabel()]
+    for unit in units:
+        assert any(unit in t for t in text), (unit, text)
+
+
+@pytest.fixture(scope="module")
+def duffing_sweep():
+    d = duffing()
+    return nldyn.sweep(d, "gamma", np.linspace(0.2, 0.5, 8), params=dict(delta=0.3, alpha=-1.0, beta=1.0, omega=1.2),
+                       transient=20, periods=20, workers=1, progress=False, direction="both")
+
+
+@njit
+def _forced_van_der_pol(t, u, p, du):
+    du[0] = u[1]
+    du[1] = p[0] * (1.0 - u[0] * u[0]) * u[1] - u[0] + p[1] * math.cos(p[2] * t)
+
+
+def _user_system():
+    return nldyn.ForcedSystem(name="forced-vdp", rhs=_forced_van_der_pol, dim=2,
+                              defaults={"mu": nldyn.Parameter("mu", 1.0, 0.0, 10.0, unit="-"),
+                                        "F": nldyn.Parameter("F", 0.5, 0.0, 10.0, unit="N"),
+                                        "w": nldyn.Parameter("w", 1.1, 0.01, 10.0, unit="rad/s")},
+                              period=lambda p: 2 * math.pi / p["w"], state_names=("x", "v"), state_units=("m", "m/s"))
+
+
+def test_the_sweep_figures_of_a_shipped_model(duffing_sweep):
+    sw = duffing_sweep
+    for fig in (nldyn.plot.bifurcation(sw), nldyn.plot.regime_strip(sw), nldyn.plot.exponent(sw)):
+        _check_figure(fig, units=("x/time^2",))
+
+
+def test_the_figures_of_a_user_system_show_its_units():
+    s = _user_system()
+    sw = nldyn.sweep(s, "w", np.linspace(0.8, 1.4, 4), param2="F", values2=[0.5, 1.0], transient=10, periods=10,
+                     workers=1, progress=False, seeding="fixed")
+    for fig in (nldyn.plot.bifurcation(sw), nldyn.plot.regime_strip(sw), nldyn.plot.regime_map(sw)):
+        _check_figure(fig, units=("rad/s",))
+    _check_figure(nldyn.plot.bifurcation(sw), units=("x [m]",))
+    _check_figure(nldyn.plot.regime_map(sw), units=("F [N]",))
+    traj = nldyn.simulate(s, periods=20)
+    _check_figure(nldyn.plot.response(traj, x="v", y="x"), units=("v [m/s]", "x [m]"))
+
+
+def test_the_gear_axes_carry_micrometres():
+    g = curve_face_gear()
+    traj = nldyn.simulate(g, periods=3)
+    fig = nldyn.plot.response(traj)
+    _check_figure(fig, units=("u [µm]",))
+
+
+def test_a_legend_of_many_labels_fits_in_columns():
+    from matplotlib.figure import Figure
+
+    from nldyn.plot.sweeps import _legend
+
+    colors = nldyn.plot.label_colors(_labels(30))
+    fig = Figure(figsize=(11, 2.1), layout="constrained")
+    ax = fig.subplots()
+    ax.plot([0, 1], [0, 1])
+    ax.set(xlabel="x", ylabel="y")
+    _legend(fig, colors)
+    _check_figure(fig)
+    assert fig.legends[0]._ncols >= 2
