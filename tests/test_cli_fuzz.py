@@ -5,7 +5,8 @@
    ``nldyn: error: ...`` with exit status 2; KeyboardInterrupt is ``nldyn: interrupted``, status 130.
 2. Every option of ``simulate``, ``sweep``, ``continue``, ``params`` and ``calibrate``, given a drawn value
    (numbers written every way, huge, negative, nan, paths, empty, unicode), exits 0, 1 (the run finished without
-   a result: no branch could start) or 2 (refused), and 1 and 2 come with exactly one line on stderr. Each
+   a result: no branch could start) or 2 (refused), and 1 and 2 come with exactly one line on stderr (besides
+   "nldyn: note:" lines, such as a Parquet file not written). Each
    command runs in a forked child (tests/_budget.py); one that passed validation and started a real
    computation is killed after BUDGET_S seconds and counts as accepted.
 """
@@ -167,6 +168,7 @@ def _checker(command, option, escaped):
             escaped.append(f"{command} {option} {token!r}: {report['type']} escaped main: {report['message'][:200]}")
             return
         code, err = report["value"], report["stderr"]
-        if code not in (0, 1, 2) or (code and err.count("\n") != 1) or "Traceback" in err:
+        said = [line for line in err.splitlines() if not line.startswith("nldyn: note: ")]  # notes are allowed
+        if code not in (0, 1, 2) or (code and len(said) != 1) or "Traceback" in err:
             escaped.append(f"{command} {option} {token!r}: exit {code}, stderr {err[:200]!r}")
     return check

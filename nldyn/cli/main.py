@@ -130,10 +130,12 @@ def main(argv: list[str] | None = None) -> int:
         code = args.func(args)
         sys.stdout.flush()  # a closed pipe shows here, not as an "Exception ignored" at exit
         return code
-    except BrokenPipeError:  # `nldyn models -v | head`: the reader is gone; stop quietly, as cat does
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        return 141
+    except BrokenPipeError as exc:
+        if _stdout_closed():  # `nldyn models -v | head`: the reader is gone; stop quietly, as cat does
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 141
+        print(f"nldyn: error: {describe_failure(exc)}", file=sys.stderr)
+        return 2
     except InputError as exc:
         msg = str(exc)
         print(msg if msg.startswith("nldyn") else f"nldyn: error: {msg}", file=sys.stderr)
@@ -146,6 +148,17 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"nldyn: error: {describe_failure(exc)}", file=sys.stderr)
         return 2
+
+
+def _stdout_closed() -> bool:
+    """Whether standard output is a pipe whose reader has gone (another pipe may have broken instead)."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        return True
+    except (OSError, ValueError):
+        return False
+    return False
 
 
 def describe_failure(exc: Exception) -> str:

@@ -87,7 +87,7 @@ def continue_branches(
             store.close()
         raise
     results: dict[int, Branch] = dict(done)
-    bar = tqdm(total=len(states), initial=len(done), disable=not progress, delay=2.0, unit="branch",
+    bar = tqdm(total=len(states), initial=len(done), disable=not progress, delay=2.0, mininterval=1.0, unit="branch",
                desc=f"continuation {system.name}")
     try:
         if not isinstance(executor, SerialExecutor):

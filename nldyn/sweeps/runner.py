@@ -59,7 +59,7 @@ def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress:
     limit = 1 if executor.workers == 1 else per_worker * executor.workers
     in_flight: dict = {}
     bar = tqdm(total=sum(j.size for j in jobs), initial=sum(len(d) for d in done), disable=not progress,
-               delay=2.0, unit="point", desc=desc)
+               delay=2.0, mininterval=1.0, unit="point", desc=desc)
     try:
         while ready or in_flight:
             while ready and len(in_flight) < limit:
