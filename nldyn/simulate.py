@@ -96,15 +96,55 @@ def simulate(
     record_every: int | None = None,
     numerics: Numerics | None = None,
 ) -> Trajectory:
-    """Integrate ``system`` with fixed-step RK4 from ``u0`` (the system's initial state by default).
+    """Integrate ``system`` with fixed-step RK4 from ``u0``, recording the trajectory.
 
-    Periodically forced systems take ``periods`` (full excitation periods, default
-    ``numerics.simulate_periods``) and optionally ``steps_per_period`` (default from
-    :func:`nldyn.integrator.plan_steps`). Autonomous systems take ``duration`` and ``dt``. ``settings``
-    (:class:`~nldyn.RunSettings`, whose transient must be "auto": nothing is discarded) replaces
-    ``periods``, ``steps_per_period``, ``u0`` and ``numerics``. ``record_every`` (steps) decimates the
-    stored trajectory; by default every step is stored up to ``numerics.max_record_rows`` rows. A run that
-    diverges is returned with ``status="diverged"``, never raised.
+    Parameters
+    ----------
+    system : ForcedSystem
+        The system.
+    params : ParamVector or mapping, optional
+        Parameter values (default: the system's defaults).
+    settings : RunSettings, optional
+        Replaces ``periods``, ``steps_per_period``, ``u0`` and ``numerics``; its transient must be "auto"
+        (nothing is discarded here).
+    periods : int, optional
+        Forced systems: full excitation periods to integrate (default ``numerics.simulate_periods``).
+    steps_per_period : int, optional
+        Forced systems: RK4 steps per full period (default: the step rule of
+        :func:`nldyn.integrator.plan_steps`).
+    duration, dt : float, optional
+        Autonomous systems: the time span and the step, in the system's time unit (both required).
+    u0 : sequence of float, shape (dim,), optional
+        The initial state (default: the system's ``initial_state``).
+    t0 : float
+        The initial time; step i is at t0 + i h.
+    record : bool
+        Store the trajectory (False: only the section samples and the final state).
+    record_every : int, optional
+        Store every N-th step (default: every step, up to ``numerics.max_record_rows`` rows).
+    numerics : Numerics, optional
+        Every tolerance and threshold (default :data:`nldyn.DEFAULT_NUMERICS`).
+
+    Returns
+    -------
+    Trajectory
+        ``t`` (n,), ``u`` (n, dim), the stroboscopic samples ``section_t``, ``section``, the step ``h``,
+        ``status`` ("ok" or "diverged", with ``diverged_at``), ``final_state``; ``to_frame()`` gives the table.
+        A run that diverges is returned with its status, never raised.
+
+    Raises
+    ------
+    InputError
+        For an input outside what is allowed above (the message names it), or a request above
+        ``numerics.memory_budget_mb``.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> traj = nldyn.simulate(duffing(), periods=2, steps_per_period=64)
+    >>> traj.u.shape, traj.status
+    ((129, 2), 'ok')
     """
     settings = run_settings(settings, periods=periods, steps_per_period=steps_per_period, u0=u0, numerics=numerics)
     if settings.transient != "auto":

@@ -38,10 +38,38 @@ def mean_square_displacement(p, q, n_cut):
 
 
 def zero_one_test(phi: np.ndarray, n_frequencies: int = 64, seed: int = 0) -> float:
-    """K of the 0-1 test for the observable series ``phi`` (N,), N >= 100; NaN if shorter or not finite.
-    ``n_frequencies`` (at most MAX_FREQUENCIES) random frequencies c are drawn with ``seed`` (an integer >= 0).
+    """K of the 0-1 test for chaos (correlation method, Gottwald & Melbourne 2009).
 
-    A series that is constant to round-off (a fixed point of the section) returns 0.
+    Parameters
+    ----------
+    phi : array, shape (N,)
+        The observable series, e.g. one state component at the sections; N >= MIN_SAMPLES (100).
+    n_frequencies : int
+        Random frequencies c in (pi/5, 4 pi/5) over which K_c is taken (at most MAX_FREQUENCIES).
+    seed : int
+        Seed of the frequencies (an integer >= 0): the same seed gives the same K.
+
+    Returns
+    -------
+    float
+        The median of K_c: near 0 for regular dynamics, near 1 for chaotic; 0 for a series constant to
+        round-off (a fixed point of the section); NaN for fewer than 100 samples or a non-finite one.
+
+    Raises
+    ------
+    InputError
+        If ``phi`` is not a 1-D series of real numbers, or ``n_frequencies`` or ``seed`` is out of range.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nldyn import zero_one_test
+    >>> zero_one_test(np.sin(0.3 * np.arange(2000))) < 0.2
+    True
+    >>> x = np.empty(2000); x[0] = 0.3
+    >>> for i in range(1999): x[i + 1] = 3.97 * x[i] * (1 - x[i])   # the logistic map, chaotic
+    >>> zero_one_test(x) > 0.8
+    True
     """
     phi = real_array("phi", phi, "a 1-D series of real numbers")
     if phi.ndim != 1:

@@ -264,6 +264,22 @@ def classify(
     Returns
     -------
     Classification
+        The label, the period and maxima count, the exponents with their errors, the 0-1 test, the transient
+        and the decision trail; ``print`` it to read them.
+
+    Raises
+    ------
+    InputError
+        For an input outside what is allowed (the message names it). A run that diverges is a result
+        (label "diverged"), never an exception.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> c = nldyn.classify(duffing(), {"gamma": 0.1}, transient=20, periods=40)
+    >>> c.label, c.period
+    ('period-1 (1 maximum)', 1)
     """
     settings = run_settings(settings, transient=transient, periods=periods, u0=u0, steps_per_period=steps_per_period,
                             dt=dt, section=section, numerics=numerics, observable=observable)

@@ -218,6 +218,20 @@ def continuation(
     Branch
         With its bifurcations (fold SN, branch point BP, period doubling PD, Neimark-Sacker NS) located.
         A branch that cannot start (no converged orbit at ``start``) has no points and says why in ``status``.
+
+    Raises
+    ------
+    InputError
+        For an input outside what is allowed (the message names it), ``start`` = ``stop``, or a range without
+        room for the parameter derivative.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> br = nldyn.continuation(duffing(), {"gamma": 0.1}, "gamma", 0.1, 0.2, transient=50)
+    >>> float(br.values[-1]), bool(br.stable.all())
+    (0.2, True)
     """
     check_forced(system, "continuation")
     param = _checked_param(system, param)

@@ -292,6 +292,20 @@ def lyapunov(
     Returns
     -------
     Exponent
+        ``value`` per unit time with its standard ``error``, ``per_period``, the running ``history``.
+
+    Raises
+    ------
+    InputError
+        For an input outside what is allowed (the message names it).
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> lam = nldyn.lyapunov(duffing(), {"gamma": 0.1}, periods=100, transient=20)
+    >>> bool(lam.value < 0)
+    True
     """
     settings = run_settings(settings, periods=periods, transient=transient, u0=u0, steps_per_period=steps_per_period,
                             dt=dt, numerics=numerics)

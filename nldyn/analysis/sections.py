@@ -74,6 +74,38 @@ def poincare(
 
     ``settings`` (:class:`~nldyn.RunSettings`) replaces ``transient``, ``u0``, ``steps_per_period``, ``dt``,
     ``section`` and ``numerics``.
+
+    Parameters
+    ----------
+    system : ForcedSystem
+        The system, forced or autonomous.
+    params : ParamVector or mapping, optional
+        Parameter values (default: the system's defaults).
+    points : int
+        How many samples to return (after the transient).
+    every : "period" or int
+        Forced: base sections between samples ("period": one full excitation period). Autonomous: crossings
+        between samples ("period": every crossing).
+    settings, transient, u0, steps_per_period, dt, section, numerics
+        As in :class:`~nldyn.RunSettings`.
+
+    Returns
+    -------
+    Section
+        ``points`` (points, dim), their ``times``, the sampling ``interval`` (forced) or ``plane``
+        (autonomous) and the ``transient`` used.
+
+    Raises
+    ------
+    InputError
+        For an input outside what is allowed above (the message names it).
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> nldyn.poincare(duffing(), points=5, transient=2).points.shape
+    (5, 2)
     """
     settings = run_settings(settings, transient=transient, u0=u0, steps_per_period=steps_per_period, dt=dt,
                             section=section, numerics=numerics)

@@ -403,6 +403,19 @@ def periodic_orbit(
     -------
     PeriodicOrbit
         Its ``status`` says whether Newton converged; a failure is a result, not an exception.
+
+    Raises
+    ------
+    InputError
+        For an input outside what is allowed (the message names it), or an autonomous system.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> orb = nldyn.periodic_orbit(duffing(), {"gamma": 0.1}, transient=20)
+    >>> orb.status, bool(orb.stable), bool(orb.residual < 1e-9)
+    ('converged', True, True)
     """
     check_forced(system, "periodic_orbit")
     settings = run_settings(settings, u0=u0, transient=transient, steps_per_period=steps_per_period,

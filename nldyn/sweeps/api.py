@@ -59,31 +59,82 @@ def sweep(
 ) -> Sweep:
     """Analyse ``system`` at every value of ``param`` (and of ``param2`` for a 2-D regime map).
 
-    ``values`` (n,) strictly increasing; ``direction`` "up", "down" or "both" (both continuation
-    sweeps, to expose hysteresis); ``seeding`` "continue" (each point starts from the previous point's
-    final state along the first axis; after a diverged point the chain restarts from its initial state) or
-    "fixed" (every point starts from the initial condition; direction must be "up").
-    ``initial_conditions``: None, an integer n (n - 1 extra states drawn from ``ic_box`` with
-    ``numerics.seed``) or an array (n, dim); each gives its own chains, and coexisting attractors are
-    reported. ``analyse`` is the analysis run at every point (None: :func:`nldyn.classify` without its
-    figure evidence, ``evidence=False``; any function following :mod:`nldyn.analysis.protocol`, e.g. a
-    :func:`functools.partial` of one), with
-    ``settings`` (:class:`~nldyn.RunSettings`) or the keywords ``transient``, ``periods``,
-    ``steps_per_period``, ``dt``, ``section``, ``numerics`` and ``observable`` (the state component, index or
-    name, whose maxima the classification counts and whose section samples enter the 0-1 test; None: the first
-    that is not an angle; an autonomous system: ``dt`` its step, ``section`` the hyperplane of its return map,
-    None: each point's own through the mean of its attractor, ``periods`` counts returns); ``coordinate``
-    (index or name; None: the observable) is the state component whose range is the row's amplitude and whose
-    section points the bifurcation diagram shows; ``verify=True`` re-classifies every
-    point with half the step and twice the transient (columns ``label_half_step``,
-    ``label_double_transient``, ``stable``); ``refine=True`` refines every periodic point's orbit by Newton
-    from its settled state (columns ``orbit_residual``, ``max_abs_multiplier``, ``multiplier_<k>_re``/``_im``/
-    ``_abs``, ...; see :func:`nldyn.classify`). ``workers``: None = all local cores, 1 = this process;
-    ``scheduler``: a ``dask.distributed`` Client or scheduler address (then ``workers`` is ignored; an
-    address that does not answer within ``scheduler_timeout`` seconds is an error). ``checkpoint``: a
-    folder; every finished point is saved there at once, and ``resume=True`` continues an interrupted
-    sweep (same inputs required). Results are bit-identical whichever way they run. Diverging points are
-    labelled "diverged", never raised.
+    Parameters
+    ----------
+    system : ForcedSystem
+        The system, forced or autonomous.
+    param : str
+        The swept parameter (the first, horizontal axis).
+    values : sequence of float, shape (n,)
+        Its values, strictly increasing, in the parameter's unit.
+    param2, values2 : str and sequence of float, optional
+        A second swept parameter and its values (m,): a 2-D regime map of n x m points.
+    params : ParamVector or mapping, optional
+        The other parameters (default: the system's defaults).
+    direction : {"up", "down", "both"}
+        The order of the continuation chains; "both" runs an up and a down sweep to expose hysteresis.
+    seeding : {"continue", "fixed"}
+        "continue": each point starts from the previous point's final state along the first axis (after a
+        diverged point the chain restarts from its initial state); "fixed": every point starts from the
+        initial condition (direction must be "up").
+    initial_conditions : None, int or array (k, dim)
+        None: the system's initial state; an integer k: k - 1 more states drawn uniformly from ``ic_box`` with
+        ``numerics.seed``; an array: these k states. Each gives its own chains; coexisting attractors are
+        reported.
+    ic_box : (low, high), optional
+        The box the drawn initial conditions come from, each bound a number or dim numbers (default: each
+        component within max(1, |u0|) of the initial state).
+    analyse : callable, optional
+        The analysis run at every point (default: :func:`nldyn.classify` without its figure evidence); any
+        function following :mod:`nldyn.analysis.protocol`, e.g. a :func:`functools.partial` of one.
+    settings : RunSettings, optional
+        Or the keywords ``transient``, ``periods``, ``steps_per_period``, ``dt``, ``section``, ``numerics``
+        and ``observable`` (see :class:`~nldyn.RunSettings`; for an autonomous system ``dt`` is its step,
+        ``section`` the hyperplane of its return map and ``periods`` counts returns).
+    coordinate : int or str, optional
+        The state component whose range is the row's amplitude and whose section points the bifurcation
+        diagram shows (default: the observable).
+    verify : bool
+        Re-classify every point with half the step and twice the transient (columns ``label_half_step``,
+        ``label_double_transient``, ``stable``).
+    refine : bool
+        Refine every periodic point's orbit by Newton from its settled state (columns ``orbit_residual``,
+        ``max_abs_multiplier``, ``multiplier_<k>_re`` / ``_im`` / ``_abs``, ...; see :func:`nldyn.classify`).
+    workers : int, optional
+        Local worker processes: None all cores, 1 this process (at most 4 per core).
+    scheduler : dask.distributed.Client or str, optional
+        A Dask client or scheduler address; then ``workers`` is ignored. An address that does not answer
+        within ``scheduler_timeout`` seconds is an error.
+    scheduler_timeout : float
+        Seconds to wait for the scheduler.
+    checkpoint : str or path, optional
+        A folder; every finished point is saved there at once.
+    resume : bool
+        Continue the interrupted sweep in ``checkpoint`` (the same inputs are required and checked).
+    progress : bool
+        Show a progress bar for a sweep longer than 2 s.
+
+    Returns
+    -------
+    Sweep
+        One result per (grid point, direction, initial condition); ``to_frame()`` gives the table. Results are
+        bit-identical however the sweep ran (serial, pool, Dask, resumed). A diverging point is labelled
+        "diverged", never raised.
+
+    Raises
+    ------
+    InputError
+        For any input outside what is allowed above (the message names it), a sweep above 1e7 points or a
+        checkpoint of another sweep.
+
+    Examples
+    --------
+    >>> import numpy as np, nldyn
+    >>> from nldyn.models import duffing
+    >>> sw = nldyn.sweep(duffing(), "gamma", np.linspace(0.2, 0.4, 3), transient=5, periods=10,
+    ...                  workers=1, progress=False)
+    >>> sw.to_frame()[["gamma", "label"]].shape
+    (3, 2)
     """
     settings = run_settings(settings, transient=transient, periods=periods, steps_per_period=steps_per_period,
                             dt=dt, section=section, numerics=numerics, observable=observable)
