@@ -136,3 +136,16 @@ def test_a_legend_of_many_labels_fits_in_columns():
     _legend(fig, colors)
     _check_figure(fig)
     assert fig.legends[0]._ncols >= 2
+
+
+def test_reference_ranges_are_drawn_on_the_strip_and_the_diagram(duffing_sweep):
+    """Issue 17: the paper's ranges were not drawn, so a reader compared by table. ``bands`` draws each range's
+    boundaries and names it; a malformed band is an InputError."""
+    bands = [(0.2, 0.3, "first range"), (0.3, 0.5, "second range")]
+    for fig in (nldyn.plot.regime_strip(duffing_sweep, bands=bands), nldyn.plot.bifurcation(duffing_sweep,
+                                                                                          bands=bands)):
+        _check_figure(fig)
+        texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+        assert "first range" in texts and "second range" in texts
+    with pytest.raises(nldyn.InputError, match="bands entry"):
+        nldyn.plot.regime_strip(duffing_sweep, bands=[(0.3, 0.2, "backwards")])

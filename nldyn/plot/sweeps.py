@@ -77,12 +77,43 @@ def _xaxis(ax, axis, sw: Sweep) -> None:
     ax.set_xlabel(axis_label(axis.name, sw.units.get(axis.name)))
 
 
+def _checked_bands(bands) -> list[tuple[float, float, str]]:
+    """``bands`` as a list of (low, high, text), or an InputError naming it."""
+    if bands is None:
+        return []
+    allowed = "None or a sequence of (low, high, text), low < high, finite"
+    if not isinstance(bands, (list, tuple)):
+        raise InputError(f"bands = {shown(bands)}; allowed: {allowed}")
+    out = []
+    for band in bands:
+        if not (isinstance(band, (list, tuple)) and len(band) == 3 and is_real(band[0]) and is_real(band[1])
+                and band[0] < band[1] and isinstance(band[2], str)):
+            raise InputError(f"bands entry {shown(band)}; allowed: {allowed}")
+        out.append((float(band[0]), float(band[1]), band[2]))
+    return out
+
+
+def _draw_bands(ax, bands, shade: bool) -> None:
+    """Reference ranges along x (e.g. a paper's regimes): dashed boundaries, the text at the top inside the axes,
+    and (with ``shade``) alternating light backgrounds."""
+    for n, (low, high, text) in enumerate(bands):
+        if shade:
+            ax.axvspan(low, high, color="0.5", alpha=0.06 if n % 2 else 0.13, lw=0, zorder=0)
+        for edge in (low, high):
+            ax.axvline(edge, color="0.2", lw=0.8, ls="--", zorder=4)
+        mid = (low * high) ** 0.5 if ax.get_xscale() == "log" else 0.5 * (low + high)
+        # inside the axes, below its title; every other one lower, so that narrow neighbours do not collide
+        ax.text(mid, 0.97 - 0.11 * (n % 2), text, transform=ax.get_xaxis_transform(), ha="center", va="top",
+                fontsize=7, color="0.15", zorder=5, bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
+                                                         "alpha": 0.8})
+
+
 def _title(sw: Sweep, what: str) -> str:
     return f"{sw.system}: {what}"
 
 
 def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str | None = None, branches=None, *,
-                 ylim: tuple[float, float] | None = None, marker_size: float | None = None) -> Figure:
+                 ylim: tuple[float, float] | None = None, marker_size: float | None = None, bands=None) -> Figure:
     """Section points of one state component against the first swept parameter, coloured by label.
 
     Parameters
@@ -102,6 +133,9 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
         rest; default: all points.
     marker_size : float, optional
         Size of the section points (default 3, or 2 beyond 5000 points).
+    bands : sequence of (low, high, text), optional
+        Reference ranges of the swept parameter (e.g. a paper's regimes), shaded and named at the top of each
+        panel.
 
     Returns
     -------
@@ -110,6 +144,7 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
         its own colour (:func:`label_colors`).
     """
     dirs = _directions(_checked(sw), direction)
+    reference = _checked_bands(bands)
     if ylim is not None and not (isinstance(ylim, (tuple, list)) and len(ylim) == 2 and all(map(is_real, ylim))
                                  and ylim[0] < ylim[1]):
         raise InputError(f"ylim = {shown(ylim)}; allowed: None or (low, high), finite, low < high")
@@ -146,6 +181,7 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
         if ylim is not None:
             ax.set_ylim(*ylim)
         _xaxis(ax, sw.axes[0], sw)
+        _draw_bands(ax, reference, shade=True)
     _legend(fig, colors)
     if handles is not None:
         period_handles, kind_handles = handles
@@ -170,10 +206,14 @@ def _codes(labels, colors: dict[str, str]) -> np.ndarray:
     return np.array([index[lab] for lab in labels], dtype=float)
 
 
-def regime_strip(sw: Sweep) -> Figure:
+def regime_strip(sw: Sweep, *, bands=None) -> Figure:
     """The label along the first swept parameter, one strip per (direction, initial condition); a cross
-    marks values where the up and down sweeps end on different attractors (hysteresis)."""
+    marks values where the up and down sweeps end on different attractors (hysteresis).
+
+    ``bands`` (a sequence of (low, high, text)): reference ranges of the parameter, e.g. a paper's regimes,
+    drawn as dashed boundaries across the strips and named at their top."""
     df = _checked(sw).to_frame()
+    reference = _checked_bands(bands)
     colors = _colors_of(sw, df)
     cmap = ListedColormap(list(colors.values()))
     groups = list(df.groupby(["direction", "ic"], sort=False))
@@ -196,6 +236,7 @@ def regime_strip(sw: Sweep) -> Figure:
     ax.set_yticks([r + 0.4 for r in range(len(groups))], [f"{d}, ic {ic}" for (d, ic), _ in groups])
     ax.set_ylabel("sweep direction,\ninitial condition", fontsize=8)
     _xaxis(ax, axis, sw)
+    _draw_bands(ax, reference, shade=False)
     _legend(fig, colors)
     fig.suptitle(_title(sw, "regimes along " + axis.name))
     return fig

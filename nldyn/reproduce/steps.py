@@ -90,10 +90,11 @@ def omega_ranges(gear, o: Output, points: int) -> dict:
                                          "paper", "ours", "agrees", "hysteresis", "contact"]])
     o.table("regime_table", regime_table(up))
     o.table("boundaries", pd.DataFrame(boundaries(up)))
-    o.figure(plot.bifurcation(sw), "bifurcation", "Bifurcation diagram: full-period section points of u against "
-             "Omega, coloured by label")
-    o.figure(plot.regime_strip(sw), "regimes", "Regime strip along Omega (a cross: up and down sweeps end on "
-             "different attractors)")
+    paper_bands = [(low, high, f"paper: {label}") for low, high, label, *_ in REGIMES]
+    o.figure(plot.bifurcation(sw, bands=paper_bands), "bifurcation", "Bifurcation diagram: full-period section "
+             "points of u against Omega, coloured by label; the paper's ranges shaded and named")
+    o.figure(plot.regime_strip(sw, bands=paper_bands), "regimes", "Regime strip along Omega (a cross: up and "
+             "down sweeps end on different attractors); dashed: the paper's range boundaries, named")
     o.figure(plot.exponent(sw), "lyapunov", "Largest Lyapunov exponent against Omega (per unit tau, +- standard "
              "error)")
     stability = label_stability(gear, o, sw.axes[0].array())
