@@ -10,8 +10,8 @@ import pytest
 import nldyn
 
 SECTIONS = ("Parameters", "Returns", "Raises", "Examples")
-NOT_YET = {"calibrate", "continue_branches", "event_section", "lyapunov_spectrum", "switch_branch"}
-"""Public functions whose docstrings are still prose (classes are not checked yet)."""
+NOT_YET: set[str] = set()
+"""Public functions whose docstrings are still prose (none now; classes are not checked yet)."""
 
 FUNCTIONS = sorted(n for n in nldyn.__all__ if inspect.isfunction(getattr(nldyn, n)))
 

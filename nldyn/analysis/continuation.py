@@ -296,6 +296,40 @@ def switch_branch(
     until the parameter passes ``stop`` (default: the end of ``branch`` on that side) or leaves the range of
     ``branch``. Returns a branch with no points, saying why, if no period-2p orbit distinct from the
     period-p one is found.
+
+    Parameters
+    ----------
+    system : ForcedSystem
+        The system ``branch`` belongs to.
+    branch : Branch
+        A branch from :func:`continuation` (or from this function: a cascade is switched level by level).
+    at : Bifurcation
+        One of ``branch.bifurcations`` of kind "PD".
+    stop : float, optional
+        Where the new branch ends (default: the end of ``branch`` on that side).
+    ds, ds_min, ds_max, max_steps, tol, numerics, observable
+        As in :func:`continuation`.
+
+    Returns
+    -------
+    Branch
+        The period-2p branch, with its own bifurcations located; no points (and why, in ``status``) if none
+        is found.
+
+    Raises
+    ------
+    InputError
+        If ``at`` is not a period doubling of ``branch``, or for another input outside what is allowed.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> d = duffing()
+    >>> br = nldyn.continuation(d, {"gamma": 0.25}, "gamma", 0.25, 0.3, transient=50)
+    >>> pd = next(b for b in br.bifurcations if b.kind == "PD")   # at gamma = 0.2656
+    >>> nldyn.switch_branch(d, br, pd, max_steps=5).period
+    2
     """
     check_forced(system, "switch_branch")
     if not isinstance(branch, Branch) or not isinstance(at, Bifurcation):

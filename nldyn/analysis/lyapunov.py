@@ -342,7 +342,41 @@ def lyapunov_spectrum(
     """All ``dim`` exponents by QR re-orthonormalisation of ``dim`` tangent vectors, following the system's
     ``jac`` or, without one, a finite-difference Jacobian of ``rhs`` (``method`` says which). Forced systems
     take ``periods`` etc., autonomous ones ``dt`` and ``duration``, and ``rtol`` applies to the largest
-    exponent, all as in :func:`lyapunov`."""
+    exponent, all as in :func:`lyapunov`.
+
+    Parameters
+    ----------
+    system : ForcedSystem
+        The system.
+    params : ParamVector or mapping, optional
+        Parameter values (default: the system's defaults).
+    settings, periods, transient, u0, steps_per_period, dt, numerics
+        As in :class:`~nldyn.RunSettings`.
+    duration : float, optional
+        Autonomous systems: the measuring window, in the system's time unit.
+    rtol : float, optional
+        The relative standard error asked of the largest exponent: the window grows until it is met (or
+        ``numerics.lyapunov_max_windows``).
+
+    Returns
+    -------
+    Spectrum
+        ``exponents`` (dim,) per unit time, largest first, their standard ``errors`` and their sum ``total``
+        (for a forced system the mean divergence of the flow: -2 zeta for the gear).
+
+    Raises
+    ------
+    InputError
+        For an input outside what is allowed (the message names it).
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> spec = nldyn.lyapunov_spectrum(duffing(), {"gamma": 0.1}, periods=100, transient=20)
+    >>> round(spec.total, 6)   # the sum is the divergence of the flow, -delta
+    -0.3
+    """
     settings = run_settings(settings, periods=periods, transient=transient, u0=u0, steps_per_period=steps_per_period,
                             dt=dt, numerics=numerics)
     rtol = _rtol(rtol)

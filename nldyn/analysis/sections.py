@@ -153,6 +153,44 @@ def event_section(
     derivatives at both ends) by bisection to round-off; the crossing point is the interpolant there. The
     trajectory streams through the plane in chunks of ``numerics.section_chunk_steps`` steps, so memory is
     O(chunk + crossings). :func:`poincare` does the same with an automatic transient and a default plane.
+
+    Parameters
+    ----------
+    system : ForcedSystem
+        The system (forced or autonomous).
+    params : ParamVector or mapping, optional
+        Parameter values (default: the system's defaults).
+    normal : sequence of float, shape (dim,)
+        The plane's normal (not all zero; need not be a unit vector).
+    offset : float
+        The plane is normal . u = offset.
+    direction : {1, -1, 0}
+        Count crossings with normal . u increasing, decreasing, or both.
+    dt, duration, transient : float
+        The RK4 step, the time measured and the time discarded first, in the system's time unit.
+    u0 : sequence of float, shape (dim,), optional
+        The initial state (default: the system's ``initial_state``).
+    numerics : Numerics
+        Every tolerance and threshold.
+
+    Returns
+    -------
+    Section
+        The crossing ``points`` (k, dim), their ``times`` and the ``plane``.
+
+    Raises
+    ------
+    InputError
+        For an input outside what is allowed above (the message names it).
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import lorenz
+    >>> sec = nldyn.event_section(lorenz(), normal=(0, 0, 1), offset=27.0, direction=-1, dt=0.01,
+    ...                           duration=50.0, transient=10.0)
+    >>> bool(abs(sec.points[:, 2] - 27.0).max() < 1e-9)
+    True
     """
     check_system(system, numerics)
     n = state("normal", normal, system.dim)

@@ -149,6 +149,20 @@ def calibrate(
     ------
     InputError
         For a bad ``space``, ``target``, grid, budget or execution option, naming the input.
+
+    Examples
+    --------
+    Which damping makes the Duffing oscillator's response period-1 at both forcing amplitudes (a toy target: the
+    share of period-1 labels)?
+
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> fast = nldyn.DEFAULT_NUMERICS.replace(measure_periods=40, transient_max_periods=200, twin_exponent=False)
+    >>> cal = nldyn.calibrate(duffing(), {"delta": nldyn.Range(0.1, 0.5)},
+    ...                       lambda frame: float((frame["period"] == 1).mean()), [0.1, 0.2], param="gamma",
+    ...                       budget=4, workers=1, progress=False, numerics=fast)
+    >>> len(cal.records), cal.search_score
+    (4, 1.0)
     """
     _check_common(system, param, target, numerics, options, progress)
     sp, grids, held, budget, holdout_top, seed = _checked(system, space, param, values, holdout, budget, holdout_top,

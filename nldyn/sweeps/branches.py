@@ -62,6 +62,43 @@ def continue_branches(
     ``tol``) are those of :func:`nldyn.continuation`; each branch integrates the settings' ``transient`` from its
     start state at ``start`` and continues the orbit it settles on. ``workers``, ``scheduler``, ``checkpoint`` and
     ``resume`` are those of :func:`nldyn.sweep` (one checkpoint file per branch).
+
+    Parameters
+    ----------
+    system : ForcedSystem
+        A forced system.
+    params : ParamVector or mapping, optional
+        The other parameters (default: the system's defaults).
+    param : str
+        The continuation parameter; ``start`` and ``stop`` (float) are its first and target values.
+    starts : array, shape (k, dim)
+        The states each branch's transient starts from (e.g. several initial conditions, to find coexisting
+        orbits).
+    settings, transient, steps_per_period, numerics, observable
+        As in :func:`nldyn.continuation`.
+    workers, scheduler, scheduler_timeout, checkpoint, resume, progress
+        As in :func:`nldyn.sweep`.
+    **options
+        ``period``, ``ds``, ``ds_min``, ``ds_max``, ``max_steps``, ``tol`` of :func:`nldyn.continuation`.
+
+    Returns
+    -------
+    tuple of Branch
+        k branches, in the order of ``starts``, bit-identical however they ran.
+
+    Raises
+    ------
+    InputError
+        For an input outside what is allowed (the message names it), or a checkpoint of another run.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> branches = nldyn.continue_branches(duffing(), {"gamma": 0.1}, "gamma", 0.1, 0.12, starts=[[1.0, 0.0],
+    ...                                    [-1.0, 0.0]], transient=50, workers=1, progress=False, max_steps=3)
+    >>> [b.period for b in branches]
+    [1, 1]
     """
     unknown = set(options) - set(_OPTIONS)
     if unknown:
