@@ -50,10 +50,16 @@ def is_integer(value) -> bool:
     return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
 
 
+def is_number(value) -> bool:
+    """Whether ``value`` is a real number of a plain type: int, float, numpy integer or float (not a bool, a
+    complex, a string or an array), finite or not."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+
 def is_real(value) -> bool:
-    """Whether ``value`` is a finite real number of a plain type (int, float, numpy integer or float; not a bool,
-    a complex, a string or an array), finite as a float (an integer beyond the float range is not)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+    """Whether ``value`` is a real number of a plain type (:func:`is_number`) and finite as a float (an integer
+    beyond the float range is not)."""
+    if not is_number(value):
         return False
     try:
         return math.isfinite(value)

@@ -15,12 +15,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba.core.errors import NumbaError
 
-from ._inputs import positive_int  # noqa: F401 - re-exported: the analysers import it from here
+from ._inputs import is_real, positive_int  # positive_int re-exported: the analysers import it from here
 from ._kernels import rk4 as _rk4
 from ._kernels.binding import kernels_for
 from .errors import InputError
 from .numerics import DEFAULT_NUMERICS, Numerics
-from .settings import finite
 from .system import ForcedSystem, ParamVector
 
 
@@ -203,7 +202,7 @@ class Integrator:
     ):
         if not (isinstance(h, (float, int)) and math.isfinite(h) and h > 0):
             raise InputError(f"step size h = {h!r}; allowed: a positive finite number")
-        if isinstance(t0, bool) or not isinstance(t0, (int, float, np.integer, np.floating)) or not finite(t0):
+        if not is_real(t0):
             raise InputError(f"t0 = {t0!r:.40}; allowed: a finite number")
         self.system = system
         self.params = params

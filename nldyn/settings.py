@@ -17,7 +17,6 @@ InputError, an entry it would otherwise ignore.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -172,14 +171,6 @@ class RunSettings:
             out["section"] = None if plane is None else [[repr(x) for x in plane.normal], repr(plane.offset),
                                                          repr(plane.direction)]
         return out
-
-
-def finite(x) -> bool:
-    """Whether the real number ``x`` is finite as a float (an integer too large for a float is not)."""
-    try:
-        return math.isfinite(x)
-    except OverflowError:
-        return False
 
 
 def run_settings(settings: RunSettings | None = None, **keywords) -> RunSettings:

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from ._importable import reduce_by_name
-from ._inputs import component, flag, is_integer, is_real, shown, state
+from ._inputs import component, flag, is_integer, is_number, is_real, shown, state
 from ._show import Shown
 from .errors import InputError
 
@@ -59,7 +59,7 @@ class Parameter:
             raise InputError(f"Parameter name = {shown(self.name)}; allowed: a Python identifier")
         for what in ("lower", "upper"):
             bound = getattr(self, what)
-            if not (is_real(bound) or (isinstance(bound, float) and math.isinf(bound))):
+            if not (is_real(bound) or (is_number(bound) and math.isinf(bound))):
                 raise InputError(f"Parameter {self.name!r}: {what} = {shown(bound)}; allowed: a number or +-inf")
             object.__setattr__(self, what, float(bound))
         if not self.lower <= self.upper:
@@ -88,7 +88,7 @@ class Parameter:
 
     def check(self, value: Any) -> float:
         """Return ``value`` as a float or raise :class:`InputError` naming this parameter."""
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        if not is_number(value):
             raise InputError(
                 f"parameter {self.name!r} must be a real number, got {shown(value)}; allowed: {self.allowed()}"
             )
@@ -442,14 +442,14 @@ class ForcedSystem(Shown):
         try:
             return self.checked_time(what, value)
         except InputError:
-            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+            if not is_number(value):
                 raise
             return None
 
     def checked_time(self, what: str, value) -> float:
         """A time scale returned by one of the system's functions: a positive finite real number, else an
         InputError naming the function (a string, None, a bool or an overflow is refused, not converted)."""
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        if not is_number(value):
             raise InputError(f"system {self.name!r}: {what}() returned {value!r:.40} ({type(value).__name__}); "
                              "allowed: a positive finite number")
         try:

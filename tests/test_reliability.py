@@ -435,3 +435,47 @@ def test_a_manifest_whose_fingerprint_is_a_list_is_an_input_error(tmp_path):
     manifest.write_text(json.dumps({**data, "fingerprint": [1, 2]}))
     with pytest.raises(InputError, match=r"checkpoint manifest .* is unreadable .*fingerprint not a mapping"):
         nldyn.sweep(DUFF, "omega", [1.0, 1.1], resume=True, **kw)
+
+
+def test_overwrite_spares_a_checkpoint_a_running_calibration_holds(tmp_path):
+    """--overwrite deletes an earlier run's checkpoint, never one in use: a sweep's (flock) and a calibration's
+    (its journal's lockf, which flock does not see) are both refused while held."""
+    import subprocess
+    import sys
+
+    from nldyn.sweeps.checkpoint import clear
+
+    folder = tmp_path / "checkpoint"
+    folder.mkdir()
+    (folder / "manifest.json").write_text("{}")
+    holder = subprocess.Popen([sys.executable, "-c", (
+        "import fcntl, sys\nfh = open(sys.argv[1], 'a')\nfcntl.lockf(fh, fcntl.LOCK_EX)\nprint('held', flush=True)\n"
+        "sys.stdin.read()\n"), str(folder / ".lock")], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(InputError, match="in use by a running calibration"):
+            clear(folder)
+        assert (folder / "manifest.json").exists()
+    finally:
+        holder.communicate("")
+    clear(folder)
+    assert not folder.exists()
+
+
+def _closure_rhs(k):
+    @njit
+    def rhs(t, u, p, du):
+        du[0] = u[1]
+        du[k] = -u[0]  # k = 2 is past the end for dim 2
+    return rhs
+
+
+def test_a_closure_that_indexes_outside_its_arrays_is_refused_too():
+    """The bounds probe runs closures too (a factory's numba function, which reads its index from a cell)."""
+    bad = nldyn.ForcedSystem(name="closure-bounds", rhs=_closure_rhs(2), dim=2, period=lambda p: 2 * math.pi,
+                             defaults={"k": 1.0})
+    with pytest.raises(InputError, match=r"rhs indexes outside its arrays"):
+        nldyn.simulate(bad, periods=1, steps_per_period=16)
+    ok = nldyn.ForcedSystem(name="closure-bounds", rhs=_closure_rhs(1), dim=2, period=lambda p: 2 * math.pi,
+                            defaults={"k": 1.0})
+    assert nldyn.simulate(ok, periods=1, steps_per_period=16).status == "ok"

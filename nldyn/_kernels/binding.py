@@ -34,6 +34,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from .._files import write_text
 from .._importable import import_path
 from ..errors import InputError
 from ..system import ForcedSystem
@@ -48,7 +49,6 @@ from .cache_folder import (
     prune_versions,
     touch,
     trusted_kernels_dir,
-    write_atomic,
 )
 from .probe import check_bounds
 from .provenance import provenance
@@ -371,7 +371,7 @@ def _load_module(module_name: str, source: str) -> types.ModuleType:
     new = False
     for _ in range(3):  # another process may prune it between the write and the lock
         if not path.exists() or path.read_text() != source:
-            write_atomic(path, source)
+            write_text(path, source)
             new = True
         if hold(path):
             break

@@ -21,10 +21,10 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
+from .._files import write_text
 from ..errors import InputError
 
 CACHE_CAP_MB = 500.0
@@ -132,9 +132,10 @@ def prune_versions(folder: Path, module_name: str, variant: str) -> list[str]:
     """Delete the other versions of ``module_name`` in ``folder``: the modules of the same kind whose first line
     is the same ``variant`` line, unless a process holds them. Returns the deleted module names."""
     prefix = next(p for p in PREFIXES if module_name.startswith(p))
-    stale = [name for name, files in modules(folder).items()
+    found = modules(folder)
+    stale = [name for name in found
              if name != module_name and name.startswith(prefix) and _variant(folder / f"{name}.py") == variant]
-    return [name for name in sorted(stale) if _delete(folder, name)]
+    return [name for name in sorted(stale) if _delete(folder, name, found[name])]
 
 
 def prune(folder: Path, cap: float, keep=()) -> list[str]:
@@ -165,12 +166,11 @@ def _variant(source: Path) -> str | None:
     return line if line.startswith(VARIANT) else None
 
 
-def _delete(folder: Path, name: str, files: list[Path] | None = None) -> bool:
-    """Delete the files of module ``name`` while holding the exclusive lock on its source; False (nothing
-    deleted) if a process holds it, this one included."""
+def _delete(folder: Path, name: str, files: list[Path]) -> bool:
+    """Delete ``files``, those of module ``name``, while holding the exclusive lock on its source; False
+    (nothing deleted) if a process holds it, this one included."""
     if name in _HELD:
         return False
-    files = files if files is not None else modules(folder).get(name, [])
     source = folder / f"{name}.py"
     try:
         fd = os.open(source, os.O_RDONLY)
@@ -207,13 +207,6 @@ def _used(source: Path) -> float:
         return 0.0  # only cache files left: oldest
 
 
-def write_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
-
-
 def compile_times() -> dict[str, float]:
     """Measured compile time (s) of each system's kernels, the last time they compiled: system name -> s."""
     try:
@@ -230,6 +223,6 @@ def record_compile_time(system: str, seconds: float) -> None:
         times[system] = round(float(seconds), 2)
         folder = kernels_dir()
         folder.mkdir(parents=True, exist_ok=True)
-        write_atomic(folder / TIMES_FILE, json.dumps(times, indent=1, sort_keys=True))
+        write_text(folder / TIMES_FILE, json.dumps(times, indent=1, sort_keys=True))
     except OSError:
         pass

@@ -58,17 +58,18 @@ def check_bounds(system) -> None:
 
 def _plain(fn, memo: dict):
     """The Python function of the numba function ``fn``, calling the Python functions of the numba functions it
-    reads from its globals and closure (recursively), so that running it compiles nothing."""
+    reads from its globals and closure (recursively), so that running it compiles nothing. A function met again
+    while it is being built (recursion) is called as the numba function itself."""
     if id(fn) in memo:
-        return memo[id(fn)]
+        return memo[id(fn)] or fn
+    memo[id(fn)] = None
     py = fn.py_func
     namespace = dict(py.__globals__)
-    plain = types.FunctionType(py.__code__, namespace, py.__name__, py.__defaults__, None)
-    memo[id(fn)] = plain
     for name in global_names(py.__code__):
         value = namespace.get(name)
         if hasattr(value, "py_func"):
             namespace[name] = _plain(value, memo)
+    cells = None
     if py.__closure__:
         cells = []
         for cell in py.__closure__:
@@ -78,6 +79,6 @@ def _plain(fn, memo: dict):
                 cells.append(cell)
                 continue
             cells.append(types.CellType(_plain(value, memo) if hasattr(value, "py_func") else value))
-        plain = types.FunctionType(py.__code__, namespace, py.__name__, py.__defaults__, tuple(cells))
-        memo[id(fn)] = plain
-    return plain
+        cells = tuple(cells)
+    memo[id(fn)] = types.FunctionType(py.__code__, namespace, py.__name__, py.__defaults__, cells)
+    return memo[id(fn)]

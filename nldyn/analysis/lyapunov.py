@@ -24,12 +24,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .._inputs import choice
+from .._inputs import choice, is_real
 from .._show import Shown, number
 from ..errors import InputError
 from ..integrator import Chunk, Integrator
 from ..numerics import Numerics
-from ..settings import RunSettings, finite, run_settings
+from ..settings import RunSettings, run_settings
 from ..system import ForcedSystem, ParamVector
 from .engine import Run, Transient
 from .flow import step_size
@@ -198,8 +198,7 @@ MAX_STEPS = 2.0**62
 
 def _duration(settings: RunSettings, duration, h: float) -> float:
     """The measured time of an autonomous system's exponent, checked against its step ``h``."""
-    number = isinstance(duration, (int, float, np.integer, np.floating)) and not isinstance(duration, (bool, np.bool_))
-    if not (number and finite(duration) and duration > 0):
+    if not (is_real(duration) and duration > 0):
         raise InputError(f"duration = {repr(duration):.40}; allowed: a positive finite time (required for "
                          "autonomous systems: the measured time, in the system's time unit)")
     if duration < h:

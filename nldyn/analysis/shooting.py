@@ -21,11 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .._inputs import is_real
 from .._show import number
 from ..errors import InputError
 from ..integrator import Integrator, plan_steps, positive_int
 from ..numerics import Numerics
-from ..settings import RunSettings, finite, run_settings
+from ..settings import RunSettings, run_settings
 from ..system import ForcedSystem, ParamVector, check_system
 from .periodicity import difference, wrap
 from .results import PointResult, column
@@ -346,8 +347,7 @@ def tolerance(name: str, value, default: float, below: float = math.inf) -> floa
     """``value`` as a float in (0, below) (a positive finite number if ``below`` is inf), ``default`` for None."""
     if value is None:
         return default
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not (
-            finite(value) and 0 < value < below):
+    if not (is_real(value) and 0 < value < below):
         allowed = "a positive finite number" if below == math.inf else f"a number in (0, {below:g})"
         raise InputError(f"{name} = {repr(value):.40}; allowed: {allowed}")
     return float(value)

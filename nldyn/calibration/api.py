@@ -18,10 +18,9 @@ import math
 import time
 from collections.abc import Callable, Mapping
 
-import numpy as np
 import pandas as pd
 
-from .._inputs import flag, positive_int
+from .._inputs import flag, is_number, positive_int
 from .._version import __version__
 from ..errors import InputError
 from ..numerics import DEFAULT_NUMERICS, Numerics
@@ -216,9 +215,7 @@ def _checked(system, space, param, values, holdout, budget, holdout_top, seed, s
     seed = positive_int("seed", seed, 0)
     if not isinstance(strategy, Strategy):
         raise InputError(f"strategy must be a nldyn.calibration.Strategy, got {type(strategy).__name__}")
-    real = (int, float, np.integer, np.floating)
-    if isinstance(overfit_margin, (bool, np.bool_)) or not isinstance(overfit_margin, real) \
-            or not 0 <= overfit_margin <= 1:
+    if not is_number(overfit_margin) or not 0 <= overfit_margin <= 1:
         raise InputError(f"overfit_margin = {overfit_margin!r}; allowed: a number in [0, 1]")
     return sp, grids, held, budget, holdout_top, seed
 

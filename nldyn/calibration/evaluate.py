@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .._inputs import is_number, shown
 from ..analysis.classify import Classification, classify
 from ..analysis.results import decode
 from ..errors import InputError
@@ -70,13 +71,12 @@ def target_result(target: Callable, frame: pd.DataFrame, grid: str) -> dict[str,
     for k, v in items.items():
         if not isinstance(k, str) or "[" in k or "]" in k:
             raise InputError(f"target returned the key {k!r}; allowed: strings without brackets")
-        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-            raise InputError(f"target returned {k!r} = {v!r}; allowed: real numbers")
+        if not is_number(v):
+            raise InputError(f"target returned {k!r} = {shown(v)}; allowed: real numbers")
         try:
             clean[k] = float(v)
         except OverflowError:
-            digits = len(str(int(v)))
-            raise InputError(f"target returned {k!r} = a {digits}-digit integer, too large for a float") from None
+            raise InputError(f"target returned {k!r} = {shown(v)}, too large for a float") from None
     return clean
 
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import qmc
 
+from .._inputs import is_integer, is_number
 from ..errors import InputError
 from .space import Space
 
@@ -61,15 +62,12 @@ class Strategy:
         checks = {"screen_fraction": (0.0, 1.0), "initial_step": (0.0, 1.0), "min_step": (0.0, 1.0)}
         for name, (lo, hi) in checks.items():
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not lo < v <= hi:
+            if not is_number(v) or not lo < v <= hi:
                 raise InputError(f"Strategy {name} = {v!r}; allowed: a number in ({lo:g}, {hi:g}]")
-        def is_int(v):
-            return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
-
-        if not is_int(self.candidates) or self.candidates < 0:
+        if not is_integer(self.candidates) or self.candidates < 0:
             raise InputError(f"Strategy candidates = {self.candidates!r}; allowed: an integer >= 0")
         rung = self.first_rung
-        if not is_int(rung) or rung < 1 or (int(rung) & (int(rung) - 1)):
+        if not is_integer(rung) or rung < 1 or (int(rung) & (int(rung) - 1)):
             raise InputError(f"Strategy first_rung = {self.first_rung!r}; allowed: a power of 2 (1, 2, 4, ...)")
         if not isinstance(self.halving, bool):
             raise InputError(f"Strategy halving = {self.halving!r}; allowed: True or False")

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._inputs import is_real, shown
 from ..errors import InputError
 from ..system import ForcedSystem
 
@@ -34,14 +35,8 @@ class Range:
     def __post_init__(self):
         for name in ("low", "high"):
             v = getattr(self, name)
-            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-                raise InputError(f"Range {name} = {v!r}; allowed: a finite real number")
-            try:
-                finite = math.isfinite(float(v))
-            except OverflowError:
-                finite = False
-            if not finite:
-                raise InputError(f"Range {name} = {v!r}; allowed: a finite real number")
+            if not is_real(v):
+                raise InputError(f"Range {name} = {shown(v)}; allowed: a finite real number")
         if not isinstance(self.log, (bool, np.bool_)):
             raise InputError(f"Range log = {self.log!r}; allowed: True or False")
         if not float(self.low) < float(self.high):

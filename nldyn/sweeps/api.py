@@ -263,10 +263,15 @@ BOOKKEEPING = ("index", "direction", "ic", "chain", "step", "seeded_from", "attr
 """The columns a sweep adds to every result row (and ``initial_<state>``, ``final_<state>``)."""
 
 
+def _reserved(system: ForcedSystem) -> set[str]:
+    """The sweep's own column names for ``system``: BOOKKEEPING, ``initial_<state>`` and ``final_<state>``."""
+    return set(BOOKKEEPING) | {f"{w}_{s}" for w in ("initial", "final") for s in system.state_names}
+
+
 def _check_swept_names(system: ForcedSystem, names) -> None:
     """A swept parameter is a column of the frame: it must not be named like one of the sweep's own columns
     (``index``, ``final_x``, ...), which would overwrite its values (or they its)."""
-    own = set(BOOKKEEPING) | {f"{w}_{s}" for w in ("initial", "final") for s in system.state_names}
+    own = _reserved(system)
     clash = sorted(n for n in names if isinstance(n, str) and n in own)
     if clash:
         raise InputError(f"parameter(s) {clash} of {system.name!r} cannot be swept: the sweep's frame has columns of "
@@ -277,8 +282,7 @@ def _check_swept_names(system: ForcedSystem, names) -> None:
 def _check_column_names(system: ForcedSystem, analyse: Callable) -> None:
     """A result column must not share its name with a parameter (the swept values would be overwritten)
     or with the sweep's own columns."""
-    taken = set(BOOKKEEPING) | {f"{w}_{s}" for w in ("initial", "final") for s in system.state_names}
-    taken |= set(system.defaults)
+    taken = _reserved(system) | set(system.defaults)
     clash = sorted(column_names(result_type(analyse)) & taken)
     if clash:
         raise InputError(f"the columns {clash} of the analysis' result have the names of parameters of "

@@ -52,10 +52,27 @@ def clear(folder: Path) -> None:
         raise InputError(f"{str(folder)!r} is not an nldyn checkpoint folder (no {MANIFEST}); it is left alone")
     held = _lock(folder)
     try:
+        _not_locked_by_a_calibration(folder)
         shutil.rmtree(folder)
     finally:
         if held is not None:
             held.close()
+
+
+def _not_locked_by_a_calibration(folder: Path) -> None:
+    """A calibration's journal locks its folder with fcntl.lockf (a record lock, which its forked workers do
+    not inherit), which flock does not see: test that lock too, releasing it at once."""
+    try:
+        import fcntl
+    except ImportError:
+        return
+    with open(folder / LOCK, "a") as fh:
+        try:
+            fcntl.lockf(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise InputError(f"checkpoint folder {str(folder)!r} is in use by a running calibration (it holds its "
+                             "lock); wait for it to finish, or choose another folder") from None
+        fcntl.lockf(fh, fcntl.LOCK_UN)
 
 
 def _lock(folder: Path):

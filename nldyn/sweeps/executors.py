@@ -11,8 +11,7 @@ import os
 import sys
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
-import numpy as np
-
+from .._inputs import is_integer
 from ..errors import InputError
 
 
@@ -137,7 +136,7 @@ def resolve_workers(workers) -> int:
     cores = os.cpu_count() or 1
     if workers is None:
         return cores
-    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+    if not is_integer(workers) or workers < 1:
         raise InputError(f"workers = {workers!r}; allowed: None (all {cores} cores) or an integer >= 1")
     if workers > MAX_WORKERS_PER_CORE * cores:
         raise InputError(f"workers = {workers}; allowed: at most {MAX_WORKERS_PER_CORE} per core, "
