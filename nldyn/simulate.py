@@ -40,6 +40,8 @@ class Trajectory(Shown):
     final_state, final_time : the state and time where the run ended.
     state_units : tuple of str or None
         The system's declared unit of each state component (for axis labels).
+    time_unit : str or None
+        The system's declared unit of t.
     """
 
     system: str
@@ -59,6 +61,7 @@ class Trajectory(Shown):
     extra_pieces: int
     time_scale: float | None = None
     state_units: tuple[str, ...] | None = None
+    time_unit: str | None = None
 
     def _short(self) -> str:
         span = f"t {number(self.t[0])} .. {number(self.t[-1])}" if self.t.size else "not recorded"
@@ -185,6 +188,7 @@ def simulate(
         extra_pieces=chunk.extra_pieces,
         time_scale=None if system.time_scale is None else float(system.time_scale(params)),
         state_units=system.state_units,
+        time_unit=system.time_unit,
     )
 
 

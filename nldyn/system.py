@@ -248,7 +248,9 @@ class ForcedSystem(Shown):
     time_scale : callable, optional
         ``(params) -> float``: seconds per unit of the system's time (nondimensional models).
     state_units : tuple of str, optional
-        Unit of each state component, for outputs.
+        Unit of each state component (e.g. "um"; "" for none), for axis labels and outputs.
+    time_unit : str, optional
+        Unit of the time variable t (e.g. "s", or "tau" for a nondimensional time), for axis labels.
     angles : tuple of int or str, optional
         State components that live on a circle (an angle in radians, unwrapped by the integrator, e.g. a
         pendulum's or a rotor's angle): sections compare them modulo 2 pi, responses count their net
@@ -274,6 +276,7 @@ class ForcedSystem(Shown):
     time_scale: Callable[[ParamVector], float] | None = None
     state_units: tuple[str, ...] | None = None
     angles: tuple[int | str, ...] = ()
+    time_unit: str | None = None
 
     __reduce__ = reduce_by_name  # numba functions of importable modules travel by name (_importable.py)
 
@@ -331,6 +334,15 @@ class ForcedSystem(Shown):
             raise InputError(f"ForcedSystem {self.name!r}: state_names = {shown(given)}; allowed: None or {self.dim} "
                              "different non-empty strings (each names columns such as final_<state>)")
         object.__setattr__(self, "state_names", tuple(given or (f"u{i}" for i in range(self.dim))))
+        units = self.state_units
+        if not (units is None or (isinstance(units, (tuple, list)) and len(units) == self.dim
+                                  and all(isinstance(u, str) and len(u) <= 40 for u in units))):
+            raise InputError(f"ForcedSystem {self.name!r}: state_units = {shown(units)}; allowed: None or {self.dim} "
+                             "strings of at most 40 characters (\"\" for a component without a unit)")
+        object.__setattr__(self, "state_units", None if units is None else tuple(units))
+        if not (self.time_unit is None or (isinstance(self.time_unit, str) and len(self.time_unit) <= 40)):
+            raise InputError(f"ForcedSystem {self.name!r}: time_unit = {shown(self.time_unit)}; allowed: None or a "
+                             "string of at most 40 characters")
         u0 = (0.0,) * self.dim if self.initial_state is None else state(
             f"ForcedSystem {self.name!r}: initial_state", self.initial_state, self.dim)
         object.__setattr__(self, "initial_state", u0)

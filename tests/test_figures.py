@@ -69,7 +69,7 @@ def _check_figure(fig, *, units: tuple[str, ...] = ()):
                    if isinstance(h, matplotlib.patches.Patch)]
         assert len(colours) == len(set(colours)), colours
     for ax in fig.axes:
-        if not ax.get_visible() or not ax.has_data():
+        if not ax.get_visible() or not ax.has_data() or ax.get_label() == "<colorbar>":
             continue
         assert ax.get_xlabel() and ax.get_ylabel(), (ax.get_title(), ax.get_xlabel(), ax.get_ylabel())
         text += [ax.get_xlabel(), ax.get_ylabel()]
@@ -126,14 +126,14 @@ def test_the_gear_axes_carry_micrometres():
 def test_a_legend_of_many_labels_fits_in_columns():
     from matplotlib.figure import Figure
 
-    from nldyn.plot.sweeps import _legend
+    from nldyn.plot.sweeps import _label_legend
 
     colors = nldyn.plot.label_colors(_labels(30))
     fig = Figure(figsize=(11, 2.1), layout="constrained")
     ax = fig.subplots()
     ax.plot([0, 1], [0, 1])
     ax.set(xlabel="x", ylabel="y")
-    _legend(fig, colors)
+    _label_legend(fig, [ax], True, colors)
     _check_figure(fig)
     assert fig.legends[0]._ncols >= 2
 
@@ -149,3 +149,103 @@ def test_reference_ranges_are_drawn_on_the_strip_and_the_diagram(duffing_sweep):
         assert "first range" in texts and "second range" in texts
     with pytest.raises(nldyn.InputError, match="bands entry"):
         nldyn.plot.regime_strip(duffing_sweep, bands=[(0.3, 0.2, "backwards")])
+
+
+def _caller_axes(count: int, figsize=(12, 4)):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize, layout="constrained")
+    return fig, list(np.ravel(fig.subplots(1, count, squeeze=False)))
+
+
+def test_every_plot_function_draws_into_the_callers_axes(duffing_sweep):
+    """Issue 17: ``ax=`` on every plot function. Each draws into the axes it is given (one per panel), returns
+    their figure, keeps its legends inside it, and refuses axes of the wrong number."""
+    s = _user_system()
+    grid = nldyn.sweep(s, "w", np.linspace(0.8, 1.4, 3), param2="F", values2=[0.5, 1.0], transient=10, periods=10,
+                       workers=1, progress=False, seeding="fixed")
+    branch = nldyn.continuation(duffing(), duffing().params(gamma=0.2, delta=0.3, alpha=-1.0, beta=1.0, omega=1.2),
+                                "gamma", 0.2, 0.3, max_steps=30)
+    frame = __import__("pandas").DataFrame({"a": [1.0, 2.0, 1.0, 2.0], "b": [1.0, 1.0, 3.0, 3.0],
+                                            "score": [0.1, 0.5, 0.7, 0.9]})
+    traj = nldyn.simulate(s, periods=20)
+    cases = [
+        (lambda ax: nldyn.plot.bifurcation(duffing_sweep, ax=ax), 2),
+        (lambda ax: nldyn.plot.bifurcation(duffing_sweep, direction="up", ax=ax), 1),
+        (lambda ax: nldyn.plot.regime_strip(duffing_sweep, ax=ax), 1),
+        (lambda ax: nldyn.plot.exponent(duffing_sweep, ax=ax), 1),
+        (lambda ax: nldyn.plot.regime_map(grid, ax=ax), 1),
+        (lambda ax: nldyn.plot.response(traj, ax=ax), 3),
+        (lambda ax: nldyn.plot.branches(branch, ax=ax), 1),
+        (lambda ax: nldyn.plot.calibration_map(frame, "a", "b", ["score"], ax=ax), 1),
+    ]
+    for draw, panels in cases:
+        fig, axes = _caller_axes(panels)
+        out = draw(axes[0] if panels == 1 else axes)
+        assert out is fig and all(ax.has_data() for ax in axes)
+        _check_figure(fig)
+        wrong = _caller_axes(panels + 1)[1]
+        with pytest.raises(nldyn.InputError, match="ax = "):
+            draw(wrong)
+
+
+@pytest.fixture(scope="module")
+def gear_sweep():
+    g = curve_face_gear(preset="paper")
+    return nldyn.sweep(g, "Omega", [1.2, 1.5, 1.8], transient=60, periods=24, workers=1, progress=False,
+                       seeding="fixed")
+
+
+def test_the_gear_diagram_can_show_every_mesh_period(gear_sweep):
+    """Issue 17: the gear's diagram drew one full-period point per Omega, so the 9 mesh-period points that show
+    the structure were missing. ``section="base"`` draws every base section: 9 per forcing period, so 9 times
+    as many points, and a period-1 response shows 9 distinct values per Omega (the mesh periods differ)."""
+    sw = gear_sweep
+    x1, y1, _ = sw.section_points(0, which="period")
+    x9, y9, _ = sw.section_points(0, which="base")
+    assert y9.size == 9 * y1.size > 0
+    for omega, res in zip(sw.axes[0].array(), sw.results):
+        assert res.period == 1, res.label
+        at = np.round(y9[x9 == omega], 6)
+        assert np.unique(at).size == 9, at
+    fig = nldyn.plot.bifurcation(sw, section="base")
+    drawn = sum(line.get_xdata().size for line in fig.axes[0].lines)
+    assert drawn == y9.size
+    assert "every base section" in fig.axes[0].get_ylabel() and "[µm]" in fig.axes[0].get_ylabel()
+    with pytest.raises(nldyn.InputError, match="section = "):
+        nldyn.plot.bifurcation(sw, section="mesh")
+
+
+def test_a_log_symmetric_axis_keeps_the_bulk_linear():
+    """``yscale="symlog"``: linear within the median, over the parameter values, of the largest magnitude at
+    each value (here 2.0: values 1, 2, 3 reach 1, 2, 5e4), logarithmic beyond."""
+    from nldyn.plot.sweeps import _symlog_threshold
+
+    x = np.array([1, 1, 2, 2, 3, 3], dtype=float)
+    y = np.array([0.5, -1.0, 2.0, 1.0, -5e4, 3.0])
+    assert _symlog_threshold(x, y) == 2.0
+    assert _symlog_threshold(np.zeros(0), np.zeros(0)) == 1.0
+
+
+def test_the_symlog_option_on_a_sweep(duffing_sweep):
+    fig = nldyn.plot.bifurcation(duffing_sweep, yscale="symlog", linthresh=0.5, ylim=(-3, 3), marker_size=4)
+    ax = fig.axes[0]
+    assert ax.get_yscale() == "symlog" and ax.yaxis.get_transform().linthresh == 0.5
+    assert ax.get_ylim() == (-3.0, 3.0)
+    for bad in ({"yscale": "log"}, {"linthresh": -1.0}, {"ylim": (2, 1)}, {"marker_size": 0}):
+        with pytest.raises(nldyn.InputError):
+            nldyn.plot.bifurcation(duffing_sweep, **bad)
+
+
+def test_branch_colours_never_repeat():
+    """More periods than the eight dark branch colours: each further period gets a dark colour of its own (they
+    used to cycle, so period-1 and period-9 looked alike)."""
+    from nldyn.plot.branches import PERIOD_COLORS
+    from nldyn.plot.palette import extended
+
+    colours = extended(PERIOD_COLORS, 20, avoid=BASE, lightness=(0.2, 0.3))
+    assert len(set(colours)) == 20 and colours[:8] == list(PERIOD_COLORS)
+    lab = _lab(colours)
+    distance = np.linalg.norm(lab[:, None] - lab[None], axis=2)
+    np.fill_diagonal(distance, np.inf)
+    assert distance.min() >= DELTA_E_MIN, distance.min()

@@ -29,7 +29,7 @@ def pendulum():
 
 
 SYSTEMS = {
-    "curve-face-gear model-md": lambda: curve_face_gear(),
+    "curve-face-gear table-1": lambda: curve_face_gear(),
     "curve-face-gear paper": lambda: curve_face_gear("paper"),
     "spur-gear": spur_gear,
     "duffing": duffing,

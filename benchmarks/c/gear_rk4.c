@@ -1,5 +1,5 @@
 /* Plain C reference for benchmarks/bench_core.py: classical fixed-step RK4 of the curve-face gear model
- * (eq. 18, MODEL.md reading), excitation evaluated directly (3 evaluations per step: t, t + h/2, t + h)
+ * (eq. 18, the reading of docs/gear_model.md), excitation evaluated directly (3 evaluations per step: t, t + h/2, t + h)
  * or read from a table of the stage times (rows j*h/2 over one excitation period). Three runs:
  *   direct      excitation evaluated directly, no step splitting;
  *   tabulated   excitation from the table, no step splitting;

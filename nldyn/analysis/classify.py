@@ -59,11 +59,10 @@ STATUS_REASONS = {
 
 @dataclass(frozen=True)
 class Evidence:
-    """What a label was read from, kept for figures and inspection (not stored in checkpoints): base-section
-    points (n_base, dim), the exponent estimates with their convergence histories, the dense waveform of one
-    response period (times (n,), states (n, dim)) and its dominant frequencies."""
+    """What a label was read from, kept for figures and inspection (not stored in checkpoints): the exponent
+    estimates with their convergence histories, the dense waveform of one response period (times (n,), states
+    (n, dim)) and its dominant frequencies."""
 
-    base_sections: np.ndarray
     tangent: Exponent | None
     twin: Exponent | None
     waveform_t: np.ndarray
@@ -120,6 +119,7 @@ class Classification(PointResult):
     extent: np.ndarray
     sections: np.ndarray
     final_state: np.ndarray
+    base_sections: np.ndarray
     period_unit: str = column(shown=False, default="forcing periods")
     observable_index: int = column(shown=False, default=0)
     angles: tuple[int, ...] = column(shown=False, default=())
@@ -356,7 +356,7 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True) -> 
             "the attractor); give section= a plane the attractor crosses")
     reasons.append(reason)
     fractions = region_fractions(system, win.region_counts)
-    evidence = Evidence(win.sections, tangent, twin, wave_t, wave,
+    evidence = Evidence(tangent, twin, wave_t, wave,
                         dominant_frequencies(wave[:, k], run.plan.h) if wave.size else []) if keep_evidence else None
     return Classification(
         system=system.name, params=run.params, regime=regime, period=p, cycles=cycles, loops=loops,
@@ -366,7 +366,8 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True) -> 
         diagnostics=_diagnostics(system, fractions), status="ok", diverged_at=None, reasons=tuple(reasons),
         transient=tr, region_fractions=fractions, steps_per_period=run.N, thresholds=_thresholds(num),
         extent=win.extent.copy(), sections=np.ascontiguousarray(wrap(win.full, angles)),
-        final_state=run.cursor.u.copy(), period_unit=_period_unit(system), observable_index=k, angles=angles,
+        final_state=run.cursor.u.copy(), base_sections=np.ascontiguousarray(wrap(win.sections, angles)),
+        period_unit=_period_unit(system), observable_index=k, angles=angles,
         evidence=evidence,
     )
 
@@ -433,8 +434,8 @@ def _stopped(run: Run, tr: Transient, keep_evidence: bool) -> Classification:
         diagnostics={}, status=run.status, diverged_at=run.stopped_at if regime is Regime.DIVERGED else None,
         reasons=(reason,), transient=tr, region_fractions={}, steps_per_period=run.N,
         thresholds=_thresholds(run.numerics), extent=np.full((2, dim), nan), sections=empty, final_state=u.copy(),
-        period_unit=_period_unit(system), observable_index=run.observable, angles=run.angles,
-        evidence=Evidence(empty, None, None, np.empty(0), empty, []) if keep_evidence else None,
+        base_sections=empty, period_unit=_period_unit(system), observable_index=run.observable, angles=run.angles,
+        evidence=Evidence(None, None, np.empty(0), empty, []) if keep_evidence else None,
     )
 
 

@@ -31,11 +31,12 @@ from ..system import ForcedSystem, ParamVector
 
 
 def compact_classify(system: ForcedSystem, params: ParamVector, *, settings: RunSettings) -> Classification:
-    """:func:`nldyn.classify` without the section points and the evidence: a calibration scores table rows
-    only, and with fixed seeding (one response per grid point) no attractor grouping needs the sections.
+    """:func:`nldyn.classify` without the section points (full-period and base) and the evidence: a calibration
+    scores table rows only, and with fixed seeding (one response per grid point) no attractor grouping needs the
+    sections.
     An analysis in the sense of :mod:`nldyn.analysis.protocol`."""
     c = classify(system, params, settings=settings, evidence=False)
-    return dataclasses.replace(c, sections=np.empty((0, system.dim)))
+    return dataclasses.replace(c, sections=np.empty((0, system.dim)), base_sections=np.empty((0, system.dim)))
 
 
 def make_grids(system: ForcedSystem, param: str, values, what: str = "values") -> dict[str, np.ndarray]:

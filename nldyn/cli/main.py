@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 from pathlib import Path
 
 from .._files import atomic
@@ -122,12 +123,19 @@ def build_parser() -> Parser:
     return parser
 
 
+def _note(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning on the command line: one line ``nldyn: note: ...``, not Python's two with the source line."""
+    print(f"nldyn: note: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         if getattr(args, "plot_periods", 1) < 1:
             raise InputError(f"--plot-periods {args.plot_periods}: allowed: an integer >= 1")
-        code = args.func(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _note
+            code = args.func(args)
         sys.stdout.flush()  # a closed pipe shows here, not as an "Exception ignored" at exit
         return code
     except BrokenPipeError as exc:

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
-import warnings
 from pathlib import Path
 
 from .._files import atomic
@@ -113,11 +111,7 @@ def run(args: argparse.Namespace) -> int:
         numerics=numerics_overrides(args.numerics), workers=args.workers, scheduler=args.scheduler,
         checkpoint=out / "checkpoint", resume=args.resume, progress=not args.quiet,
     )
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        written = sw.save(out)
-    for w in caught:  # one line each, not Python's two
-        print(f"nldyn: note: {w.message}", file=sys.stderr)
+    written = sw.save(out)  # a missing pyarrow: one line "nldyn: note: ..." (cli.main)
     if not args.no_plots:
         figures = {"bifurcation": plot.bifurcation, "regimes": plot.regime_strip, "lyapunov": plot.exponent}
         if len(sw.axes) == 2:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import warnings
 
 import numpy as np
 from numba import njit
@@ -224,13 +225,15 @@ def derived(params: ParamVector) -> dict[str, float]:
 
 
 PRESETS: dict[str, dict[str, float]] = {
-    "model-md": {},
+    "table-1": {},
     "paper": {"k": 0.0001861, "e1": 1.229, "I2": 0.03012, "alpha_u": 20.03, "inertia_sign": -1.0,
               "speed_coupling": 1.0, "radius_convention": 1.0},
 }
 """Parameter defaults per preset (only the values that differ from PARAMETERS)."""
+RENAMED_PRESETS = {"model-md": "table-1"}
+"""Earlier names of presets (version 0.1), still accepted with a DeprecationWarning."""
 PRESET_NOTES = {
-    "model-md": "Table 1 with docs/gear_model.md's suggested values for what the paper does not state.",
+    "table-1": "Table 1 with docs/gear_model.md's suggested values for what the paper does not state.",
     "paper": ("Calibrated: the best held-out reading of nldyn calibrate --model curve-face-gear --budget 500 "
               "(Sobol screen and pattern search over k, e1, I2, alpha_u and the three reading switches; "
               "docs/reproduction.md): k = 0.0001861 (an almost circular pitch curve), e1 = 1.229 um, "
@@ -256,15 +259,19 @@ def _time_scale(p: ParamVector) -> float:
     return 1.0 / p.kernel[OMEGA0]
 
 
-def curve_face_gear(preset: str = "model-md") -> ForcedSystem:
+def curve_face_gear(preset: str = "table-1") -> ForcedSystem:
     """The orthogonal curve-face gear drive (state: u [um], u' [um per unit tau]); the swept
     parameter is ``Omega``. One full excitation period is ``sections`` mesh periods (9 for Table 1).
 
-    ``preset``: ``"model-md"`` (Table 1 and the suggested assumptions of docs/gear_model.md) or
+    ``preset``: ``"table-1"`` (Table 1 and the suggested assumptions of docs/gear_model.md) or
     ``"paper"`` (the reading that reproduces the paper's regime table best, see ``PRESETS`` and
     docs/reproduction.md).
     A preset only changes parameter defaults; every value stays overridable.
     """
+    if isinstance(preset, str) and preset in RENAMED_PRESETS:
+        warnings.warn(f"preset {preset!r} is now called {RENAMED_PRESETS[preset]!r}", DeprecationWarning,
+                      stacklevel=2)
+        preset = RENAMED_PRESETS[preset]
     if preset not in PRESETS:
         raise InputError(f"preset = {preset!r}; allowed: {', '.join(map(repr, PRESETS))}")
     changes = PRESETS[preset]
@@ -275,7 +282,8 @@ def curve_face_gear(preset: str = "model-md") -> ForcedSystem:
         sections_per_period=_sections,
         natural_period=_natural_period,
         state_units=("um", "um per unit tau"),
+        time_unit="tau",
         time_scale=_time_scale,
         description="Lin, Liu & Gu (2014) orthogonal curve-face gear drive, eq. (18)"
-        + ("" if preset == "model-md" else f", preset {preset!r}"),
+        + ("" if preset == "table-1" else f", preset {preset!r}"),
     )

@@ -8,7 +8,6 @@ import textwrap
 from collections.abc import Sequence
 
 import numpy as np
-from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
@@ -16,11 +15,14 @@ from .._inputs import choice, component, shown
 from ..analysis.continuation import KINDS, Branch
 from ..errors import InputError
 from ..system import check_system
+from .canvas import canvas, checked_size, checked_ylim, side_legend
+from .palette import BASE, extended
 from .units import axis_label
 
-#: colour of a branch by its period (period-1, period-2, period-4, ... in sorted order; more periods cycle): dark
-#: colours outside the sweep palette of :func:`nldyn.plot.label_colors`, so that a branch drawn over a sweep's
-#: bifurcation diagram is never taken for one of its labels.
+#: colour of a branch by its period (period-1, period-2, period-4, ... in sorted order; beyond eight periods, more
+#: dark colours, each the farthest from those taken): dark colours outside the sweep palette of
+#: :func:`nldyn.plot.label_colors`, so that a branch drawn over a sweep's bifurcation diagram is never taken for
+#: one of its labels.
 PERIOD_COLORS = ("#000000", "#b8860b", "#008b8b", "#8b008b", "#556b2f", "#00008b", "#8b0000", "#696969")
 #: marker of each bifurcation kind
 KIND_MARKERS = {"SN": "o", "BP": "D", "PD": "^", "NS": "*"}
@@ -40,9 +42,10 @@ def _as_list(branches) -> list[Branch]:
 
 
 def period_colors(branches) -> dict[int, str]:
-    """A colour per period present in ``branches`` (sorted periods, :data:`PERIOD_COLORS` in order)."""
+    """A different colour per period present in ``branches`` (sorted periods, :data:`PERIOD_COLORS` in order,
+    then more dark ones)."""
     periods = sorted({b.period for b in _as_list(branches)})
-    return {p: PERIOD_COLORS[i % len(PERIOD_COLORS)] for i, p in enumerate(periods)}
+    return dict(zip(periods, extended(PERIOD_COLORS, len(periods), avoid=BASE, lightness=(0.2, 0.3))))
 
 
 def _coordinate(branch: Branch, coordinate) -> int:
@@ -164,20 +167,8 @@ def draw_branches(ax, branches, coordinate=None, y: str = "section", colors: dic
     return period_handles, kind_handles
 
 
-def branch_legends(fig: Figure, ax, period_handles: list, kind_handles: list) -> None:
-    """The period and bifurcation legends, right of the axes (inside the figure, off the data); on a figure
-    without the constrained layout (an axes of the caller's), in the axes at the best place instead."""
-    style = {"fontsize": 8, "title_fontsize": 8}
-    engine = fig.get_layout_engine()
-    if engine is None or type(engine).__name__ != "ConstrainedLayoutEngine":
-        ax.legend(handles=period_handles + kind_handles, loc="best", title="period-p (forcing periods)", **style)
-        return
-    fig.legend(handles=period_handles, loc="outside right upper", title="period-p (forcing periods)", **style)
-    if kind_handles:
-        fig.legend(handles=kind_handles, loc="outside right lower", title="bifurcation", **style)
-
-
-def branches(branches, coordinate=None, y: str = "section", ax=None, *, system=None) -> Figure:
+def branches(branches, coordinate=None, y: str = "section", ax=None, *, system=None,
+             ylim: tuple[float, float] | None = None, line_width: float | None = None) -> Figure:
     """One or several continued branches against their parameter.
 
     Parameters
@@ -196,6 +187,10 @@ def branches(branches, coordinate=None, y: str = "section", ax=None, *, system=N
     system : ForcedSystem, optional
         The system the branches belong to: its parameter unit labels the horizontal axis and its
         ``state_units``, if any, the vertical one (a Branch carries names, not units).
+    ylim : (float, float), optional
+        The vertical range shown.
+    line_width : float, optional
+        Width of the branch lines, points (default 1.4).
 
     Returns
     -------
@@ -204,18 +199,19 @@ def branches(branches, coordinate=None, y: str = "section", ax=None, *, system=N
         located bifurcation, both parts drawn up to it, so there is no gap); one colour per period, legend
         "period-p (forcing periods)"; each bifurcation marked on every curve by its kind (SN, BP, PD, NS), in a
         second legend; the other parameters' values above the axes.
+
+    Raises
+    ------
+    InputError
+        For an argument outside the allowed values (each named in the message).
     """
     items = _as_list(branches)
     if system is not None:
         check_system(system)
-    if ax is None:
-        fig = Figure(figsize=(9.5, 4.6), layout="constrained")
-        ax = fig.subplots()
-    elif isinstance(ax, Axes):
-        fig = ax.figure
-    else:
-        raise InputError(f"ax = {shown(ax)}; allowed: None or a matplotlib Axes")
-    handles = draw_branches(ax, items, coordinate, y)
+    ylim = checked_ylim(ylim)
+    lw = checked_size("line_width", line_width) or 1.4
+    fig, (ax,), own = canvas(ax, 1, (9.5, 4.6))
+    period_handles, kind_handles = draw_branches(ax, items, coordinate, y, lw=lw)
     drawn = next((b for b in items if len(b)), items[0])
     k = _coordinate(drawn, coordinate)
     ax.set_xlabel(_label_x(drawn.param, system))
@@ -223,10 +219,15 @@ def branches(branches, coordinate=None, y: str = "section", ax=None, *, system=N
     ax.grid(True, lw=0.4, alpha=0.4)
     fixed = ", ".join(f"{name} = {value:.6g}" for name, value in drawn.params.items() if name != drawn.param)
     ax.set_title("\n".join(textwrap.wrap(fixed, width=115, max_lines=2, placeholder=" ...")), fontsize=8, color="0.3")
-    branch_legends(fig, ax, *handles)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+    side_legend(fig, [ax], own, period_handles, title="period-p (forcing periods)")
+    if kind_handles:
+        side_legend(fig, [ax], own, kind_handles, title="bifurcation", where="lower")
     empty = [b for b in items if not len(b)]
     if empty:
         ax.text(0.01, 0.01, f"{len(empty)} branch(es) without points: {empty[0].status:.70}", transform=ax.transAxes,
                 fontsize=7, color="0.4")
-    fig.suptitle(f"{drawn.system}: branches of periodic orbits in {drawn.param}")
+    if own:
+        fig.suptitle(f"{drawn.system}: branches of periodic orbits in {drawn.param}")
     return fig

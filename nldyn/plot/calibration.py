@@ -6,6 +6,9 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from .canvas import canvas
+from .units import axis_label
+
 
 def _axis_values(frame: pd.DataFrame, name: str) -> np.ndarray:
     return np.unique(frame[name].to_numpy(dtype=float))
@@ -32,7 +35,7 @@ def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, 
                     score_limits: tuple[float, float] = (0.0, 1.0),
                     boundary_limits: tuple[float, float] | None = None, limits: dict | None = None,
                     score_label: str = "agreement", boundary_label: str = "Omega",
-                    boundary_ticks=None, xlog: bool | None = None, ylog: bool | None = None) -> Figure:
+                    boundary_ticks=None, xlog: bool | None = None, ylog: bool | None = None, ax=None) -> Figure:
     """One panel per entry of ``columns`` over the grid (``x``, ``y``) of ``frame`` (one row per grid point).
 
     Parameters
@@ -60,10 +63,13 @@ def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, 
         Colour-bar ticks of the boundary panels (e.g. the published boundaries).
     xlog, ylog : bool, optional
         Log axes (default: where the values are geometrically spaced).
+    ax : Axes or sequence of Axes, optional
+        Draw the panels into these (one per column); default a new figure of ``ncols`` panels per row.
 
     Returns
     -------
     matplotlib.figure.Figure
+        One panel per column with its colour bar; the reading ``best`` marked.
     """
     from matplotlib.colors import LogNorm
 
@@ -72,31 +78,34 @@ def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, 
     ylog = _is_log(ys) if ylog is None else ylog
     xe, ye = _edges(xs, xlog), _edges(ys, ylog)
     rows = -(-len(columns) // ncols)
-    fig = Figure(figsize=(3.3 * min(ncols, len(columns)), 2.9 * rows), layout="constrained")
-    axes = fig.subplots(rows, min(ncols, len(columns)), squeeze=False).ravel()
+    if ax is None:
+        fig = Figure(figsize=(3.3 * min(ncols, len(columns)), 2.9 * rows), layout="constrained")
+        axes = fig.subplots(rows, min(ncols, len(columns)), squeeze=False).ravel()
+    else:
+        fig, axes, _ = canvas(ax, len(columns), (0, 0))
     units = units or {}
-    for ax, col, title in zip(axes, columns, titles or columns):
+    for panel, col, title in zip(axes, columns, titles or columns):
         grid = frame.pivot_table(index=y, columns=x, values=col, aggfunc="first").reindex(index=ys, columns=xs)
         z = np.ma.masked_invalid(grid.to_numpy(dtype=float))
         if col.startswith("boundary"):
             finite = z.compressed()
             span = (finite.min(), finite.max()) if finite.size else (1, 10)
             lim = (limits or {}).get(col) or boundary_limits or span
-            mesh = ax.pcolormesh(xe, ye, z, shading="flat", cmap="viridis", norm=LogNorm(*lim))
-            bar = fig.colorbar(mesh, ax=ax, shrink=0.85, format="%.3g", label=boundary_label)
+            mesh = panel.pcolormesh(xe, ye, z, shading="flat", cmap="viridis", norm=LogNorm(*lim))
+            bar = fig.colorbar(mesh, ax=panel, shrink=0.85, format="%.3g", label=boundary_label)
             if boundary_ticks is not None:
                 bar.set_ticks([t for t in boundary_ticks if lim[0] <= t <= lim[1]])
         else:
             lo, hi = (limits or {}).get(col) or score_limits
-            mesh = ax.pcolormesh(xe, ye, z, shading="flat", cmap="magma", vmin=lo, vmax=hi)
-            fig.colorbar(mesh, ax=ax, shrink=0.85, format="%.3g", label=score_label)
-        ax.set_xscale("log" if xlog else "linear")
-        ax.set_yscale("log" if ylog else "linear")
-        ax.set_xlabel(f"{x} [{units[x]}]" if units.get(x) else x)
-        ax.set_ylabel(f"{y} [{units[y]}]" if units.get(y) else y)
-        ax.set_title(title, fontsize=9)
+            mesh = panel.pcolormesh(xe, ye, z, shading="flat", cmap="magma", vmin=lo, vmax=hi)
+            fig.colorbar(mesh, ax=panel, shrink=0.85, format="%.3g", label=score_label)
+        panel.set_xscale("log" if xlog else "linear")
+        panel.set_yscale("log" if ylog else "linear")
+        panel.set_xlabel(axis_label(x, units.get(x)))
+        panel.set_ylabel(axis_label(y, units.get(y)))
+        panel.set_title(title, fontsize=9)
         if best is not None:
-            ax.plot([best[x]], [best[y]], marker="x", color="cyan", markersize=8, mew=2)
-    for ax in axes[len(columns):]:
-        ax.set_visible(False)
+            panel.plot([best[x]], [best[y]], marker="x", color="cyan", markersize=8, mew=2)
+    for panel in axes[len(columns):]:
+        panel.set_visible(False)
     return fig

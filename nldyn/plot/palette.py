@@ -31,12 +31,19 @@ _AVOID = ((0.25, 0.45), (0.95, 1.0), (0.0, 0.03))  # hue fractions of green and 
 def periodic_colors(n: int) -> list[str]:
     """``n`` different colours for periodic labels: the :data:`BASE` ones first, then each next one the
     candidate farthest (in CIELAB) from every colour already taken and from the four regime colours."""
-    out = list(BASE[:n])
+    return extended(BASE, n, avoid=(QUASI_PERIODIC, CHAOTIC, UNRESOLVED, DIVERGED))
+
+
+def extended(first, n: int, *, avoid=(), lightness=(0.3, 0.45, 0.6, 0.75)) -> list[str]:
+    """``n`` different colours: ``first`` in order, then each next one the candidate (hues every 5 degrees
+    without green and red, the given HLS ``lightness`` levels, two saturations) farthest in CIELAB from every
+    colour already taken and from ``avoid``."""
+    out = list(first[:n])
     if len(out) == n:
         return out
-    candidates = _candidates()
+    candidates = _candidates(lightness)
     lab = _lab(candidates)
-    taken = _lab(out + [QUASI_PERIODIC, CHAOTIC, UNRESOLVED, DIVERGED])
+    taken = _lab(out + list(avoid))
     nearest = np.min(np.linalg.norm(lab[:, None, :] - taken[None, :, :], axis=2), axis=1)
     while len(out) < n:
         k = int(np.argmax(nearest))
@@ -46,13 +53,13 @@ def periodic_colors(n: int) -> list[str]:
     return out
 
 
-def _candidates() -> list[str]:
+def _candidates(lightness) -> list[str]:
     """A grid of hues (every 5 degrees, green and red left out), lightness and saturation."""
     out = []
     for h in np.arange(72) / 72:
         if any(lo <= h < hi for lo, hi in _AVOID):
             continue
-        for light in (0.3, 0.45, 0.6, 0.75):
+        for light in lightness:
             for sat in (0.55, 0.9):
                 out.append(matplotlib.colors.to_hex(colorsys.hls_to_rgb(h, light, sat)))
     return list(dict.fromkeys(out))

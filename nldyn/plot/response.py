@@ -7,10 +7,12 @@ from matplotlib.figure import Figure
 from .._inputs import component, positive_int, shown
 from ..errors import InputError
 from ..simulate import Trajectory
+from .canvas import canvas, checked_size
 from .units import axis_label
 
 
-def response(traj: Trajectory, steady_periods: int = 10, title: str | None = None, *, x=None, y=None) -> Figure:
+def response(traj: Trajectory, steady_periods: int = 10, title: str | None = None, *, x=None, y=None,
+             marker_size: float | None = None, ax=None) -> Figure:
     """Time response of one state component and a phase portrait (the paper's Figs. 4-7 layout).
 
     Parameters
@@ -25,13 +27,22 @@ def response(traj: Trajectory, steady_periods: int = 10, title: str | None = Non
     x, y : int or str, optional
         The state components (index or name) of the time response and phase portrait's horizontal axis (``x``,
         default component 0) and of the phase portrait's vertical axis (``y``, default component 1).
+    marker_size : float, optional
+        Size of the section samples (default 4).
+    ax : sequence of 3 Axes, optional
+        Draw the three panels into these; default a new figure.
 
     Returns
     -------
     Figure
         Panels: ``x`` over the whole record; the same over the last ``steady_periods`` periods with the
         stroboscopic section samples; the phase portrait (``x``, ``y``) of that window. Axes carry the
-        system's declared state units.
+        system's declared state and time units.
+
+    Raises
+    ------
+    InputError
+        For an argument outside the allowed values (each named in the message).
     """
     if not isinstance(traj, Trajectory):
         raise InputError(f"traj = {shown(traj)}; allowed: a Trajectory (the result of nldyn.simulate)")
@@ -42,8 +53,8 @@ def response(traj: Trajectory, steady_periods: int = 10, title: str | None = Non
     i = component("x", 0 if x is None else x, names)
     j = component("y", (1 if len(names) > 1 else 0) if y is None else y, names)
     units = traj.state_units or ("",) * len(names)
-    fig = Figure(figsize=(14, 4.2), layout="constrained")
-    ax_all, ax_t, ax_p = fig.subplots(1, 3, width_ratios=(1.2, 1.2, 1))
+    ms = checked_size("marker_size", marker_size) or 4.0
+    fig, (ax_all, ax_t, ax_p), own = canvas(ax, 3, (14, 4.2), across=True, width_ratios=(1.2, 1.2, 1))
     if traj.plan is not None and traj.t.size:
         start = traj.t[-1] - steady_periods * traj.plan.period
         window = f"last {steady_periods} periods"
@@ -56,19 +67,20 @@ def response(traj: Trajectory, steady_periods: int = 10, title: str | None = Non
     ax_all.set_title(f"{names[i]}, whole run")
     ax_t.plot(traj.t[keep], traj.u[keep, i], lw=0.7, color="C0")
     if sec.any():
-        ax_t.plot(traj.section_t[sec], traj.section[sec, i], ".", color="C3", ms=4, label="section samples")
+        ax_t.plot(traj.section_t[sec], traj.section[sec, i], ".", color="C3", ms=ms, label="section samples")
         ax_t.legend(loc="upper right", fontsize=8)
     ax_t.set_title(f"{names[i]}, {window}")
     for ax in (ax_all, ax_t):
-        ax.set_xlabel("time (the system's time unit)")
+        ax.set_xlabel(axis_label("t", traj.time_unit) if traj.time_unit else "t (the system's time unit)")
         ax.set_ylabel(axis_label(names[i], units[i]))
     ax_p.plot(traj.u[keep, i], traj.u[keep, j], lw=0.6, color="C0")
     if sec.any():
-        ax_p.plot(traj.section[sec, i], traj.section[sec, j], ".", color="C3", ms=4, label="section samples")
+        ax_p.plot(traj.section[sec, i], traj.section[sec, j], ".", color="C3", ms=ms, label="section samples")
         ax_p.legend(loc="upper right", fontsize=8)
     ax_p.set_xlabel(axis_label(names[i], units[i]))
     ax_p.set_ylabel(axis_label(names[j], units[j]))
     ax_p.set_title(f"phase portrait, {window}")
     status = "" if traj.status == "ok" else f" [{traj.status} at t = {traj.diverged_at:.4g}]"
-    fig.suptitle((title or traj.system) + status)
+    if own:
+        fig.suptitle((title or traj.system) + status)
     return fig

@@ -3,8 +3,6 @@ Colours follow the label everywhere (:func:`label_colors`)."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
@@ -14,6 +12,7 @@ from .._inputs import choice, component, is_integer, is_real, shown
 from ..analysis.regimes import Regime
 from ..errors import InputError
 from ..sweeps.result import Sweep
+from .canvas import canvas, checked_size, checked_ylim, side_legend
 from .palette import CHAOTIC, DIVERGED, QUASI_PERIODIC, UNRESOLVED, periodic_colors
 from .units import axis_label
 
@@ -62,13 +61,8 @@ def _directions(sw: Sweep, direction: str | None) -> list[str]:
     return [choice("direction", direction, tuple(present))]
 
 
-def _legend(fig: Figure, colors: dict[str, str]) -> None:
-    """The label legend right of the axes, in as many columns as its entries need to fit the figure's height
-    (8-point entries take about 13 points each)."""
-    handles = [Patch(color=c, label=lab) for lab, c in colors.items()]
-    rows = max(1, int((fig.get_figheight() * 72 - 36) // 13))
-    fig.legend(handles=handles, loc="outside right upper", fontsize=8, title="label",
-               ncols=max(1, math.ceil(len(handles) / rows)))
+def _label_legend(fig: Figure, axes, own: bool, colors: dict[str, str]) -> None:
+    side_legend(fig, axes, own, [Patch(color=c, label=lab) for lab, c in colors.items()], title="label")
 
 
 def _xaxis(ax, axis, sw: Sweep) -> None:
@@ -112,8 +106,22 @@ def _title(sw: Sweep, what: str) -> str:
     return f"{sw.system}: {what}"
 
 
+def _symlog_threshold(x: np.ndarray, y: np.ndarray) -> float:
+    """The linear range of a log-symmetric axis: the median, over the parameter values, of the largest point
+    magnitude at each value. The response at most parameter values keeps a linear scale; a swing at the others,
+    however far, is compressed logarithmically."""
+    keep = np.isfinite(y)
+    if not keep.any():
+        return 1.0
+    values, where = np.unique(x[keep], return_inverse=True)
+    largest = np.zeros(values.size)
+    np.maximum.at(largest, where, np.abs(y[keep]))
+    return float(max(np.median(largest), 1e-300))
+
+
 def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str | None = None, branches=None, *,
-                 ylim: tuple[float, float] | None = None, marker_size: float | None = None, bands=None) -> Figure:
+                section: str = "period", ylim: tuple[float, float] | None = None, yscale: str = "linear",
+                linthresh: float | None = None, marker_size: float | None = None, bands=None, ax=None) -> Figure:
     """Section points of one state component against the first swept parameter, coloured by label.
 
     Parameters
@@ -128,28 +136,45 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
         Continued in the first swept parameter: drawn over every panel as :func:`nldyn.plot.branches` draws
         them (section points of the same component, stable solid, unstable dashed, a colour per period,
         bifurcations marked), with their own legends.
+    section : {"period", "base"}
+        "period": one point per forcing period (the full-period section, where a period-p response shows p
+        points); "base": every base section (a system with several per forcing period, like the gear's 9 mesh
+        periods, shows the structure within the period: 9 points for a period-1 response).
     ylim : (float, float), optional
         The vertical range shown (points outside are clipped), e.g. to keep a large swing from flattening the
         rest; default: all points.
+    yscale : {"linear", "symlog"}
+        "symlog": linear within +- ``linthresh`` and logarithmic beyond, so that a swing orders of magnitude
+        larger stays in view without flattening the rest.
+    linthresh : float, optional
+        The linear range of ``yscale="symlog"``; default the median, over the parameter values, of the largest
+        point magnitude at each value (the response at most values is drawn linearly).
     marker_size : float, optional
         Size of the section points (default 3, or 2 beyond 5000 points).
     bands : sequence of (low, high, text), optional
         Reference ranges of the swept parameter (e.g. a paper's regimes), shaded and named at the top of each
         panel.
+    ax : Axes or sequence of Axes, optional
+        Draw into these (one per direction drawn); default a new figure.
 
     Returns
     -------
     Figure
         One panel per direction; axes labelled with the declared units; a legend of the labels present, each
         its own colour (:func:`label_colors`).
+
+    Raises
+    ------
+    InputError
+        For an argument outside the allowed values (each named in the message).
     """
     dirs = _directions(_checked(sw), direction)
     reference = _checked_bands(bands)
-    if ylim is not None and not (isinstance(ylim, (tuple, list)) and len(ylim) == 2 and all(map(is_real, ylim))
-                                 and ylim[0] < ylim[1]):
-        raise InputError(f"ylim = {shown(ylim)}; allowed: None or (low, high), finite, low < high")
-    if marker_size is not None and not (is_real(marker_size) and marker_size > 0):
-        raise InputError(f"marker_size = {shown(marker_size)}; allowed: None or a positive number")
+    section = choice("section", section, ("period", "base"))
+    yscale = choice("yscale", yscale, ("linear", "symlog"))
+    ylim = checked_ylim(ylim)
+    marker_size = checked_size("marker_size", marker_size)
+    linthresh = checked_size("linthresh", linthresh)
     k = sw.coordinate if coordinate is None else component("coordinate", coordinate, sw.state_names)
     colors = _colors_of(sw)
     overlay = None
@@ -160,34 +185,37 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
         if overlay[0].param != sw.axes[0].name or overlay[0].state_names != sw.state_names:
             raise InputError(f"branches in {overlay[0].param!r} of states {overlay[0].state_names}; allowed: branches "
                              f"in the swept {sw.axes[0].name!r} of the sweep's system (states {sw.state_names})")
-    fig = Figure(figsize=(11, 3.2 * len(dirs) + 0.6), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(len(dirs), 1, sharex=True, squeeze=False)[:, 0])
+    fig, axes, own = canvas(ax, len(dirs), (11, 3.2 * len(dirs) + 0.6), sharex=True)
+    what = " at the full-period section" if section == "period" else " at every base section"
     handles = None
-    for ax, d in zip(axes, dirs):
-        x, y, labels = sw.section_points(k, d)
+    for ax_d, d in zip(axes, dirs):
+        x, y, labels = sw.section_points(k, d, which=section)
         size = marker_size or (3.0 if x.size < 5000 else 2.0)
         # over branches: larger points with a dark rim, so that they stand out on a line of their colour
         dots = {"ms": size, "mew": 0} if overlay is None else {"ms": size + 2.5, "mew": 0.4, "mec": "0.15", "zorder": 3}
         for lab, c in colors.items():
             sel = labels == lab
             if sel.any():
-                ax.plot(x[sel], y[sel], ls="none", marker=".", color=c, rasterized=True, **dots)
+                ax_d.plot(x[sel], y[sel], ls="none", marker=".", color=c, rasterized=True, **dots)
         if overlay is not None:
             from .branches import draw_branches
 
-            handles = draw_branches(ax, overlay, k, "section", lw=1.1, zorder=2)
-        ax.set_ylabel(axis_label(sw.state_names[k], sw.units.get(sw.state_names[k]), " at the full-period section"))
-        ax.set_title(f"sweep {d}" if d != "fixed" else "fixed initial condition", fontsize=9)
+            handles = draw_branches(ax_d, overlay, k, "section", lw=1.1, zorder=2)
+        if yscale == "symlog":
+            ax_d.set_yscale("symlog", linthresh=linthresh or _symlog_threshold(x, y), linscale=3.0)
+        ax_d.set_ylabel(axis_label(sw.state_names[k], sw.units.get(sw.state_names[k]), what))
+        ax_d.set_title(f"sweep {d}" if d != "fixed" else "fixed initial condition", fontsize=9)
         if ylim is not None:
-            ax.set_ylim(*ylim)
-        _xaxis(ax, sw.axes[0], sw)
-        _draw_bands(ax, reference, shade=True)
-    _legend(fig, colors)
+            ax_d.set_ylim(*ylim)
+        _xaxis(ax_d, sw.axes[0], sw)
+        _draw_bands(ax_d, reference, shade=True)
+    _label_legend(fig, axes, own, colors)
     if handles is not None:
         period_handles, kind_handles = handles
-        fig.legend(handles=period_handles + kind_handles, loc="outside right lower", fontsize=8,
-                   title="branches: period-p\n(forcing periods)", title_fontsize=8)
-    fig.suptitle(_title(sw, "bifurcation diagram" + (" and continued branches" if overlay else "")))
+        side_legend(fig, axes, own, period_handles + kind_handles, title="branches: period-p\n(forcing periods)",
+                    where="lower")
+    if own:
+        fig.suptitle(_title(sw, "bifurcation diagram" + (" and continued branches" if overlay else "")))
     return fig
 
 
@@ -206,19 +234,36 @@ def _codes(labels, colors: dict[str, str]) -> np.ndarray:
     return np.array([index[lab] for lab in labels], dtype=float)
 
 
-def regime_strip(sw: Sweep, *, bands=None) -> Figure:
-    """The label along the first swept parameter, one strip per (direction, initial condition); a cross
-    marks values where the up and down sweeps end on different attractors (hysteresis).
+def regime_strip(sw: Sweep, *, bands=None, ax=None) -> Figure:
+    """The label along the first swept parameter, one strip per (direction, initial condition).
 
-    ``bands`` (a sequence of (low, high, text)): reference ranges of the parameter, e.g. a paper's regimes,
-    drawn as dashed boundaries across the strips and named at their top."""
+    Parameters
+    ----------
+    sw : Sweep
+        The result of :func:`nldyn.sweep`.
+    bands : sequence of (low, high, text), optional
+        Reference ranges of the parameter (e.g. a paper's regimes), drawn as dashed boundaries across the strips
+        and named at their top.
+    ax : Axes, optional
+        Draw into this axes; default a new figure.
+
+    Returns
+    -------
+    Figure
+        One strip per (direction, initial condition), coloured by label (legend: each label its own colour); a
+        cross marks values where the up and down sweeps end on different attractors (hysteresis).
+
+    Raises
+    ------
+    InputError
+        For an argument outside the allowed values (each named in the message).
+    """
     df = _checked(sw).to_frame()
     reference = _checked_bands(bands)
     colors = _colors_of(sw, df)
     cmap = ListedColormap(list(colors.values()))
     groups = list(df.groupby(["direction", "ic"], sort=False))
-    fig = Figure(figsize=(11, 0.7 * len(groups) + 1.4), layout="constrained")
-    ax = fig.subplots()
+    fig, (ax,), own = canvas(ax, 1, (11, 0.7 * len(groups) + 1.4))
     axis = sw.axes[0]
     edges = _edges(axis.array(), axis.log)
     for row, (_, g) in enumerate(groups):
@@ -237,32 +282,88 @@ def regime_strip(sw: Sweep, *, bands=None) -> Figure:
     ax.set_ylabel("sweep direction,\ninitial condition", fontsize=8)
     _xaxis(ax, axis, sw)
     _draw_bands(ax, reference, shade=False)
-    _legend(fig, colors)
-    fig.suptitle(_title(sw, "regimes along " + axis.name))
+    _label_legend(fig, [ax], own, colors)
+    if own:
+        fig.suptitle(_title(sw, "regimes along " + axis.name))
     return fig
 
 
-def exponent(sw: Sweep) -> Figure:
-    """Largest Lyapunov exponent (per unit time, with its standard error) against the first swept
-    parameter, one series per direction."""
+def exponent(sw: Sweep, direction: str | None = None, *, ylim: tuple[float, float] | None = None,
+             marker_size: float | None = None, ax=None) -> Figure:
+    """Largest Lyapunov exponent, with its standard error, against the first swept parameter.
+
+    Parameters
+    ----------
+    sw : Sweep
+        The result of :func:`nldyn.sweep` (of :func:`nldyn.classify`, whose results carry ``lle``).
+    direction : {"up", "down", "fixed"}, optional
+        Only this direction; default one series per direction present (initial condition 0).
+    ylim : (float, float), optional
+        The vertical range shown.
+    marker_size : float, optional
+        Size of the points (default 3).
+    ax : Axes, optional
+        Draw into this axes; default a new figure.
+
+    Returns
+    -------
+    Figure
+        The exponent per unit time of the system (1/time unit) with error bars, a line at zero.
+
+    Raises
+    ------
+    InputError
+        For an argument outside the allowed values, or a sweep whose results have no exponent.
+    """
     df = _checked(sw).to_frame()
+    if "lle" not in df.columns:
+        raise InputError(f"sw is a sweep of {sw.analysis!r}, whose results have no 'lle' column; allowed: a sweep "
+                         "of an analysis that reports the largest exponent (nldyn.classify)")
+    dirs = _directions(sw, direction)
+    ylim = checked_ylim(ylim)
+    size = checked_size("marker_size", marker_size) or 3.0
     axis = sw.axes[0]
-    fig = Figure(figsize=(11, 3.8), layout="constrained")
-    ax = fig.subplots()
-    for d, g in df.groupby("direction", sort=False):
-        g = g[g["ic"] == 0].sort_values(axis.name)
-        lam = g["lle"]
-        ax.errorbar(g[axis.name], lam, yerr=g["lle_error"], fmt=".-", ms=3, lw=0.7, capsize=0, label=f"sweep {d}")
+    fig, (ax,), own = canvas(ax, 1, (11, 3.8))
+    for d in dirs:
+        g = df[(df["direction"] == d) & (df["ic"] == 0)].sort_values(axis.name)
+        ax.errorbar(g[axis.name], g["lle"], yerr=g["lle_error"], fmt=".-", ms=size, lw=0.7, capsize=0,
+                    label=f"sweep {d}" if d != "fixed" else "fixed initial condition")
     ax.axhline(0.0, color="k", lw=0.6)
-    ax.set_ylabel("largest Lyapunov exponent [1/time unit]")
+    ax.set_ylabel(axis_label("largest Lyapunov exponent", f"1/{sw.time_unit}" if sw.time_unit else None))
+    if ylim is not None:
+        ax.set_ylim(*ylim)
     _xaxis(ax, axis, sw)
     ax.legend(fontsize=8)
-    fig.suptitle(_title(sw, "largest Lyapunov exponent"))
+    if own:
+        fig.suptitle(_title(sw, "largest Lyapunov exponent"))
     return fig
 
 
-def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0) -> Figure:
-    """2-D regime map (first axis horizontal, second vertical), one panel per direction."""
+def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, ax=None) -> Figure:
+    """2-D regime map: the label over the first swept parameter (horizontal) and the second (vertical).
+
+    Parameters
+    ----------
+    sw : Sweep
+        A 2-D result of :func:`nldyn.sweep` (``param2`` and ``values2`` given).
+    direction : {"up", "down", "fixed"}, optional
+        One panel for this direction only; default one panel per direction present.
+    ic : int
+        The initial condition shown (0 .. number of initial conditions - 1).
+    ax : Axes or sequence of Axes, optional
+        Draw into these (one per direction drawn); default a new figure.
+
+    Returns
+    -------
+    Figure
+        One panel per direction, cells coloured by label (legend: each label its own colour); axes labelled with
+        the parameters' units.
+
+    Raises
+    ------
+    InputError
+        For a 1-D sweep or an argument outside the allowed values.
+    """
     _checked(sw, dims=2)
     ics = int(sw.to_frame()["ic"].max()) + 1
     if not is_integer(ic) or not 0 <= ic < ics:
@@ -273,21 +374,21 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0) -> Figure:
     colors = _colors_of(sw, df)
     cmap = ListedColormap(list(colors.values()))
     ax1, ax2 = sw.axes
-    fig = Figure(figsize=(5.5 * len(dirs) + 1.8, 4.6), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(dirs), squeeze=False)[0])
-    for ax, d in zip(axes, dirs):
+    fig, axes, own = canvas(ax, len(dirs), (5.5 * len(dirs) + 1.8, 4.6), across=True)
+    for ax_d, d in zip(axes, dirs):
         g = df[df["direction"] == d]
         grid = np.full((ax2.size, ax1.size), np.nan)
         i = np.searchsorted(ax2.array(), g[ax2.name].to_numpy())
         j = np.searchsorted(ax1.array(), g[ax1.name].to_numpy())
         grid[i, j] = _codes(g["label"], colors)
-        ax.pcolormesh(_edges(ax1.array(), ax1.log), _edges(ax2.array(), ax2.log), grid, cmap=cmap,
-                      vmin=-0.5, vmax=len(colors) - 0.5)
-        _xaxis(ax, ax1, sw)
+        ax_d.pcolormesh(_edges(ax1.array(), ax1.log), _edges(ax2.array(), ax2.log), grid, cmap=cmap,
+                        vmin=-0.5, vmax=len(colors) - 0.5)
+        _xaxis(ax_d, ax1, sw)
         if ax2.log:
-            ax.set_yscale("log")
-        ax.set_ylabel(axis_label(ax2.name, sw.units.get(ax2.name)))
-        ax.set_title(f"sweep {d}" if d != "fixed" else "fixed initial condition", fontsize=9)
-    _legend(fig, colors)
-    fig.suptitle(_title(sw, f"regime map {ax1.name} x {ax2.name}"))
+            ax_d.set_yscale("log")
+        ax_d.set_ylabel(axis_label(ax2.name, sw.units.get(ax2.name)))
+        ax_d.set_title(f"sweep {d}" if d != "fixed" else "fixed initial condition", fontsize=9)
+    _label_legend(fig, axes, own, colors)
+    if own:
+        fig.suptitle(_title(sw, f"regime map {ax1.name} x {ax2.name}"))
     return fig

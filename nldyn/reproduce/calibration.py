@@ -54,7 +54,7 @@ DATA = Path(__file__).parent / "data"
 def gear():
     """The model the calibration starts from: Table 1 with the suggested values of docs/gear_model.md for what
     the paper does not state."""
-    return curve_face_gear(preset="model-md")
+    return curve_face_gear(preset="table-1")
 
 
 def fingerprint() -> dict:
@@ -231,14 +231,14 @@ def _range_label(column: str) -> str:
 
 
 def physical_table(best: dict) -> pd.DataFrame:
-    """What a reading means physically, next to the model-md preset: the pitch-radius variation, the mesh
+    """What a reading means physically, next to the table-1 preset: the pitch-radius variation, the mesh
     stiffness variation, and the mesh force (the right-hand side of eq. 18, in um of static deflection)
     over one shaft half-turn at Omega = 1 and 5, against its mean T2 term."""
     from ..models.curve_face_gear import derived
 
     g = gear()
     rows = []
-    for name, reading in (("model-md preset", {}), ("best reading", best)):
+    for name, reading in (("table-1 preset", {}), ("best reading", best)):
         for omega in (1.0, 5.0):
             d = derived(g.params(Omega=omega, **reading))
             k = g.params(**reading)["k"]

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import textwrap
 
-import numpy as np
 from matplotlib.figure import Figure
 
 from ..analysis.study import Study
@@ -66,7 +65,7 @@ def response_figure(system: ForcedSystem, st: Study, title: str, show_periods: i
     ax_lle.set_xlabel("τ in the measuring window")
     ax_lle.set_ylabel("running estimate [1/τ]")
     ax_lle.legend(fontsize=8)
-    base = evidence.base_sections if evidence else np.empty((0, system.dim))
+    base = c.base_sections
     if base.size:
         ax_sec.plot(base[:, 0], base[:, 1], ".", ms=2, color="C2", label="every mesh period")
     if full.size:

@@ -91,8 +91,9 @@ def omega_ranges(gear, o: Output, points: int) -> dict:
     o.table("regime_table", regime_table(up))
     o.table("boundaries", pd.DataFrame(boundaries(up)))
     paper_bands = [(low, high, f"paper: {label}") for low, high, label, *_ in REGIMES]
-    o.figure(plot.bifurcation(sw, bands=paper_bands), "bifurcation", "Bifurcation diagram: full-period section "
-             "points of u against Omega, coloured by label; the paper's ranges shaded and named")
+    o.figure(plot.bifurcation(sw, section="base", bands=paper_bands), "bifurcation", "Bifurcation diagram: u at "
+             "every mesh period (9 points per excitation period: a period-1 response shows 9 points per Omega) "
+             "against Omega, coloured by label; the paper's ranges shaded and named")
     o.figure(plot.regime_strip(sw, bands=paper_bands), "regimes", "Regime strip along Omega (a cross: up and "
              "down sweeps end on different attractors); dashed: the paper's range boundaries, named")
     o.figure(plot.exponent(sw), "lyapunov", "Largest Lyapunov exponent against Omega (per unit tau, +- standard "

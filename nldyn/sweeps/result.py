@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from .._files import atomic, parquet_missing, write_parquet, write_text
+from .._inputs import choice
 from .._show import Shown, number
 from ..analysis.attractors import group_attractors
 from ..analysis.protocol import analysis_name
@@ -38,7 +39,8 @@ class Sweep(Shown):
     numbers the distinct attractors found at task i's grid point (0, 1, ...), ``coexisting[i]`` how many
     there are there, ``hysteresis[i]`` True where the up and the down sweep (same initial condition) end on
     different attractors; otherwise the three are None. ``meta``: version, timing, where it ran. ``units``:
-    the declared unit of each parameter and state component by name (for axis labels; "" if not declared).
+    the declared unit of each parameter and state component by name (for axis labels; "" if not declared);
+    ``time_unit`` that of the system's time ("" if not declared).
     """
 
     system: str
@@ -60,6 +62,7 @@ class Sweep(Shown):
     hysteresis: tuple[bool, ...] | None = field(repr=False)
     meta: dict = field(repr=False)
     units: dict = field(default_factory=dict, repr=False)
+    time_unit: str = field(default="", repr=False)
 
     def _axes_text(self) -> str:
         return " x ".join(f"{a.name} {number(a.values[0])} .. {number(a.values[-1])} ({a.size} values"
@@ -148,15 +151,36 @@ class Sweep(Shown):
         keys = list(reversed(self.names)) + ["direction", "ic"]
         return df.sort_values(keys, kind="stable").reset_index(drop=True)
 
-    def section_points(self, coordinate: int | None = None, direction: str | None = None):
-        """Bifurcation-diagram data: (values (n,), points (n,), labels (n,)) with one entry per section
-        point of every result that has ``sections`` (first axis value, section coordinate, its label)."""
+    def section_points(self, coordinate: int | None = None, direction: str | None = None, which: str = "period"):
+        """Bifurcation-diagram data, one entry per section point of every result that has them.
+
+        Parameters
+        ----------
+        coordinate : int, optional
+            State component; default the sweep's ``coordinate``.
+        direction : {"up", "down", "fixed"}, optional
+            Only the points of this direction; default all.
+        which : {"period", "base"}
+            ``"period"``: the full-period section (``sections``, one point per forcing period); ``"base"``:
+            every base section (``base_sections``, e.g. the gear's 9 mesh periods per forcing period).
+
+        Returns
+        -------
+        values : ndarray, shape (n,)
+            The first axis value of each point.
+        points : ndarray, shape (n,)
+            The section coordinate.
+        labels : ndarray of object, shape (n,)
+            The label of the result each point belongs to.
+        """
+        which = choice("which", which, ("period", "base"))
+        field = "sections" if which == "period" else "base_sections"
         k = self.coordinate if coordinate is None else coordinate
         xs, ys, labels = [], [], []
         for task, res in zip(self.tasks, self.results):
             if direction is not None and task.direction != direction:
                 continue
-            sec = np.asarray(getattr(res, "sections", np.empty((0, 0))))
+            sec = np.asarray(getattr(res, field, np.empty((0, 0))))
             if sec.size == 0:
                 continue
             xs.append(np.full(sec.shape[0], task.values[0][1]))
@@ -180,6 +204,7 @@ class Sweep(Shown):
             "settings": {k: v for k, v in vars(self.settings).items() if k != "numerics"},
             "numerics": self.numerics.as_dict(),
             "units": dict(self.units),
+            "time_unit": self.time_unit,
             **self.meta,
         }
 
@@ -224,6 +249,7 @@ def build_sweep(spec: SweepSpec, tasks: list[PointTask], results: dict[int, Poin
         results=tuple(ordered), start_states=tuple(np.asarray(seeds[t.index][0], dtype=float) for t in tasks),
         seeded_from=tuple(seeds[t.index][1] for t in tasks), attractor=attractor, coexisting=coexisting,
         hysteresis=hysteresis, meta=meta, units=system_units(spec.system),
+        time_unit=spec.system.time_unit or "",
     )
 
 

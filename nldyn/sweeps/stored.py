@@ -46,6 +46,7 @@ def write_state(sw, folder: Path, stem: str) -> list[Path]:
         "axes": [{"name": a.name, "values": list(a.values), "log": a.log} for a in sw.axes],
         "direction": sw.direction, "seeding": sw.seeding, "settings": _settings(sw.settings),
         "analysis": sw.analysis, "coordinate": sw.coordinate, "meta": sw.meta, "units": dict(sw.units),
+        "time_unit": sw.time_unit,
         "result_type": None if kind is None else f"{kind.__module__}:{kind.__qualname__}",
         "grouping": None if sw.attractor is None else [list(sw.attractor), list(sw.coexisting),
                                                         list(sw.hysteresis)],
@@ -104,6 +105,7 @@ def read_state(folder, stem: str, system):
         coexisting=None if grouping is None else tuple(grouping[1]),
         hysteresis=None if grouping is None else tuple(bool(h) for h in grouping[2]),
         meta=state["meta"], units=state["units"],
+        time_unit=str(state.get("time_unit") or ""),
     )
 
 
