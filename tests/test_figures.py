@@ -249,3 +249,11 @@ def test_branch_colours_never_repeat():
     distance = np.linalg.norm(lab[:, None] - lab[None], axis=2)
     np.fill_diagonal(distance, np.inf)
     assert distance.min() >= DELTA_E_MIN, distance.min()
+
+
+def test_a_figure_shows_itself_as_an_image_in_a_notebook(duffing_sweep):
+    """A notebook cell ending in a plot call showed ``<Figure size ... with 2 Axes>``: Jupyter draws a plain
+    Figure only after pyplot set up its inline backend, which nldyn never imports. The figures give a PNG."""
+    for fig in (nldyn.plot.bifurcation(duffing_sweep), nldyn.plot.regime_strip(duffing_sweep)):
+        png = fig._repr_png_()
+        assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 10_000

@@ -138,6 +138,8 @@ def test_reproduce_quick_writes_reports_csvs_and_figures(quick_report):
         assert name in pngs
     md = (out / "report.md").read_text()
     html = (out / "report.html").read_text()
+    # every figure drawn is in the report (continuation_zoom.png was drawn but not shown)
+    assert [p for p in pngs if f"(figures/{p})" not in md] == []
     # the regime table in the report is the CSV's
     assert markdown_table(pd.read_csv(out / "regime_table.csv")) in md
     assert markdown_table(pd.read_csv(out / "figures.csv")) in md

@@ -1,4 +1,6 @@
-"""docs/tutorial.md runs as written: its module block becomes my_ueda.py, the other blocks run in order."""
+"""docs/tutorial.md runs as written: its first code cell (``%%writefile my_ueda.py``) becomes my_ueda.py, the other
+cells run in order (the documentation build runs them too, as a notebook; this runs them without Jupyter). A bare
+last line of a cell (a figure the notebook displays) is an expression here, evaluated and discarded."""
 
 import re
 import sys
@@ -10,10 +12,11 @@ TUTORIAL = Path(__file__).resolve().parents[1] / "docs" / "tutorial.md"
 
 
 def test_tutorial_code_runs(tmp_path, monkeypatch, capsys):
-    blocks = re.findall(r"```python\n(.*?)```", TUTORIAL.read_text(), flags=re.S)
+    blocks = re.findall(r"```\{code-cell\} ipython3\n(.*?)```", TUTORIAL.read_text(), flags=re.S)
     module, session = blocks[0], blocks[1:]
-    assert module.startswith("# my_ueda.py")
-    (tmp_path / "my_ueda.py").write_text(module)
+    magic, _, source = module.partition("\n")
+    assert magic == "%%writefile my_ueda.py"
+    (tmp_path / "my_ueda.py").write_text(source)
     monkeypatch.chdir(tmp_path)
     monkeypatch.syspath_prepend(str(tmp_path))
     namespace: dict = {}

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from .canvas import canvas
+from .canvas import canvas, new_figure
 from .units import axis_label
 
 
@@ -79,7 +79,7 @@ def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, 
     xe, ye = _edges(xs, xlog), _edges(ys, ylog)
     rows = -(-len(columns) // ncols)
     if ax is None:
-        fig = Figure(figsize=(3.3 * min(ncols, len(columns)), 2.9 * rows), layout="constrained")
+        fig = new_figure((3.3 * min(ncols, len(columns)), 2.9 * rows))
         axes = fig.subplots(rows, min(ncols, len(columns)), squeeze=False).ravel()
     else:
         fig, axes, _ = canvas(ax, len(columns), (0, 0))

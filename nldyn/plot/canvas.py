@@ -3,6 +3,7 @@ plot function checks the same way (``ylim``, marker size) or places the same way
 
 from __future__ import annotations
 
+import io
 import math
 
 import numpy as np
@@ -11,6 +12,25 @@ from matplotlib.figure import Figure
 
 from .._inputs import is_real, shown
 from ..errors import InputError
+
+
+class ShownFigure(Figure):
+    """A matplotlib Figure that a notebook shows as an image when it is a cell's value.
+
+    Jupyter draws a plain ``Figure`` only once pyplot has set up its inline backend; nldyn never imports pyplot
+    (its figures need no display), so without this a cell ending in ``nldyn.plot.bifurcation(sw)`` showed
+    ``<Figure size 1100x700 with 2 Axes>``.
+    """
+
+    def _repr_png_(self) -> bytes:
+        buffer = io.BytesIO()
+        self.savefig(buffer, format="png", dpi=100)
+        return buffer.getvalue()
+
+
+def new_figure(figsize: tuple[float, float]) -> ShownFigure:
+    """An empty figure of ``figsize`` inches with the constrained layout, shown as an image in notebooks."""
+    return ShownFigure(figsize=figsize, layout="constrained")
 
 
 def canvas(ax, count: int, figsize: tuple[float, float], *, across: bool = False,
@@ -33,7 +53,7 @@ def canvas(ax, count: int, figsize: tuple[float, float], *, across: bool = False
         Passed to ``Figure.subplots`` for a new figure (e.g. ``width_ratios``, ``sharex``).
     """
     if ax is None:
-        fig = Figure(figsize=figsize, layout="constrained")
+        fig = new_figure(figsize)
         shape = (1, count) if across else (count, 1)
         return fig, list(np.ravel(fig.subplots(*shape, squeeze=False, **subplots))), True
     given = [ax] if isinstance(ax, Axes) else list(ax) if isinstance(ax, (list, tuple, np.ndarray)) else None

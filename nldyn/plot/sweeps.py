@@ -191,8 +191,8 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
     for ax_d, d in zip(axes, dirs):
         x, y, labels = sw.section_points(k, d, which=section)
         size = marker_size or (3.0 if x.size < 5000 else 2.0)
-        # over branches: larger points with a dark rim, so that they stand out on a line of their colour
-        dots = {"ms": size, "mew": 0} if overlay is None else {"ms": size + 2.5, "mew": 0.4, "mec": "0.15", "zorder": 3}
+        # over branches: a little larger and above the lines (whose dark colours are outside the label palette)
+        dots = {"ms": size, "mew": 0} if overlay is None else {"ms": size + 1, "mew": 0, "zorder": 3}
         for lab, c in colors.items():
             sel = labels == lab
             if sel.any():

@@ -157,6 +157,7 @@ def _continuation_section(rep: Report, t: dict, f: dict, branches: dict) -> None
     bif = t["continuation_bifurcations"]
     rep.table(bif[bif["period"] == 1], "continuation_bifurcations.csv")
     rep.figure(*f["continuation"])
+    rep.figure(*f["continuation_zoom"])
 
 
 def _branch_claims(bounds: pd.DataFrame) -> list[str]:

@@ -1,0 +1,56 @@
+"""Sphinx configuration of the nldyn documentation site.
+
+Build it with ``sphinx-build -W -b html docs docs/_build/html`` after ``pip install ".[docs]"``. The API
+reference comes from the docstrings (autodoc, numpydoc); the tutorial and the examples are MyST notebooks that
+run at build time (myst-nb), so every output shown is what this version of nldyn prints; the other pages are
+the Markdown files of this folder as they are.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import nldyn
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+project = "nldyn"
+author = "the nldyn developers"
+copyright = "2026, the nldyn developers"
+version = release = nldyn.__version__
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "numpydoc",
+    "myst_nb",
+]
+
+source_suffix = {".rst": "restructuredtext", ".md": "myst-nb"}
+root_doc = "index"
+exclude_patterns = ["_build", "scripts", "**.ipynb_checkpoints", "jupyter_execute"]
+
+# --- the API reference ----------------------------------------------------------------------------------------
+autodoc_default_options = {"member-order": "bysource"}
+autodoc_typehints = "none"  # numpydoc's Parameters sections give the types, with shapes and units
+numpydoc_show_class_members = False  # the API page lists the members it documents, once
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+
+# --- Markdown pages and executed notebooks --------------------------------------------------------------------
+myst_enable_extensions = ["dollarmath", "colon_fence"]
+myst_heading_anchors = 3
+nb_execution_mode = os.environ.get("NLDYN_DOCS_EXECUTE", "force")  # "off" for a quick look at the text
+nb_execution_timeout = 600
+nb_execution_raise_on_error = True  # a tutorial that fails fails the build
+nb_execution_in_temp = True  # files a notebook writes (the tutorial's my_ueda.py) stay out of the tree
+nb_merge_streams = True
+
+# --- HTML -----------------------------------------------------------------------------------------------------
+html_theme = "alabaster"
+html_title = f"nldyn {release}"
+html_static_path: list[str] = []
+html_theme_options = {"description": "Nonlinear dynamics of forced oscillators", "page_width": "1100px",
+                      "body_max_width": "none"}
