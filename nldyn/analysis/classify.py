@@ -72,24 +72,177 @@ class Evidence:
 
 @dataclass(frozen=True, repr=False)
 class Classification(PointResult):
-    """The regime of one response and why.
+    """The regime of one forced response, the evidence it was read from, and why it was decided.
 
-    ``regime`` (:class:`~nldyn.analysis.regimes.Regime`) and ``label`` (its display string, "9-cycle" for a
-    periodic response with 9 cycles); ``period`` full excitation periods after which the full-period
-    section repeats (None if not periodic; for an autonomous system, returns to its section after which the
-    return map repeats); ``cycles`` prominent maxima of the first state component per
-    response period; ``loops`` how many of those loops of the phase portrait differ visibly (1 when they
-    coincide); ``lle`` the largest exponent per unit time, the best estimate there is (the tangent method
-    when the system has a Jacobian, else the twin trajectory), ``lle_method`` which it is ("tangent",
-    "twin", or "none" for a run that ended early), ``lle_error`` its standard error, ``lle_twin`` the twin
-    estimate when it was made (a cross-check of the tangent one), ``lle_per_period`` per full period;
-    ``k01`` the 0-1 test's K; ``section_spread`` how far the section is from repeating (fraction of the
-    attractor size; 0 for an exact repeat); ``closed_curve``
-    the section's closed-curve ratio; ``region_fractions`` the share of steps in each named switching
-    region; ``diagnostics`` what the system says about them (its ``Switches.describe``, e.g. the gear's
-    contact state); ``status`` "ok", "diverged" or "tangent overflow"; ``diverged_at`` when the run
-    diverged; ``sections`` (n_full, dim) the full-period section points; ``extent`` (2, dim) the minimum
-    and maximum of every state component over the window (NaN if diverged); ``final_state`` (dim,).
+    :func:`nldyn.classify` returns it, and a sweep (:func:`nldyn.sweep`, whose default analysis is ``classify``)
+    holds one per point in ``Sweep.results``. It is a frozen :class:`~nldyn.PointResult`: ``label``,
+    ``amplitude``, ``window_periods`` and its fields (arrays and those marked "not a column" excepted) are the
+    columns of :meth:`row` and of a sweep's table (:meth:`to_frame` gives the one row with the parameters).
+    ``print`` it for the readable summary (the label, the exponents with their errors, the 0-1 test, the
+    transient and the decision trail); its ``repr`` is one line. A run that diverges or whose tangent
+    overflows is a result with that ``status`` (``regime`` ``DIVERGED`` or ``UNRESOLVED``, the measured
+    fields NaN or None), never an exception.
+
+    Attributes
+    ----------
+    system : str
+        The system's name (not a column).
+    params : ParamVector
+        The validated parameter point (not a column; :meth:`to_frame` appends the parameters).
+    regime : Regime
+        What the response is (:class:`~nldyn.analysis.regimes.Regime`): the first of the regime rules that
+        decides, UNRESOLVED if none does, DIVERGED for a diverged run.
+    period : int or None
+        The response period in full excitation (forcing) periods: the smallest p <= ``numerics.max_period``
+        after which the full-period section repeats (within ``numerics.period_tol`` of the attractor's size,
+        seen at least twice). For an autonomous system, read through its return map, the number of returns to
+        the section after which it repeats (``period_unit`` says which). None if the section does not repeat
+        or the run ended early. It is set whenever the section repeats, also when ``regime`` is UNRESOLVED
+        (a positive exponent, a section still converging).
+    cycles : int or None
+        Prominent maxima of the ``observable`` per response period (``period`` forcing periods, read from one
+        more response period recorded densely after the window); a maximum counts if its prominence exceeds
+        ``numerics.prominence`` times the waveform's range, one at the seam counts once. None if ``period``
+        is None.
+    loops : int or None
+        How many of those loops of the phase portrait differ visibly (the maxima grouped by height): 1 when
+        they coincide (nine equal mesh-frequency peaks), ``cycles`` when every one differs. None if ``period``
+        is None.
+    rotations : int or None
+        Net whole turns of the first declared angle coordinate over one response period. None if the system
+        declares no angle or ``period`` is None.
+    observable : str
+        Name of the state component whose maxima are counted, whose section samples enter the 0-1 test and
+        whose range is the ``amplitude`` (``classify(observable=...)``; default the first component that is
+        not an angle).
+    lle : float
+        The largest Lyapunov exponent, per unit time of the system: the best estimate there is (the tangent
+        method when the system has a Jacobian, else the twin trajectory). NaN for a run that ended early.
+    lle_method : str
+        Which estimate ``lle`` is: "tangent", "twin", or "none" for a run that ended early.
+    lle_twin : float
+        The twin-trajectory estimate, per unit time, when it was made (a cross-check of the tangent one; equal
+        to ``lle`` without a Jacobian). NaN when it was not made (``numerics.twin_exponent`` False) or the run
+        ended early.
+    lle_error : float
+        The standard error of ``lle``, per unit time (:func:`~nldyn.analysis.lyapunov.standard_error`; NaN if
+        it cannot be estimated). The exponent counts as positive above max(``numerics.lle_zero_sigmas`` x
+        ``lle_error``, ``numerics.lle_zero_floor``).
+    lle_per_period : float
+        ``lle`` per full excitation period (``lle`` x T); for an autonomous system per mean return time to
+        the section. NaN for a run that ended early.
+    k01 : float
+        K of the 0-1 test for chaos (:func:`~nldyn.zero_one_test`) on the observable at the latest (at most
+        ``numerics.k01_max_samples``) base sections: near 0 regular, near 1 chaotic. NaN if the window had
+        fewer than the 100 samples the test needs, or the run ended early.
+    section_spread : float
+        How far the full-period section is from repeating with any period up to ``numerics.max_period``, as
+        a fraction of the attractor's size: 0 for a section that repeats (``period`` set), NaN for a run that
+        ended early.
+    closed_curve : float
+        The section's closed-curve ratio (:func:`~nldyn.analysis.quasiperiodic.closed_curve_ratio`): about 1
+        for points dense on a closed curve (a torus section), much larger for a cloud; inf for fewer than 8
+        points or a degenerate section, NaN for a run that ended early.
+    diagnostics : Mapping[str, object]
+        What the system says about its switching regions (its ``Switches.describe``, e.g. the gear's
+        ``{"contact": "no impact"}``), one column per name. Empty for a system without it and for a run that
+        ended early.
+    status : str
+        "ok", "diverged" (the state left ``|u| <= numerics.runaway_bound`` or became non-finite) or "tangent
+        overflow" (the tangent vector's growth over a renormalisation block was not finite while the state
+        stayed finite; no exponent). ``reasons`` explains an early end.
+    diverged_at : float or None
+        When the run diverged, in the system's time unit (counted from the start, transient included); None
+        if it did not (also for a tangent overflow).
+    reasons : tuple of str
+        The decision trail, in order: what the section showed, then the deciding rule's reason (or why the
+        run ended early). Its column is ``decided_by``, joined by "; ".
+    transient : Transient
+        How the transient was discarded (:class:`~nldyn.analysis.engine.Transient`: ``periods``, ``time``,
+        ``mode`` "fixed" or "auto", ``outcome``); columns ``transient_periods``, ``transient_time``,
+        ``transient_mode``, ``transient_outcome``.
+    region_fractions : Mapping[str, float]
+        The share of the window's steps spent in each named switching region (columns ``fraction_<name>``).
+        Empty for a system without switching surfaces and for a run that ended early.
+    steps_per_period : int
+        RK4 steps per full excitation period (an autonomous system: per mean return, 0 while unknown); not a
+        column.
+    thresholds : Mapping[str, float]
+        The values of the ``numerics`` thresholds the decision used (``period_tol``, ``max_period``,
+        ``prominence``, ``lle_zero_sigmas``, ...); not a column.
+    extent : ndarray, shape (2, dim)
+        The minimum (row 0) and maximum (row 1) of every state component over every step of the measuring
+        window, angles unwrapped. NaN for a run that ended early.
+    sections : ndarray, shape (n_full, dim)
+        The full-period section points of the measuring window, one per forcing period (an autonomous system:
+        one per return to the section), angles in [-pi, pi); what a sweep's bifurcation diagram plots.
+        n_full is the ``window_periods`` column; (0, dim) for a run that ended early.
+    final_state : ndarray, shape (dim,)
+        The state where the run ended: after a run to the end (for a forced system at phase 0 of the
+        excitation) the next point of a continuation chain starts there; else where it diverged or overflowed.
+    base_sections : ndarray, shape (n_base, dim)
+        One point per base section of the window (the system's sections per full period: the gear's 9 mesh
+        periods per forcing period, 1 for most systems), angles in [-pi, pi); the 0-1 test reads these.
+        The same as ``sections`` for an autonomous system; (0, dim) for a run that ended early.
+    period_unit : str
+        What ``period`` counts: "forcing periods", or "returns to the section" for an autonomous system; not a
+        column.
+    observable_index : int
+        The index of ``observable`` in the state; not a column.
+    angles : tuple of int
+        The indices of the state components the system declares as angles; not a column.
+    verification : Verification or None
+        After ``classify(verify=True)``: the labels and exponents with half the step and with twice the
+        transient (:class:`~nldyn.analysis.verify.Verification`, ``.stable`` True if the three labels agree);
+        None otherwise (its columns are then absent).
+    orbit : Refinement or None
+        After ``classify(refine=True)`` on a periodic response of a forced system that ran to the end: the
+        periodic orbit refined by Newton, its residual and Floquet multipliers
+        (:class:`~nldyn.analysis.shooting.Refinement`; ``max_abs_multiplier`` is 1 at a bifurcation); None
+        otherwise (its columns are then absent).
+    evidence : Evidence or None
+        The exponent estimates with their histories, the dense waveform of one response period and its
+        dominant frequencies, kept for figures (:class:`Evidence`; megabytes at low forcing frequencies).
+        None after ``classify(evidence=False)``, as in sweeps; never a column, never stored in checkpoints.
+    label : str
+        The display label (a property, from ``regime``, ``period`` and ``cycles``): for a periodic response its
+        period in forcing periods first, its maxima per response period second, "period-1 (9 maxima)",
+        "period-2 (3 maxima)", "period-1 (1 maximum)"; else the regime's name ("chaotic", "quasi-periodic",
+        "unresolved", "diverged").
+    amplitude : float
+        max - min of the ``observable`` over the measuring window (a property; NaN for a run that ended early).
+        :meth:`amplitude_of` gives it for another component.
+    restart : bool
+        True if a continuation chain must restart from its initial condition after this point: the run ended
+        early (``status`` not "ok") or ``final_state`` is not finite (a property).
+
+    Examples
+    --------
+    Past Duffing's period doubling at gamma = 0.2656 the response repeats after two forcing periods:
+
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> c = nldyn.classify(duffing(), {"gamma": 0.28}, transient=50, periods=40)
+    >>> c.label
+    'period-2 (2 maxima)'
+    >>> c.regime, c.period, c.period_unit, c.cycles
+    (<Regime.PERIODIC: 'periodic'>, 2, 'forcing periods', 2)
+    >>> c.status, bool(c.lle < 0), c.lle_method, c.restart
+    ('ok', True, 'tangent', False)
+    >>> c.sections.shape, c.extent.shape, c.final_state.shape
+    ((40, 2), (2, 2), (2,))
+    >>> c.reasons[-1]
+    '2 prominent maxima of x per response period'
+    >>> print(c)
+    duffing: period-2 (2 maxima)
+      period 2 forcing periods, 2 maxima of x per response period (2 distinct loops), amplitude ...
+    ...
+
+    A run that leaves the runaway bound is a result, not an exception:
+
+    >>> bad = nldyn.classify(duffing(), {"alpha": 1.0, "beta": -1.0, "gamma": 1.0}, transient=5, periods=10)
+    >>> bad.label, bad.status, bad.restart, bad.sections.shape
+    ('diverged', 'diverged', True, (0, 2))
     """
 
     system: str = column(shown=False)

@@ -39,15 +39,82 @@ __all__ = ["KINDS", "Bifurcation", "Branch", "continuation", "switch_branch"]
 
 @dataclass(frozen=True, repr=False)
 class Branch(Shown):
-    """A continued branch of period-p orbits.
+    """A continued branch of period-p orbits, its stability and its bifurcations.
 
-    ``values`` (n,) the parameter ``param`` at each point; ``states`` (n, dim) the orbits' fixed points at phase
-    0; ``multipliers`` (n, dim) complex, largest modulus first; ``amplitude`` (n,) the range of the
-    ``observable`` over each orbit; ``sections`` (n, p, dim) each orbit's p full-period section points (the
-    fixed point first, then its images: what a sweep's bifurcation diagram shows for a periodic response);
-    ``residual`` (n,) each point's relative residual; ``arclength`` (n,) along
-    the branch in the (state, parameter) norm; ``bifurcations`` in branch order; ``status`` why it ended
-    ("reached <stop>", "max_steps", "step below ds_min at ...", "left the range", or why it could not start).
+    :func:`nldyn.continuation` returns it (pseudo-arclength continuation of the fixed points of P^p in one
+    parameter), as do :func:`nldyn.switch_branch` (the period-2p branch born at a period doubling) and
+    :func:`nldyn.continue_branches` (one per start state, in parallel). Every array has one row per point, in
+    branch order (the parameter need not be monotonic: the branch is followed through folds, unstable segments
+    included). A branch that could not start has no points (``len(branch) == 0``) and says why in ``status``.
+    :meth:`to_frame` gives one row per point, :meth:`bifurcation_frame` one per bifurcation; ``print`` it for a
+    summary.
+
+    Attributes
+    ----------
+    system : str
+        The system's name.
+    params : ParamVector
+        The parameters at the first point: the other parameters, with ``param`` at the start value (for a
+        branch from :func:`~nldyn.switch_branch`, at the period doubling's value).
+    param : str
+        The continuation parameter.
+    period : int
+        p, the period of the orbits in full excitation (forcing) periods: the points are fixed points of P^p.
+    steps_per_period : int
+        RK4 steps per full excitation period, the same at every point (so the map is smooth in the parameter).
+    observable : str
+        The state component whose range is ``amplitude``.
+    state_names : tuple of str
+        The names of the state components (the columns of :meth:`to_frame`).
+    status : str
+        Why the branch ended: "reached <param> = <stop>", "max_steps", "step below ds_min at ..." (no corrector
+        converged), "left the range [lo, hi] at ...", or, with no points, why it could not start ("no orbit at
+        ...", "no tangent at ...", "no period-2p orbit found ...").
+    values : ndarray, shape (n,)
+        The value of ``param`` at each point.
+    states : ndarray, shape (n, dim)
+        The orbits' fixed points at phase 0 of the excitation (t = 0 mod T), angles in [-pi, pi).
+    multipliers : ndarray of complex, shape (n, dim)
+        The Floquet multipliers of each orbit (eigenvalues of its monodromy matrix), largest modulus first.
+    amplitude : ndarray, shape (n,)
+        The range (max - min) of the ``observable`` over each orbit.
+    sections : ndarray, shape (n, p, dim)
+        Each orbit's p full-period section points: the fixed point first, then its images under P (what a
+        sweep's bifurcation diagram shows for a periodic response), angles in [-pi, pi).
+    residual : ndarray, shape (n,)
+        Each point's relative residual ``max |P^p(u) - u| / max(1, max |u|)``.
+    arclength : ndarray, shape (n,)
+        Arclength along the branch in the (state, parameter) norm: the summed chords between consecutive
+        points, 0 at the first.
+    bifurcations : tuple of Bifurcation
+        The bifurcations located on the branch (fold SN, branch point BP, period doubling PD, Neimark-Sacker
+        NS), in branch order.
+    max_abs_multiplier : ndarray, shape (n,)
+        The largest ``|multiplier|`` at each point (a property; 1 at a bifurcation).
+    stable : ndarray of bool, shape (n,)
+        Whether every multiplier lies inside the unit circle, at each point (a property).
+
+    Examples
+    --------
+    The period-1 branch of Duffing's oscillator loses stability at the period doubling at gamma = 0.2656:
+
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> d = duffing()
+    >>> br = nldyn.continuation(d, {"gamma": 0.25}, "gamma", 0.25, 0.28, transient=50)
+    >>> br.status, br.period, float(br.values[0]), float(br.values[-1])
+    ('reached gamma = 0.28', 1, 0.25, 0.28)
+    >>> br.states.shape == (len(br), 2), br.multipliers.shape == (len(br), 2), br.sections.shape[1:]
+    (True, True, (1, 2))
+    >>> bool(br.stable[0]), bool(br.stable[-1]), [b.kind for b in br.bifurcations]
+    (True, False, ['PD'])
+    >>> br.to_frame().columns[:8].tolist()
+    ['gamma', 'period', 'arclength', 'amplitude', 'norm', 'stable', 'max_abs_multiplier', 'residual']
+    >>> br
+    Branch('duffing', period 1: ... points, gamma 0.25 .. 0.28, PD; reached gamma = 0.28)
+    >>> two = nldyn.switch_branch(d, br, br.bifurcations[0], max_steps=5)
+    >>> two.period, two.sections.shape[1:], two.status
+    (2, (2, 2), 'max_steps')
     """
 
     system: str = column(shown=False)

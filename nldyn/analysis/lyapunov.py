@@ -46,14 +46,59 @@ def tangent_method(system: ForcedSystem, base: str = "tangent") -> str:
 
 @dataclass(frozen=True, repr=False)
 class Exponent(Shown):
-    """One exponent estimate.
+    """One Lyapunov exponent estimate, with its standard error and its convergence history.
 
-    ``value`` per unit time; ``per_period`` per full excitation period (None for autonomous systems);
-    ``error`` its standard error (per unit time, :func:`standard_error`); ``history`` the running estimate
-    after each renormalisation block, at ``history_time`` (time since the end of the transient); ``method``
-    "tangent", "tangent (finite-difference Jacobian)" or "twin"; the ``transient`` used; ``rtol`` the
-    relative error asked for (None: a fixed window) and ``rtol_met`` whether the window reached it before
-    ``numerics.lyapunov_max_windows`` (None without ``rtol``).
+    :func:`nldyn.lyapunov` returns it (the largest exponent, by the tangent method or the twin trajectory);
+    :func:`nldyn.classify` keeps its two estimates as ``evidence.tangent`` and ``evidence.twin``. The estimate
+    is the mean log growth of the tangent vector (or of the twin's distance) per unit time over the measuring
+    window, renormalised every block of at most ``numerics.renorm_time``. :meth:`to_frame` gives the history
+    as a table (``time``, ``estimate``); its ``repr`` is one line.
+
+    Attributes
+    ----------
+    value : float
+        The exponent, per unit time of the system (the last entry of ``history``); NaN if no block was
+        measured.
+    per_period : float or None
+        The exponent per full excitation (forcing) period, ``value`` x T. None for an autonomous system
+        measured by :func:`~nldyn.lyapunov` (it has no period; in ``classify``'s evidence, per mean return
+        time to the section); NaN if no block was measured.
+    error : float
+        The standard error of ``value``, per unit time (:func:`~nldyn.analysis.lyapunov.standard_error`:
+        from the variance of the log growth summed over stretches of consecutive blocks); NaN for fewer than
+        two blocks or a non-finite growth.
+    history : ndarray, shape (blocks,)
+        The running estimate after each renormalisation block, per unit time.
+    history_time : ndarray, shape (blocks,)
+        When each ``history`` entry was reached: the time since the end of the transient, in the system's
+        time unit.
+    method : str
+        "tangent", "tangent (finite-difference Jacobian)" (a system without ``jac``: the kernel differentiates
+        its ``rhs``) or "twin".
+    transient : Transient or None
+        How the transient was discarded (:class:`~nldyn.analysis.engine.Transient`); None in ``classify``'s
+        evidence.
+    rtol : float or None
+        The relative standard error asked for (``lyapunov(rtol=...)``); None for a fixed window.
+    rtol_met : bool or None
+        Whether the window, doubling from ``periods`` (or ``duration``), reached ``rtol`` before
+        ``numerics.lyapunov_max_windows`` windows or the end of the run; None without ``rtol``.
+    measured_time : float
+        The length of the measuring window, in the system's time unit (a property; 0 if no block was measured).
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> lam = nldyn.lyapunov(duffing(), {"gamma": 0.1}, periods=100, transient=20)
+    >>> lam.method, bool(lam.value < 0), bool(lam.error < 0.01), lam.rtol, lam.rtol_met
+    ('tangent', True, True, None, None)
+    >>> round(lam.per_period / lam.value, 4)   # one forcing period, 2 pi / omega
+    5.236
+    >>> lam.history.shape == lam.history_time.shape, round(lam.measured_time, 4), lam.transient.periods
+    (True, 523.5988, 20)
+    >>> lam
+    Exponent(-0.149... +- ... per unit time, tangent)
     """
 
     value: float
@@ -134,9 +179,49 @@ def exponent_from_logs(logs: np.ndarray, block_time: float, batches: int, period
 
 @dataclass(frozen=True, repr=False)
 class Spectrum(Shown):
-    """All Lyapunov exponents (dim,), per unit time, largest first, with their standard errors and their
-    sum; ``method`` "qr" or "qr (finite-difference Jacobian)"; ``measured_time`` the window's length;
-    ``rtol`` and ``rtol_met`` as in :class:`Exponent` (for the largest exponent)."""
+    """All Lyapunov exponents of a system, by QR re-orthonormalisation of ``dim`` tangent vectors.
+
+    :func:`nldyn.lyapunov_spectrum` returns it: ``dim`` tangent vectors follow the system's ``jac`` (or,
+    without one, a finite-difference Jacobian of its ``rhs``) along the same RK4 steps and are
+    re-orthonormalised by Gram-Schmidt (QR) every renormalisation block. Its ``repr`` is one line.
+
+    Attributes
+    ----------
+    exponents : ndarray, shape (dim,)
+        The exponents, per unit time of the system, largest first.
+    errors : ndarray, shape (dim,)
+        Their standard errors, per unit time, in the same order
+        (:func:`~nldyn.analysis.lyapunov.standard_error`).
+    total : float
+        Their sum, per unit time: for a forced system the mean divergence (trace of df/du) of the flow, e.g.
+        -delta for Duffing's oscillator, -2 zeta for the gear.
+    transient : Transient or None
+        How the transient was discarded (:class:`~nldyn.analysis.engine.Transient`; ``lyapunov_spectrum``
+        always gives it).
+    method : str
+        "qr", or "qr (finite-difference Jacobian)" for a system without ``jac``.
+    measured_time : float
+        The length of the measuring window, in the system's time unit.
+    rtol : float or None
+        As in :class:`Exponent`, for the largest exponent: the relative standard error asked for (None: a fixed
+        window).
+    rtol_met : bool or None
+        As in :class:`Exponent`: whether the window reached ``rtol`` (None without ``rtol``).
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> spec = nldyn.lyapunov_spectrum(duffing(), {"gamma": 0.1}, periods=100, transient=20)
+    >>> spec.exponents.shape, spec.errors.shape, spec.method
+    ((2,), (2,), 'qr')
+    >>> bool(spec.exponents[0] >= spec.exponents[1]), round(spec.total, 6)   # the sum is -delta
+    (True, -0.3)
+    >>> round(spec.measured_time, 4), spec.rtol, spec.rtol_met
+    (523.5988, None, None)
+    >>> spec
+    Spectrum([-0.149... +- ..., -0.150... +- ...] per unit time, sum -0.3, qr)
+    """
 
     exponents: np.ndarray
     errors: np.ndarray

@@ -37,8 +37,55 @@ from ..numerics import Numerics
 
 
 class Regime(enum.Enum):
-    """What a response is. The display label adds the period and maxima count of a periodic response
-    ("period-1 (9 maxima)")."""
+    """What a response is: the verdict of :func:`nldyn.classify`, ``Classification.regime``.
+
+    The regime rules of :mod:`nldyn.analysis.regimes` read the measured facts of a response and the first
+    that decides gives the regime; a response no rule decides is UNRESOLVED, and divergence is decided before
+    any rule. The descriptions below are those of the default rules (``DEFAULT_RULES``; a rule of one's own,
+    passed as ``classify(..., rules=(my_rule, *DEFAULT_RULES))``, may decide otherwise). ``str`` of a member
+    is its value, which is the ``regime`` column of a sweep's table. The display label
+    (``Classification.label``) adds the period and the maxima count of a periodic response
+    ("period-1 (9 maxima)"); any other regime is labelled by its value.
+
+    Attributes
+    ----------
+    PERIODIC : Regime
+        Value "periodic": the full-period section repeats (after ``Classification.period`` forcing periods, or
+        returns to the section of an autonomous system), the largest exponent is not significantly positive
+        and the section is not still converging.
+    QUASI_PERIODIC : Regime
+        Value "quasi-periodic": the section does not repeat, the largest exponent is not significantly
+        positive (not necessarily indistinguishable from 0: a damped system driven at two incommensurate
+        frequencies has a negative one), the section is a closed curve (closed-curve ratio at most
+        ``numerics.closed_curve_ratio``) and the 0-1 test's K is below ``numerics.k01_threshold``.
+    CHAOTIC : Regime
+        Value "chaotic": the section does not repeat, the largest exponent is significantly positive and K is
+        above ``numerics.k01_threshold``.
+    UNRESOLVED : Regime
+        Value "unresolved": the evidence does not settle it (``Classification.reasons`` says why): a
+        repeating section with a positive exponent, a section still converging to a period (a slow
+        transient), a non-repeating section of an area-contracting planar map (which cannot be a torus), no
+        rule deciding, an autonomous trajectory that does not cross its section, or a run whose tangent
+        overflowed.
+    DIVERGED : Regime
+        Value "diverged": the run's status, not a rule's verdict (a rule may not return it): the state left
+        ``|u| <= numerics.runaway_bound`` or became non-finite.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn import Regime
+    >>> from nldyn.models import duffing
+    >>> c = nldyn.classify(duffing(), {"gamma": 0.5}, transient=20, periods=200)
+    >>> c.regime, str(c.regime), c.label
+    (<Regime.CHAOTIC: 'chaotic'>, 'chaotic', 'chaotic')
+    >>> nldyn.classify(duffing(), {"gamma": 0.1}, transient=20, periods=40).regime is Regime.PERIODIC
+    True
+    >>> Regime("quasi-periodic")
+    <Regime.QUASI_PERIODIC: 'quasi-periodic'>
+    >>> [str(r) for r in Regime]
+    ['periodic', 'quasi-periodic', 'chaotic', 'unresolved', 'diverged']
+    """
 
     PERIODIC = "periodic"
     QUASI_PERIODIC = "quasi-periodic"

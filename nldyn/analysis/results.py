@@ -42,8 +42,83 @@ def column(*, name: str | None = None, prefix: str | None = None, join: str | No
 
 @dataclasses.dataclass(frozen=True, repr=False)
 class PointResult(Shown):
-    """Base of every point result. Subclasses are frozen dataclasses with a ``final_state`` (dim,) field,
-    the state the next point of a continuation chain starts from."""
+    """Base class of the typed result of one analysed point: what a sweep tabulates, checkpoints and seeds from.
+
+    Every analysis :func:`nldyn.sweep` can run (``analyse=``; the rules are in :mod:`nldyn.analysis.protocol`)
+    returns an instance of a subclass: :class:`~nldyn.Classification` (from :func:`nldyn.classify`, the default
+    analysis) and :class:`~nldyn.PeriodicOrbit` (from :func:`nldyn.periodic_orbit`) are two, and an analysis of
+    one's own declares its own subclass as its return annotation. PointResult has no fields and is not
+    instantiated itself. It gives the subclass its table row (:meth:`row`, :meth:`dtypes`), the exact
+    checkpoint record (:func:`~nldyn.analysis.results.encode` and ``decode``: floats by repr, arrays as arrays),
+    a one-line ``repr`` and the continuation test :attr:`restart`.
+
+    A subclass must
+
+    - be a frozen dataclass, ``@dataclasses.dataclass(frozen=True)``, derived from PointResult (checked before
+      the first point);
+    - have a field ``final_state``, an ndarray of shape (dim,): the state the next point of a continuation
+      chain starts from;
+    - have only fields a table and a checkpoint can hold: float, int, str, bool, an Enum, ndarray,
+      ``X | None``, a tuple, a mapping of names to scalars, a ParamVector, or a frozen dataclass of those;
+    - give no column the name of a parameter or of a sweep column (``index``, ``direction``, ``ic``,
+      ``chain``, ``step``, ``seeded_from``, ``attractor``, ``coexisting``, ``hysteresis``,
+      ``initial_<state>``, ``final_<state>``: refused before the first point).
+
+    Its fields become columns: a scalar field one column of its name (None in a ``float | None`` field reads
+    NaN), a nested dataclass its own columns (those of its ``row()``, or ``<field>_<name>``), a mapping one
+    column per key, an array none (it is stored in checkpoints as an array). A subclass may
+
+    - give a field :func:`~nldyn.analysis.results.column` metadata: ``name=`` renames its column,
+      ``prefix=`` prefixes a mapping's, ``join=`` joins a tuple of strings into one, ``shown=False`` keeps it
+      out of the table, ``stored=False`` out of checkpoints (it is restored as its default), ``group=True``
+      makes an optional nested dataclass's columns absent, not empty, when it is None;
+    - define ``extra_columns(self, coordinate=None) -> dict``, columns computed from several fields (placed
+      first in the row; ``coordinate`` is the state component a sweep reports), and name them in a class
+      attribute ``EXTRA_COLUMNS`` so that clashes are found before any result exists;
+    - override :attr:`restart`, e.g. to restart after a failed status as well (``status != "ok" or
+      super().restart``);
+    - hold ``sections``, an ndarray of shape (n, dim), the section points a sweep's bifurcation diagram plots
+      (``base_sections`` for ``which="base"``), and a ``label`` (str) that names them and is counted by
+      ``Sweep.label_counts``;
+    - define ``same_attractor(self, other, numerics) -> bool``: a sweep then groups the responses at each grid
+      point into attractors and marks coexistence and hysteresis;
+    - keep the one-line ``repr`` of PointResult (its first five columns) by passing ``repr=False`` to the
+      dataclass decorator, and define ``__str__`` for the readable summary a notebook shows.
+
+    Attributes
+    ----------
+    restart : bool
+        True if a continuation chain must restart from its initial condition after this point instead of
+        from ``final_state``: the subclass has no ``final_state`` or it is not finite (a diverged run). A
+        property; :class:`~nldyn.Classification` and :class:`~nldyn.PeriodicOrbit` also restart after a
+        run that ended early or a Newton failure.
+
+    Examples
+    --------
+    An analysis of one's own, the peak-to-peak range of x, swept like ``classify``:
+
+    >>> import dataclasses
+    >>> import numpy as np
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> @dataclasses.dataclass(frozen=True, repr=False)
+    ... class Range(nldyn.PointResult):
+    ...     peak_to_peak: float
+    ...     final_state: np.ndarray
+    >>> def x_range(system, params, *, settings) -> Range:
+    ...     traj = nldyn.simulate(system, params, settings=settings)
+    ...     return Range(float(np.ptp(traj.u[:, 0])), traj.final_state)
+    >>> r = x_range(duffing(), duffing().params(gamma=0.1), settings=nldyn.RunSettings(periods=10))
+    >>> r, r.restart
+    (Range(peak_to_peak=1.1...), False)
+    >>> list(r.row())
+    ['peak_to_peak']
+    >>> sw = nldyn.sweep(duffing(), "gamma", [0.1, 0.2], analyse=x_range, periods=10, workers=1, progress=False)
+    >>> sw.to_frame().columns[:8].tolist()
+    ['index', 'gamma', 'direction', 'ic', 'chain', 'step', 'peak_to_peak', 'seeded_from']
+    >>> type(sw.results[1]).__name__, sw.seeded_from
+    ('Range', ('initial condition', 'previous point'))
+    """
 
     @property
     def restart(self) -> bool:

@@ -24,9 +24,60 @@ from .engine import Transient, make_run
 
 @dataclass(frozen=True, repr=False)
 class Section(Shown):
-    """Section points ``points`` (n, dim) at times ``times`` (n,); ``every`` base sections apart for a
-    stroboscopic section (``interval`` in time units), or crossings of the hyperplane ``plane`` (``every``-th
-    returns, ``interval`` None); ``transient`` says how the transient was discarded."""
+    """Poincare section points: stroboscopic samples of a forced system, or crossings of a hyperplane.
+
+    :func:`nldyn.poincare` returns it: for a forced system one sample every ``every`` base sections, exactly
+    on RK4 steps; for an autonomous system the returns to a hyperplane (its return map). :func:`nldyn.event_section`
+    returns every crossing of a given hyperplane, located on the cubic Hermite interpolant of the step that
+    brackets it. :meth:`to_frame` gives a table with a ``t`` column and one column per state component; its
+    ``repr`` is one line.
+
+    Attributes
+    ----------
+    points : ndarray, shape (n, dim)
+        The section points, in order (n the ``points`` asked of :func:`~nldyn.poincare`, fewer if the run
+        diverged or an autonomous one stopped returning; every crossing found by :func:`~nldyn.event_section`),
+        as integrated: angle components are not wrapped.
+    times : ndarray, shape (n,)
+        The time of each point, in the system's time unit, counted from the start of the run (the transient
+        included).
+    interval : float or None
+        The time between two samples of a stroboscopic section (``every`` base section periods: one forcing
+        period for ``every="period"``); None for a hyperplane section.
+    every : int or None
+        Stroboscopic: base sections between samples (``every="period"`` gives the sections per full period:
+        1 for most systems, 9 mesh periods for the curve-face gear). Return map of :func:`~nldyn.poincare`:
+        returns between samples (1: each). None for :func:`~nldyn.event_section` (every crossing).
+    transient : Transient
+        How the transient was discarded (:class:`~nldyn.analysis.engine.Transient`; for an autonomous system
+        ``periods`` counts returns to the section, for :func:`~nldyn.event_section` it is the fixed
+        ``transient`` time).
+    state_names : tuple of str
+        The names of the state components (the columns of :meth:`to_frame`).
+    plane : Hyperplane or None
+        The hyperplane crossed (:class:`~nldyn.Hyperplane`: ``normal . u = offset`` in ``direction``); None for
+        a stroboscopic section.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing, lorenz
+    >>> sec = nldyn.poincare(duffing(), {"gamma": 0.1}, points=5, transient=2)
+    >>> sec.points.shape, sec.times.shape, sec.every, sec.plane
+    ((5, 2), (5,), 1, None)
+    >>> round(sec.interval, 4)   # one forcing period, 2 pi / omega
+    5.236
+    >>> sec.to_frame().columns.tolist()
+    ['t', 'x', 'v']
+    >>> sec
+    Section(5 points of x, v, every 1)
+    >>> ev = nldyn.event_section(lorenz(), normal=(0, 0, 1), offset=27.0, direction=-1, dt=0.01,
+    ...                          duration=50.0, transient=10.0)
+    >>> ev.interval, ev.every, str(ev.plane)
+    (None, None, '[0.0, 0.0, 1.0] . u = 27 (downward)')
+    >>> bool(ev.times.min() > 10.0), ev.points.shape[1]
+    (True, 3)
+    """
 
     points: np.ndarray
     times: np.ndarray

@@ -185,18 +185,86 @@ def multiplier_kind(mu: complex, real_tol: float) -> str:
 
 @dataclass(frozen=True, repr=False)
 class PeriodicOrbit(PointResult):
-    """A periodic orbit found by Newton shooting.
+    """A periodic orbit found by Newton shooting on the stroboscopic map, with its Floquet multipliers.
 
-    ``state`` (dim,) the fixed point of P^p at phase 0 of the excitation (t = 0 mod T), angles in [-pi, pi);
-    ``period`` p in full excitation periods (``period_time`` = p T in the system's time unit); ``status``
-    "converged" or why not (:class:`NewtonRun`); ``residual`` max |P^p(u) - u| / max(1, |u|) at ``state``,
-    ``residual_history`` (iterations + 1,) that of every Newton iterate; ``multipliers`` (dim,) complex, the
-    Floquet multipliers, largest modulus first; ``max_abs_multiplier`` their largest modulus (how close the
-    orbit is to losing stability: 1 at a bifurcation); ``stable`` whether it is below 1; ``leading_kind``
-    "real, positive", "real, negative" or "complex pair" (the leading multiplier leaves the unit circle
-    through +1, -1 or as a pair, in a fold, a period doubling or a Neimark-Sacker bifurcation);
-    ``monodromy`` (dim, dim); ``amplitude`` the range of the ``observable`` over the orbit; ``final_state``
-    the fixed point (a continuation chain starts its next point there).
+    :func:`nldyn.periodic_orbit` returns it: Newton's method on G(u) = P^p(u) - u = 0, from the state the
+    transient settles on, where P^p advances a state by p full excitation periods (from phase 0) and the
+    monodromy matrix M = dP^p/du rides along the same RK4 steps. A Newton failure is a result (``status``),
+    never an exception. It is a :class:`~nldyn.PointResult`, so ``periodic_orbit`` can be swept
+    (``nldyn.sweep(..., analyse=nldyn.periodic_orbit)``); its columns are the scalar fields below and
+    ``multiplier_<k>_re``, ``_im``, ``_abs`` (k = 1 .. dim, largest modulus first). ``classify(refine=True)``
+    attaches the smaller :class:`~nldyn.analysis.shooting.Refinement` of one as ``orbit``.
+
+    Attributes
+    ----------
+    system : str
+        The system's name (not a column).
+    params : ParamVector
+        The parameter point (not a column).
+    status : str
+        "converged", or why not: "not converged" (``max_iter`` iterations), "diverged" (the transient or an
+        image diverged), "singular" (M - I cannot be solved), "no descent" (no step along the Newton direction
+        lowered the residual).
+    period : int
+        p, in full excitation (forcing) periods: ``state`` is a fixed point of P^p.
+    period_time : float
+        p T, the orbit's period in the system's time unit.
+    residual : float
+        ``max |P^p(u) - u| / max(1, max |u|)`` at ``state`` (inf if the run diverged); Newton stops at
+        ``tol`` (default ``numerics.newton_tol``).
+    iterations : int
+        Newton iterations taken (0 if the settled state already met the tolerance).
+    stable : bool
+        Whether ``max_abs_multiplier`` < 1 (False if it is NaN).
+    leading_kind : str
+        How the leading multiplier would leave the unit circle: "real, positive" (through +1: a fold),
+        "real, negative" (through -1: a period doubling) or "complex pair" (a Neimark-Sacker bifurcation);
+        "none" if there are no multipliers (diverged).
+    max_abs_multiplier : float
+        The largest ``|multiplier|``: how close the orbit is to losing stability (1 at a bifurcation). NaN if
+        the run diverged.
+    amplitude : float
+        The range (max - min) of the ``observable`` over the orbit.
+    observable : str
+        The state component whose range is ``amplitude`` (``periodic_orbit(observable=...)``).
+    steps_per_period : int
+        RK4 steps per full excitation period of the map (not a column).
+    state : ndarray, shape (dim,)
+        The fixed point of P^p at phase 0 of the excitation (t = 0 mod T), angles in [-pi, pi): the last Newton
+        iterate, whatever the ``status`` (where the transient stopped if it diverged).
+    multipliers : ndarray of complex, shape (dim,)
+        The Floquet multipliers (eigenvalues of ``monodromy``), largest modulus first (ties: larger real part,
+        then larger imaginary part first); NaN if the run diverged.
+    monodromy : ndarray, shape (dim, dim)
+        M = dP^p/du at ``state``; NaN if the run diverged.
+    residual_history : ndarray, shape (iterations + 1,)
+        The residual of every Newton iterate, the start first.
+    final_state : ndarray, shape (dim,)
+        The same as ``state``: a continuation chain of a sweep starts its next point there.
+    converged : bool
+        Whether ``status`` is "converged" (a property).
+    restart : bool
+        True if a sweep's continuation chain must restart from its initial condition after this point: Newton
+        did not converge or ``final_state`` is not finite (a property).
+
+    Examples
+    --------
+    Past the period doubling at gamma = 0.2656, Newton from the settled period-2 response still finds Duffing's
+    period-1 orbit, now unstable through -1:
+
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> orb = nldyn.periodic_orbit(duffing(), {"gamma": 0.28}, transient=50)
+    >>> orb.status, orb.period, round(orb.period_time, 4)
+    ('converged', 1, 5.236)
+    >>> bool(orb.stable), orb.leading_kind, round(orb.max_abs_multiplier, 3)
+    (False, 'real, negative', 1.343)
+    >>> orb.state.shape, orb.multipliers.shape, orb.monodromy.shape
+    ((2,), (2,), (2, 2))
+    >>> orb.residual_history.shape == (orb.iterations + 1,), bool(orb.residual < 1e-9), orb.restart
+    (True, True, False)
+    >>> orb
+    PeriodicOrbit('duffing': period 1, converged, residual ..., max |mu| 1.343, unstable)
     """
 
     system: str = column(shown=False)

@@ -52,13 +52,66 @@ KINDS = {"SN": "fold (saddle-node)", "BP": "branch point", "PD": "period doublin
 
 @dataclass(frozen=True)
 class Bifurcation:
-    """A bifurcation located on a branch.
+    """A bifurcation located on a branch of periodic orbits.
 
-    ``kind`` "SN", "BP", "PD" or "NS" (``name`` in words); ``value`` the parameter there, ``state`` (dim,) the
-    orbit's fixed point; ``multiplier_re``/``multiplier_im`` the critical multiplier (+1, -1, or the pair's
-    member with Im > 0); ``after_point`` the branch point it follows; ``bracket`` the arclength bracket it was
-    located to; ``located`` False if the bracket could not be shrunk to the tolerance (the values are then
-    those of the closest corrected point); ``period`` of the branch, in forcing periods.
+    The continuation (:func:`nldyn.continuation`, :func:`nldyn.switch_branch`) detects a bifurcation as a sign
+    change, between two consecutive points, of a test function of the Floquet multipliers, and locates it by
+    regula falsi on the arclength, every trial point corrected onto the branch (:mod:`nldyn.analysis.tracing`);
+    ``Branch.bifurcations`` holds them in branch order. A period doubling is where :func:`nldyn.switch_branch`
+    starts the period-2p branch. :meth:`row` gives its table row (``Branch.bifurcation_frame``); ``print`` it
+    for one line.
+
+    Attributes
+    ----------
+    kind : str
+        "SN" (fold, saddle-node: a multiplier through +1 where the parameter turns back), "BP" (branch point: a
+        multiplier through +1 on a passing branch), "PD" (period doubling: a multiplier through -1) or "NS"
+        (Neimark-Sacker: a complex pair through the unit circle).
+    name : str
+        ``kind`` in words: "fold (saddle-node)", "branch point", "period doubling" or "Neimark-Sacker".
+    param : str
+        The continuation parameter (the name of ``value``'s column in :meth:`row`).
+    value : float
+        The parameter's value at the bifurcation (that of the corrected point ending the final bracket on the
+        side where the test function is smaller).
+    state : ndarray, shape (dim,)
+        The orbit's fixed point there, at phase 0 of the excitation, angles in [-pi, pi).
+    multiplier_re : float
+        Real part of the critical multiplier: the one nearest +1 (SN, BP) or -1 (PD), or the member of the
+        crossing pair with Im >= 0 (NS).
+    multiplier_im : float
+        Its imaginary part (0 for a real multiplier).
+    after_point : int
+        The index of the branch point it follows: it lies between points ``after_point`` and
+        ``after_point + 1`` of the branch's arrays.
+    bracket : float
+        The length, in arclength, of the bracket it was located to (0 if a test function vanished exactly).
+    located : bool
+        True if the bracket was shrunk below ``numerics.bifurcation_tol`` times ``max(1, max |x|)`` (x the state
+        and parameter); False if it could not be (a corrector failed, or the trials ran out): ``value``,
+        ``state`` and the multiplier are then those of the closest corrected point, less accurate.
+    period : int
+        The period of the branch, in forcing periods.
+
+    Examples
+    --------
+    Duffing's period-1 branch doubles its period at gamma = 0.2656:
+
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> br = nldyn.continuation(duffing(), {"gamma": 0.25}, "gamma", 0.25, 0.28, transient=50)
+    >>> pd = next(b for b in br.bifurcations if b.kind == "PD")
+    >>> pd.name, pd.param, round(pd.value, 4), pd.period, pd.located
+    ('period doubling', 'gamma', 0.2656, 1, True)
+    >>> round(pd.multiplier_re, 6), round(pd.multiplier_im, 6), pd.state.shape
+    (-1.0, 0.0, (2,))
+    >>> float(br.values[pd.after_point]) < pd.value < float(br.values[pd.after_point + 1])
+    True
+    >>> print(pd)
+    PD period doubling at gamma = 0.2655... (period 1), multiplier -1+0i
+    >>> list(pd.row())
+    ['kind', 'name', 'gamma', 'period', 'multiplier_re', 'multiplier_im', 'multiplier_abs', 'after_point',
+     'bracket', 'located', 'state_0', 'state_1']
     """
 
     kind: str
