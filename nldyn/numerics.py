@@ -16,7 +16,48 @@ from .errors import InputError
 
 @dataclass(frozen=True)
 class Numerics:
-    """Integration and analysis settings (all times in the system's own time unit)."""
+    """Every numerical setting, tolerance and threshold of nldyn, in one frozen, validated object.
+
+    Integration and analysis settings, all times in the system's own time unit: the RK4 step rules, the
+    divergence bound, transients, the measuring window, periodicity and quasi-periodicity tests, Lyapunov
+    exponents, the 0-1 test, attractor matching in sweeps, Newton and continuation, and resource limits.
+    Each field is documented by the docstring that follows it in the source; ``print(DEFAULT_NUMERICS)`` and
+    ``nldyn numerics`` list every field with its value and that text (and the compile-time constants of
+    the RK4 kernel, which cannot be overridden per call), and docs/numerics.md explains the rules that use
+    them.
+
+    :data:`nldyn.DEFAULT_NUMERICS` holds the defaults. Every function that uses a setting takes a
+    ``numerics=`` argument (or reads ``RunSettings.numerics``), and ``nldyn sweep`` and ``nldyn continue``
+    take ``--numerics NAME=VALUE``. Override with ``DEFAULT_NUMERICS.replace(name=value, ...)``, or make one
+    with ``Numerics(name=value, ...)``, keywords named as the fields (the others keep their defaults);
+    both validate every value, and an unknown name or a value out of range is an :class:`InputError`.
+    ``max_record_rows``, ``kernel_chunk_steps``, ``memory_budget_mb`` and ``points_in_flight_per_worker``
+    shape only output, resources or scheduling, never a result, so checkpoint digests leave them out
+    (:meth:`fingerprint`).
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> fast = nldyn.DEFAULT_NUMERICS.replace(measure_periods=40, twin_exponent=False)
+    >>> fast.measure_periods, nldyn.DEFAULT_NUMERICS.measure_periods
+    (40, 200)
+    >>> c = nldyn.classify(duffing(), {"gamma": 0.1}, transient=20, numerics=fast)
+    >>> c.label, c.lle_method
+    ('period-1 (1 maximum)', 'tangent')
+    >>> nldyn.DEFAULT_NUMERICS.replace(measure_period=40)
+    Traceback (most recent call last):
+        ...
+    nldyn.errors.InputError: unknown numerics setting(s) ['measure_period']; known: steps_per_section, ...
+    >>> nldyn.Numerics(period_tol=-1)
+    Traceback (most recent call last):
+        ...
+    nldyn.errors.InputError: numerics period_tol = -1; allowed: a finite number >= 0
+    >>> print(nldyn.DEFAULT_NUMERICS)
+    nldyn numerics (override with numerics=DEFAULT_NUMERICS.replace(...))
+      steps_per_section                256          Minimum RK4 steps per base section period (the mesh period ...
+    ...
+    """
 
     # --- step size ---------------------------------------------------------------------------------
     steps_per_section: int = 256

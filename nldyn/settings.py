@@ -30,10 +30,39 @@ AUTO = "auto"
 
 @dataclass(frozen=True)
 class Hyperplane:
-    """The section of an autonomous system: the hyperplane ``normal . u = offset``, counted where the
-    trajectory crosses it in ``direction`` (+1: normal . u increasing, -1: decreasing, 0: both).
+    """The section of an autonomous system: the hyperplane ``normal . u = offset``, crossed in ``direction``.
 
-    ``normal`` (dim,) need not be a unit vector; its size is checked against the system when a run starts.
+    An autonomous system has no forcing period to sample at, so it is read through its return map: the
+    states where the trajectory crosses this plane (located between two RK4 steps on their cubic Hermite
+    interpolant). Give it as ``section=`` to :func:`classify`, :func:`poincare`, :func:`sweep` (or
+    ``RunSettings(section=...)``); they also accept the tuple ``(normal, offset)`` or ``(normal, offset,
+    direction)``, and without one they place a default plane through the mean of the attractor
+    (``Section.plane`` says which). A forced system refuses it. A frozen dataclass, validated when made (an
+    :class:`InputError` names the field); its size is checked against the system when a run starts.
+
+    Parameters
+    ----------
+    normal : sequence of float, shape (dim,)
+        The plane's normal: finite numbers, not all zero, not necessarily a unit vector; stored as a tuple
+        of floats.
+    offset : float, default 0.0
+        The plane is ``normal . u = offset`` (in the units of the state components).
+    direction : {1, -1, 0}, default 1
+        Which crossings count: +1 where ``normal . u`` increases, -1 where it decreases, 0 both.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import nldyn
+    >>> from nldyn.models import lorenz
+    >>> plane = nldyn.Hyperplane((0, 0, 1), 27.0)  # z = 27, crossed upwards
+    >>> print(plane)
+    [0.0, 0.0, 1.0] . u = 27 (upward)
+    >>> sec = nldyn.poincare(lorenz(), points=20, transient=5.0, dt=0.01, section=plane)
+    >>> sec.points.shape, bool(np.allclose(sec.points[:, 2], 27.0))
+    ((20, 3), True)
+    >>> nldyn.RunSettings(section=((0, 0, 1), 27.0, -1)).section
+    Hyperplane(normal=(0.0, 0.0, 1.0), offset=27.0, direction=-1)
     """
 
     normal: tuple[float, ...]
@@ -71,37 +100,71 @@ def hyperplane(section) -> Hyperplane | None:
 
 @dataclass(frozen=True)
 class RunSettings:
-    """One run's set-up.
+    """One run's set-up: initial state, transient, measuring window, step, section, numerics and observable.
 
-    Attributes
+    The one object :func:`classify`, ``study``, :func:`lyapunov`, :func:`lyapunov_spectrum`,
+    :func:`poincare`, :func:`simulate` and :func:`sweep` take as ``settings=``; their keyword arguments of
+    the same names build one (:func:`~nldyn.settings.run_settings`), and giving both is an InputError. The
+    parameter point is not part of it: a sweep shares one over all its points and gives each point its own
+    initial state.
+    Each analyser refuses an entry it would ignore (see :mod:`nldyn.settings`): ``poincare`` counts its
+    samples with ``points=`` (``periods`` must be None), ``simulate`` discards nothing (``transient`` must be
+    "auto"), ``sweep`` seeds every point itself (``u0`` must be None), ``dt`` and ``section`` are for
+    autonomous systems, and the exponents take no ``section`` or ``observable``. A frozen dataclass,
+    validated when made (an :class:`InputError` names the entry); :meth:`replace` gives a validated copy.
+
+    Parameters
     ----------
-    u0 : tuple of float or None
-        Initial state (dim,); None: the system's ``initial_state``.
-    transient : int, float or "auto"
-        Forced systems: full excitation periods discarded, or "auto" (until the full-period section
-        repeats or stops converging, see ``Run.settle``). Autonomous systems: a time, or "auto" (``classify``,
-        ``poincare``: until the return map repeats or stops converging, see ``FlowRun.settle``; ``lyapunov``:
+    u0 : tuple of float or None, default None
+        Initial state, shape ``(dim,)``, finite; None: the system's ``initial_state``.
+    transient : int, float or "auto", default "auto"
+        Forced systems: full excitation periods discarded (a whole number >= 0), or "auto": at least
+        ``numerics.transient_min_periods`` periods (and ``transient_decay_multiples`` decay times, if the
+        system declares ``decay_time``), then until the full-period section repeats or stops converging, at
+        most ``numerics.transient_max_periods`` (see ``Run.settle`` in :mod:`nldyn.analysis.engine`).
+        Autonomous systems: a time >= 0, or "auto" (``classify``, ``poincare``: until the return map repeats
+        or stops converging, see ``FlowRun.settle`` in :mod:`nldyn.analysis.flow`; ``lyapunov``:
         ``numerics.autonomous_transient_fraction`` of the measured duration).
-    periods : int or None
+    periods : int or None, default None
         Forced systems: full excitation periods measured after the transient. Autonomous systems: returns
         to the section (at least this many: the window ends with the chunk of steps that brings the last).
         None: the analyser's default (``numerics.measure_periods``, adaptive in ``classify``;
-        ``numerics.simulate_periods`` in ``simulate``).
-    steps_per_period : int or None
-        RK4 steps per full period (a multiple of the sections per period); None: the step rule of
-        ``nldyn.integrator.plan_steps``. Forced systems only.
-    dt : float or None
-        Autonomous systems: the RK4 step (time unit of the system); None: the natural period over
-        ``numerics.autonomous_steps_per_natural_period`` if the system declares one (else an InputError).
-    section : Hyperplane or None
-        Autonomous systems: the hyperplane whose crossings are the return map; None: through the mean of the
-        attractor, normal along the coordinate crossed most often (see ``nldyn.analysis.flow``).
-    numerics : Numerics
-        Every tolerance and threshold.
-    observable : int, str or None
+        ``numerics.simulate_periods`` in ``simulate``). At least 1.
+    steps_per_period : int or None, default None
+        RK4 steps per full period, at least ``numerics.min_steps_per_period`` and a multiple of the sections
+        per period; None: the step rule of :func:`nldyn.integrator.plan_steps`. Forced systems only.
+    dt : float or None, default None
+        Autonomous systems: the RK4 step (time unit of the system), positive and finite; None: the natural
+        period over ``numerics.autonomous_steps_per_natural_period`` if the system declares one (else an
+        InputError).
+    section : Hyperplane, tuple or None, default None
+        Autonomous systems: the hyperplane whose crossings are the return map, a :class:`Hyperplane` or
+        ``(normal, offset[, direction])`` (stored as a Hyperplane); None: through the mean of the attractor,
+        normal along the coordinate crossed most often (see :mod:`nldyn.analysis.flow`).
+    numerics : Numerics, default DEFAULT_NUMERICS
+        Every tolerance and threshold (:data:`nldyn.DEFAULT_NUMERICS`).
+    observable : int, str or None, default None
         The state component (index or name) whose waveform gives the cycle count, whose section samples go
         into the 0-1 test and whose range is the amplitude; None: the system's first component that is not
-        an angle (``ForcedSystem.observable_index``).
+        an angle (:meth:`ForcedSystem.observable_index`).
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> settings = nldyn.RunSettings(transient=20, periods=40)
+    >>> nldyn.classify(duffing(), {"gamma": 0.1}, settings=settings).label
+    'period-1 (1 maximum)'
+    >>> settings.replace(periods=10).periods, settings.periods
+    (10, 40)
+    >>> nldyn.classify(duffing(), settings=settings, periods=10)
+    Traceback (most recent call last):
+        ...
+    nldyn.errors.InputError: give either settings= or periods=, not both
+    >>> nldyn.RunSettings(transient=-1)
+    Traceback (most recent call last):
+        ...
+    nldyn.errors.InputError: transient = -1; allowed: 'auto' or a number >= 0 (full periods for forced ...
     """
 
     u0: tuple[float, ...] | None = None

@@ -20,28 +20,80 @@ from .system import ForcedSystem, ParamVector
 
 @dataclass(frozen=True, repr=False)
 class Trajectory(Shown):
-    """A simulated trajectory.
+    """A simulated trajectory: the recorded states, the stroboscopic samples and how the run ended.
+
+    The result of :func:`simulate` (fixed-step RK4 from ``u0``, nothing discarded). :meth:`to_frame` gives
+    the recorded states as a table and :meth:`section_frame` the samples; ``nldyn simulate`` writes them as
+    CSV. A run that diverges is returned with its ``status``, never raised. A frozen dataclass; its ``repr``
+    is one line.
 
     Attributes
     ----------
-    t : ndarray (n,)
-        Times of the recorded states (system time unit; the gear models use tau = omega0 * t).
-    u : ndarray (n, dim)
-        Recorded states.
-    section_t, section : ndarray (k,), (k, dim)
-        Stroboscopic samples after every base section period (every full period for systems with one
-        section per period), including the transient, at exactly t0 + j * T_section.
+    system : str
+        The name of the system.
+    params : ParamVector
+        The parameter values of the run.
+    state_names : tuple of str
+        The names of the state components, shape ``(dim,)`` (the columns of the tables).
+    t : ndarray, shape (n,)
+        Times of the recorded states, t0 + i h at the recorded steps i: step 0 and every ``record_every``-th
+        step (system time unit; the gear models use tau = omega0 t). Empty (n = 0) with ``record=False``.
+    u : ndarray, shape (n, dim)
+        The recorded states; row 0 is the initial state.
+    section_t : ndarray, shape (k,)
+        Times of the stroboscopic samples, one after every base section period (every full period for systems
+        with one section per period), from the start (nothing is discarded): exactly on RK4 steps, at
+        t0 + j T_section, j = 1 .. k (k = periods x sections per period). Empty for an autonomous system
+        (its section is a hyperplane: :func:`poincare`, :func:`event_section`).
+    section : ndarray, shape (k, dim)
+        The states at ``section_t``.
     h : float
-        Step size. ``plan`` is the :class:`StepPlan` (None for autonomous systems).
+        The RK4 step (time unit of the system).
+    plan : StepPlan or None
+        The time grid of a forced run (:class:`nldyn.integrator.StepPlan`: full period, sections per
+        period, steps per section, the rule that set the step); None for an autonomous run.
     status : str
-        ``"ok"`` or ``"diverged"``; ``diverged_at`` the time the state left the bound (else None).
-    region_fractions : dict
-        Fraction of steps spent in each region of the switching surfaces (e.g. contact states).
-    final_state, final_time : the state and time where the run ended.
+        ``"ok"``, or ``"diverged"`` when a state component left ``numerics.runaway_bound`` in magnitude or
+        stopped being finite (the run ends there).
+    diverged_at : float or None
+        The time the state left the bound; None if the status is "ok".
+    region_fractions : dict of str to float
+        The fraction of the steps that ended in each named region of the switching surfaces
+        (:attr:`Switches.region_names`, e.g. the gear models' contact states); empty for a system without
+        switches.
+    final_state : ndarray, shape (dim,)
+        The state where the run ended (after the last step taken: the diverging state if it diverged).
+    final_time : float
+        The time where the run ended.
+    extra_pieces : int
+        How many extra pieces RK4 steps were split into at switching surfaces (0 without splitting).
+    time_scale : float or None
+        Seconds per unit of the system's time (its ``time_scale`` at ``params``; the ``t_s`` column of
+        :meth:`to_frame`); None if the system declares none.
     state_units : tuple of str or None
-        The system's declared unit of each state component (for axis labels).
+        The system's declared unit of each state component (for axis labels); None if not declared.
     time_unit : str or None
-        The system's declared unit of t.
+        The system's declared unit of t; None if not declared.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import curve_face_gear, duffing
+    >>> traj = nldyn.simulate(duffing(), periods=2, steps_per_period=64)
+    >>> traj
+    Trajectory('duffing': 129 rows x 2 states, t 0 .. 10.47, h 0.08181, ok)
+    >>> traj.t.shape, traj.u.shape, traj.section.shape, traj.status, traj.diverged_at
+    ((129,), (129, 2), (2, 2), 'ok', None)
+    >>> traj.section_t.round(4).tolist(), round(traj.h * 64, 4)  # the forcing period 2 pi / 1.2
+    ([5.236, 10.472], 5.236)
+    >>> list(traj.to_frame().columns)
+    ['t', 'x', 'v']
+
+    The gear: 9 mesh periods per forcing period, time in tau, seconds in ``t_s``:
+
+    >>> gear = nldyn.simulate(curve_face_gear(), periods=1)
+    >>> gear.section.shape, gear.time_unit, gear.state_units, list(gear.to_frame().columns)
+    ((9, 2), 'tau', ('um', 'um per unit tau'), ['t', 't_s', 'u', 'v'])
     """
 
     system: str

@@ -38,10 +38,59 @@ from .errors import InputError
 
 @dataclass(frozen=True)
 class Parameter:
-    """A named scalar parameter with its allowed range and where its value comes from.
+    """A named scalar parameter of a system: its default, allowed values, unit and where its value comes from.
 
-    ``lower``/``upper`` are inclusive. ``choices`` restricts the value to a finite set (reading switches).
-    ``provenance`` is one of ``"paper"``, ``"derived"``, ``"assumed"`` or free text for user systems.
+    Every parameter of a :class:`ForcedSystem` is one: a plain default in ``ForcedSystem(defaults=...)``
+    becomes ``Parameter(name, default, *bounds[name])``. :meth:`ForcedSystem.parameter` returns one by name and
+    :attr:`ForcedSystem.parameters` lists them in kernel-vector order; :meth:`ForcedSystem.params` checks every
+    value through :meth:`check`, and :meth:`allowed` says what is allowed in every error message (and in the
+    parameter tables of :meth:`ForcedSystem.describe` and ``nldyn params``). A frozen dataclass, validated when
+    made, the default included: a bad field is an :class:`InputError`.
+
+    Parameters
+    ----------
+    name : str
+        A Python identifier: the key in ``ForcedSystem.defaults``, the keyword of
+        :meth:`ForcedSystem.params` and the name of sweep columns.
+    default : float
+        The value :meth:`ForcedSystem.params` uses when none is given, in ``unit``; it must itself be allowed.
+    lower : float, default -inf
+        The smallest allowed value (inclusive); stored as a float.
+    upper : float, default inf
+        The largest allowed value (inclusive), at least ``lower``; stored as a float.
+    unit : str, default ""
+        The unit of the value (e.g. ``"1/time"``; ``"-"`` or ``""`` for none), for tables and axis labels.
+    description : str, default ""
+        What the parameter is, one line, for the parameter tables.
+    provenance : str, default ""
+        Where the default comes from: the shipped models say ``"paper"``, ``"derived"``, ``"assumed"``,
+        ``"swept"`` or which preset set it; free text for user systems.
+    choices : tuple of float or None, default None
+        A finite set of allowed values (a *reading switch*, e.g. a sign convention ``(1, -1, 0)``), checked
+        instead of [lower, upper]; stored as a tuple of floats. Such a parameter cannot be swept, and a
+        calibration searches it as a sequence of choices, not a :class:`Range`. None: any value in the range.
+    integer : bool, default False
+        Only whole numbers are allowed (on top of the range or the choices); a calibration rounds its
+        readings of it to whole numbers.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> c = nldyn.Parameter("c", 0.1, 0.0, 10.0, "1/s", "damping", "assumed")
+    >>> c.allowed(), c.check(2)
+    ('[0, 10]', 2.0)
+    >>> c.check(-1)
+    Traceback (most recent call last):
+        ...
+    nldyn.errors.InputError: parameter 'c' = -1 is out of range; allowed: [0, 10]
+    >>> nldyn.Parameter("sign", 1.0, choices=(1, -1, 0)).allowed()
+    'one of 1, -1, 0'
+    >>> nldyn.Parameter("teeth", 18, 4, 400, integer=True).allowed()
+    'whole numbers in [4, 400]'
+    >>> from nldyn.models import duffing
+    >>> delta = duffing().parameter("delta")
+    >>> delta.default, delta.unit, delta.allowed()
+    (0.3, '1/time', '[0, 100]')
     """
 
     name: str
@@ -116,10 +165,58 @@ def _fmt(x: float) -> str:
 
 @dataclass(frozen=True)
 class Excitation:
-    """The time-only part of a system: ``function(t, p, e)`` fills ``e`` of length ``size``.
+    """The time-only part of a system's right-hand side, declared so that the core can tabulate it.
 
-    Declaring it lets the core tabulate it once per parameter point (the stage times repeat every
-    excitation period) instead of evaluating it at every RK4 stage.
+    ``function(t, p, e)`` fills ``e``, shape ``(size,)``, with the quantities of f(t, u, p) that depend on
+    the time and the parameters only (the gear models: the mesh stiffness and the force, ``e = [kappa, F]``).
+    Give it as ``ForcedSystem(excitation=...)``; the system's ``rhs`` and ``jac`` then take ``e`` as an extra
+    argument, ``rhs(t, u, p, e, du)`` and ``jac(t, u, p, e, J)``. Declaring it lets the core tabulate it once
+    per parameter point, at the RK4 stage times of one full excitation period (they repeat every period),
+    instead of evaluating it at every RK4 stage (``numerics.tabulate_excitation``; the pieces of a step split
+    at a switching surface, and autonomous runs, evaluate it directly). It must therefore repeat with the
+    system's ``period``. A frozen dataclass; nothing is checked when it is made: the functions of a user
+    system are run once as Python, to catch indexing outside their arrays, before its kernels are first bound.
+
+    Parameters
+    ----------
+    function : numba dispatcher
+        An ``@njit`` function ``excite(t, p, e)``: ``t`` a float (time unit of the system), ``p`` the kernel
+        vector (:attr:`ParamVector.kernel`), ``e`` the array of shape ``(size,)`` it fills in place.
+    size : int
+        The number of entries of ``e`` (at least 1).
+    names : tuple of str, default ()
+        Names of the entries of ``e``, for the reader (the gear models: ``("kappa", "force")``); nldyn does not
+        use them.
+
+    Examples
+    --------
+    >>> import math
+    >>> import numpy as np
+    >>> import nldyn
+    >>> from numba import njit
+    >>> @njit
+    ... def excite(t, p, e):  # the force F cos(w t) of x'' + c x' + x = F cos(w t)
+    ...     e[0] = p[1] * math.cos(p[2] * t)
+    >>> @njit
+    ... def rhs(t, u, p, e, du):
+    ...     du[0] = u[1]
+    ...     du[1] = -p[0] * u[1] - u[0] + e[0]
+    >>> forcing = nldyn.Excitation(excite, 1, ("force",))
+    >>> system = nldyn.ForcedSystem("doc-excited", rhs, 2, {"c": 0.1, "F": 0.5, "w": 1.4},
+    ...                             period=lambda p: 2 * math.pi / p["w"], excitation=forcing)
+    >>> system
+    ForcedSystem('doc-excited': dim 2 (u0, u1), 3 parameters, forced, excitation)
+    >>> e = np.empty(forcing.size)
+    >>> excite(0.0, system.params(F=0.2).kernel, e)
+    >>> e.tolist()
+    [0.2]
+
+    The gear models declare theirs:
+
+    >>> from nldyn.models import curve_face_gear
+    >>> gear = curve_face_gear().excitation
+    >>> gear.size, gear.names
+    (2, ('kappa', 'force'))
     """
 
     function: Callable
@@ -131,14 +228,73 @@ class Excitation:
 
 @dataclass(frozen=True)
 class Switches:
-    """Switching surfaces g_k(u, p) = 0 where a piecewise-smooth RHS has a kink (e.g. u = ±b).
+    """Switching surfaces g_k(u, p) = 0 where a piecewise-smooth right-hand side has a kink (e.g. u = ±b).
 
-    ``function(u, p, g)`` fills ``g`` of length ``size``. The integrator can split an RK4 step at a sign
-    change of any g_k so that the step keeps 4th order, and it counts the time spent in each sign pattern
-    (``region_names`` maps a pattern code sum_k [g_k > 0] * 2**k to a name). ``describe``, optional,
-    turns the named fractions into the system's own diagnostics, a mapping of names to numbers or strings
-    (the gear models: ``{"contact": "no impact"}``, ...), which classifications carry as ``diagnostics``
-    and sweep tables as columns of those names.
+    Give them as ``ForcedSystem(switches=...)``. ``function(u, p, g)`` fills ``g`` of length ``size``. The
+    integrator splits an RK4 step at a sign change of any g_k, so that the step keeps 4th order
+    (``numerics.split_at_switches``; ``Trajectory.extra_pieces`` counts the pieces added), and it counts the
+    steps that end in each sign pattern: the pattern's code is ``sum_k [g_k > 0] 2**k``, and ``region_names`` names
+    the codes. The named fractions of the steps are ``region_fractions`` of a :class:`Trajectory` or a
+    :class:`~nldyn.Classification`; ``describe``, optional, turns them into the system's own diagnostics, which
+    classifications carry as ``diagnostics`` and sweep tables as columns of those names. A frozen dataclass;
+    nothing is checked when it is made (the function is run once as Python, to catch indexing outside its
+    arrays, before the kernels of a user system are first bound; ``describe``'s answer is checked when a
+    classification reads it).
+
+    Parameters
+    ----------
+    function : numba dispatcher
+        An ``@njit`` function ``switch(u, p, g)``: ``u`` the state, shape ``(dim,)``, ``p`` the kernel vector
+        (:attr:`ParamVector.kernel`), ``g`` the array of shape ``(size,)`` it fills with g_k(u, p) in place.
+    size : int
+        The number of switching functions (at least 1).
+    region_names : mapping of int to str, default {}
+        The name of each sign pattern, by its code ``sum_k [g_k > 0] 2**k``, 0 to ``2**size - 1`` (the gear
+        models: ``{0: "back contact", 1: "back contact", 2: "separated", 3: "contact"}``). Codes that share a
+        name add their fractions; a code without a name is reported as ``"region <code>"``.
+    describe : callable or None, default None
+        ``describe(fractions) -> mapping``: from the named region fractions (a mapping name -> fraction of the
+        steps), the system's diagnostics, a mapping of names to numbers or strings that are not names of
+        classification columns (the gear models: ``{"contact": "no impact"}``, ``"single-sided impact"`` or
+        ``"double-sided impact"``). None: no diagnostics.
+
+    Examples
+    --------
+    A dead zone, where the restoring force vanishes for -b <= x <= b, has two surfaces, x = b and x = -b:
+
+    >>> import math
+    >>> import numpy as np
+    >>> import nldyn
+    >>> from numba import njit
+    >>> @njit
+    ... def edges(u, p, g):  # b = p[0]
+    ...     g[0] = u[0] - p[0]
+    ...     g[1] = u[0] + p[0]
+    >>> @njit
+    ... def rhs(t, u, p, du):  # x'' + c x' + f(x) = F cos t, f(x) = 0 in the dead zone
+    ...     x, b = u[0], p[0]
+    ...     f = x - b if x > b else (x + b if x < -b else 0.0)
+    ...     du[0] = u[1]
+    ...     du[1] = -p[1] * u[1] - f + p[2] * math.cos(t)
+    >>> gap = nldyn.Switches(edges, 2, {0: "left", 2: "gap", 3: "right"})
+    >>> system = nldyn.ForcedSystem("doc-dead-zone", rhs, 2, {"b": 1.0, "c": 0.1, "F": 2.0},
+    ...                             period=lambda p: 2 * math.pi, switches=gap)
+    >>> system
+    ForcedSystem('doc-dead-zone': dim 2 (u0, u1), 3 parameters, forced, switching surfaces)
+    >>> g = np.empty(gap.size)
+    >>> edges(np.array([0.5, 0.0]), system.params().kernel, g)
+    >>> g.tolist()  # g0 < 0 < g1: code 2, "gap"
+    [-0.5, 1.5]
+
+    The gear models' surfaces in use:
+
+    >>> from nldyn.models import curve_face_gear
+    >>> gear = curve_face_gear()
+    >>> traj = nldyn.simulate(gear, periods=1)
+    >>> sorted(traj.region_fractions), round(float(sum(traj.region_fractions.values())), 9)
+    (['back contact', 'contact', 'separated'], 1.0)
+    >>> gear.switches.describe({"separated": 0.1})
+    {'contact': 'single-sided impact'}
     """
 
     function: Callable
@@ -150,10 +306,48 @@ class Switches:
 
 
 class ParamVector(Mapping):
-    """Validated parameter values of one system (a read-only mapping name -> float).
+    """Validated parameter values of one system: a read-only mapping name -> float.
 
-    ``values`` has shape ``(n_params,)`` in the system's parameter order; ``kernel`` is the vector the numba
-    functions receive: ``values`` followed by any derived quantities the system's ``prepare`` appends.
+    Made by :meth:`ForcedSystem.params` (the defaults, updated by a mapping and then by keywords, each value
+    checked by its :class:`Parameter`) and :meth:`ForcedSystem.coerce`, not by hand. Every analyser takes one
+    as ``params`` (or a mapping of overrides, or None for the defaults), and results carry the one they ran
+    with (``Trajectory.params``, ``Sweep.params``, ...); the system's ``period``, ``natural_period`` and its
+    other functions of ``params`` receive one. ``vector[name]`` is a float, iteration gives the names in the
+    system's order. Two vectors are equal (and hash alike) when their system name, names and values are.
+    Immutable: a changed copy is ``system.params(vector, name=value)``.
+
+    Attributes
+    ----------
+    system_name : str
+        The name of the system the values belong to (:meth:`ForcedSystem.coerce` refuses the vector of
+        another system).
+    names : tuple of str
+        The parameter names, in the system's order (the order of its ``defaults``).
+    values : ndarray, shape (n_params,)
+        The values, float64 and read-only, in the order of ``names``. This attribute hides the mapping's
+        ``values()`` method: for the pairs use ``vector.items()`` or ``dict(vector)``.
+    kernel : ndarray, shape (n_kernel,)
+        The vector the numba functions receive as ``p`` (float64, contiguous, read-only): ``values``
+        followed by the derived quantities the system's ``prepare`` appends (n_kernel = n_params without
+        ``prepare``).
+
+    Examples
+    --------
+    >>> from nldyn.models import curve_face_gear, duffing
+    >>> p = duffing().params({"gamma": 0.2}, omega=1.0)
+    >>> p
+    ParamVector(duffing: delta=0.3, alpha=-1, beta=1, gamma=0.2, omega=1)
+    >>> p["gamma"], p.names[:2], p.values.shape
+    (0.2, ('delta', 'alpha'), (5,))
+    >>> duffing().params(p, gamma=0.3)["gamma"], p == duffing().params(gamma=0.2, omega=1)
+    (0.3, True)
+    >>> p.values[0] = 1.0
+    Traceback (most recent call last):
+        ...
+    ValueError: assignment destination is read-only
+    >>> gear = curve_face_gear().params()
+    >>> gear.kernel.size > gear.values.size, bool((gear.kernel[:gear.values.size] == gear.values).all())
+    (True, True)
     """
 
     __slots__ = ("system_name", "names", "values", "kernel")
@@ -207,54 +401,122 @@ _NAME = re.compile(r"[A-Za-z0-9_.:+-]{1,120}")
 
 @dataclass(frozen=True, eq=False, repr=False)
 class ForcedSystem(Shown):
-    """A forced (or autonomous) ODE du/dt = f(t, u, p) with named parameters.
+    """A forced (or autonomous) ODE du/dt = f(t, u, p) with named, validated parameters.
+
+    Every model, shipped (:mod:`nldyn.models`) or user-defined, is one: :func:`simulate`, :func:`classify`,
+    :func:`poincare`, :func:`lyapunov`, :func:`sweep`, :func:`periodic_orbit`, :func:`continuation`,
+    :func:`calibrate` and the other analysers take it as their first argument, and never import a model. Its
+    numba functions write their result in place and allocate nothing (their signatures are in the table of
+    :mod:`nldyn.system`); they compile into kernels on first use, cached on disk, also for functions of a
+    script or a notebook (docs/numerics.md, "Compilation and caching"). A frozen dataclass, validated when
+    made (an :class:`InputError` names the field); ``print`` it (:meth:`describe`) for the parameter table,
+    and :meth:`params` gives validated parameter values.
 
     Parameters
     ----------
     name : str
-        Identifier used in outputs, cache file names and the generated kernel module: letters, digits and
-        ``_ . : + -``, at most 120 characters.
+        Identifier used in outputs, cache file names and the generated kernel module: 1 to 120 letters,
+        digits and ``_ . : + -``.
     rhs : numba dispatcher
-        ``rhs(t, u, p, du)`` (or ``rhs(t, u, p, e, du)`` with ``excitation``), writing du/dt in place.
+        An ``@njit`` function ``rhs(t, u, p, du)`` (``rhs(t, u, p, e, du)`` with ``excitation``) writing
+        du/dt, shape ``(dim,)``, in place: ``t`` a float, ``u`` the state ``(dim,)``, ``p`` the kernel vector
+        (:attr:`ParamVector.kernel`: the parameters in the order of ``defaults``, then what ``prepare``
+        appends), ``e`` the excitation ``(excitation.size,)``.
     dim : int
-        State dimension.
-    defaults : mapping
-        Parameter name -> default value or :class:`Parameter` (order is the order in ``p``).
-    period : callable or None
-        ``period(params) -> float``: the full excitation period (the time after which f(t, ., p)
-        repeats), in the system's time unit. ``None`` for an autonomous system.
-    bounds : mapping, optional
-        Parameter name -> (lower, upper) for parameters given as plain defaults.
+        State dimension, at least 1.
+    defaults : mapping of str to float or Parameter
+        Parameter name -> default value or :class:`Parameter` (whose name must be the key); the order is
+        the order in ``p``. A plain value becomes a Parameter bounded by ``bounds``.
+    period : callable or None, default None
+        ``period(params) -> float``, ``params`` a :class:`ParamVector`: the full excitation period (the time
+        after which f(t, ., p) repeats), in the system's time unit, positive and finite. None for an
+        autonomous system, which is analysed through the return map of a section (:class:`Hyperplane`).
+    bounds : mapping of str to (float, float), optional
+        Parameter name -> (lower, upper), inclusive, for parameters given as plain defaults (default: no
+        bound); a name that is not a plain default is an error.
     jac : numba dispatcher, optional
-        ``jac(t, u, p, J)``: the Jacobian df/du, needed for tangent-space Lyapunov exponents.
+        ``jac(t, u, p, J)`` (``jac(t, u, p, e, J)`` with ``excitation``): the Jacobian df/du, shape
+        ``(dim, dim)``, in place. Without it :func:`lyapunov`, :func:`lyapunov_spectrum` and the periodic
+        orbits use a central-difference Jacobian of ``rhs``, and :func:`classify` estimates the exponent from
+        the twin trajectory only.
     excitation : Excitation, optional
-        Time-only part of f, evaluated separately (see :class:`Excitation`).
+        The time-only part of f, tabulated once per parameter point (see :class:`Excitation`).
     switches : Switches, optional
-        Switching surfaces of a piecewise RHS (see :class:`Switches`).
+        Switching surfaces of a piecewise-smooth f, where steps are split and the time in each region is
+        counted (see :class:`Switches`).
     prepare : callable, optional
-        ``prepare(values: ndarray) -> ndarray``: the kernel vector, ``values`` followed by derived
-        quantities (computed once per parameter point, in Python).
+        ``prepare(values) -> ndarray``: the kernel vector, ``values`` (a copy, shape ``(n_params,)``)
+        followed by derived quantities, computed once per parameter point in Python. Default: the values.
     sections_per_period : callable, optional
-        ``(params) -> int``: number of equally spaced base sections in one full period (the curve-face gear
-        drive: 9 mesh periods per excitation period). Default 1.
+        ``sections_per_period(params) -> int``: the number of equally spaced base sections in one full
+        period, a whole number >= 1 (the curve-face gear drive: 9 mesh periods per excitation period). The
+        steps per period are a multiple of it, and stroboscopic samples can be taken at every base section.
+        Default 1.
     natural_period : callable, optional
-        ``(params) -> float``: the shortest natural period of the system (time unit), used to size h.
+        ``natural_period(params) -> float``: the shortest natural period of the system (time unit). It sizes
+        the RK4 step (at least ``numerics.min_steps_per_natural_period`` steps in it) and, for an autonomous
+        system, the default ``dt`` (it over ``numerics.autonomous_steps_per_natural_period``); a value that is
+        not positive and finite is ignored. Without it a forced system's step is sized from the fastest
+        linearised time scale over a probe period (:func:`nldyn.integrator.plan_steps`).
     decay_time : callable, optional
-        ``(params) -> float``: the slowest free-decay time constant (time unit), used to size transients.
+        ``decay_time(params) -> float``: the slowest free-decay time constant (time unit). An automatic
+        transient then lasts at least ``numerics.transient_decay_multiples`` of it; a value that is not
+        positive and finite is ignored.
     state_names : tuple of str, optional
-        Names of the state components (default ``u0, u1, ...``).
+        Names of the state components, ``dim`` different non-empty strings (they name table columns such as
+        ``final_<name>``). Default ``("u0", "u1", ...)``.
     initial_state : sequence of float, optional
-        Default initial condition (default zeros).
+        The default initial condition, shape ``(dim,)``, finite; stored as a tuple of floats. Default zeros.
+    description : str, default ""
+        What the system is, one line, shown by :meth:`describe`, ``nldyn params`` and a notebook cell.
     time_scale : callable, optional
-        ``(params) -> float``: seconds per unit of the system's time (nondimensional models).
+        ``time_scale(params) -> float``: seconds per unit of the system's time (nondimensional models);
+        trajectories then carry it (``Trajectory.time_scale``) and their tables a ``t_s`` column.
     state_units : tuple of str, optional
-        Unit of each state component (e.g. "um"; "" for none), for axis labels and outputs.
-    time_unit : str, optional
-        Unit of the time variable t (e.g. "s", or "tau" for a nondimensional time), for axis labels.
-    angles : tuple of int or str, optional
+        The unit of each state component, ``dim`` strings of at most 40 characters (e.g. ``"um"``; ``""`` for
+        none), for axis labels and outputs. Default: none declared.
+    angles : tuple of int or str, default ()
         State components that live on a circle (an angle in radians, unwrapped by the integrator, e.g. a
         pendulum's or a rotor's angle): sections compare them modulo 2 pi, responses count their net
-        rotations, and they are never the default observable. Indices or state names.
+        rotations, and none can be the observable. Indices or state names; stored as sorted indices.
+    time_unit : str, optional
+        Unit of the time variable t (e.g. ``"s"``, or ``"tau"`` for a nondimensional time), at most 40
+        characters, for axis labels and results (``Trajectory.time_unit``, ``Sweep.time_unit``). Default:
+        none declared.
+
+    Attributes
+    ----------
+    parameters : tuple of Parameter
+        The parameter specifications, in kernel-vector order.
+    parameter_names : tuple of str
+        Their names, in the same order.
+    autonomous : bool
+        True when ``period`` is None.
+
+    Examples
+    --------
+    A linear oscillator x'' + c x' + x = F cos(w t):
+
+    >>> import math
+    >>> import nldyn
+    >>> from numba import njit
+    >>> @njit
+    ... def rhs(t, u, p, du):  # p: c, F, w, in the order of defaults
+    ...     du[0] = u[1]
+    ...     du[1] = -p[0] * u[1] - u[0] + p[1] * math.cos(p[2] * t)
+    >>> oscillator = nldyn.ForcedSystem(
+    ...     name="doc-oscillator", rhs=rhs, dim=2, period=lambda p: 2 * math.pi / p["w"],
+    ...     defaults={"c": 0.1, "F": 0.5, "w": 1.4}, bounds={"c": (0, 10)}, state_names=("x", "v"))
+    >>> oscillator
+    ForcedSystem('doc-oscillator': dim 2 (x, v), 3 parameters, forced)
+    >>> oscillator.parameter_names, oscillator.parameter("c").allowed()
+    (('c', 'F', 'w'), '[0, 10]')
+    >>> p = oscillator.params(F=0.2)
+    >>> round(oscillator.full_period(p), 4)
+    4.488
+    >>> traj = nldyn.simulate(oscillator, p, periods=5, steps_per_period=64)
+    >>> traj.u.shape, traj.status
+    ((321, 2), 'ok')
     """
 
     name: str

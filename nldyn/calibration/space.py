@@ -25,8 +25,37 @@ SIGNIFICANT_DIGITS = 4
 
 @dataclass(frozen=True)
 class Range:
-    """A continuous interval [low, high] of a parameter; ``log=True`` searches it on a log scale
-    (for ranges that span decades; needs low > 0)."""
+    """A continuous interval [low, high] of a parameter, the search range of a calibration.
+
+    The values of ``space=`` in :func:`nldyn.calibrate` are Ranges (continuous dimensions) or sequences of
+    choices (finite sets, e.g. reading switches, which must be given so). The search runs in the unit cube:
+    coordinate x in [0, 1] maps to ``low + x (high - low)``, or to ``low (high / low)^x`` with ``log=True``
+    (for ranges that span decades), and every decoded value is rounded to 4 significant digits (whole
+    numbers for integer parameters). ``calibrate`` checks that both ends are allowed values of the
+    parameter. A frozen dataclass, validated when made (an :class:`InputError` otherwise).
+
+    Parameters
+    ----------
+    low : float
+        The lower end (inclusive), in the parameter's unit, finite and below ``high``; above 0 with ``log``.
+    high : float
+        The upper end (inclusive), finite.
+    log : bool, default False
+        Search on a log scale (needs low > 0).
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> k = nldyn.Range(1e-4, 0.3, log=True)
+    >>> k.describe(), round(k.decode(0.5), 6), round(k.encode(0.3), 12)
+    ('[0.0001, 0.3] (log)', 0.005477, 1.0)
+    >>> nldyn.Range(0, 0.3, log=True)
+    Traceback (most recent call last):
+        ...
+    nldyn.errors.InputError: Range(0, 0.3, log=True): low must be > 0
+
+    A calibration with a Range is in :class:`Calibration`.
+    """
 
     low: float
     high: float

@@ -30,17 +30,93 @@ from .runner import seed_state
 
 @dataclass(frozen=True, repr=False)
 class Sweep(Shown):
-    """Results of :func:`nldyn.sweep`.
+    """Results of :func:`nldyn.sweep`: one analysis result per (grid point, direction, initial condition).
 
-    ``results[i]`` is the analysis result of ``tasks[i]`` (a :class:`~nldyn.Classification` by default),
-    unchanged; ``start_states[i]`` (dim,) the state it started from and ``seeded_from[i]`` where that
-    state came from; ``initial_states`` (n_ic, dim) the chains' initial conditions. If the result type
-    can compare attractors (``same_attractor``): ``attractor[i]``
-    numbers the distinct attractors found at task i's grid point (0, 1, ...), ``coexisting[i]`` how many
-    there are there, ``hysteresis[i]`` True where the up and the down sweep (same initial condition) end on
-    different attractors; otherwise the three are None. ``meta``: version, timing, where it ran. ``units``:
-    the declared unit of each parameter and state component by name (for axis labels; "" if not declared);
-    ``time_unit`` that of the system's time ("" if not declared).
+    :meth:`to_frame` gives the table (one row per point, sorted by the swept values), :meth:`section_points`
+    the bifurcation-diagram data, :meth:`label_counts` the labels; :meth:`save` writes it and :meth:`load`
+    reads it back equal, field by field. The figures of :mod:`nldyn.plot` take it. The points are in task
+    order (chain after chain: ``tasks[i]``, ``results[i]``, ``start_states[i]`` and ``seeded_from[i]``
+    belong together), not in table order. A frozen dataclass; its ``repr`` is one line.
+
+    Attributes
+    ----------
+    system : str
+        The name of the system.
+    state_names : tuple of str
+        The names of its state components, shape ``(dim,)`` (they name the ``initial_<name>`` and
+        ``final_<name>`` columns).
+    params : ParamVector
+        The base parameters; at each point the swept ones take the point's values (``tasks[i].values``).
+    axes : tuple of Axis
+        The swept parameters, one or two (a 2-D regime map): each a ``nldyn.sweeps.axes.Axis`` with ``name``,
+        ``values`` (n,) strictly increasing, and ``log`` (logarithmic spacing, for plots).
+    direction : str
+        "up", "down" or "both" (an up and a down sweep, to expose hysteresis), as asked.
+    seeding : str
+        "continue" (each point starts from the previous point's final state along the first axis) or
+        "fixed" (every point from its initial condition).
+    initial_states : ndarray, shape (n_ic, dim)
+        The chains' initial conditions.
+    settings : RunSettings
+        The set-up every point shared (``u0`` None: each point's start is ``start_states[i]``).
+    analysis : str
+        The name of the analysis run at every point, ``module.qualname`` with a partial's bound arguments
+        (default ``"nldyn.analysis.classify.classify(evidence=False)"``).
+    coordinate : int
+        The state component whose range is the table's amplitude and whose section points the bifurcation
+        diagram shows.
+    tasks : tuple of PointTask
+        The points, chain after chain: each a ``nldyn.sweeps.plan.PointTask`` with its ``index`` (the
+        table's ``index`` column), ``chain``, ``position`` in the chain, ``values`` (swept name, value)
+        pairs, ``direction`` ("up", "down" or "fixed") and ``ic`` (the row of ``initial_states``).
+    results : tuple of PointResult
+        ``results[i]`` is the analysis result of ``tasks[i]`` (a :class:`~nldyn.Classification` by
+        default), unchanged.
+    start_states : tuple of ndarray
+        ``start_states[i]``, shape ``(dim,)``: the state point i started from.
+    seeded_from : tuple of str
+        Where that state came from: "initial condition", "previous point", or "initial condition (previous
+        point diverged)" (a chain restarts after a diverged point).
+    attractor : tuple of int or None
+        If the result type can compare attractors (``same_attractor``): ``attractor[i]`` numbers the
+        distinct attractors found at task i's grid point (0, 1, ...); otherwise None.
+    coexisting : tuple of int or None
+        ``coexisting[i]``: how many distinct attractors there are at task i's grid point; None as
+        ``attractor``.
+    hysteresis : tuple of bool or None
+        ``hysteresis[i]``: True where the up and the down sweep (same initial condition) end on different
+        attractors at task i's grid point; None as ``attractor``.
+    meta : dict
+        Where and how it ran: ``nldyn_version``, ``seed``, ``where`` (e.g. "serial", "2 local processes"),
+        ``wall_time_s``, ``points_computed`` and ``points_from_checkpoint``.
+    units : dict of str to str
+        The declared unit of each parameter and state component by name (for axis labels; "" if not
+        declared).
+    time_unit : str
+        The declared unit of the system's time; "" if not declared.
+    names : tuple of str
+        Property: the swept parameter names, in axis order.
+    numerics : Numerics
+        Property: ``settings.numerics``.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> sw = nldyn.sweep(duffing(), "gamma", [0.1, 0.2], direction="both", transient=20, periods=40,
+    ...                  workers=1, progress=False)
+    >>> sw
+    Sweep('duffing': gamma 0.1 .. 0.2 (2 values), both, 1 initial condition, 4 points; period-1 (1 maximum) x4)
+    >>> len(sw.tasks), sw.names, sw.initial_states.shape, sw.seeded_from[:2]
+    (4, ('gamma',), (1, 2), ('initial condition', 'previous point'))
+    >>> type(sw.results[0]).__name__, sw.coexisting, sw.hysteresis
+    ('Classification', (1, 1, 1, 1), (False, False, False, False))
+    >>> sw.to_frame()[["gamma", "direction", "label", "hysteresis"]]
+       gamma direction                 label  hysteresis
+    0    0.1      down  period-1 (1 maximum)       False
+    1    0.1        up  period-1 (1 maximum)       False
+    2    0.2      down  period-1 (1 maximum)       False
+    3    0.2        up  period-1 (1 maximum)       False
     """
 
     system: str
