@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-ORDER = ("core", "sweep", "orbits", "calibration", "usage")  # "usage" is written by hand; the scripts keep it
+ORDER = ("timings", "core", "sweep", "orbits", "calibration", "usage")  # "usage" is written by hand; the scripts keep it
 
 
 def write_section(path: Path, key: str, text: str, title: str = "# Performance") -> None:

@@ -86,6 +86,12 @@ rung when they score worse.
     print(text)
     if not args.no_write:
         write_section(ROOT / "docs" / "performance.md", "calibration", text)
+        from nldyn.reproduce import timings
+
+        timings.write({"calibration_search": {
+            "value": round(total / 60, 2), "unit": "min", "date": time.strftime("%Y-%m-%d"),
+            "how": f"benchmarks/bench_calibrate.py: nldyn.calibrate of the curve-face gear, budget {args.budget}, "
+                   f"search and held-out re-scoring, {c.meta['where']}, kernels compiled"}})
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ the Markdown files of this folder as they are.
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -54,3 +55,23 @@ html_title = f"nldyn {release}"
 html_static_path: list[str] = []
 html_theme_options = {"description": "Nonlinear dynamics of forced oscillators", "page_width": "1100px",
                       "body_max_width": "none"}
+
+
+# --- docstrings read as plain text first ------------------------------------------------------------------------
+# Docstrings write absolute values and norms as in print, |u| or max |P^p(u) - u|, which is what help() shows.
+# In reStructuredText |word| is a substitution; outside inline literals the bars are escaped so they print as bars.
+_LITERAL = re.compile(r"(``.+?``)")
+_BARS = re.compile(r"\|([^|\s`][^|`]*?)\|")
+
+
+def _plain_bars(app, what, name, obj, options, lines) -> None:
+    in_example = False  # a doctest block (">>>" up to the next blank line) is printed as it is
+    for i, line in enumerate(lines):
+        in_example = (in_example or line.lstrip().startswith(">>>")) and bool(line.strip())
+        if not in_example:
+            pieces = _LITERAL.split(line)
+            lines[i] = "".join(p if p.startswith("``") else _BARS.sub(r"\\|\1\\|", p) for p in pieces)
+
+
+def setup(app) -> None:
+    app.connect("autodoc-process-docstring", _plain_bars, priority=400)

@@ -257,3 +257,22 @@ def test_a_figure_shows_itself_as_an_image_in_a_notebook(duffing_sweep):
     for fig in (nldyn.plot.bifurcation(duffing_sweep), nldyn.plot.regime_strip(duffing_sweep)):
         png = fig._repr_png_()
         assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 10_000
+
+
+def test_figures_of_several_sweeps_can_share_the_label_colours(duffing_sweep):
+    """In the report "period-1 (9 maxima)" was orange in the strip and light blue in the map: each figure coloured
+    the labels it had. ``label_colors(results, base=...)`` keeps earlier colours and gives new labels others,
+    and ``colors=`` draws a figure with them; a mapping missing a label present is refused, naming it."""
+    first = nldyn.plot.label_colors(duffing_sweep.results)
+    extra = [SimpleNamespace(regime=Regime.PERIODIC, period=9, cycles=9, label="period-9 (9 maxima)")]
+    both = nldyn.plot.label_colors(list(duffing_sweep.results) + extra, base=first)
+    assert all(both[k] == v for k, v in first.items())
+    assert both["period-9 (9 maxima)"] not in first.values() and len(set(both.values())) == len(both)
+    fig = nldyn.plot.regime_strip(duffing_sweep, colors=both)
+    legend = {t.get_text(): matplotlib.colors.to_hex(h.get_facecolor())
+              for t, h in zip(fig.legends[0].get_texts(), fig.legends[0].legend_handles)}
+    assert legend == {k: v for k, v in first.items()}  # only the labels present, in the shared colours
+    with pytest.raises(nldyn.InputError, match="no colour for the labels"):
+        nldyn.plot.bifurcation(duffing_sweep, colors={"chaotic": "red"})
+    with pytest.raises(nldyn.InputError, match="colors = "):
+        nldyn.plot.regime_strip(duffing_sweep, colors={"chaotic": "not-a-colour"})

@@ -316,12 +316,19 @@ class Classification(PointResult):
         return f"Classification({self.system!r}: {self.label}{lle}, amplitude {number(self.amplitude)})"
 
     def __str__(self) -> str:
-        counted = "no counted maxima" if self.cycles is None else maxima(self.cycles)
+        if self.period is None:
+            within = self.thresholds.get("max_period")
+            shape = ("  no period: the run ended early" if self.status != "ok" else
+                     "  no period: the section does not repeat" + (f" within {within} {self.period_unit}" if within
+                                                                    else ""))
+        else:
+            counted = "no counted maxima" if self.cycles is None else maxima(self.cycles)
+            shape = (f"  period {self.period} {self.period_unit}, {counted} of {self.observable} per response "
+                     f"period ({self.loops} distinct loops)")
         lines = [
             f"{self.system}: {self.label}",
-            f"  period {self.period} {self.period_unit}, {counted} of {self.observable} per response "
-            f"period ({self.loops} distinct loops)" + (f", {self.rotations} rotations" if self.rotations is not None
-                                                       else "") + f", amplitude {self.amplitude:.6g}",
+            shape + (f", {self.rotations} rotations" if self.rotations is not None else "")
+            + f", amplitude {self.amplitude:.6g}",
             self._exponent_line(),
             f"  0-1 test K = {self.k01:.3f}{self._k01_note()}, section spread {self.section_spread:.3g}, "
             f"closed-curve ratio {self.closed_curve:.3g}",
@@ -358,8 +365,8 @@ class Classification(PointResult):
 
     def _k01_note(self) -> str:
         if self.status == "ok" and np.isnan(self.k01):
-            return (f" (not run: fewer than the {MIN_SAMPLES} section samples it needs; the adaptive window ended "
-                    "early on a settled periodic response)")
+            return (f" (not run: the window holds {self.base_sections.shape[0]} section samples, fewer than the "
+                    f"{MIN_SAMPLES} it needs)")
         return ""
 
     def to_frame(self) -> pd.DataFrame:
@@ -411,7 +418,7 @@ def classify(
     rules : tuple of rules
         The regime rules, applied in order (:mod:`nldyn.analysis.regimes`).
     evidence : bool
-        Keep the :class:`Evidence` (exponent histories, base sections, waveform) for figures. It can be
+        Keep the :class:`Evidence` (exponent histories, waveform, its frequencies) for figures. It can be
         megabytes per point (one history entry per renormalisation block), so sweeps leave it out.
 
     Returns

@@ -8,12 +8,16 @@ from pathlib import Path
 
 
 def add_parser(sub) -> None:
+    from ..reproduce.timings import about
+
     p = sub.add_parser("reproduce", help="reproduce Lin, Liu & Gu (2014): report.html, report.md, CSVs, figures")
-    p.add_argument("--quick", action="store_true", help="small grids (about 20 s); default about 65 s on 2 cores")
+    p.add_argument("--quick", action="store_true", help=f"small grids ({about('reproduce_quick')}); default "
+                   f"{about('reproduce')} on 2 cores, {about('reproduce_first_run_extra')} more the first time "
+                   "(compiling; docs/performance.md, 'Run times')")
     p.add_argument("--out", default="nldyn-out/reproduce", help="output folder (default nldyn-out/reproduce)")
     p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
-    p.add_argument("--recalibrate", action="store_true", help="run the calibration's full search (about 20 min on "
-                   "2 cores) instead of re-scoring the stored one")
+    p.add_argument("--recalibrate", action="store_true", help="run the calibration's full search (the search alone "
+                   f"{about('calibration_search')} on 2 cores) instead of re-scoring the stored one")
     p.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
     p.set_defaults(func=run)
 

@@ -3,8 +3,10 @@ Colours follow the label everywhere (:func:`label_colors`)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
-from matplotlib.colors import ListedColormap
+from matplotlib.colors import ListedColormap, is_color_like
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
@@ -21,28 +23,67 @@ _FIXED = {Regime.QUASI_PERIODIC: QUASI_PERIODIC, Regime.CHAOTIC: CHAOTIC, Regime
 _REGIME_ORDER = list(Regime)
 
 
-def label_colors(results) -> dict[str, str]:
-    """A colour per display label of ``results`` (objects with ``regime``, ``period``, ``cycles`` and
-    ``label``, e.g. classifications), never the same for two labels: periodic responses in order of their
-    period, then maxima count (:func:`nldyn.plot.palette.periodic_colors`), then quasi-periodic green, chaotic
-    red, unresolved grey, diverged black."""
+def label_colors(results, base: Mapping[str, str] | None = None) -> dict[str, str]:
+    """A colour per display label of ``results``, never the same for two labels.
+
+    Parameters
+    ----------
+    results : iterable
+        Objects with ``regime``, ``period``, ``cycles`` and ``label`` (e.g. classifications, ``Sweep.results``).
+    base : mapping, optional
+        Label -> colour already in use (e.g. the colours of an earlier figure): its labels keep their colour, and
+        the other labels get colours none of ``base``'s, so figures drawn one after another agree.
+
+    Returns
+    -------
+    dict
+        Label -> colour: periodic responses in order of their period, then maxima count
+        (:func:`nldyn.plot.palette.periodic_colors`), then quasi-periodic green, chaotic red, unresolved grey,
+        diverged black.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> from nldyn import Regime
+    >>> from nldyn.plot import label_colors
+    >>> one = SimpleNamespace(regime=Regime.PERIODIC, period=1, cycles=1, label="period-1 (1 maximum)")
+    >>> two = SimpleNamespace(regime=Regime.PERIODIC, period=2, cycles=2, label="period-2 (2 maxima)")
+    >>> first = label_colors([two])
+    >>> later = label_colors([one, two], base=first)
+    >>> later["period-2 (2 maxima)"] == first["period-2 (2 maxima)"] != later["period-1 (1 maximum)"]
+    True
+    """
     keys = {}
     for r in results:
         period = getattr(r, "period", None)
         keys[r.label] = (_REGIME_ORDER.index(r.regime), period if period is not None else -1,
                          r.cycles if r.cycles is not None else -1, r.label)
     ordered = sorted(keys.items(), key=lambda kv: kv[1])
-    periodic = [label for label, (order, *_) in ordered if _REGIME_ORDER[order] not in _FIXED]
-    shades = dict(zip(periodic, periodic_colors(len(periodic))))
-    return {label: shades.get(label) or _FIXED[_REGIME_ORDER[order]] for label, (order, *_) in ordered}
+    base = dict(base or {})
+    periodic = [label for label, (order, *_) in ordered if _REGIME_ORDER[order] not in _FIXED and label not in base]
+    used = set(base.values())
+    free = [c for c in periodic_colors(len(periodic) + len(used)) if c not in used]
+    shades = dict(zip(periodic, free))
+    return {label: base.get(label) or shades.get(label) or _FIXED[_REGIME_ORDER[order]]
+            for label, (order, *_) in ordered}
 
 
-def _colors_of(sw: Sweep, frame=None) -> dict[str, str]:
-    """The colours of the labels present (in ``frame`` if given, else in the whole sweep)."""
-    if frame is None:
-        return label_colors(sw.results)
-    present = set(frame["label"])
-    return label_colors([r for r in sw.results if r.label in present])
+def _colors_of(sw: Sweep, frame=None, given=None) -> dict[str, str]:
+    """The colours of the labels present (in ``frame`` if given, else in the whole sweep): ``given`` (a mapping
+    label -> colour, e.g. one :func:`label_colors` of several sweeps, so that their figures agree) restricted to
+    them, or :func:`label_colors` of them."""
+    results = sw.results if frame is None else [r for r in sw.results if r.label in set(frame["label"])]
+    if given is None:
+        return label_colors(results)
+    if not isinstance(given, Mapping) or not all(isinstance(c, str) and is_color_like(c) for c in given.values()):
+        raise InputError(f"colors = {shown(given)}; allowed: None or a mapping label -> matplotlib colour "
+                         "(nldyn.plot.label_colors)")
+    present = list(dict.fromkeys(r.label for r in results))
+    missing = [lab for lab in present if lab not in given]
+    if missing:
+        raise InputError(f"colors has no colour for the labels {missing}; allowed: a mapping that covers every label "
+                         "of the sweep, e.g. nldyn.plot.label_colors(results of all the sweeps drawn)")
+    return {lab: c for lab, c in given.items() if lab in present}
 
 
 def _checked(sw, dims: int = 1) -> Sweep:
@@ -121,7 +162,8 @@ def _symlog_threshold(x: np.ndarray, y: np.ndarray) -> float:
 
 def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str | None = None, branches=None, *,
                 section: str = "period", ylim: tuple[float, float] | None = None, yscale: str = "linear",
-                linthresh: float | None = None, marker_size: float | None = None, bands=None, ax=None) -> Figure:
+                linthresh: float | None = None, marker_size: float | None = None, bands=None, colors=None,
+                ax=None) -> Figure:
     """Section points of one state component against the first swept parameter, coloured by label.
 
     Parameters
@@ -154,6 +196,9 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
     bands : sequence of (low, high, text), optional
         Reference ranges of the swept parameter (e.g. a paper's regimes), shaded and named at the top of each
         panel.
+    colors : mapping, optional
+        Label -> colour for every label of the sweep, e.g. ``label_colors`` of the results of several sweeps, so
+        that their figures give a label the same colour; default :func:`label_colors` of this sweep's labels.
     ax : Axes or sequence of Axes, optional
         Draw into these (one per direction drawn); default a new figure.
 
@@ -176,7 +221,7 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
     marker_size = checked_size("marker_size", marker_size)
     linthresh = checked_size("linthresh", linthresh)
     k = sw.coordinate if coordinate is None else component("coordinate", coordinate, sw.state_names)
-    colors = _colors_of(sw)
+    colors = _colors_of(sw, None, colors)
     overlay = None
     if branches is not None:
         from .branches import _as_list
@@ -234,7 +279,7 @@ def _codes(labels, colors: dict[str, str]) -> np.ndarray:
     return np.array([index[lab] for lab in labels], dtype=float)
 
 
-def regime_strip(sw: Sweep, *, bands=None, ax=None) -> Figure:
+def regime_strip(sw: Sweep, *, bands=None, colors=None, ax=None) -> Figure:
     """The label along the first swept parameter, one strip per (direction, initial condition).
 
     Parameters
@@ -244,6 +289,8 @@ def regime_strip(sw: Sweep, *, bands=None, ax=None) -> Figure:
     bands : sequence of (low, high, text), optional
         Reference ranges of the parameter (e.g. a paper's regimes), drawn as dashed boundaries across the strips
         and named at their top.
+    colors : mapping, optional
+        Label -> colour, as for :func:`bifurcation`.
     ax : Axes, optional
         Draw into this axes; default a new figure.
 
@@ -260,7 +307,7 @@ def regime_strip(sw: Sweep, *, bands=None, ax=None) -> Figure:
     """
     df = _checked(sw).to_frame()
     reference = _checked_bands(bands)
-    colors = _colors_of(sw, df)
+    colors = _colors_of(sw, df, colors)
     cmap = ListedColormap(list(colors.values()))
     groups = list(df.groupby(["direction", "ic"], sort=False))
     fig, (ax,), own = canvas(ax, 1, (11, 0.7 * len(groups) + 1.4))
@@ -339,7 +386,7 @@ def exponent(sw: Sweep, direction: str | None = None, *, ylim: tuple[float, floa
     return fig
 
 
-def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, ax=None) -> Figure:
+def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, colors=None, ax=None) -> Figure:
     """2-D regime map: the label over the first swept parameter (horizontal) and the second (vertical).
 
     Parameters
@@ -350,6 +397,8 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, ax=None)
         One panel for this direction only; default one panel per direction present.
     ic : int
         The initial condition shown (0 .. number of initial conditions - 1).
+    colors : mapping, optional
+        Label -> colour, as for :func:`bifurcation`.
     ax : Axes or sequence of Axes, optional
         Draw into these (one per direction drawn); default a new figure.
 
@@ -371,7 +420,7 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, ax=None)
     df = sw.to_frame()
     df = df[df["ic"] == ic]
     dirs = _directions(sw, direction)
-    colors = _colors_of(sw, df)
+    colors = _colors_of(sw, df, colors)
     cmap = ListedColormap(list(colors.values()))
     ax1, ax2 = sw.axes
     fig, axes, own = canvas(ax, len(dirs), (5.5 * len(dirs) + 1.8, 4.6), across=True)

@@ -44,6 +44,13 @@ class Output:
     numerics: Numerics = DEFAULT_NUMERICS
     tables: dict[str, pd.DataFrame] = field(default_factory=dict)
     figures: dict[str, tuple[Path, str]] = field(default_factory=dict)
+    colors: dict[str, str] = field(default_factory=dict)
+
+    def label_colors(self, results) -> dict[str, str]:
+        """Label colours for a figure of ``results``: the labels of earlier figures keep theirs, so that a label
+        has one colour in the whole report."""
+        self.colors = plot.label_colors(results, base=self.colors)
+        return self.colors
 
     def __post_init__(self):
         self.out = Path(self.out)
@@ -91,11 +98,13 @@ def omega_ranges(gear, o: Output, points: int) -> dict:
     o.table("regime_table", regime_table(up))
     o.table("boundaries", pd.DataFrame(boundaries(up)))
     paper_bands = [(low, high, f"paper: {label}") for low, high, label, *_ in REGIMES]
-    o.figure(plot.bifurcation(sw, section="base", bands=paper_bands), "bifurcation", "Bifurcation diagram: u at "
-             "every mesh period (9 points per excitation period: a period-1 response shows 9 points per Omega) "
-             "against Omega, coloured by label; the paper's ranges shaded and named")
-    o.figure(plot.regime_strip(sw, bands=paper_bands), "regimes", "Regime strip along Omega (a cross: up and "
-             "down sweeps end on different attractors); dashed: the paper's range boundaries, named")
+    colors = o.label_colors(sw.results)
+    o.figure(plot.bifurcation(sw, section="base", bands=paper_bands, colors=colors), "bifurcation",
+             "Bifurcation diagram: u at every mesh period (9 points per excitation period: a period-1 response "
+             "shows 9 points per Omega) against Omega, coloured by label; the paper's ranges shaded and named")
+    o.figure(plot.regime_strip(sw, bands=paper_bands, colors=colors), "regimes",
+             "Regime strip along Omega (a cross: up and down sweeps end on different attractors); dashed: the "
+             "paper's range boundaries, named")
     o.figure(plot.exponent(sw), "lyapunov", "Largest Lyapunov exponent against Omega (per unit tau, +- standard "
              "error)")
     stability = label_stability(gear, o, sw.axes[0].array())
@@ -117,7 +126,8 @@ def continuation_step(gear, o: Output, quick: bool, sw=None) -> dict:
     o.table("continuation_stretches", br.stretch_table(found))
     o.table("continuation_boundaries", br.boundary_table(found))
     main = [b for b in found.values() if b.period == 1 and len(b)]
-    fig = plot.bifurcation(sw, branches=main) if sw is not None else plot.branches(main, system=gear)
+    fig = (plot.bifurcation(sw, branches=main, colors=o.label_colors(sw.results)) if sw is not None
+           else plot.branches(main, system=gear))
     o.figure(fig, "continuation", "The period-1 branch (pseudo-arclength continuation from Omega = 0.8; solid: "
              "stable, dashed: unstable) with its folds (SN) and period doublings (PD), over the Omega sweep's section "
              "points")
@@ -185,7 +195,8 @@ def regime_map(gear, o: Output, omegas: int, backlash) -> None:
                numerics=o.numerics, workers=o.workers, progress=o.progress)
     mp.save(o.out, stem="map_omega_backlash")
     o.tables["map_omega_backlash"] = mp.to_frame()
-    o.figure(plot.regime_map(mp), "map_omega_backlash", "Label over Omega (log) and total backlash 2b [um]")
+    o.figure(plot.regime_map(mp, colors=o.label_colors(mp.results)), "map_omega_backlash",
+             "Label over Omega (log) and total backlash 2b [um]")
 
 
 def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int = cal.BUDGET) -> dict:

@@ -1,0 +1,106 @@
+"""Measure the run times the README, the docs and the command-line help quote, and write them to
+nldyn/reproduce/data/timings.json (their one source), the "timings" section of docs/performance.md and the
+README's quoted times.
+
+    python benchmarks/bench_usage.py          # nldyn reproduce: cold (empty caches) and warm, --quick and default
+    python benchmarks/bench_usage.py --ci     # also .ci/run on a fresh clone of HEAD (lint, tests, docs; ~15 min)
+
+Run it on an otherwise idle machine. The calibration's search time comes from benchmarks/bench_calibrate.py,
+which writes its own entry.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from _docs import write_section
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from nldyn.reproduce import timings  # noqa: E402
+
+WHAT = {
+    "reproduce": "nldyn reproduce (defaults), kernels cached, all cores",
+    "reproduce_quick": "nldyn reproduce --quick, kernels cached, all cores",
+    "reproduce_first_run_extra": "nldyn reproduce --quick with empty nldyn and numba caches, minus the same run cached: "
+                                 "compiling the kernels once",
+    "ci": ".ci/run on a fresh clone: virtual environment, install, lint, tests, docs build",
+    "test_suite": "pytest in .ci/run (one worker per core, cold caches: most of it compiling each system's kernels)",
+    "calibration_search": "nldyn calibrate --model curve-face-gear --budget 500: search and held-out re-scoring",
+}
+
+
+def _timed(cmd: list[str], env: dict, cwd: Path | None = None) -> tuple[float, str]:
+    start = time.perf_counter()
+    done = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True)
+    if done.returncode:
+        raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}):\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}")
+    return time.perf_counter() - start, done.stdout + done.stderr
+
+
+def reproduce_times(scratch: Path) -> dict[str, float]:
+    """Seconds of nldyn reproduce --quick cold and warm and of the default run warm."""
+    cold = {**os.environ, "NLDYN_CACHE_DIR": str(scratch / "nldyn-cache"), "NUMBA_CACHE_DIR": str(scratch / "numba")}
+    nldyn = [sys.executable, "-m", "nldyn", "reproduce", "--quiet", "--out"]
+    first, _ = _timed(nldyn + [str(scratch / "cold"), "--quick"], cold)
+    quick, _ = _timed(nldyn + [str(scratch / "quick"), "--quick"], cold)
+    full, _ = _timed(nldyn + [str(scratch / "full")], cold)
+    return {"reproduce": full, "reproduce_quick": quick, "reproduce_first_run_extra": first - quick}
+
+
+def ci_times(scratch: Path) -> dict[str, float]:
+    """Seconds of .ci/run on a fresh clone of HEAD, and of its pytest (from pytest's own summary line)."""
+    clone = scratch / "clone"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+    env = {**os.environ, "NLDYN_CACHE_DIR": str(scratch / "ci-cache"), "NUMBA_CACHE_DIR": str(scratch / "ci-numba"),
+           "HOME": str(scratch / "home")}
+    total, out = _timed(["./.ci/run"], env, cwd=clone)
+    found = re.findall(r"passed.* in ([0-9.]+)s", out)
+    if not found:
+        raise SystemExit("no pytest summary line in the .ci/run output")
+    return {"ci": total, "test_suite": float(found[-1])}
+
+
+def table() -> str:
+    rows = [f"| {WHAT.get(key, key)} | {timings.about(key)[6:]} | {e['value']:.4g} {e['unit']} | {e['date']} |"
+            for key, e in timings.measured().items()]
+    return "\n".join(["## Run times", "",
+                      "What the README and the command-line help quote, all from nldyn/reproduce/data/timings.json "
+                      "(written by `python benchmarks/bench_usage.py [--ci]` and `benchmarks/bench_calibrate.py`; "
+                      "2 cores).", "",
+                      "| what | quoted | measured | date |", "| --- | ---: | ---: | --- |", *rows])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ci", action="store_true", help="also time .ci/run on a fresh clone (about 15 min)")
+    args = ap.parse_args()
+    day = time.strftime("%Y-%m-%d")
+    machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    with tempfile.TemporaryDirectory() as tmp:
+        seconds = reproduce_times(Path(tmp))
+        if args.ci:
+            seconds.update(ci_times(Path(tmp)))
+    entries = {}
+    for key, value in seconds.items():
+        minutes = key in ("ci", "test_suite")
+        entries[key] = {"value": round(value / 60 if minutes else value, 2), "unit": "min" if minutes else "s",
+                        "date": day, "how": f"benchmarks/bench_usage.py: {WHAT[key]} ({machine})"}
+    timings.write(entries)
+    timings.measured.cache_clear()
+    write_section(ROOT / "docs" / "performance.md", "timings", table())
+    timings.refresh_quotes(ROOT)  # the README's quoted times (nldyn.reproduce.timings.QUOTED)
+    print(table())
+
+
+if __name__ == "__main__":
+    main()
