@@ -33,6 +33,7 @@ WHAT = {
     "reproduce_quick": "nldyn reproduce --quick, kernels cached, all cores",
     "reproduce_first_run_extra": "nldyn reproduce --quick with empty nldyn and numba caches, minus the same run cached: "
                                  "compiling the kernels once",
+    "validate": "nldyn validate, kernels cached",
     "ci": ".ci/run on a fresh clone: virtual environment, install, lint, tests, docs build",
     "test_suite": "pytest in .ci/run (one worker per core, cold caches: most of it compiling each system's kernels)",
     "calibration_search": "nldyn calibrate --model curve-face-gear --budget 500: search and held-out re-scoring",
@@ -48,13 +49,16 @@ def _timed(cmd: list[str], env: dict, cwd: Path | None = None) -> tuple[float, s
 
 
 def reproduce_times(scratch: Path) -> dict[str, float]:
-    """Seconds of nldyn reproduce --quick cold and warm and of the default run warm."""
+    """Seconds of nldyn reproduce --quick cold and warm, of the default run warm, and of nldyn validate warm."""
     cold = {**os.environ, "NLDYN_CACHE_DIR": str(scratch / "nldyn-cache"), "NUMBA_CACHE_DIR": str(scratch / "numba")}
     nldyn = [sys.executable, "-m", "nldyn", "reproduce", "--quiet", "--out"]
     first, _ = _timed(nldyn + [str(scratch / "cold"), "--quick"], cold)
     quick, _ = _timed(nldyn + [str(scratch / "quick"), "--quick"], cold)
     full, _ = _timed(nldyn + [str(scratch / "full")], cold)
-    return {"reproduce": full, "reproduce_quick": quick, "reproduce_first_run_extra": first - quick}
+    _timed([sys.executable, "-m", "nldyn", "validate"], cold)  # compiles the validation systems' kernels
+    validate, _ = _timed([sys.executable, "-m", "nldyn", "validate"], cold)
+    return {"reproduce": full, "reproduce_quick": quick, "reproduce_first_run_extra": first - quick,
+            "validate": validate}
 
 
 def ci_times(scratch: Path) -> dict[str, float]:

@@ -29,7 +29,8 @@ class StepPlan:
 
     ``period`` is the full excitation period, ``sections`` the number of base sections in it,
     ``steps_per_section`` the RK4 steps per base section, so h = period / (sections * steps_per_section).
-    ``rule`` says which constraint set the step: ``"user"``, ``"section"`` or ``"natural period"``.
+    ``rule`` says which constraint set the step: ``"user"``, ``"section"``, ``"natural period"`` or
+    ``"linearised time scale"`` (the Jacobian's fastest rate, for a system without a natural period).
     """
 
     period: float

@@ -276,5 +276,5 @@ def region_fractions(system: ForcedSystem, counts: np.ndarray) -> dict[str, floa
     out: dict[str, float] = {}
     for code, c in enumerate(counts):
         name = names.get(code, f"region {code}")
-        out[name] = out.get(name, 0.0) + (float(c) / total if total else 0.0)
+        out[name] = out.get(name, 0.0) + (float(c) / float(total) if total else 0.0)
     return out

@@ -225,6 +225,13 @@ class Excitation:
 
     __reduce__ = reduce_by_name
 
+    def __post_init__(self):
+        _check_part(self, "Excitation", "function(t, p, e)")
+        if not (isinstance(self.names, (tuple, list)) and len(self.names) in (0, self.size)
+                and all(isinstance(n, str) for n in self.names)):
+            raise InputError(f"Excitation names = {shown(self.names)}; allowed: () or {self.size} strings")
+        object.__setattr__(self, "names", tuple(self.names))
+
 
 @dataclass(frozen=True)
 class Switches:
@@ -304,6 +311,26 @@ class Switches:
 
     __reduce__ = reduce_by_name
 
+    def __post_init__(self):
+        _check_part(self, "Switches", "function(u, p, g)")
+        names = self.region_names
+        if not (isinstance(names, Mapping) and all(is_integer(k) and isinstance(v, str) for k, v in names.items())):
+            raise InputError(f"Switches region_names = {shown(names)}; allowed: a mapping sign-pattern code (int) -> "
+                             "name")
+        if self.describe is not None and not callable(self.describe):
+            raise InputError(f"Switches describe = {shown(self.describe)}; allowed: None or a function of the region "
+                             "fractions")
+
+
+def _check_part(part, kind: str, signature: str) -> None:
+    """An Excitation's or a Switches' ``function`` is a numba function and its ``size`` a positive integer (checked
+    when it is made: a plain Python function used to fail only when the kernels were first bound)."""
+    if not hasattr(part.function, "py_func"):
+        raise InputError(f"{kind} function = {shown(part.function)}; allowed: a numba @njit function {signature}")
+    if not (is_integer(part.size) and 1 <= part.size <= 10_000):
+        raise InputError(f"{kind} size = {shown(part.size)}; allowed: a whole number 1 .. 10000 (the length of the "
+                         "array the function fills)")
+
 
 class ParamVector(Mapping):
     """Validated parameter values of one system: a read-only mapping name -> float.
@@ -363,7 +390,7 @@ class ParamVector(Mapping):
         object.__setattr__(self, "kernel", kernel)
 
     def __setattr__(self, name, value):
-        raise AttributeError("ParamVector is immutable; use system.params(**overrides) or .replace()")
+        raise AttributeError("ParamVector is immutable; use system.params(**overrides) for another point")
 
     def __getitem__(self, name: str) -> float:
         try:

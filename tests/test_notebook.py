@@ -28,13 +28,15 @@ def shown():
         "exponent": nldyn.lyapunov(d, periods=10, transient=2),
         "spectrum": nldyn.lyapunov_spectrum(d, periods=10, transient=2),
         "orbit": nldyn.periodic_orbit(d, transient=5),
-        "branch": nldyn.continuation(d, None, "gamma", 0.3, 0.31, max_steps=3, transient=5),
+        "branch": nldyn.continuation(d, {"gamma": 0.25}, "gamma", 0.25, 0.26, max_steps=3, transient=50),
     }
 
 
 @pytest.mark.parametrize("name", ["classification", "system", "gear", "trajectory", "sweep", "section", "exponent",
                                   "spectrum", "orbit", "branch"])
 def test_every_result_and_system_has_a_one_line_repr_under_300_characters(shown, name):
+    if name == "branch":
+        assert len(shown[name]) > 0, shown[name].status  # a branch with points (the fixture's first had none)
     text = repr(shown[name])
     assert "\n" not in text and len(text) < 300, text
     assert text.startswith(type(shown[name]).__name__ + "("), text

@@ -120,3 +120,27 @@ def test_pickling_sends_importable_numba_functions_by_name(gear):
 
     copy = pickle.loads(pickle.dumps(nldyn.ForcedSystem(name="decay", rhs=local_rhs, dim=1, defaults={"k": 1.0})))
     assert copy.rhs.py_func.__code__ == local_rhs.py_func.__code__  # (numba returns its own copy in-process)
+
+
+def test_an_excitation_or_switches_that_cannot_work_is_refused_when_made():
+    """A plain Python function as an Excitation's or a Switches' function failed only when the kernels were bound,
+    as an AttributeError on py_func; a size of 0 or True went through. Now each is an InputError naming it."""
+    import pytest
+
+    import nldyn
+    from nldyn.models import curve_face_gear
+
+    gear = curve_face_gear()
+    bad = [
+        (lambda: nldyn.Excitation(function=lambda t, p, e: None, size=2), "Excitation function"),
+        (lambda: nldyn.Excitation(function=gear.excitation.function, size=0), "Excitation size"),
+        (lambda: nldyn.Excitation(function=gear.excitation.function, size=True), "Excitation size"),
+        (lambda: nldyn.Excitation(function=gear.excitation.function, size=2, names=("one",)), "Excitation names"),
+        (lambda: nldyn.Switches(function=lambda u, p, g: None, size=1), "Switches function"),
+        (lambda: nldyn.Switches(function=gear.switches.function, size=2, region_names={"a": 1}),
+         "Switches region_names"),
+        (lambda: nldyn.Switches(function=gear.switches.function, size=2, describe="contact"), "Switches describe"),
+    ]
+    for make, named in bad:
+        with pytest.raises(nldyn.InputError, match=named):
+            make()

@@ -158,7 +158,7 @@ def calibrate(
     >>> from nldyn.models import duffing
     >>> fast = nldyn.DEFAULT_NUMERICS.replace(measure_periods=40, transient_max_periods=200, twin_exponent=False)
     >>> cal = nldyn.calibrate(duffing(), {"delta": nldyn.Range(0.1, 0.5)},
-    ...                       lambda frame: float((frame["period"] == 1).mean()), [0.1, 0.2], param="gamma",
+    ...                       lambda frame: float((frame["period"].fillna(0) == 1).mean()), [0.1, 0.2], param="gamma",
     ...                       budget=4, workers=1, progress=False, numerics=fast)
     >>> len(cal.records), cal.search_score
     (4, 1.0)

@@ -129,7 +129,8 @@ class Calibration(Shown):
                  f"  best (reading {self.best_reading}): {values}",
                  f"  search score {self.search_score:.3f}; held-out {self.holdout_score:.3f} ({hold or 'no grids'})"]
         if self.overfit:
-            lines.append(f"  OVERFIT: the held-out score is more than {self.overfit_margin:.0%} below the search score")
+            lines.append(f"  OVERFIT: the held-out score is more than {self.overfit_margin:g} (score units) below "
+                         "the search score")
         return "\n".join(lines)
 
 

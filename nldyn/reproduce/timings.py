@@ -54,6 +54,7 @@ QUOTED = {
         "runs the calibration's search again (the search alone: {calibration_search})",
         "pytest-xdist; {test_suite} on 2 cores in CI on a clean clone",
     ),
+    "docs/reliability.md": ("It takes {validate} once the kernels are cached",),
 }
 """Where a text file of the repository quotes a measured time: file -> sentences, ``{key}`` for :func:`about`
 (whitespace in the file may differ, e.g. line breaks)."""
