@@ -237,7 +237,7 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
         x, y, labels = sw.section_points(k, d, which=section)
         size = marker_size or (3.0 if x.size < 5000 else 2.0)
         # over branches: a little larger and above the lines (whose dark colours are outside the label palette)
-        dots = {"ms": size, "mew": 0} if overlay is None else {"ms": size + 1, "mew": 0, "zorder": 3}
+        dots = {"ms": size, "mew": 0} if overlay is None else {"ms": size + 2, "mew": 0, "zorder": 3}
         for lab, c in colors.items():
             sel = labels == lab
             if sel.any():
