@@ -77,7 +77,7 @@ budget {args.budget}, on {c.meta['where']}, no checkpoint, kernels already compi
 | one reading, coupled input speed | {costs['coupled'][0]:.2f} s |
 | one reading, fixed input speed | {costs['fixed'][0]:.2f} s |
 
-Target (issue 12): a 500-reading calibration on the 96-point grid in at most 15 minutes on 2 cores. A
+Target: a 500-reading calibration on the 96-point grid in at most 15 minutes on 2 cores. A
 reading with a fixed input speed costs {costs['fixed'][0] / costs['coupled'][0]:.0f}x a coupled one: its full
 excitation period is the shaft's half-turn, up to 311 mesh periods at Omega = 5, and the transient and
 measuring windows count full periods. The screen's successive halving drops those readings after its first

@@ -297,8 +297,8 @@ crossed), counts the contact state, and checks for divergence.
 
 {table}
 
-Targets: within 1.2x of the plain numba loop (issue 2) and of the C reference of the same algorithm
-(issue 6). Where a ratio is above 1.2 the target is not met. The plain numba loop is what a careful user
+Targets: within 1.2x of the plain numba loop and of the C reference of the same algorithm
+(the project's targets). Where a ratio is above 1.2 the target is not met. The plain numba loop is what a careful user
 writes: its scratch vectors are heap arrays, so its stage values go through memory.
 
 What made the kernel fast (from 500 ns/step in its first version; see `nldyn/_kernels/rk4.py`):

@@ -88,7 +88,7 @@ def main():
         "Newton starts from the settled state, which is on the orbit to the section tolerance: here it needed "
         f"{_span(r[2] for r in rows)} iterations, so the cost is the one evaluation of the "
         "period map with the monodromy's tangent vectors that checks the residual and gives the multipliers (an "
-        "iteration costs one more). The bound of the issue: at most 20 % more.",
+        "iteration costs one more). The target: at most 20 % more.",
         "",
         f"One period of the map at Omega = 0.8: {bare:.2f} ms plain, {tangent:.2f} ms with the 2 tangent vectors "
         f"of the monodromy matrix (x{tangent / bare:.2f}).",
@@ -97,7 +97,7 @@ def main():
         "",
         f"{points} points ({len(down)} down, {len(up)} up), {len(down.bifurcations) + len(up.bifurcations)} "
         f"bifurcations located, {seconds:.1f} s in one process ({1e3 * seconds / points:.1f} ms per point, "
-        "corrector, multipliers and bifurcation location included). The bound of the issue: at least 200 points "
+        "corrector, multipliers and bifurcation location included). The target: at least 200 points "
         "in at most 60 s on these 2 cores.",
     ]
     text = "\n".join(lines)

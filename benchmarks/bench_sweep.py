@@ -172,7 +172,7 @@ Wall times are the best of {args.repeat} runs (they vary by about 5 % from run t
 
 The 1-core and {cores}-core frames are {'bit-identical' if identical else 'NOT identical'}; without the twin
 cross-check {same_labels:.1%} of the labels are the same (the twin only adds `lle_twin`). Targets: speed-up >= 1.8 on 2 cores
-(issues 4 and 6); the whole sweep under 20 s on 2 cores (issue 6).
+(the project's targets); the whole sweep under 20 s on 2 cores.
 
 Continuation (`seeding="continue"`) runs each direction as one chain: a 1-D sweep in one direction uses one
 core, `direction="both"` two.

@@ -35,6 +35,7 @@ exclude_patterns = ["_build", "scripts", "**.ipynb_checkpoints", "jupyter_execut
 
 # --- the API reference ----------------------------------------------------------------------------------------
 autodoc_default_options = {"member-order": "bysource"}
+autodoc_preserve_defaults = True  # defaults as written (DEFAULT_RULES), not as reprs of their values
 autodoc_typehints = "none"  # numpydoc's Parameters sections give the types, with shapes and units
 numpydoc_show_class_members = False  # the API page lists the members it documents, once
 numpydoc_class_members_toctree = False

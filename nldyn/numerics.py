@@ -192,6 +192,10 @@ class Numerics:
     bifurcation_tol: float = field(default=1e-8, metadata={"scope": "orbits"})
     """Continuation: a bifurcation is located when its bracket along the branch is at most this times
     max(1, |(state, parameter)|) long (secant / regula falsi on the test function)."""
+    jump_multiplier_distance: float = field(default=0.05, metadata={"scope": "orbits"})
+    """Continuation: a test function that changes sign while the critical multiplier at the located point is
+    farther than this from +1 or -1 is a jump of the multipliers, as where a piecewise-smooth orbit grazes a
+    switching surface, not a fold or a period doubling: not reported (a smooth one is found within ~1e-6)."""
     multiplier_real_tol: float = field(default=1e-8, metadata={"scope": "orbits"})
     """Floquet multipliers with |Im mu| at most this times max(1, |mu|) count as real."""
     switch_amplitude: float = field(default=1e-3, metadata={"scope": "orbits"})
@@ -242,7 +246,7 @@ class Numerics:
                      "attractor_match_tol", "attractor_extent_tol", "runaway_bound", "autonomous_transient_fraction",
                      "converging_spread_ratio", "forcing_period_tol", "divergence_floor", "divergence_step",
                      "newton_tol", "param_fd_step", "continuation_ds", "continuation_ds_min", "continuation_ds_max",
-                     "bifurcation_tol", "multiplier_real_tol", "switch_amplitude"):
+                     "bifurcation_tol", "jump_multiplier_distance", "multiplier_real_tol", "switch_amplitude"):
             value = getattr(self, name)
             finite = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
             if not (finite and value >= 0):

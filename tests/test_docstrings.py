@@ -85,7 +85,7 @@ def test_every_public_class_documents_its_fields_and_has_examples(name):
 def test_the_api_reference_lists_every_public_name():
     """docs/api.rst documents (autofunction, autoclass, ...) every name of nldyn, nldyn.plot and nldyn.models."""
     text = (ROOT / "docs" / "api.rst").read_text()
-    listed = set(re.findall(r"^\.\. auto(?:function|class|exception|data):: (\w+)", text, flags=re.M))
+    listed = set(re.findall(r"^\.\. (?:auto(?:function|class|exception|data)|data):: (\w+)", text, flags=re.M))
     public = {n for n in nldyn.__all__ if n != "plot"} | set(nldyn.plot.__all__) | \
         {n for n in nldyn.models.__all__ if n != "REGISTRY"}
     assert public - listed == set()

@@ -424,3 +424,23 @@ def test_attacks_on_the_orbit_api_are_input_errors_naming_the_input(duff, call, 
     file): each an InputError naming what was wrong, not an OverflowError, a ValueError or a silent branch."""
     with pytest.raises(InputError, match=match):
         call(duff)
+
+
+def test_a_period_doubled_branch_ends_where_it_rejoins_the_orbit_it_doubled_from():
+    """The gear's period-2 branch born at the period doubling at Omega = 2.8139 (paper preset) dies at the other
+    one, at Omega = 3.3771: there it is the period-1 orbit again, taken twice. It used to go on along that orbit
+    (back down to Omega = 0.95) with bifurcations that were not its own; and sign changes of a test function where
+    the multipliers jump (the orbit grazing a backlash edge; critical multiplier 0.002) were reported as folds and
+    period doublings. Now the branch ends at the rejoining, and every SN/PD reported has its multiplier at +-1."""
+    gear = curve_face_gear(preset="paper")
+    br = nldyn.continuation(gear, gear.params(Omega=0.8), "Omega", 0.8, 3.5)
+    pd = next(b for b in br.bifurcations if b.kind == "PD")
+    assert abs(pd.value - 2.81387664) < 1e-6
+    two = nldyn.switch_branch(gear, br, pd)
+    assert two.status.startswith("rejoined the period-1 orbit"), two.status
+    assert abs(two.values[-1] - 3.3771) < 3e-3 and two.values.min() > 2.81
+    for branch in (br, two):
+        for b in branch.bifurcations:
+            target = -1.0 if b.kind == "PD" else 1.0
+            if b.kind in ("SN", "PD", "BP"):
+                assert abs(complex(b.multiplier_re, b.multiplier_im) - target) < 1e-3, b

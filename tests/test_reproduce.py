@@ -166,3 +166,14 @@ def test_study_quick_mode_runs(script, tmp_path):
     o = module.main(["--quick", "--out", str(tmp_path), "--quiet"])
     assert o.tables and all((tmp_path / f"{name}.csv").exists() for name in o.tables)
     assert all(path.exists() for path, _ in o.figures.values())
+
+
+def test_an_amplitude_equal_to_rounding_is_not_larger():
+    """The report said Fig. 8's "larger amplitude at 2b = 100 than 20 um" holds on 12.587446085710312 against
+    12.58744608571029 (the same amplitude: backlash only shifts the response). "Larger" needs more than
+    TREND_RTOL (1e-6) relative."""
+    rows = pd.DataFrame({"backlash": [20.0, 100.0], "regime": ["periodic", "periodic"],
+                         "amplitude": [12.58744608571029, 12.587446085710312], "settling_time": [50.0, 50.0 + 1e-9]})
+    trend = backlash_trend(rows)
+    assert not trend["larger amplitude at 2b = 100 than 20 um"]
+    assert not trend["longer transient at 2b = 100 than 20 um"]

@@ -324,7 +324,7 @@ class Classification(PointResult):
         else:
             counted = "no counted maxima" if self.cycles is None else maxima(self.cycles)
             shape = (f"  period {self.period} {self.period_unit}, {counted} of {self.observable} per response "
-                     f"period ({self.loops} distinct loops)")
+                     f"period ({self.loops} distinct loop{'' if self.loops == 1 else 's'})")
         lines = [
             f"{self.system}: {self.label}",
             shape + (f", {self.rotations} rotations" if self.rotations is not None else "")

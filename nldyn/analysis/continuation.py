@@ -341,6 +341,14 @@ def continuation(
     return _branch(smap, points, found, status, run.observable)
 
 
+def _on_single(single: StroboscopicMap, point, tol: float) -> bool:
+    """Whether ``point`` of a period-2p branch is (to 100 times the Newton tolerance) a fixed point of the period-p
+    map ``single``: the period-p orbit, taken twice."""
+    same = single.image(point.x[:-1], point.x[-1], tangents=False)
+    return same.status == "ok" and relative_residual(difference(same.state, point.x[:-1], single.angles),
+                                                     point.x[:-1]) <= 100 * tol
+
+
 def switch_branch(
     system: ForcedSystem,
     branch: Branch,
@@ -434,15 +442,18 @@ def switch_branch(
         pt = tracer.correct(origin + eps * direction, direction, origin, eps)
         if pt is None:
             continue
-        same = single.image(pt.x[:-1], pt.x[-1], tangents=False)
-        if relative_residual(difference(same.state, pt.x[:-1], single.angles), pt.x[:-1]) <= 100 * tol:
+        if _on_single(single, pt, tol):
             continue  # converged back onto the period-p orbit
         away = pt.x - origin
         tangent = tracer.null_tangent(pt, away)
         if tangent is None:
             continue
         side = stop if (stop - at.value) * away[-1] > 0 else (lo if away[-1] < 0 else hi)
-        points, found, status = trace(tracer, pt, tangent, lo, hi, side, ds, ds_min, ds_max, max_steps)
+        def rejoined(point):
+            return (f"rejoined the period-{branch.period} orbit at {branch.param} = {point.x[-1]:.9g} (its other "
+                    "period doubling)") if _on_single(single, point, tol) else None
+
+        points, found, status = trace(tracer, pt, tangent, lo, hi, side, ds, ds_min, ds_max, max_steps, rejoined)
         return _branch(double, points, found, status, obs)
     return _branch(double, [], [], f"no period-{2 * branch.period} orbit found {eps:.3g} from the period-"
                                    f"{branch.period} orbit at {branch.param} = {at.value:.9g}", obs)

@@ -160,7 +160,8 @@ def periodic_but_positive(f: Facts):
 
 def periodic(f: Facts):
     if f.period:
-        return Regime.PERIODIC, f"{f.cycles} prominent maxima of {f.coordinate} per response period"
+        return Regime.PERIODIC, (f"{f.cycles} prominent {'maximum' if f.cycles == 1 else 'maxima'} of "
+                                 f"{f.coordinate} per response period")
     return None
 
 

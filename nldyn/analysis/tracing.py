@@ -284,7 +284,9 @@ class Tracer:
                 kind, crit = ("SN" if turning else "BP"), mu[np.argmin(np.abs(mu - 1.0))]
             elif test == "PD":
                 kind, crit = "PD", mu[np.argmin(np.abs(mu + 1.0))]
-            else:
+            if test != "NS" and abs(crit - (-1.0 if test == "PD" else 1.0)) > self.num.jump_multiplier_distance:
+                continue  # the multipliers jumped across (a grazing), no multiplier went through +-1
+            if test == "NS":
                 i, j = min(((i, j) for i in range(mu.size) for j in range(i + 1, mu.size)),
                            key=lambda ij: abs(mu[ij[0]] * mu[ij[1]] - 1.0))
                 crit = mu[i] if mu[i].imag >= 0 else mu[j]
@@ -298,9 +300,12 @@ class Tracer:
 
 
 def trace(tracer: Tracer, first: Point, tangent: np.ndarray, lo: float, hi: float, stop: float, ds: float,
-           ds_min: float, ds_max: float, max_steps: int) -> tuple[list[Point], list[Bifurcation], str]:
+           ds_min: float, ds_max: float, max_steps: int, rejoined=None) -> tuple[list[Point], list[Bifurcation], str]:
     """Follow the branch from ``first`` along ``tangent`` until the parameter passes ``stop`` (the last
-    point is then corrected onto it), leaves [lo, hi], or ``max_steps`` points are taken."""
+    point is then corrected onto it), leaves [lo, hi], or ``max_steps`` points are taken; or, with
+    ``rejoined`` (a function of a point, and the message if it says so), when a point has rejoined another
+    branch (a period-2p branch back on the period-p orbit it doubled from: its points past there would be that
+    orbit taken twice, with bifurcations that are not its own)."""
     points, found = [first], []
     param = tracer.smap.param
     status = "max_steps"
@@ -317,6 +322,11 @@ def trace(tracer: Tracer, first: Point, tangent: np.ndarray, lo: float, hi: floa
         if crossed:  # end exactly on the stop value, on the chord from a to b
             at_stop = at_value(tracer, a, b, stop)
             b = at_stop if at_stop is not None else b
+        back = rejoined(b) if rejoined is not None else None
+        if back:
+            points.append(b)
+            status = back
+            break
         found += tracer.bifurcations(a, b, tangent, len(points) - 1, param)
         points.append(b)
         if crossed:

@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
-from .common import fresh_checkpoint
+from .common import fresh_checkpoint, workers
 
 PROBLEMS = ("curve-face-gear",)
 """Models with a registered calibration problem (search space, target table, grids)."""
@@ -25,13 +25,13 @@ def add_parser(sub) -> None:
     p = sub.add_parser("calibrate", help="search a model's unstated quantities against its paper's regime table",
                        description=about)
     p.add_argument("--model", required=True, help=f"model with a calibration problem: {', '.join(PROBLEMS)}")
-    p.add_argument("--budget", type=int, default=500, help="readings evaluated by the search (default 500)")
-    p.add_argument("--out", default="nldyn-out/calibrate", help="output folder (default nldyn-out/calibrate)")
+    p.add_argument("--budget", type=int, default=500, help="readings evaluated by the search")
+    p.add_argument("--out", default="nldyn-out/calibrate", help="output folder")
     p.add_argument("--resume", action="store_true", help="continue the calibration checkpointed in --out")
     p.add_argument("--overwrite", action="store_true", help="start again in an --out that holds an earlier calibration")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    p.add_argument("--workers", type=workers, default=None, help="local processes (default: all cores)")
     p.add_argument("--scheduler", default=None, help="dask scheduler address, e.g. tcp://HOST:8786")
-    p.add_argument("--plane-points", type=int, default=12, help="points per axis of each sensitivity map (default 12)")
+    p.add_argument("--plane-points", type=int, default=12, help="points per axis of each sensitivity map")
     p.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
     p.set_defaults(func=run)
 

@@ -34,6 +34,18 @@ class Parser(argparse.ArgumentParser):
         raise InputError(f"{self.prog}: {message}")
 
 
+def workers(text: str) -> int:
+    """The value of ``--workers``: a whole number >= 1, checked before the run starts (the cap on processes per
+    core is the executors' to check)."""
+    try:
+        count = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}; allowed: a whole number >= 1") from None
+    if count < 1:
+        raise argparse.ArgumentTypeError(f"{count}; allowed: a whole number >= 1")
+    return count
+
+
 def fresh_checkpoint(folder: Path, resume: bool, overwrite: bool, flag: str) -> None:
     """Before a checkpointed run into ``folder``: with ``--overwrite`` delete what an earlier run left there;
     without it (and without ``--resume``) refuse a folder that holds one, naming the flags that decide."""

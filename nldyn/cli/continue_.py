@@ -22,7 +22,7 @@ import pandas as pd
 from .._files import atomic, parquet_missing, write_parquet
 from .._version import __version__
 from ..errors import InputError
-from .common import MODEL_HELP, assignments, floats, fresh_checkpoint, model, numerics_overrides, write_json
+from .common import MODEL_HELP, assignments, floats, fresh_checkpoint, model, numerics_overrides, workers, write_json
 from .sweep import _component, _transient
 
 
@@ -33,13 +33,13 @@ def add_parser(sub) -> None:
     p.add_argument("--range", dest="range_", required=True, metavar="START:STOP",
                    help="continue from START towards STOP (STOP < START runs downwards; a negative START: "
                         "--range=-1:2)")
-    p.add_argument("--period", type=int, default=1, help="period p of the orbits, in forcing periods (default 1)")
+    p.add_argument("--period", type=int, default=1, help="period p of the orbits, in forcing periods")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="parameter override (repeatable)")
     p.add_argument("--u0", default=None, help="start state, comma-separated (default: the model's initial state)")
     p.add_argument("--starts", default=None, metavar="A,B;C,D",
                    help="several start states, ';' between states: one branch from each")
-    p.add_argument("--ds", type=float, default=None, help="first arclength step (default numerics.continuation_ds)")
-    p.add_argument("--max-steps", type=int, default=500, help="most points per branch (default 500)")
+    p.add_argument("--ds", type=float, default=None, help="first arclength step (default: numerics.continuation_ds)")
+    p.add_argument("--max-steps", type=int, default=500, help="most points per branch")
     p.add_argument("--switch-levels", type=int, default=0, metavar="L",
                    help="switch to the period-2p branch at the first period doubling, up to L times (a cascade)")
     p.add_argument("--transient", default="auto", help="'auto', or full periods integrated from the start state")
@@ -49,7 +49,7 @@ def add_parser(sub) -> None:
                    help="state component whose range is the amplitude and whose section points are plotted "
                         "(name or index; default the first that is not an angle)")
     p.add_argument("--numerics", action="append", metavar="NAME=VALUE", help="numerics override (repeatable)")
-    p.add_argument("--workers", type=int, default=None, help="local processes for several starts (default: all "
+    p.add_argument("--workers", type=workers, default=None, help="local processes for several starts (default: all "
                    "cores)")
     p.add_argument("--checkpoint", default=None, metavar="DIR", help="save each finished branch in DIR")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from --checkpoint DIR")

@@ -91,7 +91,7 @@ def build_parser() -> Parser:
     sim.add_argument("--model", required=True, help=MODEL_HELP)
     sim.add_argument("--set", action="append", metavar="NAME=VALUE", help="parameter override (repeatable)")
     sim.add_argument("--periods", type=int, default=None,
-                     help=f"full excitation periods (default numerics.simulate_periods, "
+                     help=f"full excitation periods (default: numerics.simulate_periods, "
                           f"{DEFAULT_NUMERICS.simulate_periods})")
     sim.add_argument("--steps-per-period", type=int, default=None, help="RK4 steps per full period")
     sim.add_argument("--dt", type=float, default=None, help="step size (autonomous models)")
@@ -124,8 +124,11 @@ def build_parser() -> Parser:
 
 
 def _note(message, category, filename, lineno, file=None, line=None) -> None:
-    """A warning on the command line: one line ``nldyn: note: ...``, not Python's two with the source line."""
-    print(f"nldyn: note: {message}", file=sys.stderr)
+    """A warning on the command line: one line ``nldyn: note: ...``, not Python's two with the source line, on a
+    line of its own under a progress bar that is being drawn."""
+    from .._progress import tqdm
+
+    tqdm.write(f"nldyn: note: {message}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -7,11 +7,16 @@ from pathlib import Path
 
 from .._files import atomic
 from ..errors import InputError
-from .common import MODEL_HELP, assignments, floats, fresh_checkpoint, model, numerics_overrides
+from .common import MODEL_HELP, assignments, floats, fresh_checkpoint, model, numerics_overrides, workers
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("sweep", help="classify over a parameter range (or a 2-D grid); CSV, JSON, PNGs")
+    p = sub.add_parser("sweep", help="classify over a parameter range (or a 2-D grid); CSV, JSON, PNGs",
+                       description="Classify the response at every value of a parameter (or of a 2-D grid): label, "
+                       "period in forcing periods, maxima, Lyapunov exponents, 0-1 test, hysteresis between up and "
+                       "down sweeps. Writes sweep.csv, sweep.json, the whole sweep for Sweep.load, and the "
+                       "bifurcation diagram, regime strip and exponent (or the regime map). Checkpointed point by "
+                       "point in OUT/checkpoint: --resume continues a killed run.")
     p.add_argument("--model", required=True, help=MODEL_HELP)
     p.add_argument("--param", required=True, help="swept parameter (see `nldyn params --model ...`)")
     p.add_argument("--range", dest="range_", metavar="START:STOP:COUNT", help="values of --param")
@@ -23,13 +28,15 @@ def add_parser(sub) -> None:
     p.add_argument("--direction", default="up", choices=("up", "down", "both"), help="continuation direction")
     p.add_argument("--seeding", default="continue", choices=("continue", "fixed"),
                    help="start each point from the previous one's final state, or from the initial state")
-    p.add_argument("--ics", type=int, default=None, help="initial conditions per value (coexistence search)")
+    p.add_argument("--ics", type=int, default=None,
+                   help="initial conditions per value (coexistence search; default: 1, the model's initial state)")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="parameter override (repeatable)")
     p.add_argument("--numerics", action="append", metavar="NAME=VALUE", help="numerics override (repeatable)")
     p.add_argument("--transient", default="auto",
                    help="'auto', or full periods to discard (an autonomous system: a time)")
     p.add_argument("--periods", type=int, default=None,
-                   help="full periods in the measuring window (an autonomous system: returns to its section)")
+                   help="full periods in the measuring window (an autonomous system: returns to its section; "
+                        "default: adaptive, numerics.measure_min_periods .. measure_periods)")
     p.add_argument("--dt", default=None, help="time step of an autonomous system (default: from its natural period)")
     p.add_argument("--observable", default=None,
                    help="state component whose maxima are counted and whose samples enter the 0-1 test (name or "
@@ -37,7 +44,7 @@ def add_parser(sub) -> None:
     p.add_argument("--coordinate", default=None,
                    help="state component whose amplitude and section points are shown (name or index; default the "
                         "observable)")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    p.add_argument("--workers", type=workers, default=None, help="local processes (default: all cores)")
     p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address, e.g. tcp://host:8786")
     p.add_argument("--out", default="nldyn-out/sweep", help="output folder (checkpoint in OUT/checkpoint)")
     p.add_argument("--resume", action="store_true", help="continue an interrupted sweep in --out")

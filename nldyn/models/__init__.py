@@ -19,8 +19,29 @@ REGISTRY = {
 
 
 def get(name: str):
-    """The shipped system called ``name`` (one of REGISTRY's keys), optionally ``name:preset``
-    (e.g. ``curve-face-gear:paper``) for models with presets."""
+    """The shipped system called ``name``, as the command line's ``--model`` names it.
+
+    Parameters
+    ----------
+    name : str
+        One of ``REGISTRY``'s keys ("duffing", "curve-face-gear", ...), optionally ``name:preset`` for a model
+        with presets (``curve-face-gear:paper``).
+
+    Returns
+    -------
+    ForcedSystem
+
+    Raises
+    ------
+    InputError
+        For an unknown name or preset.
+
+    Examples
+    --------
+    >>> from nldyn.models import get
+    >>> get("curve-face-gear:paper").name, get("duffing").dim
+    ('curve-face-gear', 2)
+    """
     base, _, preset = str(name).partition(":")
     if base not in REGISTRY:
         raise InputError(f"unknown model {name!r}; allowed: {', '.join(REGISTRY)} (curve-face-gear:paper for "

@@ -260,13 +260,39 @@ def _time_scale(p: ParamVector) -> float:
 
 
 def curve_face_gear(preset: str = "table-1") -> ForcedSystem:
-    """The orthogonal curve-face gear drive (state: u [um], u' [um per unit tau]); the swept
-    parameter is ``Omega``. One full excitation period is ``sections`` mesh periods (9 for Table 1).
+    """The orthogonal curve-face gear drive of Lin, Liu & Gu (2014), eq. (18): torsional vibration with backlash.
 
-    ``preset``: ``"table-1"`` (Table 1 and the suggested assumptions of docs/gear_model.md) or
-    ``"paper"`` (the reading that reproduces the paper's regime table best, see ``PRESETS`` and
-    docs/reproduction.md).
-    A preset only changes parameter defaults; every value stays overridable.
+    The state is u [µm], the relative displacement along the line of action, and u' [µm per unit τ], its
+    rate, in the dimensionless time τ = ω0 t. The swept parameter is ``Omega``. One full excitation period is
+    ``sections`` mesh periods, 9 for Table 1. The model, equation by equation, is in docs/gear_model.md.
+
+    Parameters
+    ----------
+    preset : {"table-1", "paper"}
+        "table-1": Table 1 with the suggested values of docs/gear_model.md for what the paper leaves unstated
+        (called "model-md" in version 0.1; that name still works, with a DeprecationWarning). "paper": the
+        reading that reproduces the paper's regime table best (``PRESETS``, docs/reproduction.md). A preset
+        only changes parameter defaults; every value stays overridable.
+
+    Returns
+    -------
+    ForcedSystem
+        With an excitation (the time-only part, tabulated by the core), switches at the backlash edges (the
+        contact state) and every parameter's unit and provenance (``describe()``).
+
+    Raises
+    ------
+    InputError
+        For an unknown preset.
+
+    Examples
+    --------
+    >>> from nldyn.models import curve_face_gear
+    >>> gear = curve_face_gear(preset="paper")
+    >>> gear.state_names, gear.state_units, gear.time_unit
+    (('u', 'v'), ('um', 'um per unit tau'), 'tau')
+    >>> gear.sections(gear.params(Omega=0.8))
+    9
     """
     if isinstance(preset, str) and preset in RENAMED_PRESETS:
         warnings.warn(f"preset {preset!r} is now called {RENAMED_PRESETS[preset]!r}", DeprecationWarning,

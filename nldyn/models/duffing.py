@@ -9,6 +9,7 @@ import math
 from numba import njit
 
 from ..system import ForcedSystem, Parameter
+from ._doc import factory_doc
 from ._layout import KernelLayout
 
 PARAMETERS = (
@@ -52,7 +53,7 @@ def _decay_time(p):
 
 
 def duffing() -> ForcedSystem:
-    """The forced Duffing oscillator (state: x, x')."""
+    # its docstring is written from PARAMETERS, after it (nldyn/models/_doc.py)
     return ForcedSystem(
         name="duffing",
         rhs=rhs,
@@ -65,3 +66,11 @@ def duffing() -> ForcedSystem:
         initial_state=(0.1, 0.0),
         description="x'' + delta x' + alpha x + beta x^3 = gamma cos(omega t)",
     )
+
+
+duffing.__doc__ = factory_doc(
+    "The forced Duffing oscillator, x'' + delta x' + alpha x + beta x^3 = gamma cos(omega t).",
+    PARAMETERS, "x, v = x'",
+    ">>> from nldyn.models import duffing\n>>> d = duffing()\n"
+    ">>> d.params()['gamma'], d.state_names\n(0.5, ('x', 'v'))",
+)

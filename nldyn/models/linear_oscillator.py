@@ -11,6 +11,7 @@ import numpy as np
 from numba import njit
 
 from ..system import ForcedSystem, Parameter
+from ._doc import factory_doc
 from ._layout import KernelLayout
 
 PARAMETERS = (
@@ -64,7 +65,7 @@ def steady_state(params, t):
 
 
 def linear_oscillator() -> ForcedSystem:
-    """The damped, harmonically forced linear oscillator (state: x, x')."""
+    # its docstring is written from PARAMETERS, after it (nldyn/models/_doc.py)
     return ForcedSystem(
         name="linear-oscillator",
         rhs=rhs,
@@ -77,3 +78,11 @@ def linear_oscillator() -> ForcedSystem:
         state_names=("x", "v"),
         description="x'' + 2 zeta wn x' + wn^2 x = F cos(omega t)",
     )
+
+
+linear_oscillator.__doc__ = factory_doc(
+    "The damped, harmonically forced linear oscillator, x'' + 2 zeta omega_n x' + omega_n^2 x = F cos(omega t): "
+    "the closed-form check of the core.",
+    PARAMETERS, "x, v = x'",
+    ">>> from nldyn.models import linear_oscillator\n>>> linear_oscillator().params()['zeta']\n0.05",
+)

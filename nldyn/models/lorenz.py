@@ -3,6 +3,7 @@
 from numba import njit
 
 from ..system import ForcedSystem, Parameter
+from ._doc import factory_doc
 from ._layout import KernelLayout
 
 PARAMETERS = (
@@ -41,7 +42,7 @@ def jac(t, u, p, J):
 
 
 def lorenz() -> ForcedSystem:
-    """The Lorenz system with the classic parameters (10, 28, 8/3)."""
+    # its docstring is written from PARAMETERS, after it (nldyn/models/_doc.py)
     return ForcedSystem(
         name="lorenz",
         rhs=rhs,
@@ -53,3 +54,10 @@ def lorenz() -> ForcedSystem:
         initial_state=(1.0, 1.0, 1.0),
         description="Lorenz (1963)",
     )
+
+
+lorenz.__doc__ = factory_doc(
+    'The Lorenz (1963) system, autonomous (period None): read through its return map to a plane.',
+    PARAMETERS, 'x, y, z',
+    '>>> from nldyn.models import lorenz\n>>> lorenz().autonomous\nTrue',
+)

@@ -14,6 +14,7 @@ import math
 from numba import njit
 
 from ..system import ForcedSystem, Parameter
+from ._doc import factory_doc
 from ._layout import KernelLayout
 
 PARAMETERS = (
@@ -58,7 +59,7 @@ def _natural_period(p) -> float:
 
 
 def rossler() -> ForcedSystem:
-    """The Rössler system with the classic parameters (a, b, c) = (0.2, 0.2, 5.7)."""
+    # its docstring is written from PARAMETERS, after it (nldyn/models/_doc.py)
     return ForcedSystem(
         name="rossler",
         rhs=rhs,
@@ -71,3 +72,10 @@ def rossler() -> ForcedSystem:
         initial_state=(1.0, 1.0, 1.0),
         description="Rössler (1976): x' = -y - z, y' = x + a y, z' = b + z (x - c)",
     )
+
+
+rossler.__doc__ = factory_doc(
+    "The Rossler (1976) system, x' = -y - z, y' = x + a y, z' = b + z (x - c), autonomous.",
+    PARAMETERS, 'x, y, z',
+    ">>> from nldyn.models import rossler\n>>> rossler().params()['c']\n5.7",
+)

@@ -11,6 +11,7 @@ from numba import njit
 
 from ..system import ForcedSystem, Parameter
 from . import _backlash
+from ._doc import factory_doc
 
 PARAMETERS = (
     Parameter("Omega", 1.0, 1e-4, 100.0, "-", "mesh frequency / natural frequency"),
@@ -55,8 +56,15 @@ def _natural_period(p):
 
 
 def spur_gear() -> ForcedSystem:
-    """Spur-gear backlash oscillator (state: u, u'), time tau = omega_n t."""
+    # its docstring is written from PARAMETERS, after it (nldyn/models/_doc.py)
     return _backlash.backlash_system(
         "spur-gear", PARAMETERS, _period, excite, prepare, layout=LAYOUT,
         natural_period=_natural_period, description="Kahraman-Singh backlash oscillator",
     )
+
+
+spur_gear.__doc__ = factory_doc(
+    'The Kahraman-Singh spur-gear backlash oscillator (nondimensional time tau = omega_n t).',
+    PARAMETERS, "u, v = u'",
+    ">>> from nldyn.models import spur_gear\n>>> spur_gear().params()['b']\n1.0",
+)

@@ -160,8 +160,9 @@ def draw_branches(ax, branches, coordinate=None, y: str = "section", colors: dic
                     mfc="white", mec="k", mew=1.2, zorder=zorder + 2)
             kinds.add(bif.kind)
     period_handles = [Line2D([], [], color=c, lw=lw, label=f"period-{p}") for p, c in colors.items()]
-    period_handles += [Line2D([], [], color="0.3", lw=lw, ls="-", label="stable"),
-                       Line2D([], [], color="0.3", lw=lw, ls="--", label="unstable")]
+    # the line styles in a light grey, so that they are not read as one more period's colour
+    period_handles += [Line2D([], [], color="0.65", lw=lw, ls="-", label="stable (solid)"),
+                       Line2D([], [], color="0.65", lw=lw, ls="--", label="unstable (dashed)")]
     kind_handles = [Line2D([], [], ls="none", marker=KIND_MARKERS[kind], ms=7, mfc="white", mec="k", mew=1.2,
                            label=f"{kind} {KINDS[kind]}") for kind in KIND_MARKERS if kind in kinds]
     return period_handles, kind_handles

@@ -2,7 +2,8 @@
 
 The regimes that are not periodic have fixed colours (quasi-periodic green, chaotic red, unresolved grey,
 diverged black). Periodic labels take, in order of their period and then of their maxima count, the colours of
-matplotlib's ``tab20`` without its greens, reds and greys (14 colours), then as many more as needed, each the
+matplotlib's ``tab20`` without its greens, reds and greys (14 colours, the seven dark ones first), then as many
+more as needed, each the
 one farthest in CIELAB from all colours already taken (a grid of hues without green and red, four lightness
 and two saturation levels). Each periodic label
 therefore has its own colour however many there are, and none looks like a non-periodic regime's.
@@ -22,8 +23,9 @@ DIVERGED = "#000000"
 
 _TAB20 = [matplotlib.colors.to_hex(c) for c in matplotlib.colormaps["tab20"].colors]
 _RESERVED = {"#2ca02c", "#98df8a", "#d62728", "#ff9896", "#7f7f7f", "#c7c7c7"}
-BASE = tuple(c for c in _TAB20 if c not in _RESERVED)
-"""The first periodic colours: tab20 without green, red and grey (14)."""
+BASE = tuple(c for c in _TAB20[0::2] + _TAB20[1::2] if c not in _RESERVED)
+"""The first periodic colours: tab20 without green, red and grey (14), its dark colours first: neighbouring labels
+(period-1 with 1 and with 3 maxima) got a dark and a light shade of one hue, hard to tell apart on small points."""
 
 _AVOID = ((0.25, 0.45), (0.95, 1.0), (0.0, 0.03))  # hue fractions of green and red
 

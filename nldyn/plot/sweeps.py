@@ -231,7 +231,9 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
             raise InputError(f"branches in {overlay[0].param!r} of states {overlay[0].state_names}; allowed: branches "
                              f"in the swept {sw.axes[0].name!r} of the sweep's system (states {sw.state_names})")
     fig, axes, own = canvas(ax, len(dirs), (11, 3.2 * len(dirs) + 0.6), sharex=True)
-    what = " at the full-period section" if section == "period" else " at every base section"
+    autonomous = bool(sw.results) and getattr(sw.results[0], "period_unit", "") == "returns to the section"
+    what = (" at the returns to the section" if autonomous else
+            " at the full-period section" if section == "period" else " at every base section")
     handles = None
     for ax_d, d in zip(axes, dirs):
         x, y, labels = sw.section_points(k, d, which=section)
@@ -322,14 +324,15 @@ def regime_strip(sw: Sweep, *, bands=None, colors=None, ax=None) -> Figure:
         hyst = g[g["hysteresis"]]
         if len(hyst):
             ax.plot(hyst[axis.name], np.full(len(hyst), row + 0.4), "kx", ms=4,
-                    label="up and down differ" if row == 0 else None)
-    if df["hysteresis"].any():
-        ax.legend(loc="lower right", fontsize=8)
+                    label=None if ax.get_legend_handles_labels()[0] else "up and down differ")
+    crosses = ax.get_legend_handles_labels()[0]
     ax.set_yticks([r + 0.4 for r in range(len(groups))], [f"{d}, ic {ic}" for (d, ic), _ in groups])
     ax.set_ylabel("sweep direction,\ninitial condition", fontsize=8)
     _xaxis(ax, axis, sw)
     _draw_bands(ax, reference, shade=False)
     _label_legend(fig, [ax], own, colors)
+    if crosses:  # beside the strips, under the labels, off the data
+        side_legend(fig, [ax], own, crosses, title="hysteresis", where="lower")
     if own:
         fig.suptitle(_title(sw, "regimes along " + axis.name))
     return fig
@@ -376,7 +379,7 @@ def exponent(sw: Sweep, direction: str | None = None, *, ylim: tuple[float, floa
         ax.errorbar(g[axis.name], g["lle"], yerr=g["lle_error"], fmt=".-", ms=size, lw=0.7, capsize=0,
                     label=f"sweep {d}" if d != "fixed" else "fixed initial condition")
     ax.axhline(0.0, color="k", lw=0.6)
-    ax.set_ylabel(axis_label("largest Lyapunov exponent", f"1/{sw.time_unit}" if sw.time_unit else None))
+    ax.set_ylabel(axis_label("largest Lyapunov exponent", f"1/{sw.time_unit}" if sw.time_unit else "1/time unit"))
     if ylim is not None:
         ax.set_ylim(*ylim)
     _xaxis(ax, axis, sw)
@@ -423,7 +426,7 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, colors=N
     colors = _colors_of(sw, df, colors)
     cmap = ListedColormap(list(colors.values()))
     ax1, ax2 = sw.axes
-    fig, axes, own = canvas(ax, len(dirs), (5.5 * len(dirs) + 1.8, 4.6), across=True)
+    fig, axes, own = canvas(ax, len(dirs), (5.5 * len(dirs) + 3.3, 4.6), across=True)
     for ax_d, d in zip(axes, dirs):
         g = df[df["direction"] == d]
         grid = np.full((ax2.size, ax1.size), np.nan)

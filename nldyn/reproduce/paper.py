@@ -138,16 +138,25 @@ def boundaries(df: pd.DataFrame, param: str = "Omega") -> list[dict]:
     return out
 
 
+TREND_RTOL = 1e-6
+"""Fig. 8's "larger" needs a relative difference above this: the amplitude is the same to 1e-15 at every
+backlash (backlash only shifts the response), and a comparison to the last bit said "larger"."""
+
+
 def backlash_trend(rows: pd.DataFrame) -> dict:
     """Fig. 8's claims on a backlash study at Omega = 0.8 (``rows``: label, amplitude, settling_time
     (tau from rest onto the periodic orbit), backlash): larger backlash -> larger amplitude and longer
     transient (comparing 2b = 20 and 100 um); too large -> chaotic (some backlash above 100 um chaotic)."""
     r = rows.set_index("backlash")
     small, large = FIG8["backlash"]
+
+    def larger(column: str) -> bool:  # by more than rounding: 12.58744608571031 against ...029 is the same
+        a, b = float(r.loc[large, column]), float(r.loc[small, column])
+        return bool(a > b + TREND_RTOL * max(abs(a), abs(b)))
+
     return {
-        "larger amplitude at 2b = 100 than 20 um": bool(r.loc[large, "amplitude"] > r.loc[small, "amplitude"]),
-        "longer transient at 2b = 100 than 20 um": bool(r.loc[large, "settling_time"]
-                                                      > r.loc[small, "settling_time"]),
+        "larger amplitude at 2b = 100 than 20 um": larger("amplitude"),
+        "longer transient at 2b = 100 than 20 um": larger("settling_time"),
         "chaotic at some 2b > 100 um": bool((r.loc[r.index > large, "regime"] == Regime.CHAOTIC.value).any()),
     }
 

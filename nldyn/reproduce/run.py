@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from tqdm.auto import tqdm
 
+from .._progress import tqdm
 from .._version import __version__
 from ..models import curve_face_gear
 from ..models.curve_face_gear import PRESET_NOTES, PRESETS
@@ -95,12 +95,17 @@ def _report(o: steps.Output, settings: Settings, omega: dict, branches: dict, fi
     t, f = o.tables, o.figures
     rep = Report("nldyn reproduction of Lin, Liu & Gu (2014): curve-face gear regimes")
     reading = ", ".join(f"{k} = {v:g}" for k, v in PRESETS["paper"].items())
-    rep.text(f"Made by nldyn {__version__} with the {'quick' if settings.quick else 'default'} settings in "
-             f"{elapsed:.0f} s on {omega['where']}: an Omega grid of {settings.omega_points} points, a regime map of "
-             f"{settings.map_omegas} Omega x {len(settings.map_backlash)} backlash values "
-             f"({', '.join(f'{b:g}' for b in settings.map_backlash)} um) and a backlash study at "
-             f"{', '.join(f'{b:g}' for b in settings.backlash)} um. Model reading: preset 'paper' ({reading}). "
-             f"{PRESET_NOTES['paper']}")
+    rep.text(f"nldyn {__version__} ran the reproduction with its {'quick' if settings.quick else 'default'} "
+             f"settings in {elapsed:.0f} s on {omega['where']}, with the calibrated reading of what the paper leaves "
+             "unstated (preset 'paper').")
+    rep.table(pd.DataFrame([
+        {"what": "Omega grid", "value": f"{settings.omega_points} log-spaced points on [0.01, 5], up and down"},
+        {"what": "regime map", "value": f"{settings.map_omegas} Omega x {len(settings.map_backlash)} backlash values "
+                                        f"({', '.join(f'{b:g}' for b in settings.map_backlash)} µm)"},
+        {"what": "backlash study (Fig. 8)", "value": f"{', '.join(f'{b:g}' for b in settings.backlash)} µm"},
+        {"what": "model reading", "value": f"preset 'paper': {reading}"},
+        {"what": "how it was found", "value": PRESET_NOTES["paper"]},
+    ]))
     rep.heading("Summary")
     rep.bullets(_claims(t["regime_table"], omega["score"], omega["stable"], t["boundaries"], fig_rows, trend)
                 + _branch_claims(t["continuation_boundaries"]) + [_calibration_claim(calib)])
@@ -162,10 +167,15 @@ def _continuation_section(rep: Report, t: dict, f: dict, branches: dict) -> None
 
 def _branch_claims(bounds: pd.DataFrame) -> list[str]:
     lines = []
+    def side(r, where: str) -> str:
+        nearest, distance = r[f"nearest {where}"], r[f"distance {where}"]
+        if nearest is None or str(nearest).startswith("none") or pd.isna(distance):
+            return f"does not end {where} it in the range continued"
+        return f"ends at {nearest} {where} it ({distance:+.1%})"
+
     for r in bounds.to_dict("records"):
-        lines.append(f"Boundary {r['paper boundary']:g} against the periodic branch: a stable period-1 response ends "
-                     f"at {r['nearest below']} below it ({r['distance below']:+.1%}) and at {r['nearest above']} "
-                     f"above it ({r['distance above']:+.1%}).")
+        lines.append(f"Boundary {r['paper boundary']:g} against the periodic branch: a stable period-1 response "
+                     f"{side(r, 'below')}, and {side(r, 'above')}.")
     return lines
 
 

@@ -13,9 +13,9 @@ import json
 from collections.abc import Mapping
 
 import numpy as np
-from tqdm.auto import tqdm
 
 from .._inputs import flag, real_array
+from .._progress import tqdm
 from ..analysis.continuation import Branch, continuation
 from ..analysis.protocol import _core_digest
 from ..errors import InputError

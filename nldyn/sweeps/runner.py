@@ -13,8 +13,8 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
-from tqdm.auto import tqdm
 
+from .._progress import tqdm
 from ..analysis.results import PointResult
 from ..errors import InputError
 from .plan import PointTask, SweepSpec, point_params, run_point
