@@ -40,38 +40,43 @@ WHAT = {
 }
 
 
-def _timed(cmd: list[str], env: dict, cwd: Path | None = None) -> tuple[float, str]:
+def _timed(cmd: list[str], env: dict, cwd: Path | None = None, check: bool = True) -> tuple[float, str, int]:
+    """Wall seconds of ``cmd``, its output and exit status (a failure stops the benchmark if ``check``)."""
     start = time.perf_counter()
     done = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True)
-    if done.returncode:
+    if done.returncode and check:
         raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}):\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}")
-    return time.perf_counter() - start, done.stdout + done.stderr
+    return time.perf_counter() - start, done.stdout + done.stderr, done.returncode
 
 
 def reproduce_times(scratch: Path) -> dict[str, float]:
     """Seconds of nldyn reproduce --quick cold and warm, of the default run warm, and of nldyn validate warm."""
     cold = {**os.environ, "NLDYN_CACHE_DIR": str(scratch / "nldyn-cache"), "NUMBA_CACHE_DIR": str(scratch / "numba")}
     nldyn = [sys.executable, "-m", "nldyn", "reproduce", "--quiet", "--out"]
-    first, _ = _timed(nldyn + [str(scratch / "cold"), "--quick"], cold)
-    quick, _ = _timed(nldyn + [str(scratch / "quick"), "--quick"], cold)
-    full, _ = _timed(nldyn + [str(scratch / "full")], cold)
+    first = _timed(nldyn + [str(scratch / "cold"), "--quick"], cold)[0]
+    quick = _timed(nldyn + [str(scratch / "quick"), "--quick"], cold)[0]
+    full = _timed(nldyn + [str(scratch / "full")], cold)[0]
     _timed([sys.executable, "-m", "nldyn", "validate"], cold)  # compiles the validation systems' kernels
-    validate, _ = _timed([sys.executable, "-m", "nldyn", "validate"], cold)
+    validate = _timed([sys.executable, "-m", "nldyn", "validate"], cold)[0]
     return {"reproduce": full, "reproduce_quick": quick, "reproduce_first_run_extra": first - quick,
             "validate": validate}
 
 
-def ci_times(scratch: Path) -> dict[str, float]:
-    """Seconds of .ci/run on a fresh clone of HEAD, and of its pytest (from pytest's own summary line)."""
+def ci_times(scratch: Path) -> tuple[dict[str, float], str]:
+    """Seconds of .ci/run on a fresh clone of HEAD and of its pytest (from pytest's own summary line), and ""
+    or the tail of its output if it failed (the times are recorded either way: a run's length is measured)."""
     clone = scratch / "clone"
     subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
     env = {**os.environ, "NLDYN_CACHE_DIR": str(scratch / "ci-cache"), "NUMBA_CACHE_DIR": str(scratch / "ci-numba"),
            "HOME": str(scratch / "home")}
-    total, out = _timed(["./.ci/run"], env, cwd=clone)
+    total, out, code = _timed(["./.ci/run"], env, cwd=clone, check=False)
     found = re.findall(r"passed.* in ([0-9.]+)s", out)
     if not found:
-        raise SystemExit("no pytest summary line in the .ci/run output")
-    return {"ci": total, "test_suite": float(found[-1])}
+        raise SystemExit("no pytest summary line in the .ci/run output:\n" + out[-3000:])
+    times = {"test_suite": float(found[-1])}
+    if not code:
+        times["ci"] = total  # a failed run stopped early: its total is not the length of a run
+    return times, "" if not code else out[-3000:]
 
 
 def table() -> str:
@@ -90,10 +95,12 @@ def main() -> None:
     args = ap.parse_args()
     day = time.strftime("%Y-%m-%d")
     machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    failed = ""
     with tempfile.TemporaryDirectory() as tmp:
         seconds = reproduce_times(Path(tmp))
         if args.ci:
-            seconds.update(ci_times(Path(tmp)))
+            measured, failed = ci_times(Path(tmp))
+            seconds.update(measured)
     entries = {}
     for key, value in seconds.items():
         minutes = key in ("ci", "test_suite")
@@ -104,6 +111,8 @@ def main() -> None:
     write_section(ROOT / "docs" / "performance.md", "timings", table())
     timings.refresh_quotes(ROOT)  # the README's quoted times (nldyn.reproduce.timings.QUOTED)
     print(table())
+    if failed:
+        raise SystemExit(".ci/run failed (its times are recorded above):\n" + failed)
 
 
 if __name__ == "__main__":

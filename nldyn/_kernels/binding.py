@@ -64,6 +64,7 @@ _SCRATCH = {
     False: "heap as vector, heap2 as matrix, heap3 as array3, heap_flags as flags",
 }
 _KERNEL_SOURCE = Path(__file__).with_name("rk4.py")
+_LANES_SOURCE = Path(__file__).with_name("rk4_lanes.py")
 _SCRATCH_SOURCE = Path(__file__).with_name("scratch.py")
 
 # The Jacobian of a system without one: central differences of _rhs, column j with the step
@@ -118,6 +119,15 @@ def evaluate_entry(t, u, p, ebuf, du):
 def jacobian_entry(t, u, p, ebuf, J):
     _excite(t, p, ebuf)
     _jac(t, u, p, ebuf, J)
+
+
+@njit(cache={cache})
+def integrate_lanes_entry(u_io, P, t0, h, i0, n_steps, tabulated, table, steps_per_table, split, sample_every,
+                          samples, region_counts, extent_io, bound, status_io, done_io, extra_io, sampled_io):
+    literally(tabulated)
+    literally(split)
+    return integrate_lanes(u_io, P, t0, h, i0, n_steps, tabulated, table, steps_per_table, split, sample_every,
+                           samples, region_counts, extent_io, bound, status_io, done_io, extra_io, sampled_io)
 """
 
 
@@ -125,6 +135,14 @@ def on_stack(dim: int) -> bool:
     """Whether the kernel of a system of this dimension keeps its scratch on the stack (scratch.py): the
     largest array, the tangent stages (4, dim, dim), must fit in MAX_STACK_BYTES."""
     return 4 * dim * dim * 8 <= MAX_STACK_BYTES
+
+
+def lane_count() -> int:
+    """Lanes of the lane-batched kernel (rk4_lanes.py) on this CPU: 8 with AVX-512 (8 doubles per vector
+    register), else 4 (AVX2: 4 doubles)."""
+    import llvmlite.binding as llvm
+
+    return 8 if llvm.get_host_cpu_features().get("avx512f") else 4
 
 
 def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int],
@@ -143,6 +161,7 @@ def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int],
         f"HAS_EXCITATION = {has_exc}",
         f"DIM, N_SWITCH, EXC_BUF, SWITCH_BUF = {dim}, {n_switch}, {max(n_exc, 1)}, {max(n_switch, 1)}",
         f"FD_STEP = {FD_STEP!r}",
+        f"LANES = {lane_count()}",
         "from nldyn._kernels.scratch import " + _SCRATCH[on_stack(dim)],
     ]
     for role in _ROLES:
@@ -154,6 +173,7 @@ def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int],
     kernel = _KERNEL_SOURCE.read_text()
     check_signature(kernel)
     return ("\n".join(lines) + "\n\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + kernel
+            + "\n\n# ---- kernel source: nldyn/_kernels/rk4_lanes.py ----\n" + _LANES_SOURCE.read_text()
             + integrate_entries(cache) + _ENTRIES.format(cache=cache))
 
 
@@ -233,6 +253,8 @@ class Kernels:
     cached: bool
     module_name: str
     jacobian: object = None  # J = df/du as the kernel computes it (the system's jac or central differences)
+    integrate_lanes: object = None  # LANES points at once (rk4_lanes.py)
+    lanes: int = 1
 
 
 _BOUND: dict[tuple, Kernels] = {}
@@ -392,4 +414,4 @@ def _load_module(module_name: str, source: str) -> types.ModuleType:
 
 def _kernels(module, cached: bool) -> Kernels:
     return Kernels(module.integrate_call, module.tabulate_entry, module.evaluate_entry, cached, module.__name__,
-                   module.jacobian_entry)
+                   module.jacobian_entry, module.integrate_lanes_entry, module.LANES)
