@@ -401,6 +401,17 @@ def _finite_logs(logs, row, m):
 
 
 @njit(inline="always")
+def table_rows(row, steps_per_table):
+    """The excitation table rows of a step that starts ``row`` steps into the table (at t, t + h/2, t + h) and
+    the row of the next step (a counter instead of a modulo: a 64-bit division costs more than a stage)."""
+    r0 = 2 * row
+    row += 1
+    if row == steps_per_table:
+        row = 0
+    return r0, r0 + 1, 2 * row, row
+
+
+@njit(inline="always")
 def _until(i, every):
     """Steps from global step i to the next multiple of ``every`` (1 .. every)."""
     return every - i % every
@@ -458,12 +469,7 @@ def integrate(
         i = i0 + n
         t = t0 + i * h
         if tabulated:
-            r0 = 2 * row
-            r1 = r0 + 1
-            row += 1
-            if row == steps_per_table:
-                row = 0
-            r2 = 2 * row
+            r0, r1, r2, row = table_rows(row, steps_per_table)
         rk4(t, h, tabulated, r0, r1, r2, table, u, Y, m, p, new_u, new_Y, k1, k2, k3, k4, kY, us, Ys, J, e,
             False, no_side, g, xp)
         if has_switch:

@@ -102,12 +102,7 @@ def integrate_lanes(u_io, P, t0, h, i0, n_steps, tabulated, table, steps_per_tab
         for lane in range(LANES):
             t[lane] = t0[lane] + i * h[lane]
         if tabulated:
-            r0 = 2 * row
-            r1 = r0 + 1
-            row += 1
-            if row == steps_per_table:
-                row = 0
-            r2 = 2 * row
+            r0, r1, r2, row = table_rows(row, steps_per_table)
         _lane_stage(t, h, 0.0, tabulated, table, r0, P, u, k1, k1, x, dx, e, alive)
         _lane_stage(t, h, 0.5, tabulated, table, r1, P, u, k1, k2, x, dx, e, alive)
         _lane_stage(t, h, 0.5, tabulated, table, r1, P, u, k2, k3, x, dx, e, alive)
