@@ -171,6 +171,18 @@ _STATUS = {_rk4.OK: "ok", _rk4.DIVERGED: "diverged", _rk4.TANGENT_OVERFLOW: "tan
 _NEVER = np.iinfo(np.int64).max
 
 
+def multiples(first: int, last: int, every: int) -> int:
+    """How many multiples of ``every`` lie in (first, last]: the samples of a run from step ``first`` to ``last``
+    taken every ``every``-th global step (0 for ``every`` <= 0: never)."""
+    return 0 if every <= 0 else last // every - first // every
+
+
+def multiple_steps(first: int, every: int, n: int) -> np.ndarray:
+    """The global step indices (n,) of the first ``n`` multiples of ``every`` after step ``first``."""
+    start = (first // every + 1) * every if every > 0 else 0
+    return start + every * np.arange(n, dtype=np.int64)
+
+
 def _every(n: int) -> int:
     """A kernel interval from an ``advance`` option: 0 (never) becomes a step count no run reaches."""
     return n if n > 0 else _NEVER
@@ -282,8 +294,8 @@ class Integrator:
             raise InputError(f"{float(n_steps):.3g} RK4 steps from step {first}: the step count leaves 64-bit "
                              "integers; allowed: fewer periods, a shorter duration or a larger step")
 
-        def count(every):  # multiples of `every` in (first, last]
-            return 0 if every <= 0 else last // every - first // every
+        def count(every):
+            return multiples(first, last, every)
 
         blocks = count(renorm_every) if (cur.Y.shape[0] or cur.twin.shape[0]) else 0
         rows = {"samples": count(sample_every) * d, "records": count(record_every) * d,
@@ -318,14 +330,10 @@ class Integrator:
             done, ns, nr, nb, extra = done + int(did), ns + int(s_), nr + int(r_), nb + int(b_), extra + int(x_)
         cur.i += int(done)
 
-        def steps_of(every, n):
-            start = (first // every + 1) * every if every > 0 else 0
-            return start + every * np.arange(n, dtype=np.int64)
-
         return Chunk(
             _STATUS[int(status)], int(done),
-            samples[:ns], steps_of(sample_every, ns),
-            records[:nr], steps_of(record_every, nr),
+            samples[:ns], multiple_steps(first, sample_every, ns),
+            records[:nr], multiple_steps(first, record_every, nr),
             tangent_log[:nb], twin_log[:nb], regions, extent, int(extra),
         )
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from ._kernels import rk4 as _rk4
 from .errors import InputError
-from .integrator import _STATUS, Chunk, Cursor, Integrator, _every, compiling
+from .integrator import _STATUS, Chunk, Cursor, Integrator, _every, compiling, multiple_steps, multiples
 
 
 class LaneBatch:
@@ -44,7 +44,7 @@ class LaneBatch:
         self.kernels, self.lanes = first.kernels, first.kernels.lanes
         if len(items) > self.lanes:
             raise InputError(f"{len(items)} points for a kernel of {self.lanes} lanes; allowed: at most {self.lanes}")
-        if any(i.system is not first.system and i.kernels is not first.kernels for i in items):
+        if any(i.kernels is not first.kernels for i in items):
             raise InputError("the points of a lane batch must be of one system (one kernel)")
         if len({(i.steps_per_table, i.split, i.numerics.runaway_bound) for i in items}) != 1:
             raise InputError("the points of a lane batch must share the steps per excitation table, the step "
@@ -79,7 +79,7 @@ class LaneBatch:
         n_steps = int(n_steps)
         first = cursors[0].i
         every = _every(sample_every)
-        total = 0 if sample_every <= 0 else (first + n_steps) // sample_every - first // sample_every
+        total = multiples(first, first + n_steps, sample_every)
         u = np.empty((d, self.lanes))
         for lane in range(self.lanes):
             u[:, lane] = cursors[min(lane, self.count - 1)].u
@@ -112,10 +112,9 @@ class LaneBatch:
             cur.u = u[:, lane].copy()
             cur.i = first + int(done_total[lane])
             n = int(sampled_total[lane])
-            steps_at = (first // every + 1) * every + every * np.arange(n, dtype=np.int64) if sample_every > 0 \
-                else np.empty(0, dtype=np.int64)
             chunks.append(Chunk(
                 _STATUS[int(status[lane])], int(done_total[lane]), np.ascontiguousarray(samples[:n, :, lane]),
-                steps_at, np.empty((0, d)), np.empty(0, dtype=np.int64), np.empty((0, 0)), np.empty(0),
+                multiple_steps(first, sample_every, n), np.empty((0, d)), np.empty(0, dtype=np.int64),
+                np.empty((0, 0)), np.empty(0),
                 regions[:, lane].copy(), np.ascontiguousarray(extent[:, :, lane]), int(extra_total[lane])))
         return chunks

@@ -550,9 +550,13 @@ def check_return_map(settings: RunSettings) -> None:
                          "takes 0)")
 
 
+RETURNS = "returns to the section"
+"""``Classification.period_unit`` of an autonomous system (a forced one counts "forcing periods")."""
+
+
 def _period_unit(system: ForcedSystem) -> str:
     """What ``period`` counts: forcing periods, or an autonomous system's returns to its section."""
-    return "returns to the section" if system.autonomous else "forcing periods"
+    return RETURNS if system.autonomous else "forcing periods"
 
 
 def _thresholds(num: Numerics) -> dict[str, float]:

@@ -279,13 +279,6 @@ class Tracer:
             pt, bracket, located = self.locate(a, b, tangent, test)
             mu = pt.multipliers
             lam = pt.x[-1]
-            if test == "fold":
-                turning = (a.x[-1] - lam) * (b.x[-1] - lam) >= 0  # lambda is extremal there: it turned back
-                kind, crit = ("SN" if turning else "BP"), mu[np.argmin(np.abs(mu - 1.0))]
-            elif test == "PD":
-                kind, crit = "PD", mu[np.argmin(np.abs(mu + 1.0))]
-            if test != "NS" and abs(crit - (-1.0 if test == "PD" else 1.0)) > self.num.jump_multiplier_distance:
-                continue  # the multipliers jumped across (a grazing), no multiplier went through +-1
             if test == "NS":
                 i, j = min(((i, j) for i in range(mu.size) for j in range(i + 1, mu.size)),
                            key=lambda ij: abs(mu[ij[0]] * mu[ij[1]] - 1.0))
@@ -293,6 +286,13 @@ class Tracer:
                 if multiplier_kind(crit, self.num.multiplier_real_tol) != "complex pair":
                     continue  # a real pair mu, 1/mu: a neutral saddle, not a bifurcation
                 kind = "NS"
+            else:
+                target = 1.0 if test == "fold" else -1.0
+                crit = mu[np.argmin(np.abs(mu - target))]
+                if abs(crit - target) > self.num.jump_multiplier_distance:
+                    continue  # the multipliers jumped across (a grazing), no multiplier went through +-1
+                turning = (a.x[-1] - lam) * (b.x[-1] - lam) >= 0  # lambda is extremal there: it turned back
+                kind = "PD" if test == "PD" else ("SN" if turning else "BP")
             found.append(Bifurcation(kind, KINDS[kind], param, float(lam), wrap(pt.x[:-1], self.smap.angles),
                                      float(crit.real), float(crit.imag), after, float(bracket), located,
                                      self.smap.period))

@@ -11,6 +11,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from .._inputs import choice, component, is_integer, is_real, shown
+from ..analysis.classify import RETURNS
 from ..analysis.regimes import Regime
 from ..errors import InputError
 from ..sweeps.result import Sweep
@@ -231,7 +232,7 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
             raise InputError(f"branches in {overlay[0].param!r} of states {overlay[0].state_names}; allowed: branches "
                              f"in the swept {sw.axes[0].name!r} of the sweep's system (states {sw.state_names})")
     fig, axes, own = canvas(ax, len(dirs), (11, 3.2 * len(dirs) + 0.6), sharex=True)
-    autonomous = bool(sw.results) and getattr(sw.results[0], "period_unit", "") == "returns to the section"
+    autonomous = bool(sw.results) and getattr(sw.results[0], "period_unit", "") == RETURNS
     what = (" at the returns to the section" if autonomous else
             " at the full-period section" if section == "period" else " at every base section")
     handles = None
@@ -416,11 +417,10 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, colors=N
     InputError
         For a 1-D sweep or an argument outside the allowed values.
     """
-    _checked(sw, dims=2)
-    ics = int(sw.to_frame()["ic"].max()) + 1
+    df = _checked(sw, dims=2).to_frame()
+    ics = int(df["ic"].max()) + 1
     if not is_integer(ic) or not 0 <= ic < ics:
         raise InputError(f"ic = {shown(ic)}; allowed: an initial condition of the sweep, 0 .. {ics - 1}")
-    df = sw.to_frame()
     df = df[df["ic"] == ic]
     dirs = _directions(sw, direction)
     colors = _colors_of(sw, df, colors)
