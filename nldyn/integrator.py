@@ -271,22 +271,13 @@ class Integrator:
         """The twin separation d0 for the current state: numerics.twin_separation * max(1, |u|)."""
         return self.numerics.twin_separation * max(1.0, float(np.abs(cur.u).max()))
 
-    def advance(
-        self,
-        cur: Cursor,
-        n_steps: int,
-        *,
-        sample_every: int = 0,
-        record_every: int = 0,
-        renorm_every: int = 0,
-        twin_d0: float = 0.0,
-    ) -> Chunk:
-        """Advance ``cur`` by ``n_steps`` steps (0 for the ``*_every`` options means never).
+    def request(self, cur: Cursor, n_steps: int, *, sample_every: int = 0, record_every: int = 0,
+                renorm_every: int = 0, twin_d0: float = 0.0):
+        """The checked request to advance ``cur`` by ``n_steps`` steps with these options (see :meth:`advance`),
+        as the lanes take it (nldyn/lanes.py). A request whose step count leaves int64, or whose samples, records
+        and logs would take more than ``numerics.memory_budget_mb``, is an InputError naming what to shrink."""
+        from .lanes import Request
 
-        The kernel runs in calls of at most ``numerics.kernel_chunk_steps`` steps, so Ctrl-C and progress bars
-        are heard between them; the arithmetic is the same as in one call (counters follow the global step
-        index). A request whose step count leaves int64, or whose samples, records and logs would take more
-        than ``numerics.memory_budget_mb``, is an InputError naming what to shrink."""
         d = self.system.dim
         n_steps = int(n_steps)
         first, last = cur.i, cur.i + n_steps
@@ -305,6 +296,40 @@ class Integrator:
             wanted = ", ".join(f"{k} {8 * v / 2**20:.4g} MB" for k, v in rows.items() if v)
             raise InputError(f"advancing {n_steps} steps would keep {wanted}, above numerics.memory_budget_mb = "
                              f"{budget}; allowed: fewer periods or points, sparser sampling, or a larger budget")
+        return Request(self, cur, n_steps, int(sample_every), int(record_every), int(renorm_every), float(twin_d0))
+
+    def advance(
+        self,
+        cur: Cursor,
+        n_steps: int,
+        *,
+        sample_every: int = 0,
+        record_every: int = 0,
+        renorm_every: int = 0,
+        twin_d0: float = 0.0,
+    ) -> Chunk:
+        """Advance ``cur`` by ``n_steps`` steps (0 for the ``*_every`` options means never).
+
+        The kernel runs in calls of at most ``numerics.kernel_chunk_steps`` steps, so Ctrl-C and progress bars
+        are heard between them; the arithmetic is the same as in one call (counters follow the global step
+        index). Inside :func:`nldyn.lanes.run_in_lanes` the steps run in the lanes of a shared kernel call, with
+        the same result to the bit. A request whose step count leaves int64, or whose samples, records and logs
+        would take more than ``numerics.memory_budget_mb``, is an InputError naming what to shrink."""
+        from .lanes import submit_to_lanes
+
+        req = self.request(cur, n_steps, sample_every=sample_every, record_every=record_every,
+                           renorm_every=renorm_every, twin_d0=twin_d0)
+        in_lanes = submit_to_lanes(self, req)
+        if in_lanes is not None:
+            return in_lanes
+        d = self.system.dim
+        n_steps = req.n_steps
+        first, last = cur.i, cur.i + n_steps
+
+        def count(every):
+            return multiples(first, last, every)
+
+        blocks = count(renorm_every) if (cur.Y.shape[0] or cur.twin.shape[0]) else 0
         samples = np.empty((count(sample_every), d))
         records = np.empty((count(record_every), d))
         tangent_log = np.empty((blocks, cur.Y.shape[0]))

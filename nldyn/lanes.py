@@ -1,23 +1,249 @@
-"""The Python side of the lane-batched kernel: up to LANES parameter points of one system advance together.
+"""Independent points in the SIMD lanes of one kernel: the lane engine and the scheduler that feeds it.
 
-:class:`LaneBatch` takes the :class:`~nldyn.integrator.Integrator` of each point (its parameters, step, time
-origin and excitation table) and the :class:`~nldyn.integrator.Cursor` of each, and advances them all by the
-same number of steps in calls of the kernel in nldyn/_kernels/rk4_lanes.py, returning one
-:class:`~nldyn.integrator.Chunk` per point, the same to the bit as that point's own ``Integrator.advance``
-(tests/test_lanes.py). A batch of fewer points than lanes fills the others with frozen copies of its last point;
-they are never computed.
+The lane kernel (nldyn/_kernels/rk4_lanes.py) advances up to LANES trajectories of one system in one call, each
+with its own parameters, step, table, step index and options, every one to the bit as the scalar kernel would.
+Two ways to use it:
 
-What the lanes do not carry yet (this is the first part of the lane work): tangent vectors, the twin
-trajectory and dense records. Those runs use ``Integrator.advance``.
+- :class:`LaneBatch`: advance given integrators and cursors together by the same number of steps (benchmarks,
+  tests, callers that hold the integrators themselves);
+- :func:`run_in_lanes`: run whole analyses side by side. Each task (a classification of one point, say) runs in
+  a thread of its own; its :meth:`Integrator.advance` calls do not run the scalar kernel but wait, and when every
+  task is waiting, the scheduler advances all their requests together in lane calls. A request ends when its
+  steps are done (a call ends when the first of its requests does); its task then goes on to its next request.
+  When a task ends, its lane goes to the next task in the queue, so the lanes stay full. The tasks' Python code
+  runs one at a time (the threads take turns), so what each computes is what it computes alone: only the
+  arithmetic is shared, and it is the same to the bit.
+
+Requests that the lanes cannot take (more tangent vectors than the lane entries have, a point whose kernel
+parameter vector has another length than its system's defaults) run on the scalar kernel in their task's thread.
 """
 
 from __future__ import annotations
 
+import threading
+from collections import deque
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from ._kernels import rk4 as _rk4
+from ._kernels.binding import MAX_STATIC_TANGENTS
 from .errors import InputError
 from .integrator import _STATUS, Chunk, Cursor, Integrator, _every, compiling, multiple_steps, multiples
+
+__all__ = ["LaneBatch", "run_in_lanes", "lanes_for"]
+
+# A lane call keeps at most this many rows of samples, records and logs per lane (it ends sooner if needed), so
+# that a dense record (every step) of 8 lanes stays at a few MB per call.
+MAX_ROWS_PER_CALL = 2**15
+_DONE, _SAMPLED, _RECORDED, _BLOCKS, _PIECES = range(5)
+
+
+@dataclass(eq=False)
+class Request:
+    """One :meth:`Integrator.advance` call in the lanes: ``n_steps`` steps of ``cursor`` with its options,
+    accumulated over the lane calls it takes, then returned as the Chunk the scalar kernel would return."""
+
+    integ: Integrator
+    cursor: Cursor
+    n_steps: int
+    sample_every: int = 0
+    record_every: int = 0
+    renorm_every: int = 0
+    twin_d0: float = 0.0
+    first: int = field(init=False)
+    done: int = 0
+    status: int = _rk4.OK
+    extra: int = 0
+    pieces: dict = field(default_factory=lambda: {"samples": [], "records": [], "tangent_log": [], "twin_log": []})
+    regions: np.ndarray = field(init=False)
+    extent: np.ndarray = field(init=False)
+    chunk: Chunk | None = None
+    error: BaseException | None = None
+
+    def __post_init__(self):
+        d = self.integ.system.dim
+        self.first = self.cursor.i
+        self.regions = np.zeros(2**self.integ.n_switch, dtype=np.int64)
+        self.extent = np.array([np.full(d, np.inf), np.full(d, -np.inf)])
+
+    @property
+    def remaining(self) -> int:
+        return 0 if self.status != _rk4.OK else self.n_steps - self.done
+
+    @property
+    def tangents(self) -> int:
+        return self.cursor.Y.shape[0]
+
+    @property
+    def twinned(self) -> bool:
+        return self.cursor.twin.shape[0] > 0
+
+    def finish(self) -> Chunk:
+        d = self.integ.system.dim
+        m = self.tangents
+
+        def joined(name, shape):
+            parts = self.pieces[name]
+            return np.concatenate(parts) if parts else np.empty(shape)
+
+        samples, records = joined("samples", (0, d)), joined("records", (0, d))
+        self.chunk = Chunk(
+            _STATUS[int(self.status)], int(self.done),
+            samples, multiple_steps(self.first, self.sample_every, samples.shape[0]),
+            records, multiple_steps(self.first, self.record_every, records.shape[0]),
+            joined("tangent_log", (0, m)), joined("twin_log", (0,)), self.regions, self.extent, int(self.extra))
+        return self.chunk
+
+
+def lane_key(integ: Integrator) -> tuple | None:
+    """What the integrators sharing one lane engine must have in common (None: this one cannot use lanes)."""
+    k = integ.kernels
+    if k.integrate_lanes is None or k.lanes < 2 or integ.params.kernel.size != k.n_params:
+        return None
+    return (id(k), integ.steps_per_table > 0, integ.split, integ.numerics.runaway_bound,
+            integ.numerics.kernel_chunk_steps)
+
+
+def lanes_for(integ: Integrator, cursor: Cursor) -> bool:
+    """Whether an advance of ``cursor`` by ``integ`` can run in lanes."""
+    return lane_key(integ) is not None and cursor.Y.shape[0] <= MAX_STATIC_TANGENTS
+
+
+class LaneEngine:
+    """The lanes of one kernel (one system, one tabulation and splitting): the lane-last copies of the parameters,
+    steps and tables of the integrators that had the lanes last, and one kernel call for a set of requests.
+
+    Each lane keeps the data of the integrator that used it last, so a call whose requests come from the same
+    integrators as the previous call copies nothing; a new integrator takes a lane no request of the call needs.
+    The tables sit one per lane in ``table``, lane l's from row l * capacity (the capacity grows as needed).
+    """
+
+    def __init__(self, integ: Integrator):
+        self.key = lane_key(integ)
+        if self.key is None:
+            raise InputError(f"system {integ.system.name!r}: this point cannot use the lanes (its kernel parameter "
+                             "vector differs in length from its system's defaults, or the CPU has no vector lanes)")
+        self.kernels = integ.kernels
+        self.lanes = L = self.kernels.lanes
+        self.dim = integ.system.dim
+        self.n_regions = 2**integ.n_switch
+        self.tabulated, self.split = integ.steps_per_table > 0, integ.split
+        self.bound, self.chunk_steps = integ.numerics.runaway_bound, integ.numerics.kernel_chunk_steps
+        self.system = integ.system
+        self.holders: list[Integrator | None] = [None] * L
+        self.P = np.empty((self.kernels.n_params, L))
+        for lane in range(L):
+            self.P[:, lane] = integ.params.kernel  # a lane that is never used computes a copy of some point
+        self.t0, self.h = np.zeros(L), np.full(L, integ.h)
+        self.steps_per_table = np.ones(L, dtype=np.int64)
+        self.capacity = integ.table.shape[0] if self.tabulated else 1
+        self.table = np.zeros((L * self.capacity, max(integ.table.shape[1], 1)))
+        self.table_start = np.arange(L, dtype=np.int64) * self.capacity
+
+    def lanes_of(self, integrators: list[Integrator]) -> list[int]:
+        """The lane of each integrator (distinct, at most ``lanes`` of them) in the next call: the one it had if
+        its data is still there, else one that none of them holds, which then takes its data."""
+        wanted = set(map(id, integrators))
+        lanes, free = [], [ln for ln, held in enumerate(self.holders) if held is None or id(held) not in wanted]
+        for integ in integrators:
+            if lane_key(integ) != self.key:
+                raise InputError("an integrator of another system, tabulation, splitting or runaway bound cannot "
+                                 "share these lanes")
+            lane = next((ln for ln, held in enumerate(self.holders) if held is integ), None)
+            if lane is None:
+                lane = free.pop(0)
+                self._take(lane, integ)
+            lanes.append(lane)
+        return lanes
+
+    def _take(self, lane: int, integ: Integrator) -> None:
+        self.holders[lane] = integ
+        self.P[:, lane] = integ.params.kernel
+        self.t0[lane], self.h[lane] = integ.t0, integ.h
+        self.steps_per_table[lane] = max(integ.steps_per_table, 1)
+        if self.tabulated:
+            rows = integ.table.shape[0]
+            if rows > self.capacity:  # grow: every lane's table moves to its new start
+                old, old_cap = self.table, self.capacity
+                self.capacity = rows
+                self.table = np.zeros((self.lanes * rows, old.shape[1]))
+                for ln in range(self.lanes):
+                    self.table[ln * rows:ln * rows + old_cap] = old[ln * old_cap:(ln + 1) * old_cap]
+                self.table_start = np.arange(self.lanes, dtype=np.int64) * rows
+            start = lane * self.capacity
+            self.table[start:start + rows] = integ.table
+
+    def call(self, requests: list[Request]) -> None:
+        """One lane call for ``requests`` (each holding a lane of this engine, at most one per lane): every one
+        advances by the same number of steps, the fewest any of them has left (or fewer, by the call's caps)."""
+        L, d = self.lanes, self.dim
+        lane_of = self.lanes_of([r.integ for r in requests])
+        m = max(r.tangents for r in requests)
+        twinned = any(r.twinned for r in requests)
+        n = min(min(r.remaining for r in requests), self.chunk_steps)
+        for r in requests:  # the densest output of the call stays within MAX_ROWS_PER_CALL rows
+            for every in (r.sample_every, r.record_every, r.renorm_every):
+                if every > 0:
+                    n = min(n, MAX_ROWS_PER_CALL * every)
+        u = np.zeros((d, L))
+        Y = np.zeros((m, d, L))
+        tw = np.zeros((d, L))
+        i0 = np.zeros(L, dtype=np.int64)
+        tangents_on, twin_on = np.zeros(L, dtype=np.bool_), np.zeros(L, dtype=np.bool_)
+        twin_d0 = np.zeros(L)
+        never = _every(0)
+        renorm, sample, record = (np.full(L, never, dtype=np.int64) for _ in range(3))
+        status = np.full(L, _rk4.DIVERGED, dtype=np.int64)  # lanes without a request stay as they are
+        extent = np.zeros((2, d, L))
+        rows = {"samples": 0, "records": 0, "blocks": 0}
+        for r, lane in zip(requests, lane_of):
+            cur, first = r.cursor, r.cursor.i
+            u[:, lane] = cur.u
+            Y[:r.tangents, :, lane] = cur.Y
+            tw[:, lane] = cur.twin[0] if r.twinned else cur.u
+            i0[lane] = first
+            tangents_on[lane], twin_on[lane] = r.tangents > 0, r.twinned
+            twin_d0[lane] = r.twin_d0
+            renorm[lane], sample[lane], record[lane] = (_every(r.renorm_every), _every(r.sample_every),
+                                                        _every(r.record_every))
+            status[lane] = _rk4.OK
+            extent[:, :, lane] = r.extent
+            rows["samples"] = max(rows["samples"], multiples(first, first + n, r.sample_every))
+            rows["records"] = max(rows["records"], multiples(first, first + n, r.record_every))
+            if r.tangents or r.twinned:
+                rows["blocks"] = max(rows["blocks"], multiples(first, first + n, r.renorm_every))
+        samples = np.empty((rows["samples"], d, L))
+        records = np.empty((rows["records"], d, L))
+        tangent_log = np.empty((rows["blocks"], m, L))
+        twin_log = np.empty((rows["blocks"], L))
+        regions = np.zeros((self.n_regions, L), dtype=np.int64)
+        counts = np.zeros((5, L), dtype=np.int64)
+        with compiling(self.system):
+            self.kernels.integrate_lanes(
+                m, twinned, self.tabulated, self.split, u, Y, tw, self.P, self.t0, self.h, i0, n, self.table,
+                self.table_start, self.steps_per_table, tangents_on, twin_on, twin_d0, renorm, tangent_log,
+                twin_log, sample, samples, record, records, regions, extent, self.bound, status, counts)
+        for r, lane in zip(requests, lane_of):
+            done = int(counts[_DONE, lane])
+            cur = r.cursor
+            cur.u = u[:, lane].copy()
+            if r.tangents:
+                cur.Y = Y[:r.tangents, :, lane].copy()
+            if r.twinned:
+                cur.twin = tw[None, :, lane].copy()
+            cur.i += done
+            r.done += done
+            r.status = int(status[lane])
+            r.extra += int(counts[_PIECES, lane])
+            r.regions += regions[:, lane]
+            r.extent = extent[:, :, lane].copy()
+            ns, nr, nb = (int(counts[k, lane]) for k in (_SAMPLED, _RECORDED, _BLOCKS))
+            r.pieces["samples"].append(samples[:ns, :, lane].copy())
+            r.pieces["records"].append(records[:nr, :, lane].copy())
+            if r.tangents or r.twinned:
+                r.pieces["tangent_log"].append(tangent_log[:nb, :r.tangents, lane].copy())
+                r.pieces["twin_log"].append(twin_log[:nb, lane].copy() if r.twinned else np.zeros(nb))
 
 
 class LaneBatch:
@@ -27,8 +253,8 @@ class LaneBatch:
     ----------
     integrators : sequence of Integrator
         One per point, at most the kernel's lane count (``kernels_for(system).lanes``: 8 with AVX-512, else 4), of
-        one system, with the same excitation tabulation (steps per table) and step splitting. Each keeps its own
-        parameters, step h and time origin t0.
+        one system, with the same excitation tabulation (on or off), step splitting and runaway bound. Each keeps
+        its own parameters, step h, time origin t0 and steps per table.
 
     Raises
     ------
@@ -40,81 +266,166 @@ class LaneBatch:
         items = list(integrators)
         if not items or not all(isinstance(i, Integrator) for i in items):
             raise InputError("LaneBatch needs a non-empty sequence of Integrators")
-        first = items[0]
-        self.kernels, self.lanes = first.kernels, first.kernels.lanes
+        keys = {lane_key(i) for i in items}
+        if None in keys:
+            raise InputError("a point of this batch cannot use the lanes (its kernel parameter vector differs in "
+                             "length from its system's defaults, or the CPU has no vector lanes)")
+        if len(keys) != 1:
+            raise InputError("the points of a lane batch must be of one system (one kernel), with the same "
+                             "excitation tabulation, step splitting and runaway bound")
+        self.engine = LaneEngine(items[0])
+        self.lanes = self.engine.lanes
         if len(items) > self.lanes:
             raise InputError(f"{len(items)} points for a kernel of {self.lanes} lanes; allowed: at most {self.lanes}")
-        if any(i.kernels is not first.kernels for i in items):
-            raise InputError("the points of a lane batch must be of one system (one kernel)")
-        if len({(i.steps_per_table, i.split, i.numerics.runaway_bound) for i in items}) != 1:
-            raise InputError("the points of a lane batch must share the steps per excitation table, the step "
-                             "splitting and the runaway bound (their table rows line up step by step)")
+        if len(set(map(id, items))) != len(items):
+            raise InputError("an integrator appears twice in the batch; allowed: one lane per integrator")
         self.items = items
         self.count = len(items)
-        padded = items + [items[-1]] * (self.lanes - len(items))
-        self.P = np.ascontiguousarray(np.stack([i.params.kernel for i in padded]))
-        self.t0 = np.array([i.t0 for i in padded])
-        self.h = np.array([i.h for i in padded])
-        self.tabulated = first.steps_per_table > 0
-        self.table = np.ascontiguousarray(np.stack([i.table for i in padded], axis=-1))
-        self.steps_per_table = max(first.steps_per_table, 1)
-        self.split = first.split
-        self.bound = first.numerics.runaway_bound
-        self.chunk_steps = first.numerics.kernel_chunk_steps
-        self.n_switch = first.n_switch
-        self.system = first.system
 
-    def advance(self, cursors, n_steps: int, *, sample_every: int = 0) -> list[Chunk]:
-        """Advance ``cursors`` (one per point, all at the same step index, without tangents or twin) by
-        ``n_steps`` steps, sampling every ``sample_every``-th global step (0: never). Returns one Chunk per
-        point, as :meth:`Integrator.advance` would; the cursors move on in place."""
+    def advance(self, cursors, n_steps: int, *, sample_every: int = 0, record_every: int = 0,
+                renorm_every: int = 0, twin_d0: float = 0.0) -> list[Chunk]:
+        """Advance ``cursors`` (one per point, in the order of the integrators) by ``n_steps`` steps with the
+        options of :meth:`Integrator.advance`. Returns one Chunk per point, equal to the bit to what that point's
+        own ``Integrator.advance`` returns; the cursors move on in place."""
         cursors = list(cursors)
-        d = self.system.dim
         if len(cursors) != self.count or not all(isinstance(c, Cursor) for c in cursors):
             raise InputError(f"{len(cursors)} cursors for a batch of {self.count} points; allowed: one Cursor each")
-        if len({c.i for c in cursors}) != 1:
-            raise InputError("the cursors of a lane batch must be at the same step index (the lanes share it)")
-        if any(c.Y.shape[0] or c.twin.shape[0] for c in cursors):
-            raise InputError("the lanes do not carry tangent vectors or a twin yet; use Integrator.advance")
-        n_steps = int(n_steps)
-        first = cursors[0].i
-        every = _every(sample_every)
-        total = multiples(first, first + n_steps, sample_every)
-        u = np.empty((d, self.lanes))
-        for lane in range(self.lanes):
-            u[:, lane] = cursors[min(lane, self.count - 1)].u
-        samples = np.empty((total, d, self.lanes))
-        regions = np.zeros((2**self.n_switch, self.lanes), dtype=np.int64)
-        extent = np.empty((2, d, self.lanes))
-        extent[0], extent[1] = np.inf, -np.inf
-        status = np.full(self.lanes, _rk4.OK, dtype=np.int64)
-        status[self.count:] = _rk4.DIVERGED  # padding: frozen from the start, never computed
-        done_total = np.zeros(self.lanes, dtype=np.int64)
-        extra_total = np.zeros(self.lanes, dtype=np.int64)
-        sampled_total = np.zeros(self.lanes, dtype=np.int64)
-        done, extra, sampled = (np.empty(self.lanes, dtype=np.int64) for _ in range(3))
-        ns, step = 0, 0
-        while step < n_steps and (status[:self.count] == _rk4.OK).any():
-            steps = min(self.chunk_steps, n_steps - step)
-            running = status == _rk4.OK
-            with compiling(self.system):
-                ns += int(self.kernels.integrate_lanes(
-                    u, self.P, self.t0, self.h, first + step, steps, self.tabulated, self.table,
-                    self.steps_per_table, self.split, every, samples[ns:], regions, extent, self.bound, status,
-                    done, extra, sampled))
-            # a lane that was running did `done` steps of this call; one frozen before did none
-            done_total += np.where(running, done, 0)
-            extra_total += np.where(running, extra, 0)
-            sampled_total += np.where(running, sampled, 0)
-            step += steps
-        chunks = []
-        for lane, cur in enumerate(cursors):
-            cur.u = u[:, lane].copy()
-            cur.i = first + int(done_total[lane])
-            n = int(sampled_total[lane])
-            chunks.append(Chunk(
-                _STATUS[int(status[lane])], int(done_total[lane]), np.ascontiguousarray(samples[:n, :, lane]),
-                multiple_steps(first, sample_every, n), np.empty((0, d)), np.empty(0, dtype=np.int64),
-                np.empty((0, 0)), np.empty(0),
-                regions[:, lane].copy(), np.ascontiguousarray(extent[:, :, lane]), int(extra_total[lane])))
-        return chunks
+        requests = [integ.request(cur, n_steps, sample_every=sample_every, record_every=record_every,
+                                  renorm_every=renorm_every, twin_d0=twin_d0)
+                    for integ, cur in zip(self.items, cursors)]
+        if any(r.cursor.Y.shape[0] > MAX_STATIC_TANGENTS for r in requests):
+            raise InputError(f"the lanes carry at most {MAX_STATIC_TANGENTS} tangent vectors")
+        while True:
+            live = [r for r in requests if r.remaining > 0]
+            if not live:
+                return [r.finish() for r in requests]
+            self.engine.call(live)
+
+
+class _Cancelled(BaseException):
+    """Raised in a task's thread when the scheduler stops (an error or Ctrl-C in the caller)."""
+
+
+_LOCAL = threading.local()
+
+
+def current_scheduler():
+    """The scheduler whose task runs in this thread, or None."""
+    return getattr(_LOCAL, "scheduler", None)
+
+
+class _Scheduler:
+    """Runs tasks in threads and their integration requests in lane calls (see the module docstring)."""
+
+    def __init__(self, tasks, width: int):
+        self.queue = deque(enumerate(tasks))
+        self.results: list = [None] * len(tasks)
+        self.errors: list = [None] * len(tasks)
+        self.width = width
+        self.cv = threading.Condition()
+        self.running = 0
+        self.waiting: list[Request] = []
+        self.engines: dict[tuple, LaneEngine] = {}
+        self.cancelled = False
+        self.threads: list[threading.Thread] = []
+
+    # -- in a task's thread -----------------------------------------------------------------------------
+    def submit(self, request: Request) -> Chunk:
+        with self.cv:
+            self.waiting.append(request)
+            self.cv.notify_all()
+            while request.chunk is None and request.error is None and not self.cancelled:
+                self.cv.wait()
+            if request.chunk is None:
+                raise request.error or _Cancelled()
+            return request.chunk
+
+    def _task(self, index: int, task) -> None:
+        _LOCAL.scheduler = self
+        try:
+            self.results[index] = task()
+        except _Cancelled:
+            pass
+        except BaseException as exc:  # noqa: BLE001 - delivered to the caller with the task's index
+            self.errors[index] = exc
+        finally:
+            with self.cv:
+                self.running -= 1
+                self.cv.notify_all()
+
+    # -- in the caller's thread --------------------------------------------------------------------------
+    def run(self) -> tuple[list, list]:
+        try:
+            with self.cv:
+                while True:
+                    while self.queue and self.running < self.width:
+                        index, task = self.queue.popleft()
+                        self.running += 1
+                        thread = threading.Thread(target=self._task, args=(index, task), daemon=True,
+                                                  name=f"nldyn-lane-task-{index}")
+                        self.threads.append(thread)
+                        thread.start()
+                    while len(self.waiting) < self.running:
+                        self.cv.wait()
+                    if not self.running and not self.queue:
+                        break
+                    if self.waiting:
+                        self._round()
+                        self.cv.notify_all()
+        finally:
+            with self.cv:
+                self.cancelled = True
+                self.cv.notify_all()
+            for thread in self.threads:
+                thread.join(timeout=5.0)
+        return self.results, self.errors
+
+    def _round(self) -> None:
+        """One lane call per engine for the waiting requests; finished ones go back to their tasks."""
+        by_engine: dict[tuple, list[Request]] = {}
+        for r in self.waiting:
+            if r.n_steps == 0:
+                r.finish()
+                continue
+            key = lane_key(r.integ)
+            engine = self.engines.get(key)
+            if engine is None:
+                engine = self.engines[key] = LaneEngine(r.integ)
+            by_engine.setdefault(key, []).append(r)
+        for key, requests in by_engine.items():
+            engine = self.engines[key]
+            for start in range(0, len(requests), engine.lanes):
+                group = requests[start:start + engine.lanes]
+                try:
+                    engine.call(group)
+                except Exception as exc:  # noqa: BLE001 - the error of the tasks whose requests were in the call
+                    for r in group:
+                        r.error = exc
+                    continue
+                for r in group:
+                    if r.remaining == 0:
+                        r.finish()
+        self.waiting = [r for r in self.waiting if r.chunk is None and r.error is None]
+
+
+def run_in_lanes(tasks, width: int | None = None) -> tuple[list, list]:
+    """Run ``tasks`` (callables without arguments) side by side, their integrations in shared lane calls.
+
+    ``width``: how many run at once (default: the lane count of this CPU). Returns (results, errors), one entry
+    per task in order: a task that raised has None as result and its exception as error. A KeyboardInterrupt in
+    the caller stops every task and propagates.
+    """
+    from ._kernels.binding import lane_count
+
+    tasks = list(tasks)
+    scheduler = _Scheduler(tasks, width or lane_count())
+    return scheduler.run()
+
+
+def submit_to_lanes(integ: Integrator, request: Request) -> Chunk | None:
+    """The Chunk of ``request`` run in the lanes of this thread's scheduler, or None if there is none (or the
+    request cannot use lanes): the caller then runs the scalar kernel."""
+    scheduler = current_scheduler()
+    if scheduler is None or not lanes_for(integ, request.cursor):
+        return None
+    return scheduler.submit(request)

@@ -1,4 +1,4 @@
-"""Issue 18 (first part): the lane-batched kernel gives every point the scalar kernel's result to the bit.
+"""Issue 18: the lane-batched kernel gives every point the scalar kernel's result to the bit.
 
 Each lane performs the scalar kernel's arithmetic in its order (no fastmath), so the final state, every sample,
 the extent, the contact-region counts and the split pieces of each point equal those of its own
@@ -15,7 +15,7 @@ import pytest
 
 import nldyn
 from nldyn.integrator import Integrator, plan_steps
-from nldyn.lanes import LaneBatch
+from nldyn.lanes import LaneBatch, run_in_lanes
 from nldyn.models import curve_face_gear, duffing, linear_oscillator
 
 
@@ -78,17 +78,101 @@ def test_a_lane_that_diverges_is_frozen_and_the_others_go_on():
 
 
 def test_a_batch_refuses_points_that_cannot_share_lanes():
-    gear = curve_face_gear()
+    gear, lin = curve_face_gear(), linear_oscillator()
     p = gear.params(Omega=1.0)
     a = Integrator(gear, p, plan_steps(gear, p, 2304).h, 2304)
-    b = Integrator(gear, p, plan_steps(gear, p, 4608).h, 4608)
-    with pytest.raises(nldyn.InputError, match="steps per excitation table|share"):
-        LaneBatch([a, b])
-    batch = LaneBatch([a, a])
-    c1, c2 = a.cursor(), a.cursor(start_step=5)
-    with pytest.raises(nldyn.InputError, match="same step index"):
-        batch.advance([c1, c2], 10)
+    other = Integrator(lin, lin.params(), 0.01)
+    untabulated = Integrator(gear, p, plan_steps(gear, p, 2304).h, None)
+    for mixed in ([a, other], [a, untabulated]):
+        with pytest.raises(nldyn.InputError, match="share|one system"):
+            LaneBatch(mixed)
+    with pytest.raises(nldyn.InputError, match="twice"):
+        LaneBatch([a, a])
+    many = [Integrator(gear, p, plan_steps(gear, p, 2304).h, 2304) for _ in range(a.kernels.lanes + 1)]
     with pytest.raises(nldyn.InputError, match="at most"):
-        LaneBatch([a] * (a.kernels.lanes + 1))
-    with pytest.raises(nldyn.InputError, match="tangent"):
-        batch.advance([a.cursor(tangents=1), a.cursor(tangents=1)], 10)
+        LaneBatch(many)
+    with pytest.raises(nldyn.InputError, match="cursors"):
+        LaneBatch(many[:2]).advance([a.cursor()], 10)
+
+
+def _gear_mix(n_per_values, omegas):
+    gear = curve_face_gear(preset="paper")
+    points = [gear.params(Omega=w) for w in omegas]
+    return gear, [Integrator(gear, p, plan_steps(gear, p, n).h, n) for p, n in zip(points, n_per_values)]
+
+
+def _assert_chunks_identical(sk, lk):
+    for name in ("samples", "sample_steps", "records", "record_steps", "tangent_log", "region_counts", "extent"):
+        assert np.array_equal(getattr(sk, name), getattr(lk, name)), name
+    assert sk.status == lk.status and sk.steps == lk.steps and sk.extra_pieces == lk.extra_pieces
+
+
+def test_tangents_twin_and_records_ride_in_the_lanes_to_the_bit():
+    """The classification's measuring request (one tangent vector, the twin, renormalisation every section,
+    samples every section) and a dense record, on gear points with their own steps per period (2304 and 4608:
+    their own tables) and their own step indices (0 and 3 periods in): every output equals the scalar kernel's."""
+    n_pers = [2304, 4608, 2304, 4608, 2304]
+    gear, integrators = _gear_mix(n_pers, np.linspace(0.8, 1.3, 5))
+    starts = [0, 3 * 4608, 3 * 2304, 0, 0]
+    options = dict(sample_every=256, renorm_every=256, twin_d0=1e-8, record_every=7)
+
+    def cursors():
+        out = []
+        for integ, start in zip(integrators, starts):
+            cur = integ.cursor(start_step=start)
+            integ.attach(cur, 1, 1e-8)
+            out.append(cur)
+        return out
+
+    scalar_cursors = cursors()
+    scalar = [integ.advance(cur, 20 * 2304, **options) for integ, cur in zip(integrators, scalar_cursors)]
+    lane_cursors = cursors()
+    lanes = LaneBatch(integrators).advance(lane_cursors, 20 * 2304, **options)
+    assert sum(k.extra_pieces for k in scalar) > 0
+    for sc, sk, lc, lk in zip(scalar_cursors, scalar, lane_cursors, lanes):
+        _assert_chunks_identical(sk, lk)
+        assert np.array_equal(sk.twin_log, lk.twin_log)
+        assert np.array_equal(sc.u, lc.u) and np.array_equal(sc.Y, lc.Y) and np.array_equal(sc.twin, lc.twin)
+        assert sc.i == lc.i
+
+
+def test_a_tangent_overflow_freezes_its_lane_as_the_scalar_kernel_does():
+    """Tangent growth beyond float range in one renormalisation block (Lorenz, blocks of 1000 time units): the
+    chaotic lanes overflow, the contracting one (rho = 0.5) underflows to 0; each stops with "tangent overflow",
+    its block left out of the count, its state and tangents as the scalar kernel leaves them (which no longer
+    raises ZeroDivisionError on the underflow)."""
+    lorenz = nldyn.models.lorenz()
+    points = [lorenz.params(rho=r) for r in (28.0, 0.5, 35.0)]
+    integrators = [Integrator(lorenz, p, 0.01, None) for p in points]
+
+    def cursors():
+        return [integ.attach(integ.cursor([1.0, 1.0, 1.0]), 2, 0.0) for integ in integrators]
+
+    sc, lc = cursors(), cursors()
+    scalar = [integ.advance(cur, 250_000, renorm_every=100_000) for integ, cur in zip(integrators, sc)]
+    lanes = LaneBatch(integrators).advance(lc, 250_000, renorm_every=100_000)
+    assert [k.status for k in scalar] == ["tangent overflow"] * 3  # rho = 0.5: underflow to 0, also not finite
+    for a, b, ca, cb in zip(scalar, lanes, sc, lc):
+        _assert_chunks_identical(a, b)
+        assert np.array_equal(ca.u, cb.u) and np.array_equal(ca.Y, cb.Y, equal_nan=True)
+
+
+def test_whole_classifications_in_lanes_equal_the_scalar_ones():
+    """run_in_lanes: nine gear classifications (more than the lanes: the queue refills the lane of a finished
+    task) with their automatic transients, adaptive windows, checks and waveforms give the scalar results, every
+    field; a task that raises returns its error and the others are not disturbed."""
+    gear = curve_face_gear()
+    omegas = np.geomspace(0.05, 3.0, 9)
+
+    def classify(w):
+        return nldyn.classify(gear, {"Omega": float(w)})
+
+    scalar = [classify(w) for w in omegas]
+    tasks = [lambda w=w: classify(w) for w in omegas] + [lambda: nldyn.classify(gear, {"Omega": -1.0})]
+    results, errors = run_in_lanes(tasks)
+    assert errors[:-1] == [None] * 9 and isinstance(errors[-1], nldyn.InputError) and results[-1] is None
+    for a, b in zip(scalar, results):
+        fa, fb = a.to_frame(), b.to_frame()
+        assert list(fa.columns) == list(fb.columns)
+        for col in fa.columns:
+            assert fa[col].equals(fb[col]), col

@@ -53,15 +53,17 @@ from .cache_folder import (
 from .probe import check_bounds
 from .provenance import provenance
 from .scratch import MAX_STACK_BYTES
-from .signature import LITERALS, NAMES, describe
+from .signature import LITERALS, MAX_STATIC_TANGENTS, NAMES, describe
 from .user_source import Unsupported, UserModule, user_module
 
 __all__ = ["Kernels", "cache_dir", "kernels_for", "render"]
 
 _ROLES = ("RHS", "EXCITE", "JAC", "SWITCH")
 _SCRATCH = {
-    True: "stack as vector, stack2 as matrix, stack3 as array3, stack_flags as flags",
-    False: "heap as vector, heap2 as matrix, heap3 as array3, heap_flags as flags",
+    True: "stack as vector, stack2 as matrix, stack3 as array3, stack_flags as flags, stack_flags2 as flags2, "
+          "stack_counts as counts",
+    False: "heap as vector, heap2 as matrix, heap3 as array3, heap_flags as flags, heap_flags2 as flags2, "
+           "heap_counts as counts",
 }
 _KERNEL_SOURCE = Path(__file__).with_name("rk4.py")
 _LANES_SOURCE = Path(__file__).with_name("rk4_lanes.py")
@@ -119,16 +121,47 @@ def evaluate_entry(t, u, p, ebuf, du):
 def jacobian_entry(t, u, p, ebuf, J):
     _excite(t, p, ebuf)
     _jac(t, u, p, ebuf, J)
-
-
-@njit(cache={cache})
-def integrate_lanes_entry(u_io, P, t0, h, i0, n_steps, tabulated, table, steps_per_table, split, sample_every,
-                          samples, region_counts, extent_io, bound, status_io, done_io, extra_io, sampled_io):
-    literally(tabulated)
-    literally(split)
-    return integrate_lanes(u_io, P, t0, h, i0, n_steps, tabulated, table, steps_per_table, split, sample_every,
-                           samples, region_counts, extent_io, bound, status_io, done_io, extra_io, sampled_io)
 """
+
+
+# The lane kernel's entries: one per combination of its literal arguments (tangent vectors, twin, tabulated
+# excitation, splitting), as for integrate; each compiles on its first call only.
+LANE_ARGS = ("u_io", "Y_io", "m", "tw_io", "twinned", "P", "t0", "h", "i_io", "n_steps", "tabulated", "table",
+             "table_start", "steps_per_table", "split", "tangents_on", "twin_on", "twin_d0", "renorm_every",
+             "tangent_log", "twin_log", "sample_every", "samples", "record_every", "record", "region_counts",
+             "extent_io", "bound", "status_io", "counts_io")
+LANE_LITERALS = ("m", "twinned", "tabulated", "split")
+_LANE_KEYS = tuple(itertools.product(range(MAX_STATIC_TANGENTS + 1), (False, True), (False, True), (False, True)))
+
+
+def lane_entries(cache: bool) -> str:
+    """Generated source of the lane kernel's entries (one per literal combination in _LANE_KEYS), their table
+    ``LANE_ENTRIES`` and ``integrate_lanes_call(m, twinned, tabulated, split, *rest)``, the Python dispatcher
+    (the other arguments in the order of LANE_ARGS)."""
+    plain = [n for n in LANE_ARGS if n not in LANE_LITERALS]
+    out = []
+    for key in _LANE_KEYS:
+        values = dict(zip(LANE_LITERALS, map(repr, key)))
+        out += [f"\n@njit(cache={cache})", _line(0, f"def {_lane_entry_name(key)}(", plain, "):"),
+                _line(4, "return integrate_lanes(", [values.get(n, n) for n in LANE_ARGS]) + "\n"]
+    out += ["\nLANE_ENTRIES = {", *(f"    {key!r}: {_lane_entry_name(key)}," for key in _LANE_KEYS), "}\n",
+            "\ndef integrate_lanes_call(m, twinned, tabulated, split, *rest):",
+            "    return LANE_ENTRIES[(m, twinned, tabulated, split)](*rest)\n",
+            "\nintegrate_lanes_call.entries = LANE_ENTRIES\n"]
+    return "\n".join(out)
+
+
+def _lane_entry_name(key: tuple) -> str:
+    return "integrate_lanes_" + "_".join(f"{n}{int(v)}" for n, v in zip(LANE_LITERALS, key))
+
+
+def parameter_length(system: ForcedSystem) -> int:
+    """The length of the system's kernel parameter vector (its defaults'), which the lane kernel copies per lane
+    into a stack vector of constant length; a point whose vector differs runs on the scalar kernel."""
+    try:
+        return int(system.params().kernel.size)
+    except Exception:  # noqa: BLE001 - a prepare() that fails on the defaults: no lanes (N_PARAMS 0)
+        return 0
 
 
 def on_stack(dim: int) -> bool:
@@ -145,23 +178,24 @@ def lane_count() -> int:
     return 8 if llvm.get_host_cpu_features().get("avx512f") else 4
 
 
-def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int],
+def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int, int],
            imports: dict[str, tuple[str, str]] | None, cache: bool) -> str:
     """Source of the kernel module of one system: header, adapters, the kernel source, cached entries.
 
-    ``sizes``: (state dimension, excitation size, number of switching functions), 0 for absent parts.
+    ``sizes``: (state dimension, excitation size, number of switching functions, length of the kernel parameter
+    vector), 0 for absent parts.
     ``imports`` maps a role to (module, name) to import it from; None means the functions are injected
     into the module namespace instead (in-memory binding).
     """
     has_exc = funcs["EXCITE"] is not None
-    dim, n_exc, n_switch = sizes
+    dim, n_exc, n_switch, n_params = sizes
     lines = [
         f"# Generated by nldyn._kernels.binding for system {name!r}; safe to delete.",  # a comment: no quote ends it
         "from numba import literally, njit",
         f"HAS_EXCITATION = {has_exc}",
         f"DIM, N_SWITCH, EXC_BUF, SWITCH_BUF = {dim}, {n_switch}, {max(n_exc, 1)}, {max(n_switch, 1)}",
         f"FD_STEP = {FD_STEP!r}",
-        f"LANES = {lane_count()}",
+        f"LANES, N_PARAMS = {lane_count()}, {max(n_params, 1)}",
         "from nldyn._kernels.scratch import " + _SCRATCH[on_stack(dim)],
     ]
     for role in _ROLES:
@@ -174,7 +208,7 @@ def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int],
     check_signature(kernel)
     return ("\n".join(lines) + "\n\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + kernel
             + "\n\n# ---- kernel source: nldyn/_kernels/rk4_lanes.py ----\n" + _LANES_SOURCE.read_text()
-            + integrate_entries(cache) + _ENTRIES.format(cache=cache))
+            + integrate_entries(cache) + lane_entries(cache) + _ENTRIES.format(cache=cache))
 
 
 def kernel_parameters(source: str) -> tuple[str, ...]:
@@ -253,8 +287,9 @@ class Kernels:
     cached: bool
     module_name: str
     jacobian: object = None  # J = df/du as the kernel computes it (the system's jac or central differences)
-    integrate_lanes: object = None  # LANES points at once (rk4_lanes.py)
+    integrate_lanes: object = None  # LANES points at once (rk4_lanes.py): integrate_lanes_call(m, twinned, ...)
     lanes: int = 1
+    n_params: int = 0  # length of the kernel parameter vector the lane kernel copies per lane
 
 
 _BOUND: dict[tuple, Kernels] = {}
@@ -273,7 +308,7 @@ def kernels_for(system: ForcedSystem) -> Kernels:
         # functions are keyed by import path: a system unpickled in a worker process finds the kernels of the
         # original instead of compiling a copy of its own
         sizes = (system.dim, system.excitation.size if system.excitation else 0,
-                 system.switches.size if system.switches else 0)
+                 system.switches.size if system.switches else 0, parameter_length(system))
         key = ("import", system.name, tuple(paths.values())) if importable else ("memory", tuple(funcs.values()))
         key += sizes
         found = _BOUND.get(key)
@@ -316,7 +351,7 @@ def _functions(system: ForcedSystem) -> dict[str, object]:
     }
 
 
-def _bind(name: str, funcs: dict[str, object], sizes: tuple[int, int, int], paths: dict | None,
+def _bind(name: str, funcs: dict[str, object], sizes: tuple[int, int, int, int], paths: dict | None,
           users: list[UserModule] = (), reason: str = "") -> Kernels:
     """The kernels of one set of functions: a cached module importing them by ``paths`` (generated modules
     ``users`` among them), else (``paths`` None, or an unwritable cache folder) bound in memory."""
@@ -344,7 +379,7 @@ def _safe(name: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in name)
 
 
-def _variant_line(name: str, sizes: tuple[int, int, int], paths: dict, users: list[UserModule]) -> str:
+def _variant_line(name: str, sizes: tuple[int, int, int, int], paths: dict, users: list[UserModule]) -> str:
     """First line of a kernel module: a hash of what stays the same across versions of one system's kernels
     (its name, sizes and the functions' import paths, a generated module's by its origin), so that writing a
     new version prunes the old ones (cache_folder.prune_versions)."""
@@ -414,4 +449,4 @@ def _load_module(module_name: str, source: str) -> types.ModuleType:
 
 def _kernels(module, cached: bool) -> Kernels:
     return Kernels(module.integrate_call, module.tabulate_entry, module.evaluate_entry, cached, module.__name__,
-                   module.jacobian_entry, module.integrate_lanes_entry, module.LANES)
+                   module.jacobian_entry, module.integrate_lanes_call, module.LANES, module.N_PARAMS)

@@ -345,6 +345,14 @@ def twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, out,
 
 
 @njit(inline="always")
+def twin_sides(tw, p, g, side):
+    """side[k] = g_k(tw) > 0 for the twin trajectory at ``tw`` (nothing for a system without switches)."""
+    if _switch(tw, p, g):
+        for k in range(N_SWITCH):
+            side[k] = g[k] > 0.0
+
+
+@njit(inline="always")
 def renormalise(Y, m, logs, row):
     """Modified Gram-Schmidt on the first m rows of Y; logs[row, a] = log of the a-th R diagonal."""
     d = Y.shape[1]
@@ -359,9 +367,12 @@ def renormalise(Y, m, logs, row):
         for i in range(d):
             norm += Y[a, i] * Y[a, i]
         norm = math.sqrt(norm)
-        logs[row, a] = math.log(norm)
-        for i in range(d):
-            Y[a, i] /= norm
+        if norm > 0.0:
+            logs[row, a] = math.log(norm)
+            for i in range(d):
+                Y[a, i] /= norm
+        else:  # underflow to 0 over one block: not finite growth, reported as a tangent overflow (no 1/0 raised)
+            logs[row, a] = -np.inf
 
 
 @njit(inline="always")
@@ -450,9 +461,7 @@ def integrate(
     if twinned:
         for j in range(DIM):
             tw[j] = twin[0, j]
-        if _switch(tw, p, g_tw):
-            for k in range(N_SWITCH):
-                side_tw[k] = g_tw[k] > 0.0
+        twin_sides(tw, p, g_tw, side_tw)
     status = OK
     done = n_steps
     ns = 0
@@ -506,6 +515,8 @@ def integrate(
                     break
             if twinned:
                 twin_log[nb] = rescale_twin(tw, u, twin_d0)
+                if has_switch:  # the twin moved: its sides are those of its new place, whatever the call boundaries
+                    twin_sides(tw, p, g_tw, side_tw)
             nb += 1
         to_sample -= 1
         if to_sample == 0 and ns < samples.shape[0]:

@@ -1,180 +1,397 @@
-"""The lane-batched RK4 kernel: LANES independent points advance together in one call.
+"""The lane-batched RK4 kernel: up to LANES independent points advance together in one call, in SIMD lanes.
 
 This is a kernel *source*, pasted by :mod:`nldyn._kernels.binding` after rk4.py into a system's generated module:
-it uses that module's system functions (_rhs, _excite, _switch), sizes (DIM, N_SWITCH, EXC_BUF, SWITCH_BUF),
-scratch allocators and rk4.py's helpers, and the generated constant LANES (the lane count, a compile-time
-constant chosen for the CPU).
+it uses that module's system functions (_rhs, _jac, _excite, _switch), sizes (DIM, N_SWITCH, EXC_BUF, SWITCH_BUF,
+N_PARAMS: the length of the system's kernel parameter vector), scratch allocators and rk4.py's step, and the
+generated constant LANES (8 with AVX-512, else 4).
 
 Why: one trajectory's RK4 step is a chain of dependent stages, bound by the latency of its floating-point
-operations. Independent points have no dependence between them, so stage s of every lane is computed before stage
-s + 1 of any: the processor overlaps the lanes' chains, and the lane loops that combine stages (u + h/2 k1, the
-final weighted sum) run over contiguous lane-last arrays.
+operations; independent points have no dependence between them. The step of every lane is one loop over the lanes
+whose body is the scalar kernel's own step (:func:`rk4`, inlined, on per-lane stack copies), so LLVM's loop
+vectoriser runs the lanes in the vector registers, one lane per element. Two things make that possible:
+- the loop runs over a *run-time* lane count (``u_io.shape[1]``): a loop of constant length 8 is fully unrolled
+  before the vectoriser sees it, and numba does not run the SLP vectoriser that could rejoin the copies;
+- the loop body reads the arguments and writes only stack arrays (which cannot alias the arguments), and has no
+  branch that LLVM cannot turn into a select; everything rare (a step across a switching surface, a divergence,
+  a renormalisation, a sample or a record) is flagged there and done afterwards, lane by lane, in plain code.
 
-Layout (structure of arrays, lane last): state (DIM, LANES); excitation table (rows, EXC_BUF, LANES); samples
-(n_samples, DIM, LANES); extent (2, DIM, LANES); region counts (regions, LANES). Parameters are (LANES, n_p): the
-system's functions take one point's 1-D parameter vector.
+Layout (structure of arrays, lane last): state (DIM, LANES), tangents (m, DIM, LANES), twin (DIM, LANES),
+parameters (N_PARAMS, LANES); the excitation tables of all lanes one after the other in ``table`` (rows, EXC_BUF),
+lane l's from row ``table_start[l]``: each lane has its own steps per table, and a lane's stage rows are gathered.
 
-Every lane shares the step index i, so lane l's time is t0[l] + i * h[l] with its own step h[l], and with a
-tabulated excitation the table rows of all lanes line up (they share the steps per table).
+Each lane has its own step index, time origin, step, table, intervals (sampling, recording, renormalisation) and
+options (tangents and twin on or off), so that points in different phases of their runs share one call. A call
+advances every running lane (``status_io`` OK) by ``n_steps`` steps, unless it stops early: a lane that diverges
+or whose tangents overflow is frozen on that step with the scalar kernel's status.
 
-Bit-identity with :func:`integrate`: each lane performs the scalar kernel's arithmetic in the scalar kernel's
-order (the same expressions, fastmath off), so its state after n steps equals the scalar kernel's to the bit.
-A lane whose step crosses a switching surface takes the scalar split path (:func:`split_on_heap`) for that
-step, while the others go on. A lane that diverges is frozen (its state is the first one outside the bound, as
-the scalar kernel leaves it) and reported in ``status``; when every lane is frozen the call returns.
+Bit-identity with :func:`integrate`: each lane performs the scalar kernel's arithmetic in its order (the same
+inlined functions, fastmath off, no FMA contraction), and its counters follow its global step index, so every
+output of a lane equals the scalar kernel's to the bit (tests/test_lanes.py), however the steps are cut into
+calls. A lane whose step crosses a switching surface redoes that step on the scalar split path
+(:func:`split_on_heap`) while the others go on.
 """
 
-
-@njit(inline="always")
-def _lane_excitation(tabulated, table, row, t, p, e, lane):
-    """e = the excitation of one lane at time t: its column of table row ``row`` if ``tabulated`` (a literal),
-    else evaluated directly."""
-    if tabulated:
-        for j in range(e.shape[0]):
-            e[j] = table[row, j, lane]
-    else:
-        _excite(t, p, e)
+# Rows of ``counts_io``: what each lane did in a call.
+DONE, SAMPLED, RECORDED, BLOCKS, PIECES = 0, 1, 2, 3, 4
+# Systems with at most FEW_SWITCHES switching functions count their regions in the vectorised loop, in stack
+# counters of FEW_REGIONS per lane (a store into region_counts, an argument, would keep LLVM from vectorising it).
+FEW_SWITCHES = 3
+FEW_REGIONS = 2**FEW_SWITCHES
+REGION_SLOTS = FEW_REGIONS * LANES  # a constant, as stack scratch needs
+HAS_SWITCH = N_SWITCH > 0  # a constant: the branches on it are pruned at compile time
 
 
 @njit(inline="always")
-def _lane_stage(t, h, factor, tabulated, table, row, P, base, k_in, k_out, x, dx, e, alive):
-    """k_out[:, l] = f(t_l + factor h_l, base[:, l] + factor h_l k_in[:, l]) for every live lane, with the
-    scalar kernel's expressions: the stage state is u + (factor * h) * k (factor 0: u itself)."""
-    for lane in range(LANES):
-        if not alive[lane]:
-            continue
-        step = factor * h[lane]
+def _lane_in(src, lane, dst):
+    """dst[i] = src[i, lane] (a lane's column of a lane-last matrix into a vector)."""
+    for i in range(dst.shape[0]):
+        dst[i] = src[i, lane]
+
+
+@njit(inline="always")
+def _lane_out(dst, lane, src):
+    """dst[i, lane] = src[i]."""
+    for i in range(src.shape[0]):
+        dst[i, lane] = src[i]
+
+
+@njit(inline="always")
+def _lane_rows_in(src, lane, dst, m):
+    for a in range(m):
         for i in range(DIM):
-            x[i] = base[i, lane] + step * k_in[i, lane] if factor != 0.0 else base[i, lane]
-        p = P[lane]
-        _lane_excitation(tabulated, table, row, t[lane] + step, p, e, lane)
-        _rhs(t[lane] + step, x, p, e, dx)
+            dst[a, i] = src[a, i, lane]
+
+
+@njit(inline="always")
+def _lane_rows_out(dst, lane, src, m):
+    for a in range(m):
         for i in range(DIM):
-            k_out[i, lane] = dx[i]
+            dst[a, i, lane] = src[a, i]
+
+
+@njit(inline="always")
+def _crossed_lane(g, side, lane):
+    """Whether any switching function in ``g`` left the side recorded in ``side[:, lane]`` (branch-free)."""
+    out = False
+    for k in range(N_SWITCH):
+        out = out | ((g[k] > 0.0) != side[k, lane])
+    return out
+
+
+@njit(inline="always")
+def _region(g):
+    """The sign pattern of the switching functions, sum_k [g_k > 0] 2**k."""
+    code = 0
+    for k in range(N_SWITCH):
+        code += (1 << k) if g[k] > 0.0 else 0
+    return code
+
+
+@njit(inline="always")
+def _commit(U, NU, E, lane, bound):
+    """U[:, lane] = NU[:, lane]; the running extent E (2, DIM, LANES) follows; returns whether it stays within
+    +-bound (the scalar kernel's order: extent first, then the bound)."""
+    finite = True
+    for j in range(DIM):
+        x = NU[j, lane]
+        U[j, lane] = x
+        if x < E[0, j, lane]:
+            E[0, j, lane] = x
+        if x > E[1, j, lane]:
+            E[1, j, lane] = x
+        finite = finite & (abs(x) <= bound)
+    return finite
 
 
 @njit
-def integrate_lanes(u_io, P, t0, h, i0, n_steps, tabulated, table, steps_per_table, split, sample_every,
-                    samples, region_counts, extent_io, bound, status_io, done_io, extra_io, sampled_io):
-    """Advance the LANES points in ``u_io`` (DIM, LANES) by ``n_steps`` steps from step ``i0``, in place.
+def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabulated, table, table_start,
+                    steps_per_table, split, tangents_on, twin_on, twin_d0, renorm_every, tangent_log, twin_log,
+                    sample_every, samples, record_every, record, region_counts, extent_io, bound, status_io,
+                    counts_io):
+    """Advance the lanes of ``u_io`` (DIM, lanes) by ``n_steps`` steps, each from its step ``i_io[l]``, in place.
 
-    ``P`` (LANES, n_p) parameter vectors; ``t0``, ``h`` (LANES,) start times and steps; ``table`` (rows, EXC_BUF,
-    LANES) the tabulated excitation (when ``tabulated``, a literal) at the stage times of ``steps_per_table``
-    steps; ``split`` (literal) splits steps at switching surfaces; every ``sample_every``-th global step the
-    states go to ``samples`` (n, DIM, LANES); ``region_counts`` (regions, LANES) and ``extent_io`` (2, DIM, LANES)
-    accumulate as in :func:`integrate`. ``status_io`` (LANES,) enters with OK for the lanes to advance (a lane
-    already DIVERGED stays frozen) and leaves with each lane's status; ``done_io`` (LANES,) the steps each lane
-    did in this call; ``extra_io`` (LANES,) the split pieces each lane added; ``sampled_io`` (LANES,) the samples
-    of each lane (rows 0 .. sampled_io[l] - 1 of ``samples``; a lane frozen earlier has fewer: as the scalar
-    kernel, none of the step on which it diverged). Returns the number of sample rows written.
+    ``Y_io`` (m, DIM, lanes) tangent vectors (``m`` a literal; lanes with ``tangents_on`` False carry zeros and
+    log nothing); ``tw_io`` (DIM, lanes) twin trajectories (``twinned`` a literal; used by lanes with
+    ``twin_on``, put back at ``twin_d0[l]``); ``P`` (N_PARAMS, lanes) parameter vectors; ``t0``, ``h`` (lanes,)
+    time origins and steps (step i of lane l at t0[l] + i h[l]); ``i_io`` (lanes,) int64 step indices;
+    ``table`` (rows, EXC_BUF) the excitation tables (``tabulated`` a literal), lane l's from row
+    ``table_start[l]``, of ``steps_per_table[l]`` steps; ``split`` (literal) splits steps at switching surfaces.
+    Every ``renorm_every[l]``, ``sample_every[l]`` and ``record_every[l]``-th global step (int64; a huge number:
+    never) lane l renormalises (``tangent_log`` (blocks, m, lanes), ``twin_log`` (blocks, lanes)), samples
+    (``samples`` (n, DIM, lanes)) and records (``record`` (n, DIM, lanes)), from row 0 of each in this call.
+    ``region_counts`` (2**N_SWITCH, lanes) and ``extent_io`` (2, DIM, lanes) accumulate. ``status_io`` (lanes,)
+    enters OK for the lanes to advance (the others are left as they are) and leaves with each lane's status;
+    ``counts_io`` (5, lanes) leaves with the steps done, samples, records, renormalisation blocks and split pieces
+    of each lane in this call (rows DONE, SAMPLED, RECORDED, BLOCKS, PIECES). ``i_io`` is not advanced.
     """
-    u, new_u = matrix(DIM, LANES), matrix(DIM, LANES)
-    k1, k2, k3, k4 = matrix(DIM, LANES), matrix(DIM, LANES), matrix(DIM, LANES), matrix(DIM, LANES)
-    x, dx, e = vector(DIM), vector(DIM), vector(EXC_BUF)
-    g = vector(SWITCH_BUF)
-    side = np.empty((SWITCH_BUF, LANES), dtype=np.bool_)
-    side_l = flags(SWITCH_BUF)
-    alive = np.empty(LANES, dtype=np.bool_)
-    t = np.empty(LANES)
-    no_table = np.empty((1, EXC_BUF))  # the split path evaluates the excitation directly
-    heap = heap_scratch(0)
-    no_Y = np.empty((1, DIM))
-    for lane in range(LANES):
-        alive[lane] = status_io[lane] == OK
-        done_io[lane] = 0
-        extra_io[lane] = 0
-        sampled_io[lane] = 0
-        for i in range(DIM):
-            u[i, lane] = u_io[i, lane]
-    has_switch = False
-    for lane in range(LANES):
-        for i in range(DIM):
-            x[i] = u[i, lane]
-        has_switch = _switch(x, P[lane], g)
-        for k in range(N_SWITCH):
-            side[k, lane] = g[k] > 0.0
-    row = i0 % steps_per_table if tabulated else 0
-    to_sample = _until(i0, sample_every)
-    ns = 0
-    r0, r1, r2 = -1, -1, -1
-    for n in range(n_steps):
-        i = i0 + n
-        for lane in range(LANES):
-            t[lane] = t0[lane] + i * h[lane]
-        if tabulated:
-            r0, r1, r2, row = table_rows(row, steps_per_table)
-        _lane_stage(t, h, 0.0, tabulated, table, r0, P, u, k1, k1, x, dx, e, alive)
-        _lane_stage(t, h, 0.5, tabulated, table, r1, P, u, k1, k2, x, dx, e, alive)
-        _lane_stage(t, h, 0.5, tabulated, table, r1, P, u, k2, k3, x, dx, e, alive)
-        _lane_stage(t, h, 1.0, tabulated, table, r2, P, u, k3, k4, x, dx, e, alive)
-        for lane in range(LANES):
-            sixth = h[lane] / 6.0
+    lanes = u_io.shape[1]  # run time on purpose: see the module docstring
+    # lane-last working state (stack: the vector loop writes only to these)
+    U, NU, K1 = matrix(DIM, LANES), matrix(DIM, LANES), matrix(DIM, LANES)
+    Yl, NYl = array3(m, DIM, LANES), array3(m, DIM, LANES)
+    TW, NTW, TK1 = matrix(DIM, LANES), matrix(DIM, LANES), matrix(DIM, LANES)
+    G, TG = matrix(SWITCH_BUF, LANES), matrix(SWITCH_BUF, LANES)
+    SIDE, TSIDE = flags2(SWITCH_BUF, LANES), flags2(SWITCH_BUF, LANES)
+    E = array3(2, DIM, LANES)
+    ALIVE, CROSS, TCROSS, EVENT = flags(LANES), flags(LANES), flags(LANES), flags(LANES)
+    ROW, TO_SAMPLE, TO_RECORD, TO_RENORM = counts(LANES), counts(LANES), counts(LANES), counts(LANES)
+    CODE = counts(LANES)
+    RC = counts(REGION_SLOTS)  # region counts of the vector loop, for systems with few regions
+    # one lane's step (stack scratch of the scalar kernel's rk4)
+    u, nu, k1, k2, k3, k4, us, xp = (vector(DIM), vector(DIM), vector(DIM), vector(DIM), vector(DIM), vector(DIM),
+                                     vector(DIM), vector(DIM))
+    Y, NY, Ys, no_Y = matrix(m, DIM), matrix(m, DIM), matrix(m, DIM), matrix(0, DIM)
+    kY = array3(4, m, DIM)
+    J = matrix(DIM, DIM)
+    logs = matrix(1, m)
+    e, g, p = vector(EXC_BUF), vector(SWITCH_BUF), vector(N_PARAMS)
+    rows = matrix(3, EXC_BUF)
+    no_side, side_l = flags(0), flags(SWITCH_BUF)
+    heap = heap_scratch(m)
+    no_heap_Y = np.empty((1, DIM))
+
+    for lane in range(lanes):
+        ALIVE[lane] = status_io[lane] == OK
+        for r in range(counts_io.shape[0]):
+            counts_io[r, lane] = 0
+        for r in range(FEW_REGIONS):
+            RC[r * LANES + lane] = 0
+        for j in range(DIM):
+            U[j, lane] = u_io[j, lane]
+            TW[j, lane] = tw_io[j, lane] if twinned else 0.0
+            E[0, j, lane] = extent_io[0, j, lane]
+            E[1, j, lane] = extent_io[1, j, lane]
+        for a in range(m):
             for j in range(DIM):
-                new_u[j, lane] = u[j, lane] + sixth * (k1[j, lane] + 2.0 * k2[j, lane] + 2.0 * k3[j, lane]
-                                                       + k4[j, lane])
-        if has_switch:
-            for lane in range(LANES):
-                if not alive[lane]:
-                    continue
-                for j in range(DIM):
-                    x[j] = new_u[j, lane]
-                _switch(x, P[lane], g)
+                Yl[a, j, lane] = Y_io[a, j, lane]
+        _lane_in(P, lane, p)
+        _lane_in(U, lane, u)
+        _switch(u, p, g)
+        for k in range(N_SWITCH):
+            SIDE[k, lane] = g[k] > 0.0
+        if twinned:
+            _lane_in(TW, lane, u)
+            _switch(u, p, g)
+            for k in range(N_SWITCH):
+                TSIDE[k, lane] = g[k] > 0.0
+        i = i_io[lane]
+        ROW[lane] = i % steps_per_table[lane] if tabulated else 0
+        TO_SAMPLE[lane] = _until(i, sample_every[lane])
+        TO_RECORD[lane] = _until(i, record_every[lane])
+        TO_RENORM[lane] = _until(i, renorm_every[lane])
+
+    for n in range(n_steps):
+        # 1. the trial step of every lane, and of its twin: the vectorised loop
+        for lane in range(lanes):
+            trial_h = h[lane]
+            trial_t = t0[lane] + (i_io[lane] + n) * trial_h
+            r0, r1, r2 = 0, 1, 2
+            if tabulated:
+                trial_row = ROW[lane]
+                trial_base = table_start[lane]
+                trial_next = trial_row + 1
+                trial_next = 0 if trial_next == steps_per_table[lane] else trial_next
+                ROW[lane] = trial_next
+                for j in range(EXC_BUF):
+                    rows[0, j] = table[trial_base + 2 * trial_row, j]
+                    rows[1, j] = table[trial_base + 2 * trial_row + 1, j]
+                    rows[2, j] = table[trial_base + 2 * trial_next, j]
+            _lane_in(P, lane, p)
+            _lane_in(U, lane, u)
+            _lane_rows_in(Yl, lane, Y, m)
+            rk4(trial_t, trial_h, tabulated, r0, r1, r2, rows, u, Y, m, p, nu, NY, k1, k2, k3, k4, kY, us, Ys, J, e,
+                False, no_side, g, xp)
+            _lane_out(NU, lane, nu)
+            _lane_out(K1, lane, k1)
+            _lane_rows_out(NYl, lane, NY, m)
+            trial_crossed = False
+            if HAS_SWITCH:
+                _switch(nu, p, g)
+                trial_crossed = _crossed_lane(g, SIDE, lane)
+                CODE[lane] = _region(g)
                 for k in range(N_SWITCH):
-                    side_l[k] = side[k, lane]
+                    G[k, lane] = g[k]
+            CROSS[lane] = trial_crossed
+            trial_tcrossed = False
+            if twinned:
+                _lane_in(TW, lane, u)
+                rk4(trial_t, trial_h, tabulated, r0, r1, r2, rows, u, no_Y, 0, p, nu, no_Y, k1, k2, k3, k4, kY, us, Ys,
+                    J, e, False, no_side, g, xp)
+                _lane_out(NTW, lane, nu)
+                _lane_out(TK1, lane, k1)
+                if HAS_SWITCH:
+                    _switch(nu, p, g)
+                    trial_tcrossed = _crossed_lane(g, TSIDE, lane) & twin_on[lane]
+                    for k in range(N_SWITCH):
+                        TG[k, lane] = g[k]
+            TCROSS[lane] = trial_tcrossed
+        # 2. commit the steps that crossed nothing; flag what needs the lane-by-lane path (vectorised too)
+        for lane in range(lanes):
+            quiet_live = ALIVE[lane]
+            quiet_main = quiet_live & (not CROSS[lane])
+            quiet_finite = True
+            if quiet_main:
+                quiet_finite = _commit(U, NU, E, lane, bound)
+                for a in range(m):
+                    for j in range(DIM):
+                        Yl[a, j, lane] = NYl[a, j, lane]
+                if HAS_SWITCH:
+                    for k in range(N_SWITCH):
+                        SIDE[k, lane] = G[k, lane] > 0.0
+                    quiet_code = CODE[lane]
+                    if N_SWITCH <= FEW_SWITCHES:
+                        for r in range(FEW_REGIONS):
+                            RC[r * LANES + lane] += 1 if quiet_code == r else 0
+                    else:
+                        region_counts[quiet_code, lane] += 1
+            if twinned:
+                if quiet_live & (not TCROSS[lane]):
+                    for j in range(DIM):
+                        TW[j, lane] = NTW[j, lane]
+                    if HAS_SWITCH:
+                        for k in range(N_SWITCH):
+                            TSIDE[k, lane] = TG[k, lane] > 0.0
+            TO_SAMPLE[lane] -= 1
+            TO_RECORD[lane] -= 1
+            TO_RENORM[lane] -= 1
+            quiet_event = quiet_live & (CROSS[lane] | TCROSS[lane] | (not quiet_finite) | (TO_SAMPLE[lane] == 0)
+                            | (TO_RECORD[lane] == 0) | (TO_RENORM[lane] == 0))
+            EVENT[lane] = quiet_event
+        any_event = False
+        for lane in range(lanes):
+            any_event = any_event | EVENT[lane]
+        if not any_event:
+            continue
+        # 3. lane by lane: split steps, divergence, renormalisation, samples, records (the scalar kernel's order)
+        running = False
+        for lane in range(lanes):
+            if not EVENT[lane]:
+                running = running | ALIVE[lane]
+                continue
+            step_h = h[lane]
+            t = t0[lane] + (i_io[lane] + n) * step_h
+            _lane_in(P, lane, p)
+            if CROSS[lane]:
                 if split:
-                    if crossed(g, side_l):
-                        hu, _, hout, _, hg, hside, hf = heap
+                    hu, hY, hout, houtY, hg, hside, hf = heap
+                    for j in range(DIM):
+                        hu[j] = U[j, lane]
+                        hout[j] = NU[j, lane]
+                        hf[j] = K1[j, lane]
+                    for a in range(m):
                         for j in range(DIM):
-                            hu[j] = u[j, lane]
-                            hout[j] = new_u[j, lane]
-                            hf[j] = k1[j, lane]
-                        for k in range(SWITCH_BUF):
-                            hg[k] = g[k]
-                            hside[k] = side_l[k]
-                        extra_io[lane] += split_step(t[lane], h[lane], no_table, hu, no_Y, 0, P[lane], hout, no_Y,
-                                                     hg, hside, hf)
+                            hY[a, j] = Yl[a, j, lane]
+                            houtY[a, j] = NYl[a, j, lane]
+                    for k in range(N_SWITCH):
+                        hg[k] = G[k, lane]
+                        hside[k] = SIDE[k, lane]
+                    counts_io[PIECES, lane] += split_step(t, step_h, no_heap_Y, hu, hY, m, p, hout, houtY, hg,
+                                                          hside, hf)
+                    for j in range(DIM):
+                        NU[j, lane] = hout[j]
+                    for a in range(m):
                         for j in range(DIM):
-                            new_u[j, lane] = hout[j]
-                        for k in range(SWITCH_BUF):
-                            g[k] = hg[k]
+                            NYl[a, j, lane] = houtY[a, j]
+                    for k in range(N_SWITCH):
+                        G[k, lane] = hg[k]
+                for k in range(N_SWITCH):
+                    SIDE[k, lane] = G[k, lane] > 0.0
                 code = 0
                 for k in range(N_SWITCH):
-                    side[k, lane] = g[k] > 0.0
-                    if side[k, lane]:
+                    if SIDE[k, lane]:
                         code += 1 << k
                 region_counts[code, lane] += 1
-        running = False
-        for lane in range(LANES):
-            if not alive[lane]:
-                continue
+            if TCROSS[lane]:
+                if split:
+                    hu, hY, hout, houtY, hg, hside, hf = heap
+                    for j in range(DIM):
+                        hu[j] = TW[j, lane]
+                        hout[j] = NTW[j, lane]
+                        hf[j] = TK1[j, lane]
+                    for k in range(N_SWITCH):
+                        hg[k] = TG[k, lane]
+                        hside[k] = TSIDE[k, lane]
+                    split_step(t, step_h, no_heap_Y, hu, no_heap_Y, 0, p, hout, no_heap_Y, hg, hside, hf)
+                    for j in range(DIM):
+                        TW[j, lane] = hout[j]
+                    for k in range(N_SWITCH):
+                        TSIDE[k, lane] = hg[k] > 0.0
+                else:
+                    for j in range(DIM):
+                        TW[j, lane] = NTW[j, lane]
+                    for k in range(N_SWITCH):
+                        TSIDE[k, lane] = TG[k, lane] > 0.0
             finite = True
-            for j in range(DIM):
-                u[j, lane] = new_u[j, lane]
-                if u[j, lane] < extent_io[0, j, lane]:
-                    extent_io[0, j, lane] = u[j, lane]
-                if u[j, lane] > extent_io[1, j, lane]:
-                    extent_io[1, j, lane] = u[j, lane]
-                if not (abs(u[j, lane]) <= bound):
-                    finite = False
-            done_io[lane] = n + 1
-            if not finite:
-                alive[lane] = False
-                status_io[lane] = DIVERGED
+            if CROSS[lane]:
+                finite = _commit(U, NU, E, lane, bound)
+                for a in range(m):
+                    for j in range(DIM):
+                        Yl[a, j, lane] = NYl[a, j, lane]
             else:
-                running = True
-        to_sample -= 1
-        if to_sample == 0 and ns < samples.shape[0]:
-            to_sample = sample_every
-            for j in range(DIM):
-                for lane in range(LANES):
-                    samples[ns, j, lane] = u[j, lane]
-            for lane in range(LANES):
-                if alive[lane]:
-                    sampled_io[lane] += 1
-            ns += 1
+                for j in range(DIM):
+                    finite = finite & (abs(U[j, lane]) <= bound)
+            if not finite:
+                ALIVE[lane] = False
+                status_io[lane] = DIVERGED
+                counts_io[DONE, lane] = n + 1
+                continue
+            if TO_RENORM[lane] == 0:
+                TO_RENORM[lane] = renorm_every[lane]
+                nb = counts_io[BLOCKS, lane]
+                if m > 0:
+                    if tangents_on[lane]:
+                        _lane_rows_in(Yl, lane, Y, m)
+                        renormalise(Y, m, logs, 0)
+                        for a in range(m):
+                            tangent_log[nb, a, lane] = logs[0, a]
+                        _lane_rows_out(Yl, lane, Y, m)
+                        if not _finite_logs(logs, 0, m):  # the scalar kernel keeps the block out of its count
+                            ALIVE[lane] = False
+                            status_io[lane] = TANGENT_OVERFLOW
+                            counts_io[DONE, lane] = n + 1
+                            continue
+                if twinned:
+                    if twin_on[lane]:
+                        _lane_in(TW, lane, nu)
+                        _lane_in(U, lane, u)
+                        twin_log[nb, lane] = rescale_twin(nu, u, twin_d0[lane])
+                        _lane_out(TW, lane, nu)
+                        if HAS_SWITCH:
+                            _switch(nu, p, g)
+                            for k in range(N_SWITCH):
+                                TSIDE[k, lane] = g[k] > 0.0
+                if (m > 0 and tangents_on[lane]) or (twinned and twin_on[lane]):
+                    counts_io[BLOCKS, lane] = nb + 1
+            if TO_SAMPLE[lane] == 0:
+                TO_SAMPLE[lane] = sample_every[lane]
+                ns = counts_io[SAMPLED, lane]
+                if ns < samples.shape[0]:
+                    for j in range(DIM):
+                        samples[ns, j, lane] = U[j, lane]
+                    counts_io[SAMPLED, lane] = ns + 1
+            if TO_RECORD[lane] == 0:
+                TO_RECORD[lane] = record_every[lane]
+                nr = counts_io[RECORDED, lane]
+                if nr < record.shape[0]:
+                    for j in range(DIM):
+                        record[nr, j, lane] = U[j, lane]
+                    counts_io[RECORDED, lane] = nr + 1
+            running = True
         if not running:
             break
-    for lane in range(LANES):
-        for i in range(DIM):
-            u_io[i, lane] = u[i, lane]
-    return ns
+
+    for lane in range(lanes):
+        if N_SWITCH <= FEW_SWITCHES:
+            for r in range(FEW_REGIONS):
+                region_counts[r, lane] += RC[r * LANES + lane]
+        if ALIVE[lane]:
+            counts_io[DONE, lane] = n_steps
+        if status_io[lane] == OK or counts_io[DONE, lane] > 0:
+            for j in range(DIM):
+                u_io[j, lane] = U[j, lane]
+                if twinned:
+                    tw_io[j, lane] = TW[j, lane]
+                extent_io[0, j, lane] = E[0, j, lane]
+                extent_io[1, j, lane] = E[1, j, lane]
+            for a in range(m):
+                for j in range(DIM):
+                    Y_io[a, j, lane] = Yl[a, j, lane]
