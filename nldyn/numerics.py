@@ -212,7 +212,13 @@ class Numerics:
 
     # --- scheduling (sweeps) ---------------------------------------------------------------------
     points_in_flight_per_worker: int = field(default=2, metadata={"changes_results": False})
-    """Sweeps keep this many points per worker submitted, so a worker never waits for the next one."""
+    """Sweeps keep this many points (or batches of points, with lanes) per worker submitted, so a worker never
+    waits for the next one."""
+    lane_batch_lanes: int = field(default=4, metadata={"changes_results": False})
+    """Sweeps hand each worker its independent points (fixed seeding, the heads of several continuation chains)
+    in batches of up to this many times the lane count (8 with AVX-512, else 4), which it runs side by side in
+    the lanes of the SIMD kernel (nldyn/lanes.py); 0 runs every point alone on the scalar kernel. The results
+    are the same to the bit either way."""
 
     def replace(self, **changes) -> Numerics:
         """A copy with some settings changed (validated)."""
@@ -231,6 +237,7 @@ class Numerics:
         _int_at_least("section_chunk_steps", self.section_chunk_steps, 16)
         _int_at_least("kernel_chunk_steps", self.kernel_chunk_steps, 1)
         _int_at_least("memory_budget_mb", self.memory_budget_mb, 1)
+        _int_at_least("lane_batch_lanes", self.lane_batch_lanes, 0)
         for name in ("transient_min_periods", "transient_max_periods", "transient_check_periods",
                      "measure_periods", "measure_min_periods", "max_period", "lyapunov_batches", "lyapunov_max_windows",
                      "k01_frequencies", "k01_max_samples", "simulate_periods", "points_in_flight_per_worker",

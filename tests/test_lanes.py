@@ -176,3 +176,20 @@ def test_whole_classifications_in_lanes_equal_the_scalar_ones():
         assert list(fa.columns) == list(fb.columns)
         for col in fa.columns:
             assert fa[col].equals(fb[col]), col
+
+
+def test_a_64_point_gear_sweep_in_lanes_equals_the_scalar_sweep_in_every_column():
+    """Issue 18's acceptance test: the 64-point fixed-seeding Omega sweep of the gear (default numerics: automatic
+    transient, adaptive window, tangent and twin exponents, waveform), run in lanes (the default) and with lanes
+    off (numerics.lane_batch_lanes = 0), in one process; every column of the two frames is equal, exactly."""
+    gear = curve_face_gear()
+    omegas = np.geomspace(0.01, 5.0, 64)
+    frames = []
+    for lanes in (4, 0):
+        numerics = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=lanes)
+        sw = nldyn.sweep(gear, "Omega", omegas, seeding="fixed", workers=1, progress=False, numerics=numerics)
+        frames.append(sw.to_frame())
+    lanes, scalar = frames
+    assert list(lanes.columns) == list(scalar.columns) and len(lanes) == 64
+    for col in scalar.columns:
+        assert lanes[col].equals(scalar[col]), col

@@ -145,7 +145,7 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
     logs = matrix(1, m)
     e, g, p = vector(EXC_BUF), vector(SWITCH_BUF), vector(N_PARAMS)
     rows = matrix(3, EXC_BUF)
-    no_side, side_l = flags(0), flags(SWITCH_BUF)
+    no_side = flags(0)
     heap = heap_scratch(m)
     no_heap_Y = np.empty((1, DIM))
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -44,10 +45,39 @@ def seed_state(spec: SweepSpec, chain: list[PointTask], position: int,
     return np.asarray(prev.final_state, dtype=float), "previous point"
 
 
+def run_batch(points: list[tuple]) -> list:
+    """Run ``points`` (each ``(analysis, system, params, settings)`` for :func:`run_point`) in one worker: side by
+    side in the lanes of the SIMD kernel when there are several (nldyn/lanes.py), alone otherwise. Returns one
+    entry per point, in order: its result, or the exception it raised. The results are the same to the bit as
+    those of one :func:`run_point` call each."""
+    if len(points) == 1:
+        try:
+            return [run_point(*points[0])]
+        except Exception as exc:  # noqa: BLE001 - delivered to the caller, who raises it
+            return [exc]
+    from ..lanes import run_in_lanes
+
+    results, errors = run_in_lanes([partial(run_point, *point) for point in points])
+    return [err if err is not None else res for res, err in zip(results, errors)]
+
+
+def batch_size(numerics, ready: int, workers: int) -> int:
+    """How many ready points go into one submission: up to ``numerics.lane_batch_lanes`` times the lane count,
+    fewer when there are not enough to give every worker one batch (1 when lanes are off)."""
+    if numerics.lane_batch_lanes == 0:
+        return 1
+    from .._kernels.binding import lane_count
+
+    most = numerics.lane_batch_lanes * lane_count()
+    return max(1, min(most, -(-ready // max(workers, 1))))
+
+
 def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress: bool = True,
              desc: str = "sweep") -> list[dict[int, PointResult]]:
     """Compute every point of every job not already in ``done`` (one dict index -> result per job).
 
+    Ready points (the next point of every chain whose previous one is done: all points of a fixed-seeding sweep,
+    the heads of continuation chains) go to the executor in batches (:func:`run_batch`, :func:`batch_size`).
     ``record(job_number, task, result)`` is called for each finished point, in the order points finish.
     Returns one dict index -> result per job.
     """
@@ -55,7 +85,8 @@ def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress:
     next_pos = {(j, c): sum(t.index in done[j] for t in chain) for j, job in enumerate(jobs)
                 for c, chain in enumerate(job.chains)}
     ready = deque(key for key, pos in next_pos.items() if pos < len(jobs[key[0]].chains[key[1]]))
-    per_worker = jobs[0].spec.numerics.points_in_flight_per_worker if jobs else 1
+    numerics = jobs[0].spec.numerics if jobs else None
+    per_worker = numerics.points_in_flight_per_worker if jobs else 1
     limit = 1 if executor.workers == 1 else per_worker * executor.workers
     in_flight: dict = {}
     bar = tqdm(total=sum(j.size for j in jobs), initial=sum(len(d) for d in done), disable=not progress,
@@ -63,23 +94,28 @@ def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress:
     try:
         while ready or in_flight:
             while ready and len(in_flight) < limit:
-                j, c = ready.popleft()
-                spec, chain = jobs[j].spec, jobs[j].chains[c]
-                task = chain[next_pos[j, c]]
-                u0, _ = seed_state(spec, chain, next_pos[j, c], results[j])
-                fut = executor.submit(run_point, spec.analysis, spec.system, point_params(spec, task),
-                                      spec.settings.replace(u0=u0))
-                in_flight[fut] = (j, c, task)
+                size = batch_size(numerics, len(ready), executor.workers)
+                batch, points = [], []
+                while ready and len(batch) < size:
+                    j, c = ready.popleft()
+                    spec, chain = jobs[j].spec, jobs[j].chains[c]
+                    task = chain[next_pos[j, c]]
+                    u0, _ = seed_state(spec, chain, next_pos[j, c], results[j])
+                    batch.append((j, c, task))
+                    points.append((spec.analysis, spec.system, point_params(spec, task), spec.settings.replace(u0=u0)))
+                in_flight[executor.submit(run_batch, points)] = batch
             for fut in executor.wait_any(list(in_flight)):
-                j, c, task = in_flight.pop(fut)
-                res = fut.result()
-                if record is not None:
-                    record(j, task, res)
-                results[j][task.index] = res
-                bar.update(1)
-                next_pos[j, c] += 1
-                if next_pos[j, c] < len(jobs[j].chains[c]):
-                    ready.append((j, c))
+                batch = in_flight.pop(fut)
+                for (j, c, task), res in zip(batch, fut.result()):
+                    if isinstance(res, BaseException):
+                        raise res
+                    if record is not None:
+                        record(j, task, res)
+                    results[j][task.index] = res
+                    bar.update(1)
+                    next_pos[j, c] += 1
+                    if next_pos[j, c] < len(jobs[j].chains[c]):
+                        ready.append((j, c))
     finally:
         bar.close()
     return results
@@ -91,8 +127,11 @@ def compile_kernels(job: Job) -> None:
     point uses. An analysis that refuses these settings is not warmed up (its workers then compile)."""
     spec = job.spec
     task = job.chains[0][0]
-    try:
-        run_point(spec.analysis, spec.system, point_params(spec, task),
-                  spec.settings.replace(u0=spec.initial_states[0], transient=1, periods=1))
-    except InputError:
-        pass  # the real first point reports it, with the user's own settings
+    point = (spec.analysis, spec.system, point_params(spec, task),
+             spec.settings.replace(u0=spec.initial_states[0], transient=1, periods=1))
+    # two copies side by side: the lane kernel's entries compile too (when the sweep uses lanes)
+    for res in run_batch([point, point] if batch_size(spec.numerics, job.size, 1) > 1 else [point]):
+        if isinstance(res, InputError):
+            return  # the real first point reports it, with the user's own settings
+        if isinstance(res, BaseException):
+            raise res
