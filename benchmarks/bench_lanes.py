@@ -1,11 +1,12 @@
-"""Step throughput of the lane-batched kernel against the scalar kernel, side by side in one run, and whether LLVM
-vectorised the lane loops; writes the "lanes" section of docs/performance.md.
+"""Throughput of the lane-batched kernel against the scalar kernel, side by side in one run, whether LLVM vectorised
+the lane loops, the lane entries' cold compile time, and a 400-point classification sweep with and without lanes;
+writes the "lanes" section of docs/performance.md.
 
-    python benchmarks/bench_lanes.py [--steps N] [--repeat R] [--no-write]
+    python benchmarks/bench_lanes.py [--steps N] [--repeat R] [--points P] [--no-write]
 
 Each case advances the same points, one at a time through ``Integrator.advance`` and together through
-``LaneBatch.advance`` (one kernel call per chunk), with the same numerics; the results are checked equal to the
-bit before the times are written. Plain steps only: the lanes do not carry tangents or the twin yet.
+``LaneBatch.advance``, with the same numerics and options; every output is checked equal to the bit before the
+times are written. The scalar C reference is benchmarks/c/gear_rk4.c (plain steps: it has no tangent or twin).
 """
 
 from __future__ import annotations
@@ -24,19 +25,25 @@ from _docs import write_section
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+import nldyn  # noqa: E402
 from nldyn.integrator import Integrator, plan_steps  # noqa: E402
 from nldyn.lanes import LaneBatch  # noqa: E402
 from nldyn.models import curve_face_gear, duffing  # noqa: E402
 
 
 def cases(lanes: int):
-    gear = curve_face_gear(preset="paper")
-    n_per = 9 * 256
-    yield ("curve-face gear (paper preset), tabulated excitation, backlash switches, Omega 0.7 .. 1.4",
-           gear, [gear.params(Omega=w) for w in np.linspace(0.7, 1.4, lanes)], n_per)
+    """(what, system, points, steps per period, advance options, tangents, twin)."""
+    gear = curve_face_gear()
+    omegas = np.linspace(0.7, 1.4, lanes)
+    points = [gear.params(Omega=w) for w in omegas]
+    yield ("gear, plain steps (tabulated excitation, backlash switches, split steps)", gear, points, None, {}, 0,
+           False)
+    S = nldyn.DEFAULT_NUMERICS.steps_per_section
+    yield ("gear, the classification's measuring window: 1 tangent, twin, renormalised and sampled every section",
+           gear, points, None, dict(sample_every=S, renorm_every=S, twin_d0=1e-8), 1, True)
     d = duffing()
-    yield ("Duffing, forcing evaluated in the right-hand side, gamma 0.2 .. 0.5", d,
-           [d.params(gamma=g) for g in np.linspace(0.2, 0.5, lanes)], 256)
+    yield ("Duffing, plain steps (forcing evaluated in the right-hand side)", d,
+           [d.params(gamma=g) for g in np.linspace(0.2, 0.5, lanes)], 256, {}, 0, False)
 
 
 def timed(fn, repeat: int) -> float:
@@ -48,57 +55,65 @@ def timed(fn, repeat: int) -> float:
     return best
 
 
-def run_case(system, points, n_per, steps, repeat):
-    integrators = [Integrator(system, p, plan_steps(system, p, n_per).h, n_per) for p in points]
+def run_case(system, points, n_per, options, tangents, twin, steps, repeat):
+    plans = [plan_steps(system, p, n_per) for p in points]
+    integrators = [Integrator(system, p, plan.h, plan.steps_per_period) for p, plan in zip(points, plans)]
     batch = LaneBatch(integrators)
-    warm = 2 * n_per
-    for integ in integrators:  # compile / load and leave the transient from rest
-        integ.advance(integ.cursor(), warm)
-    batch.advance([i.cursor() for i in integrators], warm)
+
+    def cursors():
+        return [integ.attach(integ.cursor(), tangents, 1e-8 if twin else 0.0) for integ in integrators]
 
     def scalar():
-        out = []
-        for integ in integrators:
-            cur = integ.cursor()
-            integ.advance(cur, steps)
-            out.append(cur.u)
-        return out
+        cs = cursors()
+        return cs, [integ.advance(cur, steps, **options) for integ, cur in zip(integrators, cs)]
 
     def lanes():
-        cursors = [i.cursor() for i in integrators]
-        batch.advance(cursors, steps)
-        return [c.u for c in cursors]
+        cs = cursors()
+        return cs, batch.advance(cs, steps, **options)
 
-    same = all(np.array_equal(a, b) for a, b in zip(scalar(), lanes()))
+    batch.advance(cursors(), 1000, **options)  # compile or load
+    for integ, cur in zip(integrators, cursors()):
+        integ.advance(cur, 1000, **options)
+    (sc, sk), (lc, lk) = scalar(), lanes()
+    same = all(np.array_equal(a.u, b.u) and np.array_equal(a.Y, b.Y) and np.array_equal(a.twin, b.twin)
+               for a, b in zip(sc, lc))
+    same &= all(np.array_equal(getattr(a, f), getattr(b, f)) for a, b in zip(sk, lk)
+                for f in ("samples", "tangent_log", "twin_log", "region_counts", "extent"))
     t_scalar, t_lanes = timed(scalar, repeat), timed(lanes, repeat)
     per = steps * len(points)
-    return 1e9 * t_scalar / per, 1e9 * t_lanes / per, same
+    pieces = sum(k.extra_pieces for k in sk) / per
+    return 1e9 * t_scalar / per, 1e9 * t_lanes / per, same, pieces
 
 
 _ASM_PROBE = """
-import json, re, sys
+import json, re, sys, time
 import numpy as np
 from nldyn.integrator import Integrator, plan_steps
 from nldyn.lanes import LaneBatch
 from nldyn.models import curve_face_gear
-gear = curve_face_gear(preset="paper")
-its = [Integrator(gear, p, plan_steps(gear, p, 2304).h, 2304)
+gear = curve_face_gear()
+its = [Integrator(gear, p, plan_steps(gear, p).h, plan_steps(gear, p).steps_per_period)
        for p in [gear.params(Omega=w) for w in np.linspace(0.7, 1.4, 8)]]
 batch = LaneBatch(its)
-batch.advance([i.cursor() for i in its], 100)
-entry = getattr(sys.modules[batch.kernels.module_name], "integrate_lanes_entry")
-asm = "\\n".join(entry.inspect_asm().values())
-print(json.dumps({"packed": len(re.findall(r"\\bv(?:add|sub|mul|div)pd\\b", asm)),
-                  "scalar": len(re.findall(r"\\bv(?:add|sub|mul|div)sd\\b", asm)),
-                  "fma": len(re.findall(r"\\bvf(?:n?m)(?:add|sub)", asm)),
-                  "lines": asm.count("\\n")}))
+out = {}
+for m in (0, 1):
+    start = time.perf_counter()
+    batch.advance([i.attach(i.cursor(), m, 1e-8 * m) for i in its], 100, renorm_every=64, twin_d0=1e-8 * m)
+    seconds = time.perf_counter() - start
+    entry = sys.modules[batch.engine.kernels.lane_module_name].LANE_ENTRIES[(m, bool(m), True, True)]
+    asm = "\\n".join(entry.inspect_asm().values())
+    out[m] = {"packed": len(re.findall(r"\\bv(?:add|sub|mul|div)pd\\b", asm)),
+              "scalar": len(re.findall(r"\\bv(?:add|sub|mul|div)sd\\b", asm)),
+              "fma": len(re.findall(r"\\bvf(?:n?m)(?:add|sub)", asm)),
+              "gather": len(re.findall(r"\\bvgather", asm)), "seconds": seconds}
+print(json.dumps(out))
 """
 
 
-def vector_instructions() -> dict[str, int]:
-    """Packed against scalar double arithmetic in the gear's lane kernel (its tabulated, split entry, with
-    integrate_lanes inlined into it), compiled afresh in a child process: numba cannot show the assembly of code
-    it loaded from its cache."""
+def vector_instructions() -> dict:
+    """Per lane entry of the gear (plain, and with 1 tangent and the twin; tabulated, split): packed against
+    scalar double arithmetic, fused multiply-adds and gathers in its assembly, and its cold compile time, in a
+    child process with empty caches (numba cannot show the assembly of code it loaded from its cache)."""
     import json
     import subprocess
     import tempfile
@@ -106,52 +121,87 @@ def vector_instructions() -> dict[str, int]:
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "NLDYN_CACHE_DIR": f"{tmp}/nldyn", "NUMBA_CACHE_DIR": f"{tmp}/numba",
                "PYTHONPATH": str(ROOT)}
-        start = time.perf_counter()
         out = subprocess.run([sys.executable, "-c", _ASM_PROBE], env=env, capture_output=True, text=True, check=True)
-        counts = json.loads(out.stdout.strip().splitlines()[-1])
-        counts["cold_seconds"] = time.perf_counter() - start
-    return counts
+        return {int(k): v for k, v in json.loads(out.stdout.strip().splitlines()[-1]).items()}
+
+
+def c_plain_step(repeat: int) -> float | None:
+    """ns per tabulated, split gear step of benchmarks/c/gear_rk4.c (gcc, same arithmetic), or None without gcc."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_core import run_c
+
+    gear = curve_face_gear()
+    p = gear.params(Omega=0.8)
+    got = run_c(2_000_000, repeat, ["-ffp-contract=off"], plan_steps(gear, p), p.kernel)
+    return None if got is None else float(got[0][2])
+
+
+def sweep_times(points: int) -> dict:
+    """Wall seconds of the --points fixed-seeding classification sweep of bench_sweep.py on 1 and 2 workers, with
+    lanes (the default) and without; and whether the frames are equal in every column."""
+    gear = curve_face_gear()
+    values = np.geomspace(0.01, 5.0, points)
+    nldyn.classify(gear, {"Omega": 1.0}, transient=1, periods=1)
+    out, frames = {}, {}
+    for lanes in (nldyn.DEFAULT_NUMERICS.lane_batch_lanes, 0):
+        numerics = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=lanes)
+        for workers in (1, 2):
+            best = np.inf
+            for _ in range(2):
+                start = time.perf_counter()
+                sw = nldyn.sweep(gear, "Omega", values, seeding="fixed", workers=workers, progress=False,
+                                 numerics=numerics)
+                best = min(best, time.perf_counter() - start)
+            out[lanes > 0, workers] = best
+            frames[lanes > 0, workers] = sw.to_frame()
+    a, b = frames[True, 2], frames[False, 2]
+    out["equal"] = list(a.columns) == list(b.columns) and all(a[c].equals(b[c]) for c in a.columns)
+    return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=500_000)
+    ap.add_argument("--steps", type=int, default=300_000)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--points", type=int, default=400)
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
     from nldyn._kernels.binding import kernels_for
 
-    n_lanes = kernels_for(curve_face_gear(preset="paper")).lanes
+    n_lanes = kernels_for(curve_face_gear()).lanes
     rows = []
-    for what, system, points, n_per in cases(n_lanes):
-        scalar, lane, same = run_case(system, points, n_per, args.steps, args.repeat)
+    for what, system, points, n_per, options, tangents, twin in cases(n_lanes):
+        scalar, lane, same, pieces = run_case(system, points, n_per, options, tangents, twin, args.steps,
+                                              args.repeat)
         if not same:
             raise SystemExit(f"{what}: lanes and scalar kernel differ; no timing written")
-        rows.append(f"| {what} | {scalar:.1f} | {lane:.1f} | {scalar / lane:.2f}x |")
+        rows.append(f"| {what} | {pieces:.2%} | {scalar:.1f} | {lane:.1f} | {scalar / lane:.2f}x |")
+    c_ns = c_plain_step(args.repeat)
+    c_row = ("| scalar C reference (benchmarks/c/gear_rk4.c, gcc -O3 -march=native -ffp-contract=off), plain "
+             f"tabulated split steps at Omega 0.8 | | {c_ns:.1f} | | |" if c_ns is not None else
+             "| scalar C reference | (gcc not found) | | | |")
     asm = vector_instructions()
+    sweep = sweep_times(args.points)
     text = "\n".join([
-        "## Lanes (issue 18, first part)", "",
+        "## Lanes (issue 18)", "",
         f"Written by `python benchmarks/bench_lanes.py` on {time.strftime('%Y-%m-%d')} ({platform.machine()}, "
         f"{os.cpu_count()} cores, Python {platform.python_version()}, numba {numba.__version__}); {n_lanes} lanes "
-        f"(AVX-512: 8, else 4), {args.steps} steps per point, best of {args.repeat}, one process. Plain steps: no "
-        "tangents, no twin. Every lane's final state equals the scalar kernel's to the bit (checked before timing).",
-        "", "| system | scalar kernel [ns per step and point] | lanes [ns per step and point] | speed-up |",
-        "| --- | ---: | ---: | ---: |", *rows, "",
-        f"Vectorisation (numba's `inspect_asm` of the gear's lane entry, tabulated and split, compiled afresh): "
-        f"{asm['packed']} packed and {asm['scalar']} scalar double additions, subtractions, multiplications and "
-        f"divisions, {asm['fma']} fused multiply-adds, in {asm['lines']} lines. A cold start that compiles the "
-        f"gear's scalar and lane kernels and runs 100 steps took {asm['cold_seconds']:.0f} s.", "",
-        "What limits it (targets: 4x with tangents and twin; not met yet): the system's functions take one point's "
-        "1-D vectors, so each lane's stage copies its state out of the lane-last arrays, takes a view of its "
-        "parameter row (a reference-counted array struct, four times per step and lane) and calls the inlined "
-        "functions on scalars; LLVM vectorises none of it, and the gain is only the overlap of the lanes' "
-        "dependency chains. Duffing, whose right-hand side calls cos (a libm call per lane and stage), gains "
-        "nothing. Measured on a 2-state backlash oscillator written outside nldyn (8 lanes, AVX-512 machine, "
-        "bit-identical too): stages written directly on lane-last arrays 3.3x the scalar loop, the same stages "
-        "through a per-lane call with a parameter view 2.5x; neither was vectorised (0 packed instructions), so "
-        "the overlap alone gives up to about 3x, and the views and copies cost part of it. Next: per-lane code "
-        "generated unrolled, with the parameter views made once per call, then system functions on lane-last "
-        "arrays so that the stage arithmetic itself can vectorise.",
+        f"(AVX-512: 8, else 4), {args.steps} steps per point from rest, best of {args.repeat}, one process. Every "
+        "output of every lane (state, tangents, twin, samples, logs, region counts, extent) equals the scalar "
+        "kernel's to the bit (checked before timing). The gear points are Omega 0.7 .. 1.4 of `curve-face-gear` "
+        "(defaults), each with its own step and table; split pieces are the extra pieces per step.", "",
+        "| case | split pieces per step | scalar kernel [ns per step and point] | lanes [ns per step and point] "
+        "| speed-up |", "| --- | ---: | ---: | ---: | ---: |", *rows, c_row, "",
+        "Assembly of the gear's lane entries (numba `inspect_asm`, tabulated and split, compiled afresh): plain: "
+        f"{asm[0]['packed']} packed and {asm[0]['scalar']} scalar double additions, subtractions, multiplications "
+        f"and divisions, {asm[0]['gather']} gathers; with tangent and twin: {asm[1]['packed']} packed, "
+        f"{asm[1]['scalar']} scalar, {asm[1]['gather']} gathers; fused multiply-adds: {asm[0]['fma']} and "
+        f"{asm[1]['fma']}. Cold compile of each entry (empty caches; cached afterwards): "
+        f"{asm[0]['seconds']:.0f} s plain, {asm[1]['seconds']:.0f} s with tangent and twin.", "",
+        f"A {args.points}-point fixed-seeding classification sweep (the one of the Sweeps section), wall time: "
+        f"1 worker {sweep[False, 1]:.1f} s without lanes, {sweep[True, 1]:.1f} s with; 2 workers "
+        f"{sweep[False, 2]:.1f} s without, {sweep[True, 2]:.1f} s with. Frames equal in every column: "
+        f"{sweep['equal']}.",
     ])
     print(text)
     if not args.no_write:

@@ -61,9 +61,9 @@ __all__ = ["Kernels", "cache_dir", "kernels_for", "render"]
 _ROLES = ("RHS", "EXCITE", "JAC", "SWITCH")
 _SCRATCH = {
     True: "stack as vector, stack2 as matrix, stack3 as array3, stack_flags as flags, stack_flags2 as flags2, "
-          "stack_counts as counts",
+          "stack_counts as counts, stack_counts2 as counts2",
     False: "heap as vector, heap2 as matrix, heap3 as array3, heap_flags as flags, heap_flags2 as flags2, "
-           "heap_counts as counts",
+           "heap_counts as counts, heap_counts2 as counts2",
 }
 _KERNEL_SOURCE = Path(__file__).with_name("rk4.py")
 _LANES_SOURCE = Path(__file__).with_name("rk4_lanes.py")
@@ -179,8 +179,11 @@ def lane_count() -> int:
 
 
 def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int, int],
-           imports: dict[str, tuple[str, str]] | None, cache: bool) -> str:
+           imports: dict[str, tuple[str, str]] | None, cache: bool, lanes: bool = False) -> str:
     """Source of the kernel module of one system: header, adapters, the kernel source, cached entries.
+
+    ``lanes``: the lane kernel's module instead (rk4.py, whose step and split path it uses, then rk4_lanes.py and
+    the lane entries), a module of its own so that the scalar kernel's module and cache stay as they are.
 
     ``sizes``: (state dimension, excitation size, number of switching functions, length of the kernel parameter
     vector), 0 for absent parts.
@@ -206,9 +209,11 @@ def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int, int]
         lines.append("\n@njit(inline=\"always\")\n" + _ADAPTERS[(role, flavour)])
     kernel = _KERNEL_SOURCE.read_text()
     check_signature(kernel)
-    return ("\n".join(lines) + "\n\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + kernel
-            + "\n\n# ---- kernel source: nldyn/_kernels/rk4_lanes.py ----\n" + _LANES_SOURCE.read_text()
-            + integrate_entries(cache) + lane_entries(cache) + _ENTRIES.format(cache=cache))
+    head = "\n".join(lines) + "\n\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + kernel
+    if lanes:
+        return (head + "\n\n# ---- kernel source: nldyn/_kernels/rk4_lanes.py ----\n" + _LANES_SOURCE.read_text()
+                + lane_entries(cache))
+    return head + integrate_entries(cache) + _ENTRIES.format(cache=cache)
 
 
 def kernel_parameters(source: str) -> tuple[str, ...]:
@@ -290,6 +295,7 @@ class Kernels:
     integrate_lanes: object = None  # LANES points at once (rk4_lanes.py): integrate_lanes_call(m, twinned, ...)
     lanes: int = 1
     n_params: int = 0  # length of the kernel parameter vector the lane kernel copies per lane
+    lane_module_name: str = ""
 
 
 _BOUND: dict[tuple, Kernels] = {}
@@ -361,18 +367,61 @@ def _bind(name: str, funcs: dict[str, object], sizes: tuple[int, int, int, int],
         try:
             _load_users(users)  # the kernel module imports them by name
             notice.watch(module_name, name)
-            return _load_file(module_name, source)
+            scalar = _load_module(module_name, source)
+            return _kernels(scalar, _lane_module(name, funcs, sizes, paths, users), True)
         except OSError as exc:
             reason = f"the cache folder {str(kernels_dir())!r} is not writable ({exc.strerror or exc})"
         except Unsupported as exc:
             reason = str(exc)
-    source = render(name, funcs, sizes, None, cache=False)
-    module_name = f"nldyn_kernel_{_safe(name)}_memory_{id(funcs['RHS']):x}_{sizes[0]}"
-    module = types.ModuleType(module_name)
-    module.__dict__.update(funcs)
-    notice.watch(module_name, name, reason)
-    exec(compile(source, f"<{module_name}>", "exec"), module.__dict__)
-    return _kernels(module, False)
+    modules = []
+    for lanes in (False, True):
+        source = render(name, funcs, sizes, None, cache=False, lanes=lanes)
+        module_name = f"nldyn_{'lanes' if lanes else 'kernel'}_{_safe(name)}_memory_{id(funcs['RHS']):x}_{sizes[0]}"
+        module = types.ModuleType(module_name)
+        module.__dict__.update(funcs)
+        notice.watch(module_name, name, reason)
+        exec(compile(source, f"<{module_name}>", "exec"), module.__dict__)
+        modules.append(module)
+    return _kernels(*modules, False)
+
+
+_INLINED = ("RHS", "JAC", "SWITCH")  # the roles the lane kernel calls in its vectorised loop
+_INLINE: dict[int, tuple[object, UserModule | None]] = {}  # id(numba function) -> (it, its inline copy or None)
+
+
+def _lane_module(name: str, funcs: dict[str, object], sizes: tuple[int, int, int, int], paths: dict,
+                 users: list[UserModule]) -> types.ModuleType:
+    """The cached module of the lane kernel: like the scalar one, but importing inline copies of the functions
+    its vectorised loop calls (user_source.user_module(inline=True)); a function that cannot be copied is imported
+    as it is (correct, but its call keeps LLVM from vectorising the loop)."""
+    lane_paths, inline_users = dict(paths), []
+    for role in _INLINED:
+        fn = funcs[role]
+        if fn is None:
+            continue
+        if id(fn) not in _INLINE:
+            try:
+                made = user_module(fn, inline=True)
+            except Exception:  # noqa: BLE001 - Unsupported, or an object user_source does not know: not inlined
+                made = None
+            if made is not None:
+                try:
+                    _load_module(made.name, made.source)
+                except (OSError, InputError):
+                    raise
+                except Exception:  # noqa: BLE001 - generated code that does not import: not inlined
+                    sys.modules.pop(made.name, None)
+                    made = None
+            _INLINE[id(fn)] = (fn, made)
+        made = _INLINE[id(fn)][1]
+        if made is not None:
+            lane_paths[role] = (made.name, made.function)
+            inline_users.append(made)
+    source = (_variant_line(name + " lanes", sizes, lane_paths, users + inline_users)
+              + render(name, funcs, sizes, lane_paths, cache=True, lanes=True))
+    module_name = f"nldyn_lanes_{_safe(name)}_{_digest(source, funcs)}"
+    notice.watch(module_name, name)
+    return _load_module(module_name, source)
 
 
 def _safe(name: str) -> str:
@@ -415,10 +464,6 @@ def _load_users(users: list[UserModule]) -> None:
                               ) from None
 
 
-def _load_file(module_name: str, source: str) -> Kernels:
-    return _kernels(_load_module(module_name, source), True)
-
-
 def _load_module(module_name: str, source: str) -> types.ModuleType:
     """The generated module ``module_name``: written to the cache folder unless it is there already (the other
     versions of it, and then the folder beyond its size cap, are pruned), held for this process, imported unless
@@ -447,6 +492,7 @@ def _load_module(module_name: str, source: str) -> types.ModuleType:
     return module
 
 
-def _kernels(module, cached: bool) -> Kernels:
+def _kernels(module, lane_module, cached: bool) -> Kernels:
     return Kernels(module.integrate_call, module.tabulate_entry, module.evaluate_entry, cached, module.__name__,
-                   module.jacobian_entry, module.integrate_lanes_call, module.LANES, module.N_PARAMS)
+                   module.jacobian_entry, lane_module.integrate_lanes_call, module.LANES, module.N_PARAMS,
+                   lane_module.__name__)

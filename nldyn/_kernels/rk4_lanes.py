@@ -33,11 +33,12 @@ calls. A lane whose step crosses a switching surface redoes that step on the sca
 
 # Rows of ``counts_io``: what each lane did in a call.
 DONE, SAMPLED, RECORDED, BLOCKS, PIECES = 0, 1, 2, 3, 4
-# Systems with at most FEW_SWITCHES switching functions count their regions in the vectorised loop, in stack
-# counters of FEW_REGIONS per lane (a store into region_counts, an argument, would keep LLVM from vectorising it).
+# Systems with at most FEW_SWITCHES switching functions count their REGIONS (2**N_SWITCH) in the vectorised loop,
+# in stack counters (a store into region_counts, an argument, would keep LLVM from vectorising it); the others
+# count in region_counts directly.
 FEW_SWITCHES = 3
-FEW_REGIONS = 2**FEW_SWITCHES
-REGION_SLOTS = FEW_REGIONS * LANES  # a constant, as stack scratch needs
+COUNT_IN_LOOP = N_SWITCH <= FEW_SWITCHES  # a constant bool: the branch on it is pruned at compile time
+REGIONS = 2**N_SWITCH if COUNT_IN_LOOP else 1
 HAS_SWITCH = N_SWITCH > 0  # a constant: the branches on it are pruned at compile time
 
 
@@ -71,20 +72,12 @@ def _lane_rows_out(dst, lane, src, m):
 
 @njit(inline="always")
 def _crossed_lane(g, side, lane):
-    """Whether any switching function in ``g`` left the side recorded in ``side[:, lane]`` (branch-free)."""
+    """Whether any switching function in ``g`` has another sign (g_k > 0 or not) than in ``side[:, lane]``, the
+    switching functions at the lane's committed state (branch-free)."""
     out = False
     for k in range(N_SWITCH):
-        out = out | ((g[k] > 0.0) != side[k, lane])
+        out = out | ((g[k] > 0.0) != (side[k, lane] > 0.0))
     return out
-
-
-@njit(inline="always")
-def _region(g):
-    """The sign pattern of the switching functions, sum_k [g_k > 0] 2**k."""
-    code = 0
-    for k in range(N_SWITCH):
-        code += (1 << k) if g[k] > 0.0 else 0
-    return code
 
 
 @njit(inline="always")
@@ -130,12 +123,13 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
     Yl, NYl = array3(m, DIM, LANES), array3(m, DIM, LANES)
     TW, NTW, TK1 = matrix(DIM, LANES), matrix(DIM, LANES), matrix(DIM, LANES)
     G, TG = matrix(SWITCH_BUF, LANES), matrix(SWITCH_BUF, LANES)
-    SIDE, TSIDE = flags2(SWITCH_BUF, LANES), flags2(SWITCH_BUF, LANES)
+    # the switching functions at each lane's committed state (its sides: g_k > 0), and at its twin's; floats, not
+    # flags: LLVM vectorises a select of floats but not this one of flags
+    SIDE, TSIDE = matrix(SWITCH_BUF, LANES), matrix(SWITCH_BUF, LANES)
     E = array3(2, DIM, LANES)
     ALIVE, CROSS, TCROSS, EVENT = flags(LANES), flags(LANES), flags(LANES), flags(LANES)
     ROW, TO_SAMPLE, TO_RECORD, TO_RENORM = counts(LANES), counts(LANES), counts(LANES), counts(LANES)
-    CODE = counts(LANES)
-    RC = counts(REGION_SLOTS)  # region counts of the vector loop, for systems with few regions
+    RC = counts2(REGIONS, LANES)  # region counts of the vector loop, for systems with few regions
     # one lane's step (stack scratch of the scalar kernel's rk4)
     u, nu, k1, k2, k3, k4, us, xp = (vector(DIM), vector(DIM), vector(DIM), vector(DIM), vector(DIM), vector(DIM),
                                      vector(DIM), vector(DIM))
@@ -153,8 +147,8 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
         ALIVE[lane] = status_io[lane] == OK
         for r in range(counts_io.shape[0]):
             counts_io[r, lane] = 0
-        for r in range(FEW_REGIONS):
-            RC[r * LANES + lane] = 0
+        for r in range(REGIONS):
+            RC[r, lane] = 0
         for j in range(DIM):
             U[j, lane] = u_io[j, lane]
             TW[j, lane] = tw_io[j, lane] if twinned else 0.0
@@ -167,12 +161,12 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
         _lane_in(U, lane, u)
         _switch(u, p, g)
         for k in range(N_SWITCH):
-            SIDE[k, lane] = g[k] > 0.0
+            SIDE[k, lane] = g[k]
         if twinned:
             _lane_in(TW, lane, u)
             _switch(u, p, g)
             for k in range(N_SWITCH):
-                TSIDE[k, lane] = g[k] > 0.0
+                TSIDE[k, lane] = g[k]
         i = i_io[lane]
         ROW[lane] = i % steps_per_table[lane] if tabulated else 0
         TO_SAMPLE[lane] = _until(i, sample_every[lane])
@@ -180,7 +174,10 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
         TO_RENORM[lane] = _until(i, renorm_every[lane])
 
     for n in range(n_steps):
-        # 1. the trial step of every lane, and of its twin: the vectorised loop
+        # 1. the trial step of every lane (and of its twin), committed where it crossed no surface, and a flag for
+        # what needs the lane-by-lane path: the vectorised loop. Every store is made, of the new value or of the
+        # old one, and the old one is read before the choice: a conditional store or load keeps LLVM from
+        # vectorising the loop (it cannot prove the address valid in every lane).
         for lane in range(lanes):
             trial_h = h[lane]
             trial_t = t0[lane] + (i_io[lane] + n) * trial_h
@@ -200,62 +197,63 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
             _lane_rows_in(Yl, lane, Y, m)
             rk4(trial_t, trial_h, tabulated, r0, r1, r2, rows, u, Y, m, p, nu, NY, k1, k2, k3, k4, kY, us, Ys, J, e,
                 False, no_side, g, xp)
-            _lane_out(NU, lane, nu)
-            _lane_out(K1, lane, k1)
-            _lane_rows_out(NYl, lane, NY, m)
+            trial_live = ALIVE[lane]
             trial_crossed = False
             if HAS_SWITCH:
                 _switch(nu, p, g)
                 trial_crossed = _crossed_lane(g, SIDE, lane)
-                CODE[lane] = _region(g)
+            CROSS[lane] = trial_crossed
+            quiet = trial_live & (not trial_crossed)
+            trial_finite = True
+            for j in range(DIM):
+                x_new = nu[j]
+                NU[j, lane] = x_new
+                K1[j, lane] = k1[j]
+                U[j, lane] = x_new if quiet else u[j]
+                low, high = E[0, j, lane], E[1, j, lane]
+                E[0, j, lane] = x_new if (quiet & (x_new < low)) else low
+                E[1, j, lane] = x_new if (quiet & (x_new > high)) else high
+                trial_finite = trial_finite & ((abs(x_new) <= bound) | (not quiet))
+            for a in range(m):
+                for j in range(DIM):
+                    NYl[a, j, lane] = NY[a, j]
+                    Yl[a, j, lane] = NY[a, j] if quiet else Y[a, j]
+            if HAS_SWITCH:
+                trial_code = 0
                 for k in range(N_SWITCH):
                     G[k, lane] = g[k]
-            CROSS[lane] = trial_crossed
+                    was = SIDE[k, lane]
+                    SIDE[k, lane] = g[k] if quiet else was
+                    trial_code += (1 << k) if g[k] > 0.0 else 0
+                if COUNT_IN_LOOP:
+                    for r in range(REGIONS):
+                        RC[r, lane] += 1 if (quiet & (trial_code == r)) else 0
+                elif quiet:
+                    region_counts[trial_code, lane] += 1
             trial_tcrossed = False
             if twinned:
                 _lane_in(TW, lane, u)
                 rk4(trial_t, trial_h, tabulated, r0, r1, r2, rows, u, no_Y, 0, p, nu, no_Y, k1, k2, k3, k4, kY, us, Ys,
                     J, e, False, no_side, g, xp)
-                _lane_out(NTW, lane, nu)
-                _lane_out(TK1, lane, k1)
                 if HAS_SWITCH:
                     _switch(nu, p, g)
                     trial_tcrossed = _crossed_lane(g, TSIDE, lane) & twin_on[lane]
-                    for k in range(N_SWITCH):
-                        TG[k, lane] = g[k]
-            TCROSS[lane] = trial_tcrossed
-        # 2. commit the steps that crossed nothing; flag what needs the lane-by-lane path (vectorised too)
-        for lane in range(lanes):
-            quiet_live = ALIVE[lane]
-            quiet_main = quiet_live & (not CROSS[lane])
-            quiet_finite = True
-            if quiet_main:
-                quiet_finite = _commit(U, NU, E, lane, bound)
-                for a in range(m):
-                    for j in range(DIM):
-                        Yl[a, j, lane] = NYl[a, j, lane]
+                quiet_twin = trial_live & (not trial_tcrossed)
+                for j in range(DIM):
+                    NTW[j, lane] = nu[j]
+                    TK1[j, lane] = k1[j]
+                    TW[j, lane] = nu[j] if quiet_twin else u[j]
                 if HAS_SWITCH:
                     for k in range(N_SWITCH):
-                        SIDE[k, lane] = G[k, lane] > 0.0
-                    quiet_code = CODE[lane]
-                    if N_SWITCH <= FEW_SWITCHES:
-                        for r in range(FEW_REGIONS):
-                            RC[r * LANES + lane] += 1 if quiet_code == r else 0
-                    else:
-                        region_counts[quiet_code, lane] += 1
-            if twinned:
-                if quiet_live & (not TCROSS[lane]):
-                    for j in range(DIM):
-                        TW[j, lane] = NTW[j, lane]
-                    if HAS_SWITCH:
-                        for k in range(N_SWITCH):
-                            TSIDE[k, lane] = TG[k, lane] > 0.0
+                        TG[k, lane] = g[k]
+                        was = TSIDE[k, lane]
+                        TSIDE[k, lane] = g[k] if quiet_twin else was
+            TCROSS[lane] = trial_tcrossed
             TO_SAMPLE[lane] -= 1
             TO_RECORD[lane] -= 1
             TO_RENORM[lane] -= 1
-            quiet_event = quiet_live & (CROSS[lane] | TCROSS[lane] | (not quiet_finite) | (TO_SAMPLE[lane] == 0)
-                            | (TO_RECORD[lane] == 0) | (TO_RENORM[lane] == 0))
-            EVENT[lane] = quiet_event
+            EVENT[lane] = trial_live & (trial_crossed | trial_tcrossed | (not trial_finite) | (TO_SAMPLE[lane] == 0)
+                                        | (TO_RECORD[lane] == 0) | (TO_RENORM[lane] == 0))
         any_event = False
         for lane in range(lanes):
             any_event = any_event | EVENT[lane]
@@ -283,7 +281,7 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
                             houtY[a, j] = NYl[a, j, lane]
                     for k in range(N_SWITCH):
                         hg[k] = G[k, lane]
-                        hside[k] = SIDE[k, lane]
+                        hside[k] = SIDE[k, lane] > 0.0
                     counts_io[PIECES, lane] += split_step(t, step_h, no_heap_Y, hu, hY, m, p, hout, houtY, hg,
                                                           hside, hf)
                     for j in range(DIM):
@@ -294,10 +292,10 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
                     for k in range(N_SWITCH):
                         G[k, lane] = hg[k]
                 for k in range(N_SWITCH):
-                    SIDE[k, lane] = G[k, lane] > 0.0
+                    SIDE[k, lane] = G[k, lane]
                 code = 0
                 for k in range(N_SWITCH):
-                    if SIDE[k, lane]:
+                    if SIDE[k, lane] > 0.0:
                         code += 1 << k
                 region_counts[code, lane] += 1
             if TCROSS[lane]:
@@ -309,17 +307,17 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
                         hf[j] = TK1[j, lane]
                     for k in range(N_SWITCH):
                         hg[k] = TG[k, lane]
-                        hside[k] = TSIDE[k, lane]
+                        hside[k] = TSIDE[k, lane] > 0.0
                     split_step(t, step_h, no_heap_Y, hu, no_heap_Y, 0, p, hout, no_heap_Y, hg, hside, hf)
                     for j in range(DIM):
                         TW[j, lane] = hout[j]
                     for k in range(N_SWITCH):
-                        TSIDE[k, lane] = hg[k] > 0.0
+                        TSIDE[k, lane] = hg[k]
                 else:
                     for j in range(DIM):
                         TW[j, lane] = NTW[j, lane]
                     for k in range(N_SWITCH):
-                        TSIDE[k, lane] = TG[k, lane] > 0.0
+                        TSIDE[k, lane] = TG[k, lane]
             finite = True
             if CROSS[lane]:
                 finite = _commit(U, NU, E, lane, bound)
@@ -358,7 +356,7 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
                         if HAS_SWITCH:
                             _switch(nu, p, g)
                             for k in range(N_SWITCH):
-                                TSIDE[k, lane] = g[k] > 0.0
+                                TSIDE[k, lane] = g[k]
                 if (m > 0 and tangents_on[lane]) or (twinned and twin_on[lane]):
                     counts_io[BLOCKS, lane] = nb + 1
             if TO_SAMPLE[lane] == 0:
@@ -380,9 +378,9 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
             break
 
     for lane in range(lanes):
-        if N_SWITCH <= FEW_SWITCHES:
-            for r in range(FEW_REGIONS):
-                region_counts[r, lane] += RC[r * LANES + lane]
+        if COUNT_IN_LOOP:
+            for r in range(REGIONS):
+                region_counts[r, lane] += RC[r, lane]
         if ALIVE[lane]:
             counts_io[DONE, lane] = n_steps
         if status_io[lane] == OK or counts_io[DONE, lane] > 0:

@@ -113,6 +113,12 @@ def stack_counts(typingctx, n0):
     return _intrinsic_for(types.int64, 1)(typingctx, n0)
 
 
+@intrinsic
+def stack_counts2(typingctx, n0, n1):
+    """Int64 (n0, n1) array on the stack (uninitialised)."""
+    return _intrinsic_for(types.int64, 2)(typingctx, n0, n1)
+
+
 @njit(inline="always")
 def heap(n0):
     return np.empty(n0)
@@ -141,3 +147,8 @@ def heap_flags2(n0, n1):
 @njit(inline="always")
 def heap_counts(n0):
     return np.empty(n0, dtype=np.int64)
+
+
+@njit(inline="always")
+def heap_counts2(n0, n1):
+    return np.empty((n0, n1), dtype=np.int64)

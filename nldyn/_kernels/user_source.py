@@ -35,6 +35,7 @@ from .._importable import by_name, function_key, import_path, resolve
 from .cache_folder import VARIANT
 
 PREFIX = "nldyn_user_"
+INLINE_PREFIX = "nldyn_inline_"
 
 
 class Unsupported(Exception):
@@ -56,15 +57,22 @@ class UserModule:
     origin: str
 
 
-def user_module(fn) -> UserModule:
-    """The generated module of the numba function ``fn``, or :class:`Unsupported`."""
-    writer = _Writer()
+def user_module(fn, inline: bool = False) -> UserModule:
+    """The generated module of the numba function ``fn``, or :class:`Unsupported`.
+
+    ``inline``: write every numba function it calls too (importable ones included), each with
+    ``inline="always"``, so that a kernel calling it gets the whole call tree inlined at numba's level. The lane
+    kernel needs that: LLVM does not inline the call of a function compiled apart (cache=True), and a call in a
+    loop keeps the loop from being vectorised. Inlining does not change the arithmetic (fastmath stays off).
+    """
+    writer = _Writer(inline)
     name = writer.function(fn)
     py = fn.py_func
-    origin = hashlib.sha256(f"{py.__code__.co_filename}\0{function_key(py)}".encode()).hexdigest()[:16]
+    kind = "inline\0" if inline else ""
+    origin = hashlib.sha256(f"{kind}{py.__code__.co_filename}\0{function_key(py)}".encode()).hexdigest()[:16]
     text = f"{VARIANT}{origin}\n" + writer.text()
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    return UserModule(f"{PREFIX}{_safe(name)}_{digest}", text, name, origin)
+    return UserModule(f"{INLINE_PREFIX if inline else PREFIX}{_safe(name)}_{digest}", text, name, origin)
 
 
 def _safe(name: str) -> str:
@@ -74,7 +82,8 @@ def _safe(name: str) -> str:
 class _Writer:
     """Collects the definitions of one generated module: imports, constants, functions, aliases."""
 
-    def __init__(self):
+    def __init__(self, inline: bool = False):
+        self.inline = inline
         self.bound: dict[str, object] = {}  # name in the module -> what it stands for
         self.imports: list[str] = []
         self.constants: list[str] = []
@@ -103,7 +112,7 @@ class _Writer:
             raise Unsupported(f"{py.__qualname__!r} is a lambda (its source is not a statement of its own)")
         self.bind(name, disp)
         self.done[id(disp)] = name
-        self.functions.append(f"\n\n@_nldyn_njit({_options(disp)})\n{def_source(py)}")
+        self.functions.append(f"\n\n@_nldyn_njit({_options(disp, self.inline)})\n{def_source(py)}")
         cells = py.__closure__ or ()
         for var, cell in zip(py.__code__.co_freevars, cells):
             try:
@@ -122,7 +131,7 @@ class _Writer:
         """Bind ``name`` to ``value`` in the module: a function defined here, an import or a constant."""
         if hasattr(value, "py_func"):
             path = import_path(value)
-            if path is None:
+            if path is None or self.inline:
                 defined = self.function(value)
                 if defined != name:
                     self.aliases.append(f"{name} = {defined}")
@@ -247,14 +256,14 @@ def literal(value) -> str | None:
     return None
 
 
-def _options(disp) -> str:
+def _options(disp, inline: bool = False) -> str:
     """The numba options of ``disp`` as keyword arguments of ``njit`` (its ``cache`` is not one of them: the
-    kernel module caches the compiled code)."""
+    kernel module caches the compiled code); with ``inline``, its ``inline`` option is "always"."""
     if getattr(disp, "locals", None):
         raise Unsupported(f"{disp.py_func.__qualname__!r} declares locals= types")
-    out = []
+    out = ['inline="always"'] if inline else []
     for key, value in sorted(disp.targetoptions.items()):
-        if key == "nopython":  # njit sets it; numba warns if it is given again
+        if key == "nopython" or (inline and key == "inline"):  # njit sets nopython; numba warns if given again
             continue
         if isinstance(value, (set, frozenset)) and all(isinstance(v, str) for v in value):
             text = "{" + ", ".join(map(repr, sorted(value))) + "}" if value else "set()"
