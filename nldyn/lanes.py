@@ -60,6 +60,7 @@ class Request:
     extent: np.ndarray = field(init=False)
     chunk: Chunk | None = None
     error: BaseException | None = None
+    ready: threading.Event | None = None  # set when the chunk or the error is there (run_in_lanes)
 
     def __post_init__(self):
         d = self.integ.system.dim
@@ -315,73 +316,102 @@ def current_scheduler():
 
 
 class _Scheduler:
-    """Runs tasks in threads and their integration requests in lane calls (see the module docstring)."""
+    """Runs tasks in threads and their integration requests in lane calls (see the module docstring).
+
+    The tasks' Python code runs one task at a time, by a baton: a task that has something to do (it starts, or
+    its request is done) waits for the baton, gets it when the task before it waits for its next request or
+    ends, and passes it on the same way; when no task is left to wake, the caller's thread runs the next round.
+    Threads that ran Python side by side would fight for the interpreter lock: measured, that doubled the CPU
+    time of the classification's Python code.
+    """
 
     def __init__(self, tasks, width: int):
         self.queue = deque(enumerate(tasks))
         self.results: list = [None] * len(tasks)
         self.errors: list = [None] * len(tasks)
         self.width = width
-        self.cv = threading.Condition()
+        self.lock = threading.Lock()
+        self.round_due = threading.Event()
+        self.baton: deque[threading.Event] = deque()
         self.running = 0
         self.waiting: list[Request] = []
         self.engines: dict[tuple, LaneEngine] = {}
         self.cancelled = False
         self.threads: list[threading.Thread] = []
 
+    def _pass_baton(self) -> None:
+        """(Under the lock) wake the next task that has something to do, else the caller's thread."""
+        if self.baton:
+            self.baton.popleft().set()
+        elif len(self.waiting) >= self.running:
+            self.round_due.set()
+
     # -- in a task's thread -----------------------------------------------------------------------------
     def submit(self, request: Request) -> Chunk:
-        with self.cv:
+        request.ready = threading.Event()
+        with self.lock:
+            if self.cancelled:
+                raise _Cancelled()
             self.waiting.append(request)
-            self.cv.notify_all()
-            while request.chunk is None and request.error is None and not self.cancelled:
-                self.cv.wait()
-            if request.chunk is None:
-                raise request.error or _Cancelled()
-            return request.chunk
+            self._pass_baton()
+        request.ready.wait()
+        if request.chunk is None:
+            raise request.error or _Cancelled()
+        return request.chunk
 
-    def _task(self, index: int, task) -> None:
+    def _task(self, index: int, task, start: threading.Event) -> None:
         _LOCAL.scheduler = self
         try:
+            start.wait()
+            if self.cancelled:
+                return
             self.results[index] = task()
         except _Cancelled:
             pass
         except BaseException as exc:  # noqa: BLE001 - delivered to the caller with the task's index
             self.errors[index] = exc
         finally:
-            with self.cv:
+            with self.lock:
                 self.running -= 1
-                self.cv.notify_all()
+                self._pass_baton()
 
     # -- in the caller's thread --------------------------------------------------------------------------
     def run(self) -> tuple[list, list]:
         try:
-            with self.cv:
-                while True:
+            while True:
+                with self.lock:
                     while self.queue and self.running < self.width:
                         index, task = self.queue.popleft()
                         self.running += 1
-                        thread = threading.Thread(target=self._task, args=(index, task), daemon=True,
+                        start = threading.Event()
+                        self.baton.append(start)
+                        thread = threading.Thread(target=self._task, args=(index, task, start), daemon=True,
                                                   name=f"nldyn-lane-task-{index}")
                         self.threads.append(thread)
                         thread.start()
-                    while len(self.waiting) < self.running:
-                        self.cv.wait()
+                    self.round_due.clear()
+                    self._pass_baton()
+                self.round_due.wait()
+                with self.lock:
                     if not self.running and not self.queue:
                         break
-                    if self.waiting:
-                        self._round()
-                        self.cv.notify_all()
+                    if self.baton or len(self.waiting) < self.running:
+                        continue
+                    for request in self._round():
+                        self.baton.append(request.ready)
         finally:
-            with self.cv:
+            with self.lock:
                 self.cancelled = True
-                self.cv.notify_all()
+                for event in self.baton:
+                    event.set()
+                for request in self.waiting:
+                    request.ready.set()
             for thread in self.threads:
                 thread.join(timeout=5.0)
         return self.results, self.errors
 
-    def _round(self) -> None:
-        """One lane call per engine for the waiting requests; finished ones go back to their tasks."""
+    def _round(self) -> list[Request]:
+        """One lane call per engine for the waiting requests; returns those that are done (finished or failed)."""
         by_engine: dict[tuple, list[Request]] = {}
         for r in self.waiting:
             if r.n_steps == 0:
@@ -405,7 +435,9 @@ class _Scheduler:
                 for r in group:
                     if r.remaining == 0:
                         r.finish()
+        done = [r for r in self.waiting if r.chunk is not None or r.error is not None]
         self.waiting = [r for r in self.waiting if r.chunk is None and r.error is None]
+        return done
 
 
 def run_in_lanes(tasks, width: int | None = None) -> tuple[list, list]:
