@@ -9,6 +9,8 @@ K is near 0 for regular dynamics and near 1 for chaotic dynamics.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -35,6 +37,44 @@ def mean_square_displacement(p, q, n_cut):
             acc += dp * dp + dq * dq
         M[n - 1] = acc / (N - n)
     return M
+
+
+@njit(cache=True)
+def correlations(phi, cs, n_cut):
+    """K_c = corr(n, D_c(n)), n = 1 .. n_cut, for each frequency c in ``cs`` (0 where D_c is constant): the
+    translation variables, their mean square displacement and its oscillatory term, one frequency at a time in
+    one compiled loop (a numpy pass per frequency cost about 0.1 ms, the larger part of a classification's own
+    Python time)."""
+    N = phi.shape[0]
+    mean_phi = 0.0
+    for j in range(N):
+        mean_phi += phi[j]
+    mean_sq = (mean_phi / N) ** 2
+    p, q, D = np.empty(N), np.empty(N), np.empty(n_cut)
+    ks = np.empty(cs.shape[0])
+    n_mean = 0.5 * (n_cut + 1)
+    for i in range(cs.shape[0]):
+        c = cs[i]
+        sp, sq = 0.0, 0.0
+        for j in range(N):
+            sp += phi[j] * math.cos((j + 1) * c)
+            sq += phi[j] * math.sin((j + 1) * c)
+            p[j], q[j] = sp, sq
+        M = mean_square_displacement(p, q, n_cut)
+        oscillation = mean_sq / (1.0 - math.cos(c))
+        d_mean = 0.0
+        for n in range(n_cut):
+            D[n] = M[n] - oscillation * (1.0 - math.cos((n + 1) * c))
+            d_mean += D[n]
+        d_mean /= n_cut
+        sxx, syy, sxy = 0.0, 0.0, 0.0
+        for n in range(n_cut):
+            dx, dy = (n + 1) - n_mean, D[n] - d_mean
+            sxx += dx * dx
+            syy += dy * dy
+            sxy += dx * dy
+        ks[i] = 0.0 if syy == 0.0 else sxy / math.sqrt(sxx * syy)
+    return ks
 
 
 def zero_one_test(phi: np.ndarray, n_frequencies: int = 64, seed: int = 0) -> float:
@@ -88,15 +128,4 @@ def zero_one_test(phi: np.ndarray, n_frequencies: int = 64, seed: int = 0) -> fl
     rng = np.random.default_rng(seed)
     cs = rng.uniform(np.pi / 5, 4 * np.pi / 5, n_frequencies)
     n_cut = N // 10
-    ns = np.arange(1, n_cut + 1)
-    j = np.arange(1, N + 1)
-    mean_sq = phi.mean() ** 2
-    ks = np.empty(n_frequencies)
-    for i, c in enumerate(cs):
-        p = np.cumsum(phi * np.cos(j * c))
-        q = np.cumsum(phi * np.sin(j * c))
-        M = mean_square_displacement(p, q, n_cut)
-        D = M - mean_sq * (1 - np.cos(ns * c)) / (1 - np.cos(c))
-        sd = D.std()
-        ks[i] = 0.0 if sd == 0 else np.corrcoef(ns, D)[0, 1]
-    return float(np.median(ks))
+    return float(np.median(correlations(phi, cs, n_cut)))
