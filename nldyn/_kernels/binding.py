@@ -60,9 +60,9 @@ __all__ = ["Kernels", "cache_dir", "kernels_for", "render"]
 
 _ROLES = ("RHS", "EXCITE", "JAC", "SWITCH")
 _SCRATCH = {
-    True: "stack as vector, stack2 as matrix, stack3 as array3, stack_flags as flags, stack_flags2 as flags2, "
+    True: "stack as vector, stack2 as matrix, stack3 as array3, stack_flags as flags, "
           "stack_counts as counts, stack_counts2 as counts2",
-    False: "heap as vector, heap2 as matrix, heap3 as array3, heap_flags as flags, heap_flags2 as flags2, "
+    False: "heap as vector, heap2 as matrix, heap3 as array3, heap_flags as flags, "
            "heap_counts as counts, heap_counts2 as counts2",
 }
 _KERNEL_SOURCE = Path(__file__).with_name("rk4.py")

@@ -81,6 +81,31 @@ def _crossed_lane(g, side, lane):
 
 
 @njit(inline="always")
+def _split_inputs(heap, lane, start, trial, f_start, g_trial, sides):
+    """One lane's step into the heap arrays of :func:`split_step` (heap_scratch): its start state, trial end,
+    f at the start, switching functions at the trial end and sides at the start."""
+    hu, _, hout, _, hg, hside, hf = heap
+    for j in range(DIM):
+        hu[j] = start[j, lane]
+        hout[j] = trial[j, lane]
+        hf[j] = f_start[j, lane]
+    for k in range(N_SWITCH):
+        hg[k] = g_trial[k, lane]
+        hside[k] = sides[k, lane] > 0.0
+
+
+@njit(inline="always")
+def _keep_state(out, counts_io, which, lane, U):
+    """out[k, :, lane] = U[:, lane] at the lane's next free row k (counted in counts_io[which, lane]), unless
+    ``out`` is full."""
+    k = counts_io[which, lane]
+    if k < out.shape[0]:
+        for j in range(DIM):
+            out[k, j, lane] = U[j, lane]
+        counts_io[which, lane] = k + 1
+
+
+@njit(inline="always")
 def _commit(U, NU, E, lane, bound):
     """U[:, lane] = NU[:, lane]; the running extent E (2, DIM, LANES) follows; returns whether it stays within
     +-bound (the scalar kernel's order: extent first, then the bound)."""
@@ -271,17 +296,11 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
             if CROSS[lane]:
                 if split:
                     hu, hY, hout, houtY, hg, hside, hf = heap
-                    for j in range(DIM):
-                        hu[j] = U[j, lane]
-                        hout[j] = NU[j, lane]
-                        hf[j] = K1[j, lane]
+                    _split_inputs(heap, lane, U, NU, K1, G, SIDE)
                     for a in range(m):
                         for j in range(DIM):
                             hY[a, j] = Yl[a, j, lane]
                             houtY[a, j] = NYl[a, j, lane]
-                    for k in range(N_SWITCH):
-                        hg[k] = G[k, lane]
-                        hside[k] = SIDE[k, lane] > 0.0
                     counts_io[PIECES, lane] += split_step(t, step_h, no_heap_Y, hu, hY, m, p, hout, houtY, hg,
                                                           hside, hf)
                     for j in range(DIM):
@@ -301,13 +320,7 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
             if TCROSS[lane]:
                 if split:
                     hu, hY, hout, houtY, hg, hside, hf = heap
-                    for j in range(DIM):
-                        hu[j] = TW[j, lane]
-                        hout[j] = NTW[j, lane]
-                        hf[j] = TK1[j, lane]
-                    for k in range(N_SWITCH):
-                        hg[k] = TG[k, lane]
-                        hside[k] = TSIDE[k, lane] > 0.0
+                    _split_inputs(heap, lane, TW, NTW, TK1, TG, TSIDE)
                     split_step(t, step_h, no_heap_Y, hu, no_heap_Y, 0, p, hout, no_heap_Y, hg, hside, hf)
                     for j in range(DIM):
                         TW[j, lane] = hout[j]
@@ -361,18 +374,10 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
                     counts_io[BLOCKS, lane] = nb + 1
             if TO_SAMPLE[lane] == 0:
                 TO_SAMPLE[lane] = sample_every[lane]
-                ns = counts_io[SAMPLED, lane]
-                if ns < samples.shape[0]:
-                    for j in range(DIM):
-                        samples[ns, j, lane] = U[j, lane]
-                    counts_io[SAMPLED, lane] = ns + 1
+                _keep_state(samples, counts_io, SAMPLED, lane, U)
             if TO_RECORD[lane] == 0:
                 TO_RECORD[lane] = record_every[lane]
-                nr = counts_io[RECORDED, lane]
-                if nr < record.shape[0]:
-                    for j in range(DIM):
-                        record[nr, j, lane] = U[j, lane]
-                    counts_io[RECORDED, lane] = nr + 1
+                _keep_state(record, counts_io, RECORDED, lane, U)
             running = True
         if not running:
             break

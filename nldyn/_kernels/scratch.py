@@ -102,12 +102,6 @@ def stack_flags(typingctx, n0):
 
 
 @intrinsic
-def stack_flags2(typingctx, n0, n1):
-    """Bool (n0, n1) array on the stack (uninitialised)."""
-    return _intrinsic_for(types.boolean, 2)(typingctx, n0, n1)
-
-
-@intrinsic
 def stack_counts(typingctx, n0):
     """Int64 vector of literal length n0 on the stack (uninitialised)."""
     return _intrinsic_for(types.int64, 1)(typingctx, n0)
@@ -137,11 +131,6 @@ def heap3(n0, n1, n2):
 @njit(inline="always")
 def heap_flags(n0):
     return np.empty(n0, dtype=np.bool_)
-
-
-@njit(inline="always")
-def heap_flags2(n0, n1):
-    return np.empty((n0, n1), dtype=np.bool_)
 
 
 @njit(inline="always")
