@@ -29,7 +29,7 @@ def _call_args(func):
 
 @pytest.fixture(scope="module")
 def generated(duff):
-    source = binding.render("sig", binding._functions(duff), (duff.dim, 0, 0), None, cache=False)
+    source = binding.render("sig", binding._functions(duff), (duff.dim, 0, 0, 5), None, cache=False)
     return _functions(ast.parse(source)), ast.parse(source)
 
 
@@ -51,7 +51,7 @@ def test_render_refuses_a_kernel_that_drifted_from_the_spec(duff, monkeypatch):
     swapped = NAMES[:1] + (NAMES[2], NAMES[1]) + NAMES[3:]
     monkeypatch.setattr(binding, "NAMES", swapped)
     with pytest.raises(RuntimeError, match="same order"):
-        binding.render("sig", funcs, (duff.dim, 0, 0), None, cache=False)
+        binding.render("sig", funcs, (duff.dim, 0, 0, 5), None, cache=False)
 
 
 def test_integrate_entry_takes_every_argument_and_makes_the_literals_literal(generated):
@@ -97,11 +97,11 @@ def test_dispatcher_takes_every_argument_by_name(generated, duff):
 def test_generated_source_follows_the_spec(duff, monkeypatch):
     # a new or changed description changes the generated source, hence the module's digest and file name
     funcs = binding._functions(duff)
-    before = binding.render("sig", funcs, (duff.dim, 0, 0), None, cache=False)
+    before = binding.render("sig", funcs, (duff.dim, 0, 0, 5), None, cache=False)
     changed = tuple(signature.KernelArg(a.name, a.doc + " (changed)", a.values) for a in KERNEL_ARGS)
     monkeypatch.setattr(signature, "KERNEL_ARGS", changed)
     assert "bound            float: a step" in before
-    after = binding.render("sig", funcs, (duff.dim, 0, 0), None, cache=False)
+    after = binding.render("sig", funcs, (duff.dim, 0, 0, 5), None, cache=False)
     assert after != before and "(changed)" in after
     # an added argument reaches every generated signature and call
     monkeypatch.setattr(binding, "NAMES", NAMES + ("extra",))

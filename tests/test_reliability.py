@@ -167,10 +167,11 @@ def test_a_system_name_cannot_carry_code_into_the_generated_kernel():
     with pytest.raises(InputError, match=r"ForcedSystem name = .*allowed: letters, digits"):
         nldyn.ForcedSystem(name=INJECTION, rhs=DUFF.rhs, dim=2, period=lambda p: 5.0, defaults={"a": 1.0})
     funcs = {"RHS": DUFF.rhs, "JAC": None, "EXCITE": None, "SWITCH": None}
-    source = render(INJECTION, funcs, (2, 0, 0), None, cache=False)
-    tree = ast.parse(source)
-    assert not any(isinstance(node, ast.Import) and any(a.name == "os" for a in node.names) for node in tree.body)
-    assert not any("os.system" in ast.unparse(node) for node in tree.body)
+    for lanes in (False, True):  # the scalar kernel's module and the lane kernel's
+        source = render(INJECTION, funcs, (2, 0, 0, 1), None, cache=False, lanes=lanes)
+        tree = ast.parse(source)
+        assert not any(isinstance(node, ast.Import) and any(a.name == "os" for a in node.names) for node in tree.body)
+        assert not any("os.system" in ast.unparse(node) for node in tree.body)
 
 
 @pytest.mark.parametrize("name", ["index", "final_x", "initial_v", "seeded_from"])

@@ -122,9 +122,9 @@ def test_heap_scratch_kernel_equals_the_stack_kernel_to_the_bit(spur, monkeypatc
     monkeypatch.setattr(binding, "on_stack", lambda dim: False)
     funcs = binding._functions(spur)
     paths = {role: binding.import_path(fn) if fn is not None else None for role, fn in funcs.items()}
-    heap = binding._bind("spur-heap", funcs, (spur.dim, 2, 2), paths)
+    heap = binding._bind("spur-heap", funcs, (spur.dim, 2, 2, spur.params().kernel.size), paths)
     assert heap.cached
-    assert "heap as vector" in binding.render("x", binding._functions(spur), (2, 2, 2), None, cache=False)
+    assert "heap as vector" in binding.render("x", binding._functions(spur), (2, 2, 2, 1), None, cache=False)
     runs = []
     for kernels in (integ.kernels, heap):
         integ.kernels = kernels

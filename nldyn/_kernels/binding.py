@@ -417,7 +417,7 @@ def _lane_module(name: str, funcs: dict[str, object], sizes: tuple[int, int, int
         if made is not None:
             lane_paths[role] = (made.name, made.function)
             inline_users.append(made)
-    source = (_variant_line(name + " lanes", sizes, lane_paths, users + inline_users)
+    source = (_variant_line(name + " lanes", sizes, lane_paths, [*users, *inline_users])
               + render(name, funcs, sizes, lane_paths, cache=True, lanes=True))
     module_name = f"nldyn_lanes_{_safe(name)}_{_digest(source, funcs)}"
     notice.watch(module_name, name)

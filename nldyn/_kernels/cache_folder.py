@@ -31,7 +31,11 @@ CACHE_CAP_MB = 500.0
 """Default size cap of the kernels folder (MB); ``$NLDYN_CACHE_MAX_MB`` sets another. A system's kernel module
 with every specialisation it compiled takes 0.5 to 1 MB."""
 
-PREFIXES = ("nldyn_kernel_", "nldyn_lanes_", "nldyn_user_", "nldyn_inline_")
+KINDS = {"nldyn_kernel_": "kernel", "nldyn_lanes_": "lane kernel", "nldyn_user_": "script function",
+         "nldyn_inline_": "inline copy"}
+"""The generated modules by name prefix: kernels, lane kernels, script functions and their inline copies (the lane
+kernel's, user_source.user_module(inline=True))."""
+PREFIXES = tuple(KINDS)
 TIMES_FILE = "compile_times.json"
 VARIANT = "# nldyn variant "
 """First line of every generated module: the prefix, then a hash of what makes it a version of one system."""

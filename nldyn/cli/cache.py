@@ -18,13 +18,13 @@ def per_system(found: dict) -> list[dict]:
     written as ``_``)."""
     import time
 
-    from .._kernels.cache_folder import PREFIXES
+    from .._kernels.cache_folder import KINDS
 
     rows: dict[tuple, dict] = {}
     for name, files in found.items():
-        prefix = next(p for p in PREFIXES if name.startswith(p))
+        prefix = next(p for p in KINDS if name.startswith(p))
         system = name[len(prefix):].rsplit("_", 1)[0]
-        kind = "kernel" if prefix == PREFIXES[0] else "script function"
+        kind = KINDS[prefix]
         row = rows.setdefault((system, kind), {"system": system, "kind": kind, "versions": 0, "size": 0, "used": 0.0})
         row["versions"] += 1
         row["size"] += sum(f.stat().st_size for f in files)
@@ -36,13 +36,14 @@ def per_system(found: dict) -> list[dict]:
 
 
 def run(args) -> int:
-    from .._kernels.cache_folder import PREFIXES, cap_bytes, kernels_dir, modules
+    from .._kernels.cache_folder import KINDS, cap_bytes, kernels_dir, modules
 
     folder = kernels_dir()
     files = [f for f in folder.rglob("*") if f.is_file()] if folder.exists() else []
     found = modules(folder)
-    kernels = sum(name.startswith(PREFIXES[0]) for name in found)
-    users = sum(name.startswith(PREFIXES[1]) for name in found)
+    kind = {name: next(k for p, k in KINDS.items() if name.startswith(p)) for name in found}
+    kernels = sum(k in ("kernel", "lane kernel") for k in kind.values())
+    users = sum(k in ("script function", "inline copy") for k in kind.values())
     size = sum(f.stat().st_size for f in files)
     print(f"{folder}: {kernels} kernel modules, {users} modules of script functions, {len(files)} files, "
           f"{size / 1e6:.1f} MB (cap {cap_bytes() / 1e6:g} MB, $NLDYN_CACHE_MAX_MB; the modules used longest ago "
