@@ -219,6 +219,10 @@ class Numerics:
     in batches of up to this many times the lane count (8 with AVX-512, else 4), which it runs side by side in
     the lanes of the SIMD kernel (nldyn/lanes.py); 0 runs every point alone on the scalar kernel. The results
     are the same to the bit either way."""
+    lane_min_points: int = field(default=32, metadata={"changes_results": False})
+    """A batch of fewer points runs point by point on the scalar kernel: the lane kernel's entries compile once
+    per system (about 30 s each, then cached), which a small sweep on a new system would wait for without
+    gaining it back, and partly filled lanes gain little."""
 
     def replace(self, **changes) -> Numerics:
         """A copy with some settings changed (validated)."""
@@ -238,6 +242,7 @@ class Numerics:
         _int_at_least("kernel_chunk_steps", self.kernel_chunk_steps, 1)
         _int_at_least("memory_budget_mb", self.memory_budget_mb, 1)
         _int_at_least("lane_batch_lanes", self.lane_batch_lanes, 0)
+        _int_at_least("lane_min_points", self.lane_min_points, 2)
         for name in ("transient_min_periods", "transient_max_periods", "transient_check_periods",
                      "measure_periods", "measure_min_periods", "max_period", "lyapunov_batches", "lyapunov_max_windows",
                      "k01_frequencies", "k01_max_samples", "simulate_periods", "points_in_flight_per_worker",

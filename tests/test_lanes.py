@@ -193,3 +193,19 @@ def test_a_64_point_gear_sweep_in_lanes_equals_the_scalar_sweep_in_every_column(
     assert list(lanes.columns) == list(scalar.columns) and len(lanes) == 64
     for col in scalar.columns:
         assert lanes[col].equals(scalar[col]), col
+
+
+def test_small_batches_stay_on_the_scalar_kernel():
+    """A batch runs in lanes only with lanes on and at least numerics.lane_min_points points (a small sweep of a
+    new system would otherwise wait for the lane entries to compile); the batch size never exceeds
+    lane_batch_lanes x the lane count and gives every worker a batch."""
+    from nldyn._kernels.binding import lane_count
+    from nldyn.sweeps.runner import batch_size, in_lanes
+
+    num = nldyn.DEFAULT_NUMERICS
+    assert in_lanes(num, num.lane_min_points) and not in_lanes(num, num.lane_min_points - 1)
+    assert not in_lanes(num.replace(lane_batch_lanes=0), 1000)
+    assert batch_size(num, 10_000, 2) == num.lane_batch_lanes * lane_count()
+    assert batch_size(num, 40, 2) == 20 and batch_size(num.replace(lane_batch_lanes=0), 40, 2) == 1
+    with pytest.raises(nldyn.InputError, match="lane_min_points"):
+        num.replace(lane_min_points=1)

@@ -131,7 +131,7 @@ class Evaluator:
         self.reused += sum(len(d) for d in done)
         self.computed += sum(j.size - len(d) for d, j in zip(done, jobs))
         if not self.compiled and any(len(d) < j.size for d, j in zip(done, jobs)):
-            compile_kernels(jobs[0])  # before the pool forks; workers inherit the compiled kernels
+            compile_kernels(jobs[0], self.executor.workers)  # before the pool forks; workers inherit them
             self.compiled = True
         record = None
         if self.journal is not None:

@@ -156,7 +156,7 @@ def sweep(
         if not isinstance(executor, SerialExecutor):
             check_picklable(system, spec.analysis)
             if len(done) < len(tasks):
-                compile_kernels(job)  # once here: forked workers inherit it, local Dask workers load it
+                compile_kernels(job, executor.workers)  # once here: forked workers inherit it, Dask's load it
         record = (lambda _, task, res: store.save(task.index, res, point_inputs(task))) if store is not None else None
         results = run_jobs([job], [done], executor, record, progress, desc=f"sweep {system.name}")[0]
     except BaseException:  # Ctrl-C included: finished points are already in the checkpoint

@@ -45,16 +45,19 @@ def seed_state(spec: SweepSpec, chain: list[PointTask], position: int,
     return np.asarray(prev.final_state, dtype=float), "previous point"
 
 
-def run_batch(points: list[tuple]) -> list:
+def run_batch(points: list[tuple], lanes: bool = True) -> list:
     """Run ``points`` (each ``(analysis, system, params, settings)`` for :func:`run_point`) in one worker: side by
-    side in the lanes of the SIMD kernel when there are several (nldyn/lanes.py), alone otherwise. Returns one
+    side in the lanes of the SIMD kernel (nldyn/lanes.py) if ``lanes``, one after the other otherwise. Returns one
     entry per point, in order: its result, or the exception it raised. The results are the same to the bit as
     those of one :func:`run_point` call each."""
-    if len(points) == 1:
-        try:
-            return [run_point(*points[0])]
-        except Exception as exc:  # noqa: BLE001 - delivered to the caller, who raises it
-            return [exc]
+    if not lanes or len(points) == 1:
+        out = []
+        for point in points:
+            try:
+                out.append(run_point(*point))
+            except Exception as exc:  # noqa: BLE001 - delivered to the caller, who raises it
+                out.append(exc)
+        return out
     from ..lanes import run_in_lanes
 
     results, errors = run_in_lanes([partial(run_point, *point) for point in points])
@@ -70,6 +73,11 @@ def batch_size(numerics, ready: int, workers: int) -> int:
 
     most = numerics.lane_batch_lanes * lane_count()
     return max(1, min(most, -(-ready // max(workers, 1))))
+
+
+def in_lanes(numerics, size: int) -> bool:
+    """Whether a batch of ``size`` points runs in lanes: lanes on, and at least ``numerics.lane_min_points``."""
+    return numerics.lane_batch_lanes > 0 and size >= numerics.lane_min_points
 
 
 def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress: bool = True,
@@ -103,7 +111,7 @@ def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress:
                     u0, _ = seed_state(spec, chain, next_pos[j, c], results[j])
                     batch.append((j, c, task))
                     points.append((spec.analysis, spec.system, point_params(spec, task), spec.settings.replace(u0=u0)))
-                in_flight[executor.submit(run_batch, points)] = batch
+                in_flight[executor.submit(run_batch, points, in_lanes(numerics, len(points)))] = batch
             for fut in executor.wait_any(list(in_flight)):
                 batch = in_flight.pop(fut)
                 for (j, c, task), res in zip(batch, fut.result()):
@@ -121,16 +129,18 @@ def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress:
     return results
 
 
-def compile_kernels(job: Job) -> None:
+def compile_kernels(job: Job, workers: int = 1) -> None:
     """Compile the kernels a point needs before worker processes are forked (they inherit them): the
     analysis runs once with one period of transient and one of measurement, the kernel specialisations a
-    point uses. An analysis that refuses these settings is not warmed up (its workers then compile)."""
+    point uses, and in lanes too if the job's batches for ``workers`` workers will run in lanes. An analysis
+    that refuses these settings is not warmed up (its workers then compile)."""
     spec = job.spec
     task = job.chains[0][0]
     point = (spec.analysis, spec.system, point_params(spec, task),
              spec.settings.replace(u0=spec.initial_states[0], transient=1, periods=1))
-    # two copies side by side: the lane kernel's entries compile too (when the sweep uses lanes)
-    for res in run_batch([point, point] if batch_size(spec.numerics, job.size, 1) > 1 else [point]):
+    # two copies side by side: the lane kernel's entries compile too (when the sweep will use lanes)
+    lanes = in_lanes(spec.numerics, batch_size(spec.numerics, job.size, workers))
+    for res in run_batch([point, point] if lanes else [point], lanes):
         if isinstance(res, InputError):
             return  # the real first point reports it, with the user's own settings
         if isinstance(res, BaseException):
