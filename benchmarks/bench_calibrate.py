@@ -13,13 +13,10 @@ Run time on 2 cores: about 15 minutes with the defaults (it is not part of run_a
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
 import time
 from pathlib import Path
 
-import numba
 import numpy as np
 
 import nldyn
@@ -29,7 +26,7 @@ from nldyn.reproduce.paper import target
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from _docs import write_section  # noqa: E402
+from _docs import write_section, written_by  # noqa: E402
 
 COUPLED = {"k": 0.05, "e1": 30.0, "I2": 0.05, "alpha_u": 20.0, "inertia_sign": -1.0, "speed_coupling": 1.0,
            "radius_convention": 0.0}
@@ -61,7 +58,7 @@ def main():
     fixed = int((df["speed_coupling"] == 0).sum())
     text = f"""## Calibration
 
-Written by `python benchmarks/bench_calibrate.py` on {time.strftime('%Y-%m-%d')} ({platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, numba {numba.__version__}).
+{written_by('bench_calibrate.py')}.
 
 The search of `nldyn calibrate --model curve-face-gear` (space, grids and strategy in docs/reproduction.md),
 budget {args.budget}, on {c.meta['where']}, no checkpoint, kernels already compiled; numerics

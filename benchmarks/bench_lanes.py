@@ -13,14 +13,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 import time
 from pathlib import Path
 
-import numba
 import numpy as np
-from _docs import write_section
+from _docs import frames_equal, write_section, written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -154,8 +152,7 @@ def sweep_times(points: int) -> dict:
                 best = min(best, time.perf_counter() - start)
             out[lanes > 0, workers] = best
             frames[lanes > 0, workers] = sw.to_frame()
-    a, b = frames[True, 2], frames[False, 2]
-    out["equal"] = list(a.columns) == list(b.columns) and all(a[c].equals(b[c]) for c in a.columns)
+    out["equal"] = frames_equal(frames[True, 2], frames[False, 2])
     return out
 
 
@@ -184,8 +181,7 @@ def main() -> None:
     sweep = sweep_times(args.points)
     text = "\n".join([
         "## Lanes (issue 18)", "",
-        f"Written by `python benchmarks/bench_lanes.py` on {time.strftime('%Y-%m-%d')} ({platform.machine()}, "
-        f"{os.cpu_count()} cores, Python {platform.python_version()}, numba {numba.__version__}); {n_lanes} lanes "
+        f"{written_by('bench_lanes.py')}; {n_lanes} lanes "
         f"(AVX-512: 8, else 4), {args.steps} steps per point from rest, best of {args.repeat}, one process. Every "
         "output of every lane (state, tangents, twin, samples, logs, region counts, extent) equals the scalar "
         "kernel's to the bit (checked before timing). The gear points are Omega 0.7 .. 1.4 of `curve-face-gear` "

@@ -13,20 +13,17 @@ column (labels included). Run time on 2 cores: about 6 minutes with the defaults
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
 import time
 from pathlib import Path
 
-import numba
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from _docs import write_section  # noqa: E402
+from _docs import frames_equal, write_section, written_by  # noqa: E402
 
 import nldyn  # noqa: E402
 from nldyn.models import curve_face_gear  # noqa: E402
@@ -53,13 +50,12 @@ def main() -> None:
         frames[lanes > 0] = mp.to_frame()
         print(f"lanes {lanes}: {times[lanes > 0]:.1f} s", flush=True)
     a, b = frames[True], frames[False]
-    equal = list(a.columns) == list(b.columns) and all(a[c].equals(b[c]) for c in a.columns)
+    equal = frames_equal(a, b)
     same_labels = float((a["label"] == b["label"]).mean())
     n = args.omegas * args.backlash
     text = "\n".join([
         "## Regime map in lanes (issue 18)", "",
-        f"Written by `python benchmarks/bench_map.py` on {time.strftime('%Y-%m-%d')} ({platform.machine()}, "
-        f"{os.cpu_count()} cores, Python {platform.python_version()}, numba {numba.__version__}). A "
+        f"{written_by('bench_map.py')}. A "
         f"{args.omegas} x {args.backlash} map of `curve-face-gear` (defaults): Omega log-spaced on [0.01, 5], "
         f"total backlash 2b on [5, 200] um, default numerics and seeding (each backlash row a continuation "
         f"chain), {args.workers} workers, {n} points classified.", "",

@@ -280,23 +280,19 @@ class Integrator:
 
         d = self.system.dim
         n_steps = int(n_steps)
-        first, last = cur.i, cur.i + n_steps
-        if n_steps < 0 or last >= _NEVER:
+        first = cur.i
+        if n_steps < 0 or first + n_steps >= _NEVER:
             raise InputError(f"{float(n_steps):.3g} RK4 steps from step {first}: the step count leaves 64-bit "
                              "integers; allowed: fewer periods, a shorter duration or a larger step")
-
-        def count(every):
-            return multiples(first, last, every)
-
-        blocks = count(renorm_every) if (cur.Y.shape[0] or cur.twin.shape[0]) else 0
-        rows = {"samples": count(sample_every) * d, "records": count(record_every) * d,
-                "exponent logs": blocks * (cur.Y.shape[0] + 1)}
+        req = Request(self, cur, n_steps, int(sample_every), int(record_every), int(renorm_every), float(twin_d0))
+        n_samples, n_records, blocks = req.rows(first, n_steps)
+        rows = {"samples": n_samples * d, "records": n_records * d, "exponent logs": blocks * (cur.Y.shape[0] + 1)}
         budget = self.numerics.memory_budget_mb
         if 8 * sum(rows.values()) > budget * 2**20:
             wanted = ", ".join(f"{k} {8 * v / 2**20:.4g} MB" for k, v in rows.items() if v)
             raise InputError(f"advancing {n_steps} steps would keep {wanted}, above numerics.memory_budget_mb = "
                              f"{budget}; allowed: fewer periods or points, sparser sampling, or a larger budget")
-        return Request(self, cur, n_steps, int(sample_every), int(record_every), int(renorm_every), float(twin_d0))
+        return req
 
     def advance(
         self,
@@ -323,15 +319,10 @@ class Integrator:
         if in_lanes is not None:
             return in_lanes
         d = self.system.dim
-        n_steps = req.n_steps
-        first, last = cur.i, cur.i + n_steps
-
-        def count(every):
-            return multiples(first, last, every)
-
-        blocks = count(renorm_every) if (cur.Y.shape[0] or cur.twin.shape[0]) else 0
-        samples = np.empty((count(sample_every), d))
-        records = np.empty((count(record_every), d))
+        n_steps, first = req.n_steps, cur.i
+        n_samples, n_records, blocks = req.rows(first, n_steps)
+        samples = np.empty((n_samples, d))
+        records = np.empty((n_records, d))
         tangent_log = np.empty((blocks, cur.Y.shape[0]))
         twin_log = np.empty(blocks)
         regions = np.zeros(2**self.n_switch, dtype=np.int64)

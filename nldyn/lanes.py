@@ -80,6 +80,15 @@ class Request:
     def twinned(self) -> bool:
         return self.cursor.twin.shape[0] > 0
 
+    def rows(self, first: int, n: int) -> tuple[int, int, int]:
+        """(samples, records, renormalisation blocks) that ``n`` steps from global step ``first`` produce with
+        this request's options (blocks only with tangents or a twin)."""
+        def count(every):
+            return multiples(first, first + n, every)
+
+        blocks = count(self.renorm_every) if (self.tangents or self.twinned) else 0
+        return count(self.sample_every), count(self.record_every), blocks
+
     def finish(self) -> Chunk:
         d = self.integ.system.dim
         m = self.tangents
@@ -197,7 +206,7 @@ class LaneEngine:
         renorm, sample, record = (np.full(L, never, dtype=np.int64) for _ in range(3))
         status = np.full(L, _rk4.DIVERGED, dtype=np.int64)  # lanes without a request stay as they are
         extent = np.zeros((2, d, L))
-        rows = {"samples": 0, "records": 0, "blocks": 0}
+        most = np.zeros(3, dtype=np.int64)  # the most samples, records and blocks any lane makes in this call
         for r, lane in zip(requests, lane_of):
             cur, first = r.cursor, r.cursor.i
             u[:, lane] = cur.u
@@ -210,14 +219,12 @@ class LaneEngine:
                                                         _every(r.record_every))
             status[lane] = _rk4.OK
             extent[:, :, lane] = r.extent
-            rows["samples"] = max(rows["samples"], multiples(first, first + n, r.sample_every))
-            rows["records"] = max(rows["records"], multiples(first, first + n, r.record_every))
-            if r.tangents or r.twinned:
-                rows["blocks"] = max(rows["blocks"], multiples(first, first + n, r.renorm_every))
-        samples = np.empty((rows["samples"], d, L))
-        records = np.empty((rows["records"], d, L))
-        tangent_log = np.empty((rows["blocks"], m, L))
-        twin_log = np.empty((rows["blocks"], L))
+            most = np.maximum(most, r.rows(first, n))
+        n_samples, n_records, n_blocks = (int(k) for k in most)
+        samples = np.empty((n_samples, d, L))
+        records = np.empty((n_records, d, L))
+        tangent_log = np.empty((n_blocks, m, L))
+        twin_log = np.empty((n_blocks, L))
         regions = np.zeros((self.n_regions, L), dtype=np.int64)
         counts = np.zeros((5, L), dtype=np.int64)
         with compiling(self.system):

@@ -20,6 +20,7 @@ kernel source is refused if its ``integrate`` does not take exactly those argume
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import importlib
 import importlib.util
@@ -170,9 +171,10 @@ def on_stack(dim: int) -> bool:
     return 4 * dim * dim * 8 <= MAX_STACK_BYTES
 
 
+@functools.cache
 def lane_count() -> int:
     """Lanes of the lane-batched kernel (rk4_lanes.py) on this CPU: 8 with AVX-512 (8 doubles per vector
-    register), else 4 (AVX2: 4 doubles)."""
+    register), else 4 (AVX2: 4 doubles). Asked of LLVM once per process."""
     import llvmlite.binding as llvm
 
     return 8 if llvm.get_host_cpu_features().get("avx512f") else 4

@@ -50,7 +50,7 @@ def run_batch(points: list[tuple], lanes: bool = True) -> list:
     side in the lanes of the SIMD kernel (nldyn/lanes.py) if ``lanes``, one after the other otherwise. Returns one
     entry per point, in order: its result, or the exception it raised. The results are the same to the bit as
     those of one :func:`run_point` call each."""
-    if not lanes or len(points) == 1:
+    if not lanes:
         out = []
         for point in points:
             try:
