@@ -1,9 +1,11 @@
-"""The Python side of the RK4 core: step-size rule, excitation tables and chunked advancing.
+"""The Python side of the RK4 core: step-size rule, excitation tables and advancing a trajectory.
 
 An :class:`Integrator` is made once per (system, parameter point, step size); :meth:`Integrator.advance`
 moves a :class:`Cursor` (state, step index, tangents, twin) forward by a number of steps and returns what
 was sampled on the way. Analysers call it repeatedly (transients, sections, exponents) without ever
-storing a dense trajectory unless they ask for records.
+storing a dense trajectory unless they ask for records. Which compiled kernel carries out each advance (the
+generic one, the system's specialised one, or a lane of the SIMD kernel) is decided behind the stepper seam
+(nldyn/_kernels/steppers.py, tiers.py); every one gives the same bits.
 """
 
 from __future__ import annotations
@@ -16,8 +18,8 @@ import numpy as np
 from numba.core.errors import NumbaError
 
 from ._inputs import is_real, positive_int  # positive_int re-exported: the analysers import it from here
-from ._kernels import rk4 as _rk4
-from ._kernels.binding import kernels_for
+from ._kernels.steppers import NEVER, Chunk, Request, advance_scalar, submit
+from ._kernels.tiers import kernels_for
 from .errors import InputError
 from .numerics import DEFAULT_NUMERICS, Numerics
 from .system import ForcedSystem, ParamVector
@@ -143,51 +145,6 @@ class Cursor:
     twin: np.ndarray = field(default_factory=lambda: np.empty((0, 1)))
 
 
-@dataclass(frozen=True)
-class Chunk:
-    """What one :meth:`Integrator.advance` call produced.
-
-    ``samples`` (n_s, dim) every ``sample_every`` steps; ``records`` (n_r, dim) every ``record_every``
-    steps with their global step indices ``record_steps``; ``tangent_log`` (blocks, m) and ``twin_log``
-    (blocks,) the log growth per renormalisation block; ``region_counts`` steps spent in each switch sign
-    pattern; ``extent`` (2, dim) the minimum and maximum of each state component over the steps taken;
-    ``status`` one of ``"ok"``, ``"diverged"``, ``"tangent overflow"``; ``steps`` taken.
-    """
-
-    status: str
-    steps: int
-    samples: np.ndarray
-    sample_steps: np.ndarray
-    records: np.ndarray
-    record_steps: np.ndarray
-    tangent_log: np.ndarray
-    twin_log: np.ndarray
-    region_counts: np.ndarray
-    extent: np.ndarray
-    extra_pieces: int
-
-
-_STATUS = {_rk4.OK: "ok", _rk4.DIVERGED: "diverged", _rk4.TANGENT_OVERFLOW: "tangent overflow"}
-_NEVER = np.iinfo(np.int64).max
-
-
-def multiples(first: int, last: int, every: int) -> int:
-    """How many multiples of ``every`` lie in (first, last]: the samples of a run from step ``first`` to ``last``
-    taken every ``every``-th global step (0 for ``every`` <= 0: never)."""
-    return 0 if every <= 0 else last // every - first // every
-
-
-def multiple_steps(first: int, every: int, n: int) -> np.ndarray:
-    """The global step indices (n,) of the first ``n`` multiples of ``every`` after step ``first``."""
-    start = (first // every + 1) * every if every > 0 else 0
-    return start + every * np.arange(n, dtype=np.int64)
-
-
-def _every(n: int) -> int:
-    """A kernel interval from an ``advance`` option: 0 (never) becomes a step count no run reaches."""
-    return n if n > 0 else _NEVER
-
-
 class Integrator:
     """Fixed-step RK4 for one system at one parameter point.
 
@@ -222,7 +179,8 @@ class Integrator:
         self.h = float(h)
         self.t0 = float(t0)
         self.numerics = numerics
-        self.kernels = kernels_for(system)
+        with compiling(system):
+            self.kernels = kernels_for(system)
         self.n_switch = system.switches.size if system.switches else 0
         self.split = bool(numerics.split_at_switches and self.n_switch)
         n_exc = system.excitation.size if system.excitation else 0
@@ -236,8 +194,7 @@ class Integrator:
                                  "allowed: fewer steps per period, or tabulate_excitation=False")
             self.steps_per_table = int(steps_per_period)
             self.table = np.empty((2 * self.steps_per_table, n_exc))
-            with compiling(system):
-                self.kernels.tabulate(params.kernel, self.t0, self.h, self.table)
+            self.kernels.tabulate(params.kernel, self.t0, self.h, self.table)
         self._ebuf = np.empty(max(n_exc, 1))
 
     def time(self, step: int | np.ndarray) -> float | np.ndarray:
@@ -272,16 +229,14 @@ class Integrator:
         return self.numerics.twin_separation * max(1.0, float(np.abs(cur.u).max()))
 
     def request(self, cur: Cursor, n_steps: int, *, sample_every: int = 0, record_every: int = 0,
-                renorm_every: int = 0, twin_d0: float = 0.0):
-        """The checked request to advance ``cur`` by ``n_steps`` steps with these options (see :meth:`advance`),
-        as the lanes take it (nldyn/lanes.py). A request whose step count leaves int64, or whose samples, records
-        and logs would take more than ``numerics.memory_budget_mb``, is an InputError naming what to shrink."""
-        from .lanes import Request
-
+                renorm_every: int = 0, twin_d0: float = 0.0) -> Request:
+        """The checked request to advance ``cur`` by ``n_steps`` steps with these options (see :meth:`advance`).
+        A request whose step count leaves int64, or whose samples, records and logs would take more than
+        ``numerics.memory_budget_mb``, is an InputError naming what to shrink."""
         d = self.system.dim
         n_steps = int(n_steps)
         first = cur.i
-        if n_steps < 0 or first + n_steps >= _NEVER:
+        if n_steps < 0 or first + n_steps >= NEVER:
             raise InputError(f"{float(n_steps):.3g} RK4 steps from step {first}: the step count leaves 64-bit "
                              "integers; allowed: fewer periods, a shorter duration or a larger step")
         req = Request(self, cur, n_steps, int(sample_every), int(record_every), int(renorm_every), float(twin_d0))
@@ -309,64 +264,30 @@ class Integrator:
         The kernel runs in calls of at most ``numerics.kernel_chunk_steps`` steps, so Ctrl-C and progress bars
         are heard between them; the arithmetic is the same as in one call (counters follow the global step
         index). Inside :func:`nldyn.lanes.run_in_lanes` the steps run in the lanes of a shared kernel call, with
-        the same result to the bit. A request whose step count leaves int64, or whose samples, records and logs
+        the same result to the bit; elsewhere on the generic or the specialised kernel (``numerics.kernels``),
+        again with the same result. A request whose step count leaves int64, or whose samples, records and logs
         would take more than ``numerics.memory_budget_mb``, is an InputError naming what to shrink."""
-        from .lanes import submit_to_lanes
-
         req = self.request(cur, n_steps, sample_every=sample_every, record_every=record_every,
                            renorm_every=renorm_every, twin_d0=twin_d0)
-        in_lanes = submit_to_lanes(self, req)
+        in_lanes = submit(req)
         if in_lanes is not None:
             return in_lanes
-        d = self.system.dim
-        n_steps, first = req.n_steps, cur.i
-        n_samples, n_records, blocks = req.rows(first, n_steps)
-        samples = np.empty((n_samples, d))
-        records = np.empty((n_records, d))
-        tangent_log = np.empty((blocks, cur.Y.shape[0]))
-        twin_log = np.empty(blocks)
-        regions = np.zeros(2**self.n_switch, dtype=np.int64)
-        extent = np.array([np.full(d, np.inf), np.full(d, -np.inf)])
-        status, done, ns, nr, nb, extra = _rk4.OK, 0, 0, 0, 0, 0
-        chunk = self.numerics.kernel_chunk_steps
-        while done < n_steps and status == _rk4.OK:
-            steps = min(chunk, n_steps - done)
-            # the kernel's arguments by name (nldyn/_kernels/signature.py describes each); a missing or unknown
-            # name is a TypeError of the generated dispatcher. The output arrays are passed from the next free row.
-            with compiling(self.system):
-                status, did, s_, r_, b_, x_ = self.kernels.integrate(
-                    u_io=cur.u, Y_io=cur.Y, m=cur.Y.shape[0], twin=cur.twin, twinned=cur.twin.shape[0] > 0,
-                    p=self.params.kernel, t0=self.t0, h=self.h, i0=first + done, n_steps=steps,
-                    tabulated=self.steps_per_table > 0, table=self.table, steps_per_table=self.steps_per_table,
-                    split=self.split, renorm_every=_every(renorm_every), tangent_log=tangent_log[nb:],
-                    twin_d0=float(twin_d0), twin_log=twin_log[nb:], sample_every=_every(sample_every),
-                    samples=samples[ns:], record_every=_every(record_every), record=records[nr:],
-                    region_counts=regions, extent_io=extent, bound=self.numerics.runaway_bound,
-                )
-            done, ns, nr, nb, extra = done + int(did), ns + int(s_), nr + int(r_), nb + int(b_), extra + int(x_)
-        cur.i += int(done)
-
-        return Chunk(
-            _STATUS[int(status)], int(done),
-            samples[:ns], multiple_steps(first, sample_every, ns),
-            records[:nr], multiple_steps(first, record_every, nr),
-            tangent_log[:nb], twin_log[:nb], regions, extent, int(extra),
-        )
+        with compiling(self.system):
+            kernel = self.kernels.scalar(req.key, self.numerics.kernels)
+            return advance_scalar(kernel, req, self.numerics.kernel_chunk_steps)
 
     def jacobian(self, t: float, u: np.ndarray) -> np.ndarray:
         """df/du at (t, u), shape (dim, dim), as the kernel's tangent vectors see it: the system's ``jac``, or
         for a system without one central differences of ``rhs`` with the step eps^(1/3) max(1, |u_j|) per
-        column (nldyn/_kernels/binding.py; relative error about eps^(2/3) = 4e-11 for a smooth f)."""
+        column (nldyn/_kernels/header.py; relative error about eps^(2/3) = 4e-11 for a smooth f)."""
         J = np.empty((self.system.dim, self.system.dim))
-        with compiling(self.system):
-            self.kernels.jacobian(float(t), np.asarray(u, dtype=np.float64), self.params.kernel, self._ebuf, J)
+        self.kernels.jacobian(float(t), np.ascontiguousarray(u, dtype=np.float64), self.params.kernel, self._ebuf, J)
         return J
 
     def derivative(self, t: float, u: np.ndarray) -> np.ndarray:
         """f(t, u), shape (dim,), evaluated directly (no table)."""
         du = np.empty(self.system.dim)
-        with compiling(self.system):
-            self.kernels.evaluate(float(t), np.asarray(u, dtype=np.float64), self.params.kernel, self._ebuf, du)
+        self.kernels.evaluate(float(t), np.ascontiguousarray(u, dtype=np.float64), self.params.kernel, self._ebuf, du)
         return du
 
 

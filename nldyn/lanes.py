@@ -15,21 +15,24 @@ Two ways to use it:
   arithmetic is shared, and it is the same to the bit.
 
 Requests that the lanes cannot take (more tangent vectors than the lane entries have, a point whose kernel
-parameter vector has another length than its system's defaults) run on the scalar kernel in their task's thread.
+parameter vector has another length than its system's defaults) run on the scalar kernel in their task's thread;
+requests whose lane entry is not compiled yet (nldyn/_kernels/tiers.py) run on the scalar kernel in the
+scheduler's round, with the same bits.
 """
 
 from __future__ import annotations
 
 import threading
 from collections import deque
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ._kernels import rk4 as _rk4
-from ._kernels.binding import MAX_STATIC_TANGENTS
+from ._kernels.header import lane_count
+from ._kernels.signature import MAX_STATIC_TANGENTS
+from ._kernels.steppers import Chunk, Request, advance_scalar, every, lane_slot
 from .errors import InputError
-from .integrator import _STATUS, Chunk, Cursor, Integrator, _every, compiling, multiple_steps, multiples
+from .integrator import Cursor, Integrator, compiling
 
 __all__ = ["LaneBatch", "run_in_lanes", "lanes_for"]
 
@@ -39,77 +42,10 @@ MAX_ROWS_PER_CALL = 2**15
 _DONE, _SAMPLED, _RECORDED, _BLOCKS, _PIECES = range(5)
 
 
-@dataclass(eq=False)
-class Request:
-    """One :meth:`Integrator.advance` call in the lanes: ``n_steps`` steps of ``cursor`` with its options,
-    accumulated over the lane calls it takes, then returned as the Chunk the scalar kernel would return."""
-
-    integ: Integrator
-    cursor: Cursor
-    n_steps: int
-    sample_every: int = 0
-    record_every: int = 0
-    renorm_every: int = 0
-    twin_d0: float = 0.0
-    first: int = field(init=False)
-    done: int = 0
-    status: int = _rk4.OK
-    extra: int = 0
-    pieces: dict = field(default_factory=lambda: {"samples": [], "records": [], "tangent_log": [], "twin_log": []})
-    regions: np.ndarray = field(init=False)
-    extent: np.ndarray = field(init=False)
-    chunk: Chunk | None = None
-    error: BaseException | None = None
-    ready: threading.Event | None = None  # set when the chunk or the error is there (run_in_lanes)
-
-    def __post_init__(self):
-        d = self.integ.system.dim
-        self.first = self.cursor.i
-        self.regions = np.zeros(2**self.integ.n_switch, dtype=np.int64)
-        self.extent = np.array([np.full(d, np.inf), np.full(d, -np.inf)])
-
-    @property
-    def remaining(self) -> int:
-        return 0 if self.status != _rk4.OK else self.n_steps - self.done
-
-    @property
-    def tangents(self) -> int:
-        return self.cursor.Y.shape[0]
-
-    @property
-    def twinned(self) -> bool:
-        return self.cursor.twin.shape[0] > 0
-
-    def rows(self, first: int, n: int) -> tuple[int, int, int]:
-        """(samples, records, renormalisation blocks) that ``n`` steps from global step ``first`` produce with
-        this request's options (blocks only with tangents or a twin)."""
-        def count(every):
-            return multiples(first, first + n, every)
-
-        blocks = count(self.renorm_every) if (self.tangents or self.twinned) else 0
-        return count(self.sample_every), count(self.record_every), blocks
-
-    def finish(self) -> Chunk:
-        d = self.integ.system.dim
-        m = self.tangents
-
-        def joined(name, shape):
-            parts = self.pieces[name]
-            return np.concatenate(parts) if parts else np.empty(shape)
-
-        samples, records = joined("samples", (0, d)), joined("records", (0, d))
-        self.chunk = Chunk(
-            _STATUS[int(self.status)], int(self.done),
-            samples, multiple_steps(self.first, self.sample_every, samples.shape[0]),
-            records, multiple_steps(self.first, self.record_every, records.shape[0]),
-            joined("tangent_log", (0, m)), joined("twin_log", (0,)), self.regions, self.extent, int(self.extra))
-        return self.chunk
-
-
 def lane_key(integ: Integrator) -> tuple | None:
     """What the integrators sharing one lane engine must have in common (None: this one cannot use lanes)."""
     k = integ.kernels
-    if k.integrate_lanes is None or k.lanes < 2 or integ.params.kernel.size != k.n_params:
+    if k.lanes < 2 or integ.params.kernel.size != k.n_params:
         return None
     return (id(k), integ.steps_per_table > 0, integ.split, integ.numerics.runaway_bound,
             integ.numerics.kernel_chunk_steps)
@@ -184,25 +120,29 @@ class LaneEngine:
             start = lane * self.capacity
             self.table[start:start + rows] = integ.table
 
-    def call(self, requests: list[Request]) -> None:
-        """One lane call for ``requests`` (each holding a lane of this engine, at most one per lane): every one
-        advances by the same number of steps, the fewest any of them has left (or fewer, by the call's caps)."""
+    def entry(self, m: int, twinned: bool, tier: str):
+        """The lane entry for ``m`` tangent vectors and the twin on or off, if it is ready (tiers.py), else None."""
+        return self.kernels.lane_entry((m, twinned, self.tabulated, self.split), tier)
+
+    def call(self, requests: list[Request], entry) -> None:
+        """One lane call of ``entry`` (the lane entry of the requests' tangent count and twin) for ``requests``
+        (each holding a lane of this engine, at most one per lane): every one advances by the same number of
+        steps, the fewest any of them has left (or fewer, by the call's caps)."""
         L, d = self.lanes, self.dim
         lane_of = self.lanes_of([r.integ for r in requests])
         m = max(r.tangents for r in requests)
-        twinned = any(r.twinned for r in requests)
         n = min(min(r.remaining for r in requests), self.chunk_steps)
         for r in requests:  # the densest output of the call stays within MAX_ROWS_PER_CALL rows
-            for every in (r.sample_every, r.record_every, r.renorm_every):
-                if every > 0:
-                    n = min(n, MAX_ROWS_PER_CALL * every)
+            for interval in (r.sample_every, r.record_every, r.renorm_every):
+                if interval > 0:
+                    n = min(n, MAX_ROWS_PER_CALL * interval)
         u = np.zeros((d, L))
         Y = np.zeros((m, d, L))
         tw = np.zeros((d, L))
         i0 = np.zeros(L, dtype=np.int64)
         tangents_on, twin_on = np.zeros(L, dtype=np.bool_), np.zeros(L, dtype=np.bool_)
         twin_d0 = np.zeros(L)
-        never = _every(0)
+        never = every(0)
         renorm, sample, record = (np.full(L, never, dtype=np.int64) for _ in range(3))
         status = np.full(L, _rk4.DIVERGED, dtype=np.int64)  # lanes without a request stay as they are
         extent = np.zeros((2, d, L))
@@ -215,8 +155,8 @@ class LaneEngine:
             i0[lane] = first
             tangents_on[lane], twin_on[lane] = r.tangents > 0, r.twinned
             twin_d0[lane] = r.twin_d0
-            renorm[lane], sample[lane], record[lane] = (_every(r.renorm_every), _every(r.sample_every),
-                                                        _every(r.record_every))
+            renorm[lane], sample[lane], record[lane] = (every(r.renorm_every), every(r.sample_every),
+                                                        every(r.record_every))
             status[lane] = _rk4.OK
             extent[:, :, lane] = r.extent
             most = np.maximum(most, r.rows(first, n))
@@ -228,10 +168,9 @@ class LaneEngine:
         regions = np.zeros((self.n_regions, L), dtype=np.int64)
         counts = np.zeros((5, L), dtype=np.int64)
         with compiling(self.system):
-            self.kernels.integrate_lanes(
-                m, twinned, self.tabulated, self.split, u, Y, tw, self.P, self.t0, self.h, i0, n, self.table,
-                self.table_start, self.steps_per_table, tangents_on, twin_on, twin_d0, renorm, tangent_log,
-                twin_log, sample, samples, record, records, regions, extent, self.bound, status, counts)
+            entry(u, Y, tw, self.P, self.t0, self.h, i0, n, self.table, self.table_start, self.steps_per_table,
+                  tangents_on, twin_on, twin_d0, renorm, tangent_log, twin_log, sample, samples, record, records,
+                  regions, extent, self.bound, status, counts)
         for r, lane in zip(requests, lane_of):
             done = int(counts[_DONE, lane])
             cur = r.cursor
@@ -303,23 +242,17 @@ class LaneBatch:
                     for integ, cur in zip(self.items, cursors)]
         if any(r.cursor.Y.shape[0] > MAX_STATIC_TANGENTS for r in requests):
             raise InputError(f"the lanes carry at most {MAX_STATIC_TANGENTS} tangent vectors")
+        m = max(r.tangents for r in requests)
+        entry = self.engine.entry(m, any(r.twinned for r in requests), "specialised")
         while True:
             live = [r for r in requests if r.remaining > 0]
             if not live:
                 return [r.finish() for r in requests]
-            self.engine.call(live)
+            self.engine.call(live, entry)
 
 
 class _Cancelled(BaseException):
     """Raised in a task's thread when the scheduler stops (an error or Ctrl-C in the caller)."""
-
-
-_LOCAL = threading.local()
-
-
-def current_scheduler():
-    """The scheduler whose task runs in this thread, or None."""
-    return getattr(_LOCAL, "scheduler", None)
 
 
 class _Scheduler:
@@ -354,7 +287,10 @@ class _Scheduler:
             self.round_due.set()
 
     # -- in a task's thread -----------------------------------------------------------------------------
-    def submit(self, request: Request) -> Chunk:
+    def submit(self, request: Request) -> Chunk | None:
+        """The task's request carried out in a round (None if it cannot use the lanes: the task runs it)."""
+        if not lanes_for(request.integ, request.cursor):
+            return None
         request.ready = threading.Event()
         with self.lock:
             if self.cancelled:
@@ -367,7 +303,7 @@ class _Scheduler:
         return request.chunk
 
     def _task(self, index: int, task, start: threading.Event) -> None:
-        _LOCAL.scheduler = self
+        lane_slot(self.submit)
         try:
             start.wait()
             if self.cancelled:
@@ -418,23 +354,28 @@ class _Scheduler:
         return self.results, self.errors
 
     def _round(self) -> list[Request]:
-        """One lane call per engine for the waiting requests; returns those that are done (finished or failed)."""
-        by_engine: dict[tuple, list[Request]] = {}
+        """One lane call per engine and kind of request (tangent count, twin) for the waiting requests, or, where
+        that kind's lane entry is not ready, each request on its scalar kernel; returns those that are done
+        (finished or failed)."""
+        groups: dict[tuple, list[Request]] = {}
         for r in self.waiting:
             if r.n_steps == 0:
                 r.finish()
                 continue
-            key = lane_key(r.integ)
+            groups.setdefault((lane_key(r.integ), r.tangents, r.twinned), []).append(r)
+        for (key, m, twinned), requests in groups.items():
             engine = self.engines.get(key)
             if engine is None:
-                engine = self.engines[key] = LaneEngine(r.integ)
-            by_engine.setdefault(key, []).append(r)
-        for key, requests in by_engine.items():
-            engine = self.engines[key]
+                engine = self.engines[key] = LaneEngine(requests[0].integ)
+            entry = engine.entry(m, twinned, requests[0].integ.numerics.kernels)
+            if entry is None:
+                for r in requests:
+                    _scalar(r)
+                continue
             for start in range(0, len(requests), engine.lanes):
                 group = requests[start:start + engine.lanes]
                 try:
-                    engine.call(group)
+                    engine.call(group, entry)
                 except Exception as exc:  # noqa: BLE001 - the error of the tasks whose requests were in the call
                     for r in group:
                         r.error = exc
@@ -447,6 +388,17 @@ class _Scheduler:
         return done
 
 
+def _scalar(r: Request) -> None:
+    """``r`` on its integrator's scalar kernel, in this thread (its error, if any, goes to its task)."""
+    integ = r.integ
+    try:
+        with compiling(integ.system):
+            kernel = integ.kernels.scalar(r.key, integ.numerics.kernels)
+            r.chunk = advance_scalar(kernel, r, integ.numerics.kernel_chunk_steps)
+    except Exception as exc:  # noqa: BLE001 - delivered to the task that made the request
+        r.error = exc
+
+
 def run_in_lanes(tasks, width: int | None = None) -> tuple[list, list]:
     """Run ``tasks`` (callables without arguments) side by side, their integrations in shared lane calls.
 
@@ -454,17 +406,6 @@ def run_in_lanes(tasks, width: int | None = None) -> tuple[list, list]:
     per task in order: a task that raised has None as result and its exception as error. A KeyboardInterrupt in
     the caller stops every task and propagates.
     """
-    from ._kernels.binding import lane_count
-
     tasks = list(tasks)
     scheduler = _Scheduler(tasks, width or lane_count())
     return scheduler.run()
-
-
-def submit_to_lanes(integ: Integrator, request: Request) -> Chunk | None:
-    """The Chunk of ``request`` run in the lanes of this thread's scheduler, or None if there is none (or the
-    request cannot use lanes): the caller then runs the scalar kernel."""
-    scheduler = current_scheduler()
-    if scheduler is None or not lanes_for(integ, request.cursor):
-        return None
-    return scheduler.submit(request)

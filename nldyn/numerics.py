@@ -210,6 +210,12 @@ class Numerics:
     """One integration may keep at most this many MB of samples, records and exponent logs; a larger request
     is an InputError naming it (raise this to allow it)."""
 
+    kernels: str = field(default="auto", metadata={"changes_results": False})
+    """Which compiled RK4 kernel runs: "auto" (the system's fast specialised kernel where the cache has it, else
+    the generic kernel, compiled once per machine, while a background process compiles the specialised one once
+    the work pays for it), "generic" or "specialised" (compiled first if need be, in a separate process). The
+    results are the same to the bit (docs/numerics.md, "Compilation and caching")."""
+
     # --- scheduling (sweeps) ---------------------------------------------------------------------
     points_in_flight_per_worker: int = field(default=2, metadata={"changes_results": False})
     """Sweeps keep this many points (or batches of points, with lanes) per worker submitted, so a worker never
@@ -250,6 +256,8 @@ class Numerics:
             _int_at_least(name, getattr(self, name), 1)
         _int_at_least("seed", self.seed, 0)
         _int_at_least("newton_backtracks", self.newton_backtracks, 0)
+        if self.kernels not in ("auto", "generic", "specialised"):
+            raise InputError(f"numerics kernels = {self.kernels!r}; allowed: 'auto', 'generic' or 'specialised'")
         for name in ("split_at_switches", "tabulate_excitation", "twin_exponent"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"numerics {name} = {getattr(self, name)!r}; allowed: True or False")
@@ -314,11 +322,11 @@ class Numerics:
         lines = ["nldyn numerics (override with numerics=DEFAULT_NUMERICS.replace(...))"]
         for name, value in self.as_dict().items():
             lines.append(f"  {name:<32} {value!s:<12} {docs.get(name, '')}")
-        from ._kernels import binding, rk4  # compiled into the kernels, so not overridable per call
+        from ._kernels import header, rk4  # compiled into the kernels, so not overridable per call
 
-        lines.append("compile-time constants of the RK4 kernel (nldyn/_kernels/rk4.py, binding.py)")
+        lines.append("compile-time constants of the RK4 kernel (nldyn/_kernels/rk4.py, header.py)")
         for name, doc in _KERNEL_CONSTANTS.items():
-            value = getattr(rk4, name) if hasattr(rk4, name) else getattr(binding, name)
+            value = getattr(rk4, name) if hasattr(rk4, name) else getattr(header, name)
             lines.append(f"  {name:<32} {value!s:<12} {doc}")
         return "\n".join(lines)
 

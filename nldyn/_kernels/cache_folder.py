@@ -31,10 +31,14 @@ CACHE_CAP_MB = 500.0
 """Default size cap of the kernels folder (MB); ``$NLDYN_CACHE_MAX_MB`` sets another. A system's kernel module
 with every specialisation it compiled takes 0.5 to 1 MB."""
 
-KINDS = {"nldyn_kernel_": "kernel", "nldyn_lanes_": "lane kernel", "nldyn_user_": "script function",
-         "nldyn_inline_": "inline copy"}
-"""The generated modules by name prefix: kernels, lane kernels, script functions and their inline copies (the lane
-kernel's, user_source.user_module(inline=True))."""
+KINDS = {"nldyn_generic_": "generic kernel", "nldyn_wrap_": "wrappers", "nldyn_kernel_": "kernel",
+         "nldyn_lanes_": "lane kernel", "nldyn_user_": "script function", "nldyn_inline_": "inline copy"}
+"""The generated modules by name prefix: the generic kernel (generic.py), a system's wrappers for it (wrappers.py),
+its specialised kernels and lane kernels (binding.py), user functions and their inline copies (the lane kernel's,
+user_source.user_module(inline=True))."""
+KEEP_VERSIONS = 3
+"""Older versions of one system's module kept besides the newest (an edit reverted finds its kernels again); the
+size cap prunes the rest, those used longest ago first."""
 PREFIXES = tuple(KINDS)
 TIMES_FILE = "compile_times.json"
 VARIANT = "# nldyn variant "
@@ -132,14 +136,18 @@ def hold(path: Path) -> bool:
     return True
 
 
-def prune_versions(folder: Path, module_name: str, variant: str) -> list[str]:
-    """Delete the other versions of ``module_name`` in ``folder``: the modules of the same kind whose first line
-    is the same ``variant`` line, unless a process holds them. Returns the deleted module names."""
-    prefix = next(p for p in PREFIXES if module_name.startswith(p))
+def prune_versions(folder: Path, module_name: str, variant: str, keep: int = KEEP_VERSIONS) -> list[str]:
+    """Delete the other versions of ``module_name`` in ``folder`` but the ``keep`` used last: the modules of the
+    same kind whose first line is the same ``variant`` line, unless a process holds them. Returns the deleted
+    module names."""
+    prefix = next((p for p in PREFIXES if module_name.startswith(p)), None)
+    if prefix is None:
+        return []
     found = modules(folder)
-    stale = [name for name in found
-             if name != module_name and name.startswith(prefix) and _variant(folder / f"{name}.py") == variant]
-    return [name for name in sorted(stale) if _delete(folder, name, found[name])]
+    others = [name for name in found
+              if name != module_name and name.startswith(prefix) and _variant(folder / f"{name}.py") == variant]
+    others.sort(key=lambda n: (_used(folder / f"{n}.py"), n), reverse=True)
+    return [name for name in sorted(others[keep:]) if _delete(folder, name, found[name])]
 
 
 def prune(folder: Path, cap: float, keep=()) -> list[str]:

@@ -1,18 +1,22 @@
 """Fixed-step classical RK4 kernels, generic over a system's numba functions.
 
-This file is a kernel *source*: :mod:`nldyn._kernels.binding` compiles it once per system, in a generated
-module that first binds the system's functions and sizes to the globals used here:
+This file is a kernel *source*: :mod:`nldyn._kernels.binding` and :mod:`nldyn._kernels.generic` compile it in a
+generated module that first binds the names used here. Every function that calls a system function or needs a
+size takes ``fns`` first: the *generic* module (compiled once per machine, for every system) reads the system's
+function addresses and sizes from it at run time, the *specialised* module of one system (its functions
+inlined, its sizes compile-time constants) ignores it. The names each module binds:
 
-    _rhs(t, u, p, e, du)      du = f(t, u)        (e: excitation vector, ignored by systems without one)
-    _jac(t, u, p, e, J)       J = df/du           (no-op for systems without a Jacobian)
-    _excite(t, p, e)          e = time-only part  (no-op for systems without one)
-    _switch(u, p, g) -> bool  g = switching functions; False for systems without switches
-    HAS_EXCITATION            whether the system declares a time-only part (compile-time constant)
-    DIM, N_SWITCH             state dimension and number of switching functions (constants)
-    EXC_BUF, SWITCH_BUF       lengths of the excitation and switch buffers (sizes, at least 1)
-    vector, matrix, array3, flags
-                              scratch arrays of constant shape: on the stack (scratch.py), or on the heap
-                              for systems too large for the stack
+    _rhs(fns, t, u, p, e, du)      du = f(t, u)        (e: excitation vector, ignored by systems without one)
+    _jac(fns, t, u, p, e, J)       J = df/du           (the system's jac, else central differences of _rhs)
+    _excite(fns, t, p, e)          e = time-only part  (no-op for systems without one)
+    _switch(fns, u, p, g) -> bool  g = switching functions; False for systems without switches
+    dim(fns), n_switch(fns)        state dimension and number of switching functions
+    exc_size(fns), switch_size(fns)
+                                   lengths of the excitation and switch buffers (at least 1)
+    vector, matrix, array3, flags  scratch arrays: on the stack with constant shapes in a specialised module
+                                   (scratch.py), on the heap in the generic one and for systems too large
+                                   for the stack
+    FD_STEP                        the central-difference step (header.py), also used for switch gradients
 
 Performance rules learned the hard way (see docs/performance.md):
 - no function is passed as an argument: numba turns a function-valued argument into a run-time address
@@ -27,7 +31,9 @@ Performance rules learned the hard way (see docs/performance.md):
   constant, so a plain run carries no tangent, twin, split or table code.
 
 Conventions: time of step ``i`` is ``t0 + i*h`` (never accumulated); no array is allocated inside the
-step loop; fastmath is off. Status codes of :func:`integrate`: OK, DIVERGED, TANGENT_OVERFLOW.
+step loop; fastmath is off. Status codes of :func:`integrate`: OK, DIVERGED, TANGENT_OVERFLOW. Both modules
+perform the same operations in the same order, so the generic and the specialised kernel give the same bits
+(tests/test_tiers.py).
 
 Sizes: this file is longer than the 400 lines the project aims for because it is one kernel source,
 pasted whole into every generated module; splitting it would make the binding assemble the kernel from
@@ -55,49 +61,50 @@ SIDE_OFFSET = 1e-12
 
 
 @njit(inline="always")
-def excitation_at(tabulated, table, row, t, p, ebuf):
+def excitation_at(fns, tabulated, table, row, t, p, ebuf):
     """Fill ``ebuf`` with the excitation at time t: a copy of ``table[row]`` if ``tabulated`` (a
     compile-time literal), else evaluated directly."""
     if tabulated:
         for j in range(ebuf.shape[0]):
             ebuf[j] = table[row, j]
     else:
-        _excite(t, p, ebuf)
+        _excite(fns, t, p, ebuf)
 
 
 @njit
-def jacobian_on_side(t, x, p, e, J, side, g, xp):
+def jacobian_on_side(fns, t, x, p, e, J, side, g, xp):
     """J = df/du at x as seen from the side of every surface recorded in ``side`` (g_k > 0 or not): at x itself
     if x is on those sides, else at x moved just onto them (along the central-difference gradient of each
     violated g_k). A piece of a split step ends on a surface only to within the RK4 error, so a stage state
     there may lie on either side; a Jacobian that jumps across the surface (a dead zone's f' in {0, 1}) must be
     the one of the piece's region. ``g``, ``xp``: scratch (switch buffer, dim)."""
-    for i in range(DIM):
+    d = dim(fns)
+    for i in range(d):
         xp[i] = x[i]
     scale = 1.0
-    for i in range(DIM):
+    for i in range(d):
         scale = max(scale, abs(x[i]))
     for _ in range(SIDE_ITERATIONS):
-        _switch(xp, p, g)
+        _switch(fns, xp, p, g)
         worst = -1
-        for k in range(N_SWITCH):
+        for k in range(n_switch(fns)):
             if (g[k] > 0.0) != side[k]:
                 worst = k
         if worst < 0:
             break
         gk = g[worst]
         norm2 = 0.0
-        grad = vector(DIM)
-        for j in range(DIM):
+        grad = vector(dim(fns))
+        for j in range(d):
             step = FD_STEP * max(1.0, abs(xp[j]))
             keep = xp[j]
             xp[j] = keep + step
             hi = xp[j]
-            _switch(xp, p, g)
+            _switch(fns, xp, p, g)
             up = g[worst]
             xp[j] = keep - step
             lo = xp[j]
-            _switch(xp, p, g)
+            _switch(fns, xp, p, g)
             grad[j] = (up - g[worst]) / (hi - lo)
             xp[j] = keep
             norm2 += grad[j] * grad[j]
@@ -107,22 +114,22 @@ def jacobian_on_side(t, x, p, e, J, side, g, xp):
         if not side[worst]:
             target = -target
         alpha = (target - gk) / norm2
-        for j in range(DIM):
+        for j in range(d):
             xp[j] += alpha * grad[j]
-    _jac(t, xp, p, e, J)
+    _jac(fns, t, xp, p, e, J)
 
 
 @njit(inline="always")
-def stage(t, x, X, m, p, e, dx, dX, s, J, sided, side, gs, xp):
+def stage(fns, t, x, X, m, p, e, dx, dX, s, J, sided, side, gs, xp):
     """Stage s of RK4: dx = f(t, x); dX[s, a] = J(t, x) @ X[a] for the m tangent vectors. Inside a split
     piece (``sided``, a constant: True only there) J is taken on the piece's side of every surface, ``side``
     (:func:`jacobian_on_side`); elsewhere the call is not compiled in."""
-    _rhs(t, x, p, e, dx)
+    _rhs(fns, t, x, p, e, dx)
     if m > 0:
         if sided:
-            jacobian_on_side(t, x, p, e, J, side, gs, xp)
+            jacobian_on_side(fns, t, x, p, e, J, side, gs, xp)
         else:
-            _jac(t, x, p, e, J)
+            _jac(fns, t, x, p, e, J)
         d = x.shape[0]
         for a in range(m):
             for i in range(d):
@@ -133,7 +140,7 @@ def stage(t, x, X, m, p, e, dx, dX, s, J, sided, side, gs, xp):
 
 
 @njit(inline="always")
-def rk4(t, h, tabulated, r0, r1, r2, table, u, Y, m, p, out_u, out_Y, k1, k2, k3, k4, kY, us, Ys, J, e,
+def rk4(fns, t, h, tabulated, r0, r1, r2, table, u, Y, m, p, out_u, out_Y, k1, k2, k3, k4, kY, us, Ys, J, e,
         sided, side, gs, xp):
     """One classical RK4 step of length h from (t, u, Y) into (out_u, out_Y).
 
@@ -144,28 +151,28 @@ def rk4(t, h, tabulated, r0, r1, r2, table, u, Y, m, p, out_u, out_Y, k1, k2, k3
     """
     d = u.shape[0]
     half = 0.5 * h
-    excitation_at(tabulated, table, r0, t, p, e)
-    stage(t, u, Y, m, p, e, k1, kY, 0, J, sided, side, gs, xp)
+    excitation_at(fns, tabulated, table, r0, t, p, e)
+    stage(fns, t, u, Y, m, p, e, k1, kY, 0, J, sided, side, gs, xp)
     for i in range(d):
         us[i] = u[i] + half * k1[i]
     for a in range(m):
         for i in range(d):
             Ys[a, i] = Y[a, i] + half * kY[0, a, i]
-    excitation_at(tabulated, table, r1, t + half, p, e)
-    stage(t + half, us, Ys, m, p, e, k2, kY, 1, J, sided, side, gs, xp)
+    excitation_at(fns, tabulated, table, r1, t + half, p, e)
+    stage(fns, t + half, us, Ys, m, p, e, k2, kY, 1, J, sided, side, gs, xp)
     for i in range(d):
         us[i] = u[i] + half * k2[i]
     for a in range(m):
         for i in range(d):
             Ys[a, i] = Y[a, i] + half * kY[1, a, i]
-    stage(t + half, us, Ys, m, p, e, k3, kY, 2, J, sided, side, gs, xp)
+    stage(fns, t + half, us, Ys, m, p, e, k3, kY, 2, J, sided, side, gs, xp)
     for i in range(d):
         us[i] = u[i] + h * k3[i]
     for a in range(m):
         for i in range(d):
             Ys[a, i] = Y[a, i] + h * kY[2, a, i]
-    excitation_at(tabulated, table, r2, t + h, p, e)
-    stage(t + h, us, Ys, m, p, e, k4, kY, 3, J, sided, side, gs, xp)
+    excitation_at(fns, tabulated, table, r2, t + h, p, e)
+    stage(fns, t + h, us, Ys, m, p, e, k4, kY, 3, J, sided, side, gs, xp)
     sixth = h / 6.0
     for i in range(d):
         out_u[i] = u[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -190,13 +197,13 @@ def hermite(theta, length, ua, fa, ub, fb, out):
 
 
 @njit(inline="always")
-def _crossing(k, p, length, ua, fa, ub, fb, uh, g):
+def _crossing(fns, k, p, length, ua, fa, ub, fb, uh, g):
     """Fraction in (0, 1] where g_k of the Hermite interpolant changes sign (Illinois regula falsi);
     0 if g_k does not change sign between the ends."""
     lo, hi = 0.0, 1.0
-    _switch(ua, p, g)
+    _switch(fns, ua, p, g)
     glo = g[k]
-    _switch(ub, p, g)
+    _switch(fns, ub, p, g)
     ghi = g[k]
     if glo == 0.0 or (glo > 0.0) == (ghi > 0.0):
         return 0.0
@@ -206,7 +213,7 @@ def _crossing(k, p, length, ua, fa, ub, fb, uh, g):
         if not (lo < theta < hi):
             theta = 0.5 * (lo + hi)
         hermite(theta, length, ua, fa, ub, fb, uh)
-        _switch(uh, p, g)
+        _switch(fns, uh, p, g)
         gm = g[k]
         if gm == 0.0:  # on the surface to the last bit; regula falsi would stall and bisect from here
             return theta
@@ -235,7 +242,7 @@ def crossed(g, side):
 
 
 @njit
-def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u):
+def split_step(fns, t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u):
     """Redo the step t -> t + h from (u, Y) in pieces that end on the switching surfaces.
 
     Called when the full trial step already in (out_u, out_Y), with f_u = f(t, u), crossed a surface;
@@ -247,11 +254,12 @@ def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u):
     are heap arrays (see :func:`split_on_heap`); its own scratch is on its stack. Returns the number of
     pieces added.
     """
-    cu, fa, fb, uh = vector(DIM), vector(DIM), vector(DIM), vector(DIM)  # piece start, f there, f at end
-    k1, k2, k3, k4, us, xp = vector(DIM), vector(DIM), vector(DIM), vector(DIM), vector(DIM), vector(DIM)
-    kY, Ys, sY = array3(4, m, DIM), matrix(m, DIM), matrix(m, DIM)
-    J, e, gs, gj = matrix(DIM, DIM), vector(EXC_BUF), vector(SWITCH_BUF), vector(SWITCH_BUF)
-    piece_side = flags(SWITCH_BUF)
+    d, ns = dim(fns), switch_size(fns)
+    cu, fa, fb, uh = vector(d), vector(d), vector(d), vector(d)  # piece start, f there, f at end
+    k1, k2, k3, k4, us, xp = vector(d), vector(d), vector(d), vector(d), vector(d), vector(d)
+    kY, Ys, sY = array3(4, m, d), matrix(m, d), matrix(m, d)
+    J, e, gs, gj = matrix(d, d), vector(exc_size(fns)), vector(ns), vector(ns)
+    piece_side = flags(ns)
     copy_vector(cu, u)
     copy_vector(k1, f_u)
     copy_rows(sY, Y, m)
@@ -260,19 +268,19 @@ def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u):
     while pieces < MAX_PIECES and crossed(g, side):
         length = (1.0 - done) * h
         copy_vector(fa, k1)
-        _excite(t + h, p, e)
-        _rhs(t + h, out_u, p, e, fb)
+        _excite(fns, t + h, p, e)
+        _rhs(fns, t + h, out_u, p, e, fb)
         theta = 1.0
         first = -1
-        for k in range(N_SWITCH):
+        for k in range(n_switch(fns)):
             if (g[k] > 0.0) != side[k]:
-                th = _crossing(k, p, length, cu, fa, out_u, fb, uh, gs)
+                th = _crossing(fns, k, p, length, cu, fa, out_u, fb, uh, gs)
                 if th < theta:
                     theta, first = th, k
         if first < 0 or theta * length <= ROOT_TOL * h or theta >= 1.0:
             break
         copy_vector(piece_side, side)
-        rk4(t + done * h, theta * length, False, -1, -1, -1, table, cu, sY, m, p, out_u, out_Y,
+        rk4(fns, t + done * h, theta * length, False, -1, -1, -1, table, cu, sY, m, p, out_u, out_Y,
             k1, k2, k3, k4, kY, us, Ys, J, e, True, piece_side, gj, xp)
         copy_vector(cu, out_u)
         copy_rows(sY, out_Y, m)
@@ -280,9 +288,9 @@ def split_step(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u):
         done = done + theta * (1.0 - done)
         pieces += 1
         copy_vector(piece_side, side)
-        rk4(t + done * h, (1.0 - done) * h, False, -1, -1, -1, table, cu, sY, m, p, out_u, out_Y,
+        rk4(fns, t + done * h, (1.0 - done) * h, False, -1, -1, -1, table, cu, sY, m, p, out_u, out_Y,
             k1, k2, k3, k4, kY, us, Ys, J, e, True, piece_side, gj, xp)
-        _switch(out_u, p, g)
+        _switch(fns, out_u, p, g)
     return pieces
 
 
@@ -302,14 +310,15 @@ def copy_rows(dst, src, m):
 
 
 @njit
-def heap_scratch(m):
+def heap_scratch(fns, m):
     """The heap arrays of :func:`split_on_heap`: u, Y, out_u, out_Y, g, side, f_u."""
-    return (np.empty(DIM), np.empty((max(m, 1), DIM)), np.empty(DIM), np.empty((max(m, 1), DIM)),
-            np.empty(SWITCH_BUF), np.empty(SWITCH_BUF, dtype=np.bool_), np.empty(DIM))
+    d, ns = dim(fns), switch_size(fns)
+    return (np.empty(d), np.empty((max(m, 1), d)), np.empty(d), np.empty((max(m, 1), d)),
+            np.empty(ns), np.empty(ns, dtype=np.bool_), np.empty(d))
 
 
 @njit(inline="always")
-def split_on_heap(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u, heap):
+def split_on_heap(fns, t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u, heap):
     """:func:`split_step` on heap copies of the (stack) arrays it reads and writes: a stack array passed to a
     function that is not inlined would escape, and LLVM would keep all of it in memory (see scratch.py)."""
     hu, hY, hout, houtY, hg, hside, hf = heap
@@ -320,7 +329,7 @@ def split_on_heap(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u, heap):
     copy_vector(hg, g)
     copy_vector(hside, side)
     copy_vector(hf, f_u)
-    pieces = split_step(t, h, table, hu, hY, m, p, hout, houtY, hg, hside, hf)
+    pieces = split_step(fns, t, h, table, hu, hY, m, p, hout, houtY, hg, hside, hf)
     copy_vector(out_u, hout)
     copy_rows(out_Y, houtY, m)
     copy_vector(g, hg)
@@ -329,26 +338,26 @@ def split_on_heap(t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u, heap):
 
 
 @njit(inline="always")
-def twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, out, g, side,
+def twin_step(fns, t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, out, g, side,
               k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap, no_side, xp):
     """One (split) step of the twin trajectory ``tw``, in place, for the two-trajectory exponent."""
-    rk4(t, h, tabulated, r0, r1, r2, table, tw, no_Y, 0, p, out, no_Y, k1, k2, k3, k4, kY, us, Ys, J, e,
+    rk4(fns, t, h, tabulated, r0, r1, r2, table, tw, no_Y, 0, p, out, no_Y, k1, k2, k3, k4, kY, us, Ys, J, e,
         False, no_side, g, xp)
     if has_switch:
-        _switch(out, p, g)
+        _switch(fns, out, p, g)
         if split:
             if crossed(g, side):
-                split_on_heap(t, h, table, tw, no_Y, 0, p, out, no_Y, g, side, k1, heap)
+                split_on_heap(fns, t, h, table, tw, no_Y, 0, p, out, no_Y, g, side, k1, heap)
         for k in range(side.shape[0]):
             side[k] = g[k] > 0.0
     copy_vector(tw, out)
 
 
 @njit(inline="always")
-def twin_sides(tw, p, g, side):
+def twin_sides(fns, tw, p, g, side):
     """side[k] = g_k(tw) > 0 for the twin trajectory at ``tw`` (nothing for a system without switches)."""
-    if _switch(tw, p, g):
-        for k in range(N_SWITCH):
+    if _switch(fns, tw, p, g):
+        for k in range(n_switch(fns)):
             side[k] = g[k] > 0.0
 
 
@@ -430,7 +439,7 @@ def _until(i, every):
 
 @njit
 def integrate(
-    u_io, Y_io, m, twin, twinned, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
+    fns, u_io, Y_io, m, twin, twinned, p, t0, h, i0, n_steps, tabulated, table, steps_per_table, split,
     renorm_every, tangent_log, twin_d0, twin_log,
     sample_every, samples, record_every, record, region_counts, extent_io, bound,
 ):
@@ -441,30 +450,31 @@ def integrate(
     refuses a source whose parameters differ. Arrays are updated in place.
     """
     # Working copies and scratch on the stack (scratch.py): the step then runs in registers.
-    u, new_u, tw, tw_new = vector(DIM), vector(DIM), vector(DIM), vector(DIM)
-    k1, k2, k3, k4, us = vector(DIM), vector(DIM), vector(DIM), vector(DIM), vector(DIM)
-    Y, new_Y, Ys, no_Y = matrix(m, DIM), matrix(m, DIM), matrix(m, DIM), matrix(0, DIM)
-    kY = array3(4, m, DIM)
-    J = matrix(DIM, DIM)
-    e = vector(EXC_BUF)
-    g, g_tw = vector(SWITCH_BUF), vector(SWITCH_BUF)
-    side, side_tw, no_side = flags(SWITCH_BUF), flags(SWITCH_BUF), flags(0)
-    xp = vector(DIM)
-    extent = matrix(2, DIM)
+    d, ns = dim(fns), switch_size(fns)
+    u, new_u, tw, tw_new = vector(d), vector(d), vector(d), vector(d)
+    k1, k2, k3, k4, us = vector(d), vector(d), vector(d), vector(d), vector(d)
+    Y, new_Y, Ys, no_Y = matrix(m, d), matrix(m, d), matrix(m, d), matrix(0, d)
+    kY = array3(4, m, d)
+    J = matrix(d, d)
+    e = vector(exc_size(fns))
+    g, g_tw = vector(ns), vector(ns)
+    side, side_tw, no_side = flags(ns), flags(ns), flags(0)
+    xp = vector(d)
+    extent = matrix(2, d)
     copy_vector(u, u_io)
     copy_rows(Y, Y_io, m)
     copy_rows(extent, extent_io, 2)
-    heap = heap_scratch(m)  # for the rare split path
-    has_switch = _switch(u, p, g)
-    for k in range(N_SWITCH):
+    heap = heap_scratch(fns, m)  # for the rare split path
+    has_switch = _switch(fns, u, p, g)
+    for k in range(n_switch(fns)):
         side[k] = g[k] > 0.0
     if twinned:
-        for j in range(DIM):
+        for j in range(d):
             tw[j] = twin[0, j]
-        twin_sides(tw, p, g_tw, side_tw)
+        twin_sides(fns, tw, p, g_tw, side_tw)
     status = OK
     done = n_steps
-    ns = 0
+    n_s = 0
     nr = 0
     nb = 0
     extra = 0
@@ -479,23 +489,23 @@ def integrate(
         t = t0 + i * h
         if tabulated:
             r0, r1, r2, row = table_rows(row, steps_per_table)
-        rk4(t, h, tabulated, r0, r1, r2, table, u, Y, m, p, new_u, new_Y, k1, k2, k3, k4, kY, us, Ys, J, e,
+        rk4(fns, t, h, tabulated, r0, r1, r2, table, u, Y, m, p, new_u, new_Y, k1, k2, k3, k4, kY, us, Ys, J, e,
             False, no_side, g, xp)
         if has_switch:
-            _switch(new_u, p, g)
+            _switch(fns, new_u, p, g)
             if split:  # not "split and ...": numba prunes a branch on a literal only when it stands alone
                 if crossed(g, side):
-                    extra += split_on_heap(t, h, table, u, Y, m, p, new_u, new_Y, g, side, k1, heap)
+                    extra += split_on_heap(fns, t, h, table, u, Y, m, p, new_u, new_Y, g, side, k1, heap)
             code = 0
-            for k in range(N_SWITCH):
+            for k in range(n_switch(fns)):
                 side[k] = g[k] > 0.0
                 if side[k]:
                     code += 1 << k
             region_counts[code] += 1
         if twinned:
-            twin_step(t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, tw_new, g_tw, side_tw,
+            twin_step(fns, t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, tw_new, g_tw, side_tw,
                       k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap, no_side, xp)
-        for j in range(DIM):
+        for j in range(d):
             u[j] = new_u[j]
             if u[j] < extent[0, j]:
                 extent[0, j] = u[j]
@@ -516,39 +526,46 @@ def integrate(
             if twinned:
                 twin_log[nb] = rescale_twin(tw, u, twin_d0)
                 if has_switch:  # the twin moved: its sides are those of its new place, whatever the call boundaries
-                    twin_sides(tw, p, g_tw, side_tw)
+                    twin_sides(fns, tw, p, g_tw, side_tw)
             nb += 1
         to_sample -= 1
-        if to_sample == 0 and ns < samples.shape[0]:
+        if to_sample == 0 and n_s < samples.shape[0]:
             to_sample = sample_every
-            for j in range(DIM):
-                samples[ns, j] = u[j]
-            ns += 1
+            for j in range(d):
+                samples[n_s, j] = u[j]
+            n_s += 1
         to_record -= 1
         if to_record == 0 and nr < record.shape[0]:
             to_record = record_every
-            for j in range(DIM):
+            for j in range(d):
                 record[nr, j] = u[j]
             nr += 1
     copy_vector(u_io, u)
     copy_rows(Y_io, Y, m)
     copy_rows(extent_io, extent, 2)
     if twinned:
-        for j in range(DIM):
+        for j in range(d):
             twin[0, j] = tw[j]
-    return status, done, ns, nr, nb, extra
+    return status, done, n_s, nr, nb, extra
 
 
 @njit
-def tabulate(p, t0, h, table):
+def tabulate(fns, p, t0, h, table):
     """Fill table[j] with the excitation at t0 + j*h/2, j = 0 .. rows-1 (the RK4 stage times)."""
     half = 0.5 * h
     for j in range(table.shape[0]):
-        _excite(t0 + j * half, p, table[j])
+        _excite(fns, t0 + j * half, p, table[j])
 
 
 @njit
-def evaluate(t, u, p, ebuf, du):
+def evaluate(fns, t, u, p, ebuf, du):
     """du = f(t, u) with the excitation evaluated directly into ebuf, for use from Python."""
-    _excite(t, p, ebuf)
-    _rhs(t, u, p, ebuf, du)
+    _excite(fns, t, p, ebuf)
+    _rhs(fns, t, u, p, ebuf, du)
+
+
+@njit
+def jacobian(fns, t, u, p, ebuf, J):
+    """J = df/du at (t, u) as the tangent vectors see it, with the excitation evaluated directly into ebuf."""
+    _excite(fns, t, p, ebuf)
+    _jac(fns, t, u, p, ebuf, J)

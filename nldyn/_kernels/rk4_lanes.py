@@ -3,7 +3,8 @@
 This is a kernel *source*, pasted by :mod:`nldyn._kernels.binding` after rk4.py into a system's generated module:
 it uses that module's system functions (_rhs, _jac, _excite, _switch), sizes (DIM, N_SWITCH, EXC_BUF, SWITCH_BUF,
 N_PARAMS: the length of the system's kernel parameter vector), scratch allocators and rk4.py's step, and the
-generated constant LANES (8 with AVX-512, else 4).
+generated constants LANES (8 with AVX-512, else 4) and NO_FNS (the ``fns`` argument of rk4.py's functions, which a
+specialised module ignores: the lane kernel exists only specialised).
 
 Why: one trajectory's RK4 step is a chain of dependent stages, bound by the latency of its floating-point
 operations; independent points have no dependence between them. The step of every lane is one loop over the lanes
@@ -165,7 +166,7 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
     e, g, p = vector(EXC_BUF), vector(SWITCH_BUF), vector(N_PARAMS)
     rows = matrix(3, EXC_BUF)
     no_side = flags(0)
-    heap = heap_scratch(m)
+    heap = heap_scratch(NO_FNS, m)
     no_heap_Y = np.empty((1, DIM))
 
     for lane in range(lanes):
@@ -184,12 +185,12 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
                 Yl[a, j, lane] = Y_io[a, j, lane]
         _lane_in(P, lane, p)
         _lane_in(U, lane, u)
-        _switch(u, p, g)
+        _switch(NO_FNS, u, p, g)
         for k in range(N_SWITCH):
             SIDE[k, lane] = g[k]
         if twinned:
             _lane_in(TW, lane, u)
-            _switch(u, p, g)
+            _switch(NO_FNS, u, p, g)
             for k in range(N_SWITCH):
                 TSIDE[k, lane] = g[k]
         i = i_io[lane]
@@ -220,12 +221,12 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
             _lane_in(P, lane, p)
             _lane_in(U, lane, u)
             _lane_rows_in(Yl, lane, Y, m)
-            rk4(trial_t, trial_h, tabulated, r0, r1, r2, rows, u, Y, m, p, nu, NY, k1, k2, k3, k4, kY, us, Ys, J, e,
-                False, no_side, g, xp)
+            rk4(NO_FNS, trial_t, trial_h, tabulated, r0, r1, r2, rows, u, Y, m, p, nu, NY, k1, k2, k3, k4, kY, us, Ys,
+                J, e, False, no_side, g, xp)
             trial_live = ALIVE[lane]
             trial_crossed = False
             if HAS_SWITCH:
-                _switch(nu, p, g)
+                _switch(NO_FNS, nu, p, g)
                 trial_crossed = _crossed_lane(g, SIDE, lane)
             CROSS[lane] = trial_crossed
             quiet = trial_live & (not trial_crossed)
@@ -258,10 +259,10 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
             trial_tcrossed = False
             if twinned:
                 _lane_in(TW, lane, u)
-                rk4(trial_t, trial_h, tabulated, r0, r1, r2, rows, u, no_Y, 0, p, nu, no_Y, k1, k2, k3, k4, kY, us, Ys,
-                    J, e, False, no_side, g, xp)
+                rk4(NO_FNS, trial_t, trial_h, tabulated, r0, r1, r2, rows, u, no_Y, 0, p, nu, no_Y, k1, k2, k3, k4, kY,
+                    us, Ys, J, e, False, no_side, g, xp)
                 if HAS_SWITCH:
-                    _switch(nu, p, g)
+                    _switch(NO_FNS, nu, p, g)
                     trial_tcrossed = _crossed_lane(g, TSIDE, lane) & twin_on[lane]
                 quiet_twin = trial_live & (not trial_tcrossed)
                 for j in range(DIM):
@@ -301,7 +302,7 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
                         for j in range(DIM):
                             hY[a, j] = Yl[a, j, lane]
                             houtY[a, j] = NYl[a, j, lane]
-                    counts_io[PIECES, lane] += split_step(t, step_h, no_heap_Y, hu, hY, m, p, hout, houtY, hg,
+                    counts_io[PIECES, lane] += split_step(NO_FNS, t, step_h, no_heap_Y, hu, hY, m, p, hout, houtY, hg,
                                                           hside, hf)
                     for j in range(DIM):
                         NU[j, lane] = hout[j]
@@ -321,7 +322,7 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
                 if split:
                     hu, hY, hout, houtY, hg, hside, hf = heap
                     _split_inputs(heap, lane, TW, NTW, TK1, TG, TSIDE)
-                    split_step(t, step_h, no_heap_Y, hu, no_heap_Y, 0, p, hout, no_heap_Y, hg, hside, hf)
+                    split_step(NO_FNS, t, step_h, no_heap_Y, hu, no_heap_Y, 0, p, hout, no_heap_Y, hg, hside, hf)
                     for j in range(DIM):
                         TW[j, lane] = hout[j]
                     for k in range(N_SWITCH):
@@ -367,7 +368,7 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
                         twin_log[nb, lane] = rescale_twin(nu, u, twin_d0[lane])
                         _lane_out(TW, lane, nu)
                         if HAS_SWITCH:
-                            _switch(nu, p, g)
+                            _switch(NO_FNS, nu, p, g)
                             for k in range(N_SWITCH):
                                 TSIDE[k, lane] = g[k]
                 if (m > 0 and tangents_on[lane]) or (twinned and twin_on[lane]):

@@ -7,6 +7,13 @@ unrolled. ``stack(n0)``, ``stack2(n0, n1)`` and ``stack3(n0, n1, n2)`` return a 
 of that shape (``stack_flags(n0)`` a bool vector) in the calling function's stack frame: no allocation, no
 reference count, contents undefined until written.
 
+The generic kernel (generic.py) cannot know the shapes when it compiles; ``dynamic(n0)``, ``dynamic2``,
+``dynamic3`` and ``dynamic_flags`` make the same arrays with run-time dimensions (a dynamically sized ``alloca``).
+They have no reference count either, which is what keeps its step loop free of atomic increments: heap arrays
+there cost about 3x the step. Each call grows the frame of the function that made the array until it returns, so
+they are made only at the top of a function, never in a loop; the generic kernel takes systems up to
+:data:`MAX_DYNAMIC_DIM` this way (a larger one uses the generic kernel built with heap scratch).
+
 Rules for the caller (the kernel source in rk4.py obeys them):
 - every dimension must be a compile-time integer (a literal or a module-level constant);
 - the array lives as long as the *compiled* function that made it: numba inlines ``inline="always"``
@@ -111,6 +118,70 @@ def stack_counts(typingctx, n0):
 def stack_counts2(typingctx, n0, n1):
     """Int64 (n0, n1) array on the stack (uninitialised)."""
     return _intrinsic_for(types.int64, 2)(typingctx, n0, n1)
+
+
+MAX_DYNAMIC_DIM = 64
+"""Largest state dimension whose generic kernel keeps its scratch on the stack: its largest array, the tangent
+stages (4, dim, dim), then takes 128 KiB, and all of them about 200 KiB of the 8 MiB a thread has."""
+
+
+def _make_dynamic(context, builder, dtype, dims):
+    """An array of run-time shape ``dims`` (LLVM values) in a dynamically sized alloca, without a meminfo."""
+    intp_t = context.get_value_type(types.intp)
+    one = intp_t(1)
+    sizes = [builder.select(builder.icmp_signed(">", d, one), d, one) for d in dims]
+    count = one
+    for n in sizes:
+        count = builder.mul(count, n)
+    data = builder.alloca(context.get_data_type(dtype), size=count)
+    itemsize = context.get_abi_sizeof(context.get_data_type(dtype))
+    strides, stride = [], intp_t(itemsize)
+    for n in reversed(sizes):
+        strides.insert(0, stride)
+        stride = builder.mul(stride, n)
+    arrty = types.Array(dtype, len(dims), "C")
+    ary = context.make_array(arrty)(context, builder)
+    context.populate_array(ary, data=data, shape=cgutils.pack_array(builder, list(dims)),
+                           strides=cgutils.pack_array(builder, strides), itemsize=intp_t(itemsize), meminfo=None)
+    return ary._getvalue()
+
+
+def _dynamic_for(dtype, ndim):
+    def typer(typingctx, *dims):
+        if len(dims) != ndim or not all(isinstance(n, types.Integer) for n in dims):
+            return None
+
+        def codegen(context, builder, sig, args):
+            cast = [context.cast(builder, v, t, types.intp) for v, t in zip(args, sig.args)]
+            return _make_dynamic(context, builder, dtype, cast)
+
+        return types.Array(dtype, ndim, "C")(*dims), codegen
+
+    return typer
+
+
+@intrinsic
+def dynamic(typingctx, n0):
+    """Float64 vector of run-time length n0 on the stack (uninitialised)."""
+    return _dynamic_for(types.float64, 1)(typingctx, n0)
+
+
+@intrinsic
+def dynamic2(typingctx, n0, n1):
+    """Float64 (n0, n1) array of run-time shape on the stack (uninitialised)."""
+    return _dynamic_for(types.float64, 2)(typingctx, n0, n1)
+
+
+@intrinsic
+def dynamic3(typingctx, n0, n1, n2):
+    """Float64 (n0, n1, n2) array of run-time shape on the stack (uninitialised)."""
+    return _dynamic_for(types.float64, 3)(typingctx, n0, n1, n2)
+
+
+@intrinsic
+def dynamic_flags(typingctx, n0):
+    """Bool vector of run-time length n0 on the stack (uninitialised)."""
+    return _dynamic_for(types.boolean, 1)(typingctx, n0)
 
 
 @njit(inline="always")

@@ -1,20 +1,22 @@
-"""Kernels of systems written in a script or a notebook, cached on disk like the shipped ones.
+"""Kernels of systems written in a script, a notebook or a module of one's own, keyed on their code.
 
-A numba function that cannot be imported by name (defined in ``__main__``, a notebook cell or a factory's
-closure) is written, with everything it uses, into a generated module of its own in the cache folder: its
-source (decorators dropped, decorated again with its own numba options), the numba helpers it calls (the same
-way, recursively), the modules and importable objects it names (imported by name) and the values of the
-constants it reads from its globals or its closure. numba freezes such constants when it compiles, so the
-generated function computes exactly what the user's function computes. The module's name carries a hash of
-its text: a change of the source or of a constant gives a new module, never a stale cache hit.
+A user's numba function is written, with everything it uses, into a generated module of its own in the cache
+folder: its source (decorators dropped, decorated again with its own numba options), the numba helpers it calls
+(the same way, recursively; nldyn's own are imported by name), the modules and importable objects it names
+(imported by name) and the values of the constants it reads from its globals or its closure. numba freezes such
+constants when it compiles, so the generated function computes exactly what the user's function computes. The
+module's name carries a hash of its text, not of where the function was defined: the same code in a script, in a
+module it is imported from, or in a renamed copy of the script gets the same module and the same compiled
+kernels; a change of the source or of a constant gives a new module, never a stale cache hit.
 
-A function is refused (its kernels then compile in memory, once per process, as before, and the compile
-notice says why) when its source cannot be found, when that source does not compile to the function's own
-bytecode (the file was edited after it was imported), or when it reads a global or closure value that is not
-a constant, a module or an importable object: an array, a list, an instance, a lambda ...
+A function is refused (it is then imported by name if it can be, else its kernels compile in memory, once per
+process, and the compile notice says why) when its source cannot be found, when that source does not compile to
+the function's own bytecode (the file was edited after it was imported), or when it reads a global or closure
+value that is not a constant, a module or an importable object: an array, a list, an instance, a lambda ...
 """
 
 from __future__ import annotations
+import __future__
 
 import ast
 import builtins
@@ -46,9 +48,10 @@ class Unsupported(Exception):
 class UserModule:
     """The generated module of one user function.
 
-    ``name``: module name (``nldyn_user_<function>_<hash>``); ``source``: its text; ``function``: the name the
-    function has there; ``origin``: hash of the file and qualified name the function was defined with, the same
-    for every version of it (the cache keeps one version per origin, cache_folder.prune_versions).
+    ``name``: module name (``nldyn_user_<function>_<hash of the text after the first line>``); ``source``: its
+    text; ``function``: the name the function has there; ``origin``: hash of the file and qualified name the
+    function was defined with, the same for every version of it, written in the first line (the cache keeps a few
+    versions per origin, cache_folder.prune_versions).
     """
 
     name: str
@@ -60,7 +63,7 @@ class UserModule:
 def user_module(fn, inline: bool = False) -> UserModule:
     """The generated module of the numba function ``fn``, or :class:`Unsupported`.
 
-    ``inline``: write every numba function it calls too (importable ones included), each with
+    ``inline``: write every numba function it calls too (nldyn's own included), each with
     ``inline="always"``, so that a kernel calling it gets the whole call tree inlined at numba's level. The lane
     kernel needs that: LLVM does not inline the call of a function compiled apart (cache=True), and a call in a
     loop keeps the loop from being vectorised. Inlining does not change the arithmetic (fastmath stays off).
@@ -70,8 +73,9 @@ def user_module(fn, inline: bool = False) -> UserModule:
     py = fn.py_func
     kind = "inline\0" if inline else ""
     origin = hashlib.sha256(f"{kind}{py.__code__.co_filename}\0{function_key(py)}".encode()).hexdigest()[:16]
-    text = f"{VARIANT}{origin}\n" + writer.text()
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    body = writer.text()
+    digest = hashlib.sha256(body.encode()).hexdigest()[:16]
+    text = f"{VARIANT}{origin}\n" + body
     return UserModule(f"{INLINE_PREFIX if inline else PREFIX}{_safe(name)}_{digest}", text, name, origin)
 
 
@@ -131,7 +135,7 @@ class _Writer:
         """Bind ``name`` to ``value`` in the module: a function defined here, an import or a constant."""
         if hasattr(value, "py_func"):
             path = import_path(value)
-            if path is None or self.inline:
+            if path is None or self.inline or not _own(path[0]):
                 defined = self.function(value)
                 if defined != name:
                     self.aliases.append(f"{name} = {defined}")
@@ -159,6 +163,12 @@ class _Writer:
             self.imports += [f"from {module} import {top} as _nldyn_tmp", f"{name} = _nldyn_tmp.{rest}"]
         else:
             self.imports.append(f"from {module} import {top} as {name}")
+
+
+def _own(module: str) -> bool:
+    """Whether ``module`` is nldyn's: its numba functions are imported by name (their files are in the digest,
+    provenance.py), a user's are written out so that the text, and so the cache, depends only on the code."""
+    return module == "nldyn" or module.startswith("nldyn.")
 
 
 def _same(a, b) -> bool:
@@ -192,11 +202,17 @@ def _compiled(source: str, py) -> types.CodeType:
     if free:
         source = ("def _nldyn_outer():\n" + "".join(f"    {v} = None\n" for v in free)
                   + textwrap.indent(source, "    ") + f"\n    return {py.__name__}\n")
-    code = compile(source, py.__code__.co_filename, "exec", dont_inherit=True)
+    # the future statements of the function's file (from __future__ import annotations, ...) are in its flags
+    code = compile(source, py.__code__.co_filename, "exec", flags=py.__code__.co_flags & _FUTURE_FLAGS,
+                   dont_inherit=True)
     for _ in range(2 if free else 1):
         code = next(c for c in code.co_consts if isinstance(c, types.CodeType))
     return code
 
+
+_FUTURE_FLAGS = 0
+for _feature in __future__.all_feature_names:
+    _FUTURE_FLAGS |= getattr(__future__, _feature).compiler_flag
 
 _CODE_FIELDS = ("co_names", "co_varnames", "co_freevars", "co_cellvars", "co_argcount", "co_kwonlyargcount",
                 "co_posonlyargcount")

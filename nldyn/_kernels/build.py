@@ -1,0 +1,293 @@
+"""Compiling kernels in a separate process, into numba's disk cache: nothing long ever compiles in the caller.
+
+A kernel entry takes 10-60 s to compile, in C code that Ctrl-C cannot interrupt. So entries are compiled by a
+*builder*, ``python -m nldyn._kernels.build TASK``, a child process that loads the generated modules named in the
+task file, compiles the entries named there for their declared types (signature.py), and notes each one in the
+module's *ready file* (``<module>.ready``) as soon as numba has written it to the cache. The caller then loads
+what is ready from the cache in milliseconds. Two uses:
+
+- :func:`compile_now`: the caller waits (the generic kernel, once per machine); Ctrl-C stops it at once;
+- :class:`Background`: the caller goes on with what it has and switches when an entry is ready (tiers.py).
+
+A builder holds an exclusive lock on ``<module>.lock`` while it compiles, so two processes never compile the same
+module at once: the second waits, then finds the entries ready. It dies with the process that started it
+(PR_SET_PDEATHSIG on Linux); what it finished stays in the cache. Each entry's compile time is recorded
+(``compile_costs.json``) and the estimates quoted to the user are medians of those measurements.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .._files import write_text
+from .cache_folder import kernels_dir, trusted_kernels_dir
+
+COSTS_FILE = "compile_costs.json"
+DEFAULT_COST_S = {"generic": 45.0, "scalar": 15.0, "lanes": 20.0}
+"""Compile seconds assumed for an entry kind never measured on this machine: the generic kernel, one entry of a
+specialised scalar kernel, one of a lane kernel (measured on the 2-core development machine, 2026-12-24)."""
+_KEPT_COSTS = 20  # measurements kept per kind
+
+
+def _numba_cache() -> str:
+    from numba.core import config
+
+    return str(config.CACHE_DIR or "")
+
+
+def ready_entries(module_name: str) -> set[str]:
+    """The entries of ``module_name`` that a builder compiled into the numba cache in use (none if the ready file
+    was written for another NUMBA_CACHE_DIR)."""
+    try:
+        data = json.loads((kernels_dir() / f"{module_name}.ready").read_text())
+        if data.get("numba_cache", "") != _numba_cache():
+            return set()
+        return {str(e) for e in data.get("entries", [])}
+    except (OSError, ValueError, AttributeError, TypeError):
+        return set()
+
+
+def ready(module_name: str, entries) -> bool:
+    """Whether every entry in ``entries`` of ``module_name`` is in the cache."""
+    return set(entries) <= ready_entries(module_name)
+
+
+def _mark(module_name: str, entry: str) -> None:
+    """Note ``entry`` in the ready file of ``module_name`` (the builder holds the module's lock)."""
+    done = ready_entries(module_name) | {entry}
+    write_text(kernels_dir() / f"{module_name}.ready",
+               json.dumps({"numba_cache": _numba_cache(), "entries": sorted(done)}, indent=1))
+
+
+def costs() -> dict[str, list[float]]:
+    """Measured compile seconds per entry kind (the most recent _KEPT_COSTS of each)."""
+    try:
+        data = json.loads((kernels_dir() / COSTS_FILE).read_text())
+        return {str(k): [float(x) for x in v][-_KEPT_COSTS:] for k, v in data.items()}
+    except (OSError, ValueError, AttributeError, TypeError):
+        return {}
+
+
+def estimate(kind: str) -> float:
+    """Seconds an entry of ``kind`` ("generic", "scalar" or "lanes") takes to compile here: the median of the
+    measurements, else DEFAULT_COST_S."""
+    found = costs().get(kind)
+    return statistics.median(found) if found else DEFAULT_COST_S[kind]
+
+
+def _record(kind: str, seconds: float) -> None:
+    try:
+        data = costs()
+        data[kind] = (data.get(kind, []) + [round(seconds, 2)])[-_KEPT_COSTS:]
+        write_text(kernels_dir() / COSTS_FILE, json.dumps(data, indent=1, sort_keys=True))
+    except OSError:
+        pass  # best effort: an estimate is not worth failing a compile for
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One entry to compile: its module, its name there, its signature (source text, numba ``types``), its kind
+    for the cost records, and the key noted in the ready file once it is compiled."""
+
+    module: str
+    name: str
+    signature: str
+    kind: str
+    key: str
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a builder does: load ``modules`` ((name, path) in order: the modules others import first) and compile
+    ``entries``; a module in ``eager`` compiles on import (its entries are typed) and is marked ``generic``."""
+
+    modules: tuple[tuple[str, str], ...]
+    entries: tuple[Entry, ...] = ()
+    eager: tuple[str, ...] = ()
+
+    def write(self) -> Path:
+        fd, path = tempfile.mkstemp(prefix="nldyn-build-", suffix=".json", dir=trusted_kernels_dir())
+        with os.fdopen(fd, "w") as fh:
+            json.dump({"modules": self.modules, "entries": [e.__dict__ for e in self.entries],
+                       "eager": self.eager}, fh)
+        return Path(path)
+
+
+def _spawn(task: Task, nice: int = 0) -> tuple[subprocess.Popen, Path]:
+    """A builder for ``task``, and the file its stderr goes to (a file: a pipe nobody reads could fill up)."""
+    path = task.write()
+    log = path.with_suffix(".log")
+    env = {**os.environ, "NLDYN_BUILDER": "1"}
+    with open(log, "wb") as err:
+        proc = subprocess.Popen([sys.executable, "-m", "nldyn._kernels.build", str(path)], env=env,
+                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=err,
+                                preexec_fn=lambda: _child_setup(nice))
+    return proc, log
+
+
+def _last_words(log: Path) -> str:
+    try:
+        text = log.read_text(errors="replace").strip()[-1500:]
+    except OSError:
+        text = ""
+    log.unlink(missing_ok=True)
+    return text
+
+
+def _child_setup(nice: int) -> None:
+    """In the builder before it runs: die with the caller; lower priority for background builds."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM), 0, 0, 0)  # 1: PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if nice:
+        try:
+            os.nice(nice)
+        except OSError:
+            pass
+
+
+def run_now(task: Task, what: str, seconds: float) -> None:
+    """Run ``task`` in a builder and wait; one stderr line says what it compiles and about how long it takes.
+    Ctrl-C kills the builder and raises KeyboardInterrupt within a fraction of a second. A builder that fails is
+    a RuntimeError with its last words."""
+    from . import notice
+
+    notice.say(f"compiling {what} (about {max(1, round(seconds))} s)")
+    proc, log = _spawn(task)
+    try:
+        while True:
+            try:
+                code = proc.wait(timeout=0.1)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+    except BaseException:
+        proc.kill()
+        proc.wait()
+        _last_words(log)
+        raise
+    err = _last_words(log)
+    if code != 0:
+        raise RuntimeError(f"nldyn could not compile {what} (builder exit status {code}): {err}")
+
+
+def compile_now(module_name: str, what: str) -> None:
+    """Compile the typed module ``module_name`` (written already) in a builder and wait (:func:`run_now`)."""
+    task = Task(((module_name, str(kernels_dir() / f"{module_name}.py")),), eager=(module_name,))
+    run_now(task, what, estimate("generic"))
+    if not ready(module_name, ("generic",)):
+        raise RuntimeError(f"nldyn could not compile {what}: the builder ended without writing it to the cache")
+
+
+@dataclass(eq=False)
+class Background:
+    """A builder compiling entries while the caller goes on (see the module docstring)."""
+
+    task: Task
+    proc: subprocess.Popen | None = None
+    log: Path | None = None
+    started: float = field(default_factory=time.monotonic)
+
+    def start(self) -> Background:
+        self.proc, self.log = _spawn(self.task, nice=5)
+        return self
+
+    @property
+    def running(self) -> bool:
+        if self.proc is None:
+            return False
+        if self.proc.poll() is None:
+            return True
+        if self.log is not None:
+            _last_words(self.log)
+            self.log = None
+        return False
+
+    def wait(self) -> None:
+        """Wait for the builder to end (Ctrl-C: it is killed and KeyboardInterrupt raised at once)."""
+        try:
+            while self.running:
+                time.sleep(0.1)
+        except BaseException:
+            self.stop()
+            raise
+
+    def stop(self) -> None:
+        if self.running:
+            self.proc.kill()
+            self.proc.wait()
+
+
+def _lock(module_name: str) -> int:
+    fd = os.open(kernels_dir() / f"{module_name}.lock", os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    return fd
+
+
+def _load(name: str, path: str):
+    import importlib.util
+
+    module = sys.modules.get(name)
+    if module is None:
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return module
+
+
+def run_task(path: Path) -> None:
+    """The builder's work (in the child process)."""
+    from numba import types
+
+    data = json.loads(Path(path).read_text())
+    Path(path).unlink(missing_ok=True)
+    eager = set(data.get("eager", ()))
+    by_module: dict[str, list[dict]] = {}
+    for entry in data.get("entries", ()):
+        by_module.setdefault(entry["module"], []).append(entry)
+    for name, file in data["modules"]:
+        if name in eager:
+            fd = _lock(name)
+            try:
+                if not ready(name, ("generic",)):
+                    start = time.perf_counter()
+                    _load(name, file)
+                    _record("generic", time.perf_counter() - start)
+                    _mark(name, "generic")
+            finally:
+                os.close(fd)
+            continue
+        module = _load(name, file)
+        wanted = by_module.get(name, [])
+        if not wanted:
+            continue
+        fd = _lock(name)
+        try:
+            for entry in wanted:
+                if entry["key"] in ready_entries(name):
+                    continue
+                start = time.perf_counter()
+                getattr(module, entry["name"]).compile(eval(entry["signature"], {"types": types}))
+                _record(entry["kind"], time.perf_counter() - start)
+                _mark(name, entry["key"])
+        finally:
+            os.close(fd)
+
+
+if __name__ == "__main__":
+    run_task(Path(sys.argv[1]))

@@ -1,0 +1,285 @@
+"""Which kernel carries out a request: the generic one at once, the specialised one once it pays, never a wait.
+
+:class:`SystemKernels` holds, for one system in one process, everything its integrations need:
+
+- the generic kernel (generic.py) and the system's wrappers (wrappers.py): ready after about a second for a new
+  system, a few milliseconds for one seen before; they also serve ``tabulate``, ``evaluate`` and ``jacobian``;
+- the specialised entries (binding.py) that a builder (build.py) has compiled into the disk cache, loaded when
+  first asked for and then never compiled again in this process (numba's ``disable_compile``);
+- the tier policy, ``numerics.kernels``:
+
+  ``"generic"``      the generic kernel only;
+  ``"specialised"``  the specialised entry of every request (compiled first, in a builder, if need be);
+  ``"auto"``         (default) a specialised entry where the cache has one, else the generic kernel; and a
+                     builder starts in the background, at low priority, once the generic seconds this process
+                     spent on the system reach BUILD_AFTER times the estimated compile time of the entries it used
+                     (ski rental: what a short job spends while the compile would run is bounded by it), or when a
+                     sweep announces more generic work than that (:meth:`SystemKernels.expect`). Entries switch
+                     as soon as each is ready: the results are the same to the bit.
+
+Sweep workers never start builders; they pick up what the parent's builder finished (the ready files, read at
+most every READY_POLL_S). A system whose functions are bound in memory (resolve.py) has no module a builder could
+load: its specialised entries compile in this process, under the same policy, with one line on stderr.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import threading
+import time
+
+from ..errors import InputError
+from . import binding, build, notice
+from .binding import entry_name, lane_entry_name, parameter_length, sizes_of
+from .generic import generic_module
+from .header import lane_count
+from .pointers import NO_FNS
+from .probe import check_bounds
+from .resolve import resolve
+from .signature import LANE_LITERALS, LANE_NAMES, LITERALS, MAX_STATIC_TANGENTS, NAMES, kernel_signature, lane_signature
+from .wrappers import wrappers
+
+TIERS = ("auto", "generic", "specialised")
+BUILD_AFTER = 0.5
+"""auto: a background builder starts once the generic seconds spent on a system reach this fraction of the
+estimated compile time of the entries it used."""
+READY_POLL_S = 1.0
+"""auto: the ready files of a system's specialised modules are read at most this often per process."""
+
+_LITERAL_NAMES = {a.name for a in LITERALS}
+# positions, in the arguments after fns, of those a specialised entry takes (its literal ones are constants)
+_PLAIN = [i for i, name in enumerate(NAMES[1:]) if name not in _LITERAL_NAMES]
+_SCALAR_SIGNATURE = kernel_signature([n for n in NAMES if n not in _LITERAL_NAMES])
+_LANE_SIGNATURE = lane_signature()
+
+
+def _worker() -> bool:
+    return multiprocessing.parent_process() is not None or os.environ.get("NLDYN_BUILDER") == "1"
+
+
+class SystemKernels:
+    """The kernels of one system in this process (see the module docstring)."""
+
+    def __init__(self, system):
+        check_bounds(system)
+        self.system_name = system.name
+        self.dim = system.dim
+        self.resolved = resolve(system)
+        self.sizes = sizes_of(system)
+        self.n_params = parameter_length(system)
+        self.lanes = lane_count()
+        self.generic = generic_module(system.dim)
+        self.wrappers = wrappers(system, self.resolved, self.sizes)
+        self.fns = self.wrappers.fns
+        self.plan = binding.plan(system, self.resolved)
+        self.cached = self.plan is not None
+        self._modules = None  # the specialised (scalar, lanes) modules, or Kernels in memory
+        self._scalar: dict[tuple, object] = {}
+        self._lanes: dict[tuple, object] = {}
+        self.spent: dict[tuple, float] = {}
+        self.lanes_wanted: set[tuple] = set()
+        self.background: build.Background | None = None
+        self._handed: set[str] = set()  # entries given to a builder already (not again, even if it failed)
+        self._polled = -1e9
+        self._ready: set[str] = set()
+        self._lock = threading.RLock()
+
+    # -- the generic kernel's helpers ----------------------------------------------------------------------
+    def tabulate(self, p, t0: float, h: float, table) -> None:
+        self.generic.tabulate_generic(self.fns, p, float(t0), float(h), table)
+
+    def evaluate(self, t: float, u, p, ebuf, du) -> None:
+        self.generic.evaluate_generic(self.fns, float(t), u, p, ebuf, du)
+
+    def jacobian(self, t: float, u, p, ebuf, J) -> None:
+        self.generic.jacobian_generic(self.fns, float(t), u, p, ebuf, J)
+
+    # -- integrate ------------------------------------------------------------------------------------------
+    def scalar(self, key: tuple, tier: str = "auto"):
+        """The kernel for requests with ``key`` (Request.key) under ``tier``: a callable taking the arguments
+        after ``fns`` (steppers.advance_scalar)."""
+        if tier != "generic" and key[0] <= MAX_STATIC_TANGENTS:
+            entry = self._specialised(key, tier)
+            if entry is not None:
+                return lambda rest: entry(NO_FNS, *[rest[i] for i in _PLAIN])
+        generic = self.generic.integrate_generic
+        fns = self.fns
+
+        def run(rest):
+            start = time.perf_counter()
+            try:
+                return generic(fns, *rest)
+            finally:
+                self._spend(key, time.perf_counter() - start, tier)
+        return run
+
+    def tier_of(self, key: tuple, tier: str = "auto") -> str:
+        """Which tier a request with ``key`` runs on now ("generic" or "specialised")."""
+        ready = tier != "generic" and key[0] <= MAX_STATIC_TANGENTS and self._specialised(key, tier) is not None
+        return "specialised" if ready else "generic"
+
+    def lane_entry(self, key: tuple, tier: str = "auto"):
+        """The lane kernel's entry for ``key`` if it is ready (a callable taking signature.LANE_NAMES but the
+        literal ones), else None (the request then runs on a scalar kernel); under ``"specialised"`` it is
+        compiled first. Asking marks the entry as wanted by the next build."""
+        if tier == "generic" or key[0] > MAX_STATIC_TANGENTS:
+            return None
+        with self._lock:
+            if key in self._lanes:
+                return self._lanes[key]
+            self.lanes_wanted.add(key)
+            if self.plan is None:
+                if tier == "specialised" or (tier == "auto" and self._pays_in_memory()):
+                    self._in_memory()
+                    return self._lanes.setdefault(key, self._modules.integrate_lanes.entries[key])
+                return None
+            if f"lanes {lane_entry_name(key)}" not in self._poll(tier == "specialised"):
+                if tier != "specialised":
+                    return None
+                self._build_now()
+            self._lanes[key] = self._load(key, lanes=True)
+            return self._lanes[key]
+
+    def expect(self, generic_seconds: float) -> None:
+        """A job announces about ``generic_seconds`` of generic work to come on this system: under auto, a builder
+        starts now if that pays for the compile (see the module docstring)."""
+        with self._lock:
+            if generic_seconds >= BUILD_AFTER * self.build_estimate():
+                self._start_background()
+
+    def build_estimate(self) -> float:
+        """Seconds the entries used so far (and not ready) would take to compile, from build.estimate."""
+        ready = self._poll(False)
+        scalar = [k for k in self.spent if k[0] <= MAX_STATIC_TANGENTS and f"scalar {entry_name(k)}" not in ready]
+        lanes = [k for k in self.lanes_wanted if f"lanes {lane_entry_name(k)}" not in ready]
+        return len(scalar) * build.estimate("scalar") + len(lanes) * build.estimate("lanes")
+
+    # -- inside -----------------------------------------------------------------------------------------------
+    def _spend(self, key: tuple, seconds: float, tier: str) -> None:
+        with self._lock:
+            self.spent[key] = self.spent.get(key, 0.0) + seconds
+            if tier == "auto" and sum(self.spent.values()) >= BUILD_AFTER * self.build_estimate():
+                self._start_background()
+
+    def _poll(self, now: bool) -> set[str]:
+        """The ready entries of the system's specialised modules (read at most every READY_POLL_S unless ``now``)."""
+        if self.plan is None:
+            return set()
+        moment = time.monotonic()
+        if now or moment - self._polled >= READY_POLL_S:
+            self._polled = moment
+            self._ready = ({f"scalar {e}" for e in build.ready_entries(self.plan.scalar[0])}
+                           | {f"lanes {e}" for e in build.ready_entries(self.plan.lanes[0])})
+        return self._ready
+
+    def _specialised(self, key: tuple, tier: str):
+        with self._lock:
+            if key in self._scalar:
+                return self._scalar[key]
+            if self.plan is None:
+                if tier == "specialised" or (tier == "auto" and self._pays_in_memory()):
+                    self._in_memory()
+                    return self._scalar.setdefault(key, self._modules.integrate.entries[key])
+                return None
+            if f"scalar {entry_name(key)}" not in self._poll(tier == "specialised"):
+                if tier != "specialised":
+                    return None
+                self.spent.setdefault(key, 0.0)
+                self._build_now()
+            self._scalar[key] = self._load(key, lanes=False)
+            return self._scalar[key]
+
+    def _load(self, key: tuple, lanes: bool):
+        """A ready entry from numba's cache, for its declared types only: no later call compiles in this
+        process (a call with other types is a TypeError, not a 15 s surprise)."""
+        if self._modules is None:
+            self._modules = binding.load(self.plan)
+        module = self._modules
+        entry = (module.integrate_lanes.entries if lanes else module.integrate.entries)[key]
+        signature = _LANE_SIGNATURE if lanes else _SCALAR_SIGNATURE
+        from numba import types
+
+        entry.compile(eval(signature, {"types": types}))
+        entry.disable_compile()
+        return entry
+
+    def _tasks(self) -> build.Task:
+        """A builder's task for the entries used so far that are neither ready nor handed to a builder: the scalar
+        ones by the generic seconds spent on them, the most first, then the lane ones."""
+        scalar_name, lane_name = self.plan.scalar[0], self.plan.lanes[0]
+        skip = self._poll(True) | self._handed
+        entries = []
+        for key in sorted(self.spent, key=lambda k: -self.spent[k]):
+            if key[0] <= MAX_STATIC_TANGENTS and f"scalar {entry_name(key)}" not in skip:
+                entries.append(build.Entry(scalar_name, entry_name(key), _SCALAR_SIGNATURE, "scalar", entry_name(key)))
+        for key in sorted(self.lanes_wanted):
+            if f"lanes {lane_entry_name(key)}" not in skip:
+                name = lane_entry_name(key)
+                entries.append(build.Entry(lane_name, name, _LANE_SIGNATURE, "lanes", name))
+        folder = build.kernels_dir()
+        modules = [(u.name, str(folder / f"{u.name}.py")) for u in self.plan.users]
+        modules += [(scalar_name, str(folder / f"{scalar_name}.py")), (lane_name, str(folder / f"{lane_name}.py"))]
+        return build.Task(tuple(modules), tuple(entries))
+
+    def _hand(self, task: build.Task) -> None:
+        self._handed |= {f"{'lanes' if e.kind == 'lanes' else 'scalar'} {e.key}" for e in task.entries}
+
+    def _start_background(self) -> None:
+        if self.plan is None or _worker() or (self.background is not None and self.background.running):
+            return
+        task = self._tasks()
+        if not task.entries:
+            return
+        seconds = sum(build.estimate(e.kind) for e in task.entries)
+        notice.say(f"compiling the fast kernels of {self.system_name!r} in the background (about {seconds:.0f} s "
+                   "of one core); until they are ready the generic kernel runs, with the same results")
+        self._hand(task)
+        self.background = build.Background(task).start()
+
+    def _build_now(self) -> None:
+        if self.background is not None:
+            self.background.wait()  # it may hold the entries wanted: they are then ready when it ends
+        task = self._tasks()
+        if task.entries:
+            seconds = sum(build.estimate(e.kind) for e in task.entries)
+            self._hand(task)
+            build.run_now(task, f"the fast kernels of {self.system_name!r}", seconds)
+        self._poll(True)
+
+    def _pays_in_memory(self) -> bool:
+        return sum(self.spent.values()) >= build.estimate("scalar") and not _worker()
+
+    def _in_memory(self) -> None:
+        if self._modules is None:
+            notice.say(f"compiling the fast kernels of {self.system_name!r} in memory, once per process (not cached "
+                       f"on disk: {self.resolved.reason})")
+            self._modules = binding.in_memory(self.system_name, self.resolved, self.sizes)
+
+
+_SYSTEMS: dict[tuple, SystemKernels] = {}
+_LOCK = threading.Lock()
+
+
+def kernels_for(system) -> SystemKernels:
+    """The kernels of ``system``, made at most once per process per set of functions and sizes: a system
+    unpickled in a worker finds the kernels of its original when its functions are imported by name or written
+    out (resolve.py)."""
+    resolved = resolve(system)
+    sizes = sizes_of(system)
+    ids = tuple(id(f) for f in resolved.funcs.values())
+    key = (system.name, ids if resolved.in_memory else tuple(resolved.paths.values()), sizes)
+    with _LOCK:
+        found = _SYSTEMS.get(key)
+        if found is None:
+            found = _SYSTEMS[key] = SystemKernels(system)
+        return found
+
+
+def check_tier(tier) -> str:
+    if tier not in TIERS:
+        raise InputError(f"numerics kernels = {tier!r}; allowed: one of {', '.join(map(repr, TIERS))}")
+    return tier
+
+
+__all__ = ["LANE_LITERALS", "LANE_NAMES", "SystemKernels", "TIERS", "check_tier", "kernels_for"]
