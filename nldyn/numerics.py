@@ -223,12 +223,8 @@ class Numerics:
     lane_batch_lanes: int = field(default=4, metadata={"changes_results": False})
     """Sweeps hand each worker its independent points (fixed seeding, the heads of several continuation chains)
     in batches of up to this many times the lane count (8 with AVX-512, else 4), which it runs side by side in
-    the lanes of the SIMD kernel (nldyn/lanes.py); 0 runs every point alone on the scalar kernel. The results
-    are the same to the bit either way."""
-    lane_min_points: int = field(default=32, metadata={"changes_results": False})
-    """A batch of fewer points runs point by point on the scalar kernel: the lane kernel's entries compile once
-    per system (about 30 s each, then cached), which a small sweep on a new system would wait for without
-    gaining it back, and partly filled lanes gain little."""
+    the lanes of the SIMD kernel (nldyn/lanes.py) once the system's lane kernel is compiled, on the scalar kernel
+    until then; 0 runs every point alone on the scalar kernel. The results are the same to the bit either way."""
 
     def replace(self, **changes) -> Numerics:
         """A copy with some settings changed (validated)."""
@@ -248,7 +244,6 @@ class Numerics:
         _int_at_least("kernel_chunk_steps", self.kernel_chunk_steps, 1)
         _int_at_least("memory_budget_mb", self.memory_budget_mb, 1)
         _int_at_least("lane_batch_lanes", self.lane_batch_lanes, 0)
-        _int_at_least("lane_min_points", self.lane_min_points, 2)
         for name in ("transient_min_periods", "transient_max_periods", "transient_check_periods",
                      "measure_periods", "measure_min_periods", "max_period", "lyapunov_batches", "lyapunov_max_windows",
                      "k01_frequencies", "k01_max_samples", "simulate_periods", "points_in_flight_per_worker",
@@ -256,7 +251,7 @@ class Numerics:
             _int_at_least(name, getattr(self, name), 1)
         _int_at_least("seed", self.seed, 0)
         _int_at_least("newton_backtracks", self.newton_backtracks, 0)
-        if self.kernels not in ("auto", "generic", "specialised"):
+        if not isinstance(self.kernels, str) or self.kernels not in ("auto", "generic", "specialised"):
             raise InputError(f"numerics kernels = {self.kernels!r}; allowed: 'auto', 'generic' or 'specialised'")
         for name in ("split_at_switches", "tabulate_excitation", "twin_exponent"):
             if not isinstance(getattr(self, name), bool):

@@ -1,7 +1,19 @@
-"""Shared fixtures. Kernels compile once per system per machine (numba's on-disk cache), so the suite
-reuses a few parameter points rather than many systems."""
+"""Shared fixtures, and one generic kernel for the whole suite.
+
+Most tests run on the generic kernel (nldyn/_kernels/generic.py), compiled once per machine: the first test to need
+it compiles it (about a minute on 2 cores, in a builder process that the other pytest worker waits for) and every
+later test loads it. Tests that give a cache folder of their own (NLDYN_CACHE_DIR, to check what is written there)
+share it through NLDYN_GENERIC_DIR, set here for the session and inherited by the processes the tests start; a test
+of a fresh machine unsets it.
+"""
+
+import os
 
 import pytest
+
+from nldyn._kernels.cache_folder import generic_dir
+
+os.environ.setdefault("NLDYN_GENERIC_DIR", str(generic_dir()))
 
 from nldyn.models import curve_face_gear, duffing, linear_oscillator, lorenz, spur_gear
 

@@ -11,17 +11,22 @@ import textwrap
 import pytest
 
 PROBE = """
-import json, time
+import json, sys, time
+from numba.core import event
+compiled = []
+class Listener(event.Listener):
+    def on_start(self, ev):
+        compiled.append(getattr(ev.data.get("dispatcher"), "__qualname__", "?"))
+    def on_end(self, ev):
+        pass
+event.register("numba:compile", Listener())
 t = time.perf_counter()
 import nldyn
 from nldyn.models import spur_gear
-from nldyn._kernels.binding import kernels_for
+from nldyn._kernels.tiers import kernels_for
 s = spur_gear()
-nldyn.simulate(s, s.params(Omega=0.7), periods=2)
-entries = kernels_for(s).integrate.entries.values()
-print(json.dumps({"hits": sum(sum(e.stats.cache_hits.values()) for e in entries),
-                  "misses": sum(sum(e.stats.cache_misses.values()) for e in entries),
-                  "cached": kernels_for(s).cached, "seconds": time.perf_counter() - t}))
+nldyn.classify(s, s.params(Omega=0.7), transient=2, periods=4)
+print(json.dumps({"compiled": compiled, "cached": kernels_for(s).cached, "seconds": time.perf_counter() - t}))
 """
 
 
@@ -31,10 +36,11 @@ def _probe():
 
 
 def test_second_process_hits_the_cache():
-    # the entry specialised for (tangent count, excitation mode) used by simulate must come from the cache
-    _probe()  # compiles if this machine has not yet
+    # the generic kernel, the system's wrappers and the analysers' compiled helpers all come from the disk cache:
+    # numba announces every compilation its cache could not serve, and a second process hears none
+    _probe()  # compiles what this machine has not yet
     warm = _probe()
-    assert warm["cached"] and warm["hits"] >= 1 and warm["misses"] == 0
+    assert warm["cached"] and warm["compiled"] == []
 
 
 def test_cache_command_reports_and_clears(tmp_path, monkeypatch, capsys):
@@ -45,7 +51,7 @@ def test_cache_command_reports_and_clears(tmp_path, monkeypatch, capsys):
     (tmp_path / "kernels" / "nldyn_kernel_x_0123.py").write_text("# generated")
     (tmp_path / "kernels" / "__pycache__" / "nldyn_kernel_x_0123.integrate-1.py311.nbi").write_bytes(b"0" * 1000)
     assert main(["cache"]) == 0
-    assert "1 kernel modules, 0 modules of script functions, 2 files" in capsys.readouterr().out
+    assert "1 kernel; 2 files" in capsys.readouterr().out
     assert main(["cache", "--clear"]) == 0
     assert not (tmp_path / "kernels").exists()
 
@@ -88,14 +94,14 @@ def test_loading_marks_a_module_used_without_touching_its_modification_time(tmp_
 
 def test_a_new_module_prunes_the_folder_to_the_cap_from_the_environment(tmp_path, monkeypatch):
     from nldyn import InputError
-    from nldyn._kernels import binding
     from nldyn._kernels.cache_folder import cap_bytes
+    from nldyn._kernels.modules import load_module
 
     monkeypatch.setenv("NLDYN_CACHE_DIR", str(tmp_path))
     stale = _module(tmp_path / "kernels", "nldyn_kernel_stale_0", 5000, used=2_000_000)
     monkeypatch.setenv("NLDYN_CACHE_MAX_MB", "0.001")  # 1000 bytes
     assert cap_bytes() == 1000
-    binding._load_module("nldyn_user_tiny_0", "X = 1\n")
+    load_module("nldyn_user_tiny_0", "X = 1\n")
     assert not stale.exists() and (tmp_path / "kernels" / "nldyn_user_tiny_0.py").exists()
     sys.modules.pop("nldyn_user_tiny_0")
     monkeypatch.setenv("NLDYN_CACHE_MAX_MB", "lots")
@@ -135,7 +141,7 @@ def test_nldyn_cache_lists_each_system_with_its_versions(tmp_path, monkeypatch, 
     monkeypatch.setenv("NLDYN_CACHE_DIR", str(tmp_path / "c"))
     assert main(["cache"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert "3 kernel modules, 1 modules of script functions" in out[0]
+    assert "3 kernel, 1 script function; 4 files" in out[0]
     rows = {line.split()[0]: line for line in out[1:]}
     assert set(rows) == {"curve_face_gear", "duffing", "rhs"}
     assert "2 version(s)" in rows["curve_face_gear"] and "0.00 MB" in rows["curve_face_gear"]
@@ -151,7 +157,8 @@ def test_an_edit_of_one_model_file_changes_only_the_digests_of_the_systems_using
     """Issue 16, item 13: the kernel digest covers the files a system's functions come from (and the numba
     functions they call, and the constants they freeze), not every file of their folder: an edit of one model
     recompiled every model."""
-    from nldyn._kernels.binding import _digest, _functions
+    from nldyn._kernels.header import functions_of
+    from nldyn._kernels.modules import digest
     from nldyn._kernels.provenance import provenance
     from nldyn.models import curve_face_gear, duffing
 
@@ -191,7 +198,7 @@ def test_an_edit_of_one_model_file_changes_only_the_digests_of_the_systems_using
     b = importlib.import_module("digestpkg.b")
 
     def digests():
-        return _digest("source", {"RHS": a.rhs}), _digest("source", {"RHS": b.rhs})
+        return digest("source", [a.rhs]), digest("source", [b.rhs])
 
     first = digests()
     assert set(provenance([a.rhs]).files) == {"digestpkg.a", "digestpkg.helpers"}
@@ -205,7 +212,7 @@ def test_an_edit_of_one_model_file_changes_only_the_digests_of_the_systems_using
     monkeypatch.setattr(a, "GAIN", 4.0)  # a frozen constant set at run time, no file changed
     assert digests()[0] != after_helpers[0]
 
-    gear, duff = (set(provenance(_functions(s).values()).files) for s in (curve_face_gear(), duffing()))
+    gear, duff = (set(provenance(functions_of(s).values()).files) for s in (curve_face_gear(), duffing()))
     assert duff == {"nldyn.models.duffing"}
     assert {"nldyn.models.curve_face_gear", "nldyn.models.curve_face_equations"} <= gear
     assert "nldyn.models.duffing" not in gear
@@ -222,27 +229,34 @@ sys.stdin.read()
 
 def test_a_new_version_prunes_the_stale_versions_of_the_same_system_but_not_one_a_process_holds(tmp_path,
                                                                                               monkeypatch):
-    """Issue 16, item 13: writing a new version of a system's module deletes its older versions (the same
-    variant line), never another system's, and never one that a live process still has loaded (it holds a
-    shared lock on the file for as long as it runs)."""
-    from nldyn._kernels import binding
-    from nldyn._kernels.cache_folder import VARIANT, modules
+    """Writing a new version of a system's module deletes its older versions (the same variant line) beyond the
+    KEEP_VERSIONS used last (so that an edit reverted finds its kernels again), never another system's, and never
+    one that a live process still has loaded (it holds a shared lock on the file for as long as it runs)."""
+    from nldyn._kernels.cache_folder import KEEP_VERSIONS, VARIANT, modules
+    from nldyn._kernels.modules import load_module
 
+    assert KEEP_VERSIONS == 3
     monkeypatch.setenv("NLDYN_CACHE_DIR", str(tmp_path))
     folder = tmp_path / "kernels"
-    for name, variant in (("nldyn_user_f_1", "same"), ("nldyn_user_f_0", "same"), ("nldyn_user_g_1", "other"),
-                          ("nldyn_kernel_f_1", "same")):  # a kernel module is never a version of a user module
-        _module(folder, name, 100, used=2_000_000)
+    for i, (name, variant) in enumerate((("nldyn_user_f_0", "same"), ("nldyn_user_f_1", "same"),
+                                         ("nldyn_user_f_2", "same"), ("nldyn_user_f_3", "same"),
+                                         ("nldyn_user_f_4", "same"), ("nldyn_user_g_1", "other"),
+                                         ("nldyn_kernel_f_1", "same"))):  # a kernel module is no version of a user's
+        _module(folder, name, 100, used=2_000_000 + i)  # f_0 used longest ago
         (folder / f"{name}.py").write_text(f"{VARIANT}{variant}\n")
+        os.utime(folder / f"{name}.py", (2_000_000 + i, 1_000_000))
     holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(folder / "nldyn_user_f_0.py")],
                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "held"
-        binding._load_module("nldyn_user_f_2", f"{VARIANT}same\nX = 2\n")
-        assert sorted(modules(folder)) == ["nldyn_kernel_f_1", "nldyn_user_f_0", "nldyn_user_f_2", "nldyn_user_g_1"]
+        load_module("nldyn_user_f_5", f"{VARIANT}same\nX = 5\n")
+        # kept: f_2, f_3, f_4 (used last) and f_0 (held); f_1 goes
+        assert sorted(modules(folder)) == ["nldyn_kernel_f_1", "nldyn_user_f_0", "nldyn_user_f_2", "nldyn_user_f_3",
+                                           "nldyn_user_f_4", "nldyn_user_f_5", "nldyn_user_g_1"]
     finally:
         holder.communicate("")
-    binding._load_module("nldyn_user_f_3", f"{VARIANT}same\nX = 3\n")  # f_2 is held by this process
-    assert sorted(modules(folder)) == ["nldyn_kernel_f_1", "nldyn_user_f_2", "nldyn_user_f_3", "nldyn_user_g_1"]
-    for name in ("nldyn_user_f_2", "nldyn_user_f_3"):
+    load_module("nldyn_user_f_6", f"{VARIANT}same\nX = 6\n")  # f_5 is held by this process
+    assert sorted(modules(folder)) == ["nldyn_kernel_f_1", "nldyn_user_f_3", "nldyn_user_f_4", "nldyn_user_f_5",
+                                       "nldyn_user_f_6", "nldyn_user_g_1"]
+    for name in ("nldyn_user_f_5", "nldyn_user_f_6"):
         sys.modules.pop(name)

@@ -1,17 +1,16 @@
 """The kernel call is described once (nldyn/_kernels/signature.py): the kernel source, the generated entry
-points and the Python dispatcher all follow that description, and nothing can drift from it unnoticed."""
+points of the specialised and the generic kernel, their declared types and the Python dispatcher all follow that
+description, and nothing can drift from it unnoticed."""
 
 import ast
 import inspect
 import itertools
-import math
 
-import numpy as np
 import pytest
 
-from nldyn._kernels import binding, rk4, signature
+from nldyn._kernels import binding, generic, rk4, signature
+from nldyn._kernels.modules import memory_module
 from nldyn._kernels.signature import KERNEL_ARGS, LITERALS, NAMES
-from nldyn.integrator import Integrator
 
 LITERAL = [a.name for a in LITERALS]
 PLAIN = [n for n in NAMES if n not in LITERAL]
@@ -29,7 +28,7 @@ def _call_args(func):
 
 @pytest.fixture(scope="module")
 def generated(duff):
-    source = binding.render("sig", binding._functions(duff), (duff.dim, 0, 0, 5), None, cache=False)
+    source = binding.render("sig", binding.functions_of(duff), (duff.dim, 0, 0, 5), None, cache=False)
     return _functions(ast.parse(source)), ast.parse(source)
 
 
@@ -38,11 +37,11 @@ def test_kernel_parameters_are_the_spec_in_order():
     assert tuple(inspect.signature(rk4.integrate.py_func).parameters) == NAMES
     assert binding.kernel_parameters(inspect.getsource(rk4)) == NAMES
     assert len(set(NAMES)) == len(NAMES) == len(KERNEL_ARGS)
-    assert all(a.doc for a in KERNEL_ARGS)
+    assert all(a.doc for a in KERNEL_ARGS) and all(a.kind in signature.TYPES for a in KERNEL_ARGS)
 
 
 def test_render_refuses_a_kernel_that_drifted_from_the_spec(duff, monkeypatch):
-    funcs = binding._functions(duff)
+    funcs = binding.functions_of(duff)
     source = inspect.getsource(rk4)
     renamed = source.replace("record, region_counts, extent_io, bound,", "record, regions, extent_io, bound,")
     assert renamed != source
@@ -87,8 +86,10 @@ def test_dispatcher_takes_every_argument_by_name(generated, duff):
     assert [ast.unparse(a) for a in specialised.value.args] == PLAIN
     doc = ast.get_docstring(call)
     assert all(f"{a.name} " in doc for a in KERNEL_ARGS)
-    # the bound dispatcher (on-disk module) refuses a call that misses an argument
-    dispatcher = binding.kernels_for(duff).integrate
+    # the dispatcher of a bound module refuses a call that misses an argument (before anything compiles)
+    funcs = binding.functions_of(duff)
+    module = memory_module("sig_dispatch", binding.render("sig", funcs, (duff.dim, 0, 0, 5), None, cache=False), funcs)
+    dispatcher = module.integrate_call
     assert tuple(inspect.signature(dispatcher).parameters) == NAMES
     with pytest.raises(TypeError, match="bound"):
         dispatcher(**{n: None for n in NAMES if n != "bound"})
@@ -96,9 +97,9 @@ def test_dispatcher_takes_every_argument_by_name(generated, duff):
 
 def test_generated_source_follows_the_spec(duff, monkeypatch):
     # a new or changed description changes the generated source, hence the module's digest and file name
-    funcs = binding._functions(duff)
+    funcs = binding.functions_of(duff)
     before = binding.render("sig", funcs, (duff.dim, 0, 0, 5), None, cache=False)
-    changed = tuple(signature.KernelArg(a.name, a.doc + " (changed)", a.values) for a in KERNEL_ARGS)
+    changed = tuple(signature.KernelArg(a.name, a.kind, a.doc + " (changed)", a.values) for a in KERNEL_ARGS)
     monkeypatch.setattr(signature, "KERNEL_ARGS", changed)
     assert "bound            float: a step" in before
     after = binding.render("sig", funcs, (duff.dim, 0, 0, 5), None, cache=False)
@@ -106,28 +107,30 @@ def test_generated_source_follows_the_spec(duff, monkeypatch):
     # an added argument reaches every generated signature and call
     monkeypatch.setattr(binding, "NAMES", NAMES + ("extra",))
     defs = _functions(ast.parse(binding.integrate_entries(cache=False)))
-    assert len(defs) == len(binding._STATIC_KEYS) + 2
+    assert len(defs) == len(binding.STATIC_KEYS) + 2
     for func in defs.values():
         assert [a.arg for a in func.args.args + func.args.kwonlyargs][-1] == "extra"
         for ret in (node for node in ast.walk(func) if isinstance(node, ast.Return)):
             assert ast.unparse(ret.value.args[-1]) == "extra"
 
 
-def test_fallback_entry_gives_the_bits_of_the_specialised_one(duff, monkeypatch):
-    # more tangent vectors than MAX_STATIC_TANGENTS go through integrate_entry with literal dispatch; the
-    # same kernel, so the same bits as the specialised entry. Forced here by hiding the specialised entry.
-    p = duff.params()
-    integ = Integrator(duff, p, 2 * math.pi / 1.2 / 128, None)
-    runs = []
-    for hide in (False, True):
-        if hide:
-            entries = integ.kernels.integrate.entries
-            key = (1, False, False, False)
-            assert key in entries
-            monkeypatch.delitem(entries, key)
-        cur = integ.cursor([0.3, -0.1], tangents=1)
-        chunk = integ.advance(cur, 3000, sample_every=128, renorm_every=64)
-        runs.append((cur.u, cur.Y, chunk.samples, chunk.tangent_log, chunk.extent))
-    for a, b in zip(*runs):
-        assert a.size
-        np.testing.assert_array_equal(a, b)
+def test_the_generic_entry_takes_every_argument_with_its_declared_type():
+    # one typed entry for every system: all arguments at run time, literal ones included, in the order of NAMES
+    tree = ast.parse(generic.render_generic("stack"))
+    entry = _functions(tree)["integrate_generic"]
+    assert [a.arg for a in entry.args.args] == list(NAMES)
+    assert _call_args(entry) == list(NAMES)
+    from numba import types
+
+    declared = eval(ast.unparse(entry.decorator_list[0].args[0]), {"types": types})
+    assert declared == eval(signature.kernel_signature(), {"types": types}) and len(declared.args) == len(NAMES)
+    assert not declared.args[NAMES.index("p")].mutable and declared.args[NAMES.index("u_io")].mutable
+
+
+def test_a_specialised_entry_is_typed_like_the_generic_one_without_its_literals():
+    from numba import types
+
+    plain = eval(signature.kernel_signature(PLAIN), {"types": types})
+    every = eval(signature.kernel_signature(), {"types": types})
+    kinds = dict(zip(NAMES, every.args))
+    assert list(plain.args) == [kinds[n] for n in PLAIN] and plain.return_type == every.return_type

@@ -1,11 +1,11 @@
-"""Issue 18: the lane-batched kernel gives every point the scalar kernel's result to the bit.
+"""The lane-batched kernel gives every point the scalar kernels' result to the bit.
 
 Each lane performs the scalar kernel's arithmetic in its order (no fastmath), so the final state, every sample,
 the extent, the contact-region counts and the split pieces of each point equal those of its own
-``Integrator.advance`` exactly (np.array_equal, no tolerance). Checked on the curve-face gear (tabulated
-excitation, backlash switches, split steps; each lane its own Omega and so its own h), on Duffing (excitation
-evaluated in the right-hand side, each lane its own parameters), on a lane that diverges while the others go on,
-and on batches smaller than the lane count.
+``Integrator.advance`` exactly (np.array_equal, no tolerance), here on the generic kernel (the default for a short
+run). Checked on the curve-face gear (tabulated excitation, backlash switches, split steps; each lane its own Omega
+and so its own h), on Duffing (excitation evaluated in the right-hand side, each lane its own parameters), on a lane
+that diverges while the others go on, and on batches smaller than the lane count (4 with AVX2, 8 with AVX-512).
 """
 
 from __future__ import annotations
@@ -14,9 +14,14 @@ import numpy as np
 import pytest
 
 import nldyn
+from nldyn._kernels.header import lane_count
 from nldyn.integrator import Integrator, plan_steps
 from nldyn.lanes import LaneBatch, run_in_lanes
 from nldyn.models import curve_face_gear, duffing, linear_oscillator
+
+LANES = lane_count()
+SPECIALISED = nldyn.DEFAULT_NUMERICS.replace(kernels="specialised")
+GENERIC = nldyn.DEFAULT_NUMERICS.replace(kernels="generic")
 
 
 def _scalar_and_lanes(system, points, n_steps, sample_every, steps_per_period=None, u0=None):
@@ -46,21 +51,22 @@ def _assert_identical(scalar, lanes):
 
 
 def test_gear_lanes_equal_the_scalar_kernel_to_the_bit():
-    """Eight Omega values of the gear (paper preset), 40 forcing periods from rest: impacts, so split steps, in
-    every lane; each lane its own h (the period is 18 pi / Omega). Samples at every mesh period."""
+    """One Omega value of the gear (paper preset) per lane, 40 forcing periods from rest: impacts, so split steps,
+    in every lane; each lane its own h (the period is 18 pi / Omega). Samples at every mesh period."""
     gear = curve_face_gear(preset="paper")
-    points = [gear.params(Omega=w) for w in np.linspace(0.7, 1.4, 8)]
+    points = [gear.params(Omega=w) for w in np.linspace(0.7, 1.4, LANES)]
     n_per = 9 * 256
     scalar, lanes = _scalar_and_lanes(gear, points, 40 * n_per, 256, steps_per_period=n_per)
     assert sum(k.extra_pieces for _, k in scalar) > 0  # the split path was taken
     assert len({float(i.h) for i in LaneBatch([Integrator(gear, p, plan_steps(gear, p, n_per).h, n_per)
-                                               for p in points]).items}) == 8
+                                               for p in points]).items}) == LANES
     _assert_identical(scalar, lanes)
 
 
 def test_duffing_lanes_with_their_own_parameters_equal_the_scalar_kernel():
     d = duffing()
-    points = [d.params(gamma=g, omega=w) for g, w in zip(np.linspace(0.2, 0.5, 5), np.linspace(1.0, 1.4, 5))]
+    gammas, omegas = np.linspace(0.2, 0.5, LANES - 1), np.linspace(1.0, 1.4, LANES - 1)  # one lane left empty
+    points = [d.params(gamma=g, omega=w) for g, w in zip(gammas, omegas)]
     scalar, lanes = _scalar_and_lanes(d, points, 20_000, 64, steps_per_period=256)
     _assert_identical(scalar, lanes)
 
@@ -111,9 +117,9 @@ def test_tangents_twin_and_records_ride_in_the_lanes_to_the_bit():
     """The classification's measuring request (one tangent vector, the twin, renormalisation every section,
     samples every section) and a dense record, on gear points with their own steps per period (2304 and 4608:
     their own tables) and their own step indices (0 and 3 periods in): every output equals the scalar kernel's."""
-    n_pers = [2304, 4608, 2304, 4608, 2304]
-    gear, integrators = _gear_mix(n_pers, np.linspace(0.8, 1.3, 5))
-    starts = [0, 3 * 4608, 3 * 2304, 0, 0]
+    n_pers = [2304, 4608, 2304, 4608, 2304, 4608, 2304, 4608][:LANES]
+    gear, integrators = _gear_mix(n_pers, np.linspace(0.8, 1.3, LANES))
+    starts = [0, 3 * 4608, 3 * 2304, 0, 0, 3 * 4608, 0, 2 * 2304][:LANES]
     options = dict(sample_every=256, renorm_every=256, twin_d0=1e-8, record_every=7)
 
     def cursors():
@@ -158,19 +164,20 @@ def test_a_tangent_overflow_freezes_its_lane_as_the_scalar_kernel_does():
 
 
 def test_whole_classifications_in_lanes_equal_the_scalar_ones():
-    """run_in_lanes: nine gear classifications (more than the lanes: the queue refills the lane of a finished
-    task) with their automatic transients, adaptive windows, checks and waveforms give the scalar results, every
-    field; a task that raises returns its error and the others are not disturbed."""
+    """run_in_lanes: gear classifications (more than the lanes: the queue refills the lane of a finished task) with
+    their automatic transients, adaptive windows, checks and waveforms, in the lanes and on the specialised scalar
+    kernel, give the generic kernel's results, every field; a task that raises returns its error and the others
+    are not disturbed."""
     gear = curve_face_gear()
-    omegas = np.geomspace(0.05, 3.0, 9)
+    omegas = np.geomspace(0.05, 3.0, LANES + 1)
 
-    def classify(w):
-        return nldyn.classify(gear, {"Omega": float(w)})
+    def classify(w, numerics):
+        return nldyn.classify(gear, {"Omega": float(w)}, numerics=numerics)
 
-    scalar = [classify(w) for w in omegas]
-    tasks = [lambda w=w: classify(w) for w in omegas] + [lambda: nldyn.classify(gear, {"Omega": -1.0})]
+    scalar = [classify(w, GENERIC) for w in omegas]
+    tasks = [lambda w=w: classify(w, SPECIALISED) for w in omegas] + [lambda: nldyn.classify(gear, {"Omega": -1.0})]
     results, errors = run_in_lanes(tasks)
-    assert errors[:-1] == [None] * 9 and isinstance(errors[-1], nldyn.InputError) and results[-1] is None
+    assert errors[:-1] == [None] * len(omegas) and isinstance(errors[-1], nldyn.InputError) and results[-1] is None
     for a, b in zip(scalar, results):
         fa, fb = a.to_frame(), b.to_frame()
         assert list(fa.columns) == list(fb.columns)
@@ -178,34 +185,38 @@ def test_whole_classifications_in_lanes_equal_the_scalar_ones():
             assert fa[col].equals(fb[col]), col
 
 
-def test_a_64_point_gear_sweep_in_lanes_equals_the_scalar_sweep_in_every_column():
-    """Issue 18's acceptance test: the 64-point fixed-seeding Omega sweep of the gear (default numerics: automatic
-    transient, adaptive window, tangent and twin exponents, waveform), run in lanes (the default) and with lanes
-    off (numerics.lane_batch_lanes = 0), in one process; every column of the two frames is equal, exactly."""
+def test_a_gear_sweep_on_every_kernel_gives_the_same_frame_in_every_column():
+    """The 64-point fixed-seeding Omega sweep of the gear (default numerics: automatic transient, adaptive window,
+    tangent and twin exponents, waveform) on the generic kernel, on the specialised scalar kernel, and in the lanes
+    of the specialised lane kernel, in one process: every column of the three frames is equal, exactly."""
     gear = curve_face_gear()
     omegas = np.geomspace(0.01, 5.0, 64)
-    frames = []
-    for lanes in (4, 0):
-        numerics = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=lanes)
+    frames = {}
+    for name, kernels, lanes in (("generic", "generic", 0), ("specialised", "specialised", 0),
+                                 ("lanes", "specialised", 4)):
+        numerics = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=lanes, kernels=kernels)
         sw = nldyn.sweep(gear, "Omega", omegas, seeding="fixed", workers=1, progress=False, numerics=numerics)
-        frames.append(sw.to_frame())
-    lanes, scalar = frames
-    assert list(lanes.columns) == list(scalar.columns) and len(lanes) == 64
-    for col in scalar.columns:
-        assert lanes[col].equals(scalar[col]), col
+        frames[name] = sw.to_frame()
+    generic = frames["generic"]
+    assert len(generic) == 64 and generic["label"].nunique() > 3  # periodic, multi-cycle and chaotic points
+    for name in ("specialised", "lanes"):
+        assert list(frames[name].columns) == list(generic.columns)
+        for col in generic.columns:
+            assert frames[name][col].equals(generic[col]), (name, col)
 
 
-def test_small_batches_stay_on_the_scalar_kernel():
-    """A batch runs in lanes only with lanes on and at least numerics.lane_min_points points (a small sweep of a
-    new system would otherwise wait for the lane entries to compile); the batch size never exceeds
-    lane_batch_lanes x the lane count and gives every worker a batch."""
-    from nldyn._kernels.binding import lane_count
-    from nldyn.sweeps.runner import batch_size, in_lanes
+def test_batches_follow_the_lane_count_and_a_4_lane_cpu_uses_the_lanes(monkeypatch):
+    """A batch runs side by side (in lanes once the lane kernel is compiled) whenever lanes are on and it has more
+    than one point; its size is at most lane_batch_lanes x the lane count and gives every worker a batch. On a
+    4-lane CPU (AVX2, faked here where the machine has 8) a 64-point sweep's batches are lane batches."""
+    from nldyn.sweeps import runner
 
     num = nldyn.DEFAULT_NUMERICS
-    assert in_lanes(num, num.lane_min_points) and not in_lanes(num, num.lane_min_points - 1)
-    assert not in_lanes(num.replace(lane_batch_lanes=0), 1000)
-    assert batch_size(num, 10_000, 2) == num.lane_batch_lanes * lane_count()
-    assert batch_size(num, 40, 2) == 20 and batch_size(num.replace(lane_batch_lanes=0), 40, 2) == 1
-    with pytest.raises(nldyn.InputError, match="lane_min_points"):
-        num.replace(lane_min_points=1)
+    assert runner.in_lanes(num, 2) and not runner.in_lanes(num, 1)
+    assert not runner.in_lanes(num.replace(lane_batch_lanes=0), 1000)
+    assert runner.batch_size(num, 10_000, 2) == num.lane_batch_lanes * LANES
+    assert runner.batch_size(num, 40, 2) == min(20, num.lane_batch_lanes * LANES)
+    assert runner.batch_size(num.replace(lane_batch_lanes=0), 40, 2) == 1
+    monkeypatch.setattr(runner, "lane_count", lambda: 4)
+    size = runner.batch_size(num, 64, 2)
+    assert size == 16 and runner.in_lanes(num, size)

@@ -249,8 +249,11 @@ def test_kernel_calls_in_small_chunks_give_the_same_bits():
 
 
 def test_ctrl_c_stops_a_long_integration_at_once(tmp_path):
-    """Issue 16, item 7: `--steps-per-period 1e12` ran for more than 10 minutes after SIGINT, inside one kernel
-    call. A run of 10**12 steps now stops within a few seconds of SIGINT (measured 0.3 s)."""
+    """`--steps-per-period 1e12` once ran for more than 10 minutes after SIGINT, inside one kernel call. A run of
+    10**12 steps now stops within 2 s of SIGINT: the kernel runs in calls of numerics.kernel_chunk_steps, and nothing
+    compiles after "ready" (the system's wrappers compile when its integrator is made; the generic kernel is built
+    in advance). The child gets the default SIGINT handler whatever the test runner ignores (a shell starts
+    background jobs with SIGINT ignored, and children inherit that)."""
     import signal
     import subprocess
     import sys
@@ -258,17 +261,20 @@ def test_ctrl_c_stops_a_long_integration_at_once(tmp_path):
 
     script = tmp_path / "long.py"
     script.write_text("from nldyn.integrator import Integrator\nfrom nldyn.models import duffing\n"
-                      "d = duffing()\ni = Integrator(d, d.params(), 0.01)\nc = i.cursor()\nprint('ready', flush=True)\n"
-                      "i.advance(c, 10**12)\n")
-    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                      "d = duffing()\ni = Integrator(d, d.params(), 0.01)\nc = i.cursor()\ni.advance(c, 10)\n"
+                      "print('ready', flush=True)\ni.advance(c, 10**12)\n")
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert proc.stdout.readline().strip() == "ready"
     time.sleep(0.5)
+    start = time.monotonic()
     proc.send_signal(signal.SIGINT)
     try:
         proc.wait(timeout=15)
     except subprocess.TimeoutExpired:
         proc.kill()
         raise AssertionError("the integration did not stop within 15 s of SIGINT") from None
+    assert time.monotonic() - start < 2.0
     assert "KeyboardInterrupt" in proc.stderr.read()
 
 

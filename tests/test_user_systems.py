@@ -1,6 +1,7 @@
-"""User systems that just work (issue 14, item 6): a system written in a script (lambdas, numba functions of
-``__main__``) runs on worker processes, compiles once per machine with one line saying so, and is cached on
-disk; a model of the user's own module works in the CLI as ``--model module:factory``."""
+"""User systems that just work: a system written in a script (lambdas, numba functions of ``__main__``) runs on
+worker processes, compiles only its small wrappers for the generic kernel (about a second, quietly) and loads them
+from the disk cache in every later process; a model of the user's own module works in the CLI as
+``--model module:factory``."""
 
 import json
 import math
@@ -16,7 +17,7 @@ from numba import float64, njit
 from numpy import cos
 
 import nldyn
-from nldyn._kernels import notice
+from nldyn._kernels.tiers import memory_notice
 from nldyn._kernels.user_source import Unsupported, user_module
 from nldyn.cli import main
 
@@ -47,6 +48,20 @@ def amplitude(system, params, *, settings) -> Amplitude:
 SCRIPT = '''
 import json, math, sys, time
 t_start = time.perf_counter()
+from numba.core import event
+
+compiled = []
+
+
+class Listener(event.Listener):  # numba announces every compilation its disk cache could not serve
+    def on_start(self, ev):
+        compiled.append(ev.data["dispatcher"].__qualname__)
+
+    def on_end(self, ev):
+        pass
+
+
+event.register("numba:compile", Listener())
 import numpy as np
 from numba import njit
 import nldyn
@@ -78,20 +93,24 @@ system = nldyn.ForcedSystem(
     switches=nldyn.Switches(side, 1, {0: "left", 1: "right"}, describe=lambda f: {"right": f.get("right", 0.0)}))
 FAST = nldyn.DEFAULT_NUMERICS.replace(steps_per_section=64, transient_max_periods=200)
 
+
+def spawned(system, params, settings):
+    return repr(amplitude(system, params, settings=settings).peak_to_peak), compiled
+
 if __name__ == "__main__":
     run = dict(analyse=amplitude, periods=60, numerics=FAST, progress=False)
     one = nldyn.sweep(system, "omega", [0.5, 0.9, 1.3], workers=1, **run)
     first = time.perf_counter() - t_start
     two = nldyn.sweep(system, "omega", [0.5, 0.9, 1.3], workers=2, **run)
     out = {"first_result_s": first, "same_with_workers": bool(one.to_frame().equals(two.to_frame())),
-           "ranges": [repr(r.peak_to_peak) for r in one.results]}
+           "ranges": [repr(r.peak_to_peak) for r in one.results], "compiled": compiled}
     if "--spawn" in sys.argv:  # a fresh worker process: the system by value, its kernels from the disk cache
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
         settings = nldyn.RunSettings(periods=60, numerics=FAST)
         with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-            far = pool.submit(amplitude, system, system.params(omega=0.9), settings=settings).result()
-        out["spawned"] = repr(far.peak_to_peak)
+            far = pool.submit(spawned, system, system.params(omega=0.9), settings).result()
+        out["spawned"], out["spawned_compiled"] = far
     print(json.dumps(out))
 '''
 
@@ -119,17 +138,20 @@ def script_runs(tmp_path_factory):
     return folder / "cache" / "kernels", runs
 
 
-def test_a_script_system_compiles_once_with_one_line_then_loads_from_the_disk_cache(script_runs):
-    kernels, ((_, first_err), (_, second_err)) = script_runs
-    line = "nldyn: compiling kernels for 'script-oscillator' (once, about "
-    assert first_err.count("compiling kernels") == 1 and line in first_err, first_err
-    assert "compiling kernels" not in second_err, second_err  # not even by the spawned worker: a cache hit
-    assert len(list(kernels.glob("nldyn_kernel_script_oscillator_*.py"))) == 1
+def test_a_script_system_compiles_its_wrappers_once_quietly_then_loads_from_the_disk_cache(script_runs):
+    kernels, ((first, first_err), (second, second_err)) = script_runs
+    # first run: the system's C wrappers (rhs, its central-difference jac, the switch) and the user's functions
+    # compile in about a second, on the generic kernel compiled once for the machine (no line: no wait)
+    assert "compiling" not in first_err, first_err
+    assert {"rhs", "damping", "side"} <= set(first["compiled"])  # (numba announces no cfunc compile)
+    assert not any("integrate" in name for name in first["compiled"])  # no kernel entry compiled in the process
+    # second run, and its spawned worker: everything from the disk cache
+    assert second["compiled"] == [] and second["spawned_compiled"] == [] and "compiling" not in second_err
+    assert len(list(kernels.glob("nldyn_wrap_script_oscillator_*.py"))) == 1
     # the user's numba functions (rhs with its helper and constant; the switch) live in generated modules
     (rhs_module,) = kernels.glob("nldyn_user_rhs_*.py")
     assert "TWO = 2.0" in rhs_module.read_text() and "def damping(p, v):" in rhs_module.read_text()
     assert len(list(kernels.glob("nldyn_user_side_*.py"))) == 1
-    assert json.loads((kernels / "compile_times.json").read_text())["script-oscillator"] > 0
 
 
 def test_a_script_system_gives_the_same_numbers_on_workers_in_later_runs_and_against_the_closed_form(script_runs):
@@ -190,20 +212,21 @@ def test_functions_that_cannot_be_written_out_are_refused_with_the_reason_the_no
         user_module(_reads_an_array)
     with pytest.raises(Unsupported, match="lambda"):
         user_module(njit(lambda t, u, p, du: None))
-    text = notice.message("mine", "'f' reads the global 'TABLE', a ndarray")
-    assert text.startswith("nldyn: compiling kernels for 'mine' in memory (once per process, about ")
+    text = memory_notice("mine", "'f' reads the global 'TABLE', a ndarray")
+    assert text.startswith("compiling the fast kernels of 'mine' in memory, once per process")
     assert text.endswith("not cached on disk: 'f' reads the global 'TABLE', a ndarray)")
 
 
 def test_kernels_bind_closures_through_a_generated_module_and_refused_functions_in_memory(tmp_path, monkeypatch):
-    from nldyn._kernels.binding import kernels_for
+    from nldyn._kernels.tiers import kernels_for
 
     monkeypatch.setenv("NLDYN_CACHE_DIR", str(tmp_path))
     period = {"period": lambda p: 2 * math.pi}
     on_disk = kernels_for(nldyn.ForcedSystem(name="closure", rhs=_closure(5.0), dim=1, defaults={}, **period))
-    assert on_disk.cached and (tmp_path / "kernels" / f"{on_disk.module_name}.py").exists()
+    module = tmp_path / "kernels" / f"{on_disk.plan.scalar[0]}.py"
+    assert on_disk.cached and module.exists()
     (user,) = (tmp_path / "kernels").glob("nldyn_user_inner_*.py")
-    assert f"from {user.stem} import inner as RHS" in (tmp_path / "kernels" / f"{on_disk.module_name}.py").read_text()
+    assert f"from {user.stem} import inner as RHS" in module.read_text()
     table = np.ones(3)
 
     @njit
@@ -211,10 +234,10 @@ def test_kernels_bind_closures_through_a_generated_module_and_refused_functions_
         du[0] = table[0] * u[0]
 
     in_memory = kernels_for(nldyn.ForcedSystem(name="array", rhs=over_an_array, dim=1, defaults={}, **period))
-    assert not in_memory.cached  # nothing compiled yet: the compile line will say why when it does
-    assert notice._WATCHED[in_memory.module_name] == ("array", "'over_an_array' closes over 'table', a ndarray: "
-                                                      "allowed are numbers, strings, tuples of them, modules, "
-                                                      "numba functions and objects importable by name")
+    assert not in_memory.cached and in_memory.plan is None  # its wrappers compiled in memory, for the generic kernel
+    assert in_memory.resolved.reason == ("'over_an_array' closes over 'table', a ndarray: allowed are numbers, "
+                                         "strings, tuples of them, modules, numba functions and objects importable "
+                                         "by name")
 
 
 @pytest.mark.parametrize("cell_name", ["<ipython-input-3-0123>", "/tmp/ipykernel_1/2345.py"])

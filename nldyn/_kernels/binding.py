@@ -38,22 +38,6 @@ __all__ = ["Kernels", "Plan", "functions_of", "in_memory", "lane_count", "load",
 KERNEL_SOURCE = Path(__file__).with_name("rk4.py")
 LANES_SOURCE = Path(__file__).with_name("rk4_lanes.py")
 
-_ENTRIES = """
-@njit(cache={cache})
-def tabulate_entry(fns, p, t0, h, table):
-    tabulate(fns, p, t0, h, table)
-
-
-@njit(cache={cache})
-def evaluate_entry(fns, t, u, p, ebuf, du):
-    evaluate(fns, t, u, p, ebuf, du)
-
-
-@njit(cache={cache})
-def jacobian_entry(fns, t, u, p, ebuf, J):
-    jacobian(fns, t, u, p, ebuf, J)
-"""
-
 # The lane kernel's entries: one per combination of its literal arguments (tangent vectors, twin, tabulated
 # excitation, splitting), as for integrate; each is compiled by build.py.
 LANE_KEYS = tuple(itertools.product(range(MAX_STATIC_TANGENTS + 1), (False, True), (False, True), (False, True)))
@@ -119,7 +103,7 @@ def render(name: str, funcs: dict[str, object], sizes: tuple[int, int, int, int]
     if lanes:
         return (head + "\n\n# ---- kernel source: nldyn/_kernels/rk4_lanes.py ----\n" + LANES_SOURCE.read_text()
                 + lane_entries(cache))
-    return head + integrate_entries(cache) + _ENTRIES.format(cache=cache)
+    return head + integrate_entries(cache)
 
 
 def kernel_parameters(source: str) -> tuple[str, ...]:
@@ -181,22 +165,16 @@ def integrate_entries(cache: bool) -> str:
 class Kernels:
     """The specialised entry points of one system and whether they are disk-cached.
 
-    ``integrate``: integrate_call (keyword arguments, signature.py); ``tabulate``, ``evaluate``, ``jacobian``: the
-    entries of rk4.tabulate, evaluate and jacobian; ``integrate_lanes``: integrate_lanes_call(m, twinned, ...) of
-    the lane kernel (LANES points at once); ``n_params``: the length of the kernel parameter vector the lane kernel
-    copies per lane.
+    ``integrate``: integrate_call (keyword arguments, signature.py), whose ``entries`` are the entries by literal
+    key; ``integrate_lanes``: integrate_lanes_call(m, twinned, ...) of the lane kernel (LANES points at once),
+    ``entries`` likewise. The excitation table, f and df/du for Python come from the generic kernel (tiers.py).
     """
 
     integrate: object
-    tabulate: object
-    evaluate: object
+    integrate_lanes: object
     cached: bool
     module_name: str
-    jacobian: object = None
-    integrate_lanes: object = None
-    lanes: int = 1
-    n_params: int = 0
-    lane_module_name: str = ""
+    lane_module_name: str
 
 
 @dataclass(frozen=True)
@@ -295,6 +273,5 @@ def in_memory(system_name: str, resolved: Resolved, sizes: tuple[int, int, int, 
 
 
 def kernels(module: types.ModuleType, lane_module: types.ModuleType, cached: bool) -> Kernels:
-    return Kernels(module.integrate_call, module.tabulate_entry, module.evaluate_entry, cached, module.__name__,
-                   module.jacobian_entry, lane_module.integrate_lanes_call, module.LANES, module.N_PARAMS,
+    return Kernels(module.integrate_call, lane_module.integrate_lanes_call, cached, module.__name__,
                    lane_module.__name__)

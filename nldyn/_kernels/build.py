@@ -45,11 +45,11 @@ def _numba_cache() -> str:
     return str(config.CACHE_DIR or "")
 
 
-def ready_entries(module_name: str) -> set[str]:
-    """The entries of ``module_name`` that a builder compiled into the numba cache in use (none if the ready file
-    was written for another NUMBA_CACHE_DIR)."""
+def ready_entries(module: Path) -> set[str]:
+    """The entries of the generated module at ``module`` (its file) that a builder compiled into the numba cache
+    in use (none if its ready file was written for another NUMBA_CACHE_DIR)."""
     try:
-        data = json.loads((kernels_dir() / f"{module_name}.ready").read_text())
+        data = json.loads(Path(module).with_suffix(".ready").read_text())
         if data.get("numba_cache", "") != _numba_cache():
             return set()
         return {str(e) for e in data.get("entries", [])}
@@ -57,15 +57,15 @@ def ready_entries(module_name: str) -> set[str]:
         return set()
 
 
-def ready(module_name: str, entries) -> bool:
-    """Whether every entry in ``entries`` of ``module_name`` is in the cache."""
-    return set(entries) <= ready_entries(module_name)
+def ready(module: Path, entries) -> bool:
+    """Whether every entry in ``entries`` of the module at ``module`` is in the cache."""
+    return set(entries) <= ready_entries(module)
 
 
-def _mark(module_name: str, entry: str) -> None:
-    """Note ``entry`` in the ready file of ``module_name`` (the builder holds the module's lock)."""
-    done = ready_entries(module_name) | {entry}
-    write_text(kernels_dir() / f"{module_name}.ready",
+def _mark(module: Path, entry: str) -> None:
+    """Note ``entry`` in the ready file of the module at ``module`` (the builder holds the module's lock)."""
+    done = ready_entries(module) | {entry}
+    write_text(Path(module).with_suffix(".ready"),
                json.dumps({"numba_cache": _numba_cache(), "entries": sorted(done)}, indent=1))
 
 
@@ -185,11 +185,12 @@ def run_now(task: Task, what: str, seconds: float) -> None:
         raise RuntimeError(f"nldyn could not compile {what} (builder exit status {code}): {err}")
 
 
-def compile_now(module_name: str, what: str) -> None:
-    """Compile the typed module ``module_name`` (written already) in a builder and wait (:func:`run_now`)."""
-    task = Task(((module_name, str(kernels_dir() / f"{module_name}.py")),), eager=(module_name,))
+def compile_now(module_name: str, module: Path, what: str) -> None:
+    """Compile the typed module ``module_name`` (written already, at ``module``) in a builder and wait
+    (:func:`run_now`)."""
+    task = Task(((module_name, str(module)),), eager=(module_name,))
     run_now(task, what, estimate("generic"))
-    if not ready(module_name, ("generic",)):
+    if not ready(module, ("generic",)):
         raise RuntimeError(f"nldyn could not compile {what}: the builder ended without writing it to the cache")
 
 
@@ -232,8 +233,8 @@ class Background:
             self.proc.wait()
 
 
-def _lock(module_name: str) -> int:
-    fd = os.open(kernels_dir() / f"{module_name}.lock", os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
+def _lock(module: Path) -> int:
+    fd = os.open(Path(module).with_suffix(".lock"), os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
     fcntl.flock(fd, fcntl.LOCK_EX)
     return fd
 
@@ -261,14 +262,15 @@ def run_task(path: Path) -> None:
     for entry in data.get("entries", ()):
         by_module.setdefault(entry["module"], []).append(entry)
     for name, file in data["modules"]:
+        file = Path(file)
         if name in eager:
-            fd = _lock(name)
+            fd = _lock(file)
             try:
-                if not ready(name, ("generic",)):
+                if not ready(file, ("generic",)):
                     start = time.perf_counter()
                     _load(name, file)
                     _record("generic", time.perf_counter() - start)
-                    _mark(name, "generic")
+                    _mark(file, "generic")
             finally:
                 os.close(fd)
             continue
@@ -276,15 +278,15 @@ def run_task(path: Path) -> None:
         wanted = by_module.get(name, [])
         if not wanted:
             continue
-        fd = _lock(name)
+        fd = _lock(file)
         try:
             for entry in wanted:
-                if entry["key"] in ready_entries(name):
+                if entry["key"] in ready_entries(file):
                     continue
                 start = time.perf_counter()
                 getattr(module, entry["name"]).compile(eval(entry["signature"], {"types": types}))
                 _record(entry["kind"], time.perf_counter() - start)
-                _mark(name, entry["key"])
+                _mark(file, entry["key"])
         finally:
             os.close(fd)
 

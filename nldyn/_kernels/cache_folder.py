@@ -60,13 +60,25 @@ def kernels_dir() -> Path:
     return cache_dir() / "kernels"
 
 
+def generic_dir() -> Path:
+    """Folder of the generic kernel (generic.py), which is the same for every system and user: $NLDYN_GENERIC_DIR,
+    else :func:`kernels_dir`. Several cache folders (a test suite's, a cluster's) can share one generic kernel by
+    pointing it at one folder."""
+    root = os.environ.get("NLDYN_GENERIC_DIR")
+    return Path(root) if root else kernels_dir()
+
+
 def trusted_kernels_dir() -> Path:
-    """:func:`kernels_dir`, created private (mode 0700) if it is new, and checked: the files there are code
+    """:func:`kernels_dir`, made private and checked (:func:`trusted`)."""
+    return trusted(kernels_dir())
+
+
+def trusted(folder: Path) -> Path:
+    """``folder`` (and its parent), created private (mode 0700) if new, and checked: the files there are code
     that nldyn imports (and numba's index files there are unpickled), so a folder that another user owns or
     that group or others may write is refused (an InputError naming it and the fix)."""
     from ..errors import InputError
 
-    folder = kernels_dir()
     for path in (folder.parent, folder):
         if not path.exists():
             path.mkdir(mode=0o700, parents=True, exist_ok=True)

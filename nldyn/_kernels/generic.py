@@ -20,6 +20,7 @@ import threading
 from pathlib import Path
 
 from . import build
+from .cache_folder import generic_dir
 from .header import FD_STEP
 from .modules import digest, load_module, write_module
 from .pointers import FNS_FIELDS
@@ -138,8 +139,9 @@ def generic_module(dim: int = 2):
         if scratch not in _MODULES:
             source = render_generic(scratch)
             name = f"{PREFIX}{scratch}_{digest(source)}"
-            write_module(name, source)
-            if not build.ready(name, ("generic",)):
-                build.compile_now(name, "the generic RK4 kernel (once per machine and nldyn version)")
-            _MODULES[scratch] = load_module(name, source)
+            folder = generic_dir()
+            path, _ = write_module(name, source, folder)
+            if not build.ready(path, ("generic",)):
+                build.compile_now(name, path, "the generic RK4 kernel (once per machine and nldyn version)")
+            _MODULES[scratch] = load_module(name, source, folder)
         return _MODULES[scratch]

@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from .._files import write_text
-from .cache_folder import VARIANT, cap_bytes, hold, prune, prune_versions, touch, trusted_kernels_dir
+from .cache_folder import VARIANT, cap_bytes, hold, kernels_dir, prune, prune_versions, touch, trusted
 from .provenance import provenance
 
 _SCRATCH_SOURCE = Path(__file__).with_name("scratch.py")
@@ -56,15 +56,17 @@ def digest(source: str, funcs=()) -> str:
     return h.hexdigest()[:16]
 
 
-def module_path(module_name: str) -> Path:
-    return trusted_kernels_dir() / f"{module_name}.py"
+def module_path(module_name: str, folder: Path | None = None) -> Path:
+    """The file of a generated module (in the kernels folder unless ``folder`` is given)."""
+    return (folder or kernels_dir()) / f"{module_name}.py"
 
 
-def write_module(module_name: str, source: str) -> tuple[Path, bool]:
-    """Write the module's file unless it holds the same body already (a file rewritten with the same text would
-    still lose numba's cache, which checks its modification time), and hold it for this process so that no
-    pruning deletes it. Returns its path and whether it was written."""
-    folder = trusted_kernels_dir()
+def write_module(module_name: str, source: str, folder: Path | None = None) -> tuple[Path, bool]:
+    """Write the module's file (in the kernels folder unless ``folder`` is given) unless it holds the same body
+    already (a file rewritten with the same text would still lose numba's cache, which checks its modification
+    time), and hold it for this process so that no pruning deletes it. Returns its path and whether it was
+    written."""
+    folder = trusted(folder or kernels_dir())
     path = folder / f"{module_name}.py"
     new = False
     for _ in range(3):  # another process may prune it between the write and the lock
@@ -88,11 +90,11 @@ def _read(path: Path) -> str:
         return ""
 
 
-def load_module(module_name: str, source: str) -> types.ModuleType:
-    """The generated module ``module_name``: written to the cache folder unless it is there already
-    (:func:`write_module`), imported unless it is already, and marked as used now. An import that fails or is
-    interrupted (Ctrl-C) leaves nothing in ``sys.modules``: the next call imports it again."""
-    path, _ = write_module(module_name, source)
+def load_module(module_name: str, source: str, folder: Path | None = None) -> types.ModuleType:
+    """The generated module ``module_name``: written to the cache folder (or ``folder``) unless it is there
+    already (:func:`write_module`), imported unless it is already, and marked as used now. An import that fails
+    or is interrupted (Ctrl-C) leaves nothing in ``sys.modules``: the next call imports it again."""
+    path, _ = write_module(module_name, source, folder)
     module = sys.modules.get(module_name)
     if module is None:
         spec = importlib.util.spec_from_file_location(module_name, path)

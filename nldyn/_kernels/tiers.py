@@ -29,15 +29,15 @@ import os
 import threading
 import time
 
-from ..errors import InputError
 from . import binding, build, notice
 from .binding import entry_name, lane_entry_name, parameter_length, sizes_of
 from .generic import generic_module
 from .header import lane_count
+from .modules import module_path
 from .pointers import NO_FNS
 from .probe import check_bounds
 from .resolve import resolve
-from .signature import LANE_LITERALS, LANE_NAMES, LITERALS, MAX_STATIC_TANGENTS, NAMES, kernel_signature, lane_signature
+from .signature import LITERALS, MAX_STATIC_TANGENTS, NAMES, kernel_signature, lane_signature
 from .wrappers import wrappers
 
 TIERS = ("auto", "generic", "specialised")
@@ -52,6 +52,12 @@ _LITERAL_NAMES = {a.name for a in LITERALS}
 _PLAIN = [i for i, name in enumerate(NAMES[1:]) if name not in _LITERAL_NAMES]
 _SCALAR_SIGNATURE = kernel_signature([n for n in NAMES if n not in _LITERAL_NAMES])
 _LANE_SIGNATURE = lane_signature()
+
+
+def entry_kernel(entry):
+    """A specialised entry (one per literal combination, binding.STATIC_KEYS) as a scalar kernel: a callable taking
+    the arguments after ``fns`` (steppers.advance_scalar)."""
+    return lambda rest: entry(NO_FNS, *[rest[i] for i in _PLAIN])
 
 
 def _worker() -> bool:
@@ -102,7 +108,7 @@ class SystemKernels:
         if tier != "generic" and key[0] <= MAX_STATIC_TANGENTS:
             entry = self._specialised(key, tier)
             if entry is not None:
-                return lambda rest: entry(NO_FNS, *[rest[i] for i in _PLAIN])
+                return entry_kernel(entry)
         generic = self.generic.integrate_generic
         fns = self.fns
 
@@ -148,6 +154,11 @@ class SystemKernels:
             if generic_seconds >= BUILD_AFTER * self.build_estimate():
                 self._start_background()
 
+    def generic_seconds(self) -> float:
+        """Seconds this process has spent in the generic kernel on this system."""
+        with self._lock:
+            return sum(self.spent.values())
+
     def build_estimate(self) -> float:
         """Seconds the entries used so far (and not ready) would take to compile, from build.estimate."""
         ready = self._poll(False)
@@ -169,8 +180,8 @@ class SystemKernels:
         moment = time.monotonic()
         if now or moment - self._polled >= READY_POLL_S:
             self._polled = moment
-            self._ready = ({f"scalar {e}" for e in build.ready_entries(self.plan.scalar[0])}
-                           | {f"lanes {e}" for e in build.ready_entries(self.plan.lanes[0])})
+            self._ready = ({f"scalar {e}" for e in build.ready_entries(module_path(self.plan.scalar[0]))}
+                           | {f"lanes {e}" for e in build.ready_entries(module_path(self.plan.lanes[0]))})
         return self._ready
 
     def _specialised(self, key: tuple, tier: str):
@@ -217,9 +228,8 @@ class SystemKernels:
             if f"lanes {lane_entry_name(key)}" not in skip:
                 name = lane_entry_name(key)
                 entries.append(build.Entry(lane_name, name, _LANE_SIGNATURE, "lanes", name))
-        folder = build.kernels_dir()
-        modules = [(u.name, str(folder / f"{u.name}.py")) for u in self.plan.users]
-        modules += [(scalar_name, str(folder / f"{scalar_name}.py")), (lane_name, str(folder / f"{lane_name}.py"))]
+        names = [u.name for u in self.plan.users] + [scalar_name, lane_name]
+        modules = [(name, str(module_path(name))) for name in names]
         return build.Task(tuple(modules), tuple(entries))
 
     def _hand(self, task: build.Task) -> None:
@@ -252,9 +262,14 @@ class SystemKernels:
 
     def _in_memory(self) -> None:
         if self._modules is None:
-            notice.say(f"compiling the fast kernels of {self.system_name!r} in memory, once per process (not cached "
-                       f"on disk: {self.resolved.reason})")
+            notice.say(memory_notice(self.system_name, self.resolved.reason))
             self._modules = binding.in_memory(self.system_name, self.resolved, self.sizes)
+
+
+def memory_notice(system_name: str, reason: str) -> str:
+    """What the user reads when a system's fast kernels compile in this process (resolve.py says why)."""
+    return (f"compiling the fast kernels of {system_name!r} in memory, once per process (about "
+            f"{build.estimate('scalar'):.0f} s per entry; not cached on disk: {reason})")
 
 
 _SYSTEMS: dict[tuple, SystemKernels] = {}
@@ -274,12 +289,3 @@ def kernels_for(system) -> SystemKernels:
         if found is None:
             found = _SYSTEMS[key] = SystemKernels(system)
         return found
-
-
-def check_tier(tier) -> str:
-    if tier not in TIERS:
-        raise InputError(f"numerics kernels = {tier!r}; allowed: one of {', '.join(map(repr, TIERS))}")
-    return tier
-
-
-__all__ = ["LANE_LITERALS", "LANE_NAMES", "SystemKernels", "TIERS", "check_tier", "kernels_for"]

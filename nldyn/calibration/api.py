@@ -248,13 +248,24 @@ def _holdout(records: list[dict], names, held: dict, top: int, ev: Evaluator) ->
     return chosen, out, hold
 
 
+GRID_DIGITS = 9
+"""Significant digits of the grid values in a calibration's fingerprint. A grid made by np.geomspace differs in the
+last bit between CPUs (numpy's vectorised log and exp for AVX-512 and for AVX2 round differently), so the exact
+values would make a stored calibration stale on another machine; 9 digits tell any two grids apart that differ by
+more than rounding."""
+
+
 def calibration_fingerprint(system, base, param, space, grids, held, numerics, options, seed, strategy, target) -> dict:
-    """Every input of a calibration that changes its result, but the budget (JSON-able, floats by repr)."""
+    """Every input of a calibration that changes its result, but the budget (JSON-able; floats by repr, grid values
+    to GRID_DIGITS significant digits)."""
+    def grid(values):
+        return [f"{float(x):.{GRID_DIGITS}g}" for x in values]
+
     return {
         "system": system.name, "system_description": system.description, "param": param,
         "params": {k: repr(float(v)) for k, v in base.items()}, "space": space,
-        "grids": {k: [repr(float(x)) for x in v] for k, v in grids.items()},
-        "holdout": {k: [repr(float(x)) for x in v] for k, v in held.items()},
+        "grids": {k: grid(v) for k, v in grids.items()},
+        "holdout": {k: grid(v) for k, v in held.items()},
         "numerics": numerics.fingerprint(), "options": {k: repr(v) for k, v in options.items()},
         "seed": seed, "strategy": repr(strategy), "search_version": SEARCH_VERSION,
         "target": getattr(target, "__qualname__", repr(target)),

@@ -26,7 +26,7 @@ from ..settings import RunSettings
 from ..sweeps.api import make_spec
 from ..sweeps.axes import make_axis
 from ..sweeps.result import build_sweep
-from ..sweeps.runner import Job, compile_kernels, run_jobs
+from ..sweeps.runner import Job, prepare_kernels, run_jobs
 from ..system import ForcedSystem, ParamVector
 
 
@@ -131,7 +131,7 @@ class Evaluator:
         self.reused += sum(len(d) for d in done)
         self.computed += sum(j.size - len(d) for d, j in zip(done, jobs))
         if not self.compiled and any(len(d) < j.size for d, j in zip(done, jobs)):
-            compile_kernels(jobs[0], self.executor.workers)  # before the pool forks; workers inherit them
+            prepare_kernels(jobs[0], self.executor.workers)  # before the pool forks; workers inherit them
             self.compiled = True
         record = None
         if self.journal is not None:

@@ -12,10 +12,10 @@ def add_parser(sub) -> None:
 
 
 def per_system(found: dict) -> list[dict]:
-    """One row per system (or script function) in the cache: its kind, how many versions (one per source
-    version of its functions) are kept, their size and when one was last used. Module names are
+    """One row per system (or script function) in the cache and kind of module: how many versions (one per
+    source version of its functions) are kept, their size and when one was last used. Module names are
     ``<prefix><system>_<digest>`` (the system name with every character that is not a letter or digit
-    written as ``_``)."""
+    written as ``_``; the generic kernel's is ``nldyn_generic_<scratch>_<digest>``)."""
     import time
 
     from .._kernels.cache_folder import KINDS
@@ -42,12 +42,11 @@ def run(args) -> int:
     files = [f for f in folder.rglob("*") if f.is_file()] if folder.exists() else []
     found = modules(folder)
     kind = {name: next(k for p, k in KINDS.items() if name.startswith(p)) for name in found}
-    kernels = sum(k in ("kernel", "lane kernel") for k in kind.values())
-    users = sum(k in ("script function", "inline copy") for k in kind.values())
+    counts = {k: sum(v == k for v in kind.values()) for k in KINDS.values()}
     size = sum(f.stat().st_size for f in files)
-    print(f"{folder}: {kernels} kernel modules, {users} modules of script functions, {len(files)} files, "
-          f"{size / 1e6:.1f} MB (cap {cap_bytes() / 1e6:g} MB, $NLDYN_CACHE_MAX_MB; the modules used longest ago "
-          "are deleted beyond it)")
+    held = ", ".join(f"{n} {k}" for k, n in counts.items() if n) or "no modules"
+    print(f"{folder}: {held}; {len(files)} files, {size / 1e6:.1f} MB (cap {cap_bytes() / 1e6:g} MB, "
+          "$NLDYN_CACHE_MAX_MB; the modules used longest ago are deleted beyond it)")
     for row in per_system(found):
         print(f"  {row['system']:<32} {row['kind']:<16} {row['versions']:>3} version(s) {row['size'] / 1e6:8.2f} MB  "
               f"last used {row['last used']}")

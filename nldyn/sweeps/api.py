@@ -23,7 +23,7 @@ from .checkpoint import Checkpoint, check_resume
 from .executors import SerialExecutor, make_executor
 from .plan import DIRECTIONS, SEEDINGS, SweepSpec, initial_states
 from .result import Sweep, build_sweep
-from .runner import Job, compile_kernels, run_jobs
+from .runner import Job, prepare_kernels, run_jobs
 
 
 def sweep(
@@ -155,8 +155,8 @@ def sweep(
         job = Job(spec, chains)
         if not isinstance(executor, SerialExecutor):
             check_picklable(system, spec.analysis)
-            if len(done) < len(tasks):
-                compile_kernels(job, executor.workers)  # once here: forked workers inherit it, Dask's load it
+        if len(done) < len(tasks):
+            prepare_kernels(job, executor.workers)  # once here: forked workers inherit it, Dask's load it
         record = (lambda _, task, res: store.save(task.index, res, point_inputs(task))) if store is not None else None
         results = run_jobs([job], [done], executor, record, progress, desc=f"sweep {system.name}")[0]
     except BaseException:  # Ctrl-C included: finished points are already in the checkpoint

@@ -15,6 +15,8 @@ from functools import partial
 
 import numpy as np
 
+from .._kernels.header import lane_count
+from .._kernels.tiers import kernels_for
 from .._progress import tqdm
 from ..analysis.results import PointResult
 from ..errors import InputError
@@ -65,19 +67,19 @@ def run_batch(points: list[tuple], lanes: bool = True) -> list:
 
 
 def batch_size(numerics, ready: int, workers: int) -> int:
-    """How many ready points go into one submission: up to ``numerics.lane_batch_lanes`` times the lane count,
-    fewer when there are not enough to give every worker one batch (1 when lanes are off)."""
+    """How many ready points go into one submission: up to ``numerics.lane_batch_lanes`` times the lane count of
+    this CPU, fewer when there are not enough to give every worker one batch (1 when lanes are off)."""
     if numerics.lane_batch_lanes == 0:
         return 1
-    from .._kernels.binding import lane_count
-
     most = numerics.lane_batch_lanes * lane_count()
     return max(1, min(most, -(-ready // max(workers, 1))))
 
 
 def in_lanes(numerics, size: int) -> bool:
-    """Whether a batch of ``size`` points runs in lanes: lanes on, and at least ``numerics.lane_min_points``."""
-    return numerics.lane_batch_lanes > 0 and size >= numerics.lane_min_points
+    """Whether a batch of ``size`` points runs side by side in lanes: lanes on and more than one point. Its
+    requests ride in the lanes once the system's lane kernel is compiled, on the scalar kernel until then
+    (nldyn/_kernels/tiers.py), with the same bits."""
+    return numerics.lane_batch_lanes > 0 and size > 1
 
 
 def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress: bool = True,
@@ -129,19 +131,31 @@ def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress:
     return results
 
 
-def compile_kernels(job: Job, workers: int = 1) -> None:
-    """Compile the kernels a point needs before worker processes are forked (they inherit them): the
-    analysis runs once with one period of transient and one of measurement, the kernel specialisations a
-    point uses, and in lanes too if the job's batches for ``workers`` workers will run in lanes. An analysis
-    that refuses these settings is not warmed up (its workers then compile)."""
+WARM_UP_PERIODS = 2
+"""The warm-up point of a sweep runs one period of transient and one of measurement."""
+
+
+def prepare_kernels(job: Job, workers: int = 1) -> None:
+    """Before worker processes are forked (they inherit what is loaded): run the analysis once on the job's first
+    point with one period of transient and one of measurement, in lanes too if the job's batches for ``workers``
+    workers will use them. That loads the system's generic kernel and wrappers (compiled at most once per
+    machine) and shows which kernel entries a point uses; from its time, the job's kernel work is estimated and
+    announced (tiers.SystemKernels.expect), which starts the compile of the fast kernels in the background when
+    it pays. An analysis that refuses these settings is not warmed up (its first real point reports it)."""
     spec = job.spec
     task = job.chains[0][0]
     point = (spec.analysis, spec.system, point_params(spec, task),
              spec.settings.replace(u0=spec.initial_states[0], transient=1, periods=1))
-    # two copies side by side: the lane kernel's entries compile too (when the sweep will use lanes)
     lanes = in_lanes(spec.numerics, batch_size(spec.numerics, job.size, workers))
+    kernels = kernels_for(spec.system)
+    spent = kernels.generic_seconds()
     for res in run_batch([point, point] if lanes else [point], lanes):
         if isinstance(res, InputError):
             return  # the real first point reports it, with the user's own settings
         if isinstance(res, BaseException):
             raise res
+    per_period = (kernels.generic_seconds() - spent) / (WARM_UP_PERIODS * (2 if lanes else 1))
+    numerics = spec.numerics
+    periods = numerics.transient_min_periods + numerics.measure_min_periods  # the least a classified point takes
+    if numerics.kernels == "auto":
+        kernels.expect(per_period * periods * job.size)
