@@ -72,12 +72,13 @@ def test_duffing_lanes_with_their_own_parameters_equal_the_scalar_kernel():
 
 
 def test_a_lane_that_diverges_is_frozen_and_the_others_go_on():
-    """Negative damping makes one linear oscillator grow past the runaway bound (1e8): its lane stops with the
-    scalar kernel's status, step count and last state; the other lanes are unchanged by it."""
-    lin = linear_oscillator()
-    good = [lin.params(zeta=0.05, omega=w) for w in (0.5, 0.8)]
-    bad = lin.params(zeta=0.0, omega=1.0, F=1e6)  # resonance without damping: past 1e8 within 40 periods
-    scalar, lanes = _scalar_and_lanes(lin, [good[0], bad, good[1]], 200_000, 100, steps_per_period=256)
+    """A softening Duffing oscillator (beta < 0) forced out of its potential well escapes to infinity, past the
+    runaway bound (1e8): its lane stops with the scalar kernel's status, step count and last state; the other
+    lanes are unchanged by it."""
+    d = duffing()
+    good = [d.params(gamma=0.3, omega=w) for w in (1.0, 1.3)]
+    bad = d.params(alpha=1.0, beta=-1.0, gamma=2.0)
+    scalar, lanes = _scalar_and_lanes(d, [good[0], bad, good[1]], 200_000, 100, steps_per_period=256)
     assert scalar[1][1].status == "diverged" and lanes[1][1].status == "diverged"
     assert scalar[0][1].status == "ok" and lanes[2][1].status == "ok"
     _assert_identical(scalar, lanes)
@@ -143,21 +144,24 @@ def test_tangents_twin_and_records_ride_in_the_lanes_to_the_bit():
 
 
 def test_a_tangent_overflow_freezes_its_lane_as_the_scalar_kernel_does():
-    """Tangent growth beyond float range in one renormalisation block (Lorenz, blocks of 1000 time units): the
-    chaotic lanes overflow, the contracting one (rho = 0.5) underflows to 0; each stops with "tangent overflow",
-    its block left out of the count, its state and tangents as the scalar kernel leaves them (which no longer
-    raises ZeroDivisionError on the underflow)."""
-    lorenz = nldyn.models.lorenz()
-    points = [lorenz.params(rho=r) for r in (28.0, 0.5, 35.0)]
-    integrators = [Integrator(lorenz, p, 0.01, None) for p in points]
+    """Tangent growth beyond float range in one renormalisation block (the gear in blocks of about 19,000 time
+    units): the chaotic lanes (Omega 2.9, lambda = +0.04) overflow, the contracting one (Omega 0.5, -0.06)
+    underflows to 0; each stops with "tangent overflow", its block left out of the count, its state and tangents
+    as the scalar kernel leaves them."""
+    gear = curve_face_gear(preset="paper")
+    n_per = 9 * 64
+    points = [gear.params(Omega=w) for w in (2.9, 0.5, 2.95)]
+    integrators = [Integrator(gear, p, plan_steps(gear, p, n_per).h, n_per) for p in points]
 
     def cursors():
-        return [integ.attach(integ.cursor([1.0, 1.0, 1.0]), 2, 0.0) for integ in integrators]
+        return [integ.attach(integ.cursor(), 1, 1e-8) for integ in integrators]
 
+    blocks = 1000 * n_per
     sc, lc = cursors(), cursors()
-    scalar = [integ.advance(cur, 250_000, renorm_every=100_000) for integ, cur in zip(integrators, sc)]
-    lanes = LaneBatch(integrators).advance(lc, 250_000, renorm_every=100_000)
-    assert [k.status for k in scalar] == ["tangent overflow"] * 3  # rho = 0.5: underflow to 0, also not finite
+    scalar = [integ.advance(cur, 2 * blocks + 1, renorm_every=blocks, twin_d0=1e-8)
+              for integ, cur in zip(integrators, sc)]
+    lanes = LaneBatch(integrators).advance(lc, 2 * blocks + 1, renorm_every=blocks, twin_d0=1e-8)
+    assert [k.status for k in scalar] == ["tangent overflow"] * 3  # Omega 0.5: underflow to 0, also not finite
     for a, b, ca, cb in zip(scalar, lanes, sc, lc):
         _assert_chunks_identical(a, b)
         assert np.array_equal(ca.u, cb.u) and np.array_equal(ca.Y, cb.Y, equal_nan=True)

@@ -114,23 +114,23 @@ def test_step_rule_uses_natural_period_at_low_omega(spur):
 def test_heap_scratch_kernel_equals_the_stack_kernel_to_the_bit(spur, monkeypatch):
     # Systems too large for stack scratch (nldyn/_kernels/scratch.py) get heap arrays of the same shapes:
     # the same arithmetic, so the same bits. The specialised kernel is bound here in memory with the stack rule
-    # switched off, and compared with the generic kernel (run-time sized stack scratch) on a run with split steps,
-    # tangents and twin.
+    # switched off, and compared with the generic kernel (run-time sized stack scratch) on a run with split steps
+    # and a tangent vector (the excitation evaluated directly: the entry that compiles fastest).
     from nldyn._kernels import binding, header
     from nldyn._kernels.resolve import resolve
     from nldyn._kernels.steppers import advance_scalar
     from nldyn._kernels.tiers import entry_kernel
 
     p = spur.params(Omega=1.3, zeta=0.05, alpha=0.2, b=1.0, F_mean=0.1, e_amp=0.3)
-    num = nldyn.DEFAULT_NUMERICS.replace(kernels="generic")
+    num = nldyn.DEFAULT_NUMERICS.replace(kernels="generic", tabulate_excitation=False)
     integ = Integrator(spur, p, 2 * math.pi / 1.3 / 64, 64, numerics=num)
     monkeypatch.setattr(header, "on_stack", lambda dim: False)
     heap = binding.in_memory("spur-heap", resolve(spur), binding.sizes_of(spur))
     assert "heap as vector" in binding.render("x", binding.functions_of(spur), (2, 2, 2, 1), None, cache=False)
     runs = []
     for kernel in ("generic", "heap"):
-        cur = integ.cursor([0.5, 0.2], tangents=1, twin_d0=1e-8)
-        req = integ.request(cur, 64 * 30, sample_every=64, renorm_every=16, twin_d0=1e-8)
+        cur = integ.cursor([0.5, 0.2], tangents=1)
+        req = integ.request(cur, 64 * 30, sample_every=64, renorm_every=16)
         chosen = integ.kernels.scalar(req.key, "generic") if kernel == "generic" else entry_kernel(
             heap.integrate.entries[req.key])
         chunk = advance_scalar(chosen, req, num.kernel_chunk_steps)
