@@ -4,9 +4,10 @@ writes the "lanes" section of docs/performance.md.
 
     python benchmarks/bench_lanes.py [--steps N] [--repeat R] [--points P] [--no-write]
 
-Each case advances the same points, one at a time through ``Integrator.advance`` and together through
-``LaneBatch.advance``, with the same numerics and options; every output is checked equal to the bit before the
-times are written. The scalar C reference is benchmarks/c/gear_rk4.c (plain steps: it has no tangent or twin).
+Each case advances the same points, one at a time through ``Integrator.advance`` on the specialised scalar kernel
+and together through ``LaneBatch.advance``, with the same numerics and options; every output is checked equal to
+the bit before the times are written. The scalar C reference is benchmarks/c/gear_rk4.c (plain steps: it has no
+tangent or twin).
 """
 
 from __future__ import annotations
@@ -53,9 +54,13 @@ def timed(fn, repeat: int) -> float:
     return best
 
 
+SPECIALISED = nldyn.DEFAULT_NUMERICS.replace(kernels="specialised")
+
+
 def run_case(system, points, n_per, options, tangents, twin, steps, repeat):
     plans = [plan_steps(system, p, n_per) for p in points]
-    integrators = [Integrator(system, p, plan.h, plan.steps_per_period) for p, plan in zip(points, plans)]
+    integrators = [Integrator(system, p, plan.h, plan.steps_per_period, numerics=SPECIALISED)
+                   for p, plan in zip(points, plans)]
     batch = LaneBatch(integrators)
 
     def cursors():
@@ -86,19 +91,26 @@ def run_case(system, points, n_per, options, tangents, twin, steps, repeat):
 _ASM_PROBE = """
 import json, re, sys, time
 import numpy as np
+from nldyn._kernels import binding
+from nldyn._kernels.header import lane_count
+from nldyn._kernels.resolve import resolve
 from nldyn.integrator import Integrator, plan_steps
 from nldyn.lanes import LaneBatch
 from nldyn.models import curve_face_gear
 gear = curve_face_gear()
 its = [Integrator(gear, p, plan_steps(gear, p).h, plan_steps(gear, p).steps_per_period)
-       for p in [gear.params(Omega=w) for w in np.linspace(0.7, 1.4, 8)]]
-batch = LaneBatch(its)
+       for p in [gear.params(Omega=w) for w in np.linspace(0.7, 1.4, lane_count())]]
+batch = LaneBatch(its[:1])
+# compiled here, in memory (numba shows no assembly of code loaded from its cache, where a builder puts it)
+kernels = binding.in_memory(gear.name, resolve(gear), binding.sizes_of(gear))
 out = {}
 for m in (0, 1):
+    entry = kernels.integrate_lanes.entries[(m, bool(m), True, True)]
+    requests = [i.request(i.attach(i.cursor(), m, 1e-8 * m), 100, renorm_every=64, twin_d0=1e-8 * m) for i in its]
+    engine = type(batch.engine)(its[0])
     start = time.perf_counter()
-    batch.advance([i.attach(i.cursor(), m, 1e-8 * m) for i in its], 100, renorm_every=64, twin_d0=1e-8 * m)
+    engine.call(requests, entry)
     seconds = time.perf_counter() - start
-    entry = sys.modules[batch.engine.kernels.lane_module_name].LANE_ENTRIES[(m, bool(m), True, True)]
     asm = "\\n".join(entry.inspect_asm().values())
     out[m] = {"packed": len(re.findall(r"\\bv(?:add|sub|mul|div)pd\\b", asm)),
               "scalar": len(re.findall(r"\\bv(?:add|sub|mul|div)sd\\b", asm)),
@@ -139,10 +151,9 @@ def sweep_times(points: int) -> dict:
     lanes (the default) and without; and whether the frames are equal in every column."""
     gear = curve_face_gear()
     values = np.geomspace(0.01, 5.0, points)
-    nldyn.classify(gear, {"Omega": 1.0}, transient=1, periods=1)
     out, frames = {}, {}
     for lanes in (nldyn.DEFAULT_NUMERICS.lane_batch_lanes, 0):
-        numerics = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=lanes)
+        numerics = SPECIALISED.replace(lane_batch_lanes=lanes)
         for workers in (1, 2):
             best = np.inf
             for _ in range(2):
@@ -163,9 +174,9 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=400)
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
-    from nldyn._kernels.binding import kernels_for
+    from nldyn._kernels.header import lane_count
 
-    n_lanes = kernels_for(curve_face_gear()).lanes
+    n_lanes = lane_count()
     rows = []
     for what, system, points, n_per, options, tangents, twin in cases(n_lanes):
         scalar, lane, same, pieces = run_case(system, points, n_per, options, tangents, twin, args.steps,
@@ -180,7 +191,7 @@ def main() -> None:
     asm = vector_instructions()
     sweep = sweep_times(args.points)
     text = "\n".join([
-        "## Lanes (issue 18)", "",
+        "## Lanes", "",
         f"{written_by('bench_lanes.py')}; {n_lanes} lanes "
         f"(AVX-512: 8, else 4), {args.steps} steps per point from rest, best of {args.repeat}, one process. Every "
         "output of every lane (state, tangents, twin, samples, logs, region counts, extent) equals the scalar "
@@ -192,7 +203,7 @@ def main() -> None:
         f"{asm[0]['packed']} packed and {asm[0]['scalar']} scalar double additions, subtractions, multiplications "
         f"and divisions, {asm[0]['gather']} gathers; with tangent and twin: {asm[1]['packed']} packed, "
         f"{asm[1]['scalar']} scalar, {asm[1]['gather']} gathers; fused multiply-adds: {asm[0]['fma']} and "
-        f"{asm[1]['fma']}. Cold compile of each entry (empty caches; cached afterwards): "
+        f"{asm[1]['fma']}. Cold compile of each entry (in memory, with its first call): "
         f"{asm[0]['seconds']:.0f} s plain, {asm[1]['seconds']:.0f} s with tangent and twin.", "",
         f"A {args.points}-point fixed-seeding classification sweep (the one of the Sweeps section), wall time: "
         f"1 worker {sweep[False, 1]:.1f} s without lanes, {sweep[True, 1]:.1f} s with; 2 workers "

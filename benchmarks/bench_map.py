@@ -42,7 +42,7 @@ def main() -> None:
     nldyn.classify(gear, {"Omega": 1.0}, transient=1, periods=1)
     times, frames = {}, {}
     for lanes in (nldyn.DEFAULT_NUMERICS.lane_batch_lanes, 0):
-        numerics = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=lanes)
+        numerics = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=lanes, kernels="specialised")
         start = time.perf_counter()
         mp = nldyn.sweep(gear, "Omega", omegas, param2="backlash", values2=list(backlash), workers=args.workers,
                          progress=False, numerics=numerics)
@@ -54,7 +54,7 @@ def main() -> None:
     same_labels = float((a["label"] == b["label"]).mean())
     n = args.omegas * args.backlash
     text = "\n".join([
-        "## Regime map in lanes (issue 18)", "",
+        "## Regime map in lanes", "",
         f"{written_by('bench_map.py')}. A "
         f"{args.omegas} x {args.backlash} map of `curve-face-gear` (defaults): Omega log-spaced on [0.01, 5], "
         f"total backlash 2b on [5, 200] um, default numerics and seeding (each backlash row a continuation "

@@ -38,8 +38,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from _docs import write_section  # noqa: E402
 
+FAST = nldyn.DEFAULT_NUMERICS.replace(kernels="specialised")  # the warm speed: the specialised kernels
 
-def timed_sweep(system, values, workers, numerics=nldyn.DEFAULT_NUMERICS, repeat=1):
+
+def timed_sweep(system, values, workers, numerics=FAST, repeat=1):
     """(sweep, best wall time of ``repeat`` runs); the kernels it needs are compiled or loaded first."""
     nldyn.classify(system, {"Omega": float(values[0])}, transient=1, periods=1, numerics=numerics)
     best = math.inf
@@ -126,11 +128,11 @@ def main():
     args = ap.parse_args()
     gear = curve_face_gear()
     values = np.geomspace(0.01, 5.0, args.points)
-    nldyn.classify(gear, {"Omega": 1.0}, periods=2)  # compile / load the kernels outside the timings
+    nldyn.classify(gear, {"Omega": 1.0}, periods=2, numerics=FAST)  # compile / load the kernels outside the timings
     cores = os.cpu_count() or 1
     one, t1 = timed_sweep(gear, values, 1, repeat=args.repeat)
     many, tn = timed_sweep(gear, values, cores, repeat=args.repeat)
-    tangent_only, t_tan = timed_sweep(gear, values, cores, nldyn.DEFAULT_NUMERICS.replace(twin_exponent=False),
+    tangent_only, t_tan = timed_sweep(gear, values, cores, FAST.replace(twin_exponent=False),
                                       repeat=args.repeat)
     same_labels = (tangent_only.to_frame()["label"] == one.to_frame()["label"]).mean()
     df1, dfn = one.to_frame(), many.to_frame()

@@ -9,9 +9,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from dataclasses import dataclass, field
 
 from .errors import InputError
+
+KERNEL_TIERS = ("auto", "cached", "generic", "specialised")
+"""The values of Numerics.kernels (nldyn/_kernels/tiers.py carries them out)."""
 
 
 @dataclass(frozen=True)
@@ -210,11 +214,13 @@ class Numerics:
     """One integration may keep at most this many MB of samples, records and exponent logs; a larger request
     is an InputError naming it (raise this to allow it)."""
 
-    kernels: str = field(default="auto", metadata={"changes_results": False})
+    kernels: str = field(default_factory=lambda: os.environ.get("NLDYN_KERNELS", "auto"),
+                         metadata={"changes_results": False})
     """Which compiled RK4 kernel runs: "auto" (the system's fast specialised kernel where the cache has it, else
     the generic kernel, compiled once per machine, while a background process compiles the specialised one once
-    the work pays for it), "generic" or "specialised" (compiled first if need be, in a separate process). The
-    results are the same to the bit (docs/numerics.md, "Compilation and caching")."""
+    the work pays for it), "cached" (the same, but nothing compiles: what the cache has is used), "generic", or
+    "specialised" (compiled first if need be, in a separate process). The results are the same to the bit
+    (docs/numerics.md, "Compilation and caching"). The default is $NLDYN_KERNELS if set, else "auto"."""
 
     # --- scheduling (sweeps) ---------------------------------------------------------------------
     points_in_flight_per_worker: int = field(default=2, metadata={"changes_results": False})
@@ -251,8 +257,10 @@ class Numerics:
             _int_at_least(name, getattr(self, name), 1)
         _int_at_least("seed", self.seed, 0)
         _int_at_least("newton_backtracks", self.newton_backtracks, 0)
-        if not isinstance(self.kernels, str) or self.kernels not in ("auto", "generic", "specialised"):
-            raise InputError(f"numerics kernels = {self.kernels!r}; allowed: 'auto', 'generic' or 'specialised'")
+        if not isinstance(self.kernels, str) or self.kernels not in KERNEL_TIERS:
+            where = " (from $NLDYN_KERNELS)" if self.kernels == os.environ.get("NLDYN_KERNELS") else ""
+            raise InputError(f"numerics kernels = {self.kernels!r}{where}; allowed: "
+                             + ", ".join(map(repr, KERNEL_TIERS)))
         for name in ("split_at_switches", "tabulate_excitation", "twin_exponent"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"numerics {name} = {getattr(self, name)!r}; allowed: True or False")

@@ -2,16 +2,20 @@
 
 Most tests run on the generic kernel (nldyn/_kernels/generic.py), compiled once per machine: the first test to need
 it compiles it (about a minute on 2 cores, in a builder process that the other pytest worker waits for) and every
-later test loads it. Tests that give a cache folder of their own (NLDYN_CACHE_DIR, to check what is written there)
-share it through NLDYN_GENERIC_DIR, set here for the session and inherited by the processes the tests start; a test
-of a fresh machine unsets it.
+later test loads it. The suite runs with NLDYN_KERNELS=cached: a specialised kernel is used where the cache has one,
+but no background compile starts (each would cost 15-45 s of a core in a run that ends before it pays); the tests
+that compare the kernels ask for "specialised" and compile what they need. Tests that give a cache folder of their
+own (NLDYN_CACHE_DIR, to check what is written there) share the generic kernel through NLDYN_GENERIC_DIR, set here
+for the session and inherited by the processes the tests start; a test of a fresh machine unsets it.
 """
 
 import os
 
-import pytest
+os.environ.setdefault("NLDYN_KERNELS", "cached")  # before nldyn is imported: the default of numerics.kernels
 
-from nldyn._kernels.cache_folder import generic_dir
+import pytest  # noqa: E402
+
+from nldyn._kernels.cache_folder import generic_dir  # noqa: E402
 
 os.environ.setdefault("NLDYN_GENERIC_DIR", str(generic_dir()))
 

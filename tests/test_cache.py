@@ -74,11 +74,11 @@ def test_pruning_deletes_the_modules_used_longest_ago_until_the_cap_holds(tmp_pa
     folder = tmp_path / "kernels"
     for i, name in enumerate(["nldyn_kernel_a_1", "nldyn_user_rhs_2", "nldyn_kernel_b_3", "nldyn_kernel_c_4"]):
         _module(folder, name, 1000, used=2_000_000 + i)  # a is the oldest, c the newest
-    (folder / "compile_times.json").write_text("{}")  # not a module: never pruned
+    (folder / "compile_costs.json").write_text("{}")  # not a module: never pruned
     monkeypatch.setitem(sys.modules, "nldyn_kernel_a_1", types.ModuleType("nldyn_kernel_a_1"))  # in use here
     assert prune(folder, cap=2500) == ["nldyn_user_rhs_2", "nldyn_kernel_b_3"]
     assert sorted(modules(folder)) == ["nldyn_kernel_a_1", "nldyn_kernel_c_4"]
-    assert (folder / "compile_times.json").exists()
+    assert (folder / "compile_costs.json").exists()
     assert os.stat(folder / "nldyn_kernel_c_4.py").st_mtime == 1_000_000  # numba's stamp of the source is kept
     assert prune(folder, cap=0) == ["nldyn_kernel_c_4"]  # a module in use survives even a cap of 0
     assert sorted(modules(folder)) == ["nldyn_kernel_a_1"]

@@ -1,8 +1,8 @@
-"""The folder of generated kernel modules: where it is, its size cap and pruning, the measured compile times.
+"""The folder of generated kernel modules: where it is, who may write it, its size cap and pruning.
 
-Every generated module (``nldyn_kernel_*``: a system's kernels; ``nldyn_user_*``: a user's numba function,
-see user_source.py) is one ``.py`` file plus the files numba and Python cache for it in ``__pycache__/``, all
-named after the module. Loading a module sets the access time of its ``.py`` file (not its modification time:
+Every generated module (KINDS: the generic kernel, a system's wrappers, its specialised and lane kernels, a user's
+numba function) is one ``.py`` file plus the files numba caches for it in ``__pycache__/`` and, for those a builder
+compiles, its ``.ready`` and ``.lock`` files (build.py), all named after the module. Loading a module sets the access time of its ``.py`` file (not its modification time:
 numba checks that against its cache index), so pruning removes the modules used longest ago first.
 
 A process holds a shared ``flock`` on the ``.py`` file of every module it loaded, for as long as it runs; pruning
@@ -10,21 +10,19 @@ deletes a module only while it holds the exclusive lock on it, so it never delet
 long sweep, another checkout sharing the cache) still uses. Two kinds of pruning:
 
 - :func:`prune_versions`, when a new module is written: the other versions of the same system (same variant
-  line: the same system name, sizes and function names, an older source) are stale and go;
+  line: the same system name, sizes and function origins, an older source) go, but the KEEP_VERSIONS used last;
 - :func:`prune`: beyond the size cap, whole modules, those used longest ago first.
 """
 
 from __future__ import annotations
 
 import fcntl
-import json
 import math
 import os
 import sys
 import time
 from pathlib import Path
 
-from .._files import write_text
 from ..errors import InputError
 
 CACHE_CAP_MB = 500.0
@@ -40,7 +38,6 @@ KEEP_VERSIONS = 3
 """Older versions of one system's module kept besides the newest (an edit reverted finds its kernels again); the
 size cap prunes the rest, those used longest ago first."""
 PREFIXES = tuple(KINDS)
-TIMES_FILE = "compile_times.json"
 VARIANT = "# nldyn variant "
 """First line of every generated module: the prefix, then a hash of what makes it a version of one system."""
 
@@ -229,24 +226,3 @@ def _used(source: Path) -> float:
         return source.stat().st_atime
     except OSError:
         return 0.0  # only cache files left: oldest
-
-
-def compile_times() -> dict[str, float]:
-    """Measured compile time (s) of each system's kernels, the last time they compiled: system name -> s."""
-    try:
-        data = json.loads((kernels_dir() / TIMES_FILE).read_text())
-        return {str(k): float(v) for k, v in data.items()}
-    except (OSError, ValueError, AttributeError, TypeError):
-        return {}
-
-
-def record_compile_time(system: str, seconds: float) -> None:
-    """Store ``seconds`` as the compile time of ``system``'s kernels (best effort: never fails)."""
-    try:
-        times = compile_times()
-        times[system] = round(float(seconds), 2)
-        folder = kernels_dir()
-        folder.mkdir(parents=True, exist_ok=True)
-        write_text(folder / TIMES_FILE, json.dumps(times, indent=1, sort_keys=True))
-    except OSError:
-        pass

@@ -153,10 +153,10 @@ def advance_scalar(kernel, req: Request, chunk_steps: int) -> Chunk:
     n_samples, n_records, blocks = req.rows(first, n_steps)
     samples = np.empty((n_samples, d))
     records = np.empty((n_records, d))
-    tangent_log = np.empty((blocks, cur.Y.shape[0]))
-    twin_log = np.empty(blocks)
-    status, done, ns, nr, nb, extra = _rk4.OK, 0, 0, 0, 0, 0
     m, twinned, tabulated, split = req.key
+    tangent_log = np.empty((blocks, cur.Y.shape[0]))
+    twin_log = np.empty(blocks) if twinned else np.zeros(blocks)  # zeros without a twin, as the lanes give
+    status, done, ns, nr, nb, extra = _rk4.OK, 0, 0, 0, 0, 0
     while done < n_steps and status == _rk4.OK:
         steps = min(chunk_steps, n_steps - done)
         # in the order of signature.NAMES (the generated dispatchers check it: tests/test_kernel_signature.py)

@@ -9,6 +9,7 @@
 - the tier policy, ``numerics.kernels``:
 
   ``"generic"``      the generic kernel only;
+  ``"cached"``       a specialised entry where the cache has one, else the generic kernel; nothing compiles;
   ``"specialised"``  the specialised entry of every request (compiled first, in a builder, if need be);
   ``"auto"``         (default) a specialised entry where the cache has one, else the generic kernel; and a
                      builder starts in the background, at low priority, once the generic seconds this process
@@ -40,7 +41,6 @@ from .resolve import resolve
 from .signature import LITERALS, MAX_STATIC_TANGENTS, NAMES, kernel_signature, lane_signature
 from .wrappers import wrappers
 
-TIERS = ("auto", "generic", "specialised")
 BUILD_AFTER = 0.5
 """auto: a background builder starts once the generic seconds spent on a system reach this fraction of the
 estimated compile time of the entries it used."""
