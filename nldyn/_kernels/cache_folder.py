@@ -2,8 +2,9 @@
 
 Every generated module (KINDS: the generic kernel, a system's wrappers, its specialised and lane kernels, a user's
 numba function) is one ``.py`` file plus the files numba caches for it in ``__pycache__/`` and, for those a builder
-compiles, its ``.ready`` and ``.lock`` files (build.py), all named after the module. Loading a module sets the access time of its ``.py`` file (not its modification time:
-numba checks that against its cache index), so pruning removes the modules used longest ago first.
+compiles, its ``.ready`` and ``.lock`` files (build.py), all named after the module. Loading a module sets the
+access time of its ``.py`` file (not its modification time: numba checks that against its cache index), so pruning
+removes the modules used longest ago first.
 
 A process holds a shared ``flock`` on the ``.py`` file of every module it loaded, for as long as it runs; pruning
 deletes a module only while it holds the exclusive lock on it, so it never deletes one that a live process (a
