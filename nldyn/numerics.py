@@ -258,7 +258,8 @@ class Numerics:
         _int_at_least("seed", self.seed, 0)
         _int_at_least("newton_backtracks", self.newton_backtracks, 0)
         if not isinstance(self.kernels, str) or self.kernels not in KERNEL_TIERS:
-            where = " (from $NLDYN_KERNELS)" if self.kernels == os.environ.get("NLDYN_KERNELS") else ""
+            from_env = isinstance(self.kernels, str) and self.kernels == os.environ.get("NLDYN_KERNELS")
+            where = " (from $NLDYN_KERNELS)" if from_env else ""
             raise InputError(f"numerics kernels = {self.kernels!r}{where}; allowed: "
                              + ", ".join(map(repr, KERNEL_TIERS)))
         for name in ("split_at_switches", "tabulate_excitation", "twin_exponent"):

@@ -143,7 +143,7 @@ class SystemKernels:
             if f"lanes {lane_entry_name(key)}" not in self._poll(tier == "specialised"):
                 if tier != "specialised":
                     return None
-                self._build_now()
+                self._build_now(lanes=[key])
             self._lanes[key] = self._load(key, lanes=True)
             return self._lanes[key]
 
@@ -196,8 +196,7 @@ class SystemKernels:
             if f"scalar {entry_name(key)}" not in self._poll(tier == "specialised"):
                 if tier != "specialised":
                     return None
-                self.spent.setdefault(key, 0.0)
-                self._build_now()
+                self._build_now(scalar=[key])
             self._scalar[key] = self._load(key, lanes=False)
             return self._scalar[key]
 
@@ -215,16 +214,19 @@ class SystemKernels:
         entry.disable_compile()
         return entry
 
-    def _tasks(self) -> build.Task:
-        """A builder's task for the entries used so far that are neither ready nor handed to a builder: the scalar
-        ones by the generic seconds spent on them, the most first, then the lane ones."""
+    def _tasks(self, scalar=None, lanes=None) -> build.Task:
+        """A builder's task for the scalar entries ``scalar`` and the lane entries ``lanes`` (keys; default: those
+        used so far, the scalar ones by the generic seconds spent on them, the most first) that are neither ready
+        nor handed to a builder already."""
         scalar_name, lane_name = self.plan.scalar[0], self.plan.lanes[0]
         skip = self._poll(True) | self._handed
+        if scalar is None:
+            scalar = sorted(self.spent, key=lambda k: -self.spent[k])
         entries = []
-        for key in sorted(self.spent, key=lambda k: -self.spent[k]):
+        for key in scalar:
             if key[0] <= MAX_STATIC_TANGENTS and f"scalar {entry_name(key)}" not in skip:
                 entries.append(build.Entry(scalar_name, entry_name(key), _SCALAR_SIGNATURE, "scalar", entry_name(key)))
-        for key in sorted(self.lanes_wanted):
+        for key in sorted(self.lanes_wanted) if lanes is None else lanes:
             if f"lanes {lane_entry_name(key)}" not in skip:
                 name = lane_entry_name(key)
                 entries.append(build.Entry(lane_name, name, _LANE_SIGNATURE, "lanes", name))
@@ -247,10 +249,11 @@ class SystemKernels:
         self._hand(task)
         self.background = build.Background(task).start()
 
-    def _build_now(self) -> None:
+    def _build_now(self, scalar=(), lanes=()) -> None:
+        """Compile the scalar entries ``scalar`` and lane entries ``lanes`` (keys) in a builder and wait."""
         if self.background is not None:
             self.background.wait()  # it may hold the entries wanted: they are then ready when it ends
-        task = self._tasks()
+        task = self._tasks(list(scalar), list(lanes))
         if task.entries:
             seconds = sum(build.estimate(e.kind) for e in task.entries)
             self._hand(task)
