@@ -354,26 +354,27 @@ class _Scheduler:
         return self.results, self.errors
 
     def _round(self) -> list[Request]:
-        """One lane call per engine and kind of request (tangent count, twin) for the waiting requests, or, where
-        that kind's lane entry is not ready, each request on its scalar kernel; returns those that are done
-        (finished or failed)."""
-        groups: dict[tuple, list[Request]] = {}
+        """One lane call per engine for the waiting requests (up to its lane count at a time: the call's tangent count
+        is the largest of them, the twin on if any has one, so that lanes stay full), or, where that lane entry is
+        not ready, each request on its scalar kernel; returns those that are done (finished or failed)."""
+        by_engine: dict[tuple, list[Request]] = {}
         for r in self.waiting:
             if r.n_steps == 0:
                 r.finish()
                 continue
-            groups.setdefault((lane_key(r.integ), r.tangents, r.twinned), []).append(r)
-        for (key, m, twinned), requests in groups.items():
+            by_engine.setdefault(lane_key(r.integ), []).append(r)
+        for key, requests in by_engine.items():
             engine = self.engines.get(key)
             if engine is None:
                 engine = self.engines[key] = LaneEngine(requests[0].integ)
-            entry = engine.entry(m, twinned, requests[0].integ.numerics.kernels)
-            if entry is None:
-                for r in requests:
-                    _scalar(r)
-                continue
             for start in range(0, len(requests), engine.lanes):
                 group = requests[start:start + engine.lanes]
+                entry = engine.entry(max(r.tangents for r in group), any(r.twinned for r in group),
+                                     group[0].integ.numerics.kernels)
+                if entry is None:
+                    for r in group:
+                        _scalar(r)
+                    continue
                 try:
                     engine.call(group, entry)
                 except Exception as exc:  # noqa: BLE001 - the error of the tasks whose requests were in the call

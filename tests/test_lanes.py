@@ -210,13 +210,14 @@ def test_a_gear_sweep_on_every_kernel_gives_the_same_frame_in_every_column():
 
 
 def test_batches_follow_the_lane_count_and_a_4_lane_cpu_uses_the_lanes(monkeypatch):
-    """A batch runs side by side (in lanes once the lane kernel is compiled) whenever lanes are on and it has more
-    than one point; its size is at most lane_batch_lanes x the lane count and gives every worker a batch. On a
-    4-lane CPU (AVX2, faked here where the machine has 8) a 64-point sweep's batches are lane batches."""
+    """A batch runs side by side (in lanes once the lane kernel is compiled) when lanes are on and it has at least
+    as many points as the CPU has lanes; its size is at most lane_batch_lanes x the lane count and gives every worker
+    a batch. On a 4-lane CPU (AVX2; faked here, whatever this machine has) a 64-point sweep's batches on 2 workers
+    are lane batches of 16."""
     from nldyn.sweeps import runner
 
     num = nldyn.DEFAULT_NUMERICS
-    assert runner.in_lanes(num, 2) and not runner.in_lanes(num, 1)
+    assert runner.in_lanes(num, LANES) and not runner.in_lanes(num, LANES - 1)
     assert not runner.in_lanes(num.replace(lane_batch_lanes=0), 1000)
     assert runner.batch_size(num, 10_000, 2) == num.lane_batch_lanes * LANES
     assert runner.batch_size(num, 40, 2) == min(20, num.lane_batch_lanes * LANES)

@@ -26,9 +26,11 @@ def quiet() -> bool:
 
 
 def say(text: str) -> None:
-    """Print ``nldyn: <text>`` to stderr, once per process."""
+    """Print ``nldyn: <text>`` to stderr, once per process, on a line of its own under any progress bar."""
     with _LOCK:
         if text in _SAID or quiet():
             return
         _SAID.add(text)
-    print(f"nldyn: {text}", file=sys.stderr, flush=True)
+    from .._progress import tqdm
+
+    tqdm.write(f"nldyn: {text}", file=sys.stderr)

@@ -76,10 +76,12 @@ def batch_size(numerics, ready: int, workers: int) -> int:
 
 
 def in_lanes(numerics, size: int) -> bool:
-    """Whether a batch of ``size`` points runs side by side in lanes: lanes on and more than one point. Its
-    requests ride in the lanes once the system's lane kernel is compiled, on the scalar kernel until then
-    (nldyn/_kernels/tiers.py), with the same bits."""
-    return numerics.lane_batch_lanes > 0 and size > 1
+    """Whether a batch of ``size`` points runs side by side in lanes: lanes on and at least as many points as this
+    CPU has lanes (4 with AVX2, 8 with AVX-512). Fewer would leave lanes empty in every call: the two heads of an up
+    and down continuation sweep ran 1.7 to 2x slower in half-filled lanes than one after the other on the scalar
+    kernel (the gear, 100 points each way). Its requests ride in the lanes once the system's lane kernel is
+    compiled, on the scalar kernel until then (nldyn/_kernels/tiers.py), with the same bits."""
+    return numerics.lane_batch_lanes > 0 and size >= lane_count()
 
 
 def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress: bool = True,
