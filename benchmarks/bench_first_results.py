@@ -63,6 +63,55 @@ if "sweep" in sys.argv:
     out["labels"] = sw.to_frame()["label"].value_counts().to_dict()
 print(json.dumps(out))
 '''
+# The 2-degree-of-freedom spur gear pair with backlash of a user (4-D, a switching surface at each edge of the dead
+# zone): mesh deflection q, bearing displacement y, half backlash b, mesh stiffness 1 + alpha cos(Omega t).
+GEAR_PAIR = '''
+import json, math, sys, time
+start = time.perf_counter()
+import numpy as np
+from numba import njit
+import nldyn
+
+
+@njit(cache=True)
+def dead_zone(x, b):
+    if x > b:
+        return x - b
+    if x < -b:
+        return x + b
+    return 0.0
+
+
+@njit(cache=True)
+def rhs(t, u, p, du):
+    q, dq, y, dy = u[0], u[1], u[2], u[3]
+    zeta, alpha, b, Omega, F, kb, zb = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    mesh = (1.0 + alpha * math.cos(Omega * t)) * dead_zone(q - y, b) + 2.0 * zeta * (dq - dy)
+    du[0] = dq
+    du[1] = F - mesh
+    du[2] = dy
+    du[3] = mesh - kb * y - 2.0 * zb * dy
+
+
+@njit(cache=True)
+def edges(u, p, g):
+    g[0] = u[0] - u[2] - p[2]
+    g[1] = u[0] - u[2] + p[2]
+
+
+pair = nldyn.ForcedSystem(
+    name={name!r}, rhs=rhs, dim=4, period=lambda p: 2 * math.pi / p["Omega"],
+    defaults={{"zeta": 0.05, "alpha": 0.2, "b": 1.0, "Omega": 1.3, "F": 0.1, "kb": 1.5, "zb": 0.05}},
+    switches=nldyn.Switches(edges, 2))
+out = {{}}
+nldyn.classify(pair, pair.params())
+out["classify"] = time.perf_counter() - start
+t = time.perf_counter()
+sw = nldyn.sweep(pair, "Omega", np.linspace(0.3, 3.0, 200), direction="both", progress=False)
+out["sweep"] = time.perf_counter() - t
+out["labels"] = sw.to_frame()["label"].value_counts().head(6).to_dict()
+print(json.dumps(out))
+'''
 SHIPPED = '''
 import json, time
 start = time.perf_counter()
@@ -81,12 +130,18 @@ WHAT = {
     "new_system_first_sweep": "the same system's first 200-point sweep with the README's defaults (all cores, both "
                               "directions)",
     "new_system_warm_sweep": "the same sweep on the system's specialised kernels, compiled before",
+    "gear_pair_first_classify": "a 4-D gear pair with backlash of one's own (two switching surfaces), machine warm: "
+                                "process start to its first classify",
+    "gear_pair_first_sweep": "the same gear pair's first 200-point sweep (README defaults)",
 }
 
 
 def _run(script: str, env: dict, *args: str) -> tuple[dict, float, str]:
+    """Run ``script`` as a file (numba caches a script's functions only if they have a file) in a new process."""
+    path = Path(env["NLDYN_CACHE_DIR"]).parent / f"script_{abs(hash(script))}.py"
+    path.write_text(script)
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-c", script, *args], env=env, capture_output=True, text=True)
+    done = subprocess.run([sys.executable, str(path), *args], env=env, capture_output=True, text=True)
     wall = time.perf_counter() - start
     if done.returncode:
         raise SystemExit(f"failed ({done.returncode}):\n{done.stderr[-3000:]}")
@@ -103,23 +158,27 @@ def main() -> None:
         swept, _, sweep_err = _run(fresh, env, "sweep")
         _run(fresh, env, "sweep", "specialised")  # compiles the specialised entries the sweep uses, then runs
         warm, _, _ = _run(fresh, env, "sweep")
+        pair, _, pair_err = _run(GEAR_PAIR.format(name="bench-gear-pair"), env)
     seconds = {"first_call_after_install": first["classify"], "new_system_first_classify": new["classify"],
                "new_system_first_orbit": new["orbit"], "new_system_first_sweep": swept["sweep"],
-               "new_system_warm_sweep": warm["sweep"]}
+               "new_system_warm_sweep": warm["sweep"], "gear_pair_first_classify": pair["classify"],
+               "gear_pair_first_sweep": pair["sweep"]}
     day = time.strftime("%Y-%m-%d")
     machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
     timings.write({key: {"value": round(value, 2), "unit": "s", "date": day,
                          "how": f"benchmarks/bench_first_results.py: {WHAT[key]} ({machine})"}
                    for key, value in seconds.items()})
     notice = [line for line in first_err.splitlines() if line.startswith("nldyn:")]
-    rows = [f"| {WHAT[k]} | {v:.1f} s |" for k, v in seconds.items()]
+    rows = [f"| {WHAT[k]} | {v:.2f} |" for k, v in seconds.items()]
     text = "\n".join([
         "## First results", "",
         f"{written_by('bench_first_results.py')}: each a new process. What a user waits for the first time "
         "(`docs/numerics.md`, \"Compilation and caching\"):", "",
         "| what | seconds |", "| --- | ---: |", *rows, "",
         f"The first call printed {notice!r} (wall time of that process: {first_wall:.1f} s). The first sweep "
-        f"labelled {swept['labels']}; its stderr: {[ln for ln in sweep_err.splitlines() if ln.startswith('nldyn:')]!r}.",
+        f"labelled {swept['labels']}; its stderr: {[ln for ln in sweep_err.splitlines() if ln.startswith('nldyn:')]!r}. "
+        f"The gear pair's sweep labelled {pair['labels']} (the six most frequent labels); its stderr: "
+        f"{[ln for ln in pair_err.splitlines() if ln.startswith('nldyn:')]!r}.",
     ])
     write_section(ROOT / "docs" / "performance.md", "first", text)
     print(text)

@@ -2,7 +2,7 @@
 nldyn/reproduce/data/timings.json (their one source), the "timings" section of docs/performance.md and the
 README's quoted times.
 
-    python benchmarks/bench_usage.py          # nldyn reproduce: cold (empty caches) and warm, --quick and default
+    python benchmarks/bench_usage.py          # nldyn reproduce: cold (empty caches) and warm, default and --quick
     python benchmarks/bench_usage.py --ci     # also .ci/run on a fresh clone of HEAD (lint, tests, docs; ~15 min)
 
 Run it on an otherwise idle machine. The calibration's search time comes from benchmarks/bench_calibrate.py,
@@ -29,10 +29,11 @@ sys.path.insert(0, str(ROOT))
 from nldyn.reproduce import timings  # noqa: E402
 
 WHAT = {
-    "reproduce": "nldyn reproduce (defaults), kernels cached, all cores",
-    "reproduce_quick": "nldyn reproduce --quick, kernels cached, all cores",
-    "reproduce_first_run_extra": "nldyn reproduce --quick with empty nldyn and numba caches, minus the same run cached: "
-                                 "compiling the kernels once",
+    "reproduce": "nldyn reproduce (defaults), every kernel compiled (after two runs and their builders), all cores",
+    "reproduce_quick": "nldyn reproduce --quick, every kernel compiled, all cores",
+    "reproduce_first_run": "nldyn reproduce (defaults) with empty nldyn and numba caches: the generic kernel "
+                           "compiling, then the run on it while the gear's fast kernels compile in the background",
+    "reproduce_first_run_extra": "the first run minus a run with every kernel compiled",
     "validate": "nldyn validate, kernels cached",
     "ci": ".ci/run on a fresh clone: virtual environment, install, lint, tests, docs build",
     "test_suite": "pytest in .ci/run (one worker per core, cold caches: most of it compiling each system's kernels)",
@@ -49,17 +50,44 @@ def _timed(cmd: list[str], env: dict, cwd: Path | None = None, check: bool = Tru
     return time.perf_counter() - start, done.stdout + done.stderr, done.returncode
 
 
+def _builders_done(cache: Path, limit_s: float = 900.0) -> None:
+    """Wait until no kernel builder of the cache ``cache`` runs (they finish their task after their starter ends)."""
+    deadline = time.monotonic() + limit_s
+    while time.monotonic() < deadline:
+        found = subprocess.run(["pgrep", "-f", "nldyn._kernels.build"], capture_output=True, text=True).stdout.split()
+        mine = [pid for pid in found if str(cache) in _environ(pid)]
+        if not mine:
+            return
+        time.sleep(2.0)
+    raise SystemExit(f"kernel builders still running after {limit_s:.0f} s")
+
+
+def _environ(pid: str) -> str:
+    try:
+        return Path(f"/proc/{pid}/environ").read_bytes().decode(errors="replace")
+    except OSError:
+        return ""
+
+
 def reproduce_times(scratch: Path) -> dict[str, float]:
-    """Seconds of nldyn reproduce --quick cold and warm, of the default run warm, and of nldyn validate warm."""
-    cold = {**os.environ, "NLDYN_CACHE_DIR": str(scratch / "nldyn-cache"), "NUMBA_CACHE_DIR": str(scratch / "numba")}
+    """Seconds of nldyn reproduce (defaults) with empty caches, then, once its kernels are all compiled (two runs
+    and their background builders), of the default and --quick runs, and of nldyn validate warm."""
+    cache = scratch / "nldyn-cache"
+    env = {**os.environ, "NLDYN_CACHE_DIR": str(cache), "NUMBA_CACHE_DIR": str(scratch / "numba")}
+    env.pop("NLDYN_GENERIC_DIR", None)
+    env.pop("NLDYN_KERNELS", None)
     nldyn = [sys.executable, "-m", "nldyn", "reproduce", "--quiet", "--out"]
-    first = _timed(nldyn + [str(scratch / "cold"), "--quick"], cold)[0]
-    quick = _timed(nldyn + [str(scratch / "quick"), "--quick"], cold)[0]
-    full = _timed(nldyn + [str(scratch / "full")], cold)[0]
-    _timed([sys.executable, "-m", "nldyn", "validate"], cold)  # compiles the validation systems' kernels
-    validate = _timed([sys.executable, "-m", "nldyn", "validate"], cold)[0]
-    return {"reproduce": full, "reproduce_quick": quick, "reproduce_first_run_extra": first - quick,
-            "validate": validate}
+    first = _timed(nldyn + [str(scratch / "cold")], env)[0]
+    _builders_done(cache)
+    _timed(nldyn + [str(scratch / "second")], env)  # starts the builds the first run's rent did not reach
+    _builders_done(cache)
+    full = _timed(nldyn + [str(scratch / "full")], env)[0]
+    quick = _timed(nldyn + [str(scratch / "quick"), "--quick"], env)[0]
+    _builders_done(cache)
+    _timed([sys.executable, "-m", "nldyn", "validate"], env)  # compiles the validation systems' kernels
+    validate = _timed([sys.executable, "-m", "nldyn", "validate"], env)[0]
+    return {"reproduce": full, "reproduce_quick": quick, "reproduce_first_run": first,
+            "reproduce_first_run_extra": first - full, "validate": validate}
 
 
 def ci_times(scratch: Path) -> tuple[dict[str, float], str]:

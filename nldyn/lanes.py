@@ -377,9 +377,9 @@ class _Scheduler:
                     continue
                 try:
                     engine.call(group, entry)
-                except Exception as exc:  # noqa: BLE001 - the error of the tasks whose requests were in the call
-                    for r in group:
-                        r.error = exc
+                except Exception:  # noqa: BLE001 - one point's (a user function raised): each on its own kernel
+                    for r in group:  # the call changed no cursor: each goes on from where it was
+                        _scalar(r)
                     continue
                 for r in group:
                     if r.remaining == 0:
@@ -390,14 +390,29 @@ class _Scheduler:
 
 
 def _scalar(r: Request) -> None:
-    """``r`` on its integrator's scalar kernel, in this thread (its error, if any, goes to its task)."""
+    """The rest of ``r`` (all of it, or what lane calls left) on its integrator's scalar kernel, in this thread; its
+    error, if any, goes to its task. The scalar kernel continues from the cursor at the same global step, so the
+    result is the same to the bit as a request carried out on either kernel alone."""
     integ = r.integ
+    rest = r if r.done == 0 else Request(r.integ, r.cursor, r.remaining, r.sample_every, r.record_every,
+                                         r.renorm_every, r.twin_d0)
+    if rest is not r:
+        rest.regions, rest.extent = r.regions, r.extent  # accumulated in place
     try:
         with compiling(integ.system):
             kernel = integ.kernels.scalar(r.key, integ.numerics.kernels)
-            r.chunk = advance_scalar(kernel, r, integ.numerics.kernel_chunk_steps)
+            chunk = advance_scalar(kernel, rest, integ.numerics.kernel_chunk_steps)
     except Exception as exc:  # noqa: BLE001 - delivered to the task that made the request
         r.error = exc
+        return
+    if rest is r:
+        r.chunk = chunk
+        return
+    for name, part in (("samples", chunk.samples), ("records", chunk.records), ("tangent_log", chunk.tangent_log),
+                       ("twin_log", chunk.twin_log)):
+        r.pieces[name].append(part)
+    r.done, r.status, r.extra = r.done + rest.done, rest.status, r.extra + rest.extra
+    r.finish()
 
 
 def run_in_lanes(tasks, width: int | None = None) -> tuple[list, list]:

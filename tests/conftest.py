@@ -7,6 +7,10 @@ but no background compile starts (each would cost 15-45 s of a core in a run tha
 that compare the kernels ask for "specialised" and compile what they need. Tests that give a cache folder of their
 own (NLDYN_CACHE_DIR, to check what is written there) share the generic kernel through NLDYN_GENERIC_DIR, set here
 for the session and inherited by the processes the tests start; a test of a fresh machine unsets it.
+
+Every test runs in a temporary folder of its own (``_own_folder``): a command that writes ``nldyn-out/`` by
+default, or a file named without a folder, writes there, never into the folder pytest was started in, so that the
+suite runs twice in the same clone, after ``nldyn reproduce`` or a sweep of one's own there, with the same result.
 """
 
 import os
@@ -20,6 +24,11 @@ from nldyn._kernels.cache_folder import generic_dir  # noqa: E402
 os.environ.setdefault("NLDYN_GENERIC_DIR", str(generic_dir()))
 
 from nldyn.models import curve_face_gear, duffing, linear_oscillator, lorenz, spur_gear
+
+
+@pytest.fixture(autouse=True)
+def _own_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
 
 
 @pytest.fixture(scope="session")

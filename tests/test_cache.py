@@ -260,3 +260,106 @@ def test_a_new_version_prunes_the_stale_versions_of_the_same_system_but_not_one_
                                        "nldyn_user_f_6", "nldyn_user_g_1"]
     for name in ("nldyn_user_f_5", "nldyn_user_f_6"):
         sys.modules.pop(name)
+
+
+# -- issue 35: numba's files are checked before they are trusted, and a damaged or full cache never costs the run
+
+USER_SYSTEM = """
+import json, sys
+import numpy as np
+from numba import njit
+import nldyn
+from nldyn._kernels.numba_cache import cache_path
+from nldyn._kernels.tiers import kernels_for
+
+@njit(cache=True)
+def rhs(t, u, p, du):
+    du[0] = u[1]
+    du[1] = -p[0] * u[1] - u[0] + p[1] * np.cos(p[2] * t)
+
+system = nldyn.ForcedSystem(name="cache-attack-oscillator", rhs=rhs, dim=2, period=lambda p: 2 * np.pi / p["w"],
+                            defaults={"c": 0.1, "F": 1.0, "w": 1.3})
+c = nldyn.classify(system, {}, transient=2, periods=4)
+wrappers = kernels_for(system).wrappers.module.__file__
+print(json.dumps({"label": c.label, "wrappers": wrappers, "numba": str(cache_path(wrappers))}))
+"""
+
+
+def _run_user_system(tmp_path, env=None, umask=None):
+    """Run USER_SYSTEM from a file (numba caches only functions with a file) in a fresh process; the suite's
+    generic kernel and numba cache are shared, the nldyn cache is ``tmp_path / 'cache'``."""
+    script = tmp_path / "user_system.py"
+    script.write_text(USER_SYSTEM)
+    env = {**os.environ, "NLDYN_CACHE_DIR": str(tmp_path / "cache"), **(env or {})}
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=env,
+                          preexec_fn=None if umask is None else (lambda: os.umask(umask)))
+    out = json.loads(done.stdout.strip().splitlines()[-1]) if done.returncode == 0 else None
+    return done, out
+
+
+def _numba_files(out):
+    from pathlib import Path
+
+    stem = Path(out["wrappers"]).stem + "."
+    return sorted(p for p in Path(out["numba"]).iterdir() if p.name.startswith(stem))
+
+
+@pytest.mark.parametrize("damage", ["random index", "empty index", "random data"])
+def test_a_damaged_numba_cache_file_is_removed_and_the_run_completes(tmp_path, damage):
+    """The attack: random bytes in an *.nbi gave UnpicklingError on every later run; an empty one EOFError
+    ("please report it"); random *.nbc "unpickling stack underflow". Now the damaged file is removed, the kernel
+    compiles again with one notice naming the cache and nldyn cache --clear, and the next run is clean."""
+    first, out = _run_user_system(tmp_path)
+    assert first.returncode == 0, first.stderr
+    files = _numba_files(out)
+    index = [p for p in files if p.suffix == ".nbi"]
+    data = [p for p in files if p.suffix == ".nbc"]
+    assert index and data
+    target = {"random index": index, "empty index": index, "random data": data}[damage]
+    for p in target:
+        p.write_bytes(b"" if damage == "empty index" else os.urandom(300))
+    second, again = _run_user_system(tmp_path)
+    assert second.returncode == 0, second.stderr
+    assert again["label"] == out["label"]
+    assert "held a damaged file" in second.stderr and "nldyn cache --clear" in second.stderr
+    assert "Traceback" not in second.stderr
+    third, _ = _run_user_system(tmp_path)
+    assert third.returncode == 0 and "damaged" not in third.stderr
+
+
+def test_a_numba_cache_that_cannot_be_written_leaves_the_kernels_in_memory(tmp_path):
+    """The attack: a cache where nldyn's modules fit but numba's .nbc do not: OSError [Errno 28] from numba's
+    _save_data, and the classification was lost. Simulated by making numba's data writes fail with ENOSPC."""
+    script = tmp_path / "full.py"
+    script.write_text("import errno\nfrom numba.core import caching\n"
+                      "def full(self, name, data):\n"
+                      "    raise OSError(errno.ENOSPC, 'No space left on device')\n"
+                      "caching.IndexDataCacheFile._save_data = full\n" + USER_SYSTEM)
+    env = {**os.environ, "NLDYN_CACHE_DIR": str(tmp_path / "cache")}
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=env)
+    assert done.returncode == 0, done.stderr
+    assert "cannot be written (No space left on device)" in done.stderr and "Traceback" not in done.stderr
+
+
+@pytest.mark.skipif(not hasattr(os, "getuid"), reason="POSIX permissions")
+def test_numbas_cache_of_nldyns_kernels_is_private_whatever_the_umask(tmp_path):
+    """The attack: with umask 000, numba made kernels/__pycache__ 0777 and its files 0666; another user wrote a
+    pickle there and the next run ran it. The folder is now made 0700 before numba writes there, the files in it
+    are made private, and a folder or file that another user could have written is refused."""
+    done, out = _run_user_system(tmp_path, umask=0)
+    assert done.returncode == 0, done.stderr
+    from pathlib import Path
+
+    folder = Path(out["numba"])
+    assert folder.stat().st_mode & 0o077 == 0, oct(folder.stat().st_mode)
+    done, out = _run_user_system(tmp_path, umask=0)  # loading: the files numba made 0666 become private
+    assert done.returncode == 0, done.stderr
+    assert all(p.stat().st_mode & 0o022 == 0 for p in _numba_files(out))
+    os.chmod(folder, 0o777)
+    refused, _ = _run_user_system(tmp_path)
+    assert refused.returncode != 0 and "can be written by group or others" in refused.stderr
+    os.chmod(folder, 0o700)
+    if os.getuid() == 0:  # root can hand a file to another user: the planted pickle of the attack
+        os.chown(_numba_files(out)[0], 65534, 65534)
+        refused, _ = _run_user_system(tmp_path)
+        assert refused.returncode != 0 and "owned by another user" in refused.stderr

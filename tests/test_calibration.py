@@ -266,14 +266,14 @@ def test_bad_range_or_strategy(make, match):
     ({"target": lambda df: "high"}, "target returned 'score' = 'high'"),
     ({"target": lambda df: {"agreement": 1.0}}, "without 'score'"),
     ({"target": lambda df: 1 / 0}, "raised ZeroDivisionError"),
-    ({"budget": 1}, "budget = 1; allowed: an integer >= 2"),
+    ({"budget": 1}, r"budget = 1; allowed: an integer in \[2, 1000000\] \(at least one reading for each of the"),
     ({"budget": 2.5}, "budget = 2.5"),
     ({"values": []}, "values 'grid'.*empty"),
     ({"values": {"holdout a": GAMMA}, "holdout": {"a": GAMMA}}, "start with 'holdout '"),
     ({"values": {"a[1]": GAMMA}}, "without brackets"),
     ({"values": ["0.2", "0.3"]}, "1-D sequence of real numbers"),
     ({"values": [0.2, 10**400]}, "1-D sequence of real numbers"),
-    ({"budget": 10**7}, "at most 1000000"),
+    ({"budget": 10**7}, r"budget = 10000000; allowed: an integer in \[2, 1000000\]"),
     ({"target": lambda df: 10**400}, "too large for a float"),
     ({"target": lambda df: {"score": 1.0, 1: 2.0}}, "strings without brackets"),
     ({"target": lambda df: float("nan")}, "non-finite score for every reading"),
@@ -386,7 +386,9 @@ def test_cli_calibrate_refuses_models_without_a_problem_and_bad_folders(tmp_path
     afile.write_text("x")
     assert main(["calibrate", "--model", "curve-face-gear", "--out", str(afile)]) == 2
     assert "is a file" in capsys.readouterr().err
-    assert main(["calibrate", "--model", "curve-face-gear", "--budget", "0", "--out", str(tmp_path / "o")]) == 2
+    for budget in ("0", "2"):  # the command line says what the API says: one rule, one message
+        assert main(["calibrate", "--model", "curve-face-gear", "--budget", budget, "--out", str(tmp_path / "o")]) == 2
+        assert f"budget = {budget}; allowed: an integer in [12, 1000000]" in capsys.readouterr().err
 
 
 def test_the_docs_example_runs_as_written(capsys):

@@ -225,3 +225,52 @@ def test_batches_follow_the_lane_count_and_a_4_lane_cpu_uses_the_lanes(monkeypat
     monkeypatch.setattr(runner, "lane_count", lambda: 4)
     size = runner.batch_size(num, 64, 2)
     assert size == 16 and runner.in_lanes(num, size)
+
+
+def test_a_point_whose_function_raises_costs_only_itself_in_the_lanes(monkeypatch):
+    """A user's rhs that raises for one parameter value, in a lane call shared with other points: that point gets
+    its own exception, and every other point of the call goes on, on its scalar kernel from where the lanes left
+    it, to the same result as the generic kernel alone, every field (issue: every point of the call got the
+    exception). The raise is simulated where numba would deliver it (the lane call, and the bad point's scalar
+    call), so that the shared lane entries serve."""
+    from nldyn import lanes
+    from nldyn._kernels import tiers
+
+    gear = curve_face_gear()
+    omegas = np.geomspace(0.3, 3.0, LANES)
+    bad = gear.params({"Omega": float(omegas[1])}).kernel
+
+    def is_bad(p):
+        return np.array_equal(np.asarray(p), bad)
+
+    real_call, real_scalar = lanes.LaneEngine.call, tiers.SystemKernels.scalar
+
+    def call(self, requests, entry):
+        if any(is_bad(r.integ.params.kernel) for r in requests):
+            raise ValueError("the user's rhs raised")
+        return real_call(self, requests, entry)
+
+    def scalar(self, key, tier="auto"):
+        kernel = real_scalar(self, key, tier)
+
+        def checked(rest):
+            if is_bad(rest[5]):
+                raise ValueError("the user's rhs raised")
+            return kernel(rest)
+        return checked
+
+    def classify(w, numerics):
+        return nldyn.classify(gear, {"Omega": float(w)}, numerics=numerics)
+
+    expected = [classify(w, GENERIC) for w in omegas]
+    monkeypatch.setattr(lanes.LaneEngine, "call", call)
+    monkeypatch.setattr(tiers.SystemKernels, "scalar", scalar)
+    results, errors = run_in_lanes([lambda w=w: classify(w, SPECIALISED) for w in omegas])
+    assert isinstance(errors[1], ValueError) and results[1] is None
+    assert [e is None for n, e in enumerate(errors) if n != 1] == [True] * (LANES - 1)
+    for n, (a, b) in enumerate(zip(expected, results)):
+        if n == 1:
+            continue
+        fa, fb = a.to_frame(), b.to_frame()
+        for col in fa.columns:
+            assert fa[col].equals(fb[col]), (n, col)

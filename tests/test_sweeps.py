@@ -53,7 +53,7 @@ def test_dask_local_cluster_sweep_is_bit_identical(gear, gear_serial):
 
 def test_unreachable_scheduler_is_a_clear_error(duff):
     pytest.importorskip("distributed")
-    with pytest.raises(InputError, match="scheduler 'tcp://127.0.0.1:9' did not answer"):
+    with pytest.raises(InputError, match=r"nothing listens at scheduler 'tcp://127.0.0.1:9' \(connection refused\)"):
         nldyn.sweep(duff, "omega", [1.0], scheduler="tcp://127.0.0.1:9", scheduler_timeout=0.5, progress=False)
 
 

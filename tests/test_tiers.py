@@ -82,8 +82,10 @@ def fake_builder(monkeypatch):
 
 
 def _fresh(system):
+    """New kernels of ``system`` with no rent from earlier processes."""
     kernels = tiers.SystemKernels(system)
     kernels.spent.clear()
+    kernels._prior = ({}, set())
     return kernels
 
 
@@ -112,6 +114,42 @@ def test_a_sweep_announces_its_work_and_small_jobs_never_build(fake_builder):
     assert fake_builder == []
     kernels.expect(10.0)
     assert [e.kind for e in fake_builder[0].entries] == ["scalar", "lanes"]
+
+
+def test_the_generic_seconds_of_earlier_processes_count_and_start_the_builder_at_the_first_request(fake_builder):
+    """Ski rental over runs (rent.py): 12 s spent in one process (on the 'cached' tier: nothing builds there)
+    and recorded at its end; the next process's first request under auto starts the builder at once, for the
+    entries the earlier one used, scalar and lanes."""
+    earlier = tiers.SystemKernels(PENDULUM)
+    rent_file = tiers.rent.path_of(tiers.module_path(earlier.plan.scalar[0]))
+    rent_file.unlink(missing_ok=True)
+    try:
+        earlier._prior_rent()  # registered: it records at exit
+        earlier._spend(UNUSED, 12.0, "cached")  # estimate 2 entries x 10 s: half of it is 10 s
+        earlier.lanes_wanted.add(UNUSED_LANES)
+        earlier.record_rent()
+        assert fake_builder == []
+        assert tiers.rent.read(tiers.module_path(earlier.plan.scalar[0])) == ({UNUSED: 12.0}, {UNUSED_LANES})
+        later = tiers.SystemKernels(PENDULUM)
+        assert later.tier_of(UNUSED, "cached") == "generic"  # 'cached' never builds, rent or not
+        assert fake_builder == []
+        later.scalar(UNUSED, "auto")
+        (task,) = fake_builder
+        assert [(e.kind, e.key) for e in task.entries] == [
+            ("scalar", "integrate_m5_twinned1_tabulated0_split0"),
+            ("lanes", "integrate_lanes_m4_twinned1_tabulated0_split0")]
+    finally:
+        rent_file.unlink(missing_ok=True)
+
+
+def test_a_damaged_rent_file_is_no_rent(tmp_path):
+    module = tmp_path / "nldyn_kernel_x.py"
+    for text in ("", "{", '{"scalar": [[[1, true], "nan"]], "lanes": []}', '{"scalar": [[[], 3]], "lanes": []}',
+                 '{"scalar": 5, "lanes": []}', '[1, 2]'):
+        tiers.rent.path_of(module).write_text(text)
+        assert tiers.rent.read(module) in (({}, set()),)
+    tiers.rent.path_of(module).write_text('{"scalar": [[[1, true, false, false], 2.5]], "lanes": [[0, false]]}')
+    assert tiers.rent.read(module) == ({(1, True, False, False): 2.5}, {(0, False)})
 
 
 def test_workers_and_the_generic_tier_never_build(fake_builder, monkeypatch):
@@ -267,6 +305,68 @@ def test_ctrl_c_during_the_first_compile_stops_the_command_at_once_with_status_1
     time.sleep(0.5)
     left = subprocess.run(["pgrep", "-f", f"nldyn._kernels.build .*{tmp_path.name}"], capture_output=True, text=True)
     assert left.stdout.strip() == "", "a builder outlived the command"
+
+
+_SLOW_MODULE = """
+import time
+
+from numba import njit
+
+time.sleep(3)  # the starter ends meanwhile
+
+
+@njit(cache=True)
+def f(x):
+    return x + 1.0
+"""
+
+_STARTER = """
+import sys, time
+from nldyn._kernels import build
+name, path = sys.argv[1], sys.argv[2]
+task = build.Task(((name, path),), (build.Entry(name, "f", "types.float64(types.float64)", "probe", "f"),))
+background = build.Background(task).start()
+print(background.proc.pid, flush=True)
+if sys.argv[3] == "wait":
+    time.sleep(60)
+"""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    return "State:\tZ" not in state
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+@pytest.mark.parametrize("end", ["normal exit", "SIGKILL"])
+def test_a_background_builder_finishes_after_a_normal_exit_and_dies_with_a_killed_starter(tmp_path, end):
+    """A builder started in the background (build.Background) whose starter exits normally finishes its task, so
+    that the next run finds the kernel ready, and removes its log; one whose starter is killed exits at once,
+    leaving the module not ready."""
+    env = {**os.environ, "NLDYN_CACHE_DIR": str(tmp_path / "cache"), "NUMBA_CACHE_DIR": str(tmp_path / "numba"),
+           "PYTHONPATH": str(ROOT)}
+    module = tmp_path / "cache" / "probe_module.py"
+    module.parent.mkdir(mode=0o700)
+    module.write_text(_SLOW_MODULE)
+    starter = subprocess.Popen([sys.executable, "-c", _STARTER, "probe_module", str(module),
+                                "exit" if end == "normal exit" else "wait"], env=env, stdout=subprocess.PIPE, text=True)
+    pid = int(starter.stdout.readline())
+    if end == "SIGKILL":
+        starter.kill()
+    starter.wait(timeout=30)
+    deadline = time.monotonic() + 60
+    while _alive(pid) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _alive(pid)
+    ready_file = module.with_suffix(".ready")  # read here: build.ready compares this process's numba cache
+    if end == "normal exit":
+        assert json.loads(ready_file.read_text())["entries"] == ["f"]
+        assert not list((tmp_path / "cache").rglob("nldyn-build-*")), "the builder left its log or finish file"
+    else:
+        assert not ready_file.exists()
 
 
 def test_the_generic_kernel_takes_systems_larger_than_its_stack_scratch(monkeypatch):

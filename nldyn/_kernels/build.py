@@ -10,13 +10,16 @@ what is ready from the cache in milliseconds. Two uses:
 - :class:`Background`: the caller goes on with what it has and switches when an entry is ready (tiers.py).
 
 A builder holds an exclusive lock on ``<module>.lock`` while it compiles, so two processes never compile the same
-module at once: the second waits, then finds the entries ready. It dies with the process that started it
-(PR_SET_PDEATHSIG on Linux); what it finished stays in the cache. Each entry's compile time is recorded
-(``compile_costs.json``) and the estimates quoted to the user are medians of those measurements.
+module at once: the second waits, then finds the entries ready. It dies with the process that started it if that
+process is killed or interrupted (PR_SET_PDEATHSIG on Linux, and Ctrl-C reaches its process group); what it
+finished stays in the cache. A background builder whose starter ends normally finishes its task first (the starter
+leaves a *finish file* when it exits), so that the next run finds the kernels ready. Each entry's compile time is
+recorded (``compile_costs.json``) and the estimates quoted to the user are medians of those measurements.
 """
 
 from __future__ import annotations
 
+import atexit
 import fcntl
 import json
 import os
@@ -30,6 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .._files import write_text
+from . import numba_cache
 from .cache_folder import kernels_dir, trusted_kernels_dir
 
 COSTS_FILE = "compile_costs.json"
@@ -123,11 +127,16 @@ class Task:
         return Path(path)
 
 
+PARENT_GONE = signal.SIGUSR1
+"""The signal a builder gets when its starter ends (PR_SET_PDEATHSIG): it then finishes its task if the starter left
+its finish file, else it exits at once."""
+
+
 def _spawn(task: Task, nice: int = 0) -> tuple[subprocess.Popen, Path]:
     """A builder for ``task``, and the file its stderr goes to (a file: a pipe nobody reads could fill up)."""
     path = task.write()
     log = path.with_suffix(".log")
-    env = {**os.environ, "NLDYN_BUILDER": "1"}
+    env = {**os.environ, "NLDYN_BUILDER": "1", "NLDYN_BUILDER_PARENT": str(os.getpid())}
     with open(log, "wb") as err:
         proc = subprocess.Popen([sys.executable, "-m", "nldyn._kernels.build", str(path)], env=env,
                                 stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=err,
@@ -145,12 +154,14 @@ def _last_words(log: Path) -> str:
 
 
 def _child_setup(nice: int) -> None:
-    """In the builder before it runs: die with the caller; lower priority for background builds."""
+    """In the builder before it runs: told when the caller ends (its handler, set by :func:`main`, decides);
+    lower priority for background builds."""
+    signal.signal(PARENT_GONE, signal.SIG_IGN)  # survives the exec: no death before the builder's handler is set
     if sys.platform.startswith("linux"):
         import ctypes
 
         try:
-            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM), 0, 0, 0)  # 1: PR_SET_PDEATHSIG
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(PARENT_GONE), 0, 0, 0)  # 1: PR_SET_PDEATHSIG
         except (OSError, AttributeError):
             pass
     if nice:
@@ -205,7 +216,16 @@ class Background:
 
     def start(self) -> Background:
         self.proc, self.log = _spawn(self.task, nice=5)
+        _STARTED.append(self)
         return self
+
+    def finish_after_exit(self) -> None:
+        """Let the builder finish its task after this process ends (its finish file; it then removes its log)."""
+        if self.log is not None and self.running:
+            try:
+                finish_file(self.log).touch()
+            except OSError:
+                pass
 
     @property
     def running(self) -> bool:
@@ -233,6 +253,37 @@ class Background:
             self.proc.wait()
 
 
+_STARTED: list[Background] = []
+
+
+@atexit.register
+def _finish_started() -> None:
+    for background in _STARTED:
+        background.finish_after_exit()
+
+
+def stop_started() -> None:
+    """Stop every background builder this process started (an interrupted command: nothing goes on after it)."""
+    while _STARTED:
+        _STARTED.pop().stop()
+
+
+def finish_file(log: Path) -> Path:
+    """The finish file of the builder whose stderr goes to ``log``."""
+    return Path(log).with_suffix(".finish")
+
+
+def _on_parent_gone(log: Path) -> None:
+    """In a builder: when the starter ends, exit at once unless it left the finish file."""
+    def handler(signum, frame):
+        if not finish_file(log).exists():
+            os._exit(128 + signum)
+    signal.signal(PARENT_GONE, handler)
+    starter = os.environ.get("NLDYN_BUILDER_PARENT", "")
+    if starter and str(os.getppid()) != starter and not finish_file(log).exists():  # it ended before the handler
+        os._exit(128 + PARENT_GONE)
+
+
 def _lock(module: Path) -> int:
     fd = os.open(Path(module).with_suffix(".lock"), os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
     fcntl.flock(fd, fcntl.LOCK_EX)
@@ -244,6 +295,8 @@ def _load(name: str, path: str):
 
     module = sys.modules.get(name)
     if module is None:
+        numba_cache.install()
+        numba_cache.check_files(Path(path))
         spec = importlib.util.spec_from_file_location(name, path)
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
@@ -291,5 +344,17 @@ def run_task(path: Path) -> None:
             os.close(fd)
 
 
+def main(path: Path) -> None:
+    """A builder's life: its task, then, if its starter has ended meanwhile, the removal of its finish file and
+    log (nobody else will read them)."""
+    log = Path(path).with_suffix(".log")
+    os.umask(0o077)  # whatever the user's umask: every file a builder writes is code or data nldyn trusts
+    _on_parent_gone(log)
+    run_task(path)
+    if finish_file(log).exists():
+        finish_file(log).unlink(missing_ok=True)
+        log.unlink(missing_ok=True)
+
+
 if __name__ == "__main__":
-    run_task(Path(sys.argv[1]))
+    main(Path(sys.argv[1]))

@@ -20,6 +20,7 @@ import numba
 import numpy as np
 
 from .._files import write_text
+from . import numba_cache
 from .cache_folder import VARIANT, cap_bytes, hold, kernels_dir, prune, prune_versions, touch, trusted
 from .provenance import provenance
 
@@ -97,6 +98,8 @@ def load_module(module_name: str, source: str, folder: Path | None = None) -> ty
     path, _ = write_module(module_name, source, folder)
     module = sys.modules.get(module_name)
     if module is None:
+        numba_cache.install()
+        numba_cache.check_files(path)
         spec = importlib.util.spec_from_file_location(module_name, path)
         module = importlib.util.module_from_spec(spec)
         sys.modules[module_name] = module  # numba's cache rebuilds the environment by module name

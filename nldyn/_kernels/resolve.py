@@ -97,6 +97,8 @@ def _written(role: str, fn) -> UserModule | str:
         made = str(exc)
     except OSError as exc:
         made = f"the cache folder is not writable ({exc.strerror or exc})"
+    except InputError:  # an untrusted cache folder: refused, naming it (cache_folder.trusted, numba_cache)
+        raise
     except Exception as exc:  # noqa: BLE001 - an object user_source does not know: compile in memory
         made = f"{role.lower()} could not be written out ({type(exc).__name__}: {exc})"
     _MADE[id(fn)] = (fn, made)

@@ -12,11 +12,13 @@
   ``"cached"``       a specialised entry where the cache has one, else the generic kernel; nothing compiles;
   ``"specialised"``  the specialised entry of every request (compiled first, in a builder, if need be);
   ``"auto"``         (default) a specialised entry where the cache has one, else the generic kernel; and a
-                     builder starts in the background, at low priority, once the generic seconds this process
-                     spent on the system reach BUILD_AFTER times the estimated compile time of the entries it used
-                     (ski rental: what a short job spends while the compile would run is bounded by it), or when a
-                     sweep announces more generic work than that (:meth:`SystemKernels.expect`). Entries switch
-                     as soon as each is ready: the results are the same to the bit.
+                     builder starts in the background, at low priority, once the generic seconds spent on the
+                     system, in this process and in earlier ones (rent.py), reach BUILD_AFTER times the estimated
+                     compile time of the entries used (ski rental: what short jobs spend while the compile would
+                     run is bounded by it), or when a sweep announces more generic work than that
+                     (:meth:`SystemKernels.expect`). Entries switch as soon as each is ready: the results are the
+                     same to the bit. A builder finishes its task when the process that started it ends normally
+                     (build.py), so the next run finds the kernels ready.
 
 Sweep workers never start builders; they pick up what the parent's builder finished (the ready files, read at
 most every READY_POLL_S). A system whose functions are bound in memory (resolve.py) has no module a builder could
@@ -25,12 +27,13 @@ load: its specialised entries compile in this process, under the same policy, wi
 
 from __future__ import annotations
 
+import atexit
 import multiprocessing
 import os
 import threading
 import time
 
-from . import binding, build, notice
+from . import binding, build, notice, rent
 from .binding import entry_name, lane_entry_name, parameter_length, sizes_of
 from .generic import generic_module
 from .header import lane_count
@@ -85,6 +88,8 @@ class SystemKernels:
         self._lanes: dict[tuple, object] = {}
         self.spent: dict[tuple, float] = {}
         self.lanes_wanted: set[tuple] = set()
+        self.announced = 0.0  # generic seconds a job announced (expect): spent in its worker processes
+        self._prior: tuple[dict[tuple, float], set[tuple]] | None = None  # rent of earlier processes, read once
         self.background: build.Background | None = None
         self._handed: set[str] = set()  # entries given to a builder already (not again, even if it failed)
         self._polled = -1e9
@@ -105,6 +110,8 @@ class SystemKernels:
     def scalar(self, key: tuple, tier: str = "auto"):
         """The kernel for requests with ``key`` (Request.key) under ``tier``: a callable taking the arguments
         after ``fns`` (steppers.advance_scalar)."""
+        if tier == "auto":
+            self._pay_rent()
         if tier != "generic" and key[0] <= MAX_STATIC_TANGENTS:
             entry = self._specialised(key, tier)
             if entry is not None:
@@ -151,7 +158,8 @@ class SystemKernels:
         """A job announces about ``generic_seconds`` of generic work to come on this system: under auto, a builder
         starts now if that pays for the compile (see the module docstring)."""
         with self._lock:
-            if generic_seconds >= BUILD_AFTER * self.build_estimate():
+            self.announced += generic_seconds
+            if self._rent() >= BUILD_AFTER * self.build_estimate():
                 self._start_background()
 
     def generic_seconds(self) -> float:
@@ -162,16 +170,59 @@ class SystemKernels:
     def build_estimate(self) -> float:
         """Seconds the entries used so far (and not ready) would take to compile, from build.estimate."""
         ready = self._poll(False)
-        scalar = [k for k in self.spent if k[0] <= MAX_STATIC_TANGENTS and f"scalar {entry_name(k)}" not in ready]
-        lanes = [k for k in self.lanes_wanted if f"lanes {lane_entry_name(k)}" not in ready]
+        scalar = [k for k in self._used() if k[0] <= MAX_STATIC_TANGENTS and f"scalar {entry_name(k)}" not in ready]
+        lanes = [k for k in self._lanes_used() if f"lanes {lane_entry_name(k)}" not in ready]
         return len(scalar) * build.estimate("scalar") + len(lanes) * build.estimate("lanes")
 
     # -- inside -----------------------------------------------------------------------------------------------
     def _spend(self, key: tuple, seconds: float, tier: str) -> None:
         with self._lock:
             self.spent[key] = self.spent.get(key, 0.0) + seconds
-            if tier == "auto" and sum(self.spent.values()) >= BUILD_AFTER * self.build_estimate():
+            if tier == "auto" and self._rent() >= BUILD_AFTER * self.build_estimate():
                 self._start_background()
+
+    def _prior_rent(self) -> tuple[dict[tuple, float], set[tuple]]:
+        """(seconds per scalar key, lane keys) that earlier processes recorded (rent.py); read once, and from
+        here on this process's own spending is added to the record when it ends."""
+        if self._prior is None:
+            self._prior = ({}, set())
+            if self.plan is not None and not _worker():
+                self._prior = rent.read(module_path(self.plan.scalar[0]))
+                _RENTERS.append(self)
+        return self._prior
+
+    def _used(self) -> dict[tuple, float]:
+        """Generic seconds per scalar key, in earlier processes and this one."""
+        used = dict(self._prior_rent()[0])
+        for key, seconds in self.spent.items():
+            used[key] = used.get(key, 0.0) + seconds
+        return used
+
+    def _lanes_used(self) -> set[tuple]:
+        return self.lanes_wanted | self._prior_rent()[1]
+
+    def _rent(self) -> float:
+        """Generic seconds spent on this system: earlier processes, this one, and what a job announced."""
+        return sum(self._used().values()) + self.announced
+
+    def _pay_rent(self) -> None:
+        """At a request under auto: start the builder if earlier runs have spent enough to pay for it."""
+        if self._prior is None and self.plan is not None:
+            with self._lock:
+                if self._prior_rent()[0] and self._rent() >= BUILD_AFTER * self.build_estimate():
+                    self._start_background()
+
+    def record_rent(self) -> None:
+        """Add this process's generic seconds (the announced ones spread over the keys used, in proportion) to
+        the system's rent file, once."""
+        with self._lock:
+            spent = dict(self.spent)
+            total = sum(spent.values())
+            if self.announced and total > 0:
+                spent = {k: s * (1 + self.announced / total) for k, s in spent.items()}
+            if self.plan is not None:
+                rent.add(module_path(self.plan.scalar[0]), spent, set(self.lanes_wanted))
+            self.spent, self.announced, self.lanes_wanted = {}, 0.0, set()
 
     def _poll(self, now: bool) -> set[str]:
         """The ready entries of the system's specialised modules (read at most every READY_POLL_S unless ``now``)."""
@@ -221,12 +272,13 @@ class SystemKernels:
         scalar_name, lane_name = self.plan.scalar[0], self.plan.lanes[0]
         skip = self._poll(True) | self._handed
         if scalar is None:
-            scalar = sorted(self.spent, key=lambda k: -self.spent[k])
+            used = self._used()
+            scalar = sorted(used, key=lambda k: -used[k])
         entries = []
         for key in scalar:
             if key[0] <= MAX_STATIC_TANGENTS and f"scalar {entry_name(key)}" not in skip:
                 entries.append(build.Entry(scalar_name, entry_name(key), _SCALAR_SIGNATURE, "scalar", entry_name(key)))
-        for key in sorted(self.lanes_wanted) if lanes is None else lanes:
+        for key in sorted(self._lanes_used()) if lanes is None else lanes:
             if f"lanes {lane_entry_name(key)}" not in skip:
                 name = lane_entry_name(key)
                 entries.append(build.Entry(lane_name, name, _LANE_SIGNATURE, "lanes", name))
@@ -277,6 +329,13 @@ def memory_notice(system_name: str, reason: str) -> str:
 
 _SYSTEMS: dict[tuple, SystemKernels] = {}
 _LOCK = threading.Lock()
+_RENTERS: list[SystemKernels] = []  # those that read their rent: they add to it when the process ends
+
+
+@atexit.register
+def _record_rents() -> None:
+    for kernels in _RENTERS:
+        kernels.record_rent()
 
 
 def kernels_for(system) -> SystemKernels:

@@ -20,7 +20,7 @@ from collections.abc import Callable, Mapping
 
 import pandas as pd
 
-from .._inputs import flag, is_number, positive_int
+from .._inputs import flag, is_integer, is_number, positive_int, shown
 from .._version import __version__
 from ..errors import InputError
 from ..numerics import DEFAULT_NUMERICS, Numerics
@@ -208,9 +208,10 @@ def _checked(system, space, param, values, holdout, budget, holdout_top, seed, s
     if clash:
         raise InputError(f"search grid names {clash} start with 'holdout ', which names the held-out grids' columns")
     combos = len(sp.combinations())
-    budget = positive_int("budget", budget, combos)
-    if budget > MAX_BUDGET:
-        raise InputError(f"budget = {budget}; allowed: at most {MAX_BUDGET} readings")
+    if not is_integer(budget) or not combos <= int(budget) <= MAX_BUDGET:
+        raise InputError(f"budget = {shown(budget)}; allowed: an integer in [{combos}, {MAX_BUDGET}] (at least one "
+                         f"reading for each of the space's {combos} combinations of discrete choices)")
+    budget = int(budget)
     holdout_top = positive_int("holdout_top", holdout_top, 1)
     seed = positive_int("seed", seed, 0)
     if not isinstance(strategy, Strategy):

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .._files import MALFORMED, reason
 from .._inputs import is_number, shown
 from ..analysis.classify import Classification, classify
 from ..analysis.results import decode
@@ -123,11 +124,19 @@ class Evaluator:
             self._run(jobs, where, results, desc)
         return [r[0] for r in results], [r[1] for r in results]
 
+    def _decode(self, digest: str, index: int, record):
+        """A journal's stored point as a Classification; an InputError naming the line if it is not one."""
+        try:
+            return decode(Classification, *record, self.system)
+        except MALFORMED as exc:
+            raise InputError(f"checkpoint file {self.journal.where(digest, index)} holds a point that is not a "
+                             f"result of this calibration ({reason(exc)}); delete the folder to start again") from None
+
     def _run(self, jobs: list[Job], where: list[int], results: list, desc: str) -> None:
         digests = [j.spec.digest() for j in jobs]
         stored = self.journal.done if self.journal is not None else {}
-        done = [{i: decode(Classification, *record, self.system) for i, record in stored.get(d, {}).items()}
-                for d in digests]
+        done = [{i: self._decode(d, i, record) for i, record in stored.get(d, {}).items() if i < job.size}
+                for d, job in zip(digests, jobs)]
         self.reused += sum(len(d) for d in done)
         self.computed += sum(j.size - len(d) for d, j in zip(done, jobs))
         if not self.compiled and any(len(d) < j.size for d, j in zip(done, jobs)):

@@ -12,7 +12,11 @@ Layout of a checkpoint folder::
 Points are keyed by the digest of their sweep (:meth:`SweepSpec.digest`), which covers every input that
 changes a result, so a point is only ever reused for exactly the sweep that computed it; a resumed or
 enlarged calibration (a larger budget, another held-out grid) recomputes nothing it has. Each line carries
-the digest of its content, so a line edited by hand is found and refused. Each line is written and flushed
+the digest of its content, so a line damaged or edited by hand is found and refused. The digest is a checksum,
+not a signature: whoever can write the folder can also write a line with a matching digest, so the journal is
+only as trustworthy as the folder's permissions. Any malformed content is an InputError naming the file and the
+line, never a traceback; nldyn's files there are never reached through a symbolic link (a link is refused,
+naming it), so nothing outside the folder is read, truncated or appended to. Each line is written and flushed
 at once, so a SIGKILL loses no finished point; a line cut short by a kill is the
 last one and is dropped on resume. The file is synced to disk every :data:`SYNC_SECONDS`.
 """
@@ -28,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._files import MALFORMED, open_own, read_text_own, reason, refuse_link, write_text
 from .._inputs import flag
 from ..analysis.results import encode
 from ..errors import InputError
@@ -46,8 +51,8 @@ class Journal:
             raise InputError(f"checkpoint = {folder!r}; allowed: a folder path")
         self.folder = Path(folder)
         resume = flag("resume", resume)
-        if self.folder.exists() and not self.folder.is_dir():
-            raise InputError(f"checkpoint = {str(self.folder)!r} is not a folder")
+        if self.folder.is_symlink() or (self.folder.exists() and not self.folder.is_dir()):
+            raise InputError(f"checkpoint = {str(self.folder)!r} is not a folder (or is a link to one)")
         manifest = self.folder / MANIFEST
         if manifest.exists() and not resume:
             raise InputError(f"checkpoint folder {str(self.folder)!r} already holds a calibration; resume it "
@@ -57,7 +62,7 @@ class Journal:
                              "choose another folder")
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
-            self._lock = open(self.folder / LOCK, "a")  # noqa: SIM115 - held until close()
+            self._lock = open_own(self.folder / LOCK, "a", "lock file")  # held until close()
         except OSError as exc:
             raise InputError(f"checkpoint folder {str(self.folder)!r} cannot be written ({exc.strerror})") from None
         self._key = str(self.folder.resolve())
@@ -75,9 +80,13 @@ class Journal:
                 self._check(manifest)
             else:
                 text = json.dumps({"format": FORMAT, "fingerprint": fingerprint}, indent=1, sort_keys=True)
-                manifest.write_text(text)
+                write_text(manifest, text)
+            self.lines: dict[tuple[str, int], int] = {}  # (digest, index) -> its line in POINTS
             self.done = self._read()
-            self._file = open(self.folder / POINTS, "a")  # noqa: SIM115 - appended to until close()
+            self._file = open_own(self.folder / POINTS, "a", "journal")  # appended to until close()
+        except InputError:
+            self.close()
+            raise
         except OSError as exc:
             self.close()
             raise InputError(f"checkpoint folder {str(self.folder)!r} cannot be used ({exc.strerror}: "
@@ -86,9 +95,12 @@ class Journal:
 
     def _check(self, manifest: Path) -> None:
         try:
-            stored = json.loads(manifest.read_text())
+            stored = json.loads(read_text_own(manifest, "checkpoint manifest"))
             found = stored.get("format") if isinstance(stored, dict) else None
-        except (OSError, ValueError):
+        except InputError:
+            self.close()
+            raise
+        except (OSError, *MALFORMED):
             found = None
         if found != FORMAT:
             self.close()
@@ -101,10 +113,11 @@ class Journal:
         """Every finished point by sweep digest and index, as (fields, arrays) for
         :func:`nldyn.analysis.results.decode`. A damaged last line (a kill during its write) is
         cut off; damage anywhere else is an error."""
-        path = self.folder / POINTS
+        path = refuse_link(self.folder / POINTS, "journal")
         if not path.exists():
             return {}
-        data = path.read_bytes()
+        with open_own(path, "rb", "journal") as fh:
+            data = fh.read()
         done: dict[str, dict[int, tuple[dict, dict]]] = {}
         lines = data.split(b"\n")
         good = 0
@@ -116,16 +129,21 @@ class Journal:
             try:
                 digest, index, record = _parse(line)
                 done.setdefault(digest, {})[index] = record
-            except (ValueError, KeyError, TypeError, AttributeError):
+                self.lines[digest, index] = n + 1
+            except MALFORMED as exc:
                 if n == len(lines) - 1:  # cut short by a kill: drop it
                     break
-                raise InputError(f"checkpoint file {str(path)!r} is damaged at line {n + 1}; delete the folder "
-                                 "to start again") from None
+                raise InputError(f"checkpoint file {str(path)!r} is damaged at line {n + 1} ({reason(exc)}); "
+                                 "delete the folder to start again") from None
             good += len(line) + 1
         if good < len(data):
-            with open(path, "r+b") as fh:
+            with open_own(path, "r+b", "journal") as fh:
                 fh.truncate(good)
         return done
+
+    def where(self, digest: str, index: int) -> str:
+        """The file and line of a stored point, for a message."""
+        return f"{str(self.folder / POINTS)!r} line {self.lines.get((digest, index), '?')}"
 
     def append(self, digest: str, index: int, result) -> None:
         fields, arrays = encode(result)
@@ -163,7 +181,12 @@ def _parse(line: bytes) -> tuple[str, int, tuple[dict, dict]]:
     if not isinstance(outer["h"], str) or outer["h"] != _hash(body):
         raise ValueError("content digest does not match")
     rec = outer["p"]
-    if not isinstance(rec["fields"], dict) or not isinstance(rec["d"], str) or isinstance(rec["i"], bool):
+    if (not isinstance(rec["fields"], dict) or not isinstance(rec["d"], str) or not isinstance(rec["i"], int)
+            or isinstance(rec["i"], bool) or rec["i"] < 0 or not isinstance(rec["arrays"], dict)):
         raise ValueError("malformed record")
-    arrays = {k: np.array(v["data"], dtype=float).reshape(v["shape"]) for k, v in rec["arrays"].items()}
-    return rec["d"], int(rec["i"]), (rec["fields"], arrays)
+    arrays = {}
+    for k, v in rec["arrays"].items():
+        if not isinstance(v["shape"], list) or not all(isinstance(n, int) and n >= 0 for n in v["shape"]):
+            raise ValueError(f"array {k!r} has no valid shape")
+        arrays[k] = np.array(v["data"], dtype=float).reshape(v["shape"])
+    return rec["d"], rec["i"], (rec["fields"], arrays)

@@ -25,7 +25,9 @@ def add_parser(sub) -> None:
     p = sub.add_parser("calibrate", help="search a model's unstated quantities against its paper's regime table",
                        description=about)
     p.add_argument("--model", required=True, help=f"model with a calibration problem: {', '.join(PROBLEMS)}")
-    p.add_argument("--budget", type=int, default=500, help="readings evaluated by the search")
+    p.add_argument("--budget", type=int, default=500,
+                   help="readings evaluated by the search: at least one per combination of the space's discrete "
+                        "choices (12 for the gear's), at most 1000000")
     p.add_argument("--out", default="nldyn-out/calibrate", help="output folder")
     p.add_argument("--resume", action="store_true", help="continue the calibration checkpointed in --out")
     p.add_argument("--overwrite", action="store_true", help="start again in an --out that holds an earlier calibration")
@@ -40,8 +42,6 @@ def run(args: argparse.Namespace) -> int:
     if args.model not in PROBLEMS:
         raise InputError(f"--model {args.model!r} has no calibration problem; allowed: {', '.join(PROBLEMS)} "
                          "(calibrate any model from Python with nldyn.calibrate)")
-    if not 1 <= args.budget <= 1_000_000:
-        raise InputError(f"--budget {args.budget}; allowed: an integer in [1, 1000000]")
     if not 2 <= args.plane_points <= 100:
         raise InputError(f"--plane-points {args.plane_points}; allowed: an integer in [2, 100]")
     if not args.out.strip():

@@ -120,7 +120,7 @@ def factory_model(module_name: str, attr: str, text: str):
                          "with no arguments that returns an nldyn.ForcedSystem")
     try:
         system = factory()
-    except Exception as exc:  # noqa: BLE001 - the user's factory: whatever it raised, one line
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's factory: whatever it raised (exit too), one line
         raise InputError(f"--model {text!r}: {attr}() raised {_one_line(exc)}") from None
     if not isinstance(system, ForcedSystem):
         raise InputError(f"--model {text!r}: {attr}() returned a {type(system).__name__}; allowed: an "

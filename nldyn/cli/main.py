@@ -152,6 +152,9 @@ def main(argv: list[str] | None = None) -> int:
         print(msg if msg.startswith("nldyn") else f"nldyn: error: {msg}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        from .._kernels.build import stop_started
+
+        stop_started()  # a background compile does not outlive an interrupted command
         print("nldyn: interrupted", file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - one line per failure, never a traceback (NLDYN_TRACEBACK=1 shows it)

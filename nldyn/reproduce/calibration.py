@@ -23,10 +23,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .._files import MALFORMED, atomic, read_text_own, reason, refuse_link, write_text
 from ..calibration import CALIBRATION_NUMERICS, Range, calibrate, fingerprint_digest, non_dominated, score_readings
 from ..calibration.api import calibration_fingerprint
 from ..calibration.search import Strategy
 from ..calibration.space import make_space, round_value
+from ..errors import InputError
 from ..models import curve_face_gear
 from .paper import REGIMES, low_range_share, target
 
@@ -110,23 +112,40 @@ def plane_readings(best: dict, x: str, y: str, n: int) -> list[dict]:
 
 
 def save(result: Result, folder: Path) -> list[Path]:
-    """Write ``calibration_readings.csv``, ``calibration_plane_<x>_<y>.csv`` and ``calibration.json``."""
+    """Write ``calibration_readings.csv``, ``calibration_plane_<x>_<y>.csv`` and ``calibration.json`` (each
+    atomically, never through a link)."""
     folder.mkdir(parents=True, exist_ok=True)
-    paths = [folder / "calibration_readings.csv"]
-    result.readings.to_csv(paths[0], index=False, float_format="%.10g")
-    for (x, y), frame in result.planes.items():
-        paths.append(folder / f"calibration_plane_{x}_{y}.csv")
-        frame.to_csv(paths[-1], index=False, float_format="%.10g")
+    frames = {"calibration_readings.csv": result.readings,
+              **{f"calibration_plane_{x}_{y}.csv": frame for (x, y), frame in result.planes.items()}}
+    paths = []
+    for name, frame in frames.items():
+        paths.append(folder / name)
+        with atomic(paths[-1]) as tmp:
+            frame.to_csv(tmp, index=False, float_format="%.10g")
     paths.append(folder / "calibration.json")
-    paths[-1].write_text(json.dumps(result.summary, indent=1, default=float))
+    write_text(paths[-1], json.dumps(result.summary, indent=1, default=float))
     return paths
 
 
 def load(folder: Path = DATA) -> Result:
-    """A calibration written by :func:`save` (by default the one shipped with the package)."""
-    summary = json.loads((folder / "calibration.json").read_text())
-    readings = pd.read_csv(folder / "calibration_readings.csv")
-    planes = {(x, y): pd.read_csv(folder / f"calibration_plane_{x}_{y}.csv") for x, y in PLANES}
+    """A calibration written by :func:`save` (by default the one shipped with the package); a missing or damaged
+    file is an InputError naming it."""
+    name = "calibration.json"
+    try:
+        summary = json.loads(read_text_own(folder / name, "calibration"))
+        if not isinstance(summary, dict):
+            raise TypeError("it is not a JSON object")
+        name = "calibration_readings.csv"
+        readings = pd.read_csv(refuse_link(folder / name, "calibration"))
+        planes = {}
+        for x, y in PLANES:
+            name = f"calibration_plane_{x}_{y}.csv"
+            planes[x, y] = pd.read_csv(refuse_link(folder / name, "calibration"))
+    except InputError:
+        raise
+    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError, *MALFORMED) as exc:
+        raise InputError(f"the calibration file {str(folder / name)!r} is missing or damaged ({reason(exc)}); "
+                         "run nldyn reproduce --recalibrate to make it again") from None
     return Result(readings, planes, summary)
 
 

@@ -49,10 +49,13 @@ def write(updates: dict[str, dict], path: Path = FILE) -> None:
 
 QUOTED = {
     "README.md": (
-        "It takes {reproduce} on 2 cores (`nldyn reproduce --quick`: {reproduce_quick}); the first run on a new "
-        "machine takes {reproduce_first_run_extra} longer",
+        "It takes {reproduce} on 2 cores (`nldyn reproduce --quick`: {reproduce_quick}) once its kernels are "
+        "compiled; the first run on a new machine takes {reproduce_first_run_extra} longer",
         "runs the calibration's search again (the search alone: {calibration_search})",
         "pytest-xdist; {test_suite} on 2 cores in CI on a clean clone",
+        "Its first classification comes {new_system_first_classify} after the process starts (its first 200-point "
+        "sweep takes {new_system_first_sweep})",
+        "its first classification then takes {first_call_after_install})",
     ),
     "docs/reliability.md": ("It takes {validate} once the kernels are cached",),
 }

@@ -149,7 +149,7 @@ def sweep(
         executor = make_executor(workers, scheduler, scheduler_timeout, tasks=len(chains) - _finished(chains, done))
     except BaseException:
         if store is not None:
-            store.close()
+            store.close(unused=True)  # nothing computed: the next run starts afresh
         raise
     try:
         job = Job(spec, chains)
@@ -205,7 +205,8 @@ def _open_checkpoint(spec: SweepSpec, chains, checkpoint, resume) -> tuple[Check
     check_resume(checkpoint, resume, "sweep")
     if checkpoint is None:
         return None, {}
-    store = Checkpoint(checkpoint, spec.fingerprint(), spec.digest(), resume, spec.result_type, spec.system)
+    store = Checkpoint(checkpoint, spec.fingerprint(), spec.digest(), resume, spec.result_type, spec.system,
+                       spec.numerics.memory_budget_mb)
     by_index = {t.index: t for chain in chains for t in chain}
     done = store.load(len(by_index), lambda i: point_inputs(by_index[i]))  # releases the lock if it raises
     try:

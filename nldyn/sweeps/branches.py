@@ -121,7 +121,7 @@ def continue_branches(
         executor = make_executor(workers, scheduler, scheduler_timeout, tasks=len(states) - len(done))
     except BaseException:
         if store is not None:
-            store.close()
+            store.close(unused=True)  # nothing computed: the next run starts afresh
         raise
     results: dict[int, Branch] = dict(done)
     bar = tqdm(total=len(states), initial=len(done), disable=not progress, delay=2.0, mininterval=1.0, unit="branch",

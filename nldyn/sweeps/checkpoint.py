@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._files import atomic
+from .._files import MALFORMED, atomic, open_own, read_arrays, read_text_own, reason
 from .._inputs import flag
 from ..analysis.results import decode, encode
 from ..errors import InputError
@@ -66,7 +66,7 @@ def _not_locked_by_a_calibration(folder: Path) -> None:
         import fcntl
     except ImportError:
         return
-    with open(folder / LOCK, "a") as fh:
+    with open_own(folder / LOCK, "a", "lock file") as fh:
         try:
             fcntl.lockf(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -82,7 +82,7 @@ def _lock(folder: Path):
         import fcntl
     except ImportError:  # not POSIX
         return None
-    fh = open(folder / LOCK, "a+")
+    fh = open_own(folder / LOCK, "a+", "lock file")
     try:
         fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:
@@ -101,15 +101,17 @@ class Checkpoint:
     """A checkpoint folder for one sweep (see the module docstring)."""
 
     def __init__(self, folder: str | os.PathLike, fingerprint: dict, digest: str, resume: bool, result_type: type,
-                 system):
+                 system, budget_mb: float = 4096.0):
         if not isinstance(folder, (str, os.PathLike)):
             raise InputError(f"checkpoint = {folder!r:.40}; allowed: a folder path (str or os.PathLike)")
         self.folder = Path(folder)
-        if self.folder.exists() and not self.folder.is_dir():
+        if self.folder.is_symlink() or (self.folder.exists() and not self.folder.is_dir()):
             raise InputError(f"checkpoint {str(self.folder)!r} is not a folder; allowed: a folder (new or of the "
                              "run to resume)")
         self.digest = digest
         self.result_type, self.system = result_type, system
+        self.budget_mb = budget_mb
+        self.made_folder, self.made_manifest = not self.folder.exists(), False
         self.folder.mkdir(parents=True, exist_ok=True)
         self._lock = _lock(self.folder)  # held until close() or the process ends
         try:
@@ -133,24 +135,43 @@ class Checkpoint:
                                  "it is not a usable checkpoint: delete it or choose another folder")
             text = json.dumps({"digest": digest, "fingerprint": fingerprint}, indent=1, sort_keys=True)
             _atomic_write(manifest, lambda fh: fh.write(text.encode()))
+            self.made_manifest = True
         for tmp in self.folder.glob(".tmp-*"):  # left by a kill during a write (the lock says no writer is live)
             tmp.unlink(missing_ok=True)
 
-    def close(self) -> None:
-        """Release the folder's lock (another run may then open it)."""
+    def close(self, unused: bool = False) -> None:
+        """Release the folder's lock (another run may then open it). ``unused``: the run stopped before computing
+        anything (no scheduler, say): what this call created (the manifest, the lock file, the folder) is removed,
+        so that the same command can run again without --resume or --overwrite."""
+        if unused and self.made_manifest and self._lock is not None and not any(
+                _POINT.match(p.name) for p in self.folder.iterdir()):
+            (self.folder / MANIFEST).unlink(missing_ok=True)
+            (self.folder / LOCK).unlink(missing_ok=True)
+            if self.made_folder and not any(self.folder.iterdir()):
+                self.folder.rmdir()
         if self._lock is not None:
             self._lock.close()
             self._lock = None
 
     def _check_manifest(self, manifest: Path, fingerprint: dict) -> None:
+        def unreadable(exc):
+            return InputError(f"checkpoint manifest {str(manifest)!r} is unreadable ({reason(exc)}); delete the "
+                              "folder to start again")
         try:
-            stored = json.loads(manifest.read_text())
+            stored = json.loads(read_text_own(manifest, "checkpoint manifest"))
+        except InputError:
+            raise
+        except (OSError, *MALFORMED) as exc:
+            raise unreadable(exc) from None
+        if _other_kind(stored):
+            raise InputError(f"{str(self.folder)!r} holds {_other_kind(stored)}, not the checkpoint of a sweep; "
+                             "choose another folder (it is left as it is)")
+        try:
             old_digest, old = stored["digest"], stored["fingerprint"]
             if not isinstance(old, dict) or not isinstance(old_digest, str):
                 raise TypeError("its digest is not a string or its fingerprint not a mapping")
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise InputError(f"checkpoint manifest {str(manifest)!r} is unreadable ({exc}); delete the folder "
-                             "to start again") from None
+        except MALFORMED as exc:
+            raise unreadable(exc) from None
         if old_digest != self.digest:
             differ = sorted(k for k in set(old) | set(fingerprint) if old.get(k) != fingerprint.get(k))
             raise InputError(f"checkpoint in {str(self.folder)!r} belongs to a different sweep (differs in: "
@@ -193,15 +214,23 @@ class Checkpoint:
             if index >= n_points:
                 raise InputError(f"checkpoint file {str(p)!r} names point {index}, but the sweep has {n_points}")
             try:
-                with np.load(p, allow_pickle=False) as z:
-                    if str(z["digest"]) != self.digest:
-                        raise ValueError("written by a different sweep")
-                    own = json.loads(str(z["inputs"]))
-                    arrays = {k[len("array_"):]: z[k] for k in z.files if k.startswith("array_")}
-                    done[index] = decode(self.result_type, json.loads(str(z["fields"])), arrays, self.system)
-            except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+                z = read_arrays(p, lambda k: k in ("fields", "digest", "inputs") or k.startswith("array_"),
+                                self.budget_mb, "checkpoint file")
+                if str(z["digest"]) != self.digest:
+                    raise ValueError("written by a different sweep")
+                own = json.loads(str(z["inputs"]))
+                if not isinstance(own, dict):
+                    raise TypeError("its inputs are not a mapping")
+                arrays = {k[len("array_"):]: v for k, v in z.items() if k.startswith("array_")}
+                done[index] = decode(self.result_type, json.loads(str(z["fields"])), arrays, self.system)
+            except InputError as exc:
+                if str(p) in str(exc):
+                    raise
+                raise InputError(f"checkpoint file {str(p)!r} holds a value nldyn refuses ({exc}); delete it to "
+                                 "recompute that point") from None
+            except (OSError, EOFError, zipfile.BadZipFile, *MALFORMED) as exc:
                 raise InputError(f"checkpoint file {str(p)!r} is damaged or not a point file of this run "
-                                 f"({_reason(exc)}); delete it to recompute that point") from None
+                                 f"({reason(exc)}); delete it to recompute that point") from None
             expected = json.loads(json.dumps({"index": index, **(inputs(index) if inputs else {})}, sort_keys=True))
             if own != expected:
                 raise InputError(f"checkpoint file {str(p)!r} holds point {own.get('index')} ({own}), not point "
@@ -209,7 +238,8 @@ class Checkpoint:
         return done
 
 
-def _reason(exc: Exception) -> str:
-    """The reason of a failed read in a line, without numpy's advice to load pickled data."""
-    text = str(exc).split(". ")[0] if "allow_pickle" in str(exc) else str(exc)
-    return " ".join(f"{type(exc).__name__}: {text}".split())[:200]
+def _other_kind(stored) -> str:
+    """What else an nldyn folder with this manifest holds ("a calibration's journal"), or ""."""
+    if isinstance(stored, dict) and str(stored.get("format", "")).startswith("nldyn calibration journal"):
+        return "a calibration's journal"
+    return ""

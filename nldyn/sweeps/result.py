@@ -26,6 +26,7 @@ from ..system import ParamVector
 from .axes import Axis
 from .plan import PointTask, SweepSpec
 from .runner import seed_state
+from .stored import read_state, write_state
 
 
 @dataclass(frozen=True, repr=False)
@@ -176,7 +177,8 @@ class Sweep(Shown):
                 + (f"<table><tr><th>label</th><th>points</th></tr>{rows}</table>" if rows else ""))
 
     @classmethod
-    def load(cls, folder: str | os.PathLike, stem: str = "sweep", system=None) -> Sweep:
+    def load(cls, folder: str | os.PathLike, stem: str = "sweep", system=None, types=(),
+             memory_budget_mb: float | None = None) -> Sweep:
         """The sweep :meth:`save` wrote in ``folder``, equal to it field by field (its frame to the bit).
 
         Parameters
@@ -188,10 +190,21 @@ class Sweep(Shown):
         system : ForcedSystem, optional
             The system the sweep ran (it rebuilds the parameter vectors); default: the shipped model of that
             name, an InputError for a user system.
-        """
-        from .stored import read_state
+        types : sequence of type, optional
+            Result types of your own that the sweep may hold (its analysis's, :mod:`nldyn.analysis.protocol`);
+            nldyn's own are always known. The folder names its result type, but never decides what code runs:
+            a name that is neither is an InputError.
+        memory_budget_mb : float, optional
+            The most the arrays read may take (default: ``Numerics().memory_budget_mb``); only the arrays the
+            sweep needs are read, and only once their headers show they fit.
 
-        return read_state(folder, stem, system)
+        Raises
+        ------
+        InputError
+            A folder without a saved sweep, or one whose files are damaged or not nldyn's (naming the file and
+            what is wrong).
+        """
+        return read_state(folder, stem, system, cls, tuple(types), memory_budget_mb)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -288,7 +301,6 @@ class Sweep(Shown):
         """Write ``<stem>.csv`` (and ``<stem>.parquet`` if pyarrow is installed), ``<stem>.json``
         (metadata), ``<stem>_sections.npz`` (section points per row index) and ``<stem>_state.json`` /
         ``<stem>_state.npz`` (the whole sweep, which :meth:`load` reads back). Returns the paths."""
-        from .stored import write_state
 
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)

@@ -4,19 +4,20 @@
 ``<stem>_state.json`` holds everything but arrays: the grid, the run settings, the points (task, seed,
 attractor grouping) and each result's fields as :func:`nldyn.analysis.results.encode` gives them (floats by
 repr, so they read back to the bit); ``<stem>_state.npz`` holds the arrays (initial conditions, start
-states, each result's array fields). Both are written atomically and read with ``allow_pickle=False``: the
-folder holds data, never code. The result type is named by its import path and must be importable.
+states, each result's array fields). Both are written atomically and read as data: the folder never runs code
+(the result type it names is looked up among nldyn's own result types and those the caller passes, never
+imported), only the arrays the sweep needs are read, and only once their headers show they fit in the memory
+budget. Anything malformed is an InputError naming the file and what is wrong.
 """
 
 from __future__ import annotations
 
-import importlib
 import json
 from pathlib import Path
 
 import numpy as np
 
-from .._files import atomic, write_text
+from .._files import MALFORMED, atomic, read_arrays, read_text_own, reason, write_text
 from ..analysis.results import decode, encode
 from ..errors import InputError
 from ..numerics import Numerics
@@ -59,34 +60,52 @@ def write_state(sw, folder: Path, stem: str) -> list[Path]:
     return paths
 
 
-def read_state(folder, stem: str, system):
-    """The Sweep :func:`write_state` wrote in ``folder``; ``system`` (a ForcedSystem, or None: the shipped model
-    of the stored name) rebuilds the parameter vectors."""
-    from ..models import REGISTRY, get
-    from .result import Sweep
+def read_state(folder, stem: str, system, make, types=(), budget_mb: float | None = None):
+    """``make(**fields)`` (the Sweep class) of the sweep :func:`write_state` wrote in ``folder``; ``system`` (a
+    ForcedSystem, or None: the shipped model of the stored name) rebuilds the parameter vectors, ``types`` are the
+    result types besides nldyn's own that it may hold, and ``budget_mb`` (default: numerics.memory_budget_mb's
+    default) bounds the arrays it reads."""
+    from ..numerics import DEFAULT_NUMERICS
 
     folder = Path(folder)
     paths = (folder / f"{stem}_state.json", folder / f"{stem}_state.npz")
+    budget = DEFAULT_NUMERICS.memory_budget_mb if budget_mb is None else budget_mb
     try:
-        state = json.loads(paths[0].read_text())
-        with np.load(paths[1], allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
+        state = json.loads(read_text_own(paths[0], "saved sweep"))
+        if not isinstance(state, dict):
+            raise TypeError("it is not a JSON object")
+        if state.get("format") != FORMAT:
+            raise InputError(f"the saved sweep in {str(folder)!r} has format {state.get('format')!r}; this nldyn "
+                             f"reads {FORMAT}")
+        kind = _result_type(state.get("result_type"), types)
+        wanted = {"initial_states", "start_states"} | {f"r{n}_{k}" for n, point in enumerate(state["points"])
+                                                       for k in point["arrays"]}
+        arrays = read_arrays(paths[1], wanted, budget, "saved sweep")
+        return make(**_fields(state, arrays, kind, system))
     except FileNotFoundError:
         raise InputError(f"{str(folder)!r} has no saved sweep {stem!r} ({paths[0].name} and {paths[1].name}, written "
                          "by Sweep.save)") from None
-    except (OSError, ValueError) as exc:
-        raise InputError(f"the saved sweep in {str(folder)!r} is damaged ({type(exc).__name__}: {exc})") from None
-    if state.get("format") != FORMAT:
-        raise InputError(f"the saved sweep in {str(folder)!r} has format {state.get('format')!r}; this nldyn reads "
-                         f"{FORMAT}")
+    except InputError as exc:
+        if "saved sweep" in str(exc):
+            raise
+        raise InputError(f"the saved sweep in {str(folder)!r} ({paths[0].name}) holds a value nldyn refuses: "
+                         f"{exc}") from None
+    except (OSError, EOFError, *MALFORMED) as exc:
+        raise InputError(f"the saved sweep in {str(folder)!r} ({paths[0].name}, {paths[1].name}) is damaged or not "
+                         f"nldyn's: {reason(exc)}; save it again (Sweep.save) or run the sweep again") from None
+
+
+def _fields(state: dict, arrays: dict, kind: type, system) -> dict:
+    """The Sweep's fields from the parsed files."""
+    from ..models import REGISTRY, get
+
     if system is None:
-        if state["system"] not in REGISTRY:
+        if not isinstance(state["system"], str) or state["system"] not in REGISTRY:
             raise InputError(f"the saved sweep is of the system {state['system']!r}, which is not shipped: give "
                              "system= (the ForcedSystem it was run with)")
         system = get(state["system"])
     if system.name != state["system"]:
         raise InputError(f"the saved sweep is of {state['system']!r}, not of system= {system.name!r}")
-    kind = _result_type(state["result_type"])
     results, tasks, seeded = [], [], []
     for n, point in enumerate(state["points"]):
         index, chain, position, values, direction, ic = point["task"]
@@ -95,7 +114,7 @@ def read_state(folder, stem: str, system):
         results.append(decode(kind, point["fields"], own, system))
         seeded.append(point["seeded_from"])
     grouping = state["grouping"]
-    return Sweep(
+    return dict(
         system=state["system"], state_names=tuple(state["state_names"]), params=system.params(state["params"]),
         axes=tuple(Axis(a["name"], tuple(float(v) for v in a["values"]), a["log"]) for a in state["axes"]),
         direction=state["direction"], seeding=state["seeding"], initial_states=arrays["initial_states"],
@@ -124,17 +143,35 @@ def _read_settings(d: dict) -> RunSettings:
                        numerics=Numerics(**d["numerics"]), observable=d["observable"])
 
 
-def _result_type(path: str | None):
+def own_result_types() -> list[type]:
+    """nldyn's own result types (every PointResult subclass defined in nldyn)."""
+    from .. import analysis  # noqa: F401 - the analysers' modules define them
+    from ..analysis import classify, shooting, study  # noqa: F401
+    from ..analysis.results import PointResult
+
+    found, pending = [], [PointResult]
+    while pending:
+        for sub in pending.pop().__subclasses__():
+            pending.append(sub)
+            if sub.__module__.split(".")[0] == "nldyn":
+                found.append(sub)
+    return found
+
+
+def _result_type(path, types=()) -> type:
+    """The result type named ``path`` ("module:qualname", as write_state wrote it), among ``types`` and nldyn's
+    own; never imported."""
     if path is None:
         raise InputError("the saved sweep has no points")
-    module, _, qualname = path.partition(":")
-    try:
-        found = importlib.import_module(module)
-        for part in qualname.split("."):
-            found = getattr(found, part)
-    except (ImportError, AttributeError):
-        raise InputError(f"the saved sweep's result type {path!r} cannot be imported here") from None
-    return found
+    for t in types:
+        if not isinstance(t, type):
+            raise InputError(f"types= holds {t!r:.60}; allowed: result types (PointResult subclasses)")
+    known = {f"{t.__module__}:{t.__qualname__}": t for t in (*own_result_types(), *types)}
+    if path not in known:
+        raise InputError(f"the saved sweep's result type {str(path)!r:.80} is not one of nldyn's, nor among types= "
+                         "(Sweep.load(folder, types=[YourResult]) for a result type of your own; a saved folder "
+                         "never names code to import)")
+    return known[path]
 
 
 def _plain(value):
