@@ -51,7 +51,7 @@ def add(module: Path, spent: dict[tuple, float], lanes: set[tuple]) -> None:
             "lanes": sorted(list(k) for k in old_lanes | lanes)}
     try:
         write_text(path_of(module), json.dumps(data))
-    except OSError:
+    except (OSError, ValueError):  # an unwritable folder, or an InputError for a link in its place
         pass
 
 
