@@ -9,35 +9,36 @@ shipped models in :mod:`nldyn.models`, and every numerical setting in :data:`DEF
 """
 
 from ._version import __version__
-from .analysis.chaos01 import zero_one_test
-from .analysis.classify import Classification, classify
-from .analysis.continuation import Bifurcation, Branch, continuation, switch_branch
-from .analysis.lyapunov import Exponent, Spectrum, lyapunov, lyapunov_spectrum
-from .analysis.regimes import Regime
-from .analysis.results import PointResult
-from .analysis.sections import Section, event_section, poincare
-from .analysis.shooting import PeriodicOrbit, periodic_orbit
-from .calibration import Calibration, Range, calibrate
-from .errors import InputError
-from .numerics import DEFAULT_NUMERICS, Numerics
-from .settings import Hyperplane, RunSettings
-from .simulate import Trajectory, simulate
-from .sweeps import Sweep, sweep
-from .sweeps.branches import continue_branches
-from .system import Excitation, ForcedSystem, Parameter, ParamVector, Switches
 
-__all__ = [
-    "Bifurcation", "Branch", "Calibration", "DEFAULT_NUMERICS", "Classification", "Excitation", "Exponent",
-    "ForcedSystem", "Hyperplane", "InputError", "Numerics", "Parameter", "ParamVector", "PeriodicOrbit",
-    "PointResult", "Range", "Regime", "RunSettings", "Section", "Spectrum", "Sweep", "Switches", "Trajectory",
-    "__version__", "calibrate", "classify", "continuation", "continue_branches", "event_section", "lyapunov",
-    "lyapunov_spectrum", "periodic_orbit", "plot", "poincare", "simulate", "sweep", "switch_branch", "zero_one_test",
-]
+_WHERE = {
+    "zero_one_test": "analysis.chaos01", "Classification": "analysis.classify", "classify": "analysis.classify",
+    "Bifurcation": "analysis.continuation", "Branch": "analysis.continuation", "continuation": "analysis.continuation",
+    "switch_branch": "analysis.continuation", "Exponent": "analysis.lyapunov", "Spectrum": "analysis.lyapunov",
+    "lyapunov": "analysis.lyapunov", "lyapunov_spectrum": "analysis.lyapunov", "Regime": "analysis.regimes",
+    "PointResult": "analysis.results", "Section": "analysis.sections", "event_section": "analysis.sections",
+    "poincare": "analysis.sections", "PeriodicOrbit": "analysis.shooting", "periodic_orbit": "analysis.shooting",
+    "Calibration": "calibration", "Range": "calibration", "calibrate": "calibration", "InputError": "errors",
+    "DEFAULT_NUMERICS": "numerics", "Numerics": "numerics", "Hyperplane": "settings", "RunSettings": "settings",
+    "Trajectory": "trajectory", "simulate": "trajectory", "Sweep": "sweeps", "sweep": "sweeps",
+    "continue_branches": "sweeps.branches", "Excitation": "system", "ForcedSystem": "system", "Parameter": "system",
+    "ParamVector": "system", "Switches": "system", "plot": None, "models": None,
+}
+"""Where each public name lives: nldyn imports it when it is first used (PEP 562), so that ``import nldyn`` and
+``nldyn --help`` take a fraction of a second, and matplotlib, scipy and numba load only for what needs them."""
+
+__all__ = ["__version__", *(name for name in _WHERE if name != "models")]  # nldyn.models: its own page
 
 
-def __getattr__(name):  # matplotlib loads only when a figure is asked for; the models when one is
-    if name in ("plot", "models"):
-        import importlib
+def __getattr__(name):
+    import importlib
 
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module 'nldyn' has no attribute {name!r}")
+    if name not in _WHERE:
+        raise AttributeError(f"module 'nldyn' has no attribute {name!r}")
+    module = importlib.import_module(f".{_WHERE[name] or name}", __name__)
+    value = module if _WHERE[name] is None else getattr(module, name)
+    globals()[name] = value  # found directly from now on
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -30,10 +30,25 @@ def atomic(path: str | os.PathLike) -> Iterator[Path]:
         yield tmp
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
+            os.fchmod(fh.fileno(), 0o666 & ~umask())  # mkstemp's 0600 would survive the rename
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def umask() -> int:
+    """The process's umask, read without changing it where the system says it (Linux), else set and restored."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def write_text(path: str | os.PathLike, text: str) -> None:
@@ -42,20 +57,29 @@ def write_text(path: str | os.PathLike, text: str) -> None:
         tmp.write_text(text)
 
 
-def write_parquet(frame, path: Path) -> bool:
-    """Write ``frame`` to ``path`` as Parquet (atomically) if pyarrow is installed; False if it is not."""
+PARQUET_CHOICES = (None, True, False)
+_PARQUET_NOTED: list[bool] = []
+
+
+def write_parquet(frame, path: Path, parquet: bool | None = None) -> bool:
+    """Write ``frame`` to ``path`` as Parquet (atomically): ``parquet=None`` if pyarrow is installed (silently
+    not, else: the CSV beside it holds the same table), ``True`` always (without pyarrow: one note per process,
+    naming the file and how to get it), ``False`` never. Returns whether it was written."""
+    import warnings
+
+    if parquet is False:
+        return False
     try:
         import pyarrow  # noqa: F401
     except ImportError:
+        if parquet and not _PARQUET_NOTED:
+            _PARQUET_NOTED.append(True)
+            warnings.warn(f"{Path(path).name} not written: pyarrow is not installed (pip install pyarrow, or "
+                          "'nldyn[all]'); the CSV holds the same table", stacklevel=3)
         return False
     with atomic(path) as tmp:
         frame.to_parquet(tmp, index=False)
     return True
-
-
-def parquet_missing(path: Path) -> str:
-    """The one line that says ``path`` was not written, and how to get it."""
-    return f"{Path(path).name} not written: pyarrow is not installed (pip install pyarrow, or 'nldyn[all]')"
 
 
 # -- nldyn's own files in a folder: never through a link, never more than a budget -----------------------------

@@ -385,6 +385,21 @@ class ForcedSystem(Shown):
     def autonomous(self) -> bool:
         return self.period is None
 
+    def index(self, name: str) -> int:
+        """The position of parameter ``name`` in the kernel vector ``p`` that ``rhs`` and the other numba functions
+        read (the order of ``defaults``), as a plain int: ``W = system.index("w")`` at module level, then
+        ``p[W]`` in ``rhs`` (numba reads a module-level int as a constant when it compiles, at the first call).
+        An unknown name is an InputError naming close matches.
+
+        Examples
+        --------
+        >>> from nldyn.models import duffing
+        >>> duffing().index("omega"), duffing().parameter_names[duffing().index("omega")]
+        (4, 'omega')
+        """
+        self.parameter(name)  # the error for an unknown name
+        return self._names.index(name)
+
     def parameter(self, name: str) -> Parameter:
         """The :class:`Parameter` called ``name`` (an error naming close matches otherwise)."""
         if not isinstance(name, str):

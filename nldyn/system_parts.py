@@ -66,10 +66,10 @@ class Parameter:
     'one of 1, -1, 0'
     >>> nldyn.Parameter("teeth", 18, 4, 400, integer=True).allowed()
     'whole numbers in [4, 400]'
-    >>> from nldyn.models import duffing
-    >>> delta = duffing().parameter("delta")
-    >>> delta.default, delta.unit, delta.allowed()
-    (0.3, '1/time', '[0, 100]')
+    >>> from nldyn.models import spur_gear
+    >>> phase = spur_gear().parameter("phi_e")
+    >>> phase.default, phase.unit, phase.allowed()
+    (0.0, 'rad', '[-6.28319, 6.28319]')
     """
 
     name: str

@@ -21,8 +21,8 @@ from .analysis.lyapunov import lyapunov, lyapunov_spectrum
 from .models import duffing, linear_oscillator, lorenz, spur_gear
 from .models.curve_face_gear import curve_face_gear
 from .models.linear_oscillator import steady_state
-from .simulate import simulate
 from .system import ForcedSystem
+from .trajectory import simulate
 
 
 # --- reference systems that are not shipped models ------------------------------------------------------

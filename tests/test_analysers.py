@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from numba import njit
 
 import nldyn
 
@@ -57,6 +58,40 @@ def test_divergence_is_a_label(duff):
 def test_classification_prints_its_evidence(duff):
     c = nldyn.classify(duff, duff.params(gamma=0.28))
     text = str(c)
-    assert "decided by" in text and "thresholds" in text and "period_tol" in text
+    assert "decided by" in text and "c.explain()" in text and "period_tol" not in text
+    assert "thresholds: period_tol=" in c.explain()
     row = c.to_frame()
     assert row.loc[0, "label"] == "period-2 (2 maxima)" and row.loc[0, "gamma"] == 0.28
+
+
+def test_a_printed_classification_is_short_and_says_only_what_applies(duff, gear):
+    """Issue 34: every printed Classification ended with about 400 characters of thresholds; exponents read
+    "(twin; twin -0.01745)"; a period-1 orbit printed "closed-curve ratio 7.2". Now at most 12 lines of at most
+    100 columns (numerics and the full trail in explain()), and the torus test only for responses without a
+    period."""
+    from nldyn.analysis.classify import PRINT_LINES, PRINT_WIDTH
+
+    cases = [nldyn.classify(duff, duff.params(gamma=0.3)),  # chaotic
+             nldyn.classify(duff, duff.params(gamma=0.28), verify=True, refine=True),  # period-2, everything on
+             nldyn.classify(gear, gear.params(Omega=0.8), verify=True, refine=True)]  # switching regions too
+    for c in cases:
+        lines = str(c).splitlines()
+        assert len(lines) <= PRINT_LINES and max(map(len, lines)) <= PRINT_WIDTH, str(c)
+        assert "thresholds: " not in str(c) and "thresholds: " in c.explain()
+        assert ("closed-curve ratio" in str(c)) == (c.period is None), str(c)
+        assert "twin; twin" not in str(c) and "twin; twin" not in c.explain()
+        words = " ".join(lines).split()
+        assert not [a for a, b in zip(words, words[1:]) if a == b and a.isalpha()], str(c)
+    twin = nldyn.classify(_NO_JACOBIAN, {})  # without a Jacobian the exponent is the twin's
+    assert twin.lle_method == "twin" and "(twin method)" in str(twin)
+
+
+@njit(cache=True)
+def _pendulum_rhs(t, u, p, du):
+    du[0] = u[1]
+    du[1] = -p[0] * u[1] - np.sin(u[0]) + p[1] * np.cos(p[2] * t)
+
+
+_NO_JACOBIAN = nldyn.ForcedSystem(name="printout-pendulum", rhs=_pendulum_rhs, dim=2,
+                                  period=lambda p: 2 * np.pi / p["w"], defaults={"c": 0.5, "F": 0.5, "w": 0.8},
+                                  angles=(0,))

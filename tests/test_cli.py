@@ -1,13 +1,16 @@
 """The command line: outputs of `nldyn simulate` and one-line errors."""
 
 import json
+import os
 import subprocess
 import sys
 
 import pandas as pd
 import pytest
 
+import nldyn
 from nldyn.cli import main
+from nldyn.models import duffing
 
 
 def test_simulate_writes_csv_json_png(tmp_path, capsys):
@@ -109,3 +112,92 @@ def test_help_shows_the_defaults(capsys):
         main(["sweep", "--help"])
     out = " ".join(capsys.readouterr().out.split())
     assert "(default: up)" in out and "(default: nldyn-out/sweep)" in out
+
+
+# -- issue 34: the command line's rough edges ----------------------------------------------------------------
+
+def _subcommands():
+    from nldyn.cli.main import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+    return parser, sub.choices
+
+
+def test_every_subcommand_has_a_description_and_examples_that_parse():
+    """`nldyn continue --help` had no description or example. Every subcommand now has both, and each example
+    line is a valid command line of the parser (parsed here, not run)."""
+    parser, commands = _subcommands()
+    for name, sub in commands.items():
+        text = sub.format_help()
+        assert sub.description and len(sub.description) > 60, name
+        lines = text.split("examples:\n", 1)[1].strip().splitlines()
+        assert lines, name
+        for line in lines:
+            words = line.split()
+            assert words[:2] == ["nldyn", name], line
+            parser.parse_args(words[1:])  # an InputError (Parser.error) if it does not parse
+
+
+def test_the_help_loads_no_numerical_library():
+    """`nldyn --help` took 2 s: `import nldyn` loaded numba, scipy, pandas and the analysers. The package now
+    imports each public name when it is first used (nldyn/__init__.py), and the command line's modules import
+    numpy and pandas where they run (benchmarks time it: 0.15 s)."""
+    code = ("import sys; from nldyn.cli.main import build_parser; build_parser().format_help(); "
+            "print(sorted(n for n in ('numpy', 'pandas', 'numba', 'scipy', 'matplotlib') if n in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"
+
+
+def test_public_names_resolve_lazily_and_stay_what_they_are():
+    """The lazy names of the package are the objects of their modules, also after the module that defines
+    ``simulate`` is imported (a module named like the function would shadow it: it is nldyn/trajectory.py)."""
+    import nldyn.trajectory
+    from nldyn.sweeps import sweep
+
+    assert callable(nldyn.simulate) and nldyn.simulate is nldyn.trajectory.simulate
+    assert nldyn.sweep is sweep and "classify" in dir(nldyn)
+    assert set(nldyn.__all__) <= set(dir(nldyn))
+    with pytest.raises(AttributeError, match="no attribute 'nothing_here'"):
+        nldyn.nothing_here  # noqa: B018
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])
+def test_command_line_outputs_follow_the_umask(tmp_path, umask, mode):
+    """Every output was 0600 whatever the umask: the temporary file of the atomic write kept mkstemp's private
+    mode through the rename."""
+    out = tmp_path / "out"
+    done = subprocess.run([sys.executable, "-m", "nldyn", "simulate", "--model", "duffing", "--periods", "3",
+                           "--out", str(out), "--quiet"], capture_output=True, text=True,
+                          preexec_fn=lambda: os.umask(umask))
+    assert done.returncode == 0, done.stderr
+    files = sorted(out.iterdir())
+    assert files and all(p.stat().st_mode & 0o777 == mode for p in files), [(p.name, oct(p.stat().st_mode))
+                                                                             for p in files]
+
+
+def test_the_parquet_note_comes_only_where_parquet_is_asked_for_and_once(tmp_path, monkeypatch):
+    """The note that pyarrow is missing came on every run. Now: silence by default (the CSV holds the same
+    table), one note per process where a Parquet file is asked for (parquet=True, --parquet)."""
+    import warnings
+
+    from nldyn import _files
+
+    try:
+        import pyarrow  # noqa: F401
+        pytest.skip("pyarrow is installed: nothing is missing")
+    except ImportError:
+        pass
+    monkeypatch.setattr(_files, "_PARQUET_NOTED", [])
+    sw = nldyn.sweep(duffing(), "omega", [1.0, 1.1], workers=1, progress=False, transient=2, periods=4)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sw.save(tmp_path / "a")
+        assert caught == []
+        sw.save(tmp_path / "b", parquet=True)
+        sw.save(tmp_path / "c", parquet=True)
+    assert [str(w.message) for w in caught] == [
+        "sweep.parquet not written: pyarrow is not installed (pip install pyarrow, or 'nldyn[all]'); the CSV holds "
+        "the same table"]
+    with pytest.raises(nldyn.InputError, match="parquet = 'yes'"):
+        sw.save(tmp_path / "d", parquet="yes")

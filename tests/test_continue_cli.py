@@ -146,7 +146,7 @@ def test_branch_figure_dashed_unstable_solid_stable_and_kind_legend(duff, hard, 
     texts = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
     assert "SN fold (saddle-node)" in texts and "period-1" in texts and not any(t.startswith("PD") for t in texts)
     assert any(leg.get_title().get_text() == "period-p (forcing periods)" for leg in fig.legends)
-    assert fig.axes[0].get_xlabel() == "omega [rad/time]"
+    assert fig.axes[0].get_xlabel() == "omega"  # the shipped Duffing declares no units: plain words
     assert fig.axes[0].get_ylabel() == "x at phase 0 of each forcing period"
     fig = nldyn.plot.branches(list(cascade), y="amplitude")
     texts = [t.get_text() for leg in fig.legends for t in leg.get_texts()]

@@ -232,7 +232,8 @@ def test_verification_reports_the_sensitivity_and_the_combined_error():
 def test_classification_prints_the_sensitivity_next_to_the_standard_error(linear):
     num = nldyn.DEFAULT_NUMERICS.replace(measure_periods=40)
     c = nldyn.classify(linear, transient=20, numerics=num, verify=True)
-    line = next(ln for ln in str(c).splitlines() if "largest exponent" in ln)
+    text = " ".join(c.explain().split())  # explain(): the long form, its lines joined
+    line = text[text.index("largest exponent"):]
     v = c.verification
     assert "(standard error)" in line and f"up to {v.lle_sensitivity:.2g}" in line
     assert f"+- {v.lle_total_error:.2g}" in line

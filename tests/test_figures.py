@@ -40,14 +40,40 @@ def _labels(n_periodic: int):
 
 @pytest.mark.parametrize("n", [1, 12, 13, 14, 15, 40, 80])
 def test_every_label_has_its_own_colour_however_many(n):
+    """Every label its own colour, but beyond MAX_PERIODIC_SHOWN periodic labels those of period >= 8 share one
+    colour and one legend entry (issue 34: 30 shades cannot be told apart; the CSV has the exact labels)."""
+    from nldyn.plot.palette import GROUP_PERIOD, LONG_PERIODS, MAX_PERIODIC_SHOWN
+
     colors = nldyn.plot.label_colors(_labels(n))
-    assert len(colors) == n + 4 and len(set(colors.values())) == n + 4
-    lab = _lab(colors.values())
+    grouped = [lab for lab, c in colors.items() if c == LONG_PERIODS]
+    expected = [f"period-{p} (1 maxima)" for p in range(GROUP_PERIOD, n + 1)] if n > MAX_PERIODIC_SHOWN else []
+    assert grouped == expected
+    own = {lab: c for lab, c in colors.items() if lab not in grouped}
+    assert len(colors) == n + 4 and len(set(own.values())) == len(own) and LONG_PERIODS not in own.values()
+    lab = _lab(list(own.values()) + ([LONG_PERIODS] if grouped else []))
     distance = np.linalg.norm(lab[:, None] - lab[None], axis=2)
     np.fill_diagonal(distance, np.inf)
     assert distance.min() >= DELTA_E_MIN, distance.min()
     assert colors["period-1 (1 maxima)"] == BASE[0] and colors[Regime.CHAOTIC.value] == "#d62728"
     assert periodic_colors(n)[:14] == list(BASE[:n])
+
+
+@pytest.mark.parametrize("n", [2, 8, 15, 30])
+def test_neighbours_in_a_legend_differ_plainly_in_colour(n):
+    """Issue 34: neighbouring legend entries (period-1 (2 maxima) and period-14 (12 maxima), period-7 and
+    period-21) were hard to tell apart. Entries next to each other now differ by a CIELAB distance of at least 25
+    (about ten just-noticeable differences), with 2, 8, 15 and 30 labels, periodic (of mixed periods and maxima)
+    and not."""
+    from nldyn.plot.palette import delta_e
+    from nldyn.plot.sweeps import legend_entries
+
+    labels = [SimpleNamespace(regime=Regime.PERIODIC, period=1 + k // 2, cycles=1 + k // 2 + k % 2,
+                              label=f"period-{1 + k // 2} ({1 + k // 2 + k % 2} maxima)") for k in range(n - 2)]
+    labels += [SimpleNamespace(regime=r, period=None, cycles=None, label=r.value)
+               for r in (Regime.QUASI_PERIODIC, Regime.CHAOTIC)]
+    entries = legend_entries(nldyn.plot.label_colors(labels))
+    gaps = [delta_e(a[1], b[1]) for a, b in zip(entries, entries[1:])]
+    assert min(gaps) >= 25.0, list(zip(entries, gaps))
 
 
 def _render(fig):
@@ -101,7 +127,9 @@ def _user_system():
 def test_the_sweep_figures_of_a_shipped_model(duffing_sweep):
     sw = duffing_sweep
     for fig in (nldyn.plot.bifurcation(sw), nldyn.plot.regime_strip(sw), nldyn.plot.exponent(sw)):
-        _check_figure(fig, units=("x/time^2",))
+        _check_figure(fig)
+        # no unit declared: the name alone ("gamma [x/time^2]" read as a formula)
+        assert fig.axes[-1].get_xlabel() == "gamma", fig.axes[-1].get_xlabel()
 
 
 def test_the_figures_of_a_user_system_show_its_units():
@@ -270,9 +298,34 @@ def test_figures_of_several_sweeps_can_share_the_label_colours(duffing_sweep):
     assert both["period-9 (9 maxima)"] not in first.values() and len(set(both.values())) == len(both)
     fig = nldyn.plot.regime_strip(duffing_sweep, colors=both)
     legend = {t.get_text(): matplotlib.colors.to_hex(h.get_facecolor())
-              for t, h in zip(fig.legends[0].get_texts(), fig.legends[0].legend_handles)}
+              for t, h in zip(fig.legends[0].get_texts(), fig.legends[0].legend_handles)
+              if isinstance(h, matplotlib.patches.Patch)}  # the hysteresis mark is a line, at the end
     assert legend == {k: v for k, v in first.items()}  # only the labels present, in the shared colours
     with pytest.raises(nldyn.InputError, match="no colour for the labels"):
         nldyn.plot.bifurcation(duffing_sweep, colors={"chaotic": "red"})
     with pytest.raises(nldyn.InputError, match="colors = "):
         nldyn.plot.regime_strip(duffing_sweep, colors={"chaotic": "not-a-colour"})
+
+
+def test_a_band_of_one_value_among_hundreds_is_still_drawn_in_the_strip(duffing_sweep):
+    """Issue 34: the regime strip could not be read where many narrow bands meet. A label at one grid value of
+    300 (a third of a pixel at the strip's size) is drawn MIN_BAND = 1 % of the axis wide: its colour is on the
+    rendered image, over about 1 % of the strip's width."""
+    import dataclasses
+
+    from nldyn.plot.sweeps import MIN_BAND
+
+    sw = nldyn.sweep(duffing(), "gamma", np.linspace(0.2, 0.5, 300), seeding="fixed", transient=2, periods=4,
+                     workers=1, progress=False)
+    odd = 150
+    results = tuple(dataclasses.replace(r, regime=Regime.CHAOTIC if n == odd else Regime.PERIODIC, period=None
+                                        if n == odd else 1, cycles=None if n == odd else 1)
+                    for n, r in enumerate(sw.results))
+    fig = nldyn.plot.regime_strip(dataclasses.replace(sw, results=results))
+    _render(fig)
+    image = np.asarray(fig.canvas.buffer_rgba())[..., :3]
+    ax = fig.axes[0]
+    box = ax.get_window_extent()
+    row = image[int(image.shape[0] - (box.y0 + box.y1) / 2)]  # the middle of the strip, across
+    red = np.all(np.abs(row.astype(int) - [214, 39, 40]) <= 3, axis=1)
+    assert MIN_BAND * box.width * 0.8 <= red.sum() <= MIN_BAND * box.width * 1.5 + 2, red.sum()

@@ -295,6 +295,9 @@ def broken():
 
 def not_a_system():
     return 42
+
+
+SYSTEM = make()  # a ForcedSystem defined in the module: --model my_models:SYSTEM takes it as it is
 '''
 
 
@@ -326,11 +329,11 @@ def test_cli_runs_a_three_point_sweep_of_a_model_from_the_users_module(models_di
 @pytest.mark.parametrize("name, fragment", [
     ("no_such_module_here:make", "no module named 'no_such_module_here'"),
     ("my_models:absent", "module 'my_models' has no attribute 'absent'"),
-    ("my_models:NOT_CALLABLE", "NOT_CALLABLE is a int"),
+    ("my_models:NOT_CALLABLE", "NOT_CALLABLE is a int; allowed: an nldyn.ForcedSystem, or a function"),
     ("my_models:broken", "broken() raised RuntimeError: no such gear"),
     ("my_models:not_a_system", "not_a_system() returned a int; allowed: an nldyn.ForcedSystem"),
     ("raises_on_import:make", "importing 'raises_on_import' raised ZeroDivisionError: division by zero"),
-    ("my models:make", "expected a shipped model's name or MODULE:FACTORY"),
+    ("my models:make", "expected a shipped model's name or MODULE:NAME"),
     ("plainname", "unknown model 'plainname'; allowed: curve-face-gear"),  # a plain name is looked up, never imported
     ("duffing:make", "model 'duffing' has no presets"),  # a registry name before the colon: the registry
 ])
@@ -347,4 +350,20 @@ def test_cli_model_registry_presets_and_factories_both_resolve(models_dir, capsy
     assert "curve-face-gear" in capsys.readouterr().out
     assert main(["params", "--model", "my_models:make"]) == 0
     assert capsys.readouterr().out.startswith("duffing: mine")
+    assert main(["params", "--model", "my_models:SYSTEM"]) == 0  # issue 34: an object, not only a factory
+    assert capsys.readouterr().out.startswith("duffing: mine")
     assert not list(models_dir.glob("*.imported"))
+
+
+def test_the_readmes_own_system_runs_as_written(tmp_path):
+    """The README's "Your own system" block, run as a script: rhs reads the parameters through the positions that
+    ForcedSystem.index gives (issue 34: users had only p[0] ... p[8] against period()'s names)."""
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    block = next(b for b in re.findall(r"```python\n(.*?)```", text, re.S) if 'name="my-duffing"' in b)
+    script = tmp_path / "mine.py"
+    script.write_text(block + "\nprint(C, F, W, traj.final_state.shape)\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=_env(), timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split()[:3] == ["0", "1", "2"]

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -17,45 +16,9 @@ from ..errors import InputError
 from ..integrator import Chunk, Cursor, Integrator, StepPlan, plan_steps
 from ..settings import RunSettings
 from ..system import ForcedSystem, ParamVector, check_system
+from .flow import FlowRun, step_size
 from .periodicity import detect_period, extent_scale, section_spread
-
-
-@dataclass(frozen=True)
-class Transient:
-    """How the transient was handled: ``periods`` full periods discarded (``time`` in the system's unit);
-    ``mode`` ``"fixed"`` or ``"auto"``; ``outcome`` one of ``"fixed"``, ``"periodic"`` (the section
-    repeats), ``"stationary"`` (stopped approaching a periodic orbit), ``"cap reached"``, ``"diverged"``, or
-    ``"extended"`` (classify found the measured section still converging and continued the transient:
-    ``nldyn.analysis.convergence``)."""
-
-    periods: int
-    time: float
-    mode: str
-    outcome: str
-
-
-@dataclass(frozen=True)
-class Window:
-    """The measuring window.
-
-    ``sections`` (n_base, dim): one sample per base section (``sections_per_period`` per full period);
-    ``full`` (n_full, dim): one per full period; ``tangent_log`` (blocks,) and ``twin_log`` (blocks,): log
-    growth per renormalisation block of ``block_time``; ``region_counts``: steps per switch sign pattern;
-    ``extent`` (2, dim): minimum and maximum of each state component over every step of the window.
-    """
-
-    sections: np.ndarray
-    section_t: np.ndarray
-    full: np.ndarray
-    tangent_log: np.ndarray
-    twin_log: np.ndarray
-    block_time: float
-    region_counts: np.ndarray
-    extent: np.ndarray
-    status: str
-    stopped_at: float | None
-    final_state: np.ndarray
-    final_time: float
+from .windows import Transient, Window
 
 
 def make_run(system: ForcedSystem, params: ParamVector | Mapping | None, settings: RunSettings):
@@ -63,8 +26,6 @@ def make_run(system: ForcedSystem, params: ParamVector | Mapping | None, setting
     :class:`~nldyn.analysis.flow.FlowRun` (returns to a section in place of periods) for an autonomous one."""
     check_system(system)
     if system.autonomous:
-        from .flow import FlowRun
-
         return FlowRun(system, params, settings)
     return Run(system, params, settings)
 
@@ -74,8 +35,6 @@ def verification_settings(system: ForcedSystem, params, settings: RunSettings, b
     """The settings of a convergence check's two runs: half the step, and a fixed transient of twice what
     ``base`` (a result with ``steps_per_period`` and ``transient``) discarded."""
     if system.autonomous:
-        from .flow import step_size
-
         h = step_size(system, system.coerce(params), settings)[0]
         return settings.replace(dt=h / 2), settings.replace(transient=max(2 * base.transient.time, 2 * h))
     return (settings.replace(steps_per_period=2 * base.steps_per_period),

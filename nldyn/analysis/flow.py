@@ -34,8 +34,8 @@ from ..integrator import Chunk, Integrator
 from ..settings import AUTO, Hyperplane, RunSettings
 from ..system import ForcedSystem, ParamVector
 from .crossings import Crossings, Locator, brackets
-from .engine import Transient, Window
 from .periodicity import detect_period, extent_scale, section_spread
+from .windows import Transient, Window
 
 
 def step_size(system: ForcedSystem, params: ParamVector, settings: RunSettings) -> tuple[float, str]:

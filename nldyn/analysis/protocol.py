@@ -39,6 +39,7 @@ import enum
 import functools
 import hashlib
 import inspect
+import re
 import sys
 import typing
 from collections.abc import Callable
@@ -57,6 +58,14 @@ def analysis_name(analysis: Callable) -> str:
         return f"{analysis_name(analysis.func)}({', '.join(parts)})"
     module = getattr(analysis, "__module__", None) or "?"
     return f"{module}.{getattr(analysis, '__qualname__', type(analysis).__qualname__)}"
+
+
+def shown_name(name: str) -> str:
+    """An analysis name (:func:`analysis_name`) as a user writes it: nldyn's analysers by their function's name
+    (``nldyn.analysis.classify.classify`` -> ``classify``), without the option a sweep passes by default
+    (``evidence=False``)."""
+    name = re.sub(r"\bnldyn\.analysis\.\w+\.(\w+)", r"\1", name)
+    return name.replace("(evidence=False)", "").replace("evidence=False, ", "").replace(", evidence=False", "")
 
 
 def _describe(value) -> str:
@@ -127,7 +136,7 @@ def analysis_fingerprint(analysis: Callable) -> dict:
             "fields": fields, "source": _source_digest(target, cls)}
 
 
-_CORE = ("analysis/*.py", "_kernels/*.py", "integrator.py", "simulate.py", "system.py", "settings.py", "numerics.py")
+_CORE = ("analysis/*.py", "_kernels/*.py", "integrator.py", "trajectory.py", "system.py", "settings.py", "numerics.py")
 """The files of nldyn whose source every analysis' checkpoint digest covers (relative to the package)."""
 
 

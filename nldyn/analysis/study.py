@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..settings import RunSettings, run_settings
-from ..simulate import Trajectory, region_fractions
 from ..system import ForcedSystem, ParamVector
+from ..trajectory import Trajectory, region_fractions
 from .classify import Classification, _classify, verified
 from .engine import Run
 from .periodicity import extent_scale

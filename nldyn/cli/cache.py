@@ -4,9 +4,15 @@ from __future__ import annotations
 
 import shutil
 
+from .common import examples
+
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("cache", help="show (or --clear) the folder of generated, compiled kernels")
+    p = sub.add_parser("cache", help="show (or --clear) the folder of generated, compiled kernels",
+                       description="Show the folder of nldyn's generated and compiled kernels ($NLDYN_CACHE_DIR, "
+                       "default ~/.cache/nldyn): each system with its kept versions, their size and last use, and "
+                       "the size cap; --clear deletes it (everything compiles again on first use).",
+                       epilog=examples("nldyn cache", "nldyn cache --clear"))
     p.add_argument("--clear", action="store_true", help="delete every generated kernel module and its numba cache")
     p.set_defaults(func=run)
 

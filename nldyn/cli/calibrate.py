@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
-from .common import fresh_checkpoint, workers
+from .common import examples, fresh_checkpoint, workers
 
 PROBLEMS = ("curve-face-gear",)
 """Models with a registered calibration problem (search space, target table, grids)."""
@@ -23,7 +23,9 @@ def add_parser(sub) -> None:
              f"in OUT/checkpoint (the search of budget 500: {measured('calibration_search')} on 2 cores, "
              "docs/performance.md; each map adds plane-points^2 readings)")
     p = sub.add_parser("calibrate", help="search a model's unstated quantities against its paper's regime table",
-                       description=about)
+                       description=about,
+                       epilog=examples("nldyn calibrate --model curve-face-gear --budget 100 --out cal",
+                                       "nldyn calibrate --model curve-face-gear --out cal --resume"))
     p.add_argument("--model", required=True, help=f"model with a calibration problem: {', '.join(PROBLEMS)}")
     p.add_argument("--budget", type=int, default=500,
                    help="readings evaluated by the search: at least one per combination of the space's discrete "

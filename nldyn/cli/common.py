@@ -14,7 +14,12 @@ from ..numerics import DEFAULT_NUMERICS, Numerics
 
 class HelpWithDefaults(argparse.HelpFormatter):
     """Help texts end with the option's default, when it has one worth saying (not None, not False, not
-    already in the text)."""
+    already in the text); in a description or an epilog, lines that start with two spaces (the examples) are kept
+    as they are, the rest wrapped."""
+
+    def _fill_text(self, text, width, indent):
+        return "\n".join(indent + line if line.startswith("  ") else super(HelpWithDefaults, self)._fill_text(
+            line, width, indent) for line in text.split("\n"))
 
     def _get_help_string(self, action):
         text = action.help or ""
@@ -23,6 +28,11 @@ class HelpWithDefaults(argparse.HelpFormatter):
                 and action.option_strings):
             text += " (default: %(default)s)"
         return text
+
+
+def examples(*commands: str) -> str:
+    """The epilog of a subcommand's help: its example command lines (tests/test_cli.py parses each one)."""
+    return "examples:\n" + "\n".join(f"  {c}" for c in commands)
 
 
 class Parser(argparse.ArgumentParser):
@@ -84,8 +94,8 @@ def floats(text: str | None, option: str) -> list[float] | None:
 
 
 MODEL_HELP = ("a shipped model (see `nldyn models`; curve-face-gear:paper for its calibrated preset) or "
-              "MODULE:FACTORY, a function of your own module (importable from PYTHONPATH or the current folder) "
-              "called with no arguments that returns an nldyn.ForcedSystem")
+              "MODULE:NAME, in a module of your own (importable from PYTHONPATH or the current folder), an "
+              "nldyn.ForcedSystem or a function called with no arguments that returns one")
 
 
 def model(name: str):
@@ -101,23 +111,25 @@ def model(name: str):
         return get(text)
     if not sep:
         raise InputError(f"unknown model {text!r}; allowed: {', '.join(REGISTRY)}, curve-face-gear:paper (its "
-                         "calibrated preset), or MODULE:FACTORY for a model of your own")
+                         "calibrated preset), or MODULE:NAME for a model of your own (a ForcedSystem or a factory)")
     return factory_model(base, attr, text)
 
 
 def factory_model(module_name: str, attr: str, text: str):
-    """``attr`` of the module ``module_name`` (imported from sys.path or the current folder), called with no
-    arguments; every failure is an InputError naming ``--model text``."""
+    """``attr`` of the module ``module_name`` (imported from sys.path or the current folder): a ForcedSystem, or a
+    factory called with no arguments; every failure is an InputError naming ``--model text``."""
     from ..system import ForcedSystem
 
     dotted = (module_name, attr)
     if not all(part.isidentifier() for name in dotted for part in name.split(".")):
-        raise InputError(f"--model {text!r}: expected a shipped model's name or MODULE:FACTORY (a dotted module "
-                         "name and the name of a function in it, e.g. mypackage.models:make_system)")
+        raise InputError(f"--model {text!r}: expected a shipped model's name or MODULE:NAME (a dotted module "
+                         "name and a name in it: a ForcedSystem or a factory, e.g. mypackage.models:make_system)")
     factory = _attribute(_import(module_name, text), attr, text)
+    if isinstance(factory, ForcedSystem):  # the system itself, as a module defines it
+        return factory
     if not callable(factory):
-        raise InputError(f"--model {text!r}: {attr} is a {type(factory).__name__}; allowed: a function called "
-                         "with no arguments that returns an nldyn.ForcedSystem")
+        raise InputError(f"--model {text!r}: {attr} is a {type(factory).__name__}; allowed: an nldyn.ForcedSystem, "
+                         "or a function called with no arguments that returns one")
     try:
         system = factory()
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's factory: whatever it raised (exit too), one line

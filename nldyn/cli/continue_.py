@@ -15,19 +15,41 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-import pandas as pd
-
-from .._files import atomic, parquet_missing, write_parquet
+from .._files import atomic, write_parquet
 from .._version import __version__
 from ..errors import InputError
-from .common import MODEL_HELP, assignments, floats, fresh_checkpoint, model, numerics_overrides, workers, write_json
+from .common import (
+    MODEL_HELP,
+    assignments,
+    examples,
+    floats,
+    fresh_checkpoint,
+    model,
+    numerics_overrides,
+    workers,
+    write_json,
+)
 from .sweep import _component, _transient
+
+if TYPE_CHECKING:  # numpy and pandas are imported where they are used: `nldyn --help` must not load them
+    import numpy as np
+    import pandas as pd
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("continue", help="continue branches of periodic orbits in one parameter; CSV, JSON, PNG")
+    p = sub.add_parser("continue", help="continue branches of periodic orbits in one parameter; CSV, JSON, PNG",
+                       description="Follow periodic orbits of a forced model in one parameter (pseudo-arclength "
+                       "continuation of the fixed points of the stroboscopic map), with their Floquet multipliers and "
+                       "stability, and locate their folds (SN), branch points (BP), period doublings (PD) and torus "
+                       "bifurcations (NS); with --switch-levels, switch to the period-2p branch at each period "
+                       "doubling (a cascade). Writes branch.csv, bifurcations.csv, branch.json and branch.png.",
+                       epilog=examples("nldyn continue --model duffing --set gamma=0.5 --param omega --range 0.8:2.0",
+                                       "nldyn continue --model duffing --param gamma --range 0.2:0.4 --u0 1,0 "
+                                       "--switch-levels 2",
+                                       "nldyn continue --model curve-face-gear:paper --param Omega --range 0.5:3 "
+                                       "--checkpoint ckpt"))
     p.add_argument("--model", required=True, help=MODEL_HELP + " (a forced one)")
     p.add_argument("--param", required=True, help="continuation parameter (see `nldyn params --model ...`)")
     p.add_argument("--range", dest="range_", required=True, metavar="START:STOP",
@@ -56,12 +78,16 @@ def add_parser(sub) -> None:
     p.add_argument("--overwrite", action="store_true", help="start again in a --checkpoint DIR of an earlier run")
     p.add_argument("--out", default="nldyn-out/continue", help="output folder")
     p.add_argument("--no-plots", action="store_true", help="write no PNG")
+    p.add_argument("--parquet", action="store_true", help="also write the table as Parquet, and say so if pyarrow "
+                   "is missing (default: Parquet only if pyarrow is installed)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.set_defaults(func=run)
 
 
 def _starts(system, u0: str | None, starts: str | None) -> np.ndarray:
     """(k, dim) start states from ``--u0`` or ``--starts`` (default: the model's initial state)."""
+    import numpy as np
+
     if u0 is not None and starts is not None:
         raise InputError("give at most one of --u0 a,b and --starts 'a,b;c,d'")
     names = ", ".join(system.state_names)
@@ -155,6 +181,8 @@ def _bifurcation_columns(system, param: str) -> list[str]:
 
 def _point_columns(system, param: str) -> list[str]:
     """The columns of branch.csv (those of Branch.to_frame after branch, start, level, point)."""
+    import numpy as np
+
     from ..analysis.shooting import multiplier_columns
 
     return (["branch", "start", "level", "point", param, "period", "arclength", "amplitude", "norm", "stable",
@@ -162,6 +190,9 @@ def _point_columns(system, param: str) -> list[str]:
 
 
 def _frames(system, param: str, items) -> tuple[pd.DataFrame, pd.DataFrame]:
+    import numpy as np
+    import pandas as pd
+
     points, bifs = [], []
     for n, (br, rec) in enumerate(items):
         df = br.to_frame()
@@ -178,6 +209,8 @@ def _frames(system, param: str, items) -> tuple[pd.DataFrame, pd.DataFrame]:
 
 
 def _plain(row: dict) -> dict:
+    import numpy as np
+
     return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in row.items()}
 
 
@@ -229,10 +262,8 @@ def run(args: argparse.Namespace) -> int:
     for path, frame in zip(written[:2], (points, bifs)):
         with atomic(path) as tmp:
             frame.to_csv(tmp, index=False, float_format="%.17g")
-    if write_parquet(points, out / "branch.parquet"):
+    if write_parquet(points, out / "branch.parquet", True if args.parquet else None):
         written.append(out / "branch.parquet")
-    else:
-        print(f"nldyn: note: {parquet_missing(out / 'branch.parquet')}", file=sys.stderr)
     if not args.no_plots:
         fig = plot.branches([br for br, _ in items], system=system)
         with atomic(out / "branch.png") as tmp:

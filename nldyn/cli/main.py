@@ -12,12 +12,12 @@ from .._version import __version__
 from ..errors import InputError
 from ..numerics import DEFAULT_NUMERICS
 from . import cache, calibrate, continue_, reproduce, sweep, validate
-from .common import MODEL_HELP, Parser, assignments, floats, model, write_json
+from .common import MODEL_HELP, Parser, assignments, examples, floats, model, write_json
 
 
 def cmd_simulate(args) -> int:
     from ..plot import response
-    from ..simulate import simulate
+    from ..trajectory import simulate
 
     system = model(args.model)
     params = system.params(assignments(args.set))
@@ -87,7 +87,12 @@ def build_parser() -> Parser:
     parser.add_argument("--version", action="version", version=f"nldyn {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
-    sim = sub.add_parser("simulate", help="integrate one trajectory; CSV, JSON and a response PNG")
+    sim = sub.add_parser("simulate", help="integrate one trajectory; CSV, JSON and a response PNG",
+                         description="Integrate one trajectory of a model (forced: a number of forcing periods; "
+                         "autonomous: --dt and --duration) and write trajectory.csv, its stroboscopic samples, a "
+                         "JSON of the run and response.png (time series, phase portrait, Poincare section).",
+                         epilog=examples("nldyn simulate --model duffing --set gamma=0.5 --periods 100",
+                                         "nldyn simulate --model lorenz --dt 0.01 --duration 50 --out lorenz-run"))
     sim.add_argument("--model", required=True, help=MODEL_HELP)
     sim.add_argument("--set", action="append", metavar="NAME=VALUE", help="parameter override (repeatable)")
     sim.add_argument("--periods", type=int, default=None,
@@ -103,11 +108,18 @@ def build_parser() -> Parser:
     sim.add_argument("--quiet", action="store_true", help="print nothing on success")
     sim.set_defaults(func=cmd_simulate)
 
-    models = sub.add_parser("models", help="list the shipped models")
+    models = sub.add_parser("models", help="list the shipped models",
+                            description="List the shipped models, one line each, or with --verbose their parameter "
+                            "tables (name, default, range, unit, where the value comes from).",
+                            epilog=examples("nldyn models", "nldyn models --verbose"))
     models.add_argument("--verbose", "-v", action="store_true", help="with their parameter tables")
     models.set_defaults(func=cmd_models)
 
-    params = sub.add_parser("params", help="parameter table of a model (default, range, unit, provenance)")
+    params = sub.add_parser("params", help="parameter table of a model (default, range, unit, provenance)",
+                            description="Print a model's parameters: default, allowed range, unit and provenance "
+                            "(stated in its paper, derived, or a calibrated reading).",
+                            epilog=examples("nldyn params --model curve-face-gear",
+                                            "nldyn params --model curve-face-gear:paper"))
     params.add_argument("--model", required=True, help=MODEL_HELP)
     params.set_defaults(func=cmd_params)
 
@@ -118,7 +130,10 @@ def build_parser() -> Parser:
     validate.add_parser(sub)
     cache.add_parser(sub)
 
-    numerics = sub.add_parser("numerics", help="print every numerical setting and threshold")
+    numerics = sub.add_parser("numerics", help="print every numerical setting and threshold",
+                              description="Print every numerical setting and threshold of nldyn (the defaults "
+                              "that --numerics NAME=VALUE overrides), with what each one decides.",
+                              epilog=examples("nldyn numerics"))
     numerics.set_defaults(func=cmd_numerics)
     return parser
 

@@ -6,7 +6,7 @@ import argparse
 import time
 from pathlib import Path
 
-from .common import workers
+from .common import examples, workers
 
 
 def add_parser(sub) -> None:
@@ -17,7 +17,8 @@ def add_parser(sub) -> None:
                        "its regime table over Omega (up and down sweeps, labels verified), Figs. 4-8, a map Omega x "
                        "backlash, the periodic branch continued over Omega with its folds and period doublings, and "
                        "the stored calibration of what the paper leaves unstated, re-scored. Writes report.html "
-                       "(self-contained), report.md, a CSV for every number shown and the figures into --out.")
+                       "(self-contained), report.md, a CSV for every number shown and the figures into --out.",
+                       epilog=examples("nldyn reproduce", "nldyn reproduce --quick --out quick-report"))
     p.add_argument("--quick", action="store_true", help=f"small grids ({about('reproduce_quick')}); default "
                    f"{about('reproduce')} on 2 cores, {about('reproduce_first_run_extra')} more the first time "
                    "(compiling; docs/performance.md, 'Run times')")

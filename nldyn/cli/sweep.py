@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .._files import atomic
 from ..errors import InputError
-from .common import MODEL_HELP, assignments, floats, fresh_checkpoint, model, numerics_overrides, workers
+from .common import MODEL_HELP, assignments, examples, floats, fresh_checkpoint, model, numerics_overrides, workers
 
 
 def add_parser(sub) -> None:
@@ -16,7 +16,12 @@ def add_parser(sub) -> None:
                        "period in forcing periods, maxima, Lyapunov exponents, 0-1 test, hysteresis between up and "
                        "down sweeps. Writes sweep.csv, sweep.json, the whole sweep for Sweep.load, and the "
                        "bifurcation diagram, regime strip and exponent (or the regime map). Checkpointed point by "
-                       "point in OUT/checkpoint: --resume continues a killed run.")
+                       "point in OUT/checkpoint: --resume continues a killed run.",
+                       epilog=examples("nldyn sweep --model duffing --param omega --range 0.8:1.6:41 --direction both",
+                                       "nldyn sweep --model curve-face-gear:paper --param Omega --range 0.1:5:200 "
+                                       "--log",
+                                       "nldyn sweep --model duffing --param omega --range 0.8:1.6:21 --param2 gamma "
+                                       "--range2 0.1:0.5:11"))
     p.add_argument("--model", required=True, help=MODEL_HELP)
     p.add_argument("--param", required=True, help="swept parameter (see `nldyn params --model ...`)")
     p.add_argument("--range", dest="range_", metavar="START:STOP:COUNT", help="values of --param")
@@ -50,6 +55,8 @@ def add_parser(sub) -> None:
     p.add_argument("--resume", action="store_true", help="continue an interrupted sweep in --out")
     p.add_argument("--overwrite", action="store_true", help="start again in an --out that holds an earlier sweep")
     p.add_argument("--no-plots", action="store_true", help="write no PNGs")
+    p.add_argument("--parquet", action="store_true", help="also write the table as Parquet, and say so if pyarrow "
+                   "is missing (default: Parquet only if pyarrow is installed)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.set_defaults(func=run)
 
@@ -118,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
         numerics=numerics_overrides(args.numerics), workers=args.workers, scheduler=args.scheduler,
         checkpoint=out / "checkpoint", resume=args.resume, progress=not args.quiet,
     )
-    written = sw.save(out)  # a missing pyarrow: one line "nldyn: note: ..." (cli.main)
+    written = sw.save(out, parquet=True if args.parquet else None)  # a missing pyarrow asked for: a note
     if not args.no_plots:
         figures = {"bifurcation": plot.bifurcation, "regimes": plot.regime_strip, "lyapunov": plot.exponent}
         if len(sw.axes) == 2:

@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+from .common import examples
+
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("validate", help="run the analysers on reference cases from the literature (pass/fail)")
+    p = sub.add_parser("validate", help="run the analysers on reference cases from the literature (pass/fail)",
+                       description="Run the analysers on reference cases with published or closed-form values (the "
+                       "Lorenz exponent, the linear oscillator, Duffing cases, the Mathieu threshold, ...) and print "
+                       "for each the expected value and its source, the value found, the tolerance and pass or fail; "
+                       "exit status 1 if any case fails.",
+                       epilog=examples("nldyn validate", "nldyn validate --csv validate.csv"))
     p.add_argument("--csv", default=None, help="also write the table to this CSV file")
     p.set_defaults(func=run)
 

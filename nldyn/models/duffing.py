@@ -12,12 +12,12 @@ from ..system import ForcedSystem, Parameter
 from ._doc import factory_doc
 from ._layout import KernelLayout
 
-PARAMETERS = (
-    Parameter("delta", 0.3, 0.0, 100.0, "1/time", "linear damping"),
-    Parameter("alpha", -1.0, -1e6, 1e6, "1/time^2", "linear stiffness"),
-    Parameter("beta", 1.0, -1e6, 1e6, "1/(x^2 time^2)", "cubic stiffness (>0 hardening)"),
-    Parameter("gamma", 0.5, -1e6, 1e6, "x/time^2", "forcing amplitude"),
-    Parameter("omega", 1.2, 1e-6, 1e6, "rad/time", "forcing frequency"),
+PARAMETERS = (  # in the units of x and t, whatever they are: no unit declared (axes read "gamma", not a formula)
+    Parameter("delta", 0.3, 0.0, 100.0, "", "linear damping (per unit time)"),
+    Parameter("alpha", -1.0, -1e6, 1e6, "", "linear stiffness (per unit time squared)"),
+    Parameter("beta", 1.0, -1e6, 1e6, "", "cubic stiffness (>0 hardening)"),
+    Parameter("gamma", 0.5, -1e6, 1e6, "", "forcing amplitude (x per unit time squared)"),
+    Parameter("omega", 1.2, 1e-6, 1e6, "", "forcing frequency (radians per unit time)"),
 )
 
 LAYOUT = KernelLayout(p.name for p in PARAMETERS)

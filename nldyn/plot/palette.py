@@ -7,6 +7,13 @@ more as needed, each the
 one farthest in CIELAB from all colours already taken (a grid of hues without green and red, four lightness
 and two saturation levels). Each periodic label
 therefore has its own colour however many there are, and none looks like a non-periodic regime's.
+
+Distinct is not enough where labels sit side by side: in a legend, and in a strip where narrow bands meet. So the
+colours are handed out in an order (:func:`spread`) in which each label's colour is the one farthest in CIELAB from
+the previous label's: neighbours in a legend of 2, 8, 15 or 30 labels differ by ΔE ≥ 25 (tests/test_figures.py).
+Beyond MAX_PERIODIC_SHOWN periodic labels the long periods (period ≥ GROUP_PERIOD) share one colour and one legend
+entry, "period ≥ 8 (n labels)": thirty shades cannot be told apart, and the exact label of every point is in the
+CSV.
 """
 
 from __future__ import annotations
@@ -28,6 +35,56 @@ BASE = tuple(c for c in _TAB20[0::2] + _TAB20[1::2] if c not in _RESERVED)
 (period-1 with 1 and with 3 maxima) got a dark and a light shade of one hue, hard to tell apart on small points."""
 
 _AVOID = ((0.25, 0.45), (0.95, 1.0), (0.0, 0.03))  # hue fractions of green and red
+
+MAX_PERIODIC_SHOWN = 12
+"""More periodic labels than this in one figure: those of period >= GROUP_PERIOD are grouped (module docstring)."""
+GROUP_PERIOD = 8
+LONG_PERIODS = "#5c4b8a"
+"""The colour of the grouped long periods: a dark violet, far from the other periodic colours' first ones."""
+
+
+def delta_e(a: str, b: str) -> float:
+    """The CIE76 colour difference of two colours (CIELAB distance; about 2.3 is just noticeable, 25 is plain)."""
+    la, lb = _lab([a, b])
+    return float(np.linalg.norm(la - lb))
+
+
+def spread(colours: list[str], after=()) -> list[str]:
+    """``colours`` reordered so that neighbours differ as much as possible, the first kept first: the order whose
+    smallest CIELAB difference between consecutive colours (and between the last one and ``after[0]``, the colour
+    that follows them in a legend, if given) is largest, found by swapping pairs from the greedy order (each next
+    colour the one farthest from the one before) until no swap improves it. The same colours give the same order."""
+    left = list(dict.fromkeys(colours))
+    if len(left) <= 1:
+        return left
+    lab = dict(zip(left, _lab(left)))
+    tail = _lab([after[0]])[0] if after else None
+
+    def dist(a, b):
+        return float(np.linalg.norm(a - b))
+
+    def worst(order):
+        gaps = [dist(lab[a], lab[b]) for a, b in zip(order, order[1:])]
+        if tail is not None:
+            gaps.append(dist(lab[order[-1]], tail))
+        return min(gaps)
+
+    order = [left.pop(0)]
+    while left:
+        prev = lab[order[-1]]
+        order.append(left.pop(max(range(len(left)), key=lambda i: dist(lab[left[i]], prev))))
+    best, improved = worst(order), True
+    while improved:
+        improved = False
+        for i in range(1, len(order)):  # the first colour stays the first label's (period-1's blue)
+            for j in range(i + 1, len(order)):
+                order[i], order[j] = order[j], order[i]
+                score = worst(order)
+                if score > best + 1e-9:
+                    best, improved = score, True
+                else:
+                    order[i], order[j] = order[j], order[i]
+    return order
 
 
 def periodic_colors(n: int) -> list[str]:

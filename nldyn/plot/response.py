@@ -6,7 +6,7 @@ from matplotlib.figure import Figure
 
 from .._inputs import component, positive_int, shown
 from ..errors import InputError
-from ..simulate import Trajectory
+from ..trajectory import Trajectory
 from .canvas import canvas, checked_size
 from .units import axis_label
 
@@ -71,7 +71,7 @@ def response(traj: Trajectory, steady_periods: int = 10, title: str | None = Non
         ax_t.legend(loc="upper right", fontsize=8)
     ax_t.set_title(f"{names[i]}, {window}")
     for ax in (ax_all, ax_t):
-        ax.set_xlabel(axis_label("t", traj.time_unit) if traj.time_unit else "t (the system's time unit)")
+        ax.set_xlabel(axis_label("t", traj.time_unit))  # plain "t" when the system declares no time unit
         ax.set_ylabel(axis_label(names[i], units[i]))
     ax_p.plot(traj.u[keep, i], traj.u[keep, j], lw=0.6, color="C0")
     if sec.any():

@@ -8,7 +8,7 @@ from collections.abc import Mapping
 import numpy as np
 from matplotlib.colors import ListedColormap, is_color_like
 from matplotlib.figure import Figure
-from matplotlib.patches import Patch
+from matplotlib.patches import Patch, Rectangle
 
 from .._inputs import choice, component, is_integer, is_real, shown
 from ..analysis.classify import RETURNS
@@ -16,7 +16,17 @@ from ..analysis.regimes import Regime
 from ..errors import InputError
 from ..sweeps.result import Sweep
 from .canvas import canvas, checked_size, checked_ylim, side_legend
-from .palette import CHAOTIC, DIVERGED, QUASI_PERIODIC, UNRESOLVED, periodic_colors
+from .palette import (
+    CHAOTIC,
+    DIVERGED,
+    GROUP_PERIOD,
+    LONG_PERIODS,
+    MAX_PERIODIC_SHOWN,
+    QUASI_PERIODIC,
+    UNRESOLVED,
+    periodic_colors,
+    spread,
+)
 from .units import axis_label
 
 _FIXED = {Regime.QUASI_PERIODIC: QUASI_PERIODIC, Regime.CHAOTIC: CHAOTIC, Regime.UNRESOLVED: UNRESOLVED,
@@ -62,9 +72,16 @@ def label_colors(results, base: Mapping[str, str] | None = None) -> dict[str, st
     ordered = sorted(keys.items(), key=lambda kv: kv[1])
     base = dict(base or {})
     periodic = [label for label, (order, *_) in ordered if _REGIME_ORDER[order] not in _FIXED and label not in base]
+    grouped = []
+    if len(periodic) > MAX_PERIODIC_SHOWN:  # long periods in one colour and one legend entry (palette.py)
+        grouped = [label for label in periodic if keys[label][1] >= GROUP_PERIOD]
+        periodic = [label for label in periodic if label not in grouped]
     used = set(base.values())
-    free = [c for c in periodic_colors(len(periodic) + len(used)) if c not in used]
-    shades = dict(zip(periodic, free))
+    free = [c for c in periodic_colors(len(periodic) + len(used)) if c not in used][:len(periodic)]
+    after = [LONG_PERIODS] if grouped else [_FIXED[_REGIME_ORDER[order]] for _, (order, *_) in ordered
+                                            if _REGIME_ORDER[order] in _FIXED][:1]
+    shades = dict(zip(periodic, spread(free, after)))
+    shades.update(dict.fromkeys(grouped, LONG_PERIODS))
     return {label: base.get(label) or shades.get(label) or _FIXED[_REGIME_ORDER[order]]
             for label, (order, *_) in ordered}
 
@@ -103,8 +120,37 @@ def _directions(sw: Sweep, direction: str | None) -> list[str]:
     return [choice("direction", direction, tuple(present))]
 
 
-def _label_legend(fig: Figure, axes, own: bool, colors: dict[str, str]) -> None:
-    side_legend(fig, axes, own, [Patch(color=c, label=lab) for lab, c in colors.items()], title="label")
+def legend_entries(colors: dict[str, str]) -> list[tuple[str, str]]:
+    """(text, colour) of the label legend, in order: each label, but the long periods grouped by
+    :func:`label_colors` in one entry where the first of them stood."""
+    grouped = [lab for lab, c in colors.items() if c == LONG_PERIODS]
+    entries = []
+    for lab, c in colors.items():
+        if c != LONG_PERIODS:
+            entries.append((lab, c))
+        elif lab == grouped[0]:
+            entries.append((f"period ≥ {GROUP_PERIOD} ({len(grouped)} label{'s' if len(grouped) > 1 else ''}; "
+                            "each in the CSV)", c))
+    return entries
+
+
+def _label_legend(fig: Figure, axes, own: bool, colors: dict[str, str], extra=()) -> None:
+    """The label legend, with ``extra`` handles (the hysteresis mark) at its end: one legend, not two apart."""
+    handles = [Patch(color=c, label=text) for text, c in legend_entries(colors)] + list(extra)
+    side_legend(fig, axes, own, handles, title="label")
+
+
+MIN_BAND = 0.01
+"""The narrowest a label's band is drawn in a regime strip, as a fraction of the axis: a run of grid cells narrower
+than that (one value among hundreds) is widened about its centre, over its neighbours, so that it stays visible."""
+
+
+def dot_size(ax, n_values: int) -> float:
+    """The diameter in points of a bifurcation diagram's dots: about the spacing of ``n_values`` parameter values
+    across ``ax``'s width, within [1.5, 5] (neighbouring columns touch but do not merge; a few columns get dots
+    that can be seen)."""
+    width_pt = ax.get_position().width * ax.figure.get_figwidth() * 72
+    return float(np.clip(0.9 * width_pt / max(n_values, 1), 1.5, 5.0))
 
 
 def _xaxis(ax, axis, sw: Sweep) -> None:
@@ -238,13 +284,13 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
     handles = None
     for ax_d, d in zip(axes, dirs):
         x, y, labels = sw.section_points(k, d, which=section)
-        size = marker_size or (3.0 if x.size < 5000 else 2.0)
+        size = marker_size or dot_size(ax_d, np.unique(x).size)
         # over branches: a little larger and above the lines (whose dark colours are outside the label palette)
-        dots = {"ms": size, "mew": 0} if overlay is None else {"ms": size + 2, "mew": 0, "zorder": 3}
+        dots = {"ms": size, "mew": 0} if overlay is None else {"ms": size + 1.5, "mew": 0, "zorder": 3}
         for lab, c in colors.items():
             sel = labels == lab
             if sel.any():
-                ax_d.plot(x[sel], y[sel], ls="none", marker=".", color=c, rasterized=True, **dots)
+                ax_d.plot(x[sel], y[sel], ls="none", marker="o", color=c, rasterized=True, **dots)
         if overlay is not None:
             from .branches import draw_branches
 
@@ -275,6 +321,26 @@ def _edges(values: np.ndarray, log: bool) -> np.ndarray:
         inner = 0.5 * (v[1:] + v[:-1])
         mid = np.concatenate([[2 * v[0] - inner[0]], inner, [2 * v[-1] - inner[-1]]])
     return np.exp(mid) if log else mid
+
+
+def _narrow_runs(edges: np.ndarray, codes: np.ndarray, log: bool) -> list[tuple[float, float, int]]:
+    """(low, high, code) of each run of equal codes narrower than MIN_BAND of the axis, widened to MIN_BAND about
+    its centre (in log space on a log axis), within the axis."""
+    scale = np.log10 if log else (lambda v: v)
+    unscale = (lambda v: 10.0 ** v) if log else (lambda v: v)
+    left, right = scale(edges[0]), scale(edges[-1])
+    minimum = MIN_BAND * (right - left)
+    out, start = [], 0
+    for k in range(1, codes.size + 1):
+        if k < codes.size and (codes[k] == codes[start] or (np.isnan(codes[k]) and np.isnan(codes[start]))):
+            continue
+        lo, hi = scale(edges[start]), scale(edges[k])
+        if not np.isnan(codes[start]) and hi - lo < minimum:
+            middle = 0.5 * (lo + hi)
+            lo = min(max(middle - minimum / 2, left), right - minimum)
+            out.append((float(unscale(lo)), float(unscale(lo + minimum)), int(codes[start])))
+        start = k
+    return out
 
 
 def _codes(labels, colors: dict[str, str]) -> np.ndarray:
@@ -316,24 +382,25 @@ def regime_strip(sw: Sweep, *, bands=None, colors=None, ax=None) -> Figure:
     fig, (ax,), own = canvas(ax, 1, (11, 0.7 * len(groups) + 1.4))
     axis = sw.axes[0]
     edges = _edges(axis.array(), axis.log)
+    _xaxis(ax, axis, sw)
+    palette = list(colors.values())
     for row, (_, g) in enumerate(groups):
         g = g.sort_values(axis.name)
         pos = np.searchsorted(axis.array(), g[axis.name].to_numpy())
         codes = np.full(axis.size, np.nan)
         codes[pos] = _codes(g["label"], colors)
         ax.pcolormesh(edges, [row, row + 0.8], codes[None, :], cmap=cmap, vmin=-0.5, vmax=len(colors) - 0.5)
+        for lo, hi, code in _narrow_runs(edges, codes, axis.log):
+            ax.add_patch(Rectangle((lo, row), hi - lo, 0.8, color=palette[code], lw=0, zorder=2))
         hyst = g[g["hysteresis"]]
         if len(hyst):
-            ax.plot(hyst[axis.name], np.full(len(hyst), row + 0.4), "kx", ms=4,
-                    label=None if ax.get_legend_handles_labels()[0] else "up and down differ")
+            ax.plot(hyst[axis.name], np.full(len(hyst), row + 0.4), "kx", ms=4, zorder=3,
+                    label=None if ax.get_legend_handles_labels()[0] else "× up and down differ (hysteresis)")
     crosses = ax.get_legend_handles_labels()[0]
     ax.set_yticks([r + 0.4 for r in range(len(groups))], [f"{d}, ic {ic}" for (d, ic), _ in groups])
     ax.set_ylabel("sweep direction,\ninitial condition", fontsize=8)
-    _xaxis(ax, axis, sw)
     _draw_bands(ax, reference, shade=False)
-    _label_legend(fig, [ax], own, colors)
-    if crosses:  # beside the strips, under the labels, off the data
-        side_legend(fig, [ax], own, crosses, title="hysteresis", where="lower")
+    _label_legend(fig, [ax], own, colors, extra=crosses)  # the hysteresis mark at the end of the one legend
     if own:
         fig.suptitle(_title(sw, "regimes along " + axis.name))
     return fig

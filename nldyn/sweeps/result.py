@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import os
-import warnings
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -13,11 +12,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .._files import atomic, parquet_missing, write_parquet, write_text
+from .._files import PARQUET_CHOICES, atomic, write_parquet, write_text
 from .._inputs import choice
 from .._show import Shown, number
 from ..analysis.attractors import group_attractors
-from ..analysis.protocol import analysis_name
+from ..analysis.protocol import analysis_name, shown_name
 from ..analysis.results import PointResult
 from ..errors import InputError
 from ..numerics import Numerics
@@ -162,7 +161,7 @@ class Sweep(Shown):
                 f"{'s' if ics != 1 else ''}, {len(self.tasks)} points" + (f"; {top})" if labels else ")"))
 
     def __str__(self) -> str:
-        lines = [f"sweep of {self.system!r} by {self.analysis}: {self._axes_text()}",
+        lines = [f"sweep of {self.system!r} by {shown_name(self.analysis)}: {self._axes_text()}",
                  f"  direction {self.direction}, seeding {self.seeding}, {self.initial_states.shape[0]} initial "
                  f"condition(s), {len(self.tasks)} points"]
         lines += [f"  {v:>6}  {k}" for k, v in self.label_counts().items()]
@@ -297,10 +296,13 @@ class Sweep(Shown):
             **self.meta,
         }
 
-    def save(self, folder: str | os.PathLike, stem: str = "sweep") -> list[Path]:
-        """Write ``<stem>.csv`` (and ``<stem>.parquet`` if pyarrow is installed), ``<stem>.json``
-        (metadata), ``<stem>_sections.npz`` (section points per row index) and ``<stem>_state.json`` /
-        ``<stem>_state.npz`` (the whole sweep, which :meth:`load` reads back). Returns the paths."""
+    def save(self, folder: str | os.PathLike, stem: str = "sweep", parquet: bool | None = None) -> list[Path]:
+        """Write ``<stem>.csv``, ``<stem>.json`` (metadata), ``<stem>_sections.npz`` (section points per row
+        index), ``<stem>_state.json`` / ``<stem>_state.npz`` (the whole sweep, which :meth:`load` reads back) and
+        ``<stem>.parquet`` (the CSV's table: ``parquet=None`` if pyarrow is installed, ``True`` always, with one
+        note per process if pyarrow is missing, ``False`` never). Returns the paths written."""
+        if parquet not in PARQUET_CHOICES or not isinstance(parquet, (bool, type(None))):
+            raise InputError(f"parquet = {parquet!r}; allowed: None (if pyarrow is installed), True or False")
 
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
@@ -313,11 +315,8 @@ class Sweep(Shown):
         with atomic(paths[2]) as tmp:
             np.savez_compressed(tmp, **{f"point_{t.index}": np.asarray(getattr(r, "sections", np.empty((0, 0))))
                                         for t, r in zip(self.tasks, self.results)})
-        parquet = folder / f"{stem}.parquet"
-        if not write_parquet(df, parquet):
-            warnings.warn(parquet_missing(parquet), stacklevel=2)
-            return paths
-        return paths + [parquet]
+        table = folder / f"{stem}.parquet"
+        return paths + [table] if write_parquet(df, table, parquet) else paths
 
 
 def build_sweep(spec: SweepSpec, tasks: list[PointTask], results: dict[int, PointResult], meta: dict) -> Sweep:

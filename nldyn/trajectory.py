@@ -1,4 +1,5 @@
-"""``nldyn.simulate``: one trajectory of a system, with its stroboscopic samples, as a frozen result."""
+"""``nldyn.simulate``: one trajectory of a system, with its stroboscopic samples, as a frozen
+:class:`Trajectory`."""
 
 from __future__ import annotations
 
