@@ -60,7 +60,7 @@ def main():
 
 {written_by('bench_calibrate.py')}.
 
-The search of `nldyn calibrate --model curve-face-gear` (space, grids and strategy in docs/reproduction.md),
+The search of `nldyn calibrate --model curve-face-gear` (space, grids and strategy in [reproduction](reproduction.md)),
 budget {args.budget}, on {c.meta['where']}, no checkpoint, kernels already compiled; numerics
 `CALIBRATION_NUMERICS` (the defaults without the twin exponent).
 

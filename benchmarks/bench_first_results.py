@@ -173,7 +173,8 @@ def main() -> None:
     text = "\n".join([
         "## First results", "",
         f"{written_by('bench_first_results.py')}: each a new process. What a user waits for the first time "
-        "(`docs/numerics.md`, \"Compilation and caching\"):", "",
+        "([numerics](numerics.md), [\"Compilation and caching\"](numerics.md#compilation-and-caching)):",
+        "",
         "| what | seconds |", "| --- | ---: |", *rows, "",
         f"The first call printed {notice!r} (wall time of that process: {first_wall:.1f} s). The first sweep "
         f"labelled {swept['labels']}; its stderr: {[ln for ln in sweep_err.splitlines() if ln.startswith('nldyn:')]!r}. "

@@ -161,7 +161,7 @@ Written by `python benchmarks/bench_sweep.py` on {time.strftime('%Y-%m-%d')} ({m
 
 A {args.points}-point log-spaced Omega sweep of the curve-face gear model (`curve-face-gear`, defaults) on
 [0.01, 5], every point classified at default numerics: automatic transient, the step rule of
-docs/numerics.md (natural period at low Omega), the adaptive measuring window
+[numerics](numerics.md) (natural period at low Omega), the adaptive measuring window
 ({nldyn.DEFAULT_NUMERICS.measure_min_periods}-{nldyn.DEFAULT_NUMERICS.measure_periods} periods, here
 {window_counts}) with tangent and twin exponents; independent points (`seeding="fixed"`). Labels: {counts}.
 Wall times are the best of {args.repeat} runs (they vary by about 5 % from run to run on this machine).

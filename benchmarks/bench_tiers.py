@@ -78,7 +78,8 @@ def main() -> None:
         "## Kernel tiers", "",
         f"{written_by('bench_tiers.py')}; {args.steps} steps from rest, best of {args.repeat}, one process. The "
         "generic kernel (compiled once per machine) calls the system's functions through their C wrappers; the "
-        "specialised one has them inlined (`docs/numerics.md`, \"Compilation and caching\"). Every output was "
+        "specialised one has them inlined ([numerics](numerics.md), [\"Compilation and caching\"]"
+        "(numerics.md#compilation-and-caching)). Every output was "
         "checked equal to the bit first.", "",
         "| system | steps | generic [ns per step] | specialised [ns per step] | generic / specialised |",
         "| --- | --- | ---: | ---: | ---: |", *rows, "",

@@ -4,6 +4,7 @@ README's quoted times.
 
     python benchmarks/bench_usage.py          # nldyn reproduce: cold (empty caches) and warm, default and --quick
     python benchmarks/bench_usage.py --ci     # also .ci/run on a fresh clone of HEAD (lint, tests, docs; ~15 min)
+    python benchmarks/bench_usage.py --docs   # only the documentation site's build, kernels cached
 
 Run it on an otherwise idle machine. The calibration's search time comes from benchmarks/bench_calibrate.py,
 which writes its own entry.
@@ -35,6 +36,7 @@ WHAT = {
                            "compiling, then the run on it while the gear's fast kernels compile in the background",
     "reproduce_first_run_extra": "the first run minus a run with every kernel compiled",
     "validate": "nldyn validate, kernels cached",
+    "docs_build": "sphinx-build -W of the documentation site (notebooks executed), kernels cached",
     "ci": ".ci/run on a fresh clone: virtual environment, install, lint, tests, docs build",
     "test_suite": "pytest in .ci/run (one worker per core, cold caches: most of it compiling each system's kernels)",
     "calibration_search": "nldyn calibrate --model curve-face-gear --budget 500: search and held-out re-scoring",
@@ -120,15 +122,29 @@ def table() -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ci", action="store_true", help="also time .ci/run on a fresh clone (about 15 min)")
+    ap.add_argument("--docs", action="store_true", help="only time the documentation build (kernels cached)")
     args = ap.parse_args()
-    day = time.strftime("%Y-%m-%d")
-    machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    if args.docs:
+        with tempfile.TemporaryDirectory() as tmp:
+            seconds = {"docs_build": _timed([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",
+                                             str(ROOT / "docs"), str(Path(tmp) / "html")], dict(os.environ))[0]}
+        _record(seconds)
+        return
     failed = ""
     with tempfile.TemporaryDirectory() as tmp:
         seconds = reproduce_times(Path(tmp))
         if args.ci:
             measured, failed = ci_times(Path(tmp))
             seconds.update(measured)
+    _record(seconds)
+    if failed:
+        raise SystemExit(".ci/run failed (its times are recorded above):\n" + failed)
+
+
+def _record(seconds: dict[str, float]) -> None:
+    """Write ``seconds`` (key -> seconds) to timings.json, the "timings" section and the README's quotes."""
+    day = time.strftime("%Y-%m-%d")
+    machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
     entries = {}
     for key, value in seconds.items():
         minutes = key in ("ci", "test_suite")
@@ -139,8 +155,6 @@ def main() -> None:
     write_section(ROOT / "docs" / "performance.md", "timings", table())
     timings.refresh_quotes(ROOT)  # the README's quoted times (nldyn.reproduce.timings.QUOTED)
     print(table())
-    if failed:
-        raise SystemExit(".ci/run failed (its times are recorded above):\n" + failed)
 
 
 if __name__ == "__main__":

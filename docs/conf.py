@@ -13,6 +13,9 @@ import re
 import sys
 from pathlib import Path
 
+from docutils import nodes
+from docutils.parsers.rst import Directive
+
 import nldyn
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -25,9 +28,11 @@ version = release = nldyn.__version__
 
 extensions = [
     "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
     "numpydoc",
     "myst_nb",
 ]
+autosummary_generate = False  # the tables link to the entries on the same page; no stub pages
 
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb"}
 root_doc = "index"
@@ -74,5 +79,24 @@ def _plain_bars(app, what, name, obj, options, lines) -> None:
             lines[i] = "".join(p if p.startswith("``") else _BARS.sub(r"\\|\1\\|", p) for p in pieces)
 
 
+class CommandLineHelp(Directive):
+    """``.. nldyn-cli::``: a section per subcommand of ``nldyn``, holding what ``nldyn <command> --help`` prints."""
+
+    def run(self):
+        os.environ["COLUMNS"] = "110"
+        from nldyn.cli.main import build_parser
+
+        parser = build_parser()
+        sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+        out = [nodes.literal_block(text=parser.format_help())]
+        for name, command in sub.choices.items():
+            section = nodes.section(ids=[f"nldyn-{name}"])
+            section += nodes.title(text=f"nldyn {name}")
+            section += nodes.literal_block(text=command.format_help())
+            out.append(section)
+        return out
+
+
 def setup(app) -> None:
     app.connect("autodoc-process-docstring", _plain_bars, priority=400)
+    app.add_directive("nldyn-cli", CommandLineHelp)

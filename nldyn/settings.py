@@ -30,7 +30,7 @@ AUTO = "auto"
 
 @dataclass(frozen=True)
 class Hyperplane:
-    """The section of an autonomous system: the hyperplane ``normal . u = offset``, crossed in ``direction``.
+    """The section of an autonomous system: the hyperplane ``normal · u = offset``, crossed in ``direction``.
 
     An autonomous system has no forcing period to sample at, so it is read through its return map: the
     states where the trajectory crosses this plane (located between two RK4 steps on their cubic Hermite

@@ -83,8 +83,14 @@ def test_every_public_class_documents_its_fields_and_has_examples(name):
 
 
 def test_the_api_reference_lists_every_public_name():
-    """docs/api.rst documents (autofunction, autoclass, ...) every name of nldyn, nldyn.plot and nldyn.models."""
-    text = (ROOT / "docs" / "api.rst").read_text()
+    """The API reference (docs/api/*.rst, one page per capability) documents (autofunction, autoclass, ...) every
+    name of nldyn, nldyn.plot and nldyn.models, and each page opens with a summary table of its names."""
+    pages = sorted((ROOT / "docs" / "api").glob("*.rst"))
+    for page in pages:
+        body = page.read_text()
+        if page.stem not in ("index", "cli"):
+            assert body.find(".. autosummary::") == body.find(".. auto") > 0, page  # the table comes first
+    text = "\n".join(page.read_text() for page in pages)
     listed = set(re.findall(r"^\.\. (?:auto(?:function|class|exception|data)|data):: (\w+)", text, flags=re.M))
     public = {n for n in nldyn.__all__ if n != "plot"} | set(nldyn.plot.__all__) | \
         {n for n in nldyn.models.__all__ if n != "REGISTRY"}

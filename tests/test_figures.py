@@ -329,3 +329,9 @@ def test_a_band_of_one_value_among_hundreds_is_still_drawn_in_the_strip(duffing_
     row = image[int(image.shape[0] - (box.y0 + box.y1) / 2)]  # the middle of the strip, across
     red = np.all(np.abs(row.astype(int) - [214, 39, 40]) <= 3, axis=1)
     assert MIN_BAND * box.width * 0.8 <= red.sum() <= MIN_BAND * box.width * 1.5 + 2, red.sum()
+
+
+def test_the_colour_of_the_grouped_long_periods_is_far_from_every_other():
+    from nldyn.plot.palette import CHAOTIC, DIVERGED, LONG_PERIODS, QUASI_PERIODIC, UNRESOLVED, delta_e
+
+    assert min(delta_e(LONG_PERIODS, c) for c in (*BASE, QUASI_PERIODIC, CHAOTIC, UNRESOLVED, DIVERGED)) >= 40.0

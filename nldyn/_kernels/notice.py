@@ -34,3 +34,4 @@ def say(text: str) -> None:
     from .._progress import tqdm
 
     tqdm.write(f"nldyn: {text}", file=sys.stderr)
+    sys.stderr.flush()  # before what the call prints next (a notebook shows the streams in the order they flush)

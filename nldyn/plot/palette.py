@@ -39,8 +39,9 @@ _AVOID = ((0.25, 0.45), (0.95, 1.0), (0.0, 0.03))  # hue fractions of green and 
 MAX_PERIODIC_SHOWN = 12
 """More periodic labels than this in one figure: those of period >= GROUP_PERIOD are grouped (module docstring)."""
 GROUP_PERIOD = 8
-LONG_PERIODS = "#5c4b8a"
-"""The colour of the grouped long periods: a dark violet, far from the other periodic colours' first ones."""
+LONG_PERIODS = "#1212a1"
+"""The colour of the grouped long periods: a deep ultramarine, 48.7 CIELAB from every BASE colour and every regime
+colour (the farthest of a grid of dark hues; a dark violet was 21 from tab20's purple)."""
 
 
 def delta_e(a: str, b: str) -> float:

@@ -379,7 +379,10 @@ def regime_strip(sw: Sweep, *, bands=None, colors=None, ax=None) -> Figure:
     colors = _colors_of(sw, df, colors)
     cmap = ListedColormap(list(colors.values()))
     groups = list(df.groupby(["direction", "ic"], sort=False))
-    fig, (ax,), own = canvas(ax, 1, (11, 0.7 * len(groups) + 1.4))
+    entries = len(legend_entries(colors)) + int(bool(df["hysteresis"].any()))
+    # tall enough for the legend in one column beside the strips (13 points an entry), so that it stays clear of
+    # the title however many labels there are
+    fig, (ax,), own = canvas(ax, 1, (11, max(0.7 * len(groups) + 1.4, (13 * entries + 50) / 72)))
     axis = sw.axes[0]
     edges = _edges(axis.array(), axis.log)
     _xaxis(ax, axis, sw)

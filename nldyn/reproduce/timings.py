@@ -56,6 +56,7 @@ QUOTED = {
         "Its first classification comes {new_system_first_classify} after the process starts (its first 200-point "
         "sweep takes {new_system_first_sweep})",
         "its first classification then takes {first_call_after_install})",
+        "figures) builds in {docs_build} once the kernels are compiled",
     ),
     "docs/reliability.md": ("It takes {validate} once the kernels are cached",),
 }
