@@ -104,14 +104,14 @@ class RunSettings:
 
     The one object :func:`classify`, ``study``, :func:`lyapunov`, :func:`lyapunov_spectrum`,
     :func:`poincare`, :func:`simulate` and :func:`sweep` take as ``settings=``; their keyword arguments of
-    the same names build one (:func:`~nldyn.settings.run_settings`), and giving both is an InputError. The
+    the same names build one (``nldyn.settings.run_settings``), and giving both is an InputError. The
     parameter point is not part of it: a sweep shares one over all its points and gives each point its own
     initial state.
-    Each analyser refuses an entry it would ignore (see :mod:`nldyn.settings`): ``poincare`` counts its
+    Each analyser refuses an entry it would ignore (see ``nldyn.settings``): ``poincare`` counts its
     samples with ``points=`` (``periods`` must be None), ``simulate`` discards nothing (``transient`` must be
     "auto"), ``sweep`` seeds every point itself (``u0`` must be None), ``dt`` and ``section`` are for
     autonomous systems, and the exponents take no ``section`` or ``observable``. A frozen dataclass,
-    validated when made (an :class:`InputError` names the entry); :meth:`replace` gives a validated copy.
+    validated when made (an :class:`InputError` names the entry); ``replace`` gives a validated copy.
 
     Parameters
     ----------
@@ -121,9 +121,9 @@ class RunSettings:
         Forced systems: full excitation periods discarded (a whole number >= 0), or "auto": at least
         ``numerics.transient_min_periods`` periods (and ``transient_decay_multiples`` decay times, if the
         system declares ``decay_time``), then until the full-period section repeats or stops converging, at
-        most ``numerics.transient_max_periods`` (see ``Run.settle`` in :mod:`nldyn.analysis.engine`).
+        most ``numerics.transient_max_periods`` (see ``Run.settle`` in ``nldyn.analysis.engine``).
         Autonomous systems: a time >= 0, or "auto" (``classify``, ``poincare``: until the return map repeats
-        or stops converging, see ``FlowRun.settle`` in :mod:`nldyn.analysis.flow`; ``lyapunov``:
+        or stops converging, see ``FlowRun.settle`` in ``nldyn.analysis.flow``; ``lyapunov``:
         ``numerics.autonomous_transient_fraction`` of the measured duration).
     periods : int or None, default None
         Forced systems: full excitation periods measured after the transient. Autonomous systems: returns
@@ -132,7 +132,7 @@ class RunSettings:
         ``numerics.simulate_periods`` in ``simulate``). At least 1.
     steps_per_period : int or None, default None
         RK4 steps per full period, at least ``numerics.min_steps_per_period`` and a multiple of the sections
-        per period; None: the step rule of :func:`nldyn.integrator.plan_steps`. Forced systems only.
+        per period; None: the step rule of ``nldyn.integrator.plan_steps``. Forced systems only.
     dt : float or None, default None
         Autonomous systems: the RK4 step (time unit of the system), positive and finite; None: the natural
         period over ``numerics.autonomous_steps_per_natural_period`` if the system declares one (else an
@@ -140,13 +140,13 @@ class RunSettings:
     section : Hyperplane, tuple or None, default None
         Autonomous systems: the hyperplane whose crossings are the return map, a :class:`Hyperplane` or
         ``(normal, offset[, direction])`` (stored as a Hyperplane); None: through the mean of the attractor,
-        normal along the coordinate crossed most often (see :mod:`nldyn.analysis.flow`).
+        normal along the coordinate crossed most often (see ``nldyn.analysis.flow``).
     numerics : Numerics, default DEFAULT_NUMERICS
         Every tolerance and threshold (:data:`nldyn.DEFAULT_NUMERICS`).
     observable : int, str or None, default None
         The state component (index or name) whose waveform gives the cycle count, whose section samples go
         into the 0-1 test and whose range is the amplitude; None: the system's first component that is not
-        an angle (:meth:`ForcedSystem.observable_index`).
+        an angle (``ForcedSystem.observable_index``).
 
     Examples
     --------

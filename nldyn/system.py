@@ -42,7 +42,7 @@ class ParamVector(Mapping):
     """Validated parameter values of one system: a read-only mapping name -> float.
 
     Made by :meth:`ForcedSystem.params` (the defaults, updated by a mapping and then by keywords, each value
-    checked by its :class:`Parameter`) and :meth:`ForcedSystem.coerce`, not by hand. Every analyser takes one
+    checked by its :class:`Parameter`) and ``ForcedSystem.coerce``, not by hand. Every analyser takes one
     as ``params`` (or a mapping of overrides, or None for the defaults), and results carry the one they ran
     with (``Trajectory.params``, ``Sweep.params``, ...); the system's ``period``, ``natural_period`` and its
     other functions of ``params`` receive one. ``vector[name]`` is a float, iteration gives the names in the
@@ -52,7 +52,7 @@ class ParamVector(Mapping):
     Attributes
     ----------
     system_name : str
-        The name of the system the values belong to (:meth:`ForcedSystem.coerce` refuses the vector of
+        The name of the system the values belong to (``ForcedSystem.coerce`` refuses the vector of
         another system).
     names : tuple of str
         The parameter names, in the system's order (the order of its ``defaults``).
@@ -140,7 +140,7 @@ class ForcedSystem(Shown):
     :func:`poincare`, :func:`lyapunov`, :func:`sweep`, :func:`periodic_orbit`, :func:`continuation`,
     :func:`calibrate` and the other analysers take it as their first argument, and never import a model. Its
     numba functions write their result in place and allocate nothing (their signatures are in the table of
-    :mod:`nldyn.system`); they compile into kernels on first use, cached on disk, also for functions of a
+    ``nldyn.system``); they compile into kernels on first use, cached on disk, also for functions of a
     script or a notebook (docs/numerics.md, "Compilation and caching"). A frozen dataclass, validated when
     made (an :class:`InputError` names the field); ``print`` it (:meth:`describe`) for the parameter table,
     and :meth:`params` gives validated parameter values.
@@ -153,7 +153,7 @@ class ForcedSystem(Shown):
     rhs : numba dispatcher
         An ``@njit`` function ``rhs(t, u, p, du)`` (``rhs(t, u, p, e, du)`` with ``excitation``) writing
         du/dt, shape ``(dim,)``, in place: ``t`` a float, ``u`` the state ``(dim,)``, ``p`` the kernel vector
-        (:attr:`ParamVector.kernel`: the parameters in the order of ``defaults``, then what ``prepare``
+        (``ParamVector.kernel``: the parameters in the order of ``defaults``, then what ``prepare``
         appends), ``e`` the excitation ``(excitation.size,)``.
     dim : int
         State dimension, at least 1.
@@ -190,7 +190,7 @@ class ForcedSystem(Shown):
         the RK4 step (at least ``numerics.min_steps_per_natural_period`` steps in it) and, for an autonomous
         system, the default ``dt`` (it over ``numerics.autonomous_steps_per_natural_period``); a value that is
         not positive and finite is ignored. Without it a forced system's step is sized from the fastest
-        linearised time scale over a probe period (:func:`nldyn.integrator.plan_steps`).
+        linearised time scale over a probe period (``nldyn.integrator.plan_steps``).
     decay_time : callable, optional
         ``decay_time(params) -> float``: the slowest free-decay time constant (time unit). An automatic
         transient then lasts at least ``numerics.transient_decay_multiples`` of it; a value that is not

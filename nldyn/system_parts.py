@@ -22,7 +22,7 @@ class Parameter:
     Every parameter of a :class:`ForcedSystem` is one: a plain default in ``ForcedSystem(defaults=...)``
     becomes ``Parameter(name, default, *bounds[name])``. :meth:`ForcedSystem.parameter` returns one by name and
     :attr:`ForcedSystem.parameters` lists them in kernel-vector order; :meth:`ForcedSystem.params` checks every
-    value through :meth:`check`, and :meth:`allowed` says what is allowed in every error message (and in the
+    value through ``check``, and ``allowed`` says what is allowed in every error message (and in the
     parameter tables of :meth:`ForcedSystem.describe` and ``nldyn params``). A frozen dataclass, validated when
     made, the default included: a bad field is an :class:`InputError`.
 
@@ -160,7 +160,7 @@ class Excitation:
     ----------
     function : numba dispatcher
         An ``@njit`` function ``excite(t, p, e)``: ``t`` a float (time unit of the system), ``p`` the kernel
-        vector (:attr:`ParamVector.kernel`), ``e`` the array of shape ``(size,)`` it fills in place.
+        vector (``ParamVector.kernel``), ``e`` the array of shape ``(size,)`` it fills in place.
     size : int
         The number of entries of ``e`` (at least 1).
     names : tuple of str, default ()
@@ -231,7 +231,7 @@ class Switches:
     ----------
     function : numba dispatcher
         An ``@njit`` function ``switch(u, p, g)``: ``u`` the state, shape ``(dim,)``, ``p`` the kernel vector
-        (:attr:`ParamVector.kernel`), ``g`` the array of shape ``(size,)`` it fills with g_k(u, p) in place.
+        (``ParamVector.kernel``), ``g`` the array of shape ``(size,)`` it fills with g_k(u, p) in place.
     size : int
         The number of switching functions (at least 1).
     region_names : mapping of int to str, default {}

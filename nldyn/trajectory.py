@@ -23,7 +23,7 @@ from .system import ForcedSystem, ParamVector
 class Trajectory(Shown):
     """A simulated trajectory: the recorded states, the stroboscopic samples and how the run ended.
 
-    The result of :func:`simulate` (fixed-step RK4 from ``u0``, nothing discarded). :meth:`to_frame` gives
+    The result of :func:`simulate` (fixed-step RK4 from ``u0``, nothing discarded). ``to_frame`` gives
     the recorded states as a table and :meth:`section_frame` the samples; ``nldyn simulate`` writes them as
     CSV. A run that diverges is returned with its ``status``, never raised. A frozen dataclass; its ``repr``
     is one line.
@@ -51,7 +51,7 @@ class Trajectory(Shown):
     h : float
         The RK4 step (time unit of the system).
     plan : StepPlan or None
-        The time grid of a forced run (:class:`nldyn.integrator.StepPlan`: full period, sections per
+        The time grid of a forced run (``nldyn.integrator.StepPlan``: full period, sections per
         period, steps per section, the rule that set the step); None for an autonomous run.
     status : str
         ``"ok"``, or ``"diverged"`` when a state component left ``numerics.runaway_bound`` in magnitude or
@@ -60,7 +60,7 @@ class Trajectory(Shown):
         The time the state left the bound; None if the status is "ok".
     region_fractions : dict of str to float
         The fraction of the steps that ended in each named region of the switching surfaces
-        (:attr:`Switches.region_names`, e.g. the gear models' contact states); empty for a system without
+        (``Switches.region_names``, e.g. the gear models' contact states); empty for a system without
         switches.
     final_state : ndarray, shape (dim,)
         The state where the run ended (after the last step taken: the diverging state if it diverged).
@@ -70,7 +70,7 @@ class Trajectory(Shown):
         How many extra pieces RK4 steps were split into at switching surfaces (0 without splitting).
     time_scale : float or None
         Seconds per unit of the system's time (its ``time_scale`` at ``params``; the ``t_s`` column of
-        :meth:`to_frame`); None if the system declares none.
+        ``to_frame``); None if the system declares none.
     state_units : tuple of str or None
         The system's declared unit of each state component (for axis labels); None if not declared.
     time_unit : str or None
@@ -167,7 +167,7 @@ def simulate(
         Forced systems: full excitation periods to integrate (default ``numerics.simulate_periods``).
     steps_per_period : int, optional
         Forced systems: RK4 steps per full period (default: the step rule of
-        :func:`nldyn.integrator.plan_steps`).
+        ``nldyn.integrator.plan_steps``).
     duration, dt : float, optional
         Autonomous systems: the time span and the step, in the system's time unit (both required).
     u0 : sequence of float, shape (dim,), optional

@@ -3,7 +3,7 @@
 One integration pass after the transient carries the trajectory, the base-section samples, a tangent
 vector (if the system has a Jacobian) and a twin trajectory; a periodic response is then followed for
 one more response period, recorded densely, to count its cycles. The measured :class:`~.regimes.Facts`
-go through the regime rules of :mod:`nldyn.analysis.regimes` (the extension point). A run that diverges
+go through the regime rules of ``nldyn.analysis.regimes`` (the extension point). A run that diverges
 or whose tangent overflows is a result with that status, never an exception.
 """
 
@@ -77,7 +77,7 @@ class Classification(PointResult):
     :func:`nldyn.classify` returns it, and a sweep (:func:`nldyn.sweep`, whose default analysis is ``classify``)
     holds one per point in ``Sweep.results``. It is a frozen :class:`~nldyn.PointResult`: ``label``,
     ``amplitude``, ``window_periods`` and its fields (arrays and those marked "not a column" excepted) are the
-    columns of :meth:`row` and of a sweep's table (:meth:`to_frame` gives the one row with the parameters).
+    columns of ``row`` and of a sweep's table (``to_frame`` gives the one row with the parameters).
     ``print`` it for the readable summary (the label, the exponents with their errors, the 0-1 test, the
     transient and the decision trail); its ``repr`` is one line. A run that diverges or whose tangent
     overflows is a result with that ``status`` (``regime`` ``DIVERGED`` or ``UNRESOLVED``, the measured
@@ -88,7 +88,7 @@ class Classification(PointResult):
     system : str
         The system's name (not a column).
     params : ParamVector
-        The validated parameter point (not a column; :meth:`to_frame` appends the parameters).
+        The validated parameter point (not a column; ``to_frame`` appends the parameters).
     regime : Regime
         What the response is (:class:`~nldyn.analysis.regimes.Regime`): the first of the regime rules that
         decides, UNRESOLVED if none does, DIVERGED for a diverged run.
@@ -125,7 +125,7 @@ class Classification(PointResult):
         to ``lle`` without a Jacobian). NaN when it was not made (``numerics.twin_exponent`` False) or the run
         ended early.
     lle_error : float
-        The standard error of ``lle``, per unit time (:func:`~nldyn.analysis.lyapunov.standard_error`; NaN if
+        The standard error of ``lle``, per unit time (``nldyn.analysis.lyapunov.standard_error``; NaN if
         it cannot be estimated). The exponent counts as positive above max(``numerics.lle_zero_sigmas`` x
         ``lle_error``, ``numerics.lle_zero_floor``).
     lle_per_period : float
@@ -140,7 +140,7 @@ class Classification(PointResult):
         a fraction of the attractor's size: 0 for a section that repeats (``period`` set), NaN for a run that
         ended early.
     closed_curve : float
-        The section's closed-curve ratio (:func:`~nldyn.analysis.quasiperiodic.closed_curve_ratio`): about 1
+        The section's closed-curve ratio (``nldyn.analysis.quasiperiodic.closed_curve_ratio``): about 1
         for points dense on a closed curve (a torus section), much larger for a cloud; inf for fewer than 8
         points or a degenerate section, NaN for a run that ended early.
     diagnostics : Mapping[str, object]
@@ -158,7 +158,7 @@ class Classification(PointResult):
         The decision trail, in order: what the section showed, then the deciding rule's reason (or why the
         run ended early). Its column is ``decided_by``, joined by "; ".
     transient : Transient
-        How the transient was discarded (:class:`~nldyn.analysis.engine.Transient`: ``periods``, ``time``,
+        How the transient was discarded (``nldyn.analysis.engine.Transient``: ``periods``, ``time``,
         ``mode`` "fixed" or "auto", ``outcome``); columns ``transient_periods``, ``transient_time``,
         ``transient_mode``, ``transient_outcome``.
     region_fractions : Mapping[str, float]
@@ -193,7 +193,7 @@ class Classification(PointResult):
         The indices of the state components the system declares as angles; not a column.
     verification : Verification or None
         After ``classify(verify=True)``: the labels and exponents with half the step and with twice the
-        transient (:class:`~nldyn.analysis.verify.Verification`, ``.stable`` True if the three labels agree);
+        transient (``nldyn.analysis.verify.Verification``, ``.stable`` True if the three labels agree);
         None otherwise (its columns are then absent).
     orbit : Refinement or None
         After ``classify(refine=True)`` on a periodic response of a forced system that ran to the end: the
@@ -202,7 +202,7 @@ class Classification(PointResult):
         otherwise (its columns are then absent).
     evidence : Evidence or None
         The exponent estimates with their histories, the dense waveform of one response period and its
-        dominant frequencies, kept for figures (:class:`Evidence`; megabytes at low forcing frequencies).
+        dominant frequencies, kept for figures (``Evidence``; megabytes at low forcing frequencies).
         None after ``classify(evidence=False)``, as in sweeps; never a column, never stored in checkpoints.
     label : str
         The display label (a property, from ``regime``, ``period`` and ``cycles``): for a periodic response its
@@ -401,7 +401,7 @@ class Classification(PointResult):
         return ""
 
     def to_frame(self) -> pd.DataFrame:
-        """One row: the columns of :meth:`row` and the parameters."""
+        """One row: the columns of ``row`` and the parameters."""
         return pd.DataFrame([{**self.row(), **dict(self.params)}]).astype(self.dtypes())
 
 
@@ -456,21 +456,21 @@ def classify(
         ``numerics.measure_periods``), ``u0``, ``steps_per_period``, ``numerics`` and ``observable`` (the
         state component, index or name, whose maxima are counted, whose section samples enter the 0-1 test and
         whose range is the amplitude; None: the first component that is not an angle), see
-        :class:`RunSettings`. An autonomous system is read through its return map (:mod:`nldyn.analysis.flow`):
+        :class:`RunSettings`. An autonomous system is read through its return map (``nldyn.analysis.flow``):
         ``dt`` its RK4 step, ``section`` the hyperplane (None: through the mean of the attractor), ``periods``
         returns to it, ``transient`` a time or "auto"; ``period`` in the result counts returns.
     verify : bool
         Classify twice more, with half the step and with twice the transient (fixed), and attach a
-        :class:`~nldyn.analysis.verify.Verification` (``.verification.stable``).
+        ``nldyn.analysis.verify.Verification`` (``.verification.stable``).
     refine : bool
         For a periodic response of a forced system, solve for the periodic orbit by Newton from the settled
-        state (:mod:`nldyn.analysis.shooting`) and attach its residual and Floquet multipliers as ``orbit``
+        state (``nldyn.analysis.shooting``) and attach its residual and Floquet multipliers as ``orbit``
         (a :class:`~nldyn.analysis.shooting.Refinement`; ``max_abs_multiplier`` is the distance to the nearest
         bifurcation). Other responses get ``orbit = None``.
     rules : tuple of rules
-        The regime rules, applied in order (:mod:`nldyn.analysis.regimes`).
+        The regime rules, applied in order (``nldyn.analysis.regimes``).
     evidence : bool
-        Keep the :class:`Evidence` (exponent histories, waveform, its frequencies) for figures. It can be
+        Keep the ``Evidence`` (exponent histories, waveform, its frequencies) for figures. It can be
         megabytes per point (one history entry per renormalisation block), so sweeps leave it out.
 
     Returns
@@ -518,7 +518,7 @@ def refined(system: ForcedSystem, base: Classification, numerics: Numerics) -> C
 
 def verified(system: ForcedSystem, params, settings: RunSettings, rules: tuple[Rule, ...],
              base: Classification) -> Classification:
-    """``base`` with its :class:`~nldyn.analysis.verify.Verification`: the point classified again with half
+    """``base`` with its ``nldyn.analysis.verify.Verification``: the point classified again with half
     the step and with twice the transient base discarded (fixed), without evidence."""
     half_step, double_transient = verification_settings(system, params, settings, base)
     half = _classify(make_run(system, params, half_step), rules, False)

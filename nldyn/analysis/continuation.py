@@ -2,7 +2,7 @@
 at a period doubling (:func:`switch_branch`), and the :class:`Branch` they return.
 
 The predictor-corrector and the location of the bifurcations (fold SN, branch point BP, period doubling PD,
-Neimark-Sacker NS, with their test functions) are in :mod:`nldyn.analysis.tracing`.
+Neimark-Sacker NS, with their test functions) are in ``nldyn.analysis.tracing``.
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ class Branch(Shown):
     :func:`nldyn.continue_branches` (one per start state, in parallel). Every array has one row per point, in
     branch order (the parameter need not be monotonic: the branch is followed through folds, unstable segments
     included). A branch that could not start has no points (``len(branch) == 0``) and says why in ``status``.
-    :meth:`to_frame` gives one row per point, :meth:`bifurcation_frame` one per bifurcation; ``print`` it for a
+    ``to_frame`` gives one row per point, ``bifurcation_frame`` one per bifurcation; ``print`` it for a
     summary.
 
     Attributes
@@ -65,7 +65,7 @@ class Branch(Shown):
     observable : str
         The state component whose range is ``amplitude``.
     state_names : tuple of str
-        The names of the state components (the columns of :meth:`to_frame`).
+        The names of the state components (the columns of ``to_frame``).
     status : str
         Why the branch ended: "reached <param> = <stop>", "max_steps", "step below ds_min at ..." (no corrector
         converged), "left the range [lo, hi] at ...", or, with no points, why it could not start ("no orbit at

@@ -51,7 +51,7 @@ class Exponent(Shown):
     :func:`nldyn.lyapunov` returns it (the largest exponent, by the tangent method or the twin trajectory);
     :func:`nldyn.classify` keeps its two estimates as ``evidence.tangent`` and ``evidence.twin``. The estimate
     is the mean log growth of the tangent vector (or of the twin's distance) per unit time over the measuring
-    window, renormalised every block of at most ``numerics.renorm_time``. :meth:`to_frame` gives the history
+    window, renormalised every block of at most ``numerics.renorm_time``. ``to_frame`` gives the history
     as a table (``time``, ``estimate``); its ``repr`` is one line.
 
     Attributes
@@ -64,7 +64,7 @@ class Exponent(Shown):
         measured by :func:`~nldyn.lyapunov` (it has no period; in ``classify``'s evidence, per mean return
         time to the section); NaN if no block was measured.
     error : float
-        The standard error of ``value``, per unit time (:func:`~nldyn.analysis.lyapunov.standard_error`:
+        The standard error of ``value``, per unit time (``nldyn.analysis.lyapunov.standard_error``:
         from the variance of the log growth summed over stretches of consecutive blocks); NaN for fewer than
         two blocks or a non-finite growth.
     history : ndarray, shape (blocks,)
@@ -76,7 +76,7 @@ class Exponent(Shown):
         "tangent", "tangent (finite-difference Jacobian)" (a system without ``jac``: the kernel differentiates
         its ``rhs``) or "twin".
     transient : Transient or None
-        How the transient was discarded (:class:`~nldyn.analysis.engine.Transient`); None in ``classify``'s
+        How the transient was discarded (``nldyn.analysis.engine.Transient``); None in ``classify``'s
         evidence.
     rtol : float or None
         The relative standard error asked for (``lyapunov(rtol=...)``); None for a fixed window.
@@ -191,12 +191,12 @@ class Spectrum(Shown):
         The exponents, per unit time of the system, largest first.
     errors : ndarray, shape (dim,)
         Their standard errors, per unit time, in the same order
-        (:func:`~nldyn.analysis.lyapunov.standard_error`).
+        (``nldyn.analysis.lyapunov.standard_error``).
     total : float
         Their sum, per unit time: for a forced system the mean divergence (trace of df/du) of the flow, e.g.
         -delta for Duffing's oscillator, -2 zeta for the gear.
     transient : Transient or None
-        How the transient was discarded (:class:`~nldyn.analysis.engine.Transient`; ``lyapunov_spectrum``
+        How the transient was discarded (``nldyn.analysis.engine.Transient``; ``lyapunov_spectrum``
         always gives it).
     method : str
         "qr", or "qr (finite-difference Jacobian)" for a system without ``jac``.

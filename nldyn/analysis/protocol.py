@@ -7,7 +7,7 @@ it, without knowing what it computes. The rules (docs/architecture.md repeats th
 
 1. **Signature.** ``analysis(system, params, *, settings) -> R``: a :class:`~nldyn.ForcedSystem`, its
    validated :class:`~nldyn.ParamVector` and a :class:`~nldyn.RunSettings` whose ``u0`` is the point's
-   initial state. Other options are bound beforehand with :func:`functools.partial`.
+   initial state. Other options are bound beforehand with ``functools.partial``.
 2. **Declared result type.** The return annotation names ``R``, a frozen dataclass derived from
    :class:`~nldyn.analysis.results.PointResult`. The sweep reads it to decode checkpoints.
 3. **Continuation state.** ``R`` has a field ``final_state``, shape (dim,): the state the next point of a

@@ -39,7 +39,7 @@ from ..numerics import Numerics
 class Regime(enum.Enum):
     """What a response is: the verdict of :func:`nldyn.classify`, ``Classification.regime``.
 
-    The regime rules of :mod:`nldyn.analysis.regimes` read the measured facts of a response and the first
+    The regime rules of ``nldyn.analysis.regimes`` read the measured facts of a response and the first
     that decides gives the regime; a response no rule decides is UNRESOLVED, and divergence is decided before
     any rule. The descriptions below are those of the default rules (``DEFAULT_RULES``; a rule of one's own,
     passed as ``classify(..., rules=(my_rule, *DEFAULT_RULES))``, may decide otherwise). ``str`` of a member

@@ -1,6 +1,6 @@
 """Poincare sections: stroboscopic for forced systems, hyperplane crossings (the return map) for autonomous ones.
 
-Crossings are found by streaming the trajectory through the hyperplane in chunks (:mod:`nldyn.analysis.flow`):
+Crossings are found by streaming the trajectory through the hyperplane in chunks (``nldyn.analysis.flow``):
 memory stays O(chunk + crossings) however long the run."""
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ class Section(Shown):
     :func:`nldyn.poincare` returns it: for a forced system one sample every ``every`` base sections, exactly
     on RK4 steps; for an autonomous system the returns to a hyperplane (its return map). :func:`nldyn.event_section`
     returns every crossing of a given hyperplane, located on the cubic Hermite interpolant of the step that
-    brackets it. :meth:`to_frame` gives a table with a ``t`` column and one column per state component; its
+    brackets it. ``to_frame`` gives a table with a ``t`` column and one column per state component; its
     ``repr`` is one line.
 
     Attributes
@@ -49,11 +49,11 @@ class Section(Shown):
         1 for most systems, 9 mesh periods for the curve-face gear). Return map of :func:`~nldyn.poincare`:
         returns between samples (1: each). None for :func:`~nldyn.event_section` (every crossing).
     transient : Transient
-        How the transient was discarded (:class:`~nldyn.analysis.engine.Transient`; for an autonomous system
+        How the transient was discarded (``nldyn.analysis.engine.Transient``; for an autonomous system
         ``periods`` counts returns to the section, for :func:`~nldyn.event_section` it is the fixed
         ``transient`` time).
     state_names : tuple of str
-        The names of the state components (the columns of :meth:`to_frame`).
+        The names of the state components (the columns of ``to_frame``).
     plane : Hyperplane or None
         The hyperplane crossed (:class:`~nldyn.Hyperplane`: ``normal . u = offset`` in ``direction``); None for
         a stroboscopic section.
@@ -116,11 +116,11 @@ def poincare(
     Forced: one sample every ``every`` base sections. ``every="period"`` samples once per full excitation
     period (9 mesh periods for the curve-face gear), ``every=1`` once per base section (its mesh period), any
     integer multiple otherwise. Samples land exactly on RK4 steps. ``transient`` as in
-    :meth:`nldyn.analysis.engine.Run.settle`.
+    ``nldyn.analysis.engine.Run.settle``.
 
     Autonomous: the crossings of the hyperplane ``section`` (a :class:`~nldyn.settings.Hyperplane` or
     ``(normal, offset[, direction])``; None: through the mean of the attractor, see
-    :mod:`nldyn.analysis.flow`), every ``every``-th one ("period": each), after the transient (a time or
+    ``nldyn.analysis.flow``), every ``every``-th one ("period": each), after the transient (a time or
     "auto"), with RK4 step ``dt``; ``Section.plane`` says which plane.
 
     ``settings`` (:class:`~nldyn.RunSettings`) replaces ``transient``, ``u0``, ``steps_per_period``, ``dt``,

@@ -3,7 +3,7 @@
 A figure of a response (the start-up from rest, the steady response, the phase portrait) and its
 classification need the same integration. :func:`study` runs it once: the classification's run records
 its own trajectory as it goes (:class:`~nldyn.analysis.engine.Recorder`), so nothing is integrated twice.
-It is an analysis in the sense of :mod:`nldyn.analysis.protocol`, so a sweep can run it at every point.
+It is an analysis in the sense of ``nldyn.analysis.protocol``, so a sweep can run it at every point.
 """
 
 from __future__ import annotations

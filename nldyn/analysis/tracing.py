@@ -56,9 +56,9 @@ class Bifurcation:
 
     The continuation (:func:`nldyn.continuation`, :func:`nldyn.switch_branch`) detects a bifurcation as a sign
     change, between two consecutive points, of a test function of the Floquet multipliers, and locates it by
-    regula falsi on the arclength, every trial point corrected onto the branch (:mod:`nldyn.analysis.tracing`);
+    regula falsi on the arclength, every trial point corrected onto the branch (``nldyn.analysis.tracing``);
     ``Branch.bifurcations`` holds them in branch order. A period doubling is where :func:`nldyn.switch_branch`
-    starts the period-2p branch. :meth:`row` gives its table row (``Branch.bifurcation_frame``); ``print`` it
+    starts the period-2p branch. ``row`` gives its table row (``Branch.bifurcation_frame``); ``print`` it
     for one line.
 
     Attributes
@@ -70,7 +70,7 @@ class Bifurcation:
     name : str
         ``kind`` in words: "fold (saddle-node)", "branch point", "period doubling" or "Neimark-Sacker".
     param : str
-        The continuation parameter (the name of ``value``'s column in :meth:`row`).
+        The continuation parameter (the name of ``value``'s column in ``row``).
     value : float
         The parameter's value at the bifurcation (that of the corrected point ending the final bracket on the
         side where the test function is smaller).

@@ -2,7 +2,7 @@
 
 The generic core of calibration (it never imports a model): a reading is a set of parameter overrides;
 each is scored by a fixed-seeding sweep of ``param`` over named grids against a ``target`` callable
-(:mod:`nldyn.calibration.evaluate`); the search (:mod:`nldyn.calibration.search`) screens the space with
+(:mod:`nldyn.calibration.evaluate`); the search (``nldyn.calibration.search``) screens the space with
 a Sobol design crossed with the choices, then refines the best candidates by pattern search; the best
 readings are re-scored on held-out grids the search never saw. Points run through the sweep machinery
 (process pool or Dask, one executor for the whole calibration) and are checkpointed point by point
@@ -123,11 +123,11 @@ def calibrate(
         Grids the search never sees: the ``holdout_top`` best readings are scored on them, and the best of
         those is ``best``.
     strategy : Strategy
-        Screening share, number of refined candidates, pattern-search steps (:mod:`nldyn.calibration.search`).
+        Screening share, number of refined candidates, pattern-search steps (``nldyn.calibration.search``).
     overfit_margin : float
         ``overfit`` is set when the best held-out score is more than this below its search score.
     numerics : Numerics
-        Default :data:`CALIBRATION_NUMERICS` (no twin exponent; labels unchanged).
+        Default ``CALIBRATION_NUMERICS`` (no twin exponent; labels unchanged).
     workers, scheduler, scheduler_timeout
         As in :func:`nldyn.sweep`: local processes, or a Dask scheduler.
     checkpoint : path, optional

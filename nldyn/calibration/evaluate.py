@@ -35,7 +35,7 @@ def compact_classify(system: ForcedSystem, params: ParamVector, *, settings: Run
     """:func:`nldyn.classify` without the section points (full-period and base) and the evidence: a calibration
     scores table rows only, and with fixed seeding (one response per grid point) no attractor grouping needs the
     sections.
-    An analysis in the sense of :mod:`nldyn.analysis.protocol`."""
+    An analysis in the sense of ``nldyn.analysis.protocol``."""
     c = classify(system, params, settings=settings, evidence=False)
     return dataclasses.replace(c, sections=np.empty((0, system.dim)), base_sections=np.empty((0, system.dim)))
 

@@ -18,7 +18,7 @@ class Calibration(Shown):
 
     The result of :func:`nldyn.calibrate`. A *reading* is a set of values of the searched parameters; each
     was scored by the target on fixed-seeding sweeps of ``param`` over the search grids (the mean over the
-    grids), and the best of the search were scored again on the held-out grids. :meth:`to_frame` gives
+    grids), and the best of the search were scored again on the held-out grids. ``to_frame`` gives
     every reading with its scores; ``print`` it for the best reading and its scores. A frozen dataclass;
     its ``repr`` is one line.
 
@@ -37,7 +37,7 @@ class Calibration(Shown):
     holdout_grids : dict of str to ndarray
         The held-out grids by name, which the search never saw; empty without held-out grids.
     records : tuple of dict
-        One dict per evaluated reading, in evaluation order (the rows of :meth:`to_frame`): ``reading`` (its
+        One dict per evaluated reading, in evaluation order (the rows of ``to_frame``): ``reading`` (its
         number), ``stage`` ("screen" or "refine"), ``candidate`` (None while screening), ``round`` (the
         screening rung or the refinement round), the parameter values, ``score`` (the mean over the search
         grids; NaN if a grid's score is not finite or the reading is invalid), the target's entries per grid
@@ -61,7 +61,7 @@ class Calibration(Shown):
     overfit_margin : float
         That margin, in score units (default 0.10).
     holdout_frames : dict of int to dict
-        Reading number -> grid name -> sweep frame (a :class:`pandas.DataFrame` of
+        Reading number -> grid name -> sweep frame (a ``pandas.DataFrame`` of
         :meth:`nldyn.Sweep.to_frame`), for every reading scored on the held-out grids; empty without them.
     meta : dict
         How it ran: ``nldyn_version``, ``budget``, ``seed``, ``where``, ``evaluated`` (readings),

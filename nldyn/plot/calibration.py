@@ -41,7 +41,7 @@ def calibration_map(frame: pd.DataFrame, x: str, y: str, columns: list[str], *, 
     Parameters
     ----------
     frame : DataFrame
-        Rows of :func:`nldyn.calibration.score_readings` over the product of the x and y values.
+        Rows of ``nldyn.calibration.score_readings`` over the product of the x and y values.
     x, y : str
         The parameters of the plane (log axes where the values are geometrically spaced).
     columns : list of str

@@ -49,7 +49,7 @@ def label_colors(results, base: Mapping[str, str] | None = None) -> dict[str, st
     -------
     dict
         Label -> colour: periodic responses in order of their period, then maxima count
-        (:func:`nldyn.plot.palette.periodic_colors`), then quasi-periodic green, chaotic red, unresolved grey,
+        (``nldyn.plot.palette.periodic_colors``), then quasi-periodic green, chaotic red, unresolved grey,
         diverged black.
 
     Examples

@@ -86,7 +86,7 @@ def sweep(
         component within max(1, |u0|) of the initial state).
     analyse : callable, optional
         The analysis run at every point (default: :func:`nldyn.classify` without its figure evidence); any
-        function following :mod:`nldyn.analysis.protocol`, e.g. a :func:`functools.partial` of one.
+        function following ``nldyn.analysis.protocol``, e.g. a ``functools.partial`` of one.
     settings : RunSettings, optional
         Or the keywords ``transient``, ``periods``, ``steps_per_period``, ``dt``, ``section``, ``numerics``
         and ``observable`` (see :class:`~nldyn.RunSettings`; for an autonomous system ``dt`` is its step,

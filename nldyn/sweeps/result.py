@@ -32,7 +32,7 @@ from .stored import read_state, write_state
 class Sweep(Shown):
     """Results of :func:`nldyn.sweep`: one analysis result per (grid point, direction, initial condition).
 
-    :meth:`to_frame` gives the table (one row per point, sorted by the swept values), :meth:`section_points`
+    ``to_frame`` gives the table (one row per point, sorted by the swept values), :meth:`section_points`
     the bifurcation-diagram data, :meth:`label_counts` the labels; :meth:`save` writes it and :meth:`load`
     reads it back equal, field by field. The figures of :mod:`nldyn.plot` take it. The points are in task
     order (chain after chain: ``tasks[i]``, ``results[i]``, ``start_states[i]`` and ``seeded_from[i]``
@@ -190,7 +190,7 @@ class Sweep(Shown):
             The system the sweep ran (it rebuilds the parameter vectors); default: the shipped model of that
             name, an InputError for a user system.
         types : sequence of type, optional
-            Result types of your own that the sweep may hold (its analysis's, :mod:`nldyn.analysis.protocol`);
+            Result types of your own that the sweep may hold (its analysis's, ``nldyn.analysis.protocol``);
             nldyn's own are always known. The folder names its result type, but never decides what code runs:
             a name that is neither is an InputError.
         memory_budget_mb : float, optional

@@ -2,7 +2,7 @@
 :func:`read_state` (``Sweep.load``).
 
 ``<stem>_state.json`` holds everything but arrays: the grid, the run settings, the points (task, seed,
-attractor grouping) and each result's fields as :func:`nldyn.analysis.results.encode` gives them (floats by
+attractor grouping) and each result's fields as ``nldyn.analysis.results.encode`` gives them (floats by
 repr, so they read back to the bit); ``<stem>_state.npz`` holds the arrays (initial conditions, start
 states, each result's array fields). Both are written atomically and read as data: the folder never runs code
 (the result type it names is looked up among nldyn's own result types and those the caller passes, never
