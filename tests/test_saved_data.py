@@ -184,15 +184,18 @@ def test_a_link_in_a_calibration_journal_is_refused_and_its_target_untouched(sav
     assert victim.read_bytes() == before
 
 
-def test_outputs_are_never_written_through_a_link(saved, tmp_path):
+@pytest.mark.parametrize("name", ["sweep.csv", "sweep.json", "sweep_sections.npz", "sweep_state.json",
+                                  "sweep_state.npz"])
+def test_outputs_are_never_written_through_a_link(saved, tmp_path, name):
+    """Every file Sweep.save writes (all outputs go through nldyn/_files.py's atomic write, which refuses a link)."""
     sw, _, _ = saved
     out = tmp_path / "out"
     out.mkdir()
     victim, before = _victim(tmp_path)
-    (out / "sweep.csv").symlink_to(victim)
-    with pytest.raises(InputError, match="sweep.csv' is a symbolic link"):
+    (out / name).symlink_to(victim)
+    with pytest.raises(InputError, match=f"{name}' is a symbolic link"):
         sw.save(out)
-    assert victim.read_bytes() == before
+    assert victim.read_bytes() == before and (out / name).is_symlink()
 
 
 # -- damaged data: an InputError naming the file, never a traceback -----------------------------------------
