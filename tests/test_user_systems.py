@@ -360,7 +360,7 @@ def test_the_readmes_own_system_runs_as_written(tmp_path):
     ForcedSystem.index gives (issue 34: users had only p[0] ... p[8] against period()'s names)."""
     import re
 
-    text = (ROOT / "README.md").read_text()
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()  # the clone's (nldyn may be installed)
     block = next(b for b in re.findall(r"```python\n(.*?)```", text, re.S) if 'name="my-duffing"' in b)
     script = tmp_path / "mine.py"
     script.write_text(block + "\nprint(C, F, W, traj.final_state.shape)\n")
