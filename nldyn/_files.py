@@ -57,7 +57,6 @@ def write_text(path: str | os.PathLike, text: str) -> None:
         tmp.write_text(text)
 
 
-PARQUET_CHOICES = (None, True, False)
 _PARQUET_NOTED: list[bool] = []
 
 

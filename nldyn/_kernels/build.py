@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .._files import write_text
+from .._process import parent_death_signal
 from . import numba_cache
 from .cache_folder import kernels_dir, trusted_kernels_dir
 
@@ -157,13 +158,7 @@ def _child_setup(nice: int) -> None:
     """In the builder before it runs: told when the caller ends (its handler, set by :func:`main`, decides);
     lower priority for background builds."""
     signal.signal(PARENT_GONE, signal.SIG_IGN)  # survives the exec: no death before the builder's handler is set
-    if sys.platform.startswith("linux"):
-        import ctypes
-
-        try:
-            ctypes.CDLL(None, use_errno=True).prctl(1, int(PARENT_GONE), 0, 0, 0)  # 1: PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            pass
+    parent_death_signal(PARENT_GONE)
     if nice:
         try:
             os.nice(nice)

@@ -23,7 +23,7 @@ from ..numerics import Numerics
 from ..settings import RunSettings, run_settings
 from ..system import ForcedSystem, ParamVector
 from ..trajectory import region_fractions
-from .chaos01 import MIN_SAMPLES, zero_one_test
+from .chaos01 import zero_one_test
 from .contraction import plane_contraction
 from .convergence import extend_while_converging
 from .engine import Run, Transient, Window, make_run, verification_settings
@@ -38,8 +38,9 @@ from .periodicity import (
     section_spread,
     wrap,
 )
+from .printout import classification_text
 from .quasiperiodic import closed_curve_ratio, planar_view
-from .regimes import DEFAULT_RULES, Converging, Facts, Regime, Rule, decide, display_label, maxima
+from .regimes import DEFAULT_RULES, Converging, Facts, Regime, Rule, decide, display_label
 from .results import PointResult, column, column_names
 from .shooting import Refinement, refine
 from .verify import Verification, verification
@@ -318,112 +319,16 @@ class Classification(PointResult):
     def __str__(self) -> str:
         """The label and its evidence in at most 12 lines of at most 100 columns; :meth:`explain` adds the
         thresholds and every reason in full."""
-        return self._text(verbose=False)
+        return classification_text(self, verbose=False)
 
     def explain(self) -> str:
         """Everything :meth:`__str__` says, and the thresholds the decision used (``Numerics``) and the full
         decision trail, one reason per line."""
-        return self._text(verbose=True)
-
-    def _text(self, verbose: bool) -> str:
-        if self.period is None:
-            within = self.thresholds.get("max_period")
-            shape = ("no period: the run ended early" if self.status != "ok" else
-                     "no period: the section does not repeat" + (f" within {within} {self.period_unit}" if within
-                                                                  else ""))
-        else:
-            counted = "no counted maxima" if self.cycles is None else maxima(self.cycles)
-            shape = (f"period {self.period} {self.period_unit}, {counted} of {self.observable} per response "
-                     f"period ({self.loops} distinct loop{'' if self.loops == 1 else 's'})")
-        tests = f"0-1 test K = {self.k01:.3f}{self._k01_note()}, section spread {self.section_spread:.3g}"
-        if self.period is None:  # the torus test: it says nothing about a periodic response
-            tests += f", closed-curve ratio {self.closed_curve:.3g}"
-        lines = [
-            f"{self.system}: {self.label}",
-            shape + (f", {self.rotations} rotations" if self.rotations is not None else "")
-            + f", amplitude {self.amplitude:.6g}",
-            self._exponent_line(verbose).strip(),
-            tests,
-            f"transient {self.transient.periods} {self.period_unit} ({self.transient.mode}: {self.transient.outcome})",
-        ]
-        if self.region_fractions:
-            fr = ", ".join(f"{k} {v:.3f}" for k, v in self.region_fractions.items())
-            said = ", ".join(f"{v}" for v in self.diagnostics.values())
-            lines.append(f"switching regions: {fr}" + (f" ({said})" if said else ""))
-        if verbose:
-            lines.append("decided by:")
-            lines += [f"  {r}" for r in self.reasons]
-        else:
-            lines.append("decided by: " + "; ".join(self.reasons))
-        v, o = self.verification, self.orbit
-        if v is not None:
-            lines.append(f"convergence: {v}" if verbose else
-                         f"convergence: label {'stable' if v.stable else 'NOT stable'} under h/2 and 2x transient "
-                         f"({v.half_step}, {v.double_transient}); exponent +- {v.lle_total_error:.2g} with that")
-        if o is not None:
-            mu = ", ".join(f"{m.real:.6g}{m.imag:+.3g}i" if m.imag else f"{m.real:.6g}" for m in o.multipliers)
-            lines.append(f"periodic orbit (Newton, refine=True): {o.status}, residual {o.residual:.2g} after "
-                         f"{o.iterations} iterations; Floquet multipliers {mu}; max |mu| = "
-                         f"{o.max_abs_multiplier:.6g} ({'stable' if o.stable else 'unstable'}, leading "
-                         f"{o.leading_kind})" if verbose else
-                         f"periodic orbit: {o.status}, max |Floquet multiplier| {o.max_abs_multiplier:.4g} "
-                         f"({'stable' if o.stable else 'unstable'}, leading {o.leading_kind})")
-        if verbose:
-            lines.append("thresholds: " + ", ".join(f"{k}={v}" for k, v in self.thresholds.items()))
-            return "\n".join(_wrapped(line, first=n == 0, verbose=True) for n, line in enumerate(lines))
-        rows = [_wrapped(line, first=n == 0, verbose=False) for n, line in enumerate(lines)]
-        if sum(r.count("\n") + 1 for r in rows) > PRINT_LINES:  # one row each: at most 10 lines
-            rows = [rows[0], *(_wrapped(line, first=False, verbose=False, rows=1) for line in lines[1:])]
-        hint = "  (c.explain() adds the thresholds and the full decision trail)"
-        if sum(r.count("\n") + 1 for r in rows) < PRINT_LINES:
-            rows.append(hint)
-        return "\n".join(rows)
-
-    def _exponent_line(self, verbose: bool = True) -> str:
-        """The largest exponent with its standard error and, after ``verify=True``, what the runs with h/2 and
-        twice the transient changed and the error with that included (``Verification.lle_total_error``)."""
-        method = ("twin method" if self.lle_method == "twin" else
-                  f"{self.lle_method}; the twin gives {self.lle_twin:.6g}")
-        line = (f"  largest exponent {self.lle:.6g} +- {self.lle_error:.2g} (standard error) per unit time "
-                f"({method}), {self.lle_per_period:.6g} per period")
-        if not verbose:
-            line = line.replace(" (standard error)", "")
-        v = self.verification
-        if v is not None and verbose:
-            line += (f"; h/2 and 2x transient change it by up to {v.lle_sensitivity:.2g}: +- {v.lle_total_error:.2g} "
-                     "with that")
-        return line
-
-    def _k01_note(self) -> str:
-        if self.status == "ok" and np.isnan(self.k01):
-            return (f" (not run: the window holds {self.base_sections.shape[0]} section samples, fewer than the "
-                    f"{MIN_SAMPLES} it needs)")
-        return ""
+        return classification_text(self, verbose=True)
 
     def to_frame(self) -> pd.DataFrame:
         """One row: the columns of ``row`` and the parameters."""
         return pd.DataFrame([{**self.row(), **dict(self.params)}]).astype(self.dtypes())
-
-
-PRINT_WIDTH, PRINT_LINES = 100, 12
-"""A printed Classification: lines of at most PRINT_WIDTH columns, at most PRINT_LINES of them (explain(): no
-limit on the count)."""
-
-
-def _wrapped(line: str, first: bool, verbose: bool, rows: int = 2) -> str:
-    """``line`` indented under the title line and wrapped at PRINT_WIDTH; the short form keeps at most ``rows``
-    rows of it, the last one cut with " ..." (the whole of it is explain()'s)."""
-    import textwrap
-
-    if first:
-        return line
-    wrapped = textwrap.wrap(line, PRINT_WIDTH, initial_indent="  ", subsequent_indent="    ", break_on_hyphens=False)
-    if not verbose and len(wrapped) > rows:
-        rest = " ".join(r.strip() for r in wrapped[rows - 1:])
-        indent = "  " if rows == 1 else "    "
-        wrapped = [*wrapped[:rows - 1], indent + textwrap.shorten(rest, PRINT_WIDTH - len(indent), placeholder=" ...",
-                                                                  break_on_hyphens=False)]
-    return "\n".join(wrapped)
 
 
 def classify(

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import sys
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor, wait
 
 from .._inputs import is_integer
+from .._process import parent_death_signal
 from ..errors import InputError
 
 
@@ -70,18 +72,10 @@ def die_with_parent(parent: int) -> None:
     """Run in each pool worker as it starts: on Linux the kernel sends it SIGTERM when the process that made it
     dies (prctl PR_SET_PDEATHSIG), so a killed sweep leaves no workers behind; elsewhere a daemon thread
     checks once a second that the parent is still there."""
-    if sys.platform.startswith("linux"):
-        import ctypes
-        import signal
-
-        try:
-            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM), 0, 0, 0)  # 1: PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            pass
-        else:
-            if os.getppid() != parent:  # the parent died before prctl took effect
-                os._exit(1)
-            return
+    if parent_death_signal(signal.SIGTERM):
+        if os.getppid() != parent:  # the parent died before prctl took effect
+            os._exit(1)
+        return
     import threading
     import time
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .._files import PARQUET_CHOICES, atomic, write_parquet, write_text
+from .._files import atomic, write_parquet, write_text
 from .._inputs import choice
 from .._show import Shown, number
 from ..analysis.attractors import group_attractors
@@ -301,7 +301,7 @@ class Sweep(Shown):
         index), ``<stem>_state.json`` / ``<stem>_state.npz`` (the whole sweep, which :meth:`load` reads back) and
         ``<stem>.parquet`` (the CSV's table: ``parquet=None`` if pyarrow is installed, ``True`` always, with one
         note per process if pyarrow is missing, ``False`` never). Returns the paths written."""
-        if parquet not in PARQUET_CHOICES or not isinstance(parquet, (bool, type(None))):
+        if not isinstance(parquet, (bool, type(None))):
             raise InputError(f"parquet = {parquet!r}; allowed: None (if pyarrow is installed), True or False")
 
         folder = Path(folder)
