@@ -120,6 +120,10 @@ class Numerics:
     """Longest section period looked for (in full excitation periods)."""
     prominence: float = 0.02
     """A maximum of u counts as a cycle's peak if its prominence exceeds this fraction of u's range."""
+    loop_separation: float = 0.01
+    """Two loops of a periodic response's phase portrait (x, dx/dt), each axis scaled to its range as a figure
+    scales it, are visibly different if corresponding points lie farther apart than this fraction somewhere: 1 %
+    is about two line widths (1 pt) on a 3.5-inch panel, so two such loops are drawn as two lines."""
     # --- Lyapunov exponents -------------------------------------------------------------------------
     renorm_time: float = 2.0
     """Tangent vectors and the twin are renormalised at most this many time units apart."""
@@ -265,7 +269,8 @@ class Numerics:
         for name in ("split_at_switches", "tabulate_excitation", "twin_exponent"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"numerics {name} = {getattr(self, name)!r}; allowed: True or False")
-        for name in ("transient_decay_multiples", "period_tol", "prominence", "renorm_time", "twin_separation",
+        for name in ("transient_decay_multiples", "period_tol", "prominence", "loop_separation", "renorm_time",
+                     "twin_separation",
                      "lle_zero_sigmas", "lle_zero_floor", "k01_threshold", "closed_curve_ratio",
                      "attractor_match_tol", "attractor_extent_tol", "runaway_bound", "autonomous_transient_fraction",
                      "converging_spread_ratio", "forcing_period_tol", "divergence_floor", "divergence_step",

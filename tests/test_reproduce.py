@@ -39,15 +39,43 @@ def test_paper_vocabulary():
     assert paper_class(Regime.UNRESOLVED, "unresolved", 9, 3) == "nine-cycle"
 
 
+N_WAVE = 9 * 400
+T_WAVE = np.linspace(0, 2 * np.pi, N_WAVE, endpoint=False)
+H_WAVE = 2 * np.pi / N_WAVE
+
+
 def test_distinct_loops_and_cycles():
-    t = np.linspace(0, 2 * np.pi, 9 * 400, endpoint=False)
-    equal = np.cos(9 * t)  # nine identical mesh-frequency loops
-    riding = np.cos(t) + 0.3 * np.cos(9 * t)  # nine peaks on a slow wave, mirror-symmetric about t = 0
-    assert cycles_per_period(equal, 0.02) == 9 and distinct_loops(equal, 0.02) == 1
+    """The loop rule against waveforms with known loop spreads (numerics.loop_separation = 1 %)."""
+    equal = np.cos(9 * T_WAVE)  # nine identical mesh-frequency loops
+    assert cycles_per_period(equal, 0.02) == 9
+    loops, spread = distinct_loops(equal, H_WAVE, 0.02, 0.01)
+    assert loops == 1 and spread < 1e-9
+    harmonic = np.cos(T_WAVE)  # Fig. 7's single-cycle: one loop
+    assert distinct_loops(harmonic, H_WAVE, 0.02, 0.01) == (1, 0.0)
+    riding = np.cos(T_WAVE) + 0.3 * np.cos(9 * T_WAVE)  # Fig. 5: nine peaks on a slow wave
     assert cycles_per_period(riding, 0.02) == 9
-    assert distinct_loops(riding, 0.02) == 5  # the peak at t = 0 and four mirror pairs of equal height
-    small = np.cos(9 * t) + 0.001 * np.cos(t)  # a modulation below the 2 % tolerance: still one loop
-    assert distinct_loops(small, 0.02) == 1
+    loops, spread = distinct_loops(riding, H_WAVE, 0.02, 0.01)
+    assert loops > 1 and spread > 0.5
+
+
+@pytest.mark.parametrize("eps", [0.002, 0.005, 0.02, 0.05])
+def test_loop_spread_is_the_modulation_depth(eps):
+    """cos 9t + eps cos t: the loops of the (x, dx/dt) portrait, each axis scaled to its range, differ by eps to
+    first order (x's range is 2 + O(eps^2), the loops' heights step by up to 2 eps, the rate axis is unchanged to
+    first order), so the spread is eps within 10 %; loops > 1 exactly when it exceeds 1 %."""
+    x = np.cos(9 * T_WAVE) + eps * np.cos(T_WAVE)
+    loops, spread = distinct_loops(x, H_WAVE, 0.02, 0.01)
+    assert spread == pytest.approx(eps, rel=0.1)
+    assert (loops > 1) == (spread > 0.01)
+
+
+def test_small_steps_do_not_chain_into_one_loop():
+    """Nine loops whose heights each step by 0.5 % (4 % in all): grouping by consecutive gaps under the separation
+    would call them one loop; the leader rule sees four groups at most 1 % wide."""
+    steps = np.repeat(np.arange(9) * 0.005, 400)  # height offset per mesh period
+    x = np.cos(9 * T_WAVE) * (1 + steps)  # each loop a little larger than the one before
+    loops, spread = distinct_loops(x, H_WAVE, 0.02, 0.01)
+    assert loops >= 3 and spread > 0.03
 
 
 def test_settling_time_on_a_damped_approach():

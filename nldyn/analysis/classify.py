@@ -45,9 +45,9 @@ from .results import PointResult, column, column_names
 from .shooting import Refinement, refine
 from .verify import Verification, verification
 
-THRESHOLD_NAMES = ("period_tol", "max_period", "prominence", "lle_zero_sigmas", "lle_zero_floor", "k01_threshold",
-                   "closed_curve_ratio", "measure_periods", "measure_min_periods", "transient_min_periods",
-                   "transient_max_periods", "converging_spread_ratio", "divergence_floor")
+THRESHOLD_NAMES = ("period_tol", "max_period", "prominence", "loop_separation", "lle_zero_sigmas", "lle_zero_floor",
+                   "k01_threshold", "closed_curve_ratio", "measure_periods", "measure_min_periods",
+                   "transient_min_periods", "transient_max_periods", "converging_spread_ratio", "divergence_floor")
 STATUS_REASONS = {
     "diverged": "the state left |u| <= runaway_bound = {bound:g} at t = {t:.6g}",
     "non-finite": ("the state became non-finite (NaN or inf) at t = {t:.6g}: the right-hand side returned NaN or "
@@ -106,9 +106,15 @@ class Classification(PointResult):
         ``numerics.prominence`` times the waveform's range, one at the seam counts once. None if ``period``
         is None.
     loops : int or None
-        How many of those loops of the phase portrait differ visibly (the maxima grouped by height): 1 when
-        they coincide (nine equal mesh-frequency peaks), ``cycles`` when every one differs. None if ``period``
-        is None.
+        How many loops of the phase portrait (``observable``, its rate) differ visibly: a loop runs from one
+        prominent maximum to the next, and two loops differ if, with each axis scaled to its range, their points
+        lie more than ``numerics.loop_separation`` apart somewhere
+        (:func:`~nldyn.analysis.periodicity.distinct_loops`). 1 when they coincide (nine equal mesh-frequency
+        peaks, a simple harmonic). None if ``period`` is None.
+    loop_spread : float
+        The largest distance between two loops of the phase portrait, as a fraction of its extent (each axis
+        scaled to its range): ``loops`` > 1 exactly when this exceeds ``numerics.loop_separation`` (0 for one
+        loop; NaN if ``period`` is None).
     rotations : int or None
         Net whole turns of the first declared angle coordinate over one response period. None if the system
         declares no angle or ``period`` is None.
@@ -213,6 +219,8 @@ class Classification(PointResult):
     amplitude : float
         max - min of the ``observable`` over the measuring window (a property; NaN for a run that ended early).
         :meth:`amplitude_of` gives it for another component.
+    peak : float
+        max of the ``observable`` over the measuring window (a property; NaN for a run that ended early).
     restart : bool
         True if a continuation chain must restart from its initial condition after this point: the run ended
         early (``status`` not "ok") or ``final_state`` is not finite (a property).
@@ -252,6 +260,7 @@ class Classification(PointResult):
     period: int | None
     cycles: int | None
     loops: int | None
+    loop_spread: float
     rotations: int | None
     observable: str
     lle: float
@@ -281,7 +290,7 @@ class Classification(PointResult):
     orbit: Refinement | None = column(group=True, default=None)
     evidence: Evidence | None = column(shown=False, stored=False, default=None)
 
-    EXTRA_COLUMNS = ("label", "amplitude", "window_periods")
+    EXTRA_COLUMNS = ("label", "amplitude", "peak", "window_periods")
 
     @property
     def label(self) -> str:
@@ -297,14 +306,19 @@ class Classification(PointResult):
         """max - min of the observable over the measuring window."""
         return self.amplitude_of(self.observable_index)
 
+    @property
+    def peak(self) -> float:
+        """The largest value of the observable over the measuring window (its peak displacement)."""
+        return float(self.extent[1, self.observable_index])
+
     def amplitude_of(self, coordinate: int) -> float:
         """max - min of state component ``coordinate`` over the measuring window (an angle unwrapped)."""
         return float(self.extent[1, coordinate] - self.extent[0, coordinate])
 
     def extra_columns(self, coordinate: int | None = None) -> dict:
-        """``amplitude`` is that of ``coordinate`` if given, else of the observable."""
+        """``amplitude`` and ``peak`` are those of ``coordinate`` if given, else of the observable."""
         k = self.observable_index if coordinate is None else coordinate
-        return {"label": self.label, "amplitude": self.amplitude_of(k),
+        return {"label": self.label, "amplitude": self.amplitude_of(k), "peak": float(self.extent[1, k]),
                 "window_periods": int(self.sections.shape[0])}
 
     def same_attractor(self, other: Classification, numerics: Numerics) -> bool:
@@ -451,12 +465,13 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True) -> 
     p = detect_period(win.full, num.period_tol, num.max_period, scale, angles)
     reasons: list[str] = []
     cycles = loops = turns = None
+    loop_spread = np.nan
     wave_t, wave = np.empty(0), np.empty((0, system.dim))
     if p:
         reasons.append(f"full-period section repeats with period {p} (within {num.period_tol:g} of size {scale:.4g})")
         wave_t, wave = run.waveform(win, p)  # one response period after the window, every step
         cycles = cycles_per_period(wave[:, k], num.prominence)
-        loops = distinct_loops(wave[:, k], num.prominence)
+        loops, loop_spread = distinct_loops(wave[:, k], run.plan.h, num.prominence, num.loop_separation)
         turns = rotations(wave[0], run.cursor.u, angles)
     facts = Facts(period=p, cycles=cycles, loops=loops, lle=lam,
                   zero_band=max(num.lle_zero_sigmas * (err if np.isfinite(err) else 0.0), num.lle_zero_floor),
@@ -477,7 +492,7 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True) -> 
                         dominant_frequencies(wave[:, k], run.plan.h) if wave.size else []) if keep_evidence else None
     return Classification(
         system=system.name, params=run.params, regime=regime, period=p, cycles=cycles, loops=loops,
-        rotations=turns, observable=system.state_names[k], lle=lam, lle_method=main.method,
+        loop_spread=loop_spread, rotations=turns, observable=system.state_names[k], lle=lam, lle_method=main.method,
         lle_twin=twin.value if twin else np.nan, lle_error=err,
         lle_per_period=lam * T, k01=facts.k01, section_spread=facts.spread, closed_curve=facts.closed_curve,
         diagnostics=_diagnostics(system, fractions), status="ok", diverged_at=None, reasons=tuple(reasons),
@@ -548,7 +563,8 @@ def _stopped(run: Run, tr: Transient, keep_evidence: bool) -> Classification:
                                         renorm=run.numerics.renorm_time)
     empty = np.empty((0, dim))
     return Classification(
-        system=system.name, params=run.params, regime=regime, period=None, cycles=None, loops=None, rotations=None,
+        system=system.name, params=run.params, regime=regime, period=None, cycles=None, loops=None,
+        loop_spread=nan, rotations=None,
         observable=system.state_names[run.observable], lle=nan,
         lle_method="none", lle_twin=nan, lle_error=nan, lle_per_period=nan, k01=nan, section_spread=nan,
         closed_curve=nan,

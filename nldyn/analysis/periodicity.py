@@ -94,29 +94,79 @@ def rotations(start: np.ndarray, end: np.ndarray, angles: tuple[int, ...]) -> in
     return int(round((float(end[k]) - float(start[k])) / TWO_PI))
 
 
+LOOP_SAMPLES = 64
+"""Points at which two loops of a phase portrait are compared (each loop resampled over its own duration)."""
+
+
+def _prominent_peaks(waveform: np.ndarray, prominence: float) -> np.ndarray:
+    """Where the prominent maxima of ``waveform`` (one response period, periodic; see cycles_per_period) lie,
+    in time order from the global minimum: increasing indices that may pass the end (take them modulo the
+    length); empty for a constant or too short waveform."""
+    w = np.asarray(waveform, dtype=float)
+    if w.size < 3 or float(np.ptp(w)) == 0.0:
+        return np.empty(0, dtype=int)
+    shift = int(np.argmin(w))  # start at the global minimum, so no peak straddles the seam
+    rolled = np.concatenate([np.roll(w, -shift), [w[shift]]])
+    peaks, _ = find_peaks(rolled, prominence=prominence * float(np.ptp(w)))
+    return peaks + shift
+
+
+def _phase_loops(waveform: np.ndarray, h: float, peaks: np.ndarray) -> np.ndarray:
+    """The loops of the phase portrait (x, dx/dt) of one response period, from each prominent maximum to the
+    next, each axis scaled to its range (as a figure fills its axes) and each loop resampled at LOOP_SAMPLES
+    fractions of its duration: shape (len(peaks), LOOP_SAMPLES, 2)."""
+    x = np.asarray(waveform, dtype=float)
+    v = (np.roll(x, -1) - np.roll(x, 1)) / (2.0 * h)  # periodic central difference: O(h^2), far below a line width
+    plane = np.stack([(x - x.min()) / max(float(np.ptp(x)), 1e-300), (v - v.min()) / max(float(np.ptp(v)), 1e-300)],
+                     axis=1)
+    ends = np.append(peaks[1:], peaks[0] + x.size)  # the last loop runs through the seam to the first maximum
+    fractions = np.linspace(0.0, 1.0, LOOP_SAMPLES)
+    loops = np.empty((peaks.size, LOOP_SAMPLES, 2))
+    for j, (a, b) in enumerate(zip(peaks, ends)):
+        where = a + fractions * (b - a)
+        idx = np.arange(a, b + 1)
+        for c in range(2):
+            loops[j, :, c] = np.interp(where, idx, plane[idx % x.size, c])
+    return loops
+
+
+def distinct_loops(waveform: np.ndarray, h: float, prominence: float, separation: float) -> tuple[int, float]:
+    """How many loops of a periodic response's phase portrait are visibly different, and how far apart they lie.
+
+    The phase portrait is (x, dx/dt) of ``waveform`` (n,), one response period sampled every ``h`` time units
+    (end point excluded), each axis scaled to its range as a figure scales it. A loop runs from one prominent
+    maximum (see cycles_per_period) to the next. Two loops differ by the largest distance between their points
+    at the same fraction of their durations. Returns
+
+    - the number of visibly different loops: leader clustering in time order, a loop joining the first group
+      whose first loop lies within ``separation`` of it (no chaining: nine loops that each step by a little
+      count as several, unlike grouping by consecutive gaps);
+    - the *loop spread*: the largest distance between any two loops, as a fraction of the attractor's extent
+      (0 for a single loop).
+
+    Nine equal mesh-frequency loops give (1, ~0), like a simple harmonic; nine loops riding on a slower wave
+    give (> 1, their spread).
+    """
+    peaks = _prominent_peaks(waveform, prominence)
+    if peaks.size <= 1:
+        return 1, 0.0
+    loops = _phase_loops(waveform, h, peaks)
+    spread, leaders = 0.0, []
+    for j in range(peaks.size):
+        gaps = np.sqrt(((loops - loops[j]) ** 2).sum(axis=2)).max(axis=1)  # (loops,): distance from loop j
+        spread = max(spread, float(gaps.max()))
+        if not any(gaps[i] <= separation for i in leaders):
+            leaders.append(j)
+    return len(leaders), spread
+
+
 def _prominent_maxima(waveform: np.ndarray, prominence: float) -> np.ndarray:
     """Values of the prominent maxima of one response period (periodic; see cycles_per_period)."""
     w = np.asarray(waveform, dtype=float)
-    rng = float(np.ptp(w)) if w.size else 0.0
-    if w.size < 3 or rng == 0.0:
-        return w[:1]
-    shift = int(np.argmin(w))  # start at the global minimum, so no peak straddles the seam
-    w = np.concatenate([np.roll(w, -shift), [w[shift]]])
-    peaks, _ = find_peaks(w, prominence=prominence * rng)
-    return w[peaks] if peaks.size else np.array([w.max()])
-
-
-def distinct_loops(waveform: np.ndarray, prominence: float) -> int:
-    """Number of visibly different loops of a periodic response's phase portrait: the prominent maxima
-    grouped by height, a new group starting where consecutive sorted heights differ by more than
-    ``prominence`` times the waveform's range. Nine equal mesh-frequency peaks per period give 1 (the
-    loops lie on top of each other, like a simple harmonic); nine peaks riding on a slower wave give 9."""
-    w = np.asarray(waveform, dtype=float)
-    heights = np.sort(_prominent_maxima(w, prominence))
-    rng = float(np.ptp(w)) if w.size else 0.0
-    if heights.size <= 1 or rng == 0.0:
-        return 1
-    return int(1 + np.count_nonzero(np.diff(heights) > prominence * rng))
+    peaks = _prominent_peaks(w, prominence)
+    if peaks.size:
+        return w[peaks % w.size]
+    return w[:1] if w.size < 3 or float(np.ptp(w)) == 0.0 else np.array([w.max()])
 
 
 def cycles_per_period(waveform: np.ndarray, prominence: float) -> int:

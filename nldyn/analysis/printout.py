@@ -40,7 +40,7 @@ def classification_text(c, verbose: bool) -> str:
     else:
         counted = "no counted maxima" if c.cycles is None else maxima(c.cycles)
         shape = (f"period {c.period} {c.period_unit}, {counted} of {c.observable} per response "
-                 f"period ({c.loops} distinct loop{'' if c.loops == 1 else 's'})")
+                 f"period ({c.loops} distinct loop{'' if c.loops == 1 else 's'}, spread {c.loop_spread:.2%})")
     tests = f"0-1 test K = {c.k01:.3f}{_k01_note(c)}, section spread {c.section_spread:.3g}"
     if c.period is None:  # the torus test: it says nothing about a periodic response
         tests += f", closed-curve ratio {c.closed_curve:.3g}"

@@ -28,7 +28,7 @@ from ..sweeps.api import check_forced, check_picklable
 from ..sweeps.checkpoint import check_resume
 from ..sweeps.executors import SerialExecutor, make_executor
 from ..system import ForcedSystem
-from .evaluate import Evaluator, make_grids
+from .evaluate import Evaluator, Probe, make_grids, probe_conflicts
 from .journal import Journal
 from .result import Calibration
 from .search import SEARCH_VERSION, Strategy, search
@@ -112,8 +112,10 @@ def calibrate(
     target : callable
         ``target(frame) -> float`` or a mapping with ``"score"`` and other named numbers; ``frame`` is the
         sweep frame of one grid (:meth:`nldyn.Sweep.to_frame`). Higher is better.
-    values : array (n,) or mapping name -> array
-        The search grid(s) of ``param``; each grid is scored separately and the score is their mean.
+    values : array (n,) or mapping name -> array or Probe
+        The search grid(s) of ``param``; each grid is scored separately and the score is their mean. A
+        :class:`~nldyn.calibration.evaluate.Probe` is a grid of another parameter (at fixed values of others)
+        with its own analysis and target: a published figure's claims scored beside a table.
     param : str
         The swept parameter.
     budget : int
@@ -207,6 +209,10 @@ def _checked(system, space, param, values, holdout, budget, holdout_top, seed, s
     clash = sorted(g for g in grids if g.startswith("holdout "))
     if clash:
         raise InputError(f"search grid names {clash} start with 'holdout ', which names the held-out grids' columns")
+    fixed = probe_conflicts({**grids, **held}, sp.names)
+    if fixed:
+        raise InputError(f"the space's parameters {fixed} are swept or fixed by a probe grid; a reading may not change "
+                         "what a probe holds fixed")
     combos = len(sp.combinations())
     if not is_integer(budget) or not combos <= int(budget) <= MAX_BUDGET:
         raise InputError(f"budget = {shown(budget)}; allowed: an integer in [{combos}, {MAX_BUDGET}] (at least one "
@@ -260,6 +266,8 @@ def calibration_fingerprint(system, base, param, space, grids, held, numerics, o
     """Every input of a calibration that changes its result, but the budget (JSON-able; floats by repr, grid values
     to GRID_DIGITS significant digits)."""
     def grid(values):
+        if isinstance(values, Probe):
+            return values.describe()
         return [f"{float(x):.{GRID_DIGITS}g}" for x in values]
 
     return {
@@ -298,6 +306,9 @@ def score_readings(system: ForcedSystem, readings: list[Mapping], target: Callab
                                  f"{param!r}")
             system.parameter(k).check(v)
     grids = make_grids(system, param, values, "values")
+    fixed = probe_conflicts(grids, {k for r in readings for k in r})
+    if fixed:
+        raise InputError(f"readings set {fixed}, which a probe grid sweeps or fixes")
     base = system.coerce(params)
     fingerprint = calibration_fingerprint(system, base, param, "given readings", grids, {}, numerics, options, 0, None,
                                           target)

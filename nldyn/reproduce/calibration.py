@@ -4,10 +4,19 @@ their regime table best?
 The search space (docs/reproduction.md): the eccentricity k, the STE amplitude e1, the inertia I2, the
 tool pressure angle alpha_u, the sign of the inertial torque, the input-speed coupling and the radius
 convention; every other parameter at Table 1. The mu formula is not searched: the printed arctan makes
-the stiffness negative on half the cycle and diverges (a reported check, :func:`mu_check`). The target
-is the regime table with its comparison rule (:func:`nldyn.reproduce.paper.target`), scored on a
-48-point log grid and a 48-point linear grid of Omega on [0.01, 5]; the best readings are re-scored on
-400-point log and linear grids that share only their end points with the search grids.
+the stiffness negative on half the cycle and diverges (a reported check). A reading is scored on every
+claim of the paper (``nldyn.reproduce.paper.CLAIMS``): the regime table with its comparison rule
+(:func:`nldyn.reproduce.paper.target`) on a 48-point log grid and a 48-point linear grid of Omega on
+[0.01, 5], Figs. 4-7 from rest at their Omega (:func:`~nldyn.reproduce.paper.figure_target`) and Fig. 8's
+backlash study at Omega = 0.8 (:func:`~nldyn.reproduce.paper.backlash_target`); its score is the mean of the
+four. The best readings are re-scored on 400-point log and linear grids that share only their end points
+with the search grids.
+
+Three readings are reported (:func:`run`): the *preset*, the reading that holds Figs. 5-7 (and as much of
+Fig. 8 as any reading does) with the highest held-out table agreement; the best reading of the whole space;
+and the best *plausible* reading, found by a second search with Table 1's inertia read as 0.083 kg m^2 and
+an eccentricity k >= PLAUSIBLE_K_MIN. Every reading is kept, with its Pareto front over the table agreement
+and the number of claims held.
 
 ``nldyn calibrate --model curve-face-gear`` runs :func:`run` and writes the files :func:`save` lists;
 the package ships them in ``nldyn/reproduce/data/`` (:func:`load_shipped`), so that ``nldyn reproduce``
@@ -24,13 +33,36 @@ import numpy as np
 import pandas as pd
 
 from .._files import MALFORMED, atomic, read_text_own, reason, refuse_link, write_text
-from ..calibration import CALIBRATION_NUMERICS, Range, calibrate, fingerprint_digest, non_dominated, score_readings
+from ..calibration import (
+    CALIBRATION_NUMERICS,
+    Probe,
+    Range,
+    calibrate,
+    compact_study,
+    fingerprint_digest,
+    non_dominated,
+    score_readings,
+)
 from ..calibration.api import calibration_fingerprint
 from ..calibration.search import Strategy
 from ..calibration.space import make_space, round_value
 from ..errors import InputError
 from ..models import curve_face_gear
-from .paper import REGIMES, low_range_share, target
+from .paper import (
+    CLAIMS,
+    FIG8,
+    FIG8_BACKLASH,
+    FIGS_5_TO_7,
+    FIGURES,
+    REGIMES,
+    RULE_SHORT,
+    backlash_target,
+    claim_evidence,
+    claims_held,
+    figure_target,
+    low_range_share,
+    target,
+)
 
 SPACE = {
     "k": Range(1e-4, 0.3, log=True),
@@ -41,14 +73,38 @@ SPACE = {
     "speed_coupling": (1.0, 0.0),
     "radius_convention": (0.0, 1.0),
 }
-SEARCH_GRIDS = {"log": np.geomspace(0.01, 5.0, 48), "linear": np.linspace(0.01, 5.0, 48)}
+TABLE_GRIDS = {"log": np.geomspace(0.01, 5.0, 48), "linear": np.linspace(0.01, 5.0, 48)}
+"""The search grids of Omega on which the regime table is scored."""
+SEARCH_GRIDS = {
+    **TABLE_GRIDS,
+    "figures": Probe("Omega", tuple(FIGURES.values()), analyse=compact_study, target=figure_target),
+    "fig8": Probe("backlash", FIG8_BACKLASH, params={"Omega": FIG8["omega"]}, analyse=compact_study,
+                  target=backlash_target),
+}
+"""Every grid a reading is scored on: the table's two Omega grids and the probes of Figs. 4-7 and Fig. 8."""
+PROBES = {k: v for k, v in SEARCH_GRIDS.items() if isinstance(v, Probe)}
 HOLDOUT_GRIDS = {"log 400": np.geomspace(0.01, 5.0, 400), "linear 400": np.linspace(0.01, 5.0, 400)}
 PLANES = (("k", "e1"), ("k", "I2"))
-"""Sensitivity maps: agreement and boundaries over these parameter planes, the others at the best reading."""
-PLANE_POINTS = 12
+"""Sensitivity maps: agreement and boundaries over these parameter planes, the others at the preset."""
+PLANE_POINTS = 6
 BUDGET = 500
 SEED = 0
 HOLDOUT_TOP = 5
+PLAUSIBLE_I2 = 0.083
+"""Table 1 prints I2 = 0.83 kg m^2: a radius of gyration of 223 mm for the 16.73 kg gear, three times its pitch
+radius R = 71 mm, which no body of that size can have (a radius of gyration is at most the largest radius).
+0.083 kg m^2 gives 70 mm, a rim-heavy gear of that size: the plausible reading takes it as the misprinted value."""
+PLAUSIBLE_K_MIN = 0.05
+"""The smallest eccentricity of a visibly non-circular pitch curve: the pitch radius varies by +-k about its
+mean, so at k = 0.05 the largest and the smallest radius differ by 10 %, five line widths on a gear drawn 3
+inches wide; at the best reading's k = 0.0002 the curve is a circle to 0.02 %, and the inertial excitation of
+eq. (5), proportional to k, is gone."""
+PLAUSIBLE_SPACE = {**{k: v for k, v in SPACE.items() if k != "I2"}, "k": Range(PLAUSIBLE_K_MIN, 0.3, log=True)}
+PLAUSIBLE_BUDGET = 96
+PRESET_CANDIDATES = 3
+"""The preset is chosen on the held-out grids among this many readings that hold the preset's claims."""
+FRONT_HELDOUT = 8
+"""At most this many readings of the Pareto front are also scored on the held-out grids."""
 RANGE_COLUMNS = [f"agreement {lo:g}-{hi:g}" for lo, hi, *_ in REGIMES]
 DATA = Path(__file__).parent / "data"
 
@@ -60,11 +116,16 @@ def gear():
 
 
 def fingerprint() -> dict:
-    """Every input of the paper's calibration but the budget (the model, space, grids, numerics, seed)."""
+    """Every input of the paper's calibration but the budget (the model, spaces, grids, probes, numerics, seed)."""
     g = gear()
     held = {k: np.asarray(v, dtype=float) for k, v in HOLDOUT_GRIDS.items()}
-    return calibration_fingerprint(g, g.params(), "Omega", make_space(g, SPACE, "Omega").describe(), SEARCH_GRIDS,
+    main = calibration_fingerprint(g, g.params(), "Omega", make_space(g, SPACE, "Omega").describe(), SEARCH_GRIDS,
                                    held, CALIBRATION_NUMERICS, {}, SEED, Strategy(), target)
+    plausible = calibration_fingerprint(g, g.params(I2=PLAUSIBLE_I2), "Omega",
+                                        make_space(g, PLAUSIBLE_SPACE, "Omega").describe(), SEARCH_GRIDS, held,
+                                        CALIBRATION_NUMERICS, {}, SEED, Strategy(), target)
+    return {"search": main, "plausible": plausible, "claims": [(c.name, c.probe) for c in CLAIMS],
+            "preset": {"holds": FIGS_5_TO_7, "candidates": PRESET_CANDIDATES, "plane_points": PLANE_POINTS}}
 
 
 @dataclass(frozen=True)
@@ -77,26 +138,115 @@ class Result:
 
 
 def run(budget: int = BUDGET, workers=None, scheduler=None, checkpoint=None, resume: bool = False,
-        progress: bool = True, plane_points: int = PLANE_POINTS) -> Result:
-    """Search the space, then map the sensitivity planes around the best reading (their points journalled
-    in the same ``checkpoint``)."""
+        progress: bool = True, plane_points: int = PLANE_POINTS, plausible_budget: int = PLAUSIBLE_BUDGET) -> Result:
+    """Search the whole space and the plausible one, choose the preset, score the Pareto front on the held-out
+    grids, then map the sensitivity planes around the preset (each stage journalled in its own subfolder of
+    ``checkpoint``)."""
     g = gear()
-    cal = calibrate(g, SPACE, target, SEARCH_GRIDS, param="Omega", budget=budget, holdout=HOLDOUT_GRIDS,
-                    holdout_top=HOLDOUT_TOP, workers=workers, scheduler=scheduler, checkpoint=checkpoint,
-                    resume=resume, seed=SEED, progress=progress)
+
+    def stage(name):
+        folder = None if checkpoint is None else Path(checkpoint) / name
+        return {"checkpoint": folder, "resume": folder is not None and (resume or folder.exists())}
+
+    common = {"holdout": HOLDOUT_GRIDS, "holdout_top": HOLDOUT_TOP, "workers": workers, "scheduler": scheduler,
+              "seed": SEED, "progress": progress}
+    cal = calibrate(g, SPACE, target, SEARCH_GRIDS, param="Omega", budget=budget, **common, **stage("search"))
+    plaus = calibrate(g, PLAUSIBLE_SPACE, target, SEARCH_GRIDS, param="Omega", params={"I2": PLAUSIBLE_I2},
+                      budget=plausible_budget, **common, **stage("plausible"))
+    readings = pd.concat([with_claims(cal.to_frame().assign(set="whole space")),
+                          with_claims(plaus.to_frame().assign(set="plausible", I2=PLAUSIBLE_I2))], ignore_index=True)
+    tier, candidates = preset_candidates(readings)
+    front = pareto_front(readings)
+    extra = pd.concat([candidates, front.head(FRONT_HELDOUT)]).drop_duplicates(["set", "reading"])
+    extra = extra[extra["holdout score"].isna()] if "holdout score" in extra else extra
+    if len(extra):
+        held, _ = score_readings(g, [{k: float(r[k]) for k in SPACE} for _, r in extra.iterrows()], target,
+                                 HOLDOUT_GRIDS, param="Omega", workers=workers, scheduler=scheduler,
+                                 progress=progress, desc=f"held-out grids ({len(extra)} more readings)",
+                                 **stage("holdout"))
+        for (i, _), (_, h) in zip(extra.iterrows(), held.iterrows()):
+            readings.loc[i, "holdout score"] = h["score"]
+            for col in h.index:
+                if " [" in col:
+                    readings.loc[i, col.replace(" [", " [holdout ", 1)] = h[col]
+    preset = choose_preset(readings, candidates)
+    plausible = readings.loc[(readings["set"] == "plausible") & (readings["reading"] == plaus.best_reading)].iloc[0]
+    whole = readings.loc[(readings["set"] == "whole space") & (readings["reading"] == cal.best_reading)].iloc[0]
     planes = {}
     for x, y in PLANES:
-        readings = plane_readings(cal.best, x, y, plane_points)
-        frame, _ = score_readings(g, readings, target, SEARCH_GRIDS, param="Omega", workers=workers,
-                                  scheduler=scheduler, checkpoint=checkpoint, resume=checkpoint is not None,
-                                  progress=progress, desc=f"sensitivity {x} x {y}")
-        planes[(x, y)] = frame
+        frame, _ = score_readings(g, plane_readings(values_of(preset), x, y, plane_points), target, SEARCH_GRIDS,
+                                  param="Omega", workers=workers, scheduler=scheduler, progress=progress,
+                                  desc=f"sensitivity {x} x {y}", **stage(f"plane_{x}_{y}"))
+        planes[(x, y)] = with_claims(frame)
     meta = ("budget", "seed", "where", "evaluated", "wall_time_s", "points_computed", "points_from_checkpoint",
             "nldyn_version")
-    summary = {"fingerprint": fingerprint_digest(fingerprint()), "best": cal.best, "best_reading": cal.best_reading,
-               "search_score": cal.search_score, "holdout_score": cal.holdout_score, "holdout": cal.holdout,
-               "overfit": cal.overfit, "overfit_margin": cal.overfit_margin, **{k: cal.meta[k] for k in meta}}
-    return Result(cal.to_frame(), planes, summary)
+    summary = {"fingerprint": fingerprint_digest(fingerprint()), "best": values_of(preset),
+               "best_reading": int(preset["reading"]), "best_set": preset["set"], "preset_tier": tier,
+               "search_score": float(preset["score"]), "holdout_score": float(preset["holdout score"]),
+               "holdout": {k: float(preset[f"score [holdout {k}]"]) for k in HOLDOUT_GRIDS},
+               "whole_space": {"reading": int(whole["reading"]), "values": values_of(whole)},
+               "plausible": {"reading": int(plausible["reading"]), "values": values_of(plausible)},
+               "overfit": cal.overfit, "overfit_margin": cal.overfit_margin, **{k: cal.meta[k] for k in meta},
+               "plausible_wall_time_s": plaus.meta["wall_time_s"], "plausible_budget": plausible_budget}
+    return Result(readings, planes, summary)
+
+
+def values_of(row) -> dict:
+    """A reading's values of the whole space (the plausible search's I2 included)."""
+    return {k: float(row[k]) for k in SPACE}
+
+
+def with_claims(frame: pd.DataFrame) -> pd.DataFrame:
+    """``frame`` (readings scored on SEARCH_GRIDS) with ``table agreement`` (the mean over the table's grids) and
+    ``claims held`` (how many of CLAIMS hold)."""
+    out = frame.copy()
+    out["table agreement"] = out[[f"score [{g}]" for g in TABLE_GRIDS]].mean(axis=1)
+    out["claims held"] = [sum(claims_held(r).values()) if r.get("status") == "ok" else np.nan
+                          for r in out.to_dict("records")]
+    return out
+
+
+def holds(row, names) -> bool:
+    """Whether ``row`` holds every claim named in ``names``."""
+    held = claims_held(row)
+    return all(held[n] for n in names)
+
+
+PRESET_TIERS = (
+    ("Figs. 5-7, a larger amplitude (either reading) and chaos at large backlash",
+     lambda r: holds(r, FIGS_5_TO_7 + ("fig08 chaos",))
+     and (holds(r, ("fig08 larger peak",)) or holds(r, ("fig08 larger peak-to-peak",)))),
+    ("Figs. 5-7", lambda r: holds(r, FIGS_5_TO_7)),
+    ("the most of Figs. 5-7", lambda r: True),
+)
+"""What the preset must hold, strictest first: the first tier that some reading meets is used."""
+
+
+def preset_candidates(readings: pd.DataFrame) -> tuple[str, pd.DataFrame]:
+    """The strictest PRESET_TIERS tier some reading meets, and its PRESET_CANDIDATES best readings by search table
+    agreement (for the last tier: by the number of Figs. 5-7 held, then table agreement)."""
+    ok = readings[readings["status"] == "ok"]
+    for name, rule in PRESET_TIERS:
+        met = ok[[bool(rule(r)) for r in ok.to_dict("records")]]
+        if len(met):
+            figs = [sum(claims_held(r)[n] for n in FIGS_5_TO_7) for r in met.to_dict("records")]
+            met = met.assign(_figs=figs).sort_values(["_figs", "table agreement", "score"], ascending=False,
+                                                     kind="stable")
+            return name, met.drop(columns="_figs").head(PRESET_CANDIDATES)
+    raise InputError("no reading of the calibration could be evaluated")
+
+
+def choose_preset(readings: pd.DataFrame, candidates: pd.DataFrame) -> pd.Series:
+    """The candidate with the highest held-out table agreement (then search score)."""
+    rows = readings.loc[candidates.index]
+    key = rows["holdout score"].fillna(-np.inf)
+    return rows.loc[(key + 1e-9 * rows["score"].fillna(0)).idxmax()]
+
+
+def pareto_front(readings: pd.DataFrame) -> pd.DataFrame:
+    """The readings no other beats on both the table agreement and the number of claims held, by table agreement."""
+    ok = readings[readings["status"] == "ok"].sort_values("table agreement", ascending=False, kind="stable")
+    return non_dominated(ok, ["table agreement", "claims held"])
 
 
 def plane_readings(best: dict, x: str, y: str, n: int) -> list[dict]:
@@ -154,12 +304,18 @@ def is_current(summary: dict) -> bool:
     return summary.get("fingerprint") == fingerprint_digest(fingerprint())
 
 
-def top_readings(readings: pd.DataFrame, n: int) -> pd.DataFrame:
-    """The ``n`` best readings by held-out score (then search score)."""
-    held = readings[readings["holdout score"].notna()] if "holdout score" in readings else readings.iloc[:0]
-    pool = held if len(held) else readings
-    key = ["holdout score", "score"] if len(held) else ["score"]
-    return pool.sort_values(key + ["reading"], ascending=[False] * len(key) + [True], kind="stable").head(n)
+ROLES = ("preset 'paper'", "best of the whole space", "best plausible")
+"""The readings the report shows side by side (:func:`named_readings`)."""
+
+
+def named_readings(result: Result) -> pd.DataFrame:
+    """The preset, the best reading of the whole space and the best plausible reading (rows of the stored
+    readings, in ROLES order, with a column ``role``)."""
+    s, r = result.summary, result.readings
+    keys = ((s.get("best_set", "whole space"), s["best_reading"]), ("whole space", s["whole_space"]["reading"]),
+            ("plausible", s["plausible"]["reading"]))
+    rows = [r[(r["set"] == which) & (r["reading"] == n)].iloc[0] for which, n in keys]
+    return pd.DataFrame(rows).assign(role=list(ROLES)).reset_index(drop=True)
 
 
 def rescore(readings: list[dict], grids: dict, workers=None, progress: bool = True) -> tuple[pd.DataFrame, list]:
@@ -184,18 +340,18 @@ def range_scores(frame: pd.DataFrame, grids) -> pd.DataFrame:
 
 def tradeoffs(readings: pd.DataFrame) -> pd.DataFrame:
     """The non-dominated readings over the four paper ranges (mean agreement over the search grids)."""
-    scored = range_scores(readings[readings["status"] == "ok"], SEARCH_GRIDS)
+    scored = range_scores(readings[readings["status"] == "ok"], TABLE_GRIDS)
     return non_dominated(scored.sort_values("score", ascending=False, kind="stable"), RANGE_COLUMNS)
 
 
 def ceilings(grids: dict) -> dict[str, float]:
-    """Per grid, the highest agreement possible while the range 0.01-0.38 stays periodic."""
+    """Per Omega grid, the highest agreement possible while the range 0.01-0.38 stays periodic."""
     return {name: 1.0 - low_range_share(v) for name, v in grids.items()}
 
 
 def ceiling_table() -> pd.DataFrame:
     """Per grid: its size, the share of 0.01-0.38 and the highest agreement possible with that range periodic."""
-    grids = {**SEARCH_GRIDS, **HOLDOUT_GRIDS}
+    grids = {**TABLE_GRIDS, **HOLDOUT_GRIDS}
     return pd.DataFrame([{"grid": g, "points": len(v), "share of 0.01-0.38": 1 - c,
                           "highest agreement with 0.01-0.38 periodic": c}
                          for (g, v), c in zip(grids.items(), ceilings(grids).values())])
@@ -205,21 +361,56 @@ def _describe(row) -> str:
     return ", ".join(f"{k} = {row[k]:.4g}" for k in SPACE)
 
 
-def summary_table(top: pd.DataFrame, rescored: pd.DataFrame, grids: dict, quick: bool) -> pd.DataFrame:
-    """The best stored readings with their search score, stored held-out score and this run's re-score on
-    ``grids`` (per grid, per paper range, boundary 3); ``same as stored`` compares the re-score with the
-    stored held-out score to the bit (not applicable with ``quick``, which re-scores on the search grids)."""
+def summary_table(named: pd.DataFrame, rescored: pd.DataFrame, grids: dict, quick: bool) -> pd.DataFrame:
+    """The named readings with their search scores, stored held-out agreement and this run's re-score on the
+    Omega ``grids`` (per grid, per paper range, boundary 3); ``same as stored`` compares the re-score with the
+    stored held-out agreement to the bit (not applicable with ``quick``, which re-scores on the search grids)."""
     rows = []
-    for (_, t), (_, r) in zip(top.iterrows(), rescored.iterrows()):
-        row = {"reading": int(t["reading"]), "values": _describe(t), "search score": t["score"],
-               "stored held-out score": t.get("holdout score", np.nan), "re-scored": r["score"]}
+    for (_, t), (_, r) in zip(named.iterrows(), rescored.iterrows()):
+        table = float(np.mean([r[f"score [{g}]"] for g in grids]))
+        row = {"role": t["role"], "search": t["set"], "reading": int(t["reading"]), "values": _describe(t),
+               "search score": t["score"], "table agreement (search)": t["table agreement"],
+               "claims held": f"{int(t['claims held'])} of {len(CLAIMS)}",
+               "stored held-out agreement": t.get("holdout score", np.nan), "re-scored agreement": table}
         row.update({f"agreement [{g}]": r[f"score [{g}]"] for g in grids})
         row.update({c: np.mean([r[f"{c} [{g}]"] for g in grids]) for c in RANGE_COLUMNS})
         row.update({f"boundary 3 [{g}]": r[f"boundary 3 [{g}]"] for g in grids})
-        row["same as stored"] = "n/a (quick)" if quick else bool(r["score"] == t.get("holdout score", np.nan))
-        row["labels"] = r["labels"]
+        row["same as stored"] = "n/a (quick)" if quick else bool(table == t.get("holdout score", np.nan))
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def claims_table(named: pd.DataFrame, frames: list[dict], agreement: pd.DataFrame) -> pd.DataFrame:
+    """Every claim of the paper (rows) for each named reading (columns by role): "holds" or "does not hold" and
+    its evidence, read from the reading's probe frames (``frames``, as :func:`rescore` gives them); the first row
+    is the table agreement on the held-out (or, quick, search) grids (``agreement``: summary_table's rows)."""
+    rows = [{"claim": "Omega ranges", "figure": "Sec. 4", "the paper says": "chaotic 0.01-0.38, nine-cycle 0.38-3, "
+             "single-cycle 3-5", "rule": RULE_SHORT,
+             **{role: f"agreement {a:.1%}" for role, a in zip(named["role"], agreement["re-scored agreement"])}}]
+    evidence = [claim_evidence(fr["figures"], fr["fig8"]) for fr in frames]
+    for c in CLAIMS:
+        rows.append({"claim": c.name, "figure": c.figure, "the paper says": c.says, "rule": c.rule,
+                     **{role: f"{'holds' if ev[c.name][0] else 'does not hold'}: {ev[c.name][1]}"
+                        for role, ev in zip(named["role"], evidence)}})
+    return pd.DataFrame(rows)
+
+
+def given_up(named: pd.DataFrame, frames: list[dict]) -> dict[str, list[str]]:
+    """Per named reading (by role), the claims it does not hold."""
+    return {role: [c.name for c in CLAIMS if not claim_evidence(fr["figures"], fr["fig8"])[c.name][0]]
+            for role, fr in zip(named["role"], frames)}
+
+
+def front_table(readings: pd.DataFrame) -> pd.DataFrame:
+    """The Pareto front over the table agreement (search grids) and the claims held, with held-out agreement where
+    scored and the claims each reading holds."""
+    front = pareto_front(readings)
+    return pd.DataFrame({
+        "search": front["set"], "reading": front["reading"].astype(int),
+        "values": [_describe(r) for _, r in front.iterrows()], "table agreement (search)": front["table agreement"],
+        "held-out agreement": front.get("holdout score", np.nan), "claims held": front["claims held"].astype(int),
+        "holds": [", ".join(n for n, ok in claims_held(r).items() if ok) for r in front.to_dict("records")],
+    }).reset_index(drop=True)
 
 
 def tradeoff_table(readings: pd.DataFrame) -> pd.DataFrame:
@@ -235,13 +426,15 @@ def tradeoff_table(readings: pd.DataFrame) -> pd.DataFrame:
 
 
 def plane_columns(frame: pd.DataFrame) -> tuple[pd.DataFrame, list[str], list[str]]:
-    """A sensitivity map's frame with the columns to draw (means over the search grids), their names and
-    titles: the agreement overall and per paper range, and where the boundaries 0.38 and 3 are found."""
+    """A sensitivity map's frame with the columns to draw (means over the table's search grids), their names and
+    titles: the agreement overall and per paper range, where the boundaries 0.38 and 3 are found, and the share
+    of the figure claims held."""
     bounds = {f"boundary {b}": f"boundary {b}" for b in ("0.38", "3")}
     entries = {"agreement": "score", **{c: c for c in RANGE_COLUMNS}, **bounds}
     titles = (["agreement, overall"] + [f"agreement, Omega {c.split()[-1]} ({_range_label(c)})" for c in RANGE_COLUMNS]
               + [f"Omega of {b} (white: not found)" for b in bounds])
-    return grid_means(frame, entries, SEARCH_GRIDS), list(entries), titles
+    drawn = grid_means(frame, entries, TABLE_GRIDS).assign(**{"claims held": frame["claims held"] / len(CLAIMS)})
+    return drawn, [*entries, "claims held"], [*titles, f"share of the paper's {len(CLAIMS)} figure claims held"]
 
 
 def _range_label(column: str) -> str:
@@ -257,7 +450,7 @@ def physical_table(best: dict) -> pd.DataFrame:
 
     g = gear()
     rows = []
-    for name, reading in (("table-1 preset", {}), ("best reading", best)):
+    for name, reading in (("table-1 preset", {}), ("preset 'paper'", best)):
         for omega in (1.0, 5.0):
             d = derived(g.params(Omega=omega, **reading))
             k = g.params(**reading)["k"]

@@ -15,65 +15,76 @@ def _pct(x: float) -> str:
 
 
 def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -> None:
-    """The report's calibration section: how the search was made, its best reading, and the details."""
-    stored, best_row = calib["stored"], tables["calibration_best"].iloc[0]
+    """The report's calibration section: how the search was made, the three readings side by side on every claim,
+    the Pareto front, and the details."""
+    stored = calib["stored"]
     s = stored.summary
     best = s["best"]
-    values = ", ".join(f"{k} = {v:g}" for k, v in best.items())
     rep.heading("Calibration of what the paper leaves unstated")
     source = ("searched in this run (--recalibrate)" if calib.get("recalibrated") else
               "the search stored with the package (nldyn/reproduce/data, written by nldyn calibrate --model "
               "curve-face-gear)")
     reuse = (f" (a resumed run: {s['points_computed']} points computed, {s['points_from_checkpoint']} taken from its "
-             "checkpoint; the search from scratch takes about 15 minutes on 2 cores, docs/performance.md)"
-             if s.get("points_from_checkpoint") else "")
-    current = ("made with today's model, space, grids and numerics (fingerprint matches)" if calib["current"] else
-               "STALE: made with other inputs than today's (fingerprint differs); rerun with --recalibrate")
+             "checkpoint)" if s.get("points_from_checkpoint") else "")
+    current = ("made with today's model, space, grids, claims and numerics (fingerprint matches)" if calib["current"]
+               else "STALE: made with other inputs than today's (fingerprint differs); rerun with --recalibrate")
     rep.text(f"Search space: {'; '.join(make_space(cal.gear(), cal.SPACE, 'Omega').describe())}; every other "
-             f"quantity at Table 1. Each reading is scored on 48 log-spaced plus 48 linearly spaced Omega values on "
-             f"[0.01, 5] (fixed initial condition; the score is the mean of the two grids' agreement); the search "
-             f"scored its {cal.HOLDOUT_TOP} best on 400-point log and linear grids that share only their end points "
-             f"with the search grids, and this run re-scores the best {len(tables['calibration_best'])}. "
-             f"{s['evaluated']} readings, budget {s['budget']}, seed {s['seed']}, {s['wall_time_s'] / 60:.1f} min on "
-             f"{s['where']}{reuse}. Source: {source}; {current}.")
-    gap, margin = s["search_score"] - s["holdout_score"], s.get("overfit_margin", 0.10)
-    verdict = (f"OVERFIT: the held-out agreement is {gap:.3f} below the search score (more than {margin:.2f})"
-               if s["overfit"] else
-               f"no overfitting (the held-out agreement is within {margin:.2f} of the search score)")
-    readings = stored.readings
-    has_holdout = "holdout score" in readings
-    tied = readings[readings["holdout score"] == s["holdout_score"]] if has_holdout else readings.iloc[:0]
-    spread = ", ".join(f"{k} {tied[k].min():.4g}-{tied[k].max():.4g}" for k in best if tied[k].nunique() > 1)
+             "quantity at Table 1. Each reading is scored on every claim of the paper: the regime table on 48 "
+             "log-spaced plus 48 linearly spaced Omega values on [0.01, 5], Figs. 4-7 from rest at their Omega and "
+             "Fig. 8's backlash study at Omega = 0.8 (2b = " + ", ".join(f"{b:g}" for b in cal.FIG8_BACKLASH)
+             + " um); its score is the mean of the four (fixed initial condition). A second search keeps Table 1's "
+             f"inertia, read as I2 = {cal.PLAUSIBLE_I2:g} kg m^2, and a visibly non-circular pitch curve, k >= "
+             f"{cal.PLAUSIBLE_K_MIN:g} (the plausible reading). The best readings are scored again on 400-point log "
+             f"and linear grids that share only their end points with the search grids. {s['evaluated']} + "
+             f"{s.get('plausible_budget', 0)} readings, seed {s['seed']}, "
+             f"{(s['wall_time_s'] + s.get('plausible_wall_time_s', 0)) / 60:.1f} min on {s['where']}{reuse}. Source: "
+             f"{source}; {current}.")
     preset = PRESETS["paper"]
     same = all(math.isclose(preset.get(k, math.nan), v, rel_tol=0, abs_tol=0) for k, v in best.items())
+    gap, margin = s["search_score"] - s["holdout_score"], s.get("overfit_margin", 0.10)
     rep.bullets([
-        f"Best held-out reading (reading {s['best_reading']}): {values}. The preset 'paper' is "
+        f"The preset 'paper' (reading {s['best_reading']} of the {s.get('best_set', 'whole space')} search): "
+        f"{', '.join(f'{k} = {v:g}' for k, v in best.items())}. It is the reading that holds "
+        f"{s.get('preset_tier', 'Figs. 5-7')} with the highest held-out table agreement "
+        f"({', '.join(f'{g} {_pct(v)}' for g, v in s['holdout'].items())}). The package's preset is "
         + ("this reading." if same else "NOT this reading (the stored calibration is newer than the preset)."),
-        f"Search score {_pct(s['search_score'])}; held-out {_pct(s['holdout_score'])} "
-        f"({', '.join(f'{g} {_pct(v)}' for g, v in s['holdout'].items())}): {verdict}.",
-        (f"{len(tied)} readings tie on this held-out score; they differ in {spread}: the data do not pin those "
-         "values closer." if spread else "No other held-out reading ties with it."),
+        f"The best reading of the whole space (the highest combined score, chosen on the held-out grids): "
+        f"{', '.join(f'{k} = {v:g}' for k, v in s['whole_space']['values'].items())}.",
+        f"The best plausible reading: {', '.join(f'{k} = {v:g}' for k, v in s['plausible']['values'].items())}.",
+        (f"The preset's held-out agreement is {gap:.3f} below its search score: the search score includes the figure "
+         "claims, so this gap is not by itself overfitting" if gap > margin else
+         f"The preset's held-out agreement is within {margin:.2f} of its search score."),
         "Ceiling while 0.01-0.38 stays periodic (as every exponent there says): "
         + ", ".join(f"{r['grid']} {_pct(r['highest agreement with 0.01-0.38 periodic'])}"
                     for _, r in tables["calibration_ceilings"].iterrows()) + ".",
-        "Boundary 3 (nine-cycle | single-cycle) under the best reading: "
-        + ", ".join(f"{g} grid {best_row[f'boundary 3 [{g}]']:.3g}" for g in calib["grids"]) + ".",
     ])
+    rep.heading("Every claim of the paper, three readings side by side", 3)
+    rep.text("Each reading's claims are read from its own runs in this report (from rest, at the calibration's "
+             "numerics); 'holds' or 'does not hold', then the numbers. The rule of each claim is fixed in "
+             "nldyn/reproduce/paper.py and never tuned per reading.")
+    rep.table(tables["calibration_claims"], "calibration_claims.csv")
+    rep.bullets([f"{role} gives up: {', '.join(lost) if lost else 'nothing'}."
+                 for role, lost in calib["given_up"].items()])
+    rep.heading("Pareto front: table agreement against claims held", 3)
+    rep.text("The readings of both searches that no other reading beats on both the table agreement (search grids) "
+             "and the number of claims held, best table agreement first: a reading can only hold more of the "
+             "figures by agreeing less with the table.")
+    rep.table(tables["calibration_front"], "calibration_front.csv")
     _detail(rep, tables, figures, calib)
 
 
 def _detail(rep: Report, tables: dict, figures: dict, calib: dict) -> None:
     """The re-scored readings, the trade-offs, the physics, the mu check, ceilings and sensitivity maps."""
-    rep.heading("The best readings, re-scored in this run", 3)
+    rep.heading("The three readings, re-scored in this run", 3)
     rep.text("Each re-scored on " + ("the search grids (--quick)" if calib["quick"] else "the held-out grids")
-             + "; 'same as stored' compares the re-score with the stored held-out score "
+             + "; 'same as stored' compares the re-scored table agreement with the stored held-out agreement "
              "to the bit.")
     rep.table(tables["calibration_best"], "calibration_best.csv")
     rep.heading("Trade-offs between the paper's ranges", 3)
     rep.text("The readings that no other reading beats on all four ranges at once (agreement per range, mean of the "
              "two search grids), best overall first: a reading that wins one range loses another.")
     rep.table(tables["calibration_tradeoffs"].head(15), "calibration_tradeoffs.csv")
-    rep.heading("What the best reading means physically", 3)
+    rep.heading("What the preset means physically", 3)
     phys = tables["calibration_physical"]
     rep.text("The inertial torque I2 beta2 grows as k I2 Omega^2 (beta2 is proportional to k omega1^2 for small k, "
              "and omega1 = Omega omega0 / z1). Under the table-1 preset (k = 0.1, I2 = 0.83) it swamps the load "

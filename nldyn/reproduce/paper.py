@@ -13,6 +13,7 @@ the report, and never tuned per reading.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -77,9 +78,13 @@ def _missing(cycles) -> bool:
     return cycles is None or (isinstance(cycles, float) and math.isnan(cycles)) or bool(pd.isna(cycles))
 
 
-RULE = ("chaotic -> chaotic; periodic with all loops coinciding (loops = 1) -> single-cycle; periodic with "
-        "9 prominent maxima per response period and loops > 1 -> nine-cycle; another periodic response with n "
-        "maxima -> n-cycle; anything else keeps nldyn's label")
+RULE = ("chaotic -> chaotic; periodic with all loops coinciding (loops = 1: no two loops of the phase portrait "
+        "more than loop_separation = 1 % of its extent apart) -> single-cycle; periodic with 9 prominent maxima per "
+        "response period and loops > 1 -> nine-cycle; another periodic response with n maxima -> n-cycle; anything "
+        "else keeps nldyn's label")
+
+
+RULE_SHORT = "paper_class of each Omega from rest against the paper's range (docs/reproduction.md)"
 
 
 def compare(df: pd.DataFrame, param: str = "Omega") -> pd.DataFrame:
@@ -139,14 +144,74 @@ def boundaries(df: pd.DataFrame, param: str = "Omega") -> list[dict]:
 
 
 TREND_RTOL = 1e-6
-"""Fig. 8's "larger" needs a relative difference above this: the amplitude is the same to 1e-15 at every
-backlash (backlash only shifts the response), and a comparison to the last bit said "larger"."""
+"""Fig. 8's "larger" needs a relative difference above this: under single-sided contact the peak-to-peak
+amplitude is the same to 1e-15 at every backlash (backlash only shifts the response), and a comparison to the
+last bit said "larger"."""
+SETTLED_BY = 100.0
+"""Fig. 5: "after dimensionless time 100, the response tends to be stabilized"."""
+SETTLING_READING = 1.5
+"""A time read by eye off a figure's axis: the claim holds if the response settles from rest by SETTLING_READING x
+SETTLED_BY (tau 150); a later settling is what a reader would call "after 200"."""
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One checkable sentence of the paper: ``name`` (the column of its verdict), the ``figure``, what the paper
+    ``says``, the ``rule`` that checks it and the ``probe`` (grid) whose frame it is read from."""
+
+    name: str
+    figure: str
+    says: str
+    rule: str
+    probe: str
+
+
+FIGURE_CLAIMS = tuple(
+    Claim(f"{fig} {label}", f"Fig. {int(fig[3:])}", f"Omega = {FIGURES[fig]:g} is a {label} response",
+          f"paper_class of the response from rest at Omega = {FIGURES[fig]:g} is {label!r}", "figures")
+    for fig, label in (("fig04", "chaotic"), ("fig05", "nine-cycle"), ("fig06", "nine-cycle"),
+                       ("fig07", "single-cycle"))
+) + (Claim("fig05 settles", "Fig. 5", "after dimensionless time 100, the response tends to be stabilized",
+           f"the settling time from rest at Omega = 0.8 is at most {SETTLING_READING:g} x {SETTLED_BY:g}", "figures"),)
+BACKLASH_CLAIMS = (
+    Claim("fig08 larger peak", "Fig. 8", "a larger backlash gives a larger amplitude (reading: peak displacement)",
+          "max u over the window at 2b = 100 um above that at 20 um (Omega = 0.8, from rest)", "fig8"),
+    Claim("fig08 larger peak-to-peak", "Fig. 8", "a larger backlash gives a larger amplitude (reading: "
+          "peak-to-peak, max u - min u; half of it compares the same way)",
+          "max u - min u at 2b = 100 um above that at 20 um", "fig8"),
+    Claim("fig08 longer transient", "Fig. 8", "a larger backlash gives a longer transient",
+          "the settling time from rest at 2b = 100 um above that at 20 um", "fig8"),
+    Claim("fig08 chaos", "Fig. 8", "a too large backlash makes the response chaotic",
+          "some 2b > 100 um of the study chaotic (Omega = 0.8, from rest)", "fig8"),
+)
+CLAIMS = FIGURE_CLAIMS + BACKLASH_CLAIMS
+"""Every checkable claim of the paper beside its Omega table, with its rule (:func:`figure_target`,
+:func:`backlash_target`)."""
+FIGS_5_TO_7 = ("fig05 nine-cycle", "fig06 nine-cycle", "fig07 single-cycle")
+"""The claims the ``paper`` preset must hold: Figs. 5-7's labels."""
+FIG8_BACKLASH = (20.0, 100.0, 150.0, 200.0, 300.0, 400.0)
+"""The total backlash 2b [um] of the calibration's Fig. 8 probe (at Omega = 0.8)."""
+
+
+def figure_target(df: pd.DataFrame) -> dict:
+    """Figs. 4-7's claims on a frame of the responses from rest at FIGURES' Omega values (columns Omega, regime,
+    label, cycles, loops, settling_time): each claim 1.0 (holds) or 0.0, and ``score`` the share held."""
+    r = df.set_index("Omega")
+    out = {}
+    for claim in FIGURE_CLAIMS[:4]:
+        row = r.loc[FIGURES[claim.name.split()[0]]]
+        out[claim.name] = float(paper_class(row["regime"], row["label"], row["cycles"], row["loops"])
+                                == claim.name.split(" ", 1)[1])
+    settling = float(r.loc[FIGURES["fig05"], "settling_time"])
+    out["fig05 settles"] = float(math.isfinite(settling) and settling <= SETTLING_READING * SETTLED_BY)
+    out["fig05 settling time"] = settling
+    return {"score": float(np.mean([out[c.name] for c in FIGURE_CLAIMS])), **out}
 
 
 def backlash_trend(rows: pd.DataFrame) -> dict:
-    """Fig. 8's claims on a backlash study at Omega = 0.8 (``rows``: label, amplitude, settling_time
-    (tau from rest onto the periodic orbit), backlash): larger backlash -> larger amplitude and longer
-    transient (comparing 2b = 20 and 100 um); too large -> chaotic (some backlash above 100 um chaotic)."""
+    """Fig. 8's claims on a backlash study at Omega = 0.8 (``rows``: backlash [um, total 2b], regime, amplitude
+    (max - min), peak (max), settling_time (tau from rest onto the periodic orbit)): the two readings of a larger
+    amplitude and a longer transient comparing 2b = 20 and 100 um, chaos at some 2b > 100 um; each True or False."""
     r = rows.set_index("backlash")
     small, large = FIG8["backlash"]
 
@@ -155,10 +220,63 @@ def backlash_trend(rows: pd.DataFrame) -> dict:
         return bool(a > b + TREND_RTOL * max(abs(a), abs(b)))
 
     return {
-        "larger amplitude at 2b = 100 than 20 um": larger("amplitude"),
-        "longer transient at 2b = 100 than 20 um": larger("settling_time"),
-        "chaotic at some 2b > 100 um": bool((r.loc[r.index > large, "regime"] == Regime.CHAOTIC.value).any()),
+        "fig08 larger peak": larger("peak"),
+        "fig08 larger peak-to-peak": larger("amplitude"),
+        "fig08 longer transient": larger("settling_time"),
+        "fig08 chaos": bool((r.loc[r.index > large, "regime"] == Regime.CHAOTIC.value).any()),
     }
+
+
+def backlash_target(df: pd.DataFrame) -> dict:
+    """Fig. 8's claims as a calibration target: each 1.0 or 0.0; ``score`` the mean of the amplitude claim (each
+    reading half), the transient and the chaos claims."""
+    held = {k: float(v) for k, v in backlash_trend(df).items()}
+    amplitude = 0.5 * (held["fig08 larger peak"] + held["fig08 larger peak-to-peak"])
+    return {"score": (amplitude + held["fig08 longer transient"] + held["fig08 chaos"]) / 3.0, **held}
+
+
+def claim_evidence(figures: pd.DataFrame, backlash: pd.DataFrame) -> dict[str, tuple[bool, str]]:
+    """Per claim of CLAIMS: whether it holds and the numbers it was read from, given the responses from rest at
+    Figs. 4-7's Omega (``figures``: Omega, regime, label, cycles, loops, loop_spread, lle, lle_error, k01,
+    settling_time) and the backlash study at Omega = 0.8 (``backlash``: also amplitude, peak, contact)."""
+    held = {k: v == 1.0 for k, v in figure_target(figures).items() if k in {c.name for c in FIGURE_CLAIMS}}
+    held.update(backlash_trend(backlash))
+    f, b = figures.set_index("Omega"), backlash.set_index("backlash")
+    out = {}
+    for claim in FIGURE_CLAIMS[:4]:
+        r = f.loc[FIGURES[claim.name.split()[0]]]
+        shape = "" if _missing(r["cycles"]) else f", {int(r['loops'])} distinct loops, spread {r['loop_spread']:.1%}"
+        out[claim.name] = (held[claim.name], f"{paper_class(r['regime'], r['label'], r['cycles'], r['loops'])}: "
+                           f"{r['label']}{shape}; exponent {r['lle']:.3g} +- {r['lle_error']:.1g}, K = {r['k01']:.2f}")
+    out["fig05 settles"] = (held["fig05 settles"], f"settles by tau = {f.loc[FIGURES['fig05'], 'settling_time']:.0f}")
+    small, large = FIG8["backlash"]
+
+    def change(column, unit, fmt):
+        return f"{b.loc[small, column]:{fmt}} -> {b.loc[large, column]:{fmt}}{unit} (2b = {small:g} -> {large:g} um)"
+
+    out["fig08 larger peak"] = (held["fig08 larger peak"], "max u " + change("peak", " um", ".4g"))
+    out["fig08 larger peak-to-peak"] = (held["fig08 larger peak-to-peak"], "max u - min u "
+                                        + change("amplitude", " um", ".4g"))
+    out["fig08 longer transient"] = (held["fig08 longer transient"],
+                                     "settling tau " + change("settling_time", "", ".0f"))
+    above = b[b.index > large]
+    out["fig08 chaos"] = (held["fig08 chaos"], "; ".join(f"{x:g} um: {r['label']}" for x, r in above.iterrows()))
+    return out
+
+
+def shift_only(backlash: pd.DataFrame) -> bool:
+    """Whether the backlash study is in single-sided impact at every backlash: then a larger backlash only shifts
+    the response (the tooth never reaches the back flank), so its peak grows by the change of b and its
+    peak-to-peak amplitude and shape stay the same."""
+    return bool(len(backlash)) and bool((backlash["contact"] == "single-sided impact").all())
+
+
+def claims_held(row, grid_suffix: bool = True) -> dict[str, bool]:
+    """Per claim of CLAIMS, whether ``row`` (a calibration reading's row, entries ``"<claim> [<probe>]"``, or a
+    mapping claim -> 0/1 with ``grid_suffix`` False) holds it."""
+    def value(c):
+        return row.get(f"{c.name} [{c.probe}]" if grid_suffix else c.name, math.nan)
+    return {c.name: bool(value(c) == 1.0) for c in CLAIMS}
 
 
 def target(df: pd.DataFrame, param: str = "Omega") -> dict:

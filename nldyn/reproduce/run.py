@@ -27,7 +27,7 @@ from ..models import curve_face_gear
 from ..models.curve_face_gear import PRESET_NOTES, PRESETS
 from . import steps
 from .calibration_report import calibration_section
-from .paper import RULE
+from .paper import RULE, shift_only
 from .report import Report
 
 STAGES = {"omega": "Omega ranges (up and down sweeps, verified)", "continuation": "branches of periodic orbits",
@@ -107,7 +107,8 @@ def _report(o: steps.Output, settings: Settings, omega: dict, branches: dict, fi
         {"what": "how it was found", "value": PRESET_NOTES["paper"]},
     ]))
     rep.heading("Summary")
-    rep.bullets(_claims(t["regime_table"], omega["score"], omega["stable"], t["boundaries"], fig_rows, trend)
+    rep.bullets(_claims(t["regime_table"], omega["score"], omega["stable"], t["boundaries"], fig_rows, trend,
+                        t["backlash"])
                 + _branch_claims(t["continuation_boundaries"]) + [_calibration_claim(calib)])
     rep.heading("Regime table: the paper against nldyn")
     rep.text(f"Omega grid: {settings.omega_points} log-spaced points on [0.01, 5] (up sweep). How an nldyn result "
@@ -133,7 +134,7 @@ def _report(o: steps.Output, settings: Settings, omega: dict, branches: dict, fi
         rep.figure(*f[name])
     rep.heading("Fig. 8: backlash at Omega = 0.8")
     rep.table(t["backlash"], "backlash.csv")
-    rep.bullets([f"{claim}: {'holds' if ok else 'does not hold'}" for claim, ok in trend.items()])
+    rep.bullets(_fig8_lines(trend, t["backlash"]))
     for name in sorted(k for k in f if k.startswith("fig08")):
         rep.figure(*f[name])
     rep.heading("Regime map Omega x backlash")
@@ -182,12 +183,31 @@ def _branch_claims(bounds: pd.DataFrame) -> list[str]:
 def _calibration_claim(calib: dict) -> str:
     s = calib["stored"].summary
     held = ", ".join(f"{g} {v:.1%}" for g, v in s["holdout"].items())
-    return (f"Calibration: the preset 'paper' is the best of {s['evaluated']} readings searched jointly; on grids the "
-            f"search never saw it agrees with the paper on {held} of the Omega values (mean {s['holdout_score']:.1%}; "
-            "fixed initial condition). The numbers above come from the 120-point log grid with continuation.")
+    lost = calib["given_up"]["preset 'paper'"]
+    return (f"Calibration: the preset 'paper' is the reading of {s['evaluated']} + {s.get('plausible_budget', 0)} "
+            f"searched that holds {s.get('preset_tier', 'Figs. 5-7')} with the best table agreement; on grids the "
+            f"search never saw it agrees with the paper on {held} of the Omega values (fixed initial condition). It "
+            f"gives up: {', '.join(lost) if lost else 'nothing'}. The best plausible reading (Table 1's inertia, a "
+            "visibly non-circular gear) is shown beside it in the calibration section. The numbers above come from "
+            "the 120-point log grid with continuation.")
 
 
-def _claims(regimes, overall, stable, bounds, fig_rows, trend) -> list[str]:
+FIG8_WORDS = {"fig08 larger peak": "larger amplitude, read as the peak displacement max u",
+              "fig08 larger peak-to-peak": "larger amplitude, read as the peak-to-peak max u - min u",
+              "fig08 longer transient": "longer transient at 2b = 100 than 20 um",
+              "fig08 chaos": "chaotic at some 2b > 100 um"}
+
+
+def _fig8_lines(trend: dict, backlash: pd.DataFrame) -> list[str]:
+    lines = [f"Fig. 8, {FIG8_WORDS[claim]}: {'holds' if ok else 'does not hold'}." for claim, ok in trend.items()]
+    if shift_only(backlash):
+        lines.append("Why: the response is in single-sided impact at every backlash of the study, so a larger "
+                     "backlash only shifts it (the back flank is never reached): the peak grows with b while the "
+                     "peak-to-peak amplitude, the shape and the label stay the same.")
+    return lines
+
+
+def _claims(regimes, overall, stable, bounds, fig_rows, trend, t_backlash) -> list[str]:
     lines = [f"Agreement with the paper's regime table: {overall['agreement']:.1%} of the 120-point log-spaced Omega "
              "grid (up sweep)."]
     lines.append(f"Labels stable under half the step and twice the transient: {stable:.1%} of the Omega grid.")
@@ -203,6 +223,4 @@ def _claims(regimes, overall, stable, bounds, fig_rows, trend) -> list[str]:
         lines.append(f"{r['figure']} (Omega = {r['Omega']:g}): paper '{r['paper']}', nldyn '{r['nldyn label']}' "
                      f"('{r['paper terms']}'), exponent {r['lle']:.3g} +- {r['lle_error']:.1g}, K = {r['k01']:.2f}, "
                      f"label {stable} under h/2 and 2x transient.")
-    for claim, ok in trend.items():
-        lines.append(f"Fig. 8, {claim}: {'holds' if ok else 'does not hold'}.")
-    return lines
+    return lines + _fig8_lines(trend, t_backlash)

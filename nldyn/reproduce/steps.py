@@ -93,8 +93,8 @@ def omega_ranges(gear, o: Output, points: int) -> dict:
     up = sw.to_frame()
     up = up[up["direction"] == "up"].reset_index(drop=True)
     cmp = compare(up)
-    o.table("omega_sweep_vs_paper", cmp[["Omega", "label", "paper_words", "cycles", "loops", "lle", "lle_error", "k01",
-                                         "paper", "ours", "agrees", "hysteresis", "contact"]])
+    o.table("omega_sweep_vs_paper", cmp[["Omega", "label", "paper_words", "cycles", "loops", "loop_spread", "lle",
+                                         "lle_error", "k01", "paper", "ours", "agrees", "hysteresis", "contact"]])
     o.table("regime_table", regime_table(up))
     o.table("boundaries", pd.DataFrame(boundaries(up)))
     paper_bands = [(low, high, f"paper: {label}") for low, high, label, *_ in REGIMES]
@@ -162,7 +162,8 @@ def figure_points(gear, o: Output, names=tuple(FIGURES), verify: bool = True) ->
         rows.append({"figure": name, "Omega": omega, "paper": paper_label(omega), "nldyn label": c.label,
                      "paper terms": paper_class(c.regime, c.label, c.cycles, c.loops),
                      "paper words": paper_words(c.cycles), "cycles": c.cycles,
-                     "loops": c.loops, "lle": c.lle, "lle_error": c.lle_error, "lle_twin": c.lle_twin, "k01": c.k01,
+                     "loops": c.loops, "loop_spread": c.loop_spread, "settling_time": st.settling_time,
+                     "lle": c.lle, "lle_error": c.lle_error, "lle_twin": c.lle_twin, "k01": c.k01,
                      "section_spread": c.section_spread, "transient_periods": c.transient.periods,
                      "label h/2": v.half_step if v else None, "label 2x transient": v.double_transient if v else None,
                      "stable": v.stable if v else None, "contact": c.diagnostics.get("contact")})
@@ -178,8 +179,8 @@ def backlash_study(gear, o: Output, values) -> dict:
     2b = 20 and 100 um drawn from the same runs."""
     bl = sweep(gear, "backlash", sorted(set(values) | set(FIG8["backlash"])), params={"Omega": FIG8["omega"]},
                seeding="fixed", analyse=study, numerics=o.numerics, workers=o.workers, progress=o.progress)
-    df = bl.to_frame()[["backlash", "regime", "label", "cycles", "loops", "amplitude", "settling_time",
-                        "transient_periods", "lle", "lle_error", "k01", "contact"]].copy()
+    df = bl.to_frame()[["backlash", "regime", "label", "cycles", "loops", "loop_spread", "amplitude", "peak",
+                        "settling_time", "transient_periods", "lle", "lle_error", "k01", "contact"]].copy()
     for task, st in zip(bl.tasks, bl.results):
         b = dict(task.values)["backlash"]
         if b in FIG8["backlash"]:
@@ -211,22 +212,25 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
         cal.save(stored, o.out / "calibration")
     else:
         stored = cal.load()
-    grids = cal.SEARCH_GRIDS if quick else cal.HOLDOUT_GRIDS
-    top = cal.top_readings(stored.readings, 1 if quick else 3)
+    grids = cal.TABLE_GRIDS if quick else cal.HOLDOUT_GRIDS
+    named = cal.named_readings(stored)
     names = list(cal.SPACE)
-    rescored, frames = cal.rescore([{k: float(r[k]) for k in names} for r in top.to_dict("records")], grids,
-                                   o.workers, o.progress)
-    o.table("calibration_best", cal.summary_table(top, rescored, grids, quick))
+    rescored, frames = cal.rescore([{k: float(r[k]) for k in names} for r in named.to_dict("records")],
+                                   {**grids, **cal.PROBES}, o.workers, o.progress)
+    best = cal.summary_table(named, rescored, grids, quick)
+    o.table("calibration_best", best)
+    o.table("calibration_claims", cal.claims_table(named, frames, best))
+    o.table("calibration_front", cal.front_table(stored.readings))
     o.table("calibration_tradeoffs", cal.tradeoff_table(stored.readings))
     o.table("calibration_ceilings", cal.ceiling_table())
     o.table("calibration_physical", cal.physical_table(stored.summary["best"]))
-    mu_grid = {"log": cal.SEARCH_GRIDS["log"][:: 12 if quick else 1]}
+    mu_grid = {"log": cal.TABLE_GRIDS["log"][:: 12 if quick else 1]}
     mu, _ = cal.rescore([{**stored.summary["best"], "mu_formula": 1.0}], mu_grid, o.workers, o.progress)
     o.table("calibration_mu_check", mu[["mu_formula", "score", "labels", "status"]].assign(
         grid=f"{len(mu_grid['log'])} log-spaced Omega on [0.01, 5]", reading="best reading with the printed arctan"))
     o.table("calibration_readings", stored.readings)
     units = {"k": "-", "e1": "µm", "I2": "kg m²", "alpha_u": "°"}
-    ceiling = float(np.mean(list(cal.ceilings(cal.SEARCH_GRIDS).values())))  # of the mean over the grids
+    ceiling = float(np.mean(list(cal.ceilings(cal.TABLE_GRIDS).values())))  # of the mean over the grids
     for (x, y), frame in stored.planes.items():
         o.table(f"calibration_plane_{x}_{y}", frame)
         drawn, cols, titles = cal.plane_columns(frame)
@@ -235,10 +239,10 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
                                      score_label="agreement (fraction)", boundary_label="Omega",
                                      boundary_ticks=(0.1, 0.38, 0.96, 2.0, 3.0, 5.0),
                                      xlog=cal.SPACE[x].log, ylog=cal.SPACE[y].log),
-                 f"calibration_plane_{x}_{y}", f"Sensitivity over {x} x {y} (the other quantities at the best "
-                 "reading, cross, which the map contains): agreement with the paper overall (colour scale up to its "
-                 "ceiling) and per range, mean of the 48-point log and linear grids; where the boundaries are found, "
-                 "mean of the grids that find them (white: not found)")
-    return {"stored": stored, "rescored": rescored, "top": top, "grids": grids,
-            "current": cal.is_current(stored.summary),
+                 f"calibration_plane_{x}_{y}", f"Sensitivity over {x} x {y} (the other quantities at the preset, "
+                 "cross, which the map contains): agreement with the paper overall (colour scale up to its ceiling) "
+                 "and per range, mean of the 48-point log and linear grids; where the boundaries are found, mean of "
+                 "the grids that find them (white: not found); the share of the figure claims held")
+    return {"stored": stored, "rescored": rescored, "named": named, "grids": grids,
+            "current": cal.is_current(stored.summary), "given_up": cal.given_up(named, frames),
             "best_frames": frames[0], "quick": quick, "recalibrated": recalibrate}
