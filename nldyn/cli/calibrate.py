@@ -35,7 +35,7 @@ def add_parser(sub) -> None:
     p.add_argument("--overwrite", action="store_true", help="start again in an --out that holds an earlier calibration")
     p.add_argument("--workers", type=workers, default=None, help="local processes (default: all cores)")
     p.add_argument("--scheduler", default=None, help="dask scheduler address, e.g. tcp://HOST:8786")
-    p.add_argument("--plane-points", type=int, default=12, help="points per axis of each sensitivity map")
+    p.add_argument("--plane-points", type=int, default=None, help="points per axis of each sensitivity map (default 6)")
     p.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
     p.set_defaults(func=run)
 
@@ -44,11 +44,14 @@ def run(args: argparse.Namespace) -> int:
     if args.model not in PROBLEMS:
         raise InputError(f"--model {args.model!r} has no calibration problem; allowed: {', '.join(PROBLEMS)} "
                          "(calibrate any model from Python with nldyn.calibrate)")
+    from ..reproduce import calibration
+
+    if args.plane_points is None:
+        args.plane_points = calibration.PLANE_POINTS
     if not 2 <= args.plane_points <= 100:
         raise InputError(f"--plane-points {args.plane_points}; allowed: an integer in [2, 100]")
     if not args.out.strip():
         raise InputError("--out ''; allowed: a folder path")
-    from ..reproduce import calibration
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
