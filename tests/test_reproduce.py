@@ -15,7 +15,19 @@ from nldyn.analysis.periodicity import cycles_per_period, distinct_loops
 from nldyn.analysis.transient import settling_time
 from nldyn.cli import main
 from nldyn.models import get
-from nldyn.reproduce.paper import backlash_trend, boundaries, compare, paper_class, paper_label, score
+from nldyn.reproduce.paper import (
+    CLAIMS,
+    backlash_target,
+    backlash_trend,
+    boundaries,
+    claim_evidence,
+    compare,
+    figure_target,
+    paper_class,
+    paper_label,
+    score,
+    shift_only,
+)
 from nldyn.reproduce.report import markdown_table
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -110,12 +122,52 @@ def test_score_and_boundaries_on_a_known_table():
     assert compare(df)["agrees"].sum() == 8
 
 
-def test_backlash_trend_claims():
+def _backlash_rows(**changes):
     rows = pd.DataFrame({"backlash": [20.0, 100.0, 300.0], "regime": ["periodic", "periodic", "chaotic"],
-                         "amplitude": [1.0, 2.0, 3.0], "settling_time": [50.0, 80.0, np.nan]})
+                         "label": ["period-1 (9 maxima)", "period-1 (9 maxima)", "chaotic"],
+                         "amplitude": [1.0, 2.0, 3.0], "peak": [5.0, 6.0, 9.0], "settling_time": [50.0, 80.0, np.nan],
+                         "contact": ["double-sided impact"] * 3})
+    for k, v in changes.items():
+        rows[k] = v
+    return rows
+
+
+def test_backlash_trend_claims():
+    rows = _backlash_rows()
     assert all(backlash_trend(rows).values())
+    assert backlash_target(rows)["score"] == 1.0
     rows.loc[2, "regime"] = "periodic"
-    assert not backlash_trend(rows)["chaotic at some 2b > 100 um"]
+    assert not backlash_trend(rows)["fig08 chaos"]
+    # single-sided impact: a larger backlash only shifts the response; the peak grows, max - min does not
+    shifted = _backlash_rows(amplitude=[12.59] * 3, peak=[17.27, 57.27, 157.27], regime=["periodic"] * 3,
+                             contact=["single-sided impact"] * 3)
+    trend = backlash_trend(shifted)
+    assert trend["fig08 larger peak"] and not trend["fig08 larger peak-to-peak"]
+    assert backlash_target(shifted)["score"] == pytest.approx((0.5 + 1.0 + 0.0) / 3)  # half the amplitude claim
+    assert shift_only(shifted) and not shift_only(rows)
+
+
+def _figure_rows(labels, settling_fig5=120.0):
+    """Responses from rest at Figs. 4-7's Omega: (regime, label, cycles, loops) per figure."""
+    rows = [{"Omega": om, "regime": reg, "label": lab, "cycles": cyc, "loops": loops, "loop_spread": 0.05,
+             "lle": -0.01, "lle_error": 0.001, "k01": 0.01, "settling_time": settling_fig5 if om == 0.8 else 30.0}
+            for om, (reg, lab, cyc, loops) in zip((0.1, 0.8, 1.0, 5.0), labels)]
+    return pd.DataFrame(rows)
+
+
+def test_figure_claims():
+    paper = [("chaotic", "chaotic", None, None), ("periodic", "period-1 (9 maxima)", 9, 9),
+             ("periodic", "period-1 (9 maxima)", 9, 3), ("periodic", "period-1 (1 maximum)", 1, 1)]
+    verdict = figure_target(_figure_rows(paper))
+    assert verdict["score"] == 1.0 and verdict["fig05 nine-cycle"] == 1.0
+    # nine coinciding loops at Omega = 0.8 are a single-cycle to the paper's eye; a settling after tau 150 is late
+    late = figure_target(_figure_rows([paper[0], ("periodic", "period-1 (9 maxima)", 9, 1), *paper[2:]], 151.0))
+    assert late["fig05 nine-cycle"] == 0.0 and late["fig05 settles"] == 0.0
+    assert late["score"] == pytest.approx(3 / 5)
+    evidence = claim_evidence(_figure_rows(paper), _backlash_rows())
+    assert set(evidence) == {c.name for c in CLAIMS} and all(ok for ok, _ in evidence.values())
+    assert "9 distinct loops, spread 5.0%" in evidence["fig05 nine-cycle"][1]
+    assert evidence["fig08 larger peak"][1].startswith("max u 5 -> 6 um")
 
 
 def test_paper_preset_is_the_shipped_calibrations_best_and_that_calibration_is_current():
@@ -133,7 +185,8 @@ def test_shipped_holdout_score_is_reproduced_to_the_bit():
     from nldyn.reproduce import calibration as cal
 
     stored = cal.load()
-    best = stored.readings[stored.readings["best"]].iloc[0]
+    best = cal.named_readings(stored).iloc[0]
+    assert best["role"] == "preset 'paper'"
     grid = "linear 400"
     frame, _ = cal.rescore([stored.summary["best"]], {grid: cal.HOLDOUT_GRIDS[grid]}, progress=False)
     assert frame.loc[0, f"score [{grid}]"] == best[f"score [holdout {grid}]"] == stored.summary["holdout"][grid]
@@ -201,7 +254,8 @@ def test_an_amplitude_equal_to_rounding_is_not_larger():
     12.58744608571029 (the same amplitude: backlash only shifts the response). "Larger" needs more than
     TREND_RTOL (1e-6) relative."""
     rows = pd.DataFrame({"backlash": [20.0, 100.0], "regime": ["periodic", "periodic"],
-                         "amplitude": [12.58744608571029, 12.587446085710312], "settling_time": [50.0, 50.0 + 1e-9]})
+                         "amplitude": [12.58744608571029, 12.587446085710312], "peak": [1.0, 1.0],
+                         "settling_time": [50.0, 50.0 + 1e-9]})
     trend = backlash_trend(rows)
-    assert not trend["larger amplitude at 2b = 100 than 20 um"]
-    assert not trend["longer transient at 2b = 100 than 20 um"]
+    assert not trend["fig08 larger peak-to-peak"]
+    assert not trend["fig08 longer transient"]
