@@ -35,7 +35,7 @@ def add_parser(sub) -> None:
     p.add_argument("--overwrite", action="store_true", help="start again in an --out that holds an earlier calibration")
     p.add_argument("--workers", type=workers, default=None, help="local processes (default: all cores)")
     p.add_argument("--scheduler", default=None, help="dask scheduler address, e.g. tcp://HOST:8786")
-    p.add_argument("--plane-points", type=int, default=None, help="points per axis of each sensitivity map (default 6)")
+    p.add_argument("--plane-points", type=int, default=None, help="points per axis of each sensitivity map (default 8)")
     p.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
     p.set_defaults(func=run)
 

@@ -86,10 +86,10 @@ PROBES = {k: v for k, v in SEARCH_GRIDS.items() if isinstance(v, Probe)}
 HOLDOUT_GRIDS = {"log 400": np.geomspace(0.01, 5.0, 400), "linear 400": np.linspace(0.01, 5.0, 400)}
 PLANES = (("k", "e1"), ("k", "I2"))
 """Sensitivity maps: agreement and boundaries over these parameter planes, the others at the preset."""
-PLANE_POINTS = 6
-BUDGET = 240
+PLANE_POINTS = 8
+BUDGET = 500
 SEED = 0
-HOLDOUT_TOP = 3
+HOLDOUT_TOP = 5
 PLAUSIBLE_I2 = 0.083
 """Table 1 prints I2 = 0.83 kg m^2: a radius of gyration of 223 mm for the 16.73 kg gear, three times its pitch
 radius R = 71 mm, which no body of that size can have (a radius of gyration is at most the largest radius).
@@ -100,10 +100,10 @@ mean, so at k = 0.05 the largest and the smallest radius differ by 10 %, five li
 inches wide; at the best reading's k = 0.0002 the curve is a circle to 0.02 %, and the inertial excitation of
 eq. (5), proportional to k, is gone."""
 PLAUSIBLE_SPACE = {**{k: v for k, v in SPACE.items() if k != "I2"}, "k": Range(PLAUSIBLE_K_MIN, 0.3, log=True)}
-PLAUSIBLE_BUDGET = 60
+PLAUSIBLE_BUDGET = 120
 PRESET_CANDIDATES = 3
 """The preset is chosen on the held-out grids among this many readings that hold the preset's claims."""
-FRONT_HELDOUT = 4
+FRONT_HELDOUT = 8
 """At most this many readings of the Pareto front are also scored on the held-out grids."""
 RANGE_COLUMNS = [f"agreement {lo:g}-{hi:g}" for lo, hi, *_ in REGIMES]
 DATA = Path(__file__).parent / "data"
