@@ -24,7 +24,7 @@ import pytest
 import nldyn
 from nldyn import InputError, PointResult, Range
 from nldyn.analysis.results import decode
-from nldyn.calibration import Strategy, non_dominated, score_readings
+from nldyn.calibration import Probe, Strategy, compact_study, non_dominated, score_readings
 from nldyn.calibration.journal import POINTS, Journal
 from nldyn.calibration.search import search
 from nldyn.calibration.space import make_space
@@ -301,6 +301,50 @@ def test_plain_arrays_for_search_and_holdout_grids(duff):
     assert {"score [grid]", "score [holdout grid]"} <= set(cal.to_frame().columns)
 
 
+def _forcing_amplitude_claim(df):
+    """A claim about a sweep of the forcing frequency: the response at the larger omega is smaller."""
+    r = df.set_index("omega")
+    return {"score": float(r["amplitude"].iloc[-1] < r["amplitude"].iloc[0]), "settled": float(r["settling_time"].max())}
+
+
+def test_a_probe_grid_sweeps_another_parameter_with_its_own_analysis_and_target(duff, own_labels, tmp_path):
+    """A probe (another parameter, fixed values, its own analysis and target) is scored beside the gamma grid; its
+    points are its own sweep from the default initial state, journalled and reused on resume."""
+    probe = Probe("omega", (1.0, 1.4), params={"gamma": 0.25}, analyse=compact_study, target=_forcing_amplitude_claim)
+    grids = {"grid": GAMMA, "claim": probe}
+    folder = tmp_path / "ckpt"
+    cal = nldyn.calibrate(duff, SPACE, own_labels, grids, param="gamma", budget=4, numerics=FAST, workers=1,
+                          progress=False, checkpoint=folder)
+    df = cal.to_frame()
+    assert {"score [grid]", "score [claim]", "settled [claim]"} <= set(df.columns)
+    assert np.allclose(df["score"], (df["score [grid]"] + df["score [claim]"]) / 2)
+    # the probe's frame is a sweep of omega at gamma = 0.25 on top of each reading, analysed by compact_study
+    frame, frames = score_readings(duff, [{"delta": 0.3, "alpha": -1.0}], own_labels, grids, param="gamma",
+                                   numerics=FAST, workers=1, progress=False)
+    claim = frames[0]["claim"]
+    assert claim["omega"].tolist() == [1.0, 1.4]
+    assert "settling_time" in claim and np.isfinite(claim["settling_time"]).any()
+    alone = nldyn.sweep(duff, "omega", [1.0, 1.4], params={"gamma": 0.25, "delta": 0.3, "alpha": -1.0},
+                        seeding="fixed", analyse=compact_study, numerics=FAST, progress=False, workers=1)
+    assert claim["amplitude"].tolist() == alone.to_frame()["amplitude"].tolist()  # the same run, to the bit
+    again = nldyn.calibrate(duff, SPACE, own_labels, grids, param="gamma", budget=4, numerics=FAST, workers=1,
+                            progress=False, checkpoint=folder, resume=True)
+    assert again.meta["points_computed"] == 0 and again.to_frame()["score"].equals(df["score"])
+
+
+def test_a_reading_may_not_change_what_a_probe_fixes(duff, own_labels):
+    probe = Probe("omega", (1.0,), params={"delta": 0.2})
+    with pytest.raises(InputError, match=r"\['delta'\] are swept or fixed by a probe"):
+        nldyn.calibrate(duff, SPACE, own_labels, {"grid": GAMMA, "p": probe}, param="gamma", budget=4, numerics=FAST,
+                        workers=1, progress=False)
+    with pytest.raises(InputError, match="probes only"):
+        nldyn.calibrate(duff, SPACE, own_labels, {"p": Probe("omega", (1.0,))}, param="gamma", budget=4,
+                        numerics=FAST, workers=1, progress=False)
+    with pytest.raises(InputError, match="'p'.*omega"):
+        nldyn.calibrate(duff, SPACE, own_labels, {"grid": GAMMA, "p": Probe("omega", (-1.0,))}, param="gamma",
+                        budget=4, numerics=FAST, workers=1, progress=False)
+
+
 def test_a_bad_execution_option_leaves_no_checkpoint_behind(duff, own_labels, tmp_path):
     folder = tmp_path / "ckpt"
     with pytest.raises(InputError, match="workers = 0"):
@@ -366,7 +410,7 @@ def test_paper_target_and_ceilings():
     from nldyn.reproduce import calibration as cal
     from nldyn.reproduce.paper import target
 
-    ceil = cal.ceilings({**cal.SEARCH_GRIDS, **cal.HOLDOUT_GRIDS})
+    ceil = cal.ceilings({**cal.TABLE_GRIDS, **cal.HOLDOUT_GRIDS})
     # share of [0.01, 0.38) on a log grid of [0.01, 5]: ln(38) / ln(500) = 0.585; on a linear one 0.37 / 4.99
     assert abs((1 - ceil["log 400"]) - np.log(38) / np.log(500)) < 0.005
     assert abs((1 - ceil["linear 400"]) - 0.37 / 4.99) < 0.005
