@@ -245,7 +245,8 @@ def claim_evidence(figures: pd.DataFrame, backlash: pd.DataFrame) -> dict[str, t
     out = {}
     for claim in FIGURE_CLAIMS[:4]:
         r = f.loc[FIGURES[claim.name.split()[0]]]
-        shape = "" if _missing(r["cycles"]) else f", {int(r['loops'])} distinct loops, spread {r['loop_spread']:.1%}"
+        loops = 0 if _missing(r["cycles"]) else int(r["loops"])
+        shape = f", {loops} distinct loop{'' if loops == 1 else 's'}, spread {r['loop_spread']:.1%}" if loops else ""
         out[claim.name] = (held[claim.name], f"{paper_class(r['regime'], r['label'], r['cycles'], r['loops'])}: "
                            f"{r['label']}{shape}; exponent {r['lle']:.3g} +- {r['lle_error']:.1g}, K = {r['k01']:.2f}")
     out["fig05 settles"] = (held["fig05 settles"], f"settles by tau = {f.loc[FIGURES['fig05'], 'settling_time']:.0f}")
