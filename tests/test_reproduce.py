@@ -208,6 +208,7 @@ def test_reproduce_quick_writes_reports_csvs_and_figures(quick_report):
     out = quick_report
     for name in ("report.md", "report.html", "regime_table.csv", "boundaries.csv", "figures.csv", "backlash.csv",
                  "calibration_best.csv", "calibration_readings.csv", "calibration_tradeoffs.csv",
+                 "calibration_claims.csv", "calibration_front.csv",
                  "calibration_ceilings.csv", "calibration_plane_k_e1.csv", "parameters.csv", "omega_sweep.csv",
                  "omega_sweep_vs_paper.csv",
                  "map_omega_backlash.csv"):
@@ -229,6 +230,12 @@ def test_reproduce_quick_writes_reports_csvs_and_figures(quick_report):
     assert "src='figures/" not in html
     table = pd.read_csv(out / "regime_table.csv")
     assert list(table["paper"]) == ["chaotic", "nine-cycle", "nine-cycle", "single-cycle"]
+    # every claim of the paper, for the three named readings, each with its verdict and evidence
+    claims = pd.read_csv(out / "calibration_claims.csv")
+    assert claims["claim"].tolist() == ["Omega ranges"] + [c.name for c in CLAIMS]
+    for role in ("preset 'paper'", "best of the whole space", "best plausible"):
+        assert claims[role].iloc[1:].str.match(r"^(holds|does not hold): \S").all(), claims[role]
+    assert markdown_table(claims) in md
 
 
 def test_paper_preset_figure_labels_are_stable_under_step_halving(quick_report):

@@ -99,7 +99,12 @@ PLAUSIBLE_K_MIN = 0.05
 mean, so at k = 0.05 the largest and the smallest radius differ by 10 %, five line widths on a gear drawn 3
 inches wide; at the best reading's k = 0.0002 the curve is a circle to 0.02 %, and the inertial excitation of
 eq. (5), proportional to k, is gone."""
-PLAUSIBLE_SPACE = {**{k: v for k, v in SPACE.items() if k != "I2"}, "k": Range(PLAUSIBLE_K_MIN, 0.3, log=True)}
+PLAUSIBLE_K_MAX = 0.12
+"""The largest eccentricity that keeps the pressure angle alpha_m positive on both flanks over the whole cycle for
+every alpha_u of the space (at k = 0.12 and alpha_u = 14.5 deg, alpha_m >= 0.9 deg; at alpha_u = 20 deg it turns
+negative from k = 0.18 on): a flank with a negative pressure angle cannot be cut."""
+PLAUSIBLE_SPACE = {**{k: v for k, v in SPACE.items() if k != "I2"},
+                   "k": Range(PLAUSIBLE_K_MIN, PLAUSIBLE_K_MAX, log=True)}
 PLAUSIBLE_BUDGET = 120
 PRESET_CANDIDATES = 3
 """The preset is chosen on the held-out grids among this many readings that hold the preset's claims."""

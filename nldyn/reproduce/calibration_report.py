@@ -34,7 +34,8 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
              "Fig. 8's backlash study at Omega = 0.8 (2b = " + ", ".join(f"{b:g}" for b in cal.FIG8_BACKLASH)
              + " um); its score is the mean of the four (fixed initial condition). A second search keeps Table 1's "
              f"inertia, read as I2 = {cal.PLAUSIBLE_I2:g} kg m^2, and a visibly non-circular pitch curve, k >= "
-             f"{cal.PLAUSIBLE_K_MIN:g} (the plausible reading). The best readings are scored again on 400-point log "
+             f"{cal.PLAUSIBLE_K_MIN:g} and <= {cal.PLAUSIBLE_K_MAX:g} (a positive pressure angle on both flanks; the "
+             "plausible reading). The best readings are scored again on 400-point log "
              f"and linear grids that share only their end points with the search grids. {s['evaluated']} + "
              f"{s.get('plausible_budget', 0)} readings, seed {s['seed']}, "
              f"{(s['wall_time_s'] + s.get('plausible_wall_time_s', 0)) / 60:.1f} min on {s['where']}{reuse}. Source: "
