@@ -3,7 +3,7 @@
     python benchmarks/bench_calibrate.py [--budget 500] [--no-write]
 
 - The search of ``nldyn calibrate --model curve-face-gear`` (nldyn/reproduce/calibration.py) with
-  --budget readings on the 48 + 48-point Omega grid, on every core, no checkpoint, kernels already
+  --budget readings on the 48 + 48-point Omega grid and the figure probes (4 + 6 points), on every core, no checkpoint, kernels already
   compiled: wall time of the search and of the held-out re-scoring, readings and points per second.
 - The cost of one reading on the search grid by input-speed reading (coupled, fixed), which explains
   the total: with a fixed input speed a full excitation period is up to 311 mesh periods at Omega = 5.
@@ -36,8 +36,13 @@ def reading_cost(reading: dict) -> tuple[float, int]:
     """Wall seconds of one reading on the search grids, on every core, and its number of points."""
     t = time.perf_counter()
     frame, frames = score_readings(cal.gear(), [reading], target, cal.SEARCH_GRIDS, progress=False)
-    points = len(np.unique(np.concatenate(list(cal.SEARCH_GRIDS.values()))))
-    return time.perf_counter() - t, points
+    return time.perf_counter() - t, reading_points()
+
+
+def reading_points() -> int:
+    """Points of one reading: the union of the table's Omega grids and every probe's points."""
+    return (len(np.unique(np.concatenate(list(cal.TABLE_GRIDS.values()))))
+            + sum(len(p.values) for p in cal.PROBES.values()))
 
 
 def main():
@@ -53,7 +58,7 @@ def main():
                         holdout_top=cal.HOLDOUT_TOP, seed=cal.SEED, progress=True)
     total = time.perf_counter() - start
     df = c.to_frame()
-    n_points = len(np.unique(np.concatenate(list(cal.SEARCH_GRIDS.values()))))
+    n_points = reading_points()
     held_points = len(np.unique(np.concatenate(list(cal.HOLDOUT_GRIDS.values()))))
     fixed = int((df["speed_coupling"] == 0).sum())
     text = f"""## Calibration
