@@ -236,33 +236,48 @@ def backlash_target(df: pd.DataFrame) -> dict:
 
 
 def claim_evidence(figures: pd.DataFrame, backlash: pd.DataFrame) -> dict[str, tuple[bool, str]]:
-    """Per claim of CLAIMS: whether it holds and the numbers it was read from, given the responses from rest at
-    Figs. 4-7's Omega (``figures``: Omega, regime, label, cycles, loops, loop_spread, lle, lle_error, k01,
-    settling_time) and the backlash study at Omega = 0.8 (``backlash``: also amplitude, peak, contact)."""
-    held = {k: v == 1.0 for k, v in figure_target(figures).items() if k in {c.name for c in FIGURE_CLAIMS}}
-    held.update(backlash_trend(backlash))
-    f, b = figures.set_index("Omega"), backlash.set_index("backlash")
+    """Per claim of CLAIMS: whether it holds and the numbers it was read from (:func:`figure_evidence`,
+    :func:`backlash_evidence`)."""
+    return {**figure_evidence(figures), **backlash_evidence(backlash)}
+
+
+def figure_evidence(figures: pd.DataFrame) -> dict[str, tuple[bool, str]]:
+    """Figs. 4-7's claims, each (holds, evidence), from the responses from rest at their Omega (``figures``: Omega,
+    regime, label, cycles, loops, loop_spread, lle, lle_error, k01, settling_time)."""
+    held = figure_target(figures)
+    f = figures.set_index("Omega")
     out = {}
     for claim in FIGURE_CLAIMS[:4]:
         r = f.loc[FIGURES[claim.name.split()[0]]]
         loops = 0 if _missing(r["cycles"]) else int(r["loops"])
         shape = f", {loops} distinct loop{'' if loops == 1 else 's'}, spread {r['loop_spread']:.1%}" if loops else ""
-        out[claim.name] = (held[claim.name], f"{paper_class(r['regime'], r['label'], r['cycles'], r['loops'])}: "
-                           f"{r['label']}{shape}; exponent {r['lle']:.3g} +- {r['lle_error']:.1g}, K = {r['k01']:.2f}")
-    out["fig05 settles"] = (held["fig05 settles"], f"settles by tau = {f.loc[FIGURES['fig05'], 'settling_time']:.0f}")
+        words = paper_class(r["regime"], r["label"], r["cycles"], r["loops"])
+        out[claim.name] = (held[claim.name] == 1.0, f"{words}: {r['label']}{shape}; exponent {r['lle']:.3g} +- "
+                           f"{r['lle_error']:.1g}, K = {r['k01']:.2f}")
+    out["fig05 settles"] = (held["fig05 settles"] == 1.0,
+                            f"settles by tau = {f.loc[FIGURES['fig05'], 'settling_time']:.0f}")
+    return out
+
+
+def backlash_evidence(backlash: pd.DataFrame) -> dict[str, tuple[bool, str]]:
+    """Fig. 8's claims, each (holds, evidence), from the backlash study at Omega = 0.8 (``backlash``: backlash,
+    regime, label, amplitude, peak, settling_time)."""
+    held = backlash_trend(backlash)
+    b = backlash.set_index("backlash")
     small, large = FIG8["backlash"]
 
     def change(column, unit, fmt):
         return f"{b.loc[small, column]:{fmt}} -> {b.loc[large, column]:{fmt}}{unit} (2b = {small:g} -> {large:g} um)"
 
-    out["fig08 larger peak"] = (held["fig08 larger peak"], "max u " + change("peak", " um", ".4g"))
-    out["fig08 larger peak-to-peak"] = (held["fig08 larger peak-to-peak"], "max u - min u "
-                                        + change("amplitude", " um", ".4g"))
-    out["fig08 longer transient"] = (held["fig08 longer transient"],
-                                     "settling tau " + change("settling_time", "", ".0f"))
     above = b[b.index > large]
-    out["fig08 chaos"] = (held["fig08 chaos"], "; ".join(f"{x:g} um: {r['label']}" for x, r in above.iterrows()))
-    return out
+    return {
+        "fig08 larger peak": (held["fig08 larger peak"], "max u " + change("peak", " um", ".4g")),
+        "fig08 larger peak-to-peak": (held["fig08 larger peak-to-peak"],
+                                      "max u - min u " + change("amplitude", " um", ".4g")),
+        "fig08 longer transient": (held["fig08 longer transient"],
+                                   "settling tau " + change("settling_time", "", ".0f")),
+        "fig08 chaos": (held["fig08 chaos"], "; ".join(f"{x:g} um: {r['label']}" for x, r in above.iterrows())),
+    }
 
 
 def shift_only(backlash: pd.DataFrame) -> bool:

@@ -27,7 +27,7 @@ from ..models import curve_face_gear
 from ..models.curve_face_gear import PRESET_NOTES, PRESETS
 from . import steps
 from .calibration_report import calibration_section
-from .paper import RULE, shift_only
+from .paper import RULE, backlash_evidence, shift_only
 from .report import Report
 
 STAGES = {"omega": "Omega ranges (up and down sweeps, verified)", "continuation": "branches of periodic orbits",
@@ -199,7 +199,9 @@ FIG8_WORDS = {"fig08 larger peak": "larger amplitude, read as the peak displacem
 
 
 def _fig8_lines(trend: dict, backlash: pd.DataFrame) -> list[str]:
-    lines = [f"Fig. 8, {FIG8_WORDS[claim]}: {'holds' if ok else 'does not hold'}." for claim, ok in trend.items()]
+    evidence = backlash_evidence(backlash)
+    lines = [f"Fig. 8, {FIG8_WORDS[claim]}: {'holds' if ok else 'does not hold'} ({evidence[claim][1]})."
+             for claim, ok in trend.items()]
     if shift_only(backlash):
         lines.append("Why: the response is in single-sided impact at every backlash of the study, so a larger "
                      "backlash only shifts it (the back flank is never reached): the peak grows with b while the "
