@@ -304,7 +304,8 @@ def test_plain_arrays_for_search_and_holdout_grids(duff):
 def _forcing_amplitude_claim(df):
     """A claim about a sweep of the forcing frequency: the response at the larger omega is smaller."""
     r = df.set_index("omega")
-    return {"score": float(r["amplitude"].iloc[-1] < r["amplitude"].iloc[0]), "settled": float(r["settling_time"].max())}
+    return {"score": float(r["amplitude"].iloc[-1] < r["amplitude"].iloc[0]),
+            "settled": float(r["settling_time"].max())}
 
 
 def test_a_probe_grid_sweeps_another_parameter_with_its_own_analysis_and_target(duff, own_labels, tmp_path):

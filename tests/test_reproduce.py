@@ -17,6 +17,7 @@ from nldyn.cli import main
 from nldyn.models import get
 from nldyn.reproduce.paper import (
     CLAIMS,
+    FIGS_5_TO_7,
     backlash_target,
     backlash_trend,
     boundaries,
@@ -177,7 +178,14 @@ def test_paper_preset_is_the_shipped_calibrations_best_and_that_calibration_is_c
     assert cal.is_current(stored.summary), "model, space, grids or numerics changed: rerun nldyn calibrate"
     paper = get("curve-face-gear:paper").params()
     assert {k: paper[k] for k in cal.SPACE} == stored.summary["best"]
-    assert stored.summary["evaluated"] == len(stored.readings) >= cal.BUDGET - 10
+    searched = stored.readings["set"].value_counts()
+    assert searched["whole space"] == stored.summary["evaluated"] >= cal.BUDGET - 10
+    assert searched["plausible"] == stored.summary["plausible_budget"] == cal.PLAUSIBLE_BUDGET
+    # the preset holds Figs. 5-7 (the rule that chose it), and the plausible reading is plausible
+    named = cal.named_readings(stored).set_index("role")
+    assert cal.holds(named.loc["preset 'paper'"], FIGS_5_TO_7) or stored.summary["preset_tier"].startswith("the most")
+    plausible = named.loc["best plausible"]
+    assert plausible["I2"] == cal.PLAUSIBLE_I2 and cal.PLAUSIBLE_K_MIN <= plausible["k"] <= cal.PLAUSIBLE_K_MAX
     assert get("curve-face-gear").params()["I2"] == 0.83
 
 
