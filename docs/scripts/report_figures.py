@@ -18,6 +18,8 @@ DOCS = Path(__file__).resolve().parents[1]
 GALLERY = ("bifurcation", "regimes", "lyapunov", "continuation", "continuation_zoom", "fig04", "fig05", "fig06",
            "fig07", "fig08_backlash_20", "fig08_backlash_100", "map_omega_backlash")
 RENAMED = {"map_omega_backlash": "map"}  # names the other pages already use
+CALIBRATION = ("calibration_plane_k_I2", "calibration_plane_k_e1")
+"""Figures that docs/reproduction.md shows under their own names, outside the gallery."""
 
 HEADER = """# Gallery: the report's figures
 
@@ -46,6 +48,10 @@ def main(run: Path) -> list[Path]:
         written.append(target)
         lines.append(f"## {name.replace('_', ' ')}\n\n![{said[name]}](figures/{target.name})\n\n{said[name]}\n")
     (DOCS / "gallery.md").write_text("\n".join(lines))
+    for name in CALIBRATION:
+        target = DOCS / "figures" / f"{name}.png"
+        Image.open(run / "figures" / f"{name}.png").convert("RGB").quantize(256).save(target, optimize=True)
+        written.append(target)
     return written
 
 
