@@ -127,7 +127,8 @@ def calibrate(
     strategy : Strategy
         Screening share, number of refined candidates, pattern-search steps (``nldyn.calibration.search``).
     overfit_margin : float
-        ``overfit`` is set when the best held-out score is more than this below its search score.
+        ``overfit`` is set when the best held-out score is more than this below its search score on the array
+        grids (a probe has no held-out counterpart, so it stays out of the comparison).
     numerics : Numerics
         Default ``CALIBRATION_NUMERICS`` (no twin exponent; labels unchanged).
     workers, scheduler, scheduler_timeout
@@ -192,7 +193,7 @@ def calibrate(
         system=system.name, param=param, space=sp, grids=grids, holdout_grids=held, records=tuple(records),
         best={k: best[k] for k in sp.names}, best_reading=best["reading"], search_score=best["score"],
         holdout_score=hscore, holdout={g: best.get(f"score [holdout {g}]", math.nan) for g in held},
-        overfit=bool(math.isfinite(hscore) and hscore < best["score"] - overfit_margin), overfit_margin=overfit_margin,
+        overfit=is_overfit(best, grids, hscore, overfit_margin), overfit_margin=overfit_margin,
         holdout_frames=frames,
         meta={"nldyn_version": __version__, "budget": budget, "seed": seed, "where": where, "evaluated": len(records),
               "wall_time_s": time.perf_counter() - start, "points_computed": ev.computed + hold_ev.computed,
@@ -225,6 +226,18 @@ def _checked(system, space, param, values, holdout, budget, holdout_top, seed, s
     if not is_number(overfit_margin) or not 0 <= overfit_margin <= 1:
         raise InputError(f"overfit_margin = {overfit_margin!r}; allowed: a number in [0, 1]")
     return sp, grids, held, budget, holdout_top, seed
+
+def array_grid_score(row: Mapping, grids: Mapping) -> float:
+    """The mean of a reading's scores on the array grids of ``grids`` (its probes left out): what its held-out score
+    on other arrays of the same parameter is compared with."""
+    scores = [row[f"score [{g}]"] for g, v in grids.items() if not isinstance(v, Probe)]
+    return float(sum(scores) / len(scores)) if scores else math.nan
+
+
+def is_overfit(row: Mapping, grids: Mapping, holdout_score: float, margin: float) -> bool:
+    """Whether ``holdout_score`` is finite and more than ``margin`` below the reading's array-grid score."""
+    return bool(math.isfinite(holdout_score) and holdout_score < array_grid_score(row, grids) - margin)
+
 
 def _finite(x: float) -> float:
     return x if math.isfinite(x) else -math.inf

@@ -57,7 +57,8 @@ class Calibration(Shown):
     holdout : dict of str to float
         The score of ``best`` per held-out grid; empty without held-out grids.
     overfit : bool
-        True when the held-out score is finite and more than ``overfit_margin`` below the search score.
+        True when the held-out score is finite and more than ``overfit_margin`` below the search score on the
+        array grids (without the probes, which have no held-out counterpart).
     overfit_margin : float
         That margin, in score units (default 0.10).
     holdout_frames : dict of int to dict

@@ -65,10 +65,14 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         s = result.summary
         best = ", ".join(f"{k} = {v:g}" for k, v in s["best"].items())
-        print(f"nldyn calibrate: {s['evaluated']} readings, {time.perf_counter() - start:.0f} s -> {out}")
-        print(f"  best: {best}")
-        print(f"  search score {s['search_score']:.3f}, held-out {s['holdout_score']:.3f} "
-              f"({', '.join(f'{k} {v:.3f}' for k, v in s['holdout'].items())}){'  OVERFIT' if s['overfit'] else ''}")
+        plausible = ", ".join(f"{k} = {v:g}" for k, v in s["plausible"]["values"].items())
+        print(f"nldyn calibrate: {s['evaluated']} + {s['plausible_budget']} readings, "
+              f"{time.perf_counter() - start:.0f} s -> {out}")
+        print(f"  preset (holds {s['preset_tier']}): {best}")
+        print(f"  table agreement {s['search_table_agreement']:.3f} on the search grids, held-out "
+              f"{s['holdout_score']:.3f} ({', '.join(f'{k} {v:.3f}' for k, v in s['holdout'].items())})"
+              f"{'  OVERFIT' if s['overfit'] else ''}")
+        print(f"  best plausible: {plausible}")
         for p in paths:
             print(f"  {p.name}")
     return 0

@@ -19,8 +19,15 @@ START = 0.8
 """Where the branch starts: Fig. 5's Omega, where the period-1 orbit is stable and found from rest."""
 RANGE = (0.3, 5.0)
 """The Omega range of the branch (the issue's [0.3, 5]; below 0.3 the excitation period grows long)."""
-ZOOM = (2.5, 4.0)
-"""The Omega window of the close-up figure, where the nine-cycle range ends (folds and period doublings)."""
+ZOOM = (0.3, 0.5)
+"""The Omega window of the close-up figure: the period doubling at Omega = 0.3826 that bounds the stable period-1
+stretch below, by the paper's boundary 0.38, and the period-2 branch born there."""
+DS_MAX = 1.0
+"""Largest arclength step of the full run. The step is measured in the norm of (state, Omega), and under the
+``paper`` preset the state is hundreds of um: with the default 0.2 nearly all of it went into the state, Omega
+advanced by 5e-5 per point and 2000 points reached only Omega = 0.90. With 1.0 the branch crosses 0.8-5 in about
+1400 points; its steps in Omega stay below 0.02 up to Omega = 1 and reach 0.6 only above 1.5, where the largest
+multiplier stays below 0.51, so no bifurcation can fall between two points."""
 SWITCHED_STEPS = 100
 """Points of each period-2 branch: enough to tell how it leaves the period doubling (its criticality); the
 branches wander through many more folds and doublings between Omega = 2.8 and 3.8 beyond that."""
@@ -30,7 +37,7 @@ def gear_branches(gear, numerics, quick: bool) -> dict[str, Branch]:
     """The period-1 branch down and up from START, and the period-2 branches born at its period doublings
     that bound a stable stretch. ``quick``: fewer points (larger steps)."""
     steps = 150 if quick else 2000
-    ds_max = 0.5 if quick else None
+    ds_max = 0.5 if quick else DS_MAX
     params = gear.params(Omega=START)
     found = {"period-1 down": continuation(gear, params, "Omega", START, RANGE[0], max_steps=steps, ds_max=ds_max,
                                            numerics=numerics),

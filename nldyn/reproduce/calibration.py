@@ -43,7 +43,7 @@ from ..calibration import (
     non_dominated,
     score_readings,
 )
-from ..calibration.api import calibration_fingerprint
+from ..calibration.api import calibration_fingerprint, is_overfit
 from ..calibration.search import Strategy
 from ..calibration.space import make_space, round_value
 from ..errors import InputError
@@ -187,11 +187,13 @@ def run(budget: int = BUDGET, workers=None, scheduler=None, checkpoint=None, res
             "nldyn_version")
     summary = {"fingerprint": fingerprint_digest(fingerprint()), "best": values_of(preset),
                "best_reading": int(preset["reading"]), "best_set": preset["set"], "preset_tier": tier,
-               "search_score": float(preset["score"]), "holdout_score": float(preset["holdout score"]),
+               "search_score": float(preset["score"]), "search_table_agreement": float(preset["table agreement"]),
+               "holdout_score": float(preset["holdout score"]),
                "holdout": {k: float(preset[f"score [holdout {k}]"]) for k in HOLDOUT_GRIDS},
                "whole_space": {"reading": int(whole["reading"]), "values": values_of(whole)},
                "plausible": {"reading": int(plausible["reading"]), "values": values_of(plausible)},
-               "overfit": cal.overfit, "overfit_margin": cal.overfit_margin, **{k: cal.meta[k] for k in meta},
+               "overfit": is_overfit(preset, SEARCH_GRIDS, float(preset["holdout score"]), cal.overfit_margin),
+               "overfit_margin": cal.overfit_margin, **{k: cal.meta[k] for k in meta},
                "plausible_wall_time_s": plaus.meta["wall_time_s"], "plausible_budget": plausible_budget}
     return Result(readings, planes, summary)
 
@@ -404,6 +406,23 @@ def given_up(named: pd.DataFrame, frames: list[dict]) -> dict[str, list[str]]:
     """Per named reading (by role), the claims it does not hold."""
     return {role: [c.name for c in CLAIMS if not claim_evidence(fr["figures"], fr["fig8"])[c.name][0]]
             for role, fr in zip(named["role"], frames)}
+
+
+SIGN_WORDS = {1.0: "as printed", -1.0: "kinematic", 0.0: "omitted"}
+
+
+def sign_table(readings: pd.DataFrame) -> pd.DataFrame:
+    """Per search and sign of the inertial torque I2 beta2 (eq. 5): how many readings, and the one holding the most
+    claims, then with the best table agreement (search grids): what keeping the inertial excitation costs."""
+    rows = []
+    ok = readings[readings["status"] == "ok"]
+    for (which, sign), group in ok.groupby(["set", "inertia_sign"], sort=False):
+        best = group.sort_values(["claims held", "table agreement"], ascending=False, kind="stable").iloc[0]
+        rows.append({"search": which, "I2 beta2": SIGN_WORDS.get(float(sign), f"{sign:g}"), "readings": len(group),
+                     "best": _describe(best), "claims held": int(best["claims held"]),
+                     "table agreement (search)": best["table agreement"]})
+    return pd.DataFrame(rows).sort_values(["search", "claims held", "table agreement (search)"],
+                                          ascending=[False, False, False], kind="stable").reset_index(drop=True)
 
 
 def front_table(readings: pd.DataFrame) -> pd.DataFrame:

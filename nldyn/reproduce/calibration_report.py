@@ -42,7 +42,8 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
              f"{source}; {current}.")
     preset = PRESETS["paper"]
     same = all(math.isclose(preset.get(k, math.nan), v, rel_tol=0, abs_tol=0) for k, v in best.items())
-    gap, margin = s["search_score"] - s["holdout_score"], s.get("overfit_margin", 0.10)
+    gap = s.get("search_table_agreement", s["search_score"]) - s["holdout_score"]
+    margin = s.get("overfit_margin", 0.10)
     rep.bullets([
         f"The preset 'paper' (reading {s['best_reading']} of the {s.get('best_set', 'whole space')} search): "
         f"{', '.join(f'{k} = {v:g}' for k, v in best.items())}. It is the reading that holds "
@@ -52,9 +53,10 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
         f"The best reading of the whole space (the highest combined score, chosen on the held-out grids): "
         f"{', '.join(f'{k} = {v:g}' for k, v in s['whole_space']['values'].items())}.",
         f"The best plausible reading: {', '.join(f'{k} = {v:g}' for k, v in s['plausible']['values'].items())}.",
-        (f"The preset's held-out agreement is {gap:.3f} below its search score: the search score includes the figure "
-         "claims, so this gap is not by itself overfitting" if gap > margin else
-         f"The preset's held-out agreement is within {margin:.2f} of its search score."),
+        (f"OVERFIT: the preset's held-out table agreement is {gap:.3f} below its agreement on the search grids (more "
+         f"than {margin:.2f})" if s["overfit"] else
+         f"No overfitting: the preset's held-out table agreement ({_pct(s['holdout_score'])}) is within {margin:.2f} "
+         f"of its agreement on the search grids ({_pct(s.get('search_table_agreement', math.nan))})."),
         "Ceiling while 0.01-0.38 stays periodic (as every exponent there says): "
         + ", ".join(f"{r['grid']} {_pct(r['highest agreement with 0.01-0.38 periodic'])}"
                     for _, r in tables["calibration_ceilings"].iterrows()) + ".",
@@ -67,10 +69,17 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
     rep.bullets([f"{role} gives up: {', '.join(lost) if lost else 'nothing'}."
                  for role, lost in calib["given_up"].items()])
     rep.heading("Pareto front: table agreement against claims held", 3)
+    front = tables["calibration_front"]
     rep.text("The readings of both searches that no other reading beats on both the table agreement (search grids) "
-             "and the number of claims held, best table agreement first: a reading can only hold more of the "
-             "figures by agreeing less with the table.")
-    rep.table(tables["calibration_front"], "calibration_front.csv")
+             "and the number of claims held (readings with the same two numbers shown once), best table agreement "
+             "first" + (": one reading beats every other on both, so holding the figures costs no table agreement "
+                        "here." if len(front) == 1 else ": a reading holds more of the figures only by agreeing less "
+                        "with the table."))
+    rep.table(front, "calibration_front.csv")
+    rep.heading("What keeping the inertial torque costs", 3)
+    rep.text("Eq. (5)'s inertial torque I2 beta2 is the gear's non-circular excitation. Per sign of it, the reading "
+             "that holds the most claims (then agrees best with the table):")
+    rep.table(tables["calibration_signs"], "calibration_signs.csv")
     _detail(rep, tables, figures, calib)
 
 

@@ -135,8 +135,7 @@ def continuation_step(gear, o: Output, quick: bool, sw=None) -> dict:
     zoom = plot.branches(drawn, system=gear)
     zoom.axes[0].set_xlim(*br.ZOOM)
     o.figure(zoom, "continuation_zoom", f"Omega {br.ZOOM[0]:g}-{br.ZOOM[1]:g}: the period-1 branch and the period-2 "
-             "branches born at its period doublings (the first points of each), where the paper's nine-cycle range "
-             "ends")
+             "branches born at its period doublings (the first points of each), by the paper's boundary 0.38")
     return {"branches": found, "seconds": seconds, "points": sum(len(b) for b in found.values())}
 
 
@@ -221,6 +220,7 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
     o.table("calibration_best", best)
     o.table("calibration_claims", cal.claims_table(named, frames, best))
     o.table("calibration_front", cal.front_table(stored.readings))
+    o.table("calibration_signs", cal.sign_table(stored.readings))
     o.table("calibration_tradeoffs", cal.tradeoff_table(stored.readings))
     o.table("calibration_ceilings", cal.ceiling_table())
     o.table("calibration_physical", cal.physical_table(stored.summary["best"]))
