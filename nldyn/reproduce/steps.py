@@ -213,9 +213,12 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
         stored = cal.load()
     grids = cal.TABLE_GRIDS if quick else cal.HOLDOUT_GRIDS
     named = cal.named_readings(stored)
-    names = list(cal.SPACE)
-    rescored, frames = cal.rescore([{k: float(r[k]) for k in names} for r in named.to_dict("records")],
-                                   {**grids, **cal.PROBES}, o.workers, o.progress)
+    readings = [{k: float(r[k]) for k in cal.SPACE} for r in named.to_dict("records")]
+    distinct = list({tuple(r.items()): r for r in readings}.values())  # the preset is often also the best
+    scored, scored_frames = cal.rescore(distinct, {**grids, **cal.PROBES}, o.workers, o.progress)
+    which = [distinct.index(r) for r in readings]
+    rescored = scored.iloc[which].reset_index(drop=True)
+    frames = [scored_frames[i] for i in which]
     best = cal.summary_table(named, rescored, grids, quick)
     o.table("calibration_best", best)
     o.table("calibration_claims", cal.claims_table(named, frames, best))
