@@ -244,7 +244,8 @@ class Classification(PointResult):
     '2 prominent maxima of x per response period'
     >>> print(c)
     duffing: period-2 (2 maxima)
-      period 2 forcing periods, 2 maxima of x per response period (2 distinct loops), amplitude ...
+      period 2 forcing periods, 2 maxima of x per response period (2 distinct loops, spread ...),
+        amplitude ...
     ...
 
     A run that leaves the runaway bound is a result, not an exception:

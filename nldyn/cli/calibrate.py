@@ -17,10 +17,11 @@ def add_parser(sub) -> None:
     from ..reproduce.timings import about as measured
 
     about = ("search the unstated quantities of a model for the reading that reproduces its paper's regime table "
-             "best: a Sobol screen and a pattern search scored on 48 log + 48 linear Omega values, the best "
-             "readings re-scored on 400-point held-out grids, then sensitivity maps around the best; writes "
+             "best: a Sobol screen and a pattern search scored on 48 log + 48 linear Omega values and the figure "
+             "claims (Figs. 4-8), a second search of the plausible readings, the best readings re-scored on "
+             "400-point held-out grids, then sensitivity maps around the preset; writes "
              "calibration_readings.csv, calibration_plane_*.csv and calibration.json; checkpointed point by point "
-             f"in OUT/checkpoint (the search of budget 500: {measured('calibration_search')} on 2 cores, "
+             f"in OUT/checkpoint (the whole calibration at budget 500: {measured('calibration_search')} on 2 cores, "
              "docs/performance.md; each map adds plane-points^2 readings)")
     p = sub.add_parser("calibrate", help="search a model's unstated quantities against its paper's regime table",
                        description=about,

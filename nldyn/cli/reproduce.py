@@ -24,8 +24,9 @@ def add_parser(sub) -> None:
                    "(compiling; docs/performance.md, 'Run times')")
     p.add_argument("--out", default="nldyn-out/reproduce", help="output folder")
     p.add_argument("--workers", type=workers, default=None, help="local processes (default: all cores)")
-    p.add_argument("--recalibrate", action="store_true", help="run the calibration's full search (the search alone "
-                   f"{about('calibration_search')} on 2 cores) instead of re-scoring the stored one")
+    p.add_argument("--recalibrate", action="store_true", help="run the calibration again (both searches, "
+                   f"held-out grids and maps: {about('calibration_search')} on 2 cores) instead of re-scoring the "
+                   "stored one")
     p.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
     p.set_defaults(func=run)
 

@@ -97,10 +97,10 @@ def _detail(rep: Report, tables: dict, figures: dict, calib: dict) -> None:
     rep.heading("What the preset means physically", 3)
     phys = tables["calibration_physical"]
     rep.text("The inertial torque I2 beta2 grows as k I2 Omega^2 (beta2 is proportional to k omega1^2 for small k, "
-             "and omega1 = Omega omega0 / z1). Under the table-1 preset (k = 0.1, I2 = 0.83) it swamps the load "
-             "torque at every Omega of the paper; the sensitivity map over k x I2 shows the nine-cycle range "
-             "0.96-3 only along a ridge of small k I2. The mesh force (right-hand side of eq. 18, in um of static "
-             "deflection) over one shaft half-turn:")
+             "and omega1 = Omega omega0 / z1) wherever it is kept (inertia_sign 1 or -1). Under the table-1 preset "
+             "(k = 0.1, I2 = 0.83, the printed sign) it swamps the load torque at every Omega of the paper; the table "
+             "above shows what keeping it costs. The pitch-radius and mesh-stiffness variation and the mesh force "
+             "(right-hand side of eq. 18, in um of static deflection) over one shaft half-turn:")
     rep.table(phys, "calibration_physical.csv")
     mu = tables["calibration_mu_check"].iloc[0]
     rep.heading("The mu formula: a check, not a search dimension", 3)

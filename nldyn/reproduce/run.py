@@ -57,7 +57,7 @@ def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, work
               recalibrate: bool = False) -> dict:
     """Run the reproduction into ``out`` (see the module docstring). Returns the tables by name.
 
-    ``recalibrate`` runs the calibration's full search (about 20 minutes on 2 cores) instead of re-scoring
+    ``recalibrate`` runs the calibration again (about 40 minutes on 2 cores) instead of re-scoring
     the stored one.
     """
     settings = QUICK if quick else FULL

@@ -134,9 +134,23 @@ def continuation_step(gear, o: Output, quick: bool, sw=None) -> dict:
     drawn = [b for b in found.values() if len(b)]
     zoom = plot.branches(drawn, system=gear)
     zoom.axes[0].set_xlim(*br.ZOOM)
+    fit_y(zoom.axes[0])
     o.figure(zoom, "continuation_zoom", f"Omega {br.ZOOM[0]:g}-{br.ZOOM[1]:g}: the period-1 branch and the period-2 "
              "branches born at its period doublings (the first points of each), by the paper's boundary 0.38")
     return {"branches": found, "seconds": seconds, "points": sum(len(b) for b in found.values())}
+
+
+def fit_y(ax, margin: float = 0.1) -> None:
+    """Set the y range of ``ax`` to the lines' points inside its x range (plus ``margin`` of their span), so that a
+    close-up in x is one in y too."""
+    lo, hi = ax.get_xlim()
+    ys = [np.asarray(line.get_ydata(), dtype=float)[(np.asarray(line.get_xdata(), dtype=float) >= lo)
+                                                    & (np.asarray(line.get_xdata(), dtype=float) <= hi)]
+          for line in ax.lines]
+    ys = np.concatenate([y[np.isfinite(y)] for y in ys]) if ys else np.empty(0)
+    if ys.size:
+        span = max(float(np.ptp(ys)), 1e-12 * max(1.0, float(np.abs(ys).max())))
+        ax.set_ylim(float(ys.min()) - margin * span, float(ys.max()) + margin * span)
 
 
 def label_stability(gear, o: Output, omegas: np.ndarray) -> float:
@@ -239,7 +253,7 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
         drawn, cols, titles = cal.plane_columns(frame)
         o.figure(plot.calibration_map(drawn, x, y, cols, titles=titles, units=units, best=stored.summary["best"],
                                      boundary_limits=(0.1, 5.0), limits={"agreement": (0.0, ceiling)},
-                                     score_label="agreement (fraction)", boundary_label="Omega",
+                                     score_label="fraction of the grid or of the claims", boundary_label="Omega",
                                      boundary_ticks=(0.1, 0.38, 0.96, 2.0, 3.0, 5.0),
                                      xlog=cal.SPACE[x].log, ylog=cal.SPACE[y].log),
                  f"calibration_plane_{x}_{y}", f"Sensitivity over {x} x {y} (the other quantities at the preset, "

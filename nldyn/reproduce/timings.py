@@ -51,7 +51,7 @@ QUOTED = {
     "README.md": (
         "It takes {reproduce} on 2 cores (`nldyn reproduce --quick`: {reproduce_quick}) once its kernels are "
         "compiled; the first run on a new machine takes {reproduce_first_run_extra} longer",
-        "runs the calibration's search again (the search alone: {calibration_search})",
+        "runs the calibration again (both searches, held-out grids and sensitivity maps: {calibration_search})",
         "pytest-xdist; {test_suite} on 2 cores in CI on a clean clone",
         "Its first classification comes {new_system_first_classify} after the process starts (its first 200-point "
         "sweep takes {new_system_first_sweep})",
