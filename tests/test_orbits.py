@@ -3,8 +3,9 @@ S-curve against harmonic balance, the damped Mathieu tongue against Hill's deter
 cascade against Feigenbaum's delta, Liouville's formula for the Floquet multipliers, the monodromy matrix against
 finite differences of the map, quadratic convergence of Newton, and refused or failed inputs.
 
-Kernels: the shipped duffing() and curve_face_gear("paper") and one user system, the damped Mathieu equation of
-tests/_reference_systems.py. Every number quoted below was measured on this code (RK4, fixed step).
+Kernels: the shipped duffing() and curve_face_gear("paper") at a fixed reading (READING) and one user system, the
+damped Mathieu equation of tests/_reference_systems.py. Every number quoted below was measured on this code (RK4,
+fixed step).
 """
 
 import dataclasses
@@ -26,6 +27,11 @@ FEIGENBAUM_DELTA = 4.669201609  # Feigenbaum (1978), J. Stat. Phys. 19, 25
 SMALL_STEP = 1e-5  # finite-difference step of the map, times max(1, |u_j|)
 ROUNDING_FLOOR = 1e-12  # residuals at or below this are rounding (see test_newton_converges_quadratically)
 GEAR_STEPS = 4 * 2304  # 4x the gear's default steps per period: det M within 1e-8 of Liouville (see tests 4 and 5)
+READING = {"k": 0.0001861, "e1": 1.229, "I2": 0.03012, "alpha_u": 20.03, "inertia_sign": -1.0, "speed_coupling": 1.0,
+           "radius_convention": 1.0}
+"""The gear reading every number below was measured at (the 'paper' preset of 2026-12-15, before the calibration
+scored the figure claims): folds and period doublings on Omega = 2.8-3.4. Fixed here so that a new calibration
+cannot move these tests' references."""
 
 
 @pytest.fixture(scope="module")
@@ -40,8 +46,10 @@ def orbits(duff, paper_gear):
         "hard duffing, lower orbit": (duff, nldyn.periodic_orbit(duff, dict(HARD, omega=1.2))),
         "hard duffing, upper orbit": (duff, nldyn.periodic_orbit(duff, dict(HARD, omega=1.2), u0=(4.0, 0.0))),
         "double-well duffing, period 2": (duff, nldyn.periodic_orbit(duff, dict(gamma=0.28), period=2)),
-        "gear, Omega 0.8": (paper_gear, nldyn.periodic_orbit(paper_gear, dict(Omega=0.8), steps_per_period=GEAR_STEPS)),
-        "gear, Omega 1.5": (paper_gear, nldyn.periodic_orbit(paper_gear, dict(Omega=1.5), steps_per_period=GEAR_STEPS)),
+        "gear, Omega 0.8": (paper_gear, nldyn.periodic_orbit(paper_gear, dict(READING, Omega=0.8),
+                                                                 steps_per_period=GEAR_STEPS)),
+        "gear, Omega 1.5": (paper_gear, nldyn.periodic_orbit(paper_gear, dict(READING, Omega=1.5),
+                                                                 steps_per_period=GEAR_STEPS)),
     }
     for name, (_, orbit) in found.items():
         assert orbit.status == "converged", name
@@ -167,8 +175,8 @@ def _split_steps(system, orbit) -> int:
     ("hard duffing, lower orbit", dict(HARD, omega=1.2), {}),
     ("hard duffing, upper orbit", dict(HARD, omega=1.2), dict(u0=(4.0, 0.0))),
     ("double-well duffing, period 2", dict(gamma=0.28), dict(period=2)),
-    ("gear, Omega 0.8", dict(Omega=0.8), {}),
-    ("gear, Omega 1.5", dict(Omega=1.5), {}),
+    ("gear, Omega 0.8", dict(READING, Omega=0.8), {}),
+    ("gear, Omega 1.5", dict(READING, Omega=1.5), {}),
 ])
 def test_product_of_multipliers_obeys_liouville(duff, paper_gear, name, params, options):
     """det M = exp(integral of trace J dt): exp(-delta T) for Duffing, exp(-2 zeta T) for the gear (T = period_time).
@@ -428,13 +436,13 @@ def test_attacks_on_the_orbit_api_are_input_errors_naming_the_input(duff, call, 
 
 
 def test_a_period_doubled_branch_ends_where_it_rejoins_the_orbit_it_doubled_from():
-    """The gear's period-2 branch born at the period doubling at Omega = 2.8139 (paper preset) dies at the other
+    """The gear's period-2 branch born at the period doubling at Omega = 2.8139 (READING) dies at the other
     one, at Omega = 3.3771: there it is the period-1 orbit again, taken twice. It used to go on along that orbit
     (back down to Omega = 0.95) with bifurcations that were not its own; and sign changes of a test function where
     the multipliers jump (the orbit grazing a backlash edge; critical multiplier 0.002) were reported as folds and
     period doublings. Now the branch ends at the rejoining, and every SN/PD reported has its multiplier at +-1."""
     gear = curve_face_gear(preset="paper")
-    br = nldyn.continuation(gear, gear.params(Omega=0.8), "Omega", 0.8, 3.5)
+    br = nldyn.continuation(gear, gear.params(READING, Omega=0.8), "Omega", 0.8, 3.5)
     pd = next(b for b in br.bifurcations if b.kind == "PD")
     assert abs(pd.value - 2.81387664) < 1e-6
     two = nldyn.switch_branch(gear, br, pd)

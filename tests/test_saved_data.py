@@ -325,6 +325,7 @@ def _open_and_decode(folder: Path) -> None:
     calibration's evaluator does."""
     from types import SimpleNamespace
 
+    from nldyn.analysis.classify import Classification
     from nldyn.calibration.evaluate import Evaluator
 
     journal = Journal(folder, {"what": "test"}, resume=True)
@@ -332,7 +333,7 @@ def _open_and_decode(folder: Path) -> None:
         evaluator = SimpleNamespace(system=DUFF, journal=journal)
         for digest, points in journal.done.items():
             for index, record in points.items():
-                Evaluator._decode(evaluator, digest, index, record)
+                Evaluator._decode(evaluator, digest, index, record, Classification)
     finally:
         journal.close()
 

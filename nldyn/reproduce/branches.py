@@ -115,7 +115,7 @@ def bifurcation_table(branches: dict[str, Branch]) -> pd.DataFrame:
     cols = ["branch", "kind", "name", "Omega", "period", "multiplier_re", "multiplier_im", "located", "bracket",
             "criticality"]
     df = pd.DataFrame(rows)
-    return df.reindex(columns=[c for c in cols if c in df.columns or c == "criticality"])
+    return df.reindex(columns=[c for c in cols if c in df.columns or c == "criticality" or not rows])
 
 
 def boundary_table(branches: dict[str, Branch]) -> pd.DataFrame:
