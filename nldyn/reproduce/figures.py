@@ -17,9 +17,16 @@ a 15-inch figure)."""
 
 
 def _wrapped(text: str, width: int) -> str:
-    """Each line of ``text`` wrapped at ``width``, continuation lines indented under their first word."""
-    out = []
+    """Each line of ``text`` (a printed result: items indented by 2, their continuation lines by 4) joined with its
+    continuation lines and wrapped again at ``width``, continuation lines indented under their first word."""
+    logical: list[str] = []
     for line in text.splitlines():
+        if logical and len(line) - len(line.lstrip()) >= 4:
+            logical[-1] += " " + line.strip()
+        else:
+            logical.append(line)
+    out = []
+    for line in logical:
         indent = " " * (len(line) - len(line.lstrip()) + 2)
         out += textwrap.wrap(line, width, subsequent_indent=indent, break_on_hyphens=False) or [""]
     return "\n".join(out)
