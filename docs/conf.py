@@ -47,9 +47,10 @@ numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 # Every cross-reference must resolve: a reference to a name the reference does not document fails the -W build
 # (internal modules are named as ``literals``). numpydoc links the names in an Attributes section to members; these
-# four are properties documented in that section itself.
+# five are properties documented in that section itself.
 nitpicky = True
-nitpick_ignore = [("py:obj", "amplitude"), ("py:obj", "stable"), ("py:obj", "measured_time"), ("py:obj", "values")]
+nitpick_ignore = [("py:obj", "amplitude"), ("py:obj", "peak"), ("py:obj", "stable"), ("py:obj", "measured_time"),
+                  ("py:obj", "values")]
 
 # --- Markdown pages and executed notebooks --------------------------------------------------------------------
 myst_enable_extensions = ["dollarmath", "colon_fence"]

@@ -109,7 +109,7 @@ class Classification(PointResult):
         How many loops of the phase portrait (``observable``, its rate) differ visibly: a loop runs from one
         prominent maximum to the next, and two loops differ if, with each axis scaled to its range, their points
         lie more than ``numerics.loop_separation`` apart somewhere
-        (:func:`~nldyn.analysis.periodicity.distinct_loops`). 1 when they coincide (nine equal mesh-frequency
+        (``nldyn.analysis.periodicity.distinct_loops``). 1 when they coincide (nine equal mesh-frequency
         peaks, a simple harmonic). None if ``period`` is None.
     loop_spread : float
         The largest distance between two loops of the phase portrait, as a fraction of its extent (each axis

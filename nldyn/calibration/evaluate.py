@@ -47,7 +47,7 @@ def compact_classify(system: ForcedSystem, params: ParamVector, *, settings: Run
 
 
 def compact_study(system: ForcedSystem, params: ParamVector, *, settings: RunSettings) -> Study:
-    """:func:`nldyn.study` from the point's initial state (its ``settling_time`` from there), without the
+    """``nldyn.study`` from the point's initial state (its ``settling_time`` from there), without the
     trajectory, the section points and the evidence: what a :class:`Probe` of a start-up needs.
     An analysis in the sense of ``nldyn.analysis.protocol``."""
     st = study(system, params, settings=settings)
@@ -72,7 +72,7 @@ class Probe:
     params : mapping, optional
         Parameters fixed at these values for every reading (a reading may not override them).
     analyse : callable
-        An analysis (``nldyn.analysis.protocol``); :func:`compact_classify` by default, :func:`compact_study`
+        An analysis (``nldyn.analysis.protocol``); ``compact_classify`` by default, :func:`compact_study`
         for claims about the start-up (``settling_time``).
     target : callable, optional
         Scores the probe's frame as a calibration target does.
