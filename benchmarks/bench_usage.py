@@ -39,7 +39,8 @@ WHAT = {
     "docs_build": "sphinx-build -W of the documentation site (notebooks executed), kernels cached",
     "ci": ".ci/run on a fresh clone: virtual environment, install, lint, tests, docs build",
     "test_suite": "pytest in .ci/run (one worker per core, cold caches: most of it compiling each system's kernels)",
-    "calibration_search": "nldyn calibrate --model curve-face-gear --budget 500: search and held-out re-scoring",
+    "calibration_search": "nldyn calibrate --model curve-face-gear --budget 500: both searches, held-out re-scoring, "
+                          "sensitivity maps",
 }
 
 
