@@ -90,7 +90,9 @@ rung when they score worse.
         write_section(ROOT / "docs" / "performance.md", "calibration", text)
         from nldyn.reproduce import timings
 
-        timings.write({"calibration_search": {
+        # the whole-space search alone; the quoted "calibration_search" is the whole nldyn calibrate run (both
+        # searches, held-out grids, maps), measured from the command
+        timings.write({"calibration_whole_space_search": {
             "value": round(total / 60, 2), "unit": "min", "date": time.strftime("%Y-%m-%d"),
             "how": f"benchmarks/bench_calibrate.py: nldyn.calibrate of the curve-face gear, budget {args.budget}, "
                    f"search and held-out re-scoring, {c.meta['where']}, kernels compiled"}})
