@@ -120,6 +120,10 @@ class Numerics:
     """Longest section period looked for (in full excitation periods)."""
     prominence: float = 0.02
     """A maximum of u counts as a cycle's peak if its prominence exceeds this fraction of u's range."""
+    kink_order: float = field(default=3.0, metadata={"changes_results": False})
+    """A convergence check (``verify=True``) says once that the right-hand side seems to have an undeclared kink when
+    RK4's observed order over one forcing period (N, 2N, 4N steps) is below this (4 where smooth; a kink crossed
+    without a switching surface gives about 2 or less). Only a notice: results do not depend on it."""
     loop_separation: float = 0.01
     """Two loops of a periodic response's phase portrait (x, dx/dt), each axis scaled to its range as a figure
     scales it, are visibly different if corresponding points lie farther apart than this fraction somewhere: 1 %
@@ -269,8 +273,8 @@ class Numerics:
         for name in ("split_at_switches", "tabulate_excitation", "twin_exponent"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"numerics {name} = {getattr(self, name)!r}; allowed: True or False")
-        for name in ("transient_decay_multiples", "period_tol", "prominence", "loop_separation", "renorm_time",
-                     "twin_separation",
+        for name in ("transient_decay_multiples", "period_tol", "prominence", "loop_separation", "kink_order",
+                     "renorm_time", "twin_separation",
                      "lle_zero_sigmas", "lle_zero_floor", "k01_threshold", "closed_curve_ratio",
                      "attractor_match_tol", "attractor_extent_tol", "runaway_bound", "autonomous_transient_fraction",
                      "converging_spread_ratio", "forcing_period_tol", "divergence_floor", "divergence_step",

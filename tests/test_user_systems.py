@@ -367,3 +367,21 @@ def test_the_readmes_own_system_runs_as_written(tmp_path):
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=_env(), timeout=300)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split()[:3] == ["0", "1", "2"]
+
+
+def test_the_readmes_dead_zone_runs_as_written_and_keeps_the_order(tmp_path):
+    """The README's dead-zone block (after the "Your own system" block it needs for its imports), run as a script:
+    with its switches declared RK4 keeps its order (within 0.3 of 4) and nothing is said about a kink."""
+    import re
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    first = next(b for b in blocks if 'name="my-duffing"' in b)
+    gap = next(b for b in blocks if 'name="my-dead-zone"' in b)
+    script = tmp_path / "gap.py"
+    script.write_text(first + gap + "\nprint(round(c.verification.step_order, 1), sorted(c.region_fractions))\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=_env(), timeout=300)
+    assert done.returncode == 0, done.stderr
+    order, *regions = done.stdout.split(maxsplit=1)
+    assert abs(float(order) - 4.0) <= 0.3 and "gap" in regions[0], done.stdout
+    assert "RK4 converges at order" not in done.stderr

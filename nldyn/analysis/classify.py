@@ -43,6 +43,7 @@ from .quasiperiodic import closed_curve_ratio, planar_view
 from .regimes import DEFAULT_RULES, Converging, Facts, Regime, Rule, decide, display_label
 from .results import PointResult, column, column_names
 from .shooting import Refinement, refine
+from .steporder import flag_undeclared_kink, observed_order
 from .verify import Verification, verification
 
 THRESHOLD_NAMES = ("period_tol", "max_period", "prominence", "loop_separation", "lle_zero_sigmas", "lle_zero_floor",
@@ -443,7 +444,10 @@ def verified(system: ForcedSystem, params, settings: RunSettings, rules: tuple[R
     half_step, double_transient = verification_settings(system, params, settings, base)
     half = _classify(make_run(system, params, half_step), rules, False)
     longer = _classify(make_run(system, params, double_transient), rules, False)
-    return dataclasses.replace(base, verification=verification(base, half, longer))
+    order = observed_order(system, params, settings, base.final_state, base.steps_per_period) \
+        if base.status == "ok" else np.nan
+    flag_undeclared_kink(system, order, settings.numerics.kink_order)
+    return dataclasses.replace(base, verification=verification(base, half, longer, order))
 
 
 def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True) -> Classification:

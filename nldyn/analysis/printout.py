@@ -65,7 +65,8 @@ def classification_text(c, verbose: bool) -> str:
     if v is not None:
         lines.append(f"convergence: {v}" if verbose else
                      f"convergence: label {'stable' if v.stable else 'NOT stable'} under h/2 and 2x transient "
-                     f"({v.half_step}, {v.double_transient}); exponent +- {v.lle_total_error:.2g} with that")
+                     f"({v.half_step}, {v.double_transient}); exponent +- {v.lle_total_error:.2g} with that; RK4 "
+                     f"order {v.step_order:.1f}")
     if o is not None:
         mu = ", ".join(f"{m.real:.6g}{m.imag:+.3g}i" if m.imag else f"{m.real:.6g}" for m in o.multipliers)
         lines.append(f"periodic orbit (Newton, refine=True): {o.status}, residual {o.residual:.2g} after "

@@ -28,6 +28,9 @@ class Verification:
     lle_double_transient: float
     steps_per_period: int
     lle_error: float = math.nan
+    step_order: float = math.nan
+    """The order RK4 shows over one forcing period from the final state at N, 2N and 4N steps per period (about 4
+    where the right-hand side is smooth or its kinks are declared as switching surfaces; NaN if not read)."""
 
     @property
     def stable(self) -> bool:
@@ -55,10 +58,11 @@ class Verification:
         return (f"label {verdict}: {self.label} (h, {self.steps_per_period} steps/period), {self.half_step} "
                 f"(h/2), {self.double_transient} (2x transient); exponents {self.lle:.4g}, "
                 f"{self.lle_half_step:.4g}, {self.lle_double_transient:.4g} (largest change "
-                f"{self.lle_sensitivity:.2g}, standard error {self.lle_error:.2g})")
+                f"{self.lle_sensitivity:.2g}, standard error {self.lle_error:.2g}); RK4 order {self.step_order:.2f} "
+                "over one period (4 where smooth)")
 
 
-def verification(base, half, longer) -> Verification:
-    """Combine three Classification objects (baseline, half step, double transient)."""
+def verification(base, half, longer, step_order: float = math.nan) -> Verification:
+    """Combine three Classification objects (baseline, half step, double transient) and the observed step order."""
     return Verification(base.label, half.label, longer.label, base.lle, half.lle, longer.lle,
-                        base.steps_per_period, base.lle_error)
+                        base.steps_per_period, base.lle_error, step_order)
