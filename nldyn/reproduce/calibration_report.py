@@ -86,7 +86,8 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
 def _detail(rep: Report, tables: dict, figures: dict, calib: dict) -> None:
     """The re-scored readings, the trade-offs, the physics, the mu check, ceilings and sensitivity maps."""
     rep.heading("The three readings, re-scored in this run", 3)
-    rep.text("Each re-scored on " + ("the search grids (--quick)" if calib["quick"] else "the held-out grids")
+    rep.text("Each re-scored on " + ("every 4th point of the search grids (--quick)" if calib["quick"]
+                                     else "the held-out grids")
              + "; 'same as stored' compares the re-scored table agreement with the stored held-out agreement "
              "to the bit.")
     rep.table(tables["calibration_best"], "calibration_best.csv")

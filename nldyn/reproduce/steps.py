@@ -213,11 +213,15 @@ def regime_map(gear, o: Output, omegas: int, backlash) -> None:
              "Label over Omega (log) and total backlash 2b [um]")
 
 
+QUICK_THINNING = 4
+"""--quick re-scores the named readings on every 4th point of the search grids (12 + 12 Omega values)."""
+
+
 def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int = cal.BUDGET) -> dict:
     """The calibration of the unstated quantities: the stored search (shipped with the package, or run
-    again with ``recalibrate``), its best readings re-scored on the held-out grids (the search grids with
-    ``quick``), the trade-offs between the paper's ranges, the ceilings and the sensitivity maps (tables
-    calibration_*, figures calibration_plane_*)."""
+    again with ``recalibrate``), its named readings re-scored on the held-out grids (every QUICK_THINNING-th point
+    of the search grids with ``quick``) and on every claim, the Pareto front, the trade-offs between the paper's
+    ranges, the ceilings and the sensitivity maps (tables calibration_*, figures calibration_plane_*)."""
     if recalibrate:
         stored = cal.run(budget=budget, workers=o.workers, checkpoint=o.out / "calibration" / "checkpoint",
                          resume=(o.out / "calibration" / "checkpoint").exists(), progress=o.progress,
@@ -225,7 +229,7 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
         cal.save(stored, o.out / "calibration")
     else:
         stored = cal.load()
-    grids = cal.TABLE_GRIDS if quick else cal.HOLDOUT_GRIDS
+    grids = {name: values[::QUICK_THINNING] for name, values in cal.TABLE_GRIDS.items()} if quick else cal.HOLDOUT_GRIDS
     named = cal.named_readings(stored)
     readings = [{k: float(r[k]) for k in cal.SPACE} for r in named.to_dict("records")]
     distinct = list({tuple(r.items()): r for r in readings}.values())  # the preset is often also the best
