@@ -51,7 +51,7 @@ class Verification:
         """The columns a sweep row shows."""
         return {"label_half_step": self.half_step, "label_double_transient": self.double_transient,
                 "stable": self.stable, "lle_sensitivity": self.lle_sensitivity,
-                "lle_total_error": self.lle_total_error}
+                "lle_total_error": self.lle_total_error, "step_order": self.step_order}
 
     def __str__(self) -> str:
         verdict = "stable" if self.stable else "NOT stable"

@@ -96,7 +96,7 @@ def sweep(
         diagram shows (default: the observable).
     verify : bool
         Re-classify every point with half the step and twice the transient (columns ``label_half_step``,
-        ``label_double_transient``, ``stable``).
+        ``label_double_transient``, ``stable``, and ``step_order``: RK4's observed order over one period).
     refine : bool
         Refine every periodic point's orbit by Newton from its settled state (columns ``orbit_residual``,
         ``max_abs_multiplier``, ``multiplier_<k>_re`` / ``_im`` / ``_abs``, ...; see :func:`nldyn.classify`).
