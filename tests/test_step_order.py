@@ -40,8 +40,7 @@ def test_an_undeclared_kink_costs_the_order_and_is_said_once(capsys):
     c = nldyn.classify(plain, verify=True)
     assert c.verification.step_order < nldyn.DEFAULT_NUMERICS.kink_order
     assert 1.5 < c.verification.step_order < 2.5  # h^2: each crossing step loses two orders
-    again = nldyn.classify(plain, verify=True)
-    assert again.verification.step_order == c.verification.step_order  # deterministic
+    assert steporder.flag_undeclared_kink(plain, c.verification.step_order, 3.0)  # applies again, said no more
     err = capsys.readouterr().err
     assert err.count("'step-order-dead-zone': RK4 converges at order") == 1
     assert "switches=nldyn.Switches" in err

@@ -355,33 +355,23 @@ def test_cli_model_registry_presets_and_factories_both_resolve(models_dir, capsy
     assert not list(models_dir.glob("*.imported"))
 
 
-def test_the_readmes_own_system_runs_as_written(tmp_path):
-    """The README's "Your own system" block, run as a script: rhs reads the parameters through the positions that
-    ForcedSystem.index gives (issue 34: users had only p[0] ... p[8] against period()'s names)."""
+def test_the_readmes_own_systems_run_as_written(tmp_path):
+    """The README's "Your own system" blocks, run as one script: rhs reads the parameters through the positions that
+    ForcedSystem.index gives (issue 34: users had only p[0] ... p[8] against period()'s names), and the dead zone,
+    with its switches declared, keeps RK4's order (within 0.3 of 4) and is told nothing about a kink."""
     import re
 
     text = (Path(__file__).resolve().parents[1] / "README.md").read_text()  # the clone's (nldyn may be installed)
-    block = next(b for b in re.findall(r"```python\n(.*?)```", text, re.S) if 'name="my-duffing"' in b)
-    script = tmp_path / "mine.py"
-    script.write_text(block + "\nprint(C, F, W, traj.final_state.shape)\n")
-    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=_env(), timeout=300)
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.split()[:3] == ["0", "1", "2"]
-
-
-def test_the_readmes_dead_zone_runs_as_written_and_keeps_the_order(tmp_path):
-    """The README's dead-zone block (after the "Your own system" block it needs for its imports), run as a script:
-    with its switches declared RK4 keeps its order (within 0.3 of 4) and nothing is said about a kink."""
-    import re
-
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     first = next(b for b in blocks if 'name="my-duffing"' in b)
     gap = next(b for b in blocks if 'name="my-dead-zone"' in b)
-    script = tmp_path / "gap.py"
-    script.write_text(first + gap + "\nprint(round(c.verification.step_order, 1), sorted(c.region_fractions))\n")
+    script = tmp_path / "mine.py"
+    script.write_text(first + "\nprint(C, F, W, traj.final_state.shape)\n" + gap
+                      + "\nprint(round(c.verification.step_order, 1), sorted(c.region_fractions))\n")
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=_env(), timeout=300)
     assert done.returncode == 0, done.stderr
-    order, *regions = done.stdout.split(maxsplit=1)
-    assert abs(float(order) - 4.0) <= 0.3 and "gap" in regions[0], done.stdout
+    mine, dead_zone = done.stdout.splitlines()[:2]
+    assert mine.split()[:3] == ["0", "1", "2"]
+    order, regions = dead_zone.split(maxsplit=1)
+    assert abs(float(order) - 4.0) <= 0.3 and "gap" in regions, done.stdout
     assert "RK4 converges at order" not in done.stderr
