@@ -57,7 +57,8 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
          f"than {margin:.2f})" if s["overfit"] else
          f"No overfitting: the preset's held-out table agreement ({_pct(s['holdout_score'])}) is within {margin:.2f} "
          f"of its agreement on the search grids ({_pct(s.get('search_table_agreement', math.nan))})."),
-        "Ceiling while 0.01-0.38 stays periodic (as every exponent there says): "
+        "The highest agreement possible if 0.01-0.38 were all periodic (a reading that is chaotic on part of it can "
+        "pass it): "
         + ", ".join(f"{r['grid']} {_pct(r['highest agreement with 0.01-0.38 periodic'])}"
                     for _, r in tables["calibration_ceilings"].iterrows()) + ".",
     ])
