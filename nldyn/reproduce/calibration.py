@@ -387,14 +387,19 @@ def summary_table(named: pd.DataFrame, rescored: pd.DataFrame, grids: dict, quic
     return pd.DataFrame(rows)
 
 
-def claims_table(named: pd.DataFrame, frames: list[dict], agreement: pd.DataFrame) -> pd.DataFrame:
+def readings_evidence(frames: list[dict]) -> list[dict[str, tuple[bool, str]]]:
+    """Per reading, every claim's (holds, evidence), read from its probe frames (``frames``, as :func:`rescore`
+    gives them)."""
+    return [claim_evidence(fr["figures"], fr["fig8"]) for fr in frames]
+
+
+def claims_table(named: pd.DataFrame, evidence: list[dict], agreement: pd.DataFrame) -> pd.DataFrame:
     """Every claim of the paper (rows) for each named reading (columns by role): "holds" or "does not hold" and
-    its evidence, read from the reading's probe frames (``frames``, as :func:`rescore` gives them); the first row
-    is the table agreement on the held-out (or, quick, search) grids (``agreement``: summary_table's rows)."""
+    its evidence (``evidence``: :func:`readings_evidence` of the readings); the first row is the table agreement on
+    the held-out (or, quick, search) grids (``agreement``: summary_table's rows)."""
     rows = [{"claim": "Omega ranges", "figure": "Sec. 4", "the paper says": "chaotic 0.01-0.38, nine-cycle 0.38-3, "
              "single-cycle 3-5", "rule": RULE_SHORT,
              **{role: f"agreement {a:.1%}" for role, a in zip(named["role"], agreement["re-scored agreement"])}}]
-    evidence = [claim_evidence(fr["figures"], fr["fig8"]) for fr in frames]
     for c in CLAIMS:
         rows.append({"claim": c.name, "figure": c.figure, "the paper says": c.says, "rule": c.rule,
                      **{role: f"{'holds' if ev[c.name][0] else 'does not hold'}: {ev[c.name][1]}"
@@ -402,10 +407,9 @@ def claims_table(named: pd.DataFrame, frames: list[dict], agreement: pd.DataFram
     return pd.DataFrame(rows)
 
 
-def given_up(named: pd.DataFrame, frames: list[dict]) -> dict[str, list[str]]:
-    """Per named reading (by role), the claims it does not hold."""
-    return {role: [c.name for c in CLAIMS if not claim_evidence(fr["figures"], fr["fig8"])[c.name][0]]
-            for role, fr in zip(named["role"], frames)}
+def given_up(named: pd.DataFrame, evidence: list[dict]) -> dict[str, list[str]]:
+    """Per named reading (by role), the claims it does not hold (``evidence``: :func:`readings_evidence`)."""
+    return {role: [c.name for c in CLAIMS if not ev[c.name][0]] for role, ev in zip(named["role"], evidence)}
 
 
 SIGN_WORDS = {1.0: "as printed", -1.0: "kinematic", 0.0: "omitted"}

@@ -239,7 +239,8 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
     frames = [scored_frames[i] for i in which]
     best = cal.summary_table(named, rescored, grids, quick)
     o.table("calibration_best", best)
-    o.table("calibration_claims", cal.claims_table(named, frames, best))
+    evidence = cal.readings_evidence(frames)
+    o.table("calibration_claims", cal.claims_table(named, evidence, best))
     o.table("calibration_front", cal.front_table(stored.readings))
     o.table("calibration_signs", cal.sign_table(stored.readings))
     o.table("calibration_tradeoffs", cal.tradeoff_table(stored.readings))
@@ -265,5 +266,5 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
                  "and per range, mean of the 48-point log and linear grids; where the boundaries are found, mean of "
                  "the grids that find them (white: not found); the share of the figure claims held")
     return {"stored": stored, "rescored": rescored, "named": named, "grids": grids,
-            "current": cal.is_current(stored.summary), "given_up": cal.given_up(named, frames),
+            "current": cal.is_current(stored.summary), "given_up": cal.given_up(named, evidence),
             "best_frames": frames[0], "quick": quick, "recalibrated": recalibrate}
