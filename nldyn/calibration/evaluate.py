@@ -42,8 +42,13 @@ def compact_classify(system: ForcedSystem, params: ParamVector, *, settings: Run
     scores table rows only, and with fixed seeding (one response per grid point) no attractor grouping needs the
     sections.
     An analysis in the sense of ``nldyn.analysis.protocol``."""
-    c = classify(system, params, settings=settings, evidence=False)
-    return dataclasses.replace(c, sections=np.empty((0, system.dim)), base_sections=np.empty((0, system.dim)))
+    return _without_sections(classify(system, params, settings=settings, evidence=False))
+
+
+def _without_sections(c: Classification) -> Classification:
+    """``c`` without its section points (full-period and base) and its evidence."""
+    empty = np.empty((0, c.final_state.shape[0]))
+    return dataclasses.replace(c, sections=empty, base_sections=empty, evidence=None)
 
 
 def compact_study(system: ForcedSystem, params: ParamVector, *, settings: RunSettings) -> Study:
@@ -51,9 +56,7 @@ def compact_study(system: ForcedSystem, params: ParamVector, *, settings: RunSet
     trajectory, the section points and the evidence: what a :class:`Probe` of a start-up needs.
     An analysis in the sense of ``nldyn.analysis.protocol``."""
     st = study(system, params, settings=settings)
-    c = dataclasses.replace(st.classification, sections=np.empty((0, system.dim)),
-                            base_sections=np.empty((0, system.dim)), evidence=None)
-    return Study(c, st.settling_time)
+    return Study(_without_sections(st.classification), st.settling_time)
 
 
 @dataclass(frozen=True)
