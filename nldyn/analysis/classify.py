@@ -311,7 +311,11 @@ class Classification(PointResult):
     @property
     def peak(self) -> float:
         """The largest value of the observable over the measuring window (its peak displacement)."""
-        return float(self.extent[1, self.observable_index])
+        return self.peak_of(self.observable_index)
+
+    def peak_of(self, coordinate: int) -> float:
+        """max of state component ``coordinate`` over the measuring window (an angle unwrapped)."""
+        return float(self.extent[1, coordinate])
 
     def amplitude_of(self, coordinate: int) -> float:
         """max - min of state component ``coordinate`` over the measuring window (an angle unwrapped)."""
@@ -320,7 +324,7 @@ class Classification(PointResult):
     def extra_columns(self, coordinate: int | None = None) -> dict:
         """``amplitude`` and ``peak`` are those of ``coordinate`` if given, else of the observable."""
         k = self.observable_index if coordinate is None else coordinate
-        return {"label": self.label, "amplitude": self.amplitude_of(k), "peak": float(self.extent[1, k]),
+        return {"label": self.label, "amplitude": self.amplitude_of(k), "peak": self.peak_of(k),
                 "window_periods": int(self.sections.shape[0])}
 
     def same_attractor(self, other: Classification, numerics: Numerics) -> bool:
