@@ -1,6 +1,7 @@
 """nldyn: nonlinear dynamics of forced oscillators (and of autonomous flows, through their return maps).
 
-A numba RK4 core for du/dt = f(t, u, p) (:class:`ForcedSystem`, :func:`simulate`), analysers
+A numba RK4 core for du/dt = f(t, u, p) (:class:`ForcedSystem`, :func:`simulate`) and discrete maps
+u[n+1] = f(n, u[n], p) (:func:`discrete_map`), analysers
 (:func:`poincare`, :func:`event_section`, :func:`lyapunov`, :func:`lyapunov_spectrum`, :func:`zero_one_test`,
 :func:`classify`), periodic orbits and their bifurcations (:func:`periodic_orbit`, :func:`continuation`,
 :func:`switch_branch`, :func:`continue_branches`), parameter sweeps (:func:`sweep`), calibration of unstated
@@ -21,7 +22,7 @@ _WHERE = {
     "DEFAULT_NUMERICS": "numerics", "Numerics": "numerics", "Hyperplane": "settings", "RunSettings": "settings",
     "Trajectory": "trajectory", "simulate": "trajectory", "Sweep": "sweeps", "sweep": "sweeps",
     "continue_branches": "sweeps.branches", "Excitation": "system", "ForcedSystem": "system", "Parameter": "system",
-    "ParamVector": "system", "Switches": "system", "plot": None, "models": None,
+    "ParamVector": "system", "Switches": "system", "discrete_map": "system", "plot": None, "models": None,
 }
 """Where each public name lives: nldyn imports it when it is first used (PEP 562), so that ``import nldyn`` and
 ``nldyn --help`` take a fraction of a second, and matplotlib, scipy and numba load only for what needs them."""

@@ -31,8 +31,9 @@ class StepPlan:
 
     ``period`` is the full excitation period, ``sections`` the number of base sections in it,
     ``steps_per_section`` the RK4 steps per base section, so h = period / (sections * steps_per_section).
-    ``rule`` says which constraint set the step: ``"user"``, ``"section"``, ``"natural period"`` or
-    ``"linearised time scale"`` (the Jacobian's fastest rate, for a system without a natural period).
+    ``rule`` says which constraint set the step: ``"user"``, ``"section"``, ``"natural period"``,
+    ``"linearised time scale"`` (the Jacobian's fastest rate, for a system without a natural period) or ``"map"`` (a
+    discrete map: one step of length 1 per period).
     """
 
     period: float
@@ -65,6 +66,11 @@ def plan_steps(
     scale 2 pi / max |eigenvalue of df/du| over a probe of one period from ``u0`` (default: the initial state;
     see :func:`linearised_steps`).
     """
+    if system.discrete:  # one step of the map per "period"
+        if steps_per_period not in (None, 1):
+            raise InputError(f"steps_per_period = {steps_per_period!r}: {system.name!r} is a discrete map, one step "
+                             "per iteration; allowed: None or 1")
+        return StepPlan(1.0, 1, 1, "map")
     T = system.full_period(params)
     if T is None:
         raise InputError(f"system {system.name!r} is autonomous: give dt and duration instead of periods")

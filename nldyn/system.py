@@ -35,7 +35,7 @@ from ._show import Shown
 from .errors import InputError
 from .system_parts import Excitation, Parameter, Switches
 
-__all__ = ["Excitation", "ForcedSystem", "ParamVector", "Parameter", "Switches", "check_system"]
+__all__ = ["Excitation", "ForcedSystem", "ParamVector", "Parameter", "Switches", "check_system", "discrete_map"]
 
 
 class ParamVector(Mapping):
@@ -216,6 +216,13 @@ class ForcedSystem(Shown):
         Unit of the time variable t (e.g. ``"s"``, or ``"tau"`` for a nondimensional time), at most 40
         characters, for axis labels and results (``Trajectory.time_unit``, ``Sweep.time_unit``). Default:
         none declared.
+    discrete : bool, default False
+        A discrete map u[n+1] = f(n, u[n], p) instead of an ODE: ``rhs(n, u, p, out)`` writes u[n+1] into
+        ``out`` (``n`` the step index, a float) and ``jac(n, u, p, J)`` its Jacobian df/du (central differences
+        of the map without one). Every analyser takes it: one step of the map is one "period" (its
+        classification counts periods in iterations), its exponents are per iteration. A map has no
+        ``period``, ``excitation``, ``switches``, ``sections_per_period``, ``natural_period`` or
+        ``decay_time``. :func:`nldyn.discrete_map` makes one with these defaults.
 
     Attributes
     ----------
@@ -224,7 +231,7 @@ class ForcedSystem(Shown):
     parameter_names : tuple of str
         Their names, in the same order.
     autonomous : bool
-        True when ``period`` is None.
+        True for a flow without ``period`` (a discrete map is not autonomous: it is sampled at every step).
 
     Examples
     --------
@@ -272,6 +279,7 @@ class ForcedSystem(Shown):
     state_units: tuple[str, ...] | None = None
     angles: tuple[int | str, ...] = ()
     time_unit: str | None = None
+    discrete: bool = False
 
     __reduce__ = reduce_by_name  # numba functions of importable modules travel by name (_importable.py)
 
@@ -343,6 +351,20 @@ class ForcedSystem(Shown):
         object.__setattr__(self, "initial_state", u0)
         object.__setattr__(self, "_names", names)
         object.__setattr__(self, "angles", self._angle_indices(self.angles))
+        self._check_discrete()
+
+    def _check_discrete(self) -> None:
+        if not isinstance(self.discrete, (bool, np.bool_)):
+            raise InputError(f"ForcedSystem {self.name!r}: discrete = {shown(self.discrete)}; allowed: True (a map "
+                             "u[n+1] = f(n, u, p)) or False (an ODE du/dt = f(t, u, p))")
+        object.__setattr__(self, "discrete", bool(self.discrete))
+        if not self.discrete:
+            return
+        flow_only = ("period", "excitation", "switches", "sections_per_period", "natural_period", "decay_time")
+        given = [name for name in flow_only if getattr(self, name) is not None]
+        if given:
+            raise InputError(f"ForcedSystem {self.name!r}: a discrete map has no {', '.join(given)} (it steps once "
+                             "per iteration, with no excitation or switching surfaces to resolve); allowed: None")
 
     def _angle_indices(self, angles) -> tuple[int, ...]:
         if isinstance(angles, (str, int, np.integer)) or not isinstance(angles, (tuple, list)):
@@ -383,7 +405,7 @@ class ForcedSystem(Shown):
 
     @property
     def autonomous(self) -> bool:
-        return self.period is None
+        return self.period is None and not self.discrete
 
     def index(self, name: str) -> int:
         """The position of parameter ``name`` in the kernel vector ``p`` that ``rhs`` and the other numba functions
@@ -453,7 +475,10 @@ class ForcedSystem(Shown):
 
     # -- time scales ----------------------------------------------------------------------------------
     def full_period(self, params: ParamVector) -> float | None:
-        """Full excitation period for ``params`` (None if autonomous), validated to be positive and finite."""
+        """Full excitation period for ``params`` (None if autonomous, one step for a discrete map), validated to be
+        positive and finite."""
+        if self.discrete:
+            return 1.0
         if self.period is None:
             return None
         return self.checked_time("period", self.period(params))
@@ -494,8 +519,13 @@ class ForcedSystem(Shown):
                              "number >= 1")
         return int(n)
 
+    @property
+    def kind(self) -> str:
+        """"discrete map", "autonomous" or "forced"."""
+        return "discrete map" if self.discrete else "autonomous" if self.autonomous else "forced"
+
     def _short(self) -> str:
-        kind = "autonomous" if self.autonomous else "forced"
+        kind = self.kind
         extra = (", excitation" if self.excitation else "") + (", switching surfaces" if self.switches else "")
         return (f"ForcedSystem({self.name!r}: dim {self.dim} ({', '.join(self.state_names)}), "
                 f"{len(self._specs)} parameters, {kind}{extra})")
@@ -512,7 +542,7 @@ class ForcedSystem(Shown):
             s.name, f"{s.default:g}", s.allowed(), s.unit, s.provenance, s.description)) + "</tr>"
             for s in self._specs)
         return (f"<p><b>{html.escape(self.name)}</b>: {html.escape(self.description)} (dim {self.dim}, "
-                f"{'autonomous' if self.autonomous else 'forced'})</p><table><tr>{head}</tr>{rows}</table>")
+                f"{self.kind})</p><table><tr>{head}</tr>{rows}</table>")
 
     def describe(self) -> str:
         """A table of the parameters: name, default, allowed, unit, provenance, description."""
@@ -522,6 +552,47 @@ class ForcedSystem(Shown):
                 f"  {s.name:<22} {s.default:<12g} {s.allowed():<24} {s.unit:<10} {s.provenance:<9} {s.description}"
             )
         return "\n".join(rows)
+
+
+def discrete_map(name: str, step: Callable, dim: int, defaults: Mapping[str, float | Parameter], *,
+                 jac: Callable | None = None, **fields) -> ForcedSystem:
+    """A discrete map u[n+1] = f(n, u[n], p) as the one system type (a :class:`ForcedSystem` with
+    ``discrete=True``).
+
+    Parameters
+    ----------
+    name : str
+        As for :class:`ForcedSystem`.
+    step : numba dispatcher
+        ``step(n, u, p, out)``: writes u[n+1], shape ``(dim,)``, into ``out`` from ``u`` (dim,), the step index
+        ``n`` (a float) and the kernel vector ``p``; allocates nothing.
+    dim : int
+        State dimension.
+    defaults : mapping
+        Parameter name -> default value or :class:`Parameter`.
+    jac : numba dispatcher, optional
+        ``jac(n, u, p, J)``: df/du, shape ``(dim, dim)``, in place (central differences of ``step`` without it,
+        about 4e-11 relative).
+    **fields
+        Any other field of :class:`ForcedSystem` a map may have: ``bounds``, ``state_names``, ``initial_state``,
+        ``description``, ``state_units``, ``angles``, ``prepare``, ``time_scale``, ``time_unit``.
+
+    Examples
+    --------
+    The logistic map x -> r x (1 - x), whose exponent at r = 4 is ln 2:
+
+    >>> import nldyn
+    >>> from numba import njit
+    >>> @njit
+    ... def logistic(n, u, p, out):
+    ...     out[0] = p[0] * u[0] * (1.0 - u[0])
+    >>> m = nldyn.discrete_map("doc-logistic", logistic, 1, {"r": 4.0}, initial_state=(0.3,))
+    >>> m
+    ForcedSystem('doc-logistic': dim 1 (u0), 1 parameters, discrete map)
+    >>> round(nldyn.lyapunov(m, periods=20000, transient=100).value, 2)
+    0.69
+    """
+    return ForcedSystem(name=name, rhs=step, dim=dim, defaults=defaults, jac=jac, discrete=True, **fields)
 
 
 def check_system(system, *numerics) -> None:

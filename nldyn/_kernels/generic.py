@@ -28,6 +28,7 @@ from .scratch import MAX_DYNAMIC_DIM
 from .signature import NAMES, kernel_signature
 
 _KERNEL_SOURCE = Path(__file__).with_name("rk4.py")
+_MAP_SOURCE = Path(__file__).with_name("iterate.py")
 PREFIX = "nldyn_generic_"
 
 _FIELD = {name: index for index, name in enumerate(FNS_FIELDS)}
@@ -86,7 +87,7 @@ _ENTRIES = '''
 
 @njit({integrate_sig}, cache=True)
 def integrate_generic({names}):
-    return integrate({names})
+    return {step}({names})
 
 
 @njit("void(UniTuple(int64, 7), Array(float64, 1, 'C', readonly=True), float64, float64, float64[:, ::1])",
@@ -120,28 +121,36 @@ def scratch_for(dim: int) -> str:
     return "stack" if dim <= MAX_DYNAMIC_DIM else "heap"
 
 
-def render_generic(scratch: str = "stack") -> str:
-    """Source of the generic kernel module with ``scratch`` ("stack" or "heap") scratch arrays."""
+def render_generic(scratch: str = "stack", discrete: bool = False) -> str:
+    """Source of the generic kernel module with ``scratch`` ("stack" or "heap") scratch arrays: the RK4 kernel of
+    every flow, or with ``discrete`` the kernel of every discrete map (iterate.py: its ``integrate_generic``
+    applies the map instead of an RK4 step, with the same arguments)."""
     head = _HEAD.format(scratch=_SCRATCH[scratch], fd_step=FD_STEP, **_FIELD)
-    return (head + "\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + _KERNEL_SOURCE.read_text()
-            + _ENTRIES.format(integrate_sig=kernel_signature(), names=", ".join(NAMES)))
+    text = head + "\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + _KERNEL_SOURCE.read_text()
+    if discrete:
+        text += "\n# ---- kernel source: nldyn/_kernels/iterate.py ----\n" + _MAP_SOURCE.read_text()
+    return text + _ENTRIES.format(integrate_sig=kernel_signature(), names=", ".join(NAMES),
+                                  step="iterate" if discrete else "integrate")
 
 
 _MODULES: dict[str, object] = {}
 _LOCK = threading.Lock()
 
 
-def generic_module(dim: int = 2):
-    """The generic kernel module for systems of dimension ``dim``, loaded from numba's cache; compiled first in a
-    separate process (build.compile_now) if this machine has not compiled this version yet."""
+def generic_module(dim: int = 2, discrete: bool = False):
+    """The generic kernel module for systems of dimension ``dim`` (flows, or with ``discrete`` maps), loaded from
+    numba's cache; compiled first in a separate process (build.compile_now) if this machine has not compiled this
+    version yet. The map module is compiled only when a map is first used."""
     scratch = scratch_for(dim)
+    kind = "map_" if discrete else ""
     with _LOCK:
-        if scratch not in _MODULES:
-            source = render_generic(scratch)
-            name = f"{PREFIX}{scratch}_{digest(source)}"
+        if kind + scratch not in _MODULES:
+            source = render_generic(scratch, discrete)
+            name = f"{PREFIX}{kind}{scratch}_{digest(source)}"
             folder = generic_dir()
             path, _ = write_module(name, source, folder)
             if not build.ready(path, ("generic",)):
-                build.compile_now(name, path, "the generic RK4 kernel (once per machine and nldyn version)")
-            _MODULES[scratch] = load_module(name, source, folder)
-        return _MODULES[scratch]
+                what = "the generic map kernel" if discrete else "the generic RK4 kernel"
+                build.compile_now(name, path, f"{what} (once per machine and nldyn version)")
+            _MODULES[kind + scratch] = load_module(name, source, folder)
+        return _MODULES[kind + scratch]

@@ -78,10 +78,12 @@ class SystemKernels:
         self.sizes = sizes_of(system)
         self.n_params = parameter_length(system)
         self.lanes = lane_count()
-        self.generic = generic_module(system.dim)
+        # a discrete map runs on the generic map kernel only: its specialised and lane kernels would be RK4's
+        self.discrete = bool(system.discrete)
+        self.generic = generic_module(system.dim, self.discrete)
         self.wrappers = wrappers(system, self.resolved, self.sizes)
         self.fns = self.wrappers.fns
-        self.plan = binding.plan(system, self.resolved)
+        self.plan = None if self.discrete else binding.plan(system, self.resolved)
         self.cached = self.plan is not None
         self._modules = None  # the specialised (scalar, lanes) modules, or Kernels in memory
         self._scalar: dict[tuple, object] = {}
@@ -112,7 +114,7 @@ class SystemKernels:
         after ``fns`` (steppers.advance_scalar)."""
         if tier == "auto":
             self._pay_rent()
-        if tier != "generic" and key[0] <= MAX_STATIC_TANGENTS:
+        if tier != "generic" and key[0] <= MAX_STATIC_TANGENTS and not self.discrete:
             entry = self._specialised(key, tier)
             if entry is not None:
                 return entry_kernel(entry)
@@ -129,14 +131,15 @@ class SystemKernels:
 
     def tier_of(self, key: tuple, tier: str = "auto") -> str:
         """Which tier a request with ``key`` runs on now ("generic" or "specialised")."""
-        ready = tier != "generic" and key[0] <= MAX_STATIC_TANGENTS and self._specialised(key, tier) is not None
+        ready = (tier != "generic" and key[0] <= MAX_STATIC_TANGENTS and not self.discrete
+                 and self._specialised(key, tier) is not None)
         return "specialised" if ready else "generic"
 
     def lane_entry(self, key: tuple, tier: str = "auto"):
         """The lane kernel's entry for ``key`` if it is ready (a callable taking signature.LANE_NAMES but the
         literal ones), else None (the request then runs on a scalar kernel); under ``"specialised"`` it is
         compiled first. Asking marks the entry as wanted by the next build."""
-        if tier == "generic" or key[0] > MAX_STATIC_TANGENTS:
+        if tier == "generic" or key[0] > MAX_STATIC_TANGENTS or self.discrete:
             return None
         with self._lock:
             if key in self._lanes:

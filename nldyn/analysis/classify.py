@@ -26,6 +26,7 @@ from ..system import ForcedSystem, ParamVector
 from ..trajectory import region_fractions
 from .convergence import extend_while_converging
 from .engine import Run, Transient, make_run, verification_settings
+from .flow import FlowRun
 from .lyapunov import Exponent
 from .periodicity import (
     cycles_per_period,
@@ -477,8 +478,9 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True, che
             reasons.append(f"full-period section repeats with period {p} (within {num.period_tol:g} of size "
                            f"{scale:.4g})")
         wave_t, wave = run.waveform(win, p)  # one response period after the window, every step
-        cycles = cycles_per_period(wave[:, k], num.prominence)
-        loops, loop_spread = distinct_loops(wave[:, k], run.plan.h, num.prominence, num.loop_separation)
+        if run.continuous:  # a map's iterates have no maxima or loops between them
+            cycles = cycles_per_period(wave[:, k], num.prominence)
+            loops, loop_spread = distinct_loops(wave[:, k], run.plan.h, num.prominence, num.loop_separation)
         turns = rotations(wave[0], run.cursor.u, angles)
         facts = dataclasses.replace(facts, cycles=cycles, loops=loops)
     regime, reason = decide(facts, rules)
@@ -494,8 +496,8 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True, che
         if math.isfinite(exact):  # the orbit's multipliers give the exponent of the RK4 map itself
             lle, lle_method, lle_error = exact, FLOQUET, 0.0
     fractions = region_fractions(system, win.region_counts)
-    evidence = Evidence(tangent, twin, wave_t, wave,
-                        dominant_frequencies(wave[:, k], run.plan.h) if wave.size else []) if keep_evidence else None
+    frequencies = dominant_frequencies(wave[:, k], run.plan.h) if wave.size and run.continuous else []
+    evidence = Evidence(tangent, twin, wave_t, wave, frequencies) if keep_evidence else None
     return Classification(
         system=system.name, params=run.params, regime=regime, period=p, cycles=cycles, loops=loops,
         loop_spread=loop_spread, rotations=turns, observable=system.state_names[k], lle=lle,
@@ -505,7 +507,7 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True, che
         transient=tr, region_fractions=fractions, steps_per_period=run.N, thresholds=_thresholds(num),
         extent=win.extent.copy(), sections=np.ascontiguousarray(wrap(win.full, angles)),
         final_state=run.cursor.u.copy(), base_sections=np.ascontiguousarray(wrap(win.sections, angles)),
-        period_unit=_period_unit(system), observable_index=k, angles=angles, orbit=orbit,
+        period_unit=run.period_unit, observable_index=k, angles=angles, orbit=orbit,
         evidence=evidence,
     )
 
@@ -522,13 +524,9 @@ def check_return_map(settings: RunSettings) -> None:
 FLOQUET = "floquet"
 """``Classification.lle_method`` of a periodic response whose orbit Newton confirmed: ln max|mu| / (p T)."""
 
-RETURNS = "returns to the section"
-"""``Classification.period_unit`` of an autonomous system (a forced one counts "forcing periods")."""
-
-
-def _period_unit(system: ForcedSystem) -> str:
-    """What ``period`` counts: forcing periods, or an autonomous system's returns to its section."""
-    return RETURNS if system.autonomous else "forcing periods"
+RETURNS = FlowRun.period_unit
+"""``Classification.period_unit`` of an autonomous system (a forced one counts "forcing periods", a map
+"iterations")."""
 
 
 def _thresholds(num: Numerics) -> dict[str, float]:
@@ -571,6 +569,6 @@ def _stopped(run: Run, tr: Transient, keep_evidence: bool) -> Classification:
         diagnostics={}, status=run.status, diverged_at=run.stopped_at if regime is Regime.DIVERGED else None,
         reasons=(reason,), transient=tr, region_fractions={}, steps_per_period=run.N,
         thresholds=_thresholds(run.numerics), extent=np.full((2, dim), nan), sections=empty, final_state=u.copy(),
-        base_sections=empty, period_unit=_period_unit(system), observable_index=run.observable, angles=run.angles,
+        base_sections=empty, period_unit=run.period_unit, observable_index=run.observable, angles=run.angles,
         evidence=Evidence(None, None, np.empty(0), empty, []) if keep_evidence else None,
     )

@@ -23,10 +23,13 @@ from .windows import Transient, Window
 
 def make_run(system: ForcedSystem, params: ParamVector | Mapping | None, settings: RunSettings):
     """The run of one parameter point: a :class:`Run` for a forced system, a
-    :class:`~nldyn.analysis.flow.FlowRun` (returns to a section in place of periods) for an autonomous one."""
+    :class:`~nldyn.analysis.flow.FlowRun` (returns to a section in place of periods) for an autonomous one, an
+    :class:`IteratedMap` (one step of the map per period) for a discrete map."""
     check_system(system)
     if system.autonomous:
         return FlowRun(system, params, settings)
+    if system.discrete:
+        return IteratedMap(system, params, settings)
     return Run(system, params, settings)
 
 
@@ -34,6 +37,9 @@ def verification_settings(system: ForcedSystem, params, settings: RunSettings, b
                                                                                               RunSettings]:
     """The settings of a convergence check's two runs: half the step, and a fixed transient of twice what
     ``base`` (a result with ``steps_per_period`` and ``transient``) discarded."""
+    if system.discrete:
+        raise InputError(f"verify=True: {system.name!r} is a discrete map, computed to the bit of its own arithmetic: "
+                         "there is no step to halve; allowed: verify=False")
     if system.autonomous:
         h = step_size(system, system.coerce(params), settings)[0]
         return settings.replace(dt=h / 2), settings.replace(transient=max(2 * base.transient.time, 2 * h))
@@ -49,6 +55,12 @@ class Run:
     (a tangent vector's growth over one renormalisation block was not finite, the state still fine), and
     ``stopped_at`` is the time it happened.
     """
+
+    period_unit = "forcing periods"
+    """What a period of this map counts (``Classification.period_unit``)."""
+    continuous = True
+    """Whether the states between two sections are a continuous trajectory (maxima, loops and frequencies of the
+    waveform mean something); False for a discrete map, whose waveform is its iterates."""
 
     def __init__(self, system: ForcedSystem, params: ParamVector | Mapping | None, settings: RunSettings,
                  record: bool = False):
@@ -204,6 +216,16 @@ class Run:
             final_state=cur.u.copy(),
             final_time=float(self.integ.time(cur.i)),
         )
+
+
+class IteratedMap(Run):
+    """A discrete map u[n+1] = f(n, u[n], p) at one parameter point: the stroboscopic run with one step of the
+    map per period (``plan_steps`` gives h = 1, one step per period and per section), so a period-n response
+    repeats after n iterations, its exponents are per iteration, its waveform is its iterates, and a tangent
+    vector is renormalised after every step (``renorm_time`` >= 1)."""
+
+    period_unit = "iterations"
+    continuous = False
 
 
 class Recorder:

@@ -70,6 +70,9 @@ class FlowRun:
     and ``period``, ``integ``, ``cursor``, ``status``, ``stopped_at``, ``N``; :meth:`settle`, :meth:`measure`,
     :meth:`waveform`) with returns to the section in place of excitation periods."""
 
+    period_unit = "returns to the section"
+    continuous = True
+
     def __init__(self, system: ForcedSystem, params: ParamVector | Mapping | None, settings: RunSettings):
         if settings.steps_per_period is not None:
             raise InputError(f"system {system.name!r} is autonomous: it has no period to divide; give its step "

@@ -38,7 +38,7 @@ def closed_curve_ratio(points: np.ndarray) -> float:
     (chaos), where consecutive angles jump in radius. ``points`` (n, dim), n >= 8; inf if degenerate.
     """
     P = np.asarray(points, dtype=float)[:, :2]
-    if P.shape[0] < 8:
+    if P.shape[0] < 8 or P.shape[1] < 2:  # a one-dimensional state (a 1-D map) has no closed curve
         return np.inf
     span = np.ptp(P, axis=0)
     if np.any(span <= 0):

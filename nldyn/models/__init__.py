@@ -5,6 +5,7 @@ from .curve_face_gear import curve_face_gear
 from .duffing import duffing
 from .linear_oscillator import linear_oscillator
 from .lorenz import lorenz
+from .maps import henon, logistic, standard_map
 from .rossler import rossler
 from .spur_gear import spur_gear
 
@@ -15,6 +16,9 @@ REGISTRY = {
     "lorenz": lorenz,
     "rossler": rossler,
     "linear-oscillator": linear_oscillator,
+    "logistic": logistic,
+    "henon": henon,
+    "standard-map": standard_map,
 }
 
 
@@ -53,4 +57,5 @@ def get(name: str):
     return REGISTRY[base](preset=preset)
 
 
-__all__ = ["curve_face_gear", "duffing", "get", "linear_oscillator", "lorenz", "rossler", "spur_gear", "REGISTRY"]
+__all__ = ["curve_face_gear", "duffing", "get", "henon", "linear_oscillator", "logistic", "lorenz", "rossler",
+           "spur_gear", "standard_map", "REGISTRY"]
