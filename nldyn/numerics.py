@@ -121,6 +121,9 @@ class Numerics:
     # --- periodicity --------------------------------------------------------------------------------
     period_tol: float = 1e-6
     """Section points repeat if they agree within this fraction of the attractor's size."""
+    size_resolution: float = field(default=1e-9, metadata={"scope": "when changed"})
+    """The attractor's size is at least this times max(1, max |u|): the section points of a stable fixed point of
+    a map can cycle between neighbouring floating-point numbers, and repeat only to that resolution."""
     max_period: int = 64
     """Longest section period looked for (in full excitation periods)."""
     period_repeats: int = 4
@@ -287,7 +290,7 @@ class Numerics:
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"numerics {name} = {getattr(self, name)!r}; allowed: True or False")
         for name in ("transient_decay_multiples", "period_tol", "prominence", "loop_separation", "kink_order",
-                     "renorm_time", "twin_separation",
+                     "renorm_time", "twin_separation", "size_resolution",
                      "lle_zero_sigmas", "lle_zero_floor", "lle_undecided_sigmas", "k01_threshold", "closed_curve_ratio",
                      "attractor_match_tol", "attractor_extent_tol", "runaway_bound", "autonomous_transient_fraction",
                      "converging_spread_ratio", "forcing_period_tol", "divergence_floor", "divergence_step",
@@ -339,6 +342,8 @@ class Numerics:
                 return autonomous
             if scope == "orbits":
                 return orbits or getattr(self, f.name) != f.default
+            if scope == "when changed":  # added after stored digests were written: they stay valid
+                return getattr(self, f.name) != f.default
             return f.metadata.get("changes_results", True)
 
         return {f.name: repr(getattr(self, f.name)) for f in dataclasses.fields(self) if kept(f)}

@@ -24,7 +24,8 @@ def same_attractor(a, b, numerics: Numerics) -> bool:
     if a.regime is Regime.DIVERGED:
         return True
     angles = tuple(getattr(a, "angles", ()))
-    scale = max(extent_scale(a.extent, angles), extent_scale(b.extent, angles))
+    floor = numerics.size_resolution
+    scale = max(extent_scale(a.extent, angles, floor), extent_scale(b.extent, angles, floor))
     p = a.period
     if p is not None and b.period == p:
         pa, pb = np.asarray(a.sections)[-p:], np.asarray(b.sections)[-p:]

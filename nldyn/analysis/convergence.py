@@ -81,7 +81,7 @@ def extend_while_converging(run: Run, win: Window, tr: Transient,
     if run.system.autonomous:  # returns to a section, not periods: the step is for forced systems
         return win, tr, None
     while True:
-        scale = extent_scale(win.extent, angles)
+        scale = extent_scale(win.extent, angles, num.size_resolution)
         period = detect_period(win.full, num.period_tol, num.max_period, scale, angles)
         trend = converging(win.full, period, num, scale, angles)
         n = win.full.shape[0]

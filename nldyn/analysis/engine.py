@@ -145,7 +145,7 @@ class Run:
             base = chunk.samples
             history.append(base[self.plan.sections - 1 :: self.plan.sections])
             full = np.concatenate(history)[-window:]
-            scale = extent_scale(chunk.extent, self.angles)
+            scale = extent_scale(chunk.extent, self.angles, num.size_resolution)
             if detect_period(full, num.period_tol, num.max_period, scale, self.angles) is not None:
                 return self._transient(done, "auto", "periodic")
             if full.shape[0] >= window:

@@ -232,7 +232,7 @@ class FlowRun:
             idle = 0 if crossings.take(chunk) else idle + 1
             if idle >= self.numerics.section_idle_chunks:
                 return None
-        return extent_scale(np.array([lo, hi]), self.angles)
+        return extent_scale(np.array([lo, hi]), self.angles, self.numerics.size_resolution)
 
     # -- measuring window --------------------------------------------------------------------------
     def measure(self, tangents: int = 1, twin: bool = True, stop=None, extend=None) -> Window:

@@ -21,15 +21,41 @@ import numpy as np
 
 from .periodicity import detect_period, difference, period_mismatch
 from .regimes import Converging, OrbitCheck
-from .shooting import Refinement, StroboscopicMap, newton, orbit_result, refine
+from .shooting import Refinement, StroboscopicMap, newton, orbit_result, refine, relative_residual
 from .windows import Window
 
 
 def confirm(run, state: np.ndarray, period: int) -> tuple[OrbitCheck, Refinement]:
     """Newton on P^``period`` from ``state`` (dim,), a section point at phase 0 of the excitation, for ``run``
-    (a forced :class:`~nldyn.analysis.engine.Run`): the check and the refined orbit."""
+    (a forced :class:`~nldyn.analysis.engine.Run` or a map): the check and the refined orbit. An orbit that
+    converged is checked against its own period (:func:`own_period`): a section approaching a period-1 orbit
+    through a multiplier near -1 alternates, repeats with period 2 within the tolerance, and Newton on P^2
+    converges onto the period-1 orbit; the check is then that of P^1."""
     orbit = refine(run.system, run.params, state, period, run.N, run.numerics, run.observable, integrator=run.integ)
+    if orbit.converged:
+        least = own_period(run, orbit.state, period)
+        if least < period:
+            return confirm(run, orbit.state, least)
     return OrbitCheck(period, orbit.status, orbit.max_abs_multiplier, orbit.leading_kind), Refinement.of(orbit)
+
+
+def own_period(run, state: np.ndarray, period: int) -> int:
+    """The least d dividing ``period`` for which ``state`` (dim,) is a fixed point of P^d: its relative residual
+    max |P^d(u) - u| / max(1, max |u|) within ORBIT_REPEAT_TOL times ``numerics.newton_tol``."""
+    tol = ORBIT_REPEAT_TOL * run.numerics.newton_tol
+    for d in range(1, period):
+        if period % d:
+            continue
+        smap = StroboscopicMap(run.system, run.params, d, run.N, run.numerics, integrator=run.integ)
+        image = smap.image(state, tangents=False)
+        if image.status == "ok" and relative_residual(smap.residual(state, image), state) <= tol:
+            return d
+    return period
+
+
+ORBIT_REPEAT_TOL = 100.0
+"""A converged fixed point of P^p is one of P^d (d dividing p) when its residual there is within this many Newton
+tolerances (the orbit is known to about newton_tol; P^d of it then repeats to a small multiple of that)."""
 
 
 def candidate_period(full: np.ndarray, max_period: int, repeats: int, scale: float,

@@ -45,10 +45,13 @@ def attractor_scale(points: np.ndarray, angles: tuple[int, ...] = ()) -> float:
     return max(float(_ranges(np.ptp(points, axis=0), angles).max()), 1e-300)
 
 
-def extent_scale(extent: np.ndarray, angles: tuple[int, ...] = ()) -> float:
+def extent_scale(extent: np.ndarray, angles: tuple[int, ...] = (), resolution: float = 0.0) -> float:
     """Size of an attractor from the kernel's running extent (2, dim): the largest component range (an
-    angle's at most 2 pi: its unwrapped range grows with every turn)."""
-    return max(float(_ranges(np.ptp(extent, axis=0), angles).max()), 1e-300)
+    angle's at most 2 pi: its unwrapped range grows with every turn), and at least ``resolution`` times
+    max(1, max |extent|) (``numerics.size_resolution``: a fixed point's size is the resolution of its state)."""
+    size = float(_ranges(np.ptp(extent, axis=0), angles).max())
+    magnitude = float(np.max(np.abs(extent))) if np.all(np.isfinite(extent)) else 0.0
+    return max(size, resolution * max(1.0, magnitude), 1e-300)
 
 
 def detect_period(points: np.ndarray, tol: float, max_period: int, scale: float | None = None,

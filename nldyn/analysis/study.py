@@ -82,5 +82,5 @@ def _settling(system: ForcedSystem, run: Run, c: Classification, traj: Trajector
     if c.period is None or traj.section.shape[0] == 0:
         return float("nan")
     orbit = traj.section[-c.period * run.plan.sections:]
-    tol = run.numerics.attractor_match_tol * extent_scale(c.extent, c.angles)
+    tol = run.numerics.attractor_match_tol * extent_scale(c.extent, c.angles, run.numerics.size_resolution)
     return settling_time(traj.section_t, traj.section, orbit, tol, c.angles)

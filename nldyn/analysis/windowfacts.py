@@ -46,7 +46,7 @@ class WindowFacts:
         twin = exponent_from_logs(win.twin_log, win.block_time, num.lyapunov_batches, T, "twin") \
             if self.use_twin else None
         main = tangent or twin
-        scale = extent_scale(win.extent, angles)  # size of the attractor, from every step
+        scale = extent_scale(win.extent, angles, num.size_resolution)  # size of the attractor, from every step
         p = detect_period(win.full, num.period_tol, num.max_period, scale, angles)
         n = win.full.shape[0]
         series = win.sections[-num.k01_max_samples:, k]
@@ -89,8 +89,8 @@ def orbit_facts(run: Run, win: Window, facts: Facts, scale: float) -> tuple[Fact
     periodic reading confirmed or not; for a section that does not repeat and an exponent that is not positive,
     the orbit nearby, and if the section approaches it, that orbit's period (slow convergence is the orbit)."""
     if facts.period:
-        check, orbit = confirm(run, win.final_state, facts.period)
-        return dataclasses.replace(facts, orbit=check), orbit
+        check, orbit = confirm(run, win.final_state, facts.period)  # its period may be a divisor of the reading
+        return dataclasses.replace(facts, orbit=check, period=check.period), orbit
     if facts.lle > facts.zero_band:
         return facts, None
     found = approached_orbit(run, win, scale, facts.converging)
@@ -122,5 +122,6 @@ def settled(win: Window, num: Numerics, period: float, angles: tuple[int, ...]) 
     band = max(num.lle_zero_sigmas * (ex.error if np.isfinite(ex.error) else np.inf), num.lle_zero_floor)
     if not ex.value < -band:
         return False
-    p = detect_period(win.full, num.period_tol, num.max_period, extent_scale(win.extent, angles), angles)
+    scale = extent_scale(win.extent, angles, num.size_resolution)
+    p = detect_period(win.full, num.period_tol, num.max_period, scale, angles)
     return p is not None and win.full.shape[0] >= num.period_repeats * p
