@@ -577,6 +577,16 @@ def discrete_map(name: str, step: Callable, dim: int, defaults: Mapping[str, flo
         Any other field of :class:`ForcedSystem` a map may have: ``bounds``, ``state_names``, ``initial_state``,
         ``description``, ``state_units``, ``angles``, ``prepare``, ``time_scale``, ``time_unit``.
 
+    Returns
+    -------
+    ForcedSystem
+        With ``discrete=True``: ``kind`` "discrete map", ``full_period`` 1 (one step per period).
+
+    Raises
+    ------
+    InputError
+        For a field a map cannot have (``period``, ``excitation``, ...) or any input a ForcedSystem refuses.
+
     Examples
     --------
     The logistic map x -> r x (1 - x), whose exponent at r = 4 is ln 2:
