@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 import nldyn
-from nldyn.analysis.engine import Run
+from nldyn.analysis.running.engine import Run
 from nldyn.models import curve_face_gear, lorenz
 
 ROOT = Path(__file__).resolve().parents[1]

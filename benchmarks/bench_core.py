@@ -57,7 +57,7 @@ def step_costs(n, repeat):
         numerics = nldyn.DEFAULT_NUMERICS.replace(tabulate_excitation=tab)
         integ = Integrator(gear, p, plan.h, plan.steps_per_period, numerics=numerics)
         cur = integ.cursor()
-        ours = best_ns(lambda k, integ=integ, cur=cur: integ.advance(cur, k), n, repeat)
+        ours = best_ns(lambda k, integ=integ, cur=cur: integ.advance_steps(cur, k), n, repeat)
         kv = np.array(p.kernel)
         if tab:
             table = integ.table.copy()
@@ -75,7 +75,7 @@ def step_costs(n, repeat):
     plan = plan_steps(duff, p)
     integ = Integrator(duff, p, plan.h, plan.steps_per_period)
     cur = integ.cursor()
-    ours = best_ns(lambda k, integ=integ, cur=cur: integ.advance(cur, k), n, repeat)
+    ours = best_ns(lambda k, integ=integ, cur=cur: integ.advance_steps(cur, k), n, repeat)
     kv = np.array(p.kernel)
     plain = best_ns(lambda k: plain_duffing(np.array([0.1, 0.0]), kv, plan.h, k), n, repeat)
     rows.append(("Duffing", ours, plain))
@@ -125,9 +125,9 @@ def c_reference(n, repeat):
                                                   tabulate_excitation=split != "direct")
         integ = Integrator(gear, p, plan.h, plan.steps_per_period, numerics=numerics)
         steps = n if split != "direct" else max(n // 10, 1000)
-        out["ours"][split] = best_ns(lambda k, integ=integ: integ.advance(integ.cursor(np.zeros(2)), k), steps, repeat)
+        out["ours"][split] = best_ns(lambda k, integ=integ: integ.advance_steps(integ.cursor(np.zeros(2)), k), steps, repeat)
         cur = integ.cursor(np.zeros(2))
-        chunk = integ.advance(cur, n)
+        chunk = integ.advance_steps(cur, n)
         out["ours_final"][split] = cur.u.copy()
         if split is True:
             out["pieces"] = chunk.extra_pieces
@@ -209,7 +209,7 @@ def observed_orders():
         numerics = nldyn.DEFAULT_NUMERICS.replace(split_at_switches=split)
         integ = Integrator(spur, p, T / n, None, numerics=numerics)
         cur = integ.cursor(u0)
-        integ.advance(cur, n)
+        integ.advance_steps(cur, n)
         return cur.u.copy()
 
     ref = final(2**17, True)

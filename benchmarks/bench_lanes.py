@@ -4,8 +4,8 @@ writes the "lanes" section of docs/performance.md.
 
     python benchmarks/bench_lanes.py [--steps N] [--repeat R] [--points P] [--no-write]
 
-Each case advances the same points, one at a time through ``Integrator.advance`` on the specialised scalar kernel
-and together through ``LaneBatch.advance``, with the same numerics and options; every output is checked equal to
+Each case advances the same points, one at a time through ``Integrator.advance_steps`` on the specialised scalar kernel
+and together through ``LaneBatch.advance_steps``, with the same numerics and options; every output is checked equal to
 the bit before the times are written. The scalar C reference is benchmarks/c/gear_rk4.c (plain steps: it has no
 tangent or twin).
 """
@@ -68,15 +68,15 @@ def run_case(system, points, n_per, options, tangents, twin, steps, repeat):
 
     def scalar():
         cs = cursors()
-        return cs, [integ.advance(cur, steps, **options) for integ, cur in zip(integrators, cs)]
+        return cs, [integ.advance_steps(cur, steps, **options) for integ, cur in zip(integrators, cs)]
 
     def lanes():
         cs = cursors()
-        return cs, batch.advance(cs, steps, **options)
+        return cs, batch.advance_steps(cs, steps, **options)
 
-    batch.advance(cursors(), 1000, **options)  # compile or load
+    batch.advance_steps(cursors(), 1000, **options)  # compile or load
     for integ, cur in zip(integrators, cursors()):
-        integ.advance(cur, 1000, **options)
+        integ.advance_steps(cur, 1000, **options)
     (sc, sk), (lc, lk) = scalar(), lanes()
     same = all(np.array_equal(a.u, b.u) and np.array_equal(a.Y, b.Y) and np.array_equal(a.twin, b.twin)
                for a, b in zip(sc, lc))

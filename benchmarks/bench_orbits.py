@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 import nldyn
-from nldyn.analysis.shooting import StroboscopicMap, periodic_orbit
+from nldyn.analysis.orbits.shooting import PeriodMap, periodic_orbit
 from nldyn.models import curve_face_gear
 from nldyn.reproduce.branches import DS_MAX
 
@@ -61,7 +61,7 @@ def main():
         rows.append((omega, c.label, c.orbit.iterations if c.orbit else None, plain, refined))
     p = gear.params(Omega=0.8)
     orbit = periodic_orbit(gear, p)
-    smap = StroboscopicMap(gear, p, 1, orbit.steps_per_period, nldyn.DEFAULT_NUMERICS)
+    smap = PeriodMap(gear, p, 1, orbit.steps_per_period, nldyn.DEFAULT_NUMERICS)
     bare = median_ms(lambda: smap.image(orbit.state, tangents=False), args.repeat)
     tangent = median_ms(lambda: smap.image(orbit.state, tangents=True), args.repeat)
     nldyn.continuation(gear, p, "Omega", 0.8, 0.79, max_steps=3)  # warm

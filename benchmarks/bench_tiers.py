@@ -48,7 +48,7 @@ def step_ns(system, point, n_per, tier, tangents, twin, steps, repeat):
     for _ in range(repeat + 1):  # the first run loads (or compiles) the entry
         cur = integ.attach(integ.cursor(), tangents, 1e-8 if twin else 0.0)
         start = time.perf_counter()
-        chunk = integ.advance(cur, steps, **options)
+        chunk = integ.advance_steps(cur, steps, **options)
         best = min(best, time.perf_counter() - start) if out is not None else best
         out = (cur.u, cur.Y, cur.twin, chunk.samples, chunk.tangent_log, chunk.twin_log)
     return 1e9 * best / steps, out

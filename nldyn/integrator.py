@@ -1,6 +1,6 @@
 """The Python side of the RK4 core: step-size rule, excitation tables and advancing a trajectory.
 
-An :class:`Integrator` is made once per (system, parameter point, step size); :meth:`Integrator.advance`
+An :class:`Integrator` is made once per (system, parameter point, step size); :meth:`Integrator.advance_steps`
 moves a :class:`Cursor` (state, step index, tangents, twin) forward by a number of steps and returns what
 was sampled on the way. Analysers call it repeatedly (transients, sections, exponents) without ever
 storing a dense trajectory unless they ask for records. Which compiled kernel carries out each advance (the
@@ -123,7 +123,7 @@ def linearised_steps(system: ForcedSystem, params: ParamVector, T: float, sectio
         n = sections * per_section
         integ = Integrator(system, params, T / n, n, 0.0, numerics.replace(tabulate_excitation=False))
         cur = integ.cursor(u)
-        chunk = integ.advance(cur, n, sample_every=max(1, n // PROBE_SAMPLES))
+        chunk = integ.advance_steps(cur, n, sample_every=max(1, n // PROBE_SAMPLES))
         states = [(0.0, u)] + [(integ.time(i), x) for i, x in zip(chunk.sample_steps, chunk.samples)]
         rate = 0.0
         for t, x in states:
@@ -143,7 +143,7 @@ def linearised_steps(system: ForcedSystem, params: ParamVector, T: float, sectio
 @dataclass
 class Cursor:
     """A trajectory in progress: state ``u`` (dim,), global step index ``i``, tangent vectors ``Y``
-    (m, dim), twin trajectory ``twin`` (0 or 1, dim). Mutated in place by :meth:`Integrator.advance`."""
+    (m, dim), twin trajectory ``twin`` (0 or 1, dim). Mutated in place by :meth:`Integrator.advance_steps`."""
 
     u: np.ndarray
     i: int = 0
@@ -255,7 +255,7 @@ class Integrator:
                              f"{budget}; allowed: fewer periods or points, sparser sampling, or a larger budget")
         return req
 
-    def advance(
+    def advance_steps(
         self,
         cur: Cursor,
         n_steps: int,

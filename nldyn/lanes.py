@@ -7,7 +7,7 @@ Two ways to use it:
 - :class:`LaneBatch`: advance given integrators and cursors together by the same number of steps (benchmarks,
   tests, callers that hold the integrators themselves);
 - :func:`run_in_lanes`: run whole analyses side by side. Each task (a classification of one point, say) runs in
-  a thread of its own; its :meth:`Integrator.advance` calls do not run the scalar kernel but wait, and when every
+  a thread of its own; its :meth:`Integrator.advance_steps` calls do not run the scalar kernel but wait, and when every
   task is waiting, the scheduler advances all their requests together in lane calls. A request ends when its
   steps are done (a call ends when the first of its requests does); its task then goes on to its next request.
   When a task ends, its lane goes to the next task in the queue, so the lanes stay full. The tasks' Python code
@@ -229,11 +229,11 @@ class LaneBatch:
         self.items = items
         self.count = len(items)
 
-    def advance(self, cursors, n_steps: int, *, sample_every: int = 0, record_every: int = 0,
+    def advance_steps(self, cursors, n_steps: int, *, sample_every: int = 0, record_every: int = 0,
                 renorm_every: int = 0, twin_d0: float = 0.0) -> list[Chunk]:
         """Advance ``cursors`` (one per point, in the order of the integrators) by ``n_steps`` steps with the
-        options of :meth:`Integrator.advance`. Returns one Chunk per point, equal to the bit to what that point's
-        own ``Integrator.advance`` returns; the cursors move on in place."""
+        options of :meth:`Integrator.advance_steps`. Returns one Chunk per point, equal to the bit to what that point's
+        own ``Integrator.advance_steps`` returns; the cursors move on in place."""
         cursors = list(cursors)
         if len(cursors) != self.count or not all(isinstance(c, Cursor) for c in cursors):
             raise InputError(f"{len(cursors)} cursors for a batch of {self.count} points; allowed: one Cursor each")

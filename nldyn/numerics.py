@@ -109,7 +109,8 @@ class Numerics:
     measure_periods: int = 200
     """Full periods in the measuring window (sections, exponents, 0-1 test) after the transient."""
     extend_max_periods: int = 1600
-    """classify, with the default window: while the evidence is undecided (``nldyn.analysis.regimes.undecided``:
+    """classify, with the default window: while the evidence is undecided
+    (``nldyn.analysis.deciding.regimes.undecided``:
     the exponent and the 0-1 test disagree, or the exponent sits in its zero band with neither a torus nor chaos
     shown, or a period repeats too few times) the measuring window doubles, up to this many periods (returns to
     the section, for a flow) in all. An explicit ``periods=`` is the caller's window and is never extended."""

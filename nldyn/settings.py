@@ -121,9 +121,9 @@ class RunSettings:
         Forced systems: full excitation periods discarded (a whole number >= 0), or "auto": at least
         ``numerics.transient_min_periods`` periods (and ``transient_decay_multiples`` decay times, if the
         system declares ``decay_time``), then until the full-period section repeats or stops converging, at
-        most ``numerics.transient_max_periods`` (see ``Run.settle`` in ``nldyn.analysis.engine``).
+        most ``numerics.transient_max_periods`` (see ``Run.settle`` in ``nldyn.analysis.running.engine``).
         Autonomous systems: a time >= 0, or "auto" (``classify``, ``poincare``: until the return map repeats
-        or stops converging, see ``FlowRun.settle`` in ``nldyn.analysis.flow``; ``lyapunov``:
+        or stops converging, see ``FlowRun.settle`` in ``nldyn.analysis.running.flow``; ``lyapunov``:
         ``numerics.autonomous_transient_fraction`` of the measured duration).
     periods : int or None, default None
         Forced systems: full excitation periods measured after the transient. Autonomous systems: returns
@@ -140,7 +140,7 @@ class RunSettings:
     section : Hyperplane, tuple or None, default None
         Autonomous systems: the hyperplane whose crossings are the return map, a :class:`Hyperplane` or
         ``(normal, offset[, direction])`` (stored as a Hyperplane); None: through the mean of the attractor,
-        normal along the coordinate crossed most often (see ``nldyn.analysis.flow``).
+        normal along the coordinate crossed most often (see ``nldyn.analysis.running.flow``).
     numerics : Numerics, default DEFAULT_NUMERICS
         Every tolerance and threshold (:data:`nldyn.DEFAULT_NUMERICS`).
     observable : int, str or None, default None

@@ -220,7 +220,7 @@ def simulate(
     integ = Integrator(system, params, h, plan.steps_per_period if plan else None, t0, numerics)
     cur = integ.cursor(u0)
     start = cur.u.copy()
-    chunk = integ.advance(cur, n_steps, sample_every=sample_every, record_every=record_every if record else 0)
+    chunk = integ.advance_steps(cur, n_steps, sample_every=sample_every, record_every=record_every if record else 0)
     rec_steps = np.concatenate([[0], chunk.record_steps]) if record else np.empty(0, dtype=np.int64)
     rec = np.vstack([start[None, :], chunk.records]) if record else np.empty((0, system.dim))
     return Trajectory(

@@ -16,8 +16,8 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
-from .analysis.classify import classify
-from .analysis.lyapunov import lyapunov, lyapunov_spectrum
+from .analysis.deciding.classify import classify
+from .analysis.measuring.lyapunov import lyapunov, lyapunov_spectrum
 from .models import duffing, linear_oscillator, lorenz, spur_gear
 from .models.curve_face_gear import curve_face_gear
 from .models.linear_oscillator import steady_state

@@ -69,7 +69,7 @@ def test_a_printed_classification_is_short_and_says_only_what_applies(duff, gear
     "(twin; twin -0.01745)"; a period-1 orbit printed "closed-curve ratio 7.2". Now at most 12 lines of at most
     100 columns (numerics and the full trail in explain()), and the torus test only for responses without a
     period."""
-    from nldyn.analysis.printout import PRINT_LINES, PRINT_WIDTH
+    from nldyn.analysis.deciding.printout import PRINT_LINES, PRINT_WIDTH
 
     cases = [nldyn.classify(duff, duff.params(gamma=0.3)),  # chaotic
              nldyn.classify(duff, duff.params(gamma=0.28), verify=True, refine=True),  # period-2, everything on

@@ -15,9 +15,9 @@ import pytest
 from numba import njit
 
 import nldyn
-from nldyn.analysis.periodicity import detect_period, difference, rotations, wrap
-from nldyn.analysis.quasiperiodic import closed_curve_ratio, planar_view
-from nldyn.analysis.regimes import Regime, display_label
+from nldyn.analysis.deciding.regimes import Regime, display_label
+from nldyn.analysis.signals.periodicity import detect_period, difference, rotations, wrap
+from nldyn.analysis.signals.quasiperiodic import closed_curve_ratio, planar_view
 from nldyn.reproduce.paper import compare, paper_words
 
 

@@ -14,10 +14,10 @@ from numba import njit
 
 import nldyn
 from nldyn import InputError, Regime, RunSettings
-from nldyn.analysis.regimes import DEFAULT_RULES, Facts, decide
-from nldyn.analysis.results import PointResult, decode, encode
-from nldyn.analysis.study import study
+from nldyn.analysis.deciding.regimes import DEFAULT_RULES, Facts, decide
+from nldyn.analysis.deciding.study import study
 from nldyn.models import linear_oscillator
+from nldyn.results import PointResult, decode, encode
 
 FAST = nldyn.DEFAULT_NUMERICS.replace(measure_periods=30, steps_per_section=64, transient_max_periods=200)
 
@@ -27,7 +27,7 @@ def assert_same_row(a: dict, b: dict) -> None:
     pd.testing.assert_frame_equal(pd.DataFrame([a]), pd.DataFrame([b]), check_exact=True)
 
 
-# --- a toy analysis, written as a user would, following nldyn.analysis.protocol ----------------------
+# --- a toy analysis, written as a user would, following nldyn.protocol ----------------------
 @dataclasses.dataclass(frozen=True)
 class Amplitude(PointResult):
     """Peak-to-peak range of x after the transient, and the number of periods it was measured over."""
@@ -317,7 +317,7 @@ def test_an_edited_analysis_module_changes_the_fingerprint(tmp_path, monkeypatch
     import importlib
     import sys
 
-    from nldyn.analysis.protocol import analysis_fingerprint
+    from nldyn.protocol import analysis_fingerprint
 
     source = (tmp_path / "my_analysis.py")
     body = ("import numpy as np\nfrom test_architecture import Amplitude\n\n"
@@ -366,8 +366,8 @@ def _constant(value, fractions):
 
 
 def test_the_shipped_result_types_pass_their_own_check():
-    from nldyn.analysis.results import check_result_type
-    from nldyn.analysis.study import Study
+    from nldyn.analysis.deciding.study import Study
+    from nldyn.results import check_result_type
 
     for cls in (nldyn.Classification, Study, Amplitude):
         check_result_type(cls)  # a nested type's evidence and trajectory are neither tabulated nor stored

@@ -121,14 +121,14 @@ def test_event_section_does_not_depend_on_the_chunk_size(lor):
 
 def test_memory_does_not_grow_with_the_number_of_returns(lor, monkeypatch):
     rows = []
-    advance = Integrator.advance
+    advance = Integrator.advance_steps
 
     def counting(self, cur, n_steps, **kw):
         chunk = advance(self, cur, n_steps, **kw)
         rows.append(chunk.records.shape[0])
         return chunk
 
-    monkeypatch.setattr(Integrator, "advance", counting)
+    monkeypatch.setattr(Integrator, "advance_steps", counting)
     peaks, totals = [], []
     for points in (50, 4000):
         rows.clear()

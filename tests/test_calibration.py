@@ -23,11 +23,11 @@ import pytest
 
 import nldyn
 from nldyn import InputError, PointResult, Range
-from nldyn.analysis.results import decode
 from nldyn.calibration import Probe, Strategy, compact_study, non_dominated, score_readings
 from nldyn.calibration.journal import POINTS, Journal
 from nldyn.calibration.search import search
 from nldyn.calibration.space import make_space
+from nldyn.results import decode
 
 FAST = nldyn.DEFAULT_NUMERICS.replace(measure_periods=60, transient_max_periods=400, twin_exponent=False,
                                       steps_per_section=128)

@@ -15,7 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from numba import njit
 
 import nldyn
-from nldyn.analysis.regimes import Regime
+from nldyn.analysis.deciding.regimes import Regime
 from nldyn.models import curve_face_gear, duffing
 from nldyn.plot.palette import BASE, periodic_colors
 

@@ -2,7 +2,7 @@
 
 Each lane performs the scalar kernel's arithmetic in its order (no fastmath), so the final state, every sample,
 the extent, the contact-region counts and the split pieces of each point equal those of its own
-``Integrator.advance`` exactly (np.array_equal, no tolerance), here on the generic kernel (the default for a short
+``Integrator.advance_steps`` exactly (np.array_equal, no tolerance), here on the generic kernel (the default for a short
 run). Checked on the curve-face gear (tabulated excitation, backlash switches, split steps; each lane its own Omega
 and so its own h), on Duffing (excitation evaluated in the right-hand side, each lane its own parameters), on a lane
 that diverges while the others go on, and on batches smaller than the lane count (4 with AVX2, 8 with AVX-512).
@@ -32,11 +32,11 @@ def _scalar_and_lanes(system, points, n_steps, sample_every, steps_per_period=No
     scalar = []
     for integ in integrators:
         cur = integ.cursor(u0)
-        chunk = integ.advance(cur, n_steps, sample_every=sample_every)
+        chunk = integ.advance_steps(cur, n_steps, sample_every=sample_every)
         scalar.append((cur, chunk))
     batch = LaneBatch(integrators)
     cursors = [integ.cursor(u0) for integ in integrators]
-    lanes = batch.advance(cursors, n_steps, sample_every=sample_every)
+    lanes = batch.advance_steps(cursors, n_steps, sample_every=sample_every)
     return scalar, list(zip(cursors, lanes))
 
 
@@ -99,7 +99,7 @@ def test_a_batch_refuses_points_that_cannot_share_lanes():
     with pytest.raises(nldyn.InputError, match="at most"):
         LaneBatch(many)
     with pytest.raises(nldyn.InputError, match="cursors"):
-        LaneBatch(many[:2]).advance([a.cursor()], 10)
+        LaneBatch(many[:2]).advance_steps([a.cursor()], 10)
 
 
 def _gear_mix(n_per_values, omegas):
@@ -132,9 +132,9 @@ def test_tangents_twin_and_records_ride_in_the_lanes_to_the_bit():
         return out
 
     scalar_cursors = cursors()
-    scalar = [integ.advance(cur, 20 * 2304, **options) for integ, cur in zip(integrators, scalar_cursors)]
+    scalar = [integ.advance_steps(cur, 20 * 2304, **options) for integ, cur in zip(integrators, scalar_cursors)]
     lane_cursors = cursors()
-    lanes = LaneBatch(integrators).advance(lane_cursors, 20 * 2304, **options)
+    lanes = LaneBatch(integrators).advance_steps(lane_cursors, 20 * 2304, **options)
     assert sum(k.extra_pieces for k in scalar) > 0
     for sc, sk, lc, lk in zip(scalar_cursors, scalar, lane_cursors, lanes):
         _assert_chunks_identical(sk, lk)
@@ -158,9 +158,9 @@ def test_a_tangent_overflow_freezes_its_lane_as_the_scalar_kernel_does():
 
     blocks = 1000 * n_per
     sc, lc = cursors(), cursors()
-    scalar = [integ.advance(cur, 2 * blocks + 1, renorm_every=blocks, twin_d0=1e-8)
+    scalar = [integ.advance_steps(cur, 2 * blocks + 1, renorm_every=blocks, twin_d0=1e-8)
               for integ, cur in zip(integrators, sc)]
-    lanes = LaneBatch(integrators).advance(lc, 2 * blocks + 1, renorm_every=blocks, twin_d0=1e-8)
+    lanes = LaneBatch(integrators).advance_steps(lc, 2 * blocks + 1, renorm_every=blocks, twin_d0=1e-8)
     assert [k.status for k in scalar] == ["tangent overflow"] * 3  # Omega 0.5: underflow to 0, also not finite
     for a, b, ca, cb in zip(scalar, lanes, sc, lc):
         _assert_chunks_identical(a, b)

@@ -1,7 +1,9 @@
-"""The contract every system must meet (issue 14, item 7), checked over every shipped model and two systems
-written as a user would (a forced van der Pol oscillator with a Jacobian, a forced pendulum without):
-shapes, the right-hand side writes only du, the Jacobian against central differences, a positive period,
-a pickle round trip, and fourth-order convergence of one section point under step halving."""
+"""The contract every system must meet, checked over every registered model (``nldyn.models.REGISTRY``, read at
+collection: a new model is checked without touching this file), the calibrated preset, and three systems written as
+a user would (a forced van der Pol oscillator with a Jacobian, a forced pendulum without, a discrete map without):
+shapes, the right-hand side writes only du, the Jacobian against central differences, a positive period, a pickle
+round trip, fourth-order convergence of one section point under step halving (a map: one step is the map itself, to
+the bit), and the ``nldyn.maps.Map`` interface of its run: the members every analyser reads, their shapes and units."""
 
 import math
 import pickle
@@ -12,8 +14,11 @@ from _reference_systems import van_der_pol, vdp_period
 from numba import njit
 
 import nldyn
-from nldyn.integrator import plan_steps
-from nldyn.models import curve_face_gear, duffing, linear_oscillator, lorenz, rossler, spur_gear
+from nldyn.analysis.running.engine import make_run
+from nldyn.integrator import Integrator, plan_steps
+from nldyn.maps import Map, Transient, Window
+from nldyn.models import REGISTRY, curve_face_gear
+from nldyn.settings import run_settings
 
 
 @njit(cache=True)
@@ -28,16 +33,22 @@ def pendulum():
                               defaults={"c": 0.2, "F": 1.2, "w": 0.67})
 
 
+@njit(cache=True)
+def tent_step(n, u, p, out):
+    """A user's map without a Jacobian: the tent map's smooth cousin x -> a sin(pi x)."""
+    out[0] = p[0] * math.sin(math.pi * u[0])
+
+
+def sine_map():
+    return nldyn.discrete_map("user-sine-map", tent_step, 1, {"a": 0.8}, initial_state=(0.3,))
+
+
 SYSTEMS = {
-    "curve-face-gear table-1": lambda: curve_face_gear(),
+    **REGISTRY,
     "curve-face-gear paper": lambda: curve_face_gear("paper"),
-    "spur-gear": spur_gear,
-    "duffing": duffing,
-    "linear-oscillator": linear_oscillator,
-    "lorenz": lorenz,
-    "rossler": rossler,
     "user van der Pol": van_der_pol,
     "user pendulum": pendulum,
+    "user sine map": sine_map,
 }
 
 
@@ -51,7 +62,7 @@ def _states(system, n=6):
     if system.autonomous:
         traj = nldyn.simulate(system, dt=0.01, duration=3.0)
     else:
-        traj = nldyn.simulate(system, periods=3)
+        traj = nldyn.simulate(system, periods=60 if system.discrete else 3)
     states = traj.u[np.linspace(traj.u.shape[0] // 3, traj.u.shape[0] - 1, 4 * n).astype(int)]
     if system.switches is not None:  # keep clear of the gap edges, where f is not differentiable
         g = np.empty(system.switches.size)
@@ -129,7 +140,15 @@ def test_pickle_round_trip_keeps_the_dynamics(system):
 
 def test_one_section_point_converges_at_fourth_order(system):
     """Errors of the state after a fixed time at N, 2N steps against 8N: their ratio is about 2^4 = 16 for
-    RK4; required > 10 (a lower order, e.g. an unsplit kink, gives about 4 or less)."""
+    RK4; required > 10 (a lower order, e.g. an unsplit kink, gives about 4 or less). A map has no step to
+    refine: one step of its kernel is the map itself, to the bit."""
+    if system.discrete:
+        integ = Integrator(system, system.params(), 1.0, 1)
+        for u in _states(system):
+            cur = integ.cursor(u)
+            integ.advance_steps(cur, 1)
+            assert np.array_equal(cur.u, _f(system, 0.0, u, system.params().kernel))
+        return
     if system.autonomous:
         runs = [nldyn.simulate(system, dt=0.004 / k, duration=1.0, record=False).final_state for k in (1, 2, 8)]
     else:
@@ -151,3 +170,47 @@ def test_the_largest_exponent_is_reported_with_or_without_a_jacobian():
     ruled = nldyn.classify(van_der_pol(), transient=100, numerics=num)
     assert ruled.lle_method == "tangent" and math.isfinite(ruled.lle)
     assert ruled.lle == pytest.approx(ruled.lle_twin, abs=4 * ruled.lle_error + 1e-4)
+
+
+def _run(system):
+    return make_run(system, None, run_settings(None, dt=0.01 if system.autonomous else None,
+                                               numerics=nldyn.DEFAULT_NUMERICS.replace(measure_periods=40)))
+
+
+def test_its_run_is_a_map_with_every_member_the_analysers_read(system):
+    run = _run(system)
+    assert isinstance(run, Map)
+    kind = {"forced": "forcing periods", "autonomous": "returns to the section", "discrete map": "iterations"}
+    assert run.period_unit == kind[system.kind] and run.continuous is not system.discrete
+    tr = run.settle()
+    assert isinstance(tr, Transient) and run.status == "ok", tr
+    assert run.steps_per_period >= 1 and math.isfinite(run.plan.period) and run.plan.period > 0
+    assert run.renorm_every() >= 1 and 0 <= run.observable < system.dim
+    win = run.measure(tangents=1, twin=True)
+    assert isinstance(win, Window) and win.status == "ok"
+    n, dim = win.full.shape
+    assert dim == system.dim and n >= 2 and win.extent.shape == (2, dim)
+    assert win.twin_log.size > 0 and np.all(np.isfinite(win.twin_log))
+    assert np.array_equal(win.final_state, run.state)
+    points = run.advance_periods(3)
+    assert points.shape == (3, dim) and np.array_equal(points[-1], run.state) is not system.autonomous
+    t, states = run.waveform(win, 1)
+    assert states.ndim == 2 and states.shape[1] == dim and t.shape == states.shape[:1] and states.shape[0] >= 1
+    assert run.attach(0, True) > 0 and run.attach(0, False) == 0.0
+
+
+def test_its_period_map_is_what_the_run_advances(system):
+    run = _run(system)
+    run.settle()
+    if system.autonomous:
+        with pytest.raises(nldyn.InputError, match="autonomous"):
+            run.period_map(1)
+        return
+    u = run.state
+    image = run.period_map(2).image(u, tangents=True)
+    advanced = run.advance_periods(2)[-1]
+    if system.discrete:
+        assert np.array_equal(image.state, advanced)
+    else:  # the same map from phase 0: t = j h there, t0 + i h on the run, so equal to rounding over two periods
+        np.testing.assert_allclose(image.state, advanced, rtol=1e-9, atol=1e-9 * np.abs(advanced).max())
+    assert image.monodromy.shape == (system.dim, system.dim) and np.all(np.isfinite(image.monodromy))

@@ -19,7 +19,7 @@ from scipy.optimize import brentq
 
 import nldyn
 from nldyn import InputError
-from nldyn.analysis.shooting import StroboscopicMap
+from nldyn.analysis.orbits.shooting import PeriodMap
 from nldyn.models import curve_face_gear, lorenz
 
 HARD = dict(delta=0.1, alpha=1.0, beta=0.05, gamma=0.5)  # hardening Duffing, as in tests/test_sweeps.py
@@ -64,8 +64,8 @@ def cascade(duff):
     return branch
 
 
-def _map(system, orbit) -> StroboscopicMap:
-    return StroboscopicMap(system, orbit.params, orbit.period, orbit.steps_per_period, nldyn.DEFAULT_NUMERICS)
+def _map(system, orbit) -> PeriodMap:
+    return PeriodMap(system, orbit.params, orbit.period, orbit.steps_per_period, nldyn.DEFAULT_NUMERICS)
 
 
 # --- 1. hardening Duffing: the S-curve and its folds ---------------------------------------------------------------
@@ -168,7 +168,8 @@ def test_duffing_period_doubling_cascade_approaches_feigenbaum_delta(duff):
 def _split_steps(system, orbit) -> int:
     """RK4 steps split at a switching surface over the orbit's p periods (backlash edges of the gear)."""
     integ = _map(system, orbit).integrator(None)
-    return integ.advance(integ.cursor(orbit.state, tangents=0), orbit.period * orbit.steps_per_period).extra_pieces
+    steps = orbit.period * orbit.steps_per_period
+    return integ.advance_steps(integ.cursor(orbit.state, tangents=0), steps).extra_pieces
 
 
 @pytest.mark.parametrize("name, params, options", [
@@ -206,7 +207,7 @@ def test_product_of_multipliers_obeys_liouville(duff, paper_gear, name, params, 
 @pytest.mark.parametrize("name", ["hard duffing, lower orbit", "hard duffing, upper orbit",
                                   "double-well duffing, period 2", "gear, Omega 0.8", "gear, Omega 1.5"])
 def test_monodromy_matches_central_differences_of_the_map(orbits, name):
-    """M against central differences of P^p (StroboscopicMap.image without tangents), step 1e-5 max(1, |u_j|):
+    """M against central differences of P^p (PeriodMap.image without tangents), step 1e-5 max(1, |u_j|):
     max |FD - M| / max |M| = 9.8e-11, 1.8e-10, 4.0e-9 (Duffing lower, upper, period 2) and 4.1e-8, 1.3e-8 (gear at
     Omega 0.8 and 1.5, at GEAR_STEPS; orbits across the backlash edges). Tolerance 1e-6: the difference's
     truncation and rounding are far below it, and so is what separates the two for the gear: the discrete map

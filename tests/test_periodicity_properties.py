@@ -4,8 +4,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from nldyn.analysis.chaos01 import zero_one_test
-from nldyn.analysis.periodicity import cycles_per_period, detect_period
+from nldyn.analysis.signals.chaos01 import zero_one_test
+from nldyn.analysis.signals.periodicity import cycles_per_period, detect_period
 
 
 @settings(max_examples=60, deadline=None)

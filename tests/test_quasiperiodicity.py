@@ -1,8 +1,8 @@
 """Quasi-periodic only when it is (issue 14, item 3).
 
-A periodic response approached slowly gets more transient instead of a label (nldyn/analysis/convergence.py),
+A periodic response approached slowly gets more transient instead of a label (nldyn/analysis/deciding/convergence.py),
 a forced oscillator in the plane whose period map shrinks every area is never called quasi-periodic
-(nldyn/analysis/contraction.py, rule ``area_contracting``), and genuine tori still are: a damped oscillator
+(nldyn/analysis/measuring/contraction.py, rule ``area_contracting``), and genuine tori still are: a damped oscillator
 driven at two incommensurate frequencies, and a forced self-excited oscillator below its torus breakdown.
 
 One system serves both oscillators, the family x'' - mu (1 - gamma x^2) x' + x^3 = B cos(nu t) of Ueda &
@@ -25,10 +25,10 @@ from numba import njit
 
 import nldyn
 from nldyn import Regime
-from nldyn.analysis.contraction import plane_contraction
-from nldyn.analysis.convergence import converging, periods_to_repeat
-from nldyn.analysis.engine import Run
-from nldyn.analysis.regimes import DEFAULT_RULES, Converging, Facts, area_contracting, decide
+from nldyn.analysis.deciding.convergence import converging, periods_to_repeat
+from nldyn.analysis.deciding.regimes import DEFAULT_RULES, Converging, Facts, area_contracting, decide
+from nldyn.analysis.measuring.contraction import plane_contraction
+from nldyn.analysis.running.engine import Run
 from nldyn.integrator import Integrator, plan_steps
 from nldyn.settings import run_settings
 from nldyn.validation import two_tone
@@ -79,7 +79,7 @@ def period_map(system, p):
 
     def P(u):
         cur = integ.cursor(np.asarray(u, dtype=float))
-        integ.advance(cur, plan.steps_per_period)
+        integ.advance_steps(cur, plan.steps_per_period)
         return cur.u.copy()
 
     return P

@@ -261,8 +261,8 @@ def test_ctrl_c_stops_a_long_integration_at_once(tmp_path):
 
     script = tmp_path / "long.py"
     script.write_text("from nldyn.integrator import Integrator\nfrom nldyn.models import duffing\n"
-                      "d = duffing()\ni = Integrator(d, d.params(), 0.01)\nc = i.cursor()\ni.advance(c, 10)\n"
-                      "print('ready', flush=True)\ni.advance(c, 10**12)\n")
+                      "d = duffing()\ni = Integrator(d, d.params(), 0.01)\nc = i.cursor()\ni.advance_steps(c, 10)\n"
+                      "print('ready', flush=True)\ni.advance_steps(c, 10**12)\n")
     proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert proc.stdout.readline().strip() == "ready"

@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 
 from nldyn import Regime
-from nldyn.analysis.periodicity import cycles_per_period, distinct_loops
-from nldyn.analysis.transient import settling_time
+from nldyn.analysis.running.transient import settling_time
+from nldyn.analysis.signals.periodicity import cycles_per_period, distinct_loops
 from nldyn.cli import main
 from nldyn.models import get
 from nldyn.reproduce.paper import (

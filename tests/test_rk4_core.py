@@ -15,7 +15,7 @@ def _final(system, params, u0, T, n, split=True):
     numerics = nldyn.DEFAULT_NUMERICS.replace(split_at_switches=split)
     integ = Integrator(system, params, T / n, None, numerics=numerics)
     cur = integ.cursor(u0)
-    integ.advance(cur, n)
+    integ.advance_steps(cur, n)
     return cur.u.copy()
 
 

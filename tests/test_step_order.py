@@ -12,7 +12,7 @@ import pytest
 from numba import njit
 
 import nldyn
-from nldyn.analysis import steporder
+from nldyn.analysis.measuring import steporder
 from nldyn.models import duffing
 
 

@@ -47,7 +47,7 @@ def test_central_differences_give_the_same_bits_on_the_generic_and_the_specialis
         numerics = nldyn.DEFAULT_NUMERICS.replace(kernels=tier)
         integ = nldyn.integrator.Integrator(PENDULUM, PENDULUM.params(), 3 * np.pi / 256, 256, numerics=numerics)
         cur = integ.cursor([0.2, 0.0], tangents=1, twin_d0=1e-8)
-        chunk = integ.advance(cur, 50 * 256, sample_every=256, renorm_every=32, twin_d0=1e-8)
+        chunk = integ.advance_steps(cur, 50 * 256, sample_every=256, renorm_every=32, twin_d0=1e-8)
         assert integ.kernels.tier_of((1, True, False, False), tier) == tier
         runs.append((cur.u, cur.Y, cur.twin, chunk.samples, chunk.tangent_log, chunk.twin_log))
     for a, b in zip(*runs):

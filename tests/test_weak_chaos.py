@@ -1,6 +1,6 @@
 """Weak chaos, long periods and slow convergence on systems nobody here wrote (issue 29).
 
-The decision rules of ``nldyn.analysis.regimes``: an undecided response gets a longer window
+The decision rules of ``nldyn.analysis.deciding.regimes``: an undecided response gets a longer window
 (``numerics.extend_max_periods``); an exponent positive beyond its zero band by both methods outweighs a 0-1
 test still below its threshold; a periodic reading is confirmed by Newton on P^p; a section approaching an
 attracting orbit is that orbit; a torus shows the unstable orbit inside it.
@@ -15,7 +15,7 @@ from _reference_systems import brusselator_jac, brusselator_rhs, forced_brussela
 
 import nldyn
 from nldyn import Regime
-from nldyn.analysis.regimes import Facts, OrbitCheck, chaotic_by_exponent, decide, undecided
+from nldyn.analysis.deciding.regimes import Facts, OrbitCheck, chaotic_by_exponent, decide, undecided
 
 NUM = nldyn.DEFAULT_NUMERICS
 

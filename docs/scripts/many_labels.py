@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 
 import nldyn  # noqa: E402
-from nldyn.analysis.regimes import Regime  # noqa: E402
+from nldyn.analysis.deciding.regimes import Regime  # noqa: E402
 from nldyn.models import duffing  # noqa: E402
 
 OUT = Path(__file__).resolve().parents[1] / "figures"

@@ -1,6 +1,6 @@
 """The stepper seam: a request to advance a trajectory, and the kernels that carry it out.
 
-:class:`Request` is one ``Integrator.advance`` call (a cursor, a step count, what to sample and record, how often
+:class:`Request` is one ``Integrator.advance_steps`` call (a cursor, a step count, what to sample and record, how often
 to renormalise tangents and twin); :class:`Chunk` is what it returns. Three kinds of kernel can carry a request out,
 and each gives the same bits (tests/test_tiers.py):
 

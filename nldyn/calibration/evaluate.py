@@ -23,12 +23,12 @@ import pandas as pd
 
 from .._files import MALFORMED, reason
 from .._inputs import is_number, shown
-from ..analysis.classify import Classification, classify
-from ..analysis.protocol import analysis_name
-from ..analysis.results import decode
-from ..analysis.study import Study, study
+from ..analysis.deciding.classify import Classification, classify
+from ..analysis.deciding.study import Study, study
 from ..errors import InputError
 from ..numerics import Numerics
+from ..protocol import analysis_name
+from ..results import decode
 from ..settings import RunSettings
 from ..sweeps.api import make_spec
 from ..sweeps.axes import make_axis
@@ -41,7 +41,7 @@ def compact_classify(system: ForcedSystem, params: ParamVector, *, settings: Run
     """:func:`nldyn.classify` without the section points (full-period and base) and the evidence: a calibration
     scores table rows only, and with fixed seeding (one response per grid point) no attractor grouping needs the
     sections.
-    An analysis in the sense of ``nldyn.analysis.protocol``."""
+    An analysis in the sense of ``nldyn.protocol``."""
     return _without_sections(classify(system, params, settings=settings, evidence=False))
 
 
@@ -54,7 +54,7 @@ def _without_sections(c: Classification) -> Classification:
 def compact_study(system: ForcedSystem, params: ParamVector, *, settings: RunSettings) -> Study:
     """``nldyn.study`` from the point's initial state (its ``settling_time`` from there), without the
     trajectory, the section points and the evidence: what a :class:`Probe` of a start-up needs.
-    An analysis in the sense of ``nldyn.analysis.protocol``."""
+    An analysis in the sense of ``nldyn.protocol``."""
     st = study(system, params, settings=settings)
     return Study(_without_sections(st.classification), st.settling_time)
 
@@ -75,7 +75,7 @@ class Probe:
     params : mapping, optional
         Parameters fixed at these values for every reading (a reading may not override them).
     analyse : callable
-        An analysis (``nldyn.analysis.protocol``); ``compact_classify`` by default, :func:`compact_study`
+        An analysis (``nldyn.protocol``); ``compact_classify`` by default, :func:`compact_study`
         for claims about the start-up (``settling_time``).
     target : callable, optional
         Scores the probe's frame as a calibration target does.

@@ -4,7 +4,7 @@ Layout of a checkpoint folder::
 
     manifest.json    what wrote it (the calibration's fingerprint, for the reader) and the format version
     points.jsonl     one line per finished point: the digest of its sweep, its index and its result's
-                     fields and arrays (nldyn.analysis.results.encode; floats written by repr, so they read
+                     fields and arrays (nldyn.results.encode; floats written by repr, so they read
                      back to the bit)
     .lock            locked (fcntl.lockf, a POSIX record lock: released when the writing process dies,
                      and not inherited by the worker processes it forks) by the one process writing here
@@ -34,8 +34,8 @@ import numpy as np
 
 from .._files import MALFORMED, open_own, read_text_own, reason, refuse_link, write_text
 from .._inputs import flag
-from ..analysis.results import encode
 from ..errors import InputError
+from ..results import encode
 
 MANIFEST, POINTS, LOCK = "manifest.json", "points.jsonl", ".lock"
 FORMAT = "nldyn calibration journal 3"
@@ -111,7 +111,7 @@ class Journal:
 
     def _read(self) -> dict[str, dict[int, tuple[dict, dict]]]:
         """Every finished point by sweep digest and index, as (fields, arrays) for
-        :func:`nldyn.analysis.results.decode`. A damaged last line (a kill during its write) is
+        :func:`nldyn.results.decode`. A damaged last line (a kill during its write) is
         cut off; damage anywhere else is an error."""
         path = refuse_link(self.folder / POINTS, "journal")
         if not path.exists():

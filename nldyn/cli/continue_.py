@@ -155,7 +155,7 @@ def _first_pd(branch):
 def _cascade(system, roots, stop, levels: int, options: dict) -> list[tuple[object, dict]]:
     """Every branch with its record: the roots, then after each the branches switched at successive first
     period doublings (up to ``levels``)."""
-    from ..analysis.continuation import switch_branch
+    from ..analysis.orbits.continuation import switch_branch
 
     out = []
     for i, root in enumerate(roots):
@@ -183,7 +183,7 @@ def _point_columns(system, param: str) -> list[str]:
     """The columns of branch.csv (those of Branch.to_frame after branch, start, level, point)."""
     import numpy as np
 
-    from ..analysis.shooting import multiplier_columns
+    from ..analysis.orbits.shooting import multiplier_columns
 
     return (["branch", "start", "level", "point", param, "period", "arclength", "amplitude", "norm", "stable",
              "max_abs_multiplier", "residual", *system.state_names, *multiplier_columns(np.zeros(system.dim, complex))])

@@ -2,10 +2,10 @@
 
 from ..errors import InputError
 from .curve_face_gear import curve_face_gear
+from .discrete import henon, logistic, standard_map
 from .duffing import duffing
 from .linear_oscillator import linear_oscillator
 from .lorenz import lorenz
-from .maps import henon, logistic, standard_map
 from .rossler import rossler
 from .spur_gear import spur_gear
 

@@ -11,8 +11,8 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch, Rectangle
 
 from .._inputs import choice, component, is_integer, is_real, shown
-from ..analysis.classify import RETURNS
-from ..analysis.regimes import Regime
+from ..analysis.deciding.classify import RETURNS
+from ..analysis.deciding.regimes import Regime
 from ..errors import InputError
 from ..sweeps.result import Sweep
 from .canvas import canvas, checked_size, checked_ylim, side_legend

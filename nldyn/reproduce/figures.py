@@ -7,7 +7,7 @@ import textwrap
 
 from matplotlib.figure import Figure
 
-from ..analysis.study import Study
+from ..analysis.deciding.study import Study
 from ..plot.units import axis_label
 from ..system import ForcedSystem
 
@@ -33,7 +33,7 @@ def _wrapped(text: str, width: int) -> str:
 
 
 def response_figure(system: ForcedSystem, st: Study, title: str, show_periods: int | None = None) -> Figure:
-    """The paper's layout for one studied point (:func:`nldyn.analysis.study.study`): u against tau from
+    """The paper's layout for one studied point (:func:`nldyn.analysis.deciding.study.study`): u against tau from
     rest through the transient, the steady response, the phase portrait, and the evidence: exponent
     convergence, section points and the classification's text. Nothing is integrated here."""
     c, traj = st.classification, st.trajectory

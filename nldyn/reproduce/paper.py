@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..analysis.regimes import Regime
+from ..analysis.deciding.regimes import Regime
 
 REGIMES = (
     # (Omega from, Omega to, the paper's label, figure, the paper's description)
@@ -56,7 +56,7 @@ def paper_class(regime, label: str, cycles, loops) -> str:
     loops coinciding (``loops == 1``) is a "single-cycle"; one with nine prominent maxima and visibly
     different loops is a "nine-cycle"; any other periodic response is "<n>-cycle" in the paper's sense
     (n peaks per cycle, e.g. "11-cycle"), and anything else keeps nldyn's label ("quasi-periodic", ...).
-    ``regime`` a :class:`~nldyn.analysis.regimes.Regime` or its value."""
+    ``regime`` a :class:`~nldyn.analysis.deciding.regimes.Regime` or its value."""
     if Regime(regime) is Regime.CHAOTIC:
         return "chaotic"
     if _missing(cycles):

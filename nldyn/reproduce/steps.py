@@ -14,7 +14,7 @@ import pandas as pd
 
 from .. import plot
 from .._files import atomic
-from ..analysis.study import study
+from ..analysis.deciding.study import study
 from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..sweeps import sweep
 from . import calibration as cal

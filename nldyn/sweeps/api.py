@@ -11,11 +11,11 @@ from collections.abc import Callable, Mapping
 
 from .._inputs import choice, flag
 from .._version import __version__
-from ..analysis.classify import check_return_map, classify
-from ..analysis.protocol import check_analysis, result_type
-from ..analysis.results import column_names
+from ..analysis.deciding.classify import check_return_map, classify
 from ..errors import InputError
 from ..numerics import Numerics
+from ..protocol import check_analysis, result_type
+from ..results import column_names
 from ..settings import RunSettings, run_settings
 from ..system import ForcedSystem, ParamVector, check_system
 from .axes import make_axis
@@ -86,7 +86,7 @@ def sweep(
         component within max(1, |u0|) of the initial state).
     analyse : callable, optional
         The analysis run at every point (default: :func:`nldyn.classify` without its figure evidence); any
-        function following ``nldyn.analysis.protocol``, e.g. a ``functools.partial`` of one.
+        function following ``nldyn.protocol``, e.g. a ``functools.partial`` of one.
     settings : RunSettings, optional
         Or the keywords ``transient``, ``periods``, ``steps_per_period``, ``dt``, ``section``, ``numerics``
         and ``observable`` (see :class:`~nldyn.RunSettings`; for an autonomous system ``dt`` is its step,

@@ -16,10 +16,10 @@ import numpy as np
 
 from .._inputs import flag, real_array
 from .._progress import tqdm
-from ..analysis.continuation import Branch, continuation
-from ..analysis.protocol import _core_digest
+from ..analysis.orbits.continuation import Branch, continuation
 from ..errors import InputError
 from ..numerics import Numerics
+from ..protocol import _core_digest
 from ..settings import RunSettings, run_settings
 from ..system import ForcedSystem, ParamVector, check_system
 from .api import check_picklable

@@ -22,8 +22,8 @@ import numpy as np
 
 from .._files import MALFORMED, atomic, open_own, read_arrays, read_text_own, reason
 from .._inputs import flag
-from ..analysis.results import decode, encode
 from ..errors import InputError
+from ..results import decode, encode
 
 MANIFEST = "manifest.json"
 _POINT = re.compile(r"^point-(\d{6,})\.npz$")

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._inputs import real_array
-from ..analysis.protocol import analysis_fingerprint, analysis_name, result_type
-from ..analysis.results import PointResult
 from ..errors import InputError
 from ..numerics import Numerics
+from ..protocol import analysis_fingerprint, analysis_name, result_type
+from ..results import PointResult
 from ..settings import RunSettings
 from ..system import ForcedSystem, ParamVector
 from .axes import Axis

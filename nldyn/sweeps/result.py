@@ -15,11 +15,11 @@ import pandas as pd
 from .._files import atomic, write_parquet, write_text
 from .._inputs import choice
 from .._show import Shown, number
-from ..analysis.attractors import group_attractors
-from ..analysis.protocol import analysis_name, shown_name
-from ..analysis.results import PointResult
+from ..analysis.deciding.attractors import group_attractors
 from ..errors import InputError
 from ..numerics import Numerics
+from ..protocol import analysis_name, shown_name
+from ..results import PointResult
 from ..settings import RunSettings
 from ..system import ParamVector
 from .axes import Axis
@@ -61,7 +61,7 @@ class Sweep(Shown):
         The set-up every point shared (``u0`` None: each point's start is ``start_states[i]``).
     analysis : str
         The name of the analysis run at every point, ``module.qualname`` with a partial's bound arguments
-        (default ``"nldyn.analysis.classify.classify(evidence=False)"``).
+        (default ``"nldyn.analysis.deciding.classify.classify(evidence=False)"``).
     coordinate : int
         The state component whose range is the table's amplitude and whose section points the bifurcation
         diagram shows.
@@ -190,7 +190,7 @@ class Sweep(Shown):
             The system the sweep ran (it rebuilds the parameter vectors); default: the shipped model of that
             name, an InputError for a user system.
         types : sequence of type, optional
-            Result types of your own that the sweep may hold (its analysis's, ``nldyn.analysis.protocol``);
+            Result types of your own that the sweep may hold (its analysis's, ``nldyn.protocol``);
             nldyn's own are always known. The folder names its result type, but never decides what code runs:
             a name that is neither is an InputError.
         memory_budget_mb : float, optional

@@ -18,8 +18,8 @@ import numpy as np
 from .._kernels.header import lane_count
 from .._kernels.tiers import kernels_for
 from .._progress import tqdm
-from ..analysis.results import PointResult
 from ..errors import InputError
+from ..results import PointResult
 from .plan import PointTask, SweepSpec, point_params, run_point
 
 

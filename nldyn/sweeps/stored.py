@@ -2,7 +2,7 @@
 :func:`read_state` (``Sweep.load``).
 
 ``<stem>_state.json`` holds everything but arrays: the grid, the run settings, the points (task, seed,
-attractor grouping) and each result's fields as ``nldyn.analysis.results.encode`` gives them (floats by
+attractor grouping) and each result's fields as ``nldyn.results.encode`` gives them (floats by
 repr, so they read back to the bit); ``<stem>_state.npz`` holds the arrays (initial conditions, start
 states, each result's array fields). Both are written atomically and read as data: the folder never runs code
 (the result type it names is looked up among nldyn's own result types and those the caller passes, never
@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from .._files import MALFORMED, atomic, read_arrays, read_text_own, reason, write_text
-from ..analysis.results import decode, encode
 from ..errors import InputError
 from ..numerics import Numerics
+from ..results import decode, encode
 from ..settings import Hyperplane, RunSettings
 from .axes import Axis
 from .plan import PointTask
@@ -146,8 +146,9 @@ def _read_settings(d: dict) -> RunSettings:
 def own_result_types() -> list[type]:
     """nldyn's own result types (every PointResult subclass defined in nldyn)."""
     from .. import analysis  # noqa: F401 - the analysers' modules define them
-    from ..analysis import classify, shooting, study  # noqa: F401
-    from ..analysis.results import PointResult
+    from ..analysis.deciding import classify, study  # noqa: F401
+    from ..analysis.orbits import shooting  # noqa: F401
+    from ..results import PointResult
 
     found, pending = [], [PointResult]
     while pending:

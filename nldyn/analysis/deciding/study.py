@@ -1,9 +1,9 @@
-"""``nldyn.analysis.study``: a classification together with the trajectory it was read from.
+"""``nldyn.analysis.deciding.study``: a classification together with the trajectory it was read from.
 
 A figure of a response (the start-up from rest, the steady response, the phase portrait) and its
 classification need the same integration. :func:`study` runs it once: the classification's run records
-its own trajectory as it goes (:class:`~nldyn.analysis.engine.Recorder`), so nothing is integrated twice.
-It is an analysis in the sense of ``nldyn.analysis.protocol``, so a sweep can run it at every point.
+its own trajectory as it goes (:class:`~nldyn.analysis.running.engine.Recorder`), so nothing is integrated twice.
+It is an analysis in the sense of ``nldyn.protocol``, so a sweep can run it at every point.
 """
 
 from __future__ import annotations
@@ -13,15 +13,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..settings import RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector
-from ..trajectory import Trajectory, region_fractions
+from ...results import PointResult, column
+from ...settings import RunSettings, run_settings
+from ...system import ForcedSystem, ParamVector
+from ...trajectory import Trajectory, region_fractions
+from ..running.engine import Run
+from ..running.transient import settling_time
+from ..signals.periodicity import extent_scale
 from .classify import Classification, _classify, verified
-from .engine import Run
-from .periodicity import extent_scale
 from .regimes import DEFAULT_RULES
-from .results import PointResult, column
-from .transient import settling_time
 
 
 @dataclass(frozen=True, repr=False)

@@ -27,9 +27,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .._show import Shown, number
-from ..errors import InputError
-from ..system import ParamVector
+from ._show import Shown, number
+from .errors import InputError
+from .system import ParamVector
 
 
 def column(*, name: str | None = None, prefix: str | None = None, join: str | None = None, shown: bool = True,
@@ -44,12 +44,12 @@ def column(*, name: str | None = None, prefix: str | None = None, join: str | No
 class PointResult(Shown):
     """Base class of the typed result of one analysed point: what a sweep tabulates, checkpoints and seeds from.
 
-    Every analysis :func:`nldyn.sweep` can run (``analyse=``; the rules are in ``nldyn.analysis.protocol``)
+    Every analysis :func:`nldyn.sweep` can run (``analyse=``; the rules are in ``nldyn.protocol``)
     returns an instance of a subclass: :class:`~nldyn.Classification` (from :func:`nldyn.classify`, the default
     analysis) and :class:`~nldyn.PeriodicOrbit` (from :func:`nldyn.periodic_orbit`) are two, and an analysis of
     one's own declares its own subclass as its return annotation. PointResult has no fields and is not
     instantiated itself. It gives the subclass its table row (``row``, ``dtypes``), the exact
-    checkpoint record (``nldyn.analysis.results.encode`` and ``decode``: floats by repr, arrays as arrays),
+    checkpoint record (``nldyn.results.encode`` and ``decode``: floats by repr, arrays as arrays),
     a one-line ``repr`` and the continuation test :attr:`restart`.
 
     A subclass must
@@ -68,7 +68,7 @@ class PointResult(Shown):
     NaN), a nested dataclass its own columns (those of its ``row()``, or ``<field>_<name>``), a mapping one
     column per key, an array none (it is stored in checkpoints as an array). A subclass may
 
-    - give a field ``nldyn.analysis.results.column`` metadata: ``name=`` renames its column,
+    - give a field ``nldyn.results.column`` metadata: ``name=`` renames its column,
       ``prefix=`` prefixes a mapping's, ``join=`` joins a tuple of strings into one, ``shown=False`` keeps it
       out of the table, ``stored=False`` out of checkpoints (it is restored as its default), ``group=True``
       makes an optional nested dataclass's columns absent, not empty, when it is None;

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..numerics import Numerics
-from .periodicity import difference, extent_scale
+from ...numerics import Numerics
+from ..signals.periodicity import difference, extent_scale
 from .regimes import Regime
 
 

@@ -1,6 +1,6 @@
 """A periodic reading of a forced response checked by Newton on the period map, and slow convergence read as the orbit.
 
-Two uses, both on the stroboscopic map P^p of a forced system (Newton shooting, ``nldyn.analysis.shooting``):
+Two uses, both on the stroboscopic map P^p of a forced system (Newton shooting, ``nldyn.analysis.orbits.shooting``):
 
 * **Confirmation** (:func:`confirm`): a section that repeats with period p is a periodic response only if
   Newton on P^p(u) - u = 0 from the window's last section point converges to an orbit whose Floquet multipliers
@@ -19,19 +19,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from .periodicity import detect_period, difference, period_mismatch
+from ...maps import Window
+from ..orbits.shooting import Refinement, newton, orbit_result, refine, relative_residual
+from ..signals.periodicity import detect_period, difference, period_mismatch
 from .regimes import Converging, OrbitCheck
-from .shooting import Refinement, StroboscopicMap, newton, orbit_result, refine, relative_residual
-from .windows import Window
 
 
 def confirm(run, state: np.ndarray, period: int) -> tuple[OrbitCheck, Refinement]:
     """Newton on P^``period`` from ``state`` (dim,), a section point at phase 0 of the excitation, for ``run``
-    (a forced :class:`~nldyn.analysis.engine.Run` or a map): the check and the refined orbit. An orbit that
+    (a forced :class:`~nldyn.analysis.running.engine.Run` or a map): the check and the refined orbit. An orbit that
     converged is checked against its own period (:func:`own_period`): a section approaching a period-1 orbit
     through a multiplier near -1 alternates, repeats with period 2 within the tolerance, and Newton on P^2
     converges onto the period-1 orbit; the check is then that of P^1."""
-    orbit = refine(run.system, run.params, state, period, run.N, run.numerics, run.observable, integrator=run.integ)
+    orbit = refine(run.system, run.params, state, period, run.steps_per_period, run.numerics, run.observable,
+                   integrator=run.integ)
     if orbit.converged:
         least = own_period(run, orbit.state, period)
         if least < period:
@@ -46,7 +47,7 @@ def own_period(run, state: np.ndarray, period: int) -> int:
     for d in range(1, period):
         if period % d:
             continue
-        smap = StroboscopicMap(run.system, run.params, d, run.N, run.numerics, integrator=run.integ)
+        smap = run.period_map(d)
         image = smap.image(state, tangents=False)
         if image.status == "ok" and relative_residual(smap.residual(state, image), state) <= tol:
             return d
@@ -105,7 +106,7 @@ def _orbit_near(run, win: Window, scale: float, q: int) -> tuple[OrbitCheck, Ref
     num, angles, full = run.numerics, run.angles, win.full
     n = full.shape[0]
     iterations = min(num.newton_max_iter, max(2, n // (q * (run.system.dim + 1))))
-    smap = StroboscopicMap(run.system, run.params, q, run.N, num, integrator=run.integ)
+    smap = run.period_map(q)
     solved = newton(smap, win.final_state, tol=num.newton_tol, max_iter=iterations)
     orbit = orbit_result(smap, solved, None, run.observable)
     if not orbit.converged:

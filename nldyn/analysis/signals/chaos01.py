@@ -14,8 +14,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .._inputs import positive_int, real_array
-from ..errors import InputError
+from ..._inputs import positive_int, real_array
+from ...errors import InputError
 
 MIN_SAMPLES = 100
 """The test needs at least this many samples (its correlation runs over the first tenth of them)."""

@@ -2,18 +2,18 @@
 
 A flow du/dt = f(u) has no excitation period to sample at; its Poincare map is the return map to a
 hyperplane n . u = c crossed in one direction (:class:`~nldyn.settings.Hyperplane`). :class:`FlowRun` is
-the counterpart of :class:`~nldyn.analysis.engine.Run` with the same phases (``settle``, ``measure``,
+the counterpart of :class:`~nldyn.analysis.running.engine.Run` with the same phases (``settle``, ``measure``,
 ``waveform``), so ``classify``, ``poincare`` and ``sweep`` take autonomous systems unchanged: a "period" is
 one return to the section, and the run's ``plan.period`` is the mean return time (time unit of the system).
 
 Streaming: the trajectory advances in chunks of ``numerics.section_chunk_steps`` RK4 steps recorded at every
-step; :class:`~nldyn.analysis.crossings.Crossings` keeps the crossings of each chunk (each located by
+step; :class:`~nldyn.analysis.running.crossings.Crossings` keeps the crossings of each chunk (each located by
 bisection on the cubic Hermite interpolant of its step, in one compiled loop per chunk) and drops the chunk.
 Memory is O(chunk + returns) whatever the duration; the transient keeps only the returns its convergence test
 reads.
 
 Default section (``settings.section`` None), placed while the transient runs
-(:class:`~nldyn.analysis.crossings.Locator`): through the mean of the attractor, normal along the coordinate
+(:class:`~nldyn.analysis.running.crossings.Locator`): through the mean of the attractor, normal along the coordinate
 whose mean is crossed (upward) most often, ties (within ``numerics.section_tie`` of the most) going to the
 largest standard deviation; crossed upward. The mean and the counts are those of the latest half of the chunks
 seen, so the approach from the initial state drops out. For Lorenz (10, 28, 8/3) this is z = 23.5 (the mean of
@@ -29,13 +29,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
-from ..integrator import Chunk, Integrator
-from ..settings import AUTO, Hyperplane, RunSettings
-from ..system import ForcedSystem, ParamVector
+from ...errors import InputError
+from ...integrator import Chunk, Integrator
+from ...maps import Transient, Window
+from ...settings import AUTO, Hyperplane, RunSettings
+from ...system import ForcedSystem, ParamVector
+from ..signals.periodicity import detect_period, extent_scale, section_spread
 from .crossings import Crossings, Locator, brackets
-from .periodicity import detect_period, extent_scale, section_spread
-from .windows import Transient, Window
 
 
 def step_size(system: ForcedSystem, params: ParamVector, settings: RunSettings) -> tuple[float, str]:
@@ -65,10 +65,8 @@ class FlowPlan:
 
 
 class FlowRun:
-    """An autonomous system at one parameter point, seen through its section: the interface of
-    :class:`~nldyn.analysis.engine.Run` (``system``, ``params``, ``settings``, ``numerics``, ``plan`` with ``h``
-    and ``period``, ``integ``, ``cursor``, ``status``, ``stopped_at``, ``N``; :meth:`settle`, :meth:`measure`,
-    :meth:`waveform`) with returns to the section in place of excitation periods."""
+    """An autonomous system at one parameter point, seen through its section: a :class:`~nldyn.maps.Map`, with
+    returns to the section in place of excitation periods (``plan.period`` is the mean return time)."""
 
     period_unit = "returns to the section"
     continuous = True
@@ -116,18 +114,48 @@ class FlowRun:
         return k
 
     @property
-    def N(self) -> int:
-        """Steps per mean return (0 while the return time is unknown)."""
+    def steps_per_period(self) -> int:
+        """Integration steps per mean return (0 while the return time is unknown)."""
         T = self.plan.period
         return int(round(T / self.plan.h)) if math.isfinite(T) else 0
 
-    def advance(self, n_steps: int | None = None, **kw) -> Chunk:
-        """Advance one chunk (or ``n_steps``), recorded at every step; keep the first early end's status."""
-        chunk = self.integ.advance(self.cursor, self.chunk if n_steps is None else n_steps, record_every=1, **kw)
+    @property
+    def state(self) -> np.ndarray:
+        """The current state (dim,), a copy."""
+        return self.cursor.u.copy()
+
+    def attach(self, tangents: int, twin: bool) -> float:
+        """Give the state ``tangents`` tangent vectors and, if ``twin``, a twin at the distance the run's
+        numerics ask for (returned; 0.0 without a twin)."""
+        d0 = self.integ.twin_distance(self.cursor) if twin else 0.0
+        self.integ.attach(self.cursor, tangents, d0)
+        return d0
+
+    def renorm_every(self) -> int:
+        """Integration steps per renormalisation block: ``numerics.renorm_time`` (at most a chunk)."""
+        return self.every
+
+    def advance_periods(self, periods: int) -> np.ndarray:
+        """Apply the return map ``periods`` times: the next returns to the section, (periods, dim) (fewer if the
+        run ends or no return comes in ``section_idle_chunks`` chunks)."""
+        return self.returns(periods)[0]
+
+    def period_map(self, periods: int):
+        raise InputError(f"system {self.system.name!r} is autonomous: its return map has no Newton solver yet (the "
+                         "periodic orbits of flows); allowed: a forced system or a discrete map")
+
+    def advance_steps(self, n_steps: int, **kw) -> Chunk:
+        """Advance ``n_steps`` integration steps with the options of ``Integrator.advance_steps``; keep the first
+        early end's status."""
+        chunk = self.integ.advance_steps(self.cursor, n_steps, **kw)
         if chunk.status != "ok" and self.status == "ok":
             self.status = chunk.status
             self.stopped_at = float(self.integ.time(self.cursor.i))
         return chunk
+
+    def _recorded(self, n_steps: int | None = None, **kw) -> Chunk:
+        """Advance one chunk (or ``n_steps``) recorded at every step: what the crossings are read from."""
+        return self.advance_steps(self.chunk if n_steps is None else n_steps, record_every=1, **kw)
 
     def crossings(self, keep: int | None = None) -> Crossings:
         """A crossing detector for the section, starting at the cursor."""
@@ -148,7 +176,7 @@ class FlowRun:
 
     def _transient(self, returns: int, mode: str, outcome: str, crossings: Crossings | None) -> Transient:
         if self.status == "ok" and self.cursor.i % self.every:  # to the next block boundary
-            chunk = self.advance(self.every - self.cursor.i % self.every)
+            chunk = self._recorded(self.every - self.cursor.i % self.every)
             if crossings is not None:
                 crossings.take(chunk)
                 returns = crossings.count
@@ -160,7 +188,7 @@ class FlowRun:
     def _steps(self, n: int, sink) -> None:
         """Advance n steps chunk by chunk, feeding each chunk to ``sink.take``."""
         while n > 0 and self.status == "ok":
-            chunk = self.advance(min(n, self.chunk))
+            chunk = self._recorded(min(n, self.chunk))
             sink.take(chunk)
             n -= chunk.steps
 
@@ -186,7 +214,7 @@ class FlowRun:
             min_time = num.transient_decay_multiples * decay if decay is not None else 0.0
         locator, idle = Locator(self.cursor.u), 0
         while self.status == "ok":
-            idle = 0 if locator.take(self.advance()) else idle + 1
+            idle = 0 if locator.take(self._recorded()) else idle + 1
             enough = len(locator.sizes) >= 2 and locator.crossings().max() >= num.transient_min_periods
             if enough and self.integ.time(self.cursor.i) >= min_time:
                 break
@@ -227,7 +255,7 @@ class FlowRun:
         lo, hi = np.full(self.system.dim, np.inf), np.full(self.system.dim, -np.inf)
         idle = 0
         while crossings.count < count and self.status == "ok":
-            chunk = self.advance(**kw)
+            chunk = self._recorded(**kw)
             lo, hi = np.minimum(lo, chunk.extent[0]), np.maximum(hi, chunk.extent[1])
             idle = 0 if crossings.take(chunk) else idle + 1
             if idle >= self.numerics.section_idle_chunks:
@@ -253,7 +281,7 @@ class FlowRun:
         check_at = target if stop is None else min(target, num.measure_min_periods)
         idle = 0
         while self.status == "ok" and idle < num.section_idle_chunks:
-            chunk = self.advance(renorm_every=self.every, twin_d0=d0)
+            chunk = self._recorded(renorm_every=self.every, twin_d0=d0)
             idle = 0 if crossings.take(chunk) else idle + 1
             chunks.append(_lean(chunk))
             if crossings.count < check_at:
@@ -308,7 +336,7 @@ class FlowRun:
         kept_i: list[np.ndarray] = []
         seen, idle = -1, 0  # returns since the first one; -1 before it
         while self.status == "ok" and idle < self.numerics.section_idle_chunks:
-            chunk = self.advance()
+            chunk = self._recorded()
             U = np.vstack([last_u[None, :], chunk.records])
             steps = np.concatenate([[last_i], chunk.record_steps])
             last_u, last_i = U[-1].copy(), int(steps[-1])

@@ -1,6 +1,6 @@
 """Poincare sections: stroboscopic for forced systems, hyperplane crossings (the return map) for autonomous ones.
 
-Crossings are found by streaming the trajectory through the hyperplane in chunks (``nldyn.analysis.flow``):
+Crossings are found by streaming the trajectory through the hyperplane in chunks (``nldyn.analysis.running.flow``):
 memory stays O(chunk + crossings) however long the run."""
 
 from __future__ import annotations
@@ -11,15 +11,15 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._inputs import is_integer, is_real, positive_int, shown, state
-from .._show import Shown
-from ..errors import InputError
-from ..integrator import Integrator
-from ..numerics import DEFAULT_NUMERICS, Numerics
-from ..settings import Hyperplane, RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector, check_system
-from .crossings import Crossings
-from .engine import Transient, make_run
+from ..._inputs import is_integer, is_real, positive_int, shown, state
+from ..._show import Shown
+from ...errors import InputError
+from ...integrator import Integrator
+from ...numerics import DEFAULT_NUMERICS, Numerics
+from ...settings import Hyperplane, RunSettings, run_settings
+from ...system import ForcedSystem, ParamVector, check_system
+from ..running.crossings import Crossings
+from ..running.engine import Transient, make_run
 
 
 @dataclass(frozen=True, repr=False)
@@ -49,7 +49,7 @@ class Section(Shown):
         1 for most systems, 9 mesh periods for the curve-face gear). Return map of :func:`~nldyn.poincare`:
         returns between samples (1: each). None for :func:`~nldyn.event_section` (every crossing).
     transient : Transient
-        How the transient was discarded (``nldyn.analysis.engine.Transient``; for an autonomous system
+        How the transient was discarded (``nldyn.analysis.running.engine.Transient``; for an autonomous system
         ``periods`` counts returns to the section, for :func:`~nldyn.event_section` it is the fixed
         ``transient`` time).
     state_names : tuple of str
@@ -116,11 +116,11 @@ def poincare(
     Forced: one sample every ``every`` base sections. ``every="period"`` samples once per full excitation
     period (9 mesh periods for the curve-face gear), ``every=1`` once per base section (its mesh period), any
     integer multiple otherwise. Samples land exactly on RK4 steps. ``transient`` as in
-    ``nldyn.analysis.engine.Run.settle``.
+    ``nldyn.analysis.running.engine.Run.settle``.
 
     Autonomous: the crossings of the hyperplane ``section`` (a :class:`~nldyn.settings.Hyperplane` or
     ``(normal, offset[, direction])``; None: through the mean of the attractor, see
-    ``nldyn.analysis.flow``), every ``every``-th one ("period": each), after the transient (a time or
+    ``nldyn.analysis.running.flow``), every ``every``-th one ("period": each), after the transient (a time or
     "auto"), with RK4 step ``dt``; ``Section.plane`` says which plane.
 
     ``settings`` (:class:`~nldyn.RunSettings`) replaces ``transient``, ``u0``, ``steps_per_period``, ``dt``,
@@ -179,7 +179,7 @@ def poincare(
         k = int(every)
         return Section(pts[k - 1 :: k], times[k - 1 :: k], None, k, tr, system.state_names, run.plan.plane)
     stride = int(every) * run.plan.steps_per_section
-    chunk = run.integ.advance(run.cursor, int(points) * stride, sample_every=stride)
+    chunk = run.integ.advance_steps(run.cursor, int(points) * stride, sample_every=stride)
     return Section(chunk.samples, run.integ.time(chunk.sample_steps), stride * run.plan.h, int(every), tr,
                    system.state_names)
 
@@ -256,11 +256,11 @@ def event_section(
     integ = Integrator(system, system.coerce(params), float(dt), None, numerics=numerics)
     cur = integ.cursor(None if u0 is None else state("u0", u0, system.dim))
     if transient:
-        integ.advance(cur, int(round(transient / dt)))
+        integ.advance_steps(cur, int(round(transient / dt)))
     crossings = Crossings(integ, plane, cur.u, cur.i)
     left = int(round(duration / dt))
     while left > 0:
-        chunk = integ.advance(cur, min(left, numerics.section_chunk_steps), record_every=1)
+        chunk = integ.advance_steps(cur, min(left, numerics.section_chunk_steps), record_every=1)
         crossings.take(chunk)
         left = 0 if chunk.status != "ok" else left - chunk.steps
     tr = Transient(0, float(transient), "fixed", "fixed")

@@ -12,10 +12,10 @@ import math
 
 import numpy as np
 
-from .._kernels.notice import say
-from ..settings import RunSettings
-from ..system import ForcedSystem
-from ..trajectory import simulate
+from ..._kernels.notice import say
+from ...settings import RunSettings
+from ...system import ForcedSystem
+from ...trajectory import simulate
 
 _FLAGGED: set[str] = set()
 ROUNDING_FLOOR = 1e-11

@@ -12,18 +12,19 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..errors import InputError
-from ..integrator import Chunk, Cursor, Integrator, StepPlan, plan_steps
-from ..settings import RunSettings
-from ..system import ForcedSystem, ParamVector, check_system
+from ...errors import InputError
+from ...integrator import Chunk, Cursor, Integrator, StepPlan, plan_steps
+from ...maps import Transient, Window
+from ...settings import RunSettings
+from ...system import ForcedSystem, ParamVector, check_system
+from ..signals.periodicity import detect_period, extent_scale, section_spread
 from .flow import FlowRun, step_size
-from .periodicity import detect_period, extent_scale, section_spread
-from .windows import Transient, Window
+from .periodmap import PeriodMap
 
 
 def make_run(system: ForcedSystem, params: ParamVector | Mapping | None, settings: RunSettings):
     """The run of one parameter point: a :class:`Run` for a forced system, a
-    :class:`~nldyn.analysis.flow.FlowRun` (returns to a section in place of periods) for an autonomous one, an
+    :class:`~nldyn.analysis.running.flow.FlowRun` (returns to a section in place of periods) for an autonomous one, an
     :class:`IteratedMap` (one step of the map per period) for a discrete map."""
     check_system(system)
     if system.autonomous:
@@ -85,14 +86,22 @@ class Run:
 
     # -- pieces -------------------------------------------------------------------------------------
     @property
-    def N(self) -> int:
+    def steps_per_period(self) -> int:
+        """Integration steps per step of the map (per full excitation period; 1 for a discrete map)."""
         return self.plan.steps_per_period
 
-    def advance(self, periods: int, **kw) -> Chunk:
+    @property
+    def state(self) -> np.ndarray:
+        """The current state (dim,), a copy."""
+        return self.cursor.u.copy()
+
+    def advance_steps(self, n_steps: int, **kw) -> Chunk:
+        """Advance ``n_steps`` integration steps with the options of ``Integrator.advance_steps``; the first
+        early end's status is kept (``status``, ``stopped_at``)."""
         if self.recorder is not None:  # what is recorded does not change the arithmetic of a step
             kw.setdefault("sample_every", self.plan.steps_per_section)
             kw.setdefault("record_every", self.recorder.stride)
-        chunk = self.integ.advance(self.cursor, periods * self.N, **kw)
+        chunk = self.integ.advance_steps(self.cursor, n_steps, **kw)
         if self.recorder is not None:
             self.recorder.take(chunk)
         if chunk.status != "ok" and self.status == "ok":
@@ -100,9 +109,29 @@ class Run:
             self.stopped_at = float(self.integ.time(self.cursor.i))
         return chunk
 
+    def advance_periods(self, periods: int) -> np.ndarray:
+        """Apply the map ``periods`` times: the section points after each, (periods, dim) (fewer if the run
+        stopped)."""
+        S = self.plan.sections
+        chunk = self.advance_steps(periods * self.steps_per_period, sample_every=self.plan.steps_per_section)
+        return chunk.samples[S - 1 :: S]
+
+    def attach(self, tangents: int, twin: bool) -> float:
+        """Give the state ``tangents`` tangent vectors and, if ``twin``, a twin at the distance the run's
+        numerics ask for (returned; 0.0 without a twin)."""
+        d0 = self.integ.twin_distance(self.cursor) if twin else 0.0
+        self.integ.attach(self.cursor, tangents, d0)
+        return d0
+
+    def period_map(self, periods: int) -> PeriodMap:
+        """P^``periods`` of this run as a function of the state (with its monodromy), on the run's step grid and
+        integrator: what Newton shooting solves."""
+        return PeriodMap(self.system, self.params, periods, self.steps_per_period, self.numerics,
+                         integrator=self.integ)
+
     def waveform(self, win: Window, p: int) -> tuple[np.ndarray, np.ndarray]:
         """One response period (p full periods) after the window, every step: times (n,), states (n, dim)."""
-        chunk = self.advance(p, record_every=1)
+        chunk = self.advance_steps(p * self.steps_per_period, record_every=1)
         wave = np.vstack([win.final_state[None, :], chunk.records[:-1]])
         steps = np.concatenate([[chunk.record_steps[0] - 1], chunk.record_steps[:-1]])
         return self.integ.time(steps), wave
@@ -132,15 +161,16 @@ class Run:
         transient = self.settings.forced_transient()
         if transient != "auto":
             if transient:
-                self.advance(transient)
+                self.advance_steps(transient * self.steps_per_period)
             return self._transient(transient, "fixed", "fixed" if self.status == "ok" else self.status)
         done = self.min_transient_periods()
-        self.advance(done)
+        self.advance_steps(done * self.steps_per_period)
         window = max(num.transient_check_periods, 2 * num.max_period)
         history: list[np.ndarray] = []
         previous = np.inf
         while self.status == "ok":
-            chunk = self.advance(num.transient_check_periods, sample_every=self.plan.steps_per_section)
+            chunk = self.advance_steps(num.transient_check_periods * self.steps_per_period,
+                                       sample_every=self.plan.steps_per_section)
             done += num.transient_check_periods
             base = chunk.samples
             history.append(base[self.plan.sections - 1 :: self.plan.sections])
@@ -178,8 +208,8 @@ class Run:
         done = 0
         step = periods if stop is None else min(periods, self.numerics.measure_min_periods)
         while True:
-            chunks.append(self.advance(step, sample_every=self.plan.steps_per_section, renorm_every=every,
-                                       twin_d0=d0))
+            chunks.append(self.advance_steps(step * self.steps_per_period, sample_every=self.plan.steps_per_section,
+                                             renorm_every=every, twin_d0=d0))
             done += step
             window = self._window(chunks, every, has_tangent, twin)
             if self.status != "ok":

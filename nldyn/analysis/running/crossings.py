@@ -3,7 +3,7 @@ run, and the statistics that place its default section.
 
 Each crossing lies between two RK4 steps; it is located on the cubic Hermite interpolant of that step (end
 values and derivatives) by bisection, in one compiled loop per chunk, and only the crossings are kept, so
-memory does not grow with the duration (``nldyn.analysis.flow``).
+memory does not grow with the duration (``nldyn.analysis.running.flow``).
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .._kernels.rk4 import ROOT_ITERATIONS, hermite
-from ..integrator import Chunk, Integrator
-from ..settings import Hyperplane
+from ..._kernels.rk4 import ROOT_ITERATIONS, hermite
+from ...integrator import Chunk, Integrator
+from ...settings import Hyperplane
 
 
 def brackets(g: np.ndarray, direction: int) -> np.ndarray:

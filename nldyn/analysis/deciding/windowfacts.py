@@ -2,8 +2,9 @@
 
 :class:`WindowFacts` reads the exponents, the 0-1 test, the period, the spread and the closed curve of a window
 once (the window's extension asks them when it reaches its length, the decision again of the same window);
-:func:`orbit_facts` adds what Newton on the period map says (``nldyn.analysis.orbitcheck``); :func:`settling_facts`
-the convergence step and the area argument; :func:`settled` is the adaptive window's stopping rule.
+:func:`orbit_facts` adds what Newton on the period map says (``nldyn.analysis.deciding.orbitcheck``);
+:func:`settling_facts` the convergence step and the area argument; :func:`settled` is the adaptive window's
+stopping rule.
 """
 
 from __future__ import annotations
@@ -13,17 +14,17 @@ import math
 
 import numpy as np
 
-from ..numerics import Numerics
-from .chaos01 import zero_one_test
-from .contraction import plane_contraction
+from ...numerics import Numerics
+from ..measuring.contraction import plane_contraction
+from ..measuring.lyapunov import Exponent, exponent_from_logs, tangent_method
+from ..orbits.shooting import Refinement
+from ..running.engine import Run, Window
+from ..signals.chaos01 import zero_one_test
+from ..signals.periodicity import detect_period, extent_scale, section_spread
+from ..signals.quasiperiodic import closed_curve_ratio, planar_view
 from .convergence import converging
-from .engine import Run, Window
-from .lyapunov import Exponent, exponent_from_logs, tangent_method
 from .orbitcheck import approached_orbit, confirm
-from .periodicity import detect_period, extent_scale, section_spread
-from .quasiperiodic import closed_curve_ratio, planar_view
 from .regimes import Converging, Facts, undecided
-from .shooting import Refinement
 
 
 class WindowFacts:
@@ -65,7 +66,7 @@ class WindowFacts:
     def more_periods(self, win: Window) -> int:
         """``Run.measure``'s ``extend``: double an undecided window (``regimes.undecided``), up to
         ``numerics.extend_max_periods`` periods; 0 for a decided one, or one still converging (the transient is
-        continued for that, ``nldyn.analysis.convergence``)."""
+        continued for that, ``nldyn.analysis.deciding.convergence``)."""
         num = self.run.numerics
         facts, _, _, scale = self(win)
         n = win.full.shape[0]
@@ -85,12 +86,15 @@ def zero_band(estimate: Exponent, num: Numerics) -> float:
 
 
 def orbit_facts(run: Run, win: Window, facts: Facts, scale: float) -> tuple[Facts, Refinement | None]:
-    """What Newton on the period map adds to the facts of a forced window (``nldyn.analysis.orbitcheck``): a
+    """What Newton on the period map adds to the facts of a forced window (``nldyn.analysis.deciding.orbitcheck``): a
     periodic reading confirmed or not; for a section that does not repeat and an exponent that is not positive,
     the orbit nearby, and if the section approaches it, that orbit's period (slow convergence is the orbit)."""
     if facts.period:
         check, orbit = confirm(run, win.final_state, facts.period)  # its period may be a divisor of the reading
-        return dataclasses.replace(facts, orbit=check, period=check.period), orbit
+        trend = facts.converging
+        if trend is not None and check.confirmed and trend.period == check.period:
+            trend = None  # the section approaches the orbit Newton confirmed: it is that orbit
+        return dataclasses.replace(facts, orbit=check, period=check.period, converging=trend), orbit
     if facts.lle > facts.zero_band:
         return facts, None
     found = approached_orbit(run, win, scale, facts.converging)

@@ -18,9 +18,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..numerics import Numerics
-from .engine import Run, Transient, Window
-from .periodicity import detect_period, extent_scale, period_mismatch
+from ...numerics import Numerics
+from ..running.engine import Run, Transient, Window
+from ..signals.periodicity import detect_period, extent_scale, period_mismatch
 from .regimes import Converging
 
 
@@ -90,7 +90,7 @@ def extend_while_converging(run: Run, win: Window, tr: Transient,
             return win, tr, trend
         extra = min(periods_to_repeat(trend, n, num.period_tol), room)
         if extra:
-            run.advance(extra)
+            run.advance_periods(extra)
         discarded = tr.periods + n + extra
         tr = Transient(discarded, discarded * run.plan.period, tr.mode, "extended")
         if run.status != "ok":

@@ -9,7 +9,7 @@ it, without knowing what it computes. The rules (docs/architecture.md repeats th
    validated :class:`~nldyn.ParamVector` and a :class:`~nldyn.RunSettings` whose ``u0`` is the point's
    initial state. Other options are bound beforehand with ``functools.partial``.
 2. **Declared result type.** The return annotation names ``R``, a frozen dataclass derived from
-   :class:`~nldyn.analysis.results.PointResult`. The sweep reads it to decode checkpoints.
+   :class:`~nldyn.results.PointResult`. The sweep reads it to decode checkpoints.
 3. **Continuation state.** ``R`` has a field ``final_state``, shape (dim,): the state the next point of a
    continuation chain starts from. ``R.restart`` (True if that state is not finite) restarts the chain
    from its initial condition.
@@ -22,7 +22,7 @@ it, without knowing what it computes. The rules (docs/architecture.md repeats th
 7. **Importable.** For worker processes and Dask it is a module-level function (or a partial of one)
    whose module the workers can import; its result's fields are plain values and arrays.
 8. **Columns from fields.** The table a sweep gives is derived from ``R``'s fields
-   (:mod:`nldyn.analysis.results`); optional hooks: a ``sections`` array (n, dim) for bifurcation
+   (:mod:`nldyn.results`); optional hooks: a ``sections`` array (n, dim) for bifurcation
    diagrams, ``same_attractor(other, numerics)`` for coexistence and hysteresis, ``extra_columns``.
 9. **Named.** Its qualified name (with the partial's arguments), the fields of its result type and a digest
    of the source of the modules defining it and its result type, and of nldyn's core (``_CORE``), enter the
@@ -45,7 +45,7 @@ import typing
 from collections.abc import Callable
 from pathlib import Path
 
-from ..errors import InputError
+from .errors import InputError
 from .results import PointResult, check_result_type
 
 
@@ -62,7 +62,7 @@ def analysis_name(analysis: Callable) -> str:
 
 def shown_name(name: str) -> str:
     """An analysis name (:func:`analysis_name`) as a user writes it: nldyn's analysers by their function's name
-    (``nldyn.analysis.classify.classify`` -> ``classify``), without the option a sweep passes by default
+    (``nldyn.analysis.deciding.classify.classify`` -> ``classify``), without the option a sweep passes by default
     (``evidence=False``)."""
     name = re.sub(r"\bnldyn\.analysis\.\w+\.(\w+)", r"\1", name)
     return name.replace("(evidence=False)", "").replace("evidence=False, ", "").replace(", evidence=False", "")
@@ -100,7 +100,7 @@ def _declared(target: Callable) -> type[PointResult]:
                          ) from None
     if not (isinstance(hint, type) and issubclass(hint, PointResult)):
         raise InputError(f"analysis {analysis_name(analysis)} must declare its result type, a PointResult "
-                         f"subclass, as its return annotation (found {hint!r}); see nldyn.analysis.protocol")
+                         f"subclass, as its return annotation (found {hint!r}); see nldyn.protocol")
     check_result_type(hint)
     return hint
 
@@ -113,7 +113,7 @@ def check_analysis(analysis: Callable) -> None:
     while isinstance(target, functools.partial):
         bound |= set(target.keywords)
         target = target.func
-    from ..settings import RunSettings
+    from .settings import RunSettings
 
     clash = sorted(bound & set(RunSettings.names()))
     if clash:
@@ -136,7 +136,8 @@ def analysis_fingerprint(analysis: Callable) -> dict:
             "fields": fields, "source": _source_digest(target, cls)}
 
 
-_CORE = ("analysis/*.py", "_kernels/*.py", "integrator.py", "trajectory.py", "system.py", "settings.py", "numerics.py")
+_CORE = ("analysis/**/*.py", "_kernels/*.py", "integrator.py", "trajectory.py", "system.py", "settings.py",
+         "numerics.py", "maps.py", "results.py", "protocol.py")
 """The files of nldyn whose source every analysis' checkpoint digest covers (relative to the package)."""
 
 
@@ -154,7 +155,7 @@ def _source_digest(target: Callable, cls: type) -> str:
 
 @functools.cache
 def _core_digest() -> str:
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parent  # the nldyn package
     digest = hashlib.sha256()
     for path in sorted({f for pattern in _CORE for f in root.glob(pattern)}):
         digest.update(path.relative_to(root).as_posix().encode())

@@ -34,12 +34,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics import Numerics
-from .periodicity import wrap
+from ...numerics import Numerics
+from ..signals.periodicity import wrap
 from .shooting import (
     CONVERGED,
     Image,
-    StroboscopicMap,
+    PeriodMap,
     multiplier_kind,
     multipliers_of,
     newton,
@@ -56,7 +56,7 @@ class Bifurcation:
 
     The continuation (:func:`nldyn.continuation`, :func:`nldyn.switch_branch`) detects a bifurcation as a sign
     change, between two consecutive points, of a test function of the Floquet multipliers, and locates it by
-    regula falsi on the arclength, every trial point corrected onto the branch (``nldyn.analysis.tracing``);
+    regula falsi on the arclength, every trial point corrected onto the branch (``nldyn.analysis.orbits.tracing``);
     ``Branch.bifurcations`` holds them in branch order. A period doubling is where :func:`nldyn.switch_branch`
     starts the period-2p branch. ``row`` gives its table row (``Branch.bifurcation_frame``); ``print`` it
     for one line.
@@ -166,7 +166,7 @@ class Point:
 
     @classmethod
     def of_newton(cls, run, value: float) -> Point:
-        """The point of a converged :func:`~nldyn.analysis.shooting.newton` run at parameter ``value``."""
+        """The point of a converged :func:`~nldyn.analysis.orbits.shooting.newton` run at parameter ``value``."""
         return cls.at(np.append(run.u, value), run.image, run.residual, len(run.history) - 1)
 
 
@@ -177,7 +177,7 @@ def norm(x: np.ndarray) -> float:
 class Tracer:
     """The corrector, the test functions and the locator of one branch (one map, one tolerance)."""
 
-    def __init__(self, smap: StroboscopicMap, num: Numerics, tol: float):
+    def __init__(self, smap: PeriodMap, num: Numerics, tol: float):
         self.smap, self.num, self.tol = smap, num, tol
         self.d = smap.system.dim
 

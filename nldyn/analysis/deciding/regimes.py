@@ -43,14 +43,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from ..errors import InputError
-from ..numerics import Numerics
+from ...errors import InputError
+from ...numerics import Numerics
 
 
 class Regime(enum.Enum):
     """What a response is: the verdict of :func:`nldyn.classify`, ``Classification.regime``.
 
-    The regime rules of ``nldyn.analysis.regimes`` read the measured facts of a response and the first
+    The regime rules of ``nldyn.analysis.deciding.regimes`` read the measured facts of a response and the first
     that decides gives the regime; a response no rule decides is UNRESOLVED, and divergence is decided before
     any rule. The descriptions below are those of the default rules (``DEFAULT_RULES``; a rule of one's own,
     passed as ``classify(..., rules=(my_rule, *DEFAULT_RULES))``, may decide otherwise). ``str`` of a member
@@ -114,7 +114,7 @@ class Regime(enum.Enum):
 class Converging(NamedTuple):
     """A section still approaching period ``period`` (full periods): its mismatch for that period (fraction
     of the attractor size) was ``first`` over the first half of the measuring window and ``second`` over
-    the second half (``nldyn.analysis.convergence``)."""
+    the second half (``nldyn.analysis.deciding.convergence``)."""
 
     period: int
     first: float
@@ -123,7 +123,7 @@ class Converging(NamedTuple):
 
 class OrbitCheck(NamedTuple):
     """What Newton on the period-``period`` map P^p said about a periodic reading of the section
-    (``nldyn.analysis.orbitcheck``): ``status`` ("converged" or why not), ``max_abs_multiplier`` and
+    (``nldyn.analysis.deciding.orbitcheck``): ``status`` ("converged" or why not), ``max_abs_multiplier`` and
     ``leading_kind`` of its Floquet multipliers; ``approached`` the largest distance of the window's section points
     from the orbit (fraction of the attractor size) over the first and the second half of the window when the
     section was not repeating yet but approaching it (None when the section repeats already)."""

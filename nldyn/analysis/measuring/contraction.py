@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .engine import Run, Window
-from .periodicity import extent_scale
+from ..running.engine import Run, Window
+from ..signals.periodicity import extent_scale
 
 
 @dataclass(frozen=True)

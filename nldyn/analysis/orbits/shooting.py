@@ -21,95 +21,18 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._inputs import is_real
-from .._show import number
-from ..errors import InputError
-from ..integrator import Integrator, plan_steps, positive_int
-from ..numerics import Numerics
-from ..settings import RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector, check_system
-from .periodicity import difference, wrap
-from .results import PointResult, column
+from ..._inputs import is_real
+from ..._show import number
+from ...errors import InputError
+from ...integrator import Integrator, plan_steps, positive_int
+from ...numerics import Numerics
+from ...results import PointResult, column
+from ...settings import RunSettings, run_settings
+from ...system import ForcedSystem, ParamVector, check_system
+from ..running.periodmap import Image, PeriodMap
+from ..signals.periodicity import wrap
 
 CONVERGED = "converged"
-
-
-@dataclass(frozen=True)
-class Image:
-    """P^p(u): the state after p periods, the monodromy matrix (dim, dim) or None, the integration status, the
-    extent (2, dim) of every state component over the p periods and ``orbit`` (p, dim): u, P(u), ...,
-    P^(p-1)(u), the section points of the orbit when u is its fixed point."""
-
-    state: np.ndarray
-    monodromy: np.ndarray | None
-    status: str
-    extent: np.ndarray
-    orbit: np.ndarray
-
-
-class StroboscopicMap:
-    """P^p of ``system`` at ``params``, with the parameter ``param`` (a name, or None) free to vary.
-
-    Parameters
-    ----------
-    system : ForcedSystem (not autonomous)
-    params : ParamVector
-        The parameter point; ``param`` is replaced by the value given to :meth:`image`.
-    period : int
-        p, full excitation periods per map iteration.
-    steps_per_period : int
-        RK4 steps per full period, the same at every parameter value (so the map is smooth in it).
-    numerics : Numerics
-    integrator : Integrator, optional
-        The integrator of a run at ``params`` with the same step, to reuse (its excitation table included) rather
-        than build again.
-    """
-
-    def __init__(self, system: ForcedSystem, params: ParamVector, period: int, steps_per_period: int,
-                 numerics: Numerics, param: str | None = None, integrator: Integrator | None = None):
-        self.system, self.params, self.period = system, params, period
-        self.steps_per_period, self.numerics, self.param = steps_per_period, numerics, param
-        self.angles = system.angles
-        self._integrators: dict[float, Integrator] = {} if integrator is None else {math.nan: integrator}
-
-    def at(self, value: float | None) -> ParamVector:
-        """The parameter vector with ``param`` = value (``params`` itself for None)."""
-        if value is None or self.param is None:
-            return self.params
-        return self.system.params(self.params, **{self.param: float(value)})
-
-    def integrator(self, value: float | None) -> Integrator:
-        key = math.nan if value is None else float(value)
-        integ = self._integrators.get(key)
-        if integ is None:
-            p = self.at(value)
-            T = self.system.full_period(p)
-            integ = Integrator(self.system, p, T / self.steps_per_period, self.steps_per_period, 0.0, self.numerics)
-            if len(self._integrators) > 8:  # a corrector visits a few values; keep the latest
-                self._integrators.pop(next(iter(self._integrators)))
-            self._integrators[key] = integ
-        return integ
-
-    def image(self, u: np.ndarray, value: float | None = None, tangents: bool = True) -> Image:
-        """P^p(u) at parameter ``value``, with the monodromy matrix if ``tangents``."""
-        integ = self.integrator(value)
-        cur = integ.cursor(u, tangents=self.system.dim if tangents else 0)
-        chunk = integ.advance(cur, self.period * self.steps_per_period, sample_every=self.steps_per_period)
-        M = cur.Y.T.copy() if tangents else None  # row a of Y is the image of the unit vector e_a
-        orbit = np.vstack([np.asarray(u, dtype=float)[None, :], chunk.samples[:-1]])
-        return Image(cur.u.copy(), M, chunk.status, chunk.extent, orbit)
-
-    def residual(self, u: np.ndarray, image: Image) -> np.ndarray:
-        """G(u) = P^p(u) - u (angle components modulo 2 pi)."""
-        return difference(image.state, u, self.angles)
-
-    def dparam(self, u: np.ndarray, value: float) -> np.ndarray | None:
-        """dG/d(parameter) at (u, value) by central differences (None if either side diverged)."""
-        step = self.numerics.param_fd_step * max(1.0, abs(value))
-        hi, lo = self.image(u, value + step, False), self.image(u, value - step, False)
-        if hi.status != "ok" or lo.status != "ok":
-            return None
-        return difference(hi.state, lo.state, self.angles) / (2.0 * step)
 
 
 def relative_residual(G: np.ndarray, u: np.ndarray) -> float:
@@ -130,7 +53,7 @@ class NewtonRun:
     status: str
 
 
-def newton(smap: StroboscopicMap, u0: np.ndarray, value: float | None = None, *, tol: float, max_iter: int
+def newton(smap: PeriodMap, u0: np.ndarray, value: float | None = None, *, tol: float, max_iter: int
            ) -> NewtonRun:
     """Newton's method on P^p(u) - u = 0 from ``u0`` at parameter ``value``, with backtracking: a step that
     does not lower the residual is halved up to ``numerics.newton_backtracks`` times."""
@@ -196,7 +119,7 @@ class PeriodicOrbit(PointResult):
     never an exception. It is a :class:`~nldyn.PointResult`, so ``periodic_orbit`` can be swept
     (``nldyn.sweep(..., analyse=nldyn.periodic_orbit)``); its columns are the scalar fields below and
     ``multiplier_<k>_re``, ``_im``, ``_abs`` (k = 1 .. dim, largest modulus first). ``classify(refine=True)``
-    attaches the smaller :class:`~nldyn.analysis.shooting.Refinement` of one as ``orbit``.
+    attaches the smaller :class:`~nldyn.analysis.orbits.shooting.Refinement` of one as ``orbit``.
 
     Attributes
     ----------
@@ -340,7 +263,7 @@ def _fmt_multiplier(m: complex) -> str:
     return f"{m.real:.6g}{m.imag:+.6g}i (|mu| {abs(m):.8g})"
 
 
-def orbit_result(smap: StroboscopicMap, run: NewtonRun, value: float | None, observable: int) -> PeriodicOrbit:
+def orbit_result(smap: PeriodMap, run: NewtonRun, value: float | None, observable: int) -> PeriodicOrbit:
     """The :class:`PeriodicOrbit` of a Newton run (its last iterate, whatever the status)."""
     system, num = smap.system, smap.numerics
     d = system.dim
@@ -366,7 +289,7 @@ def orbit_result(smap: StroboscopicMap, run: NewtonRun, value: float | None, obs
 @dataclass(frozen=True)
 class Refinement:
     """The periodic orbit ``classify`` checked its reading with (``refine=True``, the default): Newton on P^p from
-    the window's last section point (``nldyn.analysis.orbitcheck``).
+    the window's last section point (``nldyn.analysis.deciding.orbitcheck``).
 
     ``period`` p, in forcing periods (for a periodic response its period; for a section that does not repeat,
     the orbit found near it, e.g. inside a torus); ``status`` "converged" or why not; ``residual`` and
@@ -405,7 +328,7 @@ def refine(system: ForcedSystem, params: ParamVector, state: np.ndarray, period:
            integrator: Integrator | None = None) -> PeriodicOrbit:
     """Newton from ``state`` (at phase 0) for the period-``period`` orbit, on the step grid of the run (``tol``,
     ``max_iter``: default ``numerics.newton_tol``, ``newton_max_iter``; ``integrator``: the run's, to reuse)."""
-    smap = StroboscopicMap(system, params, period, steps_per_period, numerics, integrator=integrator)
+    smap = PeriodMap(system, params, period, steps_per_period, numerics, integrator=integrator)
     run = newton(smap, state, tol=numerics.newton_tol if tol is None else tol,
                  max_iter=numerics.newton_max_iter if max_iter is None else max_iter)
     return orbit_result(smap, run, None, observable)
@@ -503,16 +426,16 @@ def periodic_orbit(
     num = settings.numerics
     tol = tolerance("tol", tol, num.newton_tol, below=1.0)
     max_iter = num.newton_max_iter if max_iter is None else positive_int("max_iter", max_iter)
-    from .engine import Run
+    from ..running.engine import Run
 
     run = Run(system, params, settings)
     run.settle()
     start = run.cursor.u.copy()
     if run.status != "ok" or not np.all(np.isfinite(start)):
-        smap = StroboscopicMap(system, run.params, p, run.N, num)
+        smap = PeriodMap(system, run.params, p, run.steps_per_period, num)
         img = Image(start, None, run.status, np.full((2, system.dim), np.nan), start[None, :])
         return orbit_result(smap, NewtonRun(start, img, math.inf, (math.inf,), "diverged"), None, run.observable)
-    return refine(system, run.params, start, p, run.N, num, run.observable, tol, max_iter)
+    return refine(system, run.params, start, p, run.steps_per_period, num, run.observable, tol, max_iter)
 
 
 def steps_for_range(system: ForcedSystem, params: ParamVector, param: str, values, steps_per_period: int | None,

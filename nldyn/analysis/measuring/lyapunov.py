@@ -24,15 +24,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .._inputs import choice, is_real
-from .._show import Shown, number
-from ..errors import InputError
-from ..integrator import Chunk, Integrator
-from ..numerics import Numerics
-from ..settings import RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector
-from .engine import Run, Transient
-from .flow import step_size
+from ..._inputs import choice, is_real
+from ..._show import Shown, number
+from ...errors import InputError
+from ...integrator import Chunk
+from ...numerics import Numerics
+from ...settings import RunSettings, run_settings
+from ...system import ForcedSystem, ParamVector, check_system
+from ..running.engine import Transient, make_run
+from ..running.flow import step_size
 
 FD_JACOBIAN = "finite-difference Jacobian"
 
@@ -64,7 +64,7 @@ class Exponent(Shown):
         measured by :func:`~nldyn.lyapunov` (it has no period; in ``classify``'s evidence, per mean return
         time to the section); NaN if no block was measured.
     error : float
-        The standard error of ``value``, per unit time (``nldyn.analysis.lyapunov.standard_error``:
+        The standard error of ``value``, per unit time (``nldyn.analysis.measuring.lyapunov.standard_error``:
         from the variance of the log growth summed over stretches of consecutive blocks); NaN for fewer than
         two blocks or a non-finite growth.
     history : ndarray, shape (blocks,)
@@ -76,7 +76,7 @@ class Exponent(Shown):
         "tangent", "tangent (finite-difference Jacobian)" (a system without ``jac``: the kernel differentiates
         its ``rhs``) or "twin".
     transient : Transient or None
-        How the transient was discarded (``nldyn.analysis.engine.Transient``); None in ``classify``'s
+        How the transient was discarded (``nldyn.analysis.running.engine.Transient``); None in ``classify``'s
         evidence.
     rtol : float or None
         The relative standard error asked for (``lyapunov(rtol=...)``); None for a fixed window.
@@ -191,12 +191,12 @@ class Spectrum(Shown):
         The exponents, per unit time of the system, largest first.
     errors : ndarray, shape (dim,)
         Their standard errors, per unit time, in the same order
-        (``nldyn.analysis.lyapunov.standard_error``).
+        (``nldyn.analysis.measuring.lyapunov.standard_error``).
     total : float
         Their sum, per unit time: for a forced system the mean divergence (trace of df/du) of the flow, e.g.
         -delta for Duffing's oscillator, -2 zeta for the gear.
     transient : Transient or None
-        How the transient was discarded (``nldyn.analysis.engine.Transient``; ``lyapunov_spectrum``
+        How the transient was discarded (``nldyn.analysis.running.engine.Transient``; ``lyapunov_spectrum``
         always gives it).
     method : str
         "qr", or "qr (finite-difference Jacobian)" for a system without ``jac``.
@@ -238,43 +238,44 @@ class Spectrum(Shown):
 
 
 class _Window:
-    """A trajectory after its transient, with ``tangents`` tangent vectors and optionally a twin, measured in
-    chunks of ``chunk_steps`` (``periods`` full periods of a forced system, the ``duration`` of an autonomous
-    one). Every chunk continues the same kernel state (step i at t0 + i h)."""
+    """The exponents' window on the run of a parameter point (:func:`~nldyn.analysis.running.engine.make_run`):
+    after its transient, with ``tangents`` tangent vectors and optionally a twin, measured in chunks of
+    ``chunk_steps`` integration steps (``periods`` steps of the map of a forced system or a discrete map, the
+    ``duration`` of a flow: an exponent of a flow is per unit time of the flow, not per return). Every chunk
+    continues the same trajectory (step i at t0 + i h)."""
 
     def __init__(self, system: ForcedSystem, params, settings: RunSettings, duration, tangents: int, twin: bool):
         numerics = settings.numerics
         if settings.section is not None or settings.observable is not None:
             raise InputError(f"section = {settings.section}, observable = {settings.observable!r}: exponents use "
                              "neither; allowed: None")
+        check_system(system)
         if system.autonomous:
-            params = system.coerce(params)
-            h = step_size(system, params, settings)[0]
+            h = step_size(system, system.coerce(params), settings)[0]
             duration = _duration(settings, duration, h)
             t_tr = duration * numerics.autonomous_transient_fraction if settings.transient == "auto" \
                 else float(settings.transient)
-            self.integ = Integrator(system, params, h, None, numerics=numerics)
-            self.cursor = self.integ.cursor(settings.u0)
-            self.integ.advance(self.cursor, int(round(t_tr / h)))
+            self.run = make_run(system, params, settings)
+            self.run.advance_steps(int(round(t_tr / h)))
             self.every = max(1, int(numerics.renorm_time / h))
             self.chunk_steps = max(1, int(round(duration / h)) // self.every) * self.every
             self.period = None
             self.transient = Transient(0, float(t_tr), "fixed", "fixed")
         else:
             if settings.dt is not None or duration is not None:
-                raise InputError(f"dt = {settings.dt!r}, duration = {duration!r}: system {system.name!r} is forced; "
-                                 "allowed: None (forced systems measure full periods: periods=, steps_per_period=)")
-            run = Run(system, params, settings)
-            self.transient = run.settle()
-            self.integ, self.cursor, self.every = run.integ, run.cursor, run.renorm_every()
-            self.chunk_steps = (settings.periods or numerics.measure_periods) * run.N
-            self.period = run.plan.period
-        self.block_time = self.every * self.integ.h
-        self.d0 = self.integ.twin_distance(self.cursor) if twin else 0.0
-        self.integ.attach(self.cursor, tangents, self.d0)
+                raise InputError(f"dt = {settings.dt!r}, duration = {duration!r}: system {system.name!r} is "
+                                 f"{system.kind}; allowed: None (it measures steps of its map: periods=, "
+                                 "steps_per_period=)")
+            self.run = make_run(system, params, settings)
+            self.transient = self.run.settle()
+            self.every = self.run.renorm_every()
+            self.chunk_steps = (settings.periods or numerics.measure_periods) * self.run.steps_per_period
+            self.period = self.run.plan.period
+        self.block_time = self.every * self.run.plan.h
+        self.d0 = self.run.attach(tangents, twin)
 
     def advance(self) -> Chunk:
-        return self.integ.advance(self.cursor, self.chunk_steps, renorm_every=self.every, twin_d0=self.d0)
+        return self.run.advance_steps(self.chunk_steps, renorm_every=self.every, twin_d0=self.d0)
 
 
 MAX_STEPS = 2.0**62

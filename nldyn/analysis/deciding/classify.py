@@ -3,7 +3,7 @@
 One integration pass after the transient carries the trajectory, the base-section samples, a tangent
 vector (if the system has a Jacobian) and a twin trajectory; a periodic response is then followed for
 one more response period, recorded densely, to count its cycles. The measured :class:`~.regimes.Facts`
-go through the regime rules of ``nldyn.analysis.regimes`` (the extension point). A run that diverges
+go through the regime rules of ``nldyn.analysis.deciding.regimes`` (the extension point). A run that diverges
 or whose tangent overflows is a result with that status, never an exception.
 """
 
@@ -17,29 +17,29 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._inputs import flag
-from .._show import number
-from ..errors import InputError
-from ..numerics import Numerics
-from ..settings import RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector
-from ..trajectory import region_fractions
-from .convergence import extend_while_converging
-from .engine import Run, Transient, make_run, verification_settings
-from .flow import FlowRun
-from .lyapunov import Exponent
-from .periodicity import (
+from ..._inputs import flag
+from ..._show import number
+from ...errors import InputError
+from ...numerics import Numerics
+from ...results import PointResult, column, column_names
+from ...settings import RunSettings, run_settings
+from ...system import ForcedSystem, ParamVector
+from ...trajectory import region_fractions
+from ..measuring.lyapunov import Exponent
+from ..measuring.steporder import flag_undeclared_kink, observed_order
+from ..orbits.shooting import Refinement
+from ..running.engine import Run, Transient, make_run, verification_settings
+from ..running.flow import FlowRun
+from ..signals.periodicity import (
     cycles_per_period,
     distinct_loops,
     dominant_frequencies,
     rotations,
     wrap,
 )
+from .convergence import extend_while_converging
 from .printout import classification_text
 from .regimes import DEFAULT_RULES, Regime, Rule, decide, display_label
-from .results import PointResult, column, column_names
-from .shooting import Refinement
-from .steporder import flag_undeclared_kink, observed_order
 from .verify import Verification, verification
 from .windowfacts import WindowFacts, orbit_facts, settled, settling_facts
 
@@ -90,7 +90,7 @@ class Classification(PointResult):
     params : ParamVector
         The validated parameter point (not a column; ``to_frame`` appends the parameters).
     regime : Regime
-        What the response is (:class:`~nldyn.analysis.regimes.Regime`): the first of the regime rules that
+        What the response is (:class:`~nldyn.analysis.deciding.regimes.Regime`): the first of the regime rules that
         decides, UNRESOLVED if none does, DIVERGED for a diverged run.
     period : int or None
         The response period in full excitation (forcing) periods: the smallest p <= ``numerics.max_period``
@@ -108,7 +108,7 @@ class Classification(PointResult):
         How many loops of the phase portrait (``observable``, its rate) differ visibly: a loop runs from one
         prominent maximum to the next, and two loops differ if, with each axis scaled to its range, their points
         lie more than ``numerics.loop_separation`` apart somewhere
-        (``nldyn.analysis.periodicity.distinct_loops``). 1 when they coincide (nine equal mesh-frequency
+        (``nldyn.analysis.signals.periodicity.distinct_loops``). 1 when they coincide (nine equal mesh-frequency
         peaks, a simple harmonic). None if ``period`` is None.
     loop_spread : float
         The largest distance between two loops of the phase portrait, as a fraction of its extent (each axis
@@ -133,7 +133,7 @@ class Classification(PointResult):
         to ``lle`` without a Jacobian and without a confirmed orbit). NaN when it was not made
         (``numerics.twin_exponent`` False) or the run ended early.
     lle_error : float
-        The standard error of ``lle``, per unit time (``nldyn.analysis.lyapunov.standard_error``; NaN if
+        The standard error of ``lle``, per unit time (``nldyn.analysis.measuring.lyapunov.standard_error``; NaN if
         it cannot be estimated; 0 for the Floquet value). The window's estimate counts as positive above
         max(``numerics.lle_zero_sigmas`` x its error, ``numerics.lle_zero_floor``).
     lle_per_period : float
@@ -148,7 +148,7 @@ class Classification(PointResult):
         a fraction of the attractor's size: 0 for a section that repeats, still above 0 for one read as the
         orbit it approaches (``period`` set, the reason says so), NaN for a run that ended early.
     closed_curve : float
-        The section's closed-curve ratio (``nldyn.analysis.quasiperiodic.closed_curve_ratio``): about 1
+        The section's closed-curve ratio (``nldyn.analysis.signals.quasiperiodic.closed_curve_ratio``): about 1
         for points dense on a closed curve (a torus section), much larger for a cloud; inf for fewer than 8
         points or a degenerate section, NaN for a run that ended early.
     diagnostics : Mapping[str, object]
@@ -166,7 +166,7 @@ class Classification(PointResult):
         The decision trail, in order: what the section showed, then the deciding rule's reason (or why the
         run ended early). Its column is ``decided_by``, joined by "; ".
     transient : Transient
-        How the transient was discarded (``nldyn.analysis.engine.Transient``: ``periods``, ``time``,
+        How the transient was discarded (``nldyn.analysis.running.engine.Transient``: ``periods``, ``time``,
         ``mode`` "fixed" or "auto", ``outcome``); columns ``transient_periods``, ``transient_time``,
         ``transient_mode``, ``transient_outcome``.
     region_fractions : Mapping[str, float]
@@ -201,7 +201,7 @@ class Classification(PointResult):
         The indices of the state components the system declares as angles; not a column.
     verification : Verification or None
         After ``classify(verify=True)``: the labels and exponents with half the step and with twice the
-        transient (``nldyn.analysis.verify.Verification``, ``.stable`` True if the three labels agree);
+        transient (``nldyn.analysis.deciding.verify.Verification``, ``.stable`` True if the three labels agree);
         None otherwise (its columns are then absent).
     orbit : Refinement or None
         With ``classify(refine=True)`` (the default), for a forced system: the periodic orbit Newton found from
@@ -209,7 +209,7 @@ class Classification(PointResult):
         that confirmed its reading (or, for a slow approach, the orbit approached); for a section that does not
         repeat and an exponent that is not positive, the orbit Newton converged to nearby (inside a torus, its
         multipliers are a complex pair outside the unit circle)
-        (:class:`~nldyn.analysis.shooting.Refinement`; ``max_abs_multiplier`` is 1 at a bifurcation); None
+        (:class:`~nldyn.analysis.orbits.shooting.Refinement`; ``max_abs_multiplier`` is 1 at a bifurcation); None
         otherwise (its columns are then absent).
     evidence : Evidence or None
         The exponent estimates with their histories, the dense waveform of one response period and its
@@ -386,22 +386,22 @@ def classify(
         ``numerics.measure_periods``), ``u0``, ``steps_per_period``, ``numerics`` and ``observable`` (the
         state component, index or name, whose maxima are counted, whose section samples enter the 0-1 test and
         whose range is the amplitude; None: the first component that is not an angle), see
-        :class:`RunSettings`. An autonomous system is read through its return map (``nldyn.analysis.flow``):
+        :class:`RunSettings`. An autonomous system is read through its return map (``nldyn.analysis.running.flow``):
         ``dt`` its RK4 step, ``section`` the hyperplane (None: through the mean of the attractor), ``periods``
         returns to it, ``transient`` a time or "auto"; ``period`` in the result counts returns.
     verify : bool
         Classify twice more, with half the step and with twice the transient (fixed), and attach a
-        ``nldyn.analysis.verify.Verification`` (``.verification.stable``).
+        ``nldyn.analysis.deciding.verify.Verification`` (``.verification.stable``).
     refine : bool
         Check a periodic reading of a forced system by Newton on P^p from the window's last section point
-        (``nldyn.analysis.orbitcheck``): it is periodic only if Newton converges to an orbit whose Floquet
+        (``nldyn.analysis.deciding.orbitcheck``): it is periodic only if Newton converges to an orbit whose Floquet
         multipliers lie inside the unit circle, and the orbit is attached as ``orbit`` (a
-        :class:`~nldyn.analysis.shooting.Refinement`; ``max_abs_multiplier`` is the distance to the nearest
+        :class:`~nldyn.analysis.orbits.shooting.Refinement`; ``max_abs_multiplier`` is the distance to the nearest
         bifurcation). A section that does not repeat but approaches an attracting orbit Newton finds (slow
         convergence near a bifurcation) is that orbit. The default; False reads the label from the section and
         the exponent alone, as autonomous systems always are (``orbit`` None).
     rules : tuple of rules
-        The regime rules, applied in order (``nldyn.analysis.regimes``).
+        The regime rules, applied in order (``nldyn.analysis.deciding.regimes``).
     evidence : bool
         Keep the ``Evidence`` (exponent histories, waveform, its frequencies) for figures. It can be
         megabytes per point (one history entry per renormalisation block), so sweeps leave it out.
@@ -430,7 +430,7 @@ def classify(
                             dt=dt, section=section, numerics=numerics, observable=observable)
     verify, refine, evidence = flag("verify", verify), flag("refine", refine), flag("evidence", evidence)
     if not isinstance(rules, tuple) or not all(callable(r) for r in rules):
-        raise InputError(f"rules = {rules!r}; allowed: a tuple of rule functions (nldyn.analysis.regimes)")
+        raise InputError(f"rules = {rules!r}; allowed: a tuple of rule functions (nldyn.analysis.deciding.regimes)")
     check_return_map(settings)
     base = _classify(make_run(system, params, settings), rules, evidence, refine)
     return verified(system, params, settings, rules, base, refine) if verify else base
@@ -438,7 +438,7 @@ def classify(
 
 def verified(system: ForcedSystem, params, settings: RunSettings, rules: tuple[Rule, ...],
              base: Classification, refine: bool = True) -> Classification:
-    """``base`` with its ``nldyn.analysis.verify.Verification``: the point classified again with half
+    """``base`` with its ``nldyn.analysis.deciding.verify.Verification``: the point classified again with half
     the step and with twice the transient base discarded (fixed), without evidence."""
     half_step, double_transient = verification_settings(system, params, settings, base)
     half = _classify(make_run(system, params, half_step), rules, False, refine)
@@ -504,7 +504,7 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True, che
         lle_method=lle_method, lle_twin=twin.value if twin else np.nan, lle_error=lle_error,
         lle_per_period=lle * T, k01=facts.k01, section_spread=facts.spread, closed_curve=facts.closed_curve,
         diagnostics=_diagnostics(system, fractions), status="ok", diverged_at=None, reasons=tuple(reasons),
-        transient=tr, region_fractions=fractions, steps_per_period=run.N, thresholds=_thresholds(num),
+        transient=tr, region_fractions=fractions, steps_per_period=run.steps_per_period, thresholds=_thresholds(num),
         extent=win.extent.copy(), sections=np.ascontiguousarray(wrap(win.full, angles)),
         final_state=run.cursor.u.copy(), base_sections=np.ascontiguousarray(wrap(win.sections, angles)),
         period_unit=run.period_unit, observable_index=k, angles=angles, orbit=orbit,
@@ -567,7 +567,7 @@ def _stopped(run: Run, tr: Transient, keep_evidence: bool) -> Classification:
         lle_method="none", lle_twin=nan, lle_error=nan, lle_per_period=nan, k01=nan, section_spread=nan,
         closed_curve=nan,
         diagnostics={}, status=run.status, diverged_at=run.stopped_at if regime is Regime.DIVERGED else None,
-        reasons=(reason,), transient=tr, region_fractions={}, steps_per_period=run.N,
+        reasons=(reason,), transient=tr, region_fractions={}, steps_per_period=run.steps_per_period,
         thresholds=_thresholds(run.numerics), extent=np.full((2, dim), nan), sections=empty, final_state=u.copy(),
         base_sections=empty, period_unit=run.period_unit, observable_index=run.observable, angles=run.angles,
         evidence=Evidence(None, None, np.empty(0), empty, []) if keep_evidence else None,

@@ -2,7 +2,7 @@
 at a period doubling (:func:`switch_branch`), and the :class:`Branch` they return.
 
 The predictor-corrector and the location of the bifurcations (fold SN, branch point BP, period doubling PD,
-Neimark-Sacker NS, with their test functions) are in ``nldyn.analysis.tracing``.
+Neimark-Sacker NS, with their test functions) are in ``nldyn.analysis.orbits.tracing``.
 """
 
 from __future__ import annotations
@@ -13,18 +13,18 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._inputs import shown
-from .._show import Shown, number
-from ..errors import InputError
-from ..integrator import positive_int
-from ..numerics import Numerics
-from ..settings import RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector
-from .periodicity import difference, wrap
-from .results import column
+from ..._inputs import shown
+from ..._show import Shown, number
+from ...errors import InputError
+from ...integrator import positive_int
+from ...numerics import Numerics
+from ...results import column
+from ...settings import RunSettings, run_settings
+from ...system import ForcedSystem, ParamVector
+from ..signals.periodicity import difference, wrap
 from .shooting import (
     CONVERGED,
-    StroboscopicMap,
+    PeriodMap,
     check_forced,
     multiplier_columns,
     newton,
@@ -197,7 +197,7 @@ def _options(num: Numerics, ds, ds_min, ds_max, max_steps) -> tuple[float, float
     return ds, ds_min, ds_max, positive_int("max_steps", max_steps)
 
 
-def _branch(smap: StroboscopicMap, points: list[Point], found: list[Bifurcation], status: str, observable: int
+def _branch(smap: PeriodMap, points: list[Point], found: list[Bifurcation], status: str, observable: int
             ) -> Branch:
     system, d = smap.system, smap.system.dim
     xs = np.array([p.x for p in points]).reshape(-1, d + 1)
@@ -313,9 +313,9 @@ def continuation(
     tol = tolerance("tol", tol, num.newton_tol, below=1.0)
     base = system.params(system.coerce(params), **{param: start})
     N = steps_for_range(system, base, param, (start, stop), settings.steps_per_period, num)
-    from .engine import Run
+    from ..running.engine import Run
 
-    smap = StroboscopicMap(system, base, p, N, num, param)
+    smap = PeriodMap(system, base, p, N, num, param)
     tracer = Tracer(smap, num, tol)
     for name, value in (("start", start), ("stop", stop)):
         if not tracer.inside(value):
@@ -341,7 +341,7 @@ def continuation(
     return _branch(smap, points, found, status, run.observable)
 
 
-def _on_single(single: StroboscopicMap, point, tol: float) -> bool:
+def _on_single(single: PeriodMap, point, tol: float) -> bool:
     """Whether ``point`` of a period-2p branch is (to 100 times the Newton tolerance) a fixed point of the period-p
     map ``single``: the period-p orbit, taken twice."""
     same = single.image(point.x[:-1], point.x[-1], tangents=False)
@@ -425,8 +425,8 @@ def switch_branch(
     lo, hi = min(lo, stop), max(hi, stop)
     obs = system.observable_index(settings.observable)
     base = system.params(branch.params, **{branch.param: at.value})
-    single = StroboscopicMap(system, base, branch.period, branch.steps_per_period, num, branch.param)
-    double = StroboscopicMap(system, base, 2 * branch.period, branch.steps_per_period, num, branch.param)
+    single = PeriodMap(system, base, branch.period, branch.steps_per_period, num, branch.param)
+    double = PeriodMap(system, base, 2 * branch.period, branch.steps_per_period, num, branch.param)
     tracer = Tracer(double, num, tol)
     img = single.image(at.state, at.value)
     if img.status != "ok":

@@ -1,5 +1,6 @@
-"""The printed form of a :class:`~nldyn.analysis.classify.Classification`: the label and its evidence in at most
-PRINT_LINES lines of PRINT_WIDTH columns (``print(c)``), or everything, the thresholds included (``c.explain()``)."""
+"""The printed form of a :class:`~nldyn.analysis.deciding.classify.Classification`: the label and its evidence in
+at most PRINT_LINES lines of PRINT_WIDTH columns (``print(c)``), or everything, the thresholds included
+(``c.explain()``)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import textwrap
 
 import numpy as np
 
-from .chaos01 import MIN_SAMPLES
+from ..signals.chaos01 import MIN_SAMPLES
 from .regimes import maxima
 
 PRINT_WIDTH, PRINT_LINES = 100, 12

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .periodicity import difference
+from ..signals.periodicity import difference
 
 
 def settling_time(times: np.ndarray, points: np.ndarray, orbit: np.ndarray, tol: float,
