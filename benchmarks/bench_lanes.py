@@ -152,7 +152,7 @@ def sweep_times(points: int) -> dict:
     gear = curve_face_gear()
     values = np.geomspace(0.01, 5.0, points)
     out, frames = {}, {}
-    for lanes in (nldyn.DEFAULT_NUMERICS.lane_batch_lanes, 0):
+    for lanes in (nldyn.DEFAULT_NUMERICS.execution.lane_batch_lanes, 0):
         numerics = SPECIALISED.replace(lane_batch_lanes=lanes)
         for workers in (1, 2):
             best = np.inf

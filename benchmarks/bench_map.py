@@ -5,7 +5,7 @@ docs/performance.md.
 
 The map is ``nldyn.sweep(gear, "Omega", ..., param2="backlash", ...)`` at default numerics and seeding (each
 backlash row a continuation chain in Omega: the rows' next points share the lanes), classified point by point,
-once with lanes (the default, ``numerics.lane_batch_lanes`` = 4) and once with each point alone on the scalar
+once with lanes (the default, ``numerics.execution.lane_batch_lanes`` = 4) and once with each point alone on the scalar
 kernel (``lane_batch_lanes = 0``). Wall times, points per second, and whether the two frames are equal in every
 column (labels included). Run time on 2 cores: about 6 minutes with the defaults.
 """
@@ -41,7 +41,7 @@ def main() -> None:
     backlash = np.linspace(5.0, 200.0, args.backlash)
     nldyn.classify(gear, {"Omega": 1.0}, transient=1, periods=1)
     times, frames = {}, {}
-    for lanes in (nldyn.DEFAULT_NUMERICS.lane_batch_lanes, 0):
+    for lanes in (nldyn.DEFAULT_NUMERICS.execution.lane_batch_lanes, 0):
         numerics = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=lanes, kernels="specialised")
         start = time.perf_counter()
         mp = nldyn.sweep(gear, "Omega", omegas, param2="backlash", values2=list(backlash), workers=args.workers,

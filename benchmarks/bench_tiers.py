@@ -3,7 +3,7 @@ run, and what each costs to compile; writes the "tiers" section of docs/performa
 
     python benchmarks/bench_tiers.py [--steps N] [--repeat R] [--no-write]
 
-Each case advances the same point the same number of steps on both kernels (numerics.kernels "generic" and
+Each case advances the same point the same number of steps on both kernels (numerics.execution.kernels "generic" and
 "specialised"); the final states, samples and logs are checked equal to the bit before the times are written. The
 compile times are this machine's measurements (compile_costs.json in the kernels folder, written by the builders).
 """

@@ -22,10 +22,11 @@ _WHERE = {
     "event_section": "analysis.measuring.sections", "poincare": "analysis.measuring.sections",
     "PeriodicOrbit": "analysis.orbits.shooting", "periodic_orbit": "analysis.orbits.shooting",
     "Calibration": "calibration", "Range": "calibration", "calibrate": "calibration", "InputError": "errors",
-    "DEFAULT_NUMERICS": "numerics", "Numerics": "numerics", "Hyperplane": "settings", "RunSettings": "settings",
-    "Trajectory": "trajectory", "simulate": "trajectory", "Sweep": "sweeps", "sweep": "sweeps",
-    "continue_branches": "sweeps.branches", "Excitation": "system", "ForcedSystem": "system", "Parameter": "system",
-    "ParamVector": "system", "Switches": "system", "discrete_map": "system", "plot": None, "models": None,
+    "DEFAULT_NUMERICS": "numerics", "Numerics": "numerics", "Execution": "execution", "Hyperplane": "settings",
+    "RunSettings": "settings", "Trajectory": "trajectory", "simulate": "trajectory", "Sweep": "sweeps",
+    "sweep": "sweeps", "continue_branches": "sweeps.branches", "Excitation": "system", "ForcedSystem": "system",
+    "Parameter": "system", "ParamVector": "system", "Switches": "system", "discrete_map": "system", "plot": None,
+    "models": None,
 }
 """Where each public name lives: nldyn imports it when it is first used (PEP 562), so that ``import nldyn`` and
 ``nldyn --help`` take a fraction of a second, and matplotlib, scipy and numba load only for what needs them."""

@@ -166,8 +166,8 @@ def read_arrays(path: str | os.PathLike, wanted, budget_mb: float, what: str = "
                 sizes = {k: v for k, v in npz_sizes(zipped).items() if keep(k)}
                 total = sum(sizes.values())
                 if total > budget_mb * 1e6:
-                    raise ValueError(f"its arrays would take {total / 1e6:.4g} MB, above numerics.memory_budget_mb "
-                                     f"= {budget_mb:g}")
+                    raise ValueError(f"its arrays would take {total / 1e6:.4g} MB, above "
+                                     f"numerics.execution.memory_budget_mb = {budget_mb:g}")
                 missing = [k for k in (() if callable(wanted) else wanted) if k not in sizes]
                 if missing:
                     raise KeyError(f"it has no array {missing[0]!r}")

@@ -194,9 +194,10 @@ class Integrator:
         self.table = np.empty((0, max(n_exc, 1)))
         if n_exc and steps_per_period and numerics.tabulate_excitation:
             table_mb = 16 * int(steps_per_period) * n_exc / 2**20
-            if table_mb > numerics.memory_budget_mb:
+            if table_mb > numerics.execution.memory_budget_mb:
                 raise InputError(f"steps_per_period = {steps_per_period}: the excitation table would take "
-                                 f"{table_mb:.4g} MB, above numerics.memory_budget_mb = {numerics.memory_budget_mb}; "
+                                 f"{table_mb:.4g} MB, above numerics.execution.memory_budget_mb = "
+                                 f"{numerics.execution.memory_budget_mb}; "
                                  "allowed: fewer steps per period, or tabulate_excitation=False")
             self.steps_per_table = int(steps_per_period)
             self.table = np.empty((2 * self.steps_per_table, n_exc))
@@ -238,7 +239,7 @@ class Integrator:
                 renorm_every: int = 0, twin_d0: float = 0.0) -> Request:
         """The checked request to advance ``cur`` by ``n_steps`` steps with these options (see :meth:`advance`).
         A request whose step count leaves int64, or whose samples, records and logs would take more than
-        ``numerics.memory_budget_mb``, is an InputError naming what to shrink."""
+        ``numerics.execution.memory_budget_mb``, is an InputError naming what to shrink."""
         d = self.system.dim
         n_steps = int(n_steps)
         first = cur.i
@@ -248,11 +249,12 @@ class Integrator:
         req = Request(self, cur, n_steps, int(sample_every), int(record_every), int(renorm_every), float(twin_d0))
         n_samples, n_records, blocks = req.rows(first, n_steps)
         rows = {"samples": n_samples * d, "records": n_records * d, "exponent logs": blocks * (cur.Y.shape[0] + 1)}
-        budget = self.numerics.memory_budget_mb
+        budget = self.numerics.execution.memory_budget_mb
         if 8 * sum(rows.values()) > budget * 2**20:
             wanted = ", ".join(f"{k} {8 * v / 2**20:.4g} MB" for k, v in rows.items() if v)
-            raise InputError(f"advancing {n_steps} steps would keep {wanted}, above numerics.memory_budget_mb = "
-                             f"{budget}; allowed: fewer periods or points, sparser sampling, or a larger budget")
+            raise InputError(f"advancing {n_steps} steps would keep {wanted}, above "
+                             f"numerics.execution.memory_budget_mb = {budget}; allowed: fewer periods or points, "
+                             "sparser sampling, or a larger budget")
         return req
 
     def advance_steps(
@@ -267,20 +269,20 @@ class Integrator:
     ) -> Chunk:
         """Advance ``cur`` by ``n_steps`` steps (0 for the ``*_every`` options means never).
 
-        The kernel runs in calls of at most ``numerics.kernel_chunk_steps`` steps, so Ctrl-C and progress bars
+        The kernel runs in calls of at most ``numerics.execution.kernel_chunk_steps`` steps, so Ctrl-C and progress bars
         are heard between them; the arithmetic is the same as in one call (counters follow the global step
         index). Inside :func:`nldyn.lanes.run_in_lanes` the steps run in the lanes of a shared kernel call, with
-        the same result to the bit; elsewhere on the generic or the specialised kernel (``numerics.kernels``),
+        the same result to the bit; elsewhere on the generic or the specialised kernel (``numerics.execution.kernels``),
         again with the same result. A request whose step count leaves int64, or whose samples, records and logs
-        would take more than ``numerics.memory_budget_mb``, is an InputError naming what to shrink."""
+        would take more than ``numerics.execution.memory_budget_mb``, is an InputError naming what to shrink."""
         req = self.request(cur, n_steps, sample_every=sample_every, record_every=record_every,
                            renorm_every=renorm_every, twin_d0=twin_d0)
         in_lanes = submit(req)
         if in_lanes is not None:
             return in_lanes
         with compiling(self.system):
-            kernel = self.kernels.scalar(req.key, self.numerics.kernels)
-            return advance_scalar(kernel, req, self.numerics.kernel_chunk_steps)
+            kernel = self.kernels.scalar(req.key, self.numerics.execution.kernels)
+            return advance_scalar(kernel, req, self.numerics.execution.kernel_chunk_steps)
 
     def jacobian(self, t: float, u: np.ndarray) -> np.ndarray:
         """df/du at (t, u), shape (dim, dim), as the kernel's tangent vectors see it: the system's ``jac``, or

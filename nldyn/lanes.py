@@ -48,7 +48,7 @@ def lane_key(integ: Integrator) -> tuple | None:
     if k.lanes < 2 or integ.params.kernel.size != k.n_params:
         return None
     return (id(k), integ.steps_per_table > 0, integ.split, integ.numerics.runaway_bound,
-            integ.numerics.kernel_chunk_steps)
+            integ.numerics.execution.kernel_chunk_steps)
 
 
 def lanes_for(integ: Integrator, cursor: Cursor) -> bool:
@@ -75,7 +75,7 @@ class LaneEngine:
         self.dim = integ.system.dim
         self.n_regions = 2**integ.n_switch
         self.tabulated, self.split = integ.steps_per_table > 0, integ.split
-        self.bound, self.chunk_steps = integ.numerics.runaway_bound, integ.numerics.kernel_chunk_steps
+        self.bound, self.chunk_steps = integ.numerics.runaway_bound, integ.numerics.execution.kernel_chunk_steps
         self.system = integ.system
         self.holders: list[Integrator | None] = [None] * L
         self.P = np.empty((self.kernels.n_params, L))
@@ -378,7 +378,7 @@ def _carry_out(engine: LaneEngine, group: list[Request]) -> None:
     """One lane call of ``engine`` for ``group`` (at most its lane count, one tangent count), or, where that lane
     entry is not ready or a user function raised in the call, each request on its scalar kernel."""
     entry = engine.entry(max(r.tangents for r in group), any(r.twinned for r in group),
-                         group[0].integ.numerics.kernels)
+                         group[0].integ.numerics.execution.kernels)
     called = entry is not None
     if called:
         try:
@@ -418,8 +418,8 @@ def _scalar(r: Request) -> None:
         rest.regions, rest.extent = r.regions, r.extent  # accumulated in place
     try:
         with compiling(integ.system):
-            kernel = integ.kernels.scalar(r.key, integ.numerics.kernels)
-            chunk = advance_scalar(kernel, rest, integ.numerics.kernel_chunk_steps)
+            kernel = integ.kernels.scalar(r.key, integ.numerics.execution.kernels)
+            chunk = advance_scalar(kernel, rest, integ.numerics.execution.kernel_chunk_steps)
     except Exception as exc:  # noqa: BLE001 - delivered to the task that made the request
         r.error = exc
         return

@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from ._fields import checked_replace, field_docs, field_lines, int_at_least
 from .errors import InputError
+from .execution import EXECUTION_FIELDS, KERNEL_TIERS, Execution
 
-KERNEL_TIERS = ("auto", "cached", "generic", "specialised")
-"""The values of Numerics.kernels (nldyn/_kernels/tiers.py carries them out)."""
+__all__ = ["DEFAULT_NUMERICS", "KERNEL_TIERS", "Execution", "Numerics", "checked_replace"]
 
 
 @dataclass(frozen=True)
@@ -35,8 +36,8 @@ class Numerics:
     take ``--numerics NAME=VALUE``. Override with ``DEFAULT_NUMERICS.replace(name=value, ...)``, or make one
     with ``Numerics(name=value, ...)``, keywords named as the fields (the others keep their defaults);
     both validate every value, and an unknown name or a value out of range is an :class:`InputError`.
-    ``max_record_rows``, ``kernel_chunk_steps``, ``memory_budget_mb`` and ``points_in_flight_per_worker``
-    shape only output, resources or scheduling, never a result, so checkpoint digests leave them out
+    How the work is carried out (kernel tiers, chunking, memory, record caps, sweep scheduling) is its
+    ``execution`` (:class:`~nldyn.execution.Execution`): never a result, so checkpoint digests leave it out
     (:meth:`fingerprint`).
 
     Examples
@@ -58,7 +59,7 @@ class Numerics:
         ...
     nldyn.errors.InputError: numerics period_tol = -1; allowed: a finite number >= 0
     >>> print(nldyn.DEFAULT_NUMERICS)
-    nldyn numerics (override with numerics=DEFAULT_NUMERICS.replace(...))
+    nldyn numerics: what can change a result (override with numerics=DEFAULT_NUMERICS.replace(...))
       steps_per_section                256          Minimum RK4 steps per base section period (the mesh period ...
     ...
     """
@@ -78,8 +79,6 @@ class Numerics:
     runaway_bound: float = 1e8
     """A state component with |u| above this (or non-finite) ends the run as 'diverged'."""
     # --- output ------------------------------------------------------------------------------------
-    max_record_rows: int = field(default=200_000, metadata={"changes_results": False})
-    """Default cap on recorded trajectory rows (decimation chosen to stay below it)."""
     simulate_periods: int = 300
     """Full excitation periods ``simulate`` integrates when not told."""
     # --- transients ---------------------------------------------------------------------------------
@@ -230,63 +229,46 @@ class Numerics:
     """Branch switching at a period doubling: the period-2p orbit is sought this times max(1, |u|) away from
     the period-p orbit, along the eigenvector of the multiplier -1."""
 
-    # --- resources -------------------------------------------------------------------------------------
-    kernel_chunk_steps: int = field(default=2**21, metadata={"changes_results": False})
-    """The RK4 kernel runs in calls of at most this many steps (about 0.05-0.5 s), so that Ctrl-C is heard
-    between them; the results are the same to the bit whatever it is."""
-    memory_budget_mb: int = field(default=4096, metadata={"changes_results": False})
-    """One integration may keep at most this many MB of samples, records and exponent logs; a larger request
-    is an InputError naming it (raise this to allow it)."""
 
-    kernels: str = field(default_factory=lambda: os.environ.get("NLDYN_KERNELS", "auto"),
-                         metadata={"changes_results": False})
-    """Which compiled RK4 kernel runs: "auto" (the system's fast specialised kernel where the cache has it, else
-    the generic kernel, compiled once per machine, while a background process compiles the specialised one once
-    the work pays for it), "cached" (the same, but nothing compiles: what the cache has is used), "generic", or
-    "specialised" (compiled first if need be, in a separate process). The results are the same to the bit
-    (docs/numerics.md, "Compilation and caching"). The default is $NLDYN_KERNELS if set, else "auto"."""
-
-    # --- scheduling (sweeps) ---------------------------------------------------------------------
-    points_in_flight_per_worker: int = field(default=2, metadata={"changes_results": False})
-    """Sweeps keep this many points (or batches of points, with lanes) per worker submitted, so a worker never
-    waits for the next one."""
-    lane_batch_lanes: int = field(default=4, metadata={"changes_results": False})
-    """Sweeps hand each worker its independent points (fixed seeding, the heads of several continuation chains)
-    in batches of up to this many times the lane count (8 with AVX-512, else 4), which it runs side by side in
-    the lanes of the SIMD kernel (nldyn/lanes.py) once the system's lane kernel is compiled, on the scalar kernel
-    until then; 0 runs every point alone on the scalar kernel. The results are the same to the bit either way."""
+    # --- how the work is carried out (never a result) -------------------------------------------------
+    execution: Execution = field(default_factory=Execution, metadata={"changes_results": False})
+    """Kernel tiers, chunking, memory, record caps and sweep scheduling (:class:`~nldyn.execution.Execution`): they
+    decide how the work runs, never what it computes, so no fingerprint holds them. ``replace`` takes their names
+    too (``replace(kernels="generic")`` changes ``execution.kernels``)."""
 
     def replace(self, **changes) -> Numerics:
-        """A copy with some settings changed (validated)."""
+        """A copy with some settings changed (validated); the names of :class:`~nldyn.execution.Execution`'s fields
+        change ``execution``."""
+        moved = {name: changes.pop(name) for name in EXECUTION_FIELDS if name in changes}
+        if moved:
+            changes["execution"] = changes.get("execution", self.execution).replace(**moved)
         return checked_replace(self, "numerics", changes)
+
+    @classmethod
+    def from_dict(cls, values: Mapping) -> Numerics:
+        """The Numerics of ``as_dict()`` (execution's fields flat beside the others, as sweeps store them)."""
+        return DEFAULT_NUMERICS.replace(**dict(values))
 
     @classmethod
     def names(cls) -> list[str]:
         return [f.name for f in dataclasses.fields(cls)]
 
     def __post_init__(self):
-        _int_at_least("steps_per_section", self.steps_per_section, 4)
-        _int_at_least("min_steps_per_natural_period", self.min_steps_per_natural_period, 4)
-        _int_at_least("min_steps_per_period", self.min_steps_per_period, 1)
-        _int_at_least("max_record_rows", self.max_record_rows, 2)
-        _int_at_least("autonomous_steps_per_natural_period", self.autonomous_steps_per_natural_period, 4)
-        _int_at_least("section_chunk_steps", self.section_chunk_steps, 16)
-        _int_at_least("kernel_chunk_steps", self.kernel_chunk_steps, 1)
-        _int_at_least("memory_budget_mb", self.memory_budget_mb, 1)
-        _int_at_least("lane_batch_lanes", self.lane_batch_lanes, 0)
+        int_at_least("numerics", "steps_per_section", self.steps_per_section, 4)
+        int_at_least("numerics", "min_steps_per_natural_period", self.min_steps_per_natural_period, 4)
+        int_at_least("numerics", "min_steps_per_period", self.min_steps_per_period, 1)
+        int_at_least("numerics", "autonomous_steps_per_natural_period", self.autonomous_steps_per_natural_period, 4)
+        int_at_least("numerics", "section_chunk_steps", self.section_chunk_steps, 16)
         for name in ("transient_min_periods", "transient_max_periods", "transient_check_periods",
                      "measure_periods", "measure_min_periods", "max_period", "lyapunov_batches", "lyapunov_max_windows",
-                     "k01_frequencies", "k01_max_samples", "simulate_periods", "points_in_flight_per_worker",
+                     "k01_frequencies", "k01_max_samples", "simulate_periods",
                      "section_idle_chunks", "contraction_samples", "newton_max_iter", "corrector_max_iter",
                      "period_repeats", "extend_max_periods"):
-            _int_at_least(name, getattr(self, name), 1)
-        _int_at_least("seed", self.seed, 0)
-        _int_at_least("newton_backtracks", self.newton_backtracks, 0)
-        if not isinstance(self.kernels, str) or self.kernels not in KERNEL_TIERS:
-            from_env = isinstance(self.kernels, str) and self.kernels == os.environ.get("NLDYN_KERNELS")
-            where = " (from $NLDYN_KERNELS)" if from_env else ""
-            raise InputError(f"numerics kernels = {self.kernels!r}{where}; allowed: "
-                             + ", ".join(map(repr, KERNEL_TIERS)))
+            int_at_least("numerics", name, getattr(self, name), 1)
+        int_at_least("numerics", "seed", self.seed, 0)
+        int_at_least("numerics", "newton_backtracks", self.newton_backtracks, 0)
+        if not isinstance(self.execution, Execution):
+            raise InputError(f"numerics execution = {self.execution!r:.60}; allowed: an nldyn.Execution")
         for name in ("split_at_switches", "tabulate_excitation", "twin_exponent"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"numerics {name} = {getattr(self, name)!r}; allowed: True or False")
@@ -329,14 +311,16 @@ class Numerics:
                              f"transient_min_periods = {self.transient_min_periods}; allowed: >= it")
 
     def as_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        """Every setting by name, execution's flat beside the others (``from_dict`` reads it back)."""
+        flat = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "execution"}
+        return flat | dataclasses.asdict(self.execution)
 
     def fingerprint(self, autonomous: bool = False, orbits: bool = False) -> dict:
         """The settings that can change a result, as exact strings (repr), for checkpoint digests: all but
-        those that only shape output or scheduling (``max_record_rows``, ``points_in_flight_per_worker``),
-        unless ``autonomous`` those only autonomous systems read (the ``section_*`` settings), and unless
-        ``orbits`` or changed from their defaults those only Newton and continuation read, so that the digests
-        of runs that do not read them, such as the stored calibration's, do not depend on them."""
+        ``execution`` (how the work runs) and ``kink_order`` (a warning's threshold), unless ``autonomous``
+        those only autonomous systems read (the ``section_*`` settings), and unless ``orbits`` or changed from
+        their defaults those only Newton and continuation read, so that the digests of runs that do not read
+        them, such as the stored calibration's, do not depend on them."""
         def kept(f: dataclasses.Field) -> bool:
             scope = f.metadata.get("scope")
             if scope == "autonomous":
@@ -350,10 +334,8 @@ class Numerics:
         return {f.name: repr(getattr(self, f.name)) for f in dataclasses.fields(self) if kept(f)}
 
     def __str__(self) -> str:
-        docs = _field_docs()
-        lines = ["nldyn numerics (override with numerics=DEFAULT_NUMERICS.replace(...))"]
-        for name, value in self.as_dict().items():
-            lines.append(f"  {name:<32} {value!s:<12} {docs.get(name, '')}")
+        lines = ["nldyn numerics: what can change a result (override with numerics=DEFAULT_NUMERICS.replace(...))",
+                 *field_lines(self, field_docs(Numerics), skip=("execution",)), str(self.execution)]
         from ._kernels import header, rk4  # compiled into the kernels, so not overridable per call
 
         lines.append("compile-time constants of the RK4 kernel (nldyn/_kernels/rk4.py, header.py)")
@@ -373,35 +355,6 @@ _KERNEL_CONSTANTS = {
     "FD_STEP": "Systems without jac: central-difference step of the Jacobian, this times max(1, |u_j|) "
                "(eps^(1/3); J to about 4e-11 relative).",
 }
-
-
-def checked_replace(obj, what: str, changes: dict):
-    """``dataclasses.replace(obj, **changes)`` after refusing, by name, a key that is not a field of ``obj``
-    (``what`` names the kind of setting in the message); the copy is validated by its ``__post_init__``."""
-    names = [f.name for f in dataclasses.fields(obj)]
-    unknown = set(changes) - set(names)
-    if unknown:
-        raise InputError(f"unknown {what} setting(s) {sorted(unknown)}; known: {', '.join(names)}")
-    return dataclasses.replace(obj, **changes)
-
-
-def _int_at_least(name: str, value, low: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise InputError(f"numerics {name} = {value!r}; allowed: an integer >= {low}")
-
-
-def _field_docs() -> dict[str, str]:
-    """The docstring that follows each field in the class body (read from the source)."""
-    import ast
-    import inspect
-
-    tree = ast.parse(inspect.getsource(Numerics))
-    body = tree.body[0].body
-    out = {}
-    for node, nxt in zip(body, body[1:]):
-        if isinstance(node, ast.AnnAssign) and isinstance(nxt, ast.Expr) and isinstance(nxt.value, ast.Constant):
-            out[node.target.id] = " ".join(str(nxt.value.value).split())
-    return out
 
 
 DEFAULT_NUMERICS = Numerics()

@@ -47,6 +47,7 @@ from pathlib import Path
 
 from .errors import InputError
 from .results import PointResult, check_result_type
+from .settings import RunSettings
 
 
 def analysis_name(analysis: Callable) -> str:
@@ -64,7 +65,7 @@ def shown_name(name: str) -> str:
     """An analysis name (:func:`analysis_name`) as a user writes it: nldyn's analysers by their function's name
     (``nldyn.analysis.deciding.classify.classify`` -> ``classify``), without the option a sweep passes by default
     (``evidence=False``)."""
-    name = re.sub(r"\bnldyn\.analysis\.\w+\.(\w+)", r"\1", name)
+    name = re.sub(r"\bnldyn\.analysis\.\w+\.\w+\.(\w+)", r"\1", name)
     return name.replace("(evidence=False)", "").replace("evidence=False, ", "").replace(", evidence=False", "")
 
 
@@ -113,8 +114,6 @@ def check_analysis(analysis: Callable) -> None:
     while isinstance(target, functools.partial):
         bound |= set(target.keywords)
         target = target.func
-    from .settings import RunSettings
-
     clash = sorted(bound & set(RunSettings.names()))
     if clash:
         raise InputError(f"analysis {analysis_name(analysis)} binds the run option(s) {clash} in its partial; give "

@@ -177,7 +177,7 @@ def simulate(
     record : bool
         Store the trajectory (False: only the section samples and the final state).
     record_every : int, optional
-        Store every N-th step (default: every step, up to ``numerics.max_record_rows`` rows).
+        Store every N-th step (default: every step, up to ``numerics.execution.max_record_rows`` rows).
     numerics : Numerics, optional
         Every tolerance and threshold (default :data:`nldyn.DEFAULT_NUMERICS`).
 
@@ -192,7 +192,7 @@ def simulate(
     ------
     InputError
         For an input outside what is allowed above (the message names it), or a request above
-        ``numerics.memory_budget_mb``.
+        ``numerics.execution.memory_budget_mb``.
 
     Examples
     --------
@@ -214,7 +214,7 @@ def simulate(
                                                 settings.u0)
     record = flag("record", record)
     if record_every is None:
-        record_every = max(1, math.ceil(n_steps / numerics.max_record_rows)) if record else 0
+        record_every = max(1, math.ceil(n_steps / numerics.execution.max_record_rows)) if record else 0
     else:
         record_every = positive_int("record_every", record_every)
     integ = Integrator(system, params, h, plan.steps_per_period if plan else None, t0, numerics)

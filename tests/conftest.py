@@ -15,7 +15,7 @@ suite runs twice in the same clone, after ``nldyn reproduce`` or a sweep of one'
 
 import os
 
-os.environ.setdefault("NLDYN_KERNELS", "cached")  # before nldyn is imported: the default of numerics.kernels
+os.environ.setdefault("NLDYN_KERNELS", "cached")  # before nldyn is imported: the default of numerics.execution.kernels
 
 import pytest  # noqa: E402
 

@@ -246,7 +246,7 @@ def test_a_study_is_the_classification_plus_the_run_it_was_read_from(spur):
     traj = st.trajectory
     assert np.array_equal(traj.u[0], spur.initial_state) and traj.t[0] == 0.0
     assert np.array_equal(traj.final_state, c.final_state)
-    assert traj.u.shape[0] <= FAST.max_record_rows
+    assert traj.u.shape[0] <= FAST.execution.max_record_rows
     assert traj.section_t[-1] == pytest.approx(traj.final_time)
     assert 0 < st.settling_time < traj.final_time
 
@@ -371,3 +371,12 @@ def test_the_shipped_result_types_pass_their_own_check():
 
     for cls in (nldyn.Classification, Study, Amplitude):
         check_result_type(cls)  # a nested type's evidence and trajectory are neither tabulated nor stored
+
+
+def test_sweeps_name_the_shipped_analysers_as_a_user_writes_them():
+    import functools
+
+    from nldyn.protocol import analysis_name, shown_name
+
+    assert shown_name(analysis_name(functools.partial(nldyn.classify, evidence=False))) == "classify"
+    assert shown_name(analysis_name(nldyn.periodic_orbit)) == "periodic_orbit"

@@ -219,8 +219,8 @@ def test_batches_follow_the_lane_count_and_a_4_lane_cpu_uses_the_lanes(monkeypat
     num = nldyn.DEFAULT_NUMERICS
     assert runner.in_lanes(num, LANES) and not runner.in_lanes(num, LANES - 1)
     assert not runner.in_lanes(num.replace(lane_batch_lanes=0), 1000)
-    assert runner.batch_size(num, 10_000, 2) == num.lane_batch_lanes * LANES
-    assert runner.batch_size(num, 40, 2) == min(20, num.lane_batch_lanes * LANES)
+    assert runner.batch_size(num, 10_000, 2) == num.execution.lane_batch_lanes * LANES
+    assert runner.batch_size(num, 40, 2) == min(20, num.execution.lane_batch_lanes * LANES)
     assert runner.batch_size(num.replace(lane_batch_lanes=0), 40, 2) == 1
     monkeypatch.setattr(runner, "lane_count", lambda: 4)
     size = runner.batch_size(num, 64, 2)

@@ -19,17 +19,18 @@ PACKAGE = Path(nldyn.__file__).resolve().parent
 
 LAYERS = (
     ("base", ("nldyn._version", "nldyn.errors", "nldyn._show", "nldyn._importable", "nldyn._progress",
-              "nldyn._process", "nldyn._inputs", "nldyn._files")),
+              "nldyn._process", "nldyn._inputs", "nldyn._files", "nldyn._fields")),
     ("kernels", ("nldyn._kernels",)),
-    ("core", ("nldyn.system_parts", "nldyn.system", "nldyn.numerics", "nldyn.settings", "nldyn.integrator",
-              "nldyn.lanes", "nldyn.trajectory", "nldyn.maps", "nldyn.results", "nldyn.protocol")),
+    ("core", ("nldyn.system_parts", "nldyn.system", "nldyn.execution", "nldyn.numerics", "nldyn.settings",
+              "nldyn.integrator", "nldyn.lanes", "nldyn.trajectory", "nldyn.maps", "nldyn.results", "nldyn.protocol")),
     ("analysis", ("nldyn.analysis",)),
     ("models", ("nldyn.models",)),
     ("orchestration", ("nldyn.sweeps", "nldyn.calibration")),
     ("outputs", ("nldyn.plot", "nldyn.validation")),
     ("application", ("nldyn.reproduce", "nldyn.cli", "nldyn.__main__", "nldyn")),
 )
-"""Layers bottom up: a module imports only from its own layer and those below it. The models sit above the analysers
+"""Layers bottom up: a module imports only from its own layer and those below it. A prefix holds its package's
+modules, except "nldyn", which is the package's own ``__init__`` alone (a new module must be given a layer). The models sit above the analysers
 only in the sense that nothing below imports them: a model imports the core alone (MODELS_MAY_IMPORT)."""
 MODELS_MAY_IMPORT = ("base", "kernels", "core", "models")
 SUBPACKAGES = ("signals", "running", "measuring", "orbits", "deciding")
@@ -70,7 +71,8 @@ def layer_of(name: str) -> int:
     best = None
     for rank, (_, prefixes) in enumerate(LAYERS):
         for prefix in prefixes:
-            if (name == prefix or name.startswith(prefix + ".")) and (best is None or len(prefix) > best[1]):
+            inside = name == prefix or (prefix != "nldyn" and name.startswith(prefix + "."))
+            if inside and (best is None or len(prefix) > best[1]):
                 best = (rank, len(prefix))
     assert best is not None, f"{name} is in no layer of LAYERS"
     return best[0]

@@ -237,7 +237,7 @@ def test_an_overflowing_time_scale_hint_is_ignored_not_raised():
 
 
 def test_kernel_calls_in_small_chunks_give_the_same_bits():
-    """Issue 16, item 7: the kernel runs in calls of at most numerics.kernel_chunk_steps steps, so Ctrl-C is
+    """Issue 16, item 7: the kernel runs in calls of at most numerics.execution.kernel_chunk_steps steps, so Ctrl-C is
     heard between them. Splitting a run into 7-step calls changes nothing: the refined classification of the
     Duffing (tangent, twin, sections, waveform, Newton) is the same to the bit."""
     small = nldyn.DEFAULT_NUMERICS.replace(kernel_chunk_steps=7)
@@ -250,9 +250,9 @@ def test_kernel_calls_in_small_chunks_give_the_same_bits():
 
 def test_ctrl_c_stops_a_long_integration_at_once(tmp_path):
     """`--steps-per-period 1e12` once ran for more than 10 minutes after SIGINT, inside one kernel call. A run of
-    10**12 steps now stops within 2 s of SIGINT: the kernel runs in calls of numerics.kernel_chunk_steps, and nothing
-    compiles after "ready" (the system's wrappers compile when its integrator is made; the generic kernel is built
-    in advance). The child gets the default SIGINT handler whatever the test runner ignores (a shell starts
+    10**12 steps now stops within 2 s of SIGINT: the kernel runs in calls of numerics.execution.kernel_chunk_steps, and
+    nothing compiles after "ready" (the system's wrappers compile when its integrator is made; the generic kernel is
+    built in advance). The child gets the default SIGINT handler whatever the test runner ignores (a shell starts
     background jobs with SIGINT ignored, and children inherit that)."""
     import signal
     import subprocess
@@ -279,7 +279,7 @@ def test_ctrl_c_stops_a_long_integration_at_once(tmp_path):
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: nldyn.simulate(DUFF, periods=10**12), r"above numerics.memory_budget_mb = 4096"),
+    (lambda: nldyn.simulate(DUFF, periods=10**12), r"above numerics.execution.memory_budget_mb = 4096"),
     (lambda: nldyn.classify(DUFF, dict(gamma=0.3), periods=10**17), r"leaves 64-bit integers|memory_budget_mb"),
 ])
 def test_requests_above_the_memory_budget_or_int64_are_refused(call, match):

@@ -133,7 +133,7 @@ def test_heap_scratch_kernel_equals_the_stack_kernel_to_the_bit(spur, monkeypatc
         req = integ.request(cur, 64 * 30, sample_every=64, renorm_every=16)
         chosen = integ.kernels.scalar(req.key, "generic") if kernel == "generic" else entry_kernel(
             heap.integrate.entries[req.key])
-        chunk = advance_scalar(chosen, req, num.kernel_chunk_steps)
+        chunk = advance_scalar(chosen, req, num.execution.kernel_chunk_steps)
         assert chunk.extra_pieces > 0  # the split path ran
         runs.append((cur.u, cur.Y, cur.twin, chunk.samples, chunk.tangent_log, chunk.twin_log, chunk.extent))
     for a, b in zip(*runs):

@@ -119,11 +119,11 @@ def test_a_small_file_claiming_8_gib_is_refused_before_anything_is_allocated(sav
     nldyn.Sweep.load(work)  # the unused member is never read
     assert tracemalloc.get_traced_memory()[1] < 200e6
     _rezip(work / "sweep_state.npz", dict([_bomb_member("initial_states", 1 << 30)]))
-    with pytest.raises(InputError, match=r"8590 MB, above numerics.memory_budget_mb = 4096"):
+    with pytest.raises(InputError, match=r"8590 MB, above numerics.execution.memory_budget_mb = 4096"):
         nldyn.Sweep.load(work)
     assert tracemalloc.get_traced_memory()[1] < 200e6
     tracemalloc.stop()
-    with pytest.raises(InputError, match=r"above numerics.memory_budget_mb = 1"):
+    with pytest.raises(InputError, match=r"above numerics.execution.memory_budget_mb = 1"):
         nldyn.Sweep.load(folder, memory_budget_mb=1e-6)
     ck = _copy(checkpoint, tmp_path / "ck")
     _rezip(ck / "point-000001.npz", dict([_bomb_member("array_sections", 1 << 30)]))

@@ -97,8 +97,9 @@ def test_rhs_must_be_numba():
 
 def test_numerics_prints_every_setting():
     text = str(nldyn.DEFAULT_NUMERICS)
-    for name in nldyn.Numerics.names():
-        assert name in text
+    for name in [n for n in nldyn.Numerics.names() if n != "execution"] + list(nldyn.Execution.__dataclass_fields__):
+        assert f"  {name} " in text
+    assert "how the work is carried out" in text
     with pytest.raises(nldyn.InputError, match="unknown numerics"):
         nldyn.DEFAULT_NUMERICS.replace(step=3)
 

@@ -10,8 +10,8 @@ and each gives the same bits (tests/test_tiers.py):
   of a call shared with other points.
 
 :func:`advance_scalar` runs a request on a scalar kernel (generic or specialised: they take the same arguments,
-signature.py) in calls of at most ``numerics.kernel_chunk_steps`` steps, so that Ctrl-C and progress bars are heard
-between them. A lane scheduler that runs analyses side by side installs itself for its tasks' threads with
+signature.py) in calls of at most ``numerics.execution.kernel_chunk_steps`` steps, so that Ctrl-C and progress bars are
+heard between them. A lane scheduler that runs analyses side by side installs itself for its tasks' threads with
 :func:`lane_slot`; :func:`submit` hands a request to it, if there is one.
 """
 

@@ -6,7 +6,7 @@
   system, a few milliseconds for one seen before; they also serve ``tabulate``, ``evaluate`` and ``jacobian``;
 - the specialised entries (binding.py) that a builder (build.py) has compiled into the disk cache, loaded when
   first asked for and then never compiled again in this process (numba's ``disable_compile``);
-- the tier policy, ``numerics.kernels``:
+- the tier policy, ``numerics.execution.kernels``:
 
   ``"generic"``      the generic kernel only;
   ``"cached"``       a specialised entry where the cache has one, else the generic kernel; nothing compiles;

@@ -206,7 +206,7 @@ def _open_checkpoint(spec: SweepSpec, chains, checkpoint, resume) -> tuple[Check
     if checkpoint is None:
         return None, {}
     store = Checkpoint(checkpoint, spec.fingerprint(), spec.digest(), resume, spec.result_type, spec.system,
-                       spec.numerics.memory_budget_mb)
+                       spec.numerics.execution.memory_budget_mb)
     by_index = {t.index: t for chain in chains for t in chain}
     done = store.load(len(by_index), lambda i: point_inputs(by_index[i]))  # releases the lock if it raises
     try:

@@ -194,7 +194,7 @@ class Sweep(Shown):
             nldyn's own are always known. The folder names its result type, but never decides what code runs:
             a name that is neither is an InputError.
         memory_budget_mb : float, optional
-            The most the arrays read may take (default: ``Numerics().memory_budget_mb``); only the arrays the
+            The most the arrays read may take (default: ``Numerics().execution.memory_budget_mb``); only the arrays the
             sweep needs are read, and only once their headers show they fit.
 
         Raises

@@ -67,11 +67,11 @@ def run_batch(points: list[tuple], lanes: bool = True) -> list:
 
 
 def batch_size(numerics, ready: int, workers: int) -> int:
-    """How many ready points go into one submission: up to ``numerics.lane_batch_lanes`` times the lane count of
-    this CPU, fewer when there are not enough to give every worker one batch (1 when lanes are off)."""
-    if numerics.lane_batch_lanes == 0:
+    """How many ready points go into one submission: up to ``numerics.execution.lane_batch_lanes`` times the lane
+    count of this CPU, fewer when there are not enough to give every worker one batch (1 when lanes are off)."""
+    if numerics.execution.lane_batch_lanes == 0:
         return 1
-    most = numerics.lane_batch_lanes * lane_count()
+    most = numerics.execution.lane_batch_lanes * lane_count()
     return max(1, min(most, -(-ready // max(workers, 1))))
 
 
@@ -81,7 +81,7 @@ def in_lanes(numerics, size: int) -> bool:
     and down continuation sweep ran 1.7 to 2x slower in half-filled lanes than one after the other on the scalar
     kernel (the gear, 100 points each way). Its requests ride in the lanes once the system's lane kernel is
     compiled, on the scalar kernel until then (nldyn/_kernels/tiers.py), with the same bits."""
-    return numerics.lane_batch_lanes > 0 and size >= lane_count()
+    return numerics.execution.lane_batch_lanes > 0 and size >= lane_count()
 
 
 def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress: bool = True,
@@ -98,7 +98,7 @@ def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress:
                 for c, chain in enumerate(job.chains)}
     ready = deque(key for key, pos in next_pos.items() if pos < len(jobs[key[0]].chains[key[1]]))
     numerics = jobs[0].spec.numerics if jobs else None
-    per_worker = numerics.points_in_flight_per_worker if jobs else 1
+    per_worker = numerics.execution.points_in_flight_per_worker if jobs else 1
     limit = 1 if executor.workers == 1 else per_worker * executor.workers
     in_flight: dict = {}
     bar = tqdm(total=sum(j.size for j in jobs), initial=sum(len(d) for d in done), disable=not progress,
@@ -159,5 +159,5 @@ def prepare_kernels(job: Job, workers: int = 1) -> None:
     per_period = (kernels.generic_seconds() - spent) / (WARM_UP_PERIODS * (2 if lanes else 1))
     numerics = spec.numerics
     periods = numerics.transient_min_periods + numerics.measure_min_periods  # the least a classified point takes
-    if numerics.kernels == "auto":
+    if numerics.execution.kernels == "auto":
         kernels.expect(per_period * periods * job.size)

@@ -63,13 +63,13 @@ def write_state(sw, folder: Path, stem: str) -> list[Path]:
 def read_state(folder, stem: str, system, make, types=(), budget_mb: float | None = None):
     """``make(**fields)`` (the Sweep class) of the sweep :func:`write_state` wrote in ``folder``; ``system`` (a
     ForcedSystem, or None: the shipped model of the stored name) rebuilds the parameter vectors, ``types`` are the
-    result types besides nldyn's own that it may hold, and ``budget_mb`` (default: numerics.memory_budget_mb's
+    result types besides nldyn's own that it may hold, and ``budget_mb`` (default: numerics.execution.memory_budget_mb's
     default) bounds the arrays it reads."""
     from ..numerics import DEFAULT_NUMERICS
 
     folder = Path(folder)
     paths = (folder / f"{stem}_state.json", folder / f"{stem}_state.npz")
-    budget = DEFAULT_NUMERICS.memory_budget_mb if budget_mb is None else budget_mb
+    budget = DEFAULT_NUMERICS.execution.memory_budget_mb if budget_mb is None else budget_mb
     try:
         state = json.loads(read_text_own(paths[0], "saved sweep"))
         if not isinstance(state, dict):
@@ -140,7 +140,7 @@ def _read_settings(d: dict) -> RunSettings:
     plane = None if d["section"] is None else Hyperplane(tuple(d["section"][0]), d["section"][1], d["section"][2])
     return RunSettings(u0=None if d["u0"] is None else tuple(d["u0"]), transient=d["transient"],
                        periods=d["periods"], steps_per_period=d["steps_per_period"], dt=d["dt"], section=plane,
-                       numerics=Numerics(**d["numerics"]), observable=d["observable"])
+                       numerics=Numerics.from_dict(d["numerics"]), observable=d["observable"])
 
 
 def own_result_types() -> list[type]:

@@ -55,7 +55,7 @@ def study(system: ForcedSystem, params: ParamVector | Mapping | None = None, *, 
           verify: bool = False, **keywords) -> Study:
     """Classify the point (as :func:`nldyn.classify`, with ``settings`` or its keywords; ``verify``: also
     with h/2 and twice the transient) and keep the trajectory of the classified run (every k-th step, k a
-    power of 2 chosen to keep at most ``numerics.max_record_rows`` states, and every base section)."""
+    power of 2 chosen to keep at most ``numerics.execution.max_record_rows`` states, and every base section)."""
     settings = run_settings(settings, **keywords)
     run = Run(system, params, settings, record=True)
     c = _classify(run, DEFAULT_RULES)

@@ -82,7 +82,8 @@ class Run:
         self.observable: int = system.observable_index(settings.observable)
         self.status = "ok"
         self.stopped_at: float | None = None
-        self.recorder = Recorder(self.cursor, self.plan.steps_per_section, numerics.max_record_rows) if record else None
+        rows = numerics.execution.max_record_rows
+        self.recorder = Recorder(self.cursor, self.plan.steps_per_section, rows) if record else None
 
     # -- pieces -------------------------------------------------------------------------------------
     @property
