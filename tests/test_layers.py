@@ -31,8 +31,9 @@ LAYERS = (
     ("application", ("nldyn.reproduce", "nldyn.cli", "nldyn.__main__", "nldyn")),
 )
 """Layers bottom up: a module imports only from its own layer and those below it. A prefix holds its package's
-modules, except "nldyn", which is the package's own ``__init__`` alone (a new module must be given a layer). The models sit above the analysers
-only in the sense that nothing below imports them: a model imports the core alone (MODELS_MAY_IMPORT)."""
+modules, except "nldyn", which is the package's own ``__init__`` alone (a new module must be given a layer). The
+models sit above the analysers only in the sense that nothing below imports them: a model imports the core alone
+(MODELS_MAY_IMPORT)."""
 MODELS_MAY_IMPORT = ("base", "kernels", "core", "models")
 SUBPACKAGES = ("signals", "running", "measuring", "orbits", "deciding")
 
