@@ -10,9 +10,9 @@ it, without knowing what it computes. The rules (docs/architecture.md repeats th
    initial state. Other options are bound beforehand with ``functools.partial``.
 2. **Declared result type.** The return annotation names ``R``, a frozen dataclass derived from
    :class:`~nldyn.results.PointResult`. The sweep reads it to decode checkpoints.
-3. **Continuation state.** ``R`` has a field ``final_state``, shape (dim,): the state the next point of a
-   continuation chain starts from. ``R.restart`` (True if that state is not finite) restarts the chain
-   from its initial condition.
+3. **Continuation state.** For a continued sweep (``seeding="continue"``) ``R`` has a field ``final_state``,
+   shape (dim,): the state the next point of the chain starts from; ``R.restart`` (True if that state is None
+   or not finite) restarts the chain from its initial condition. A sweep with ``seeding="fixed"`` needs none.
 4. **Deterministic.** The result depends only on ``(system, params, settings)``: no clock, no global
    state, randomness only from ``settings.numerics.seed``. This is what makes serial, pool and Dask runs
    bit-identical and checkpoints safe to resume.

@@ -40,6 +40,20 @@ def column(*, name: str | None = None, prefix: str | None = None, join: str | No
     return dataclasses.field(default=default, metadata=meta, repr=shown)
 
 
+class Legend(typing.NamedTuple):
+    """How a sweep's figures name, order and colour one result (:meth:`PointResult.legend`).
+
+    ``label`` is the text of its legend entry; ``regime`` (an :class:`~nldyn.Regime`, or None: coloured from the
+    palette, as a periodic label is) picks the fixed colour of a quasi-periodic, chaotic, unresolved or diverged
+    response; ``period`` and ``detail`` (e.g. the maxima per period) order the labels of one regime.
+    """
+
+    label: str
+    regime: enum.Enum | None = None
+    period: int | None = None
+    detail: int | None = None
+
+
 @dataclasses.dataclass(frozen=True, repr=False)
 class PointResult(Shown):
     """Base class of the typed result of one analysed point: what a sweep tabulates, checkpoints and seeds from.
@@ -56,8 +70,9 @@ class PointResult(Shown):
 
     - be a frozen dataclass, ``@dataclasses.dataclass(frozen=True)``, derived from PointResult (checked before
       the first point);
-    - have a field ``final_state``, an ndarray of shape (dim,): the state the next point of a continuation
-      chain starts from;
+    - for a sweep that continues from point to point (``seeding="continue"``, the default), have a field
+      ``final_state``, an ndarray of shape (dim,): the state the next point of the chain starts from (a sweep
+      with ``seeding="fixed"`` needs none; a result whose ``final_state`` is None restarts the chain);
     - have only fields a table and a checkpoint can hold: float, int, str, bool, an Enum, ndarray,
       ``X | None``, a tuple, a mapping of names to scalars, a ParamVector, or a frozen dataclass of those;
     - give no column the name of a parameter or of a sweep column (``index``, ``direction``, ``ic``,
@@ -79,7 +94,7 @@ class PointResult(Shown):
       super().restart``);
     - hold ``sections``, an ndarray of shape (n, dim), the section points a sweep's bifurcation diagram plots
       (``base_sections`` for ``which="base"``), and a ``label`` (str) that names them and is counted by
-      ``Sweep.label_counts``;
+      ``Sweep.label_counts``, or override :meth:`legend` to say how the figures name, order and colour it;
     - define ``same_attractor(self, other, numerics) -> bool``: a sweep then groups the responses at each grid
       point into attractors and marks coexistence and hysteresis;
     - keep the one-line ``repr`` of PointResult (its first five columns) by passing ``repr=False`` to the
@@ -131,6 +146,13 @@ class PointResult(Shown):
         """Columns computed from several fields (e.g. the display label); ``coordinate`` is the state
         component a sweep reports (its amplitude, its section points). None by default."""
         return {}
+
+    def legend(self) -> Legend | None:
+        """How a sweep's figures name, order and colour this result (the hook the plots read): by default a
+        :class:`Legend` of its ``label`` if it has one (a string), else None (drawn in one colour, without a
+        legend). :class:`~nldyn.Classification` gives its regime, period and maxima too."""
+        label = getattr(self, "label", None)
+        return Legend(label) if isinstance(label, str) else None
 
     def row(self, coordinate: int | None = None) -> dict:
         """The result as one table row: :meth:`extra_columns` first, then the fields' columns. ``coordinate``

@@ -11,9 +11,10 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch, Rectangle
 
 from .._inputs import choice, component, is_integer, is_real, shown
-from ..analysis.deciding.classify import RETURNS
+from ..analysis.deciding.classify import ITERATIONS, RETURNS
 from ..analysis.deciding.regimes import Regime
 from ..errors import InputError
+from ..results import Legend
 from ..sweeps.result import Sweep
 from .canvas import canvas, checked_size, checked_ylim, side_legend
 from .palette import (
@@ -40,7 +41,8 @@ def label_colors(results, base: Mapping[str, str] | None = None) -> dict[str, st
     Parameters
     ----------
     results : iterable
-        Objects with ``regime``, ``period``, ``cycles`` and ``label`` (e.g. classifications, ``Sweep.results``).
+        Results whose ``legend()`` hook names them (e.g. classifications, ``Sweep.results``; see
+        :class:`~nldyn.results.Legend`), or Legend tuples; results without a legend are left out.
     base : mapping, optional
         Label -> colour already in use (e.g. the colours of an earlier figure): its labels keep their colour, and
         the other labels get colours none of ``base``'s, so figures drawn one after another agree.
@@ -54,21 +56,21 @@ def label_colors(results, base: Mapping[str, str] | None = None) -> dict[str, st
 
     Examples
     --------
-    >>> from types import SimpleNamespace
     >>> from nldyn import Regime
     >>> from nldyn.plot import label_colors
-    >>> one = SimpleNamespace(regime=Regime.PERIODIC, period=1, cycles=1, label="period-1 (1 maximum)")
-    >>> two = SimpleNamespace(regime=Regime.PERIODIC, period=2, cycles=2, label="period-2 (2 maxima)")
+    >>> from nldyn.results import Legend
+    >>> one = Legend("period-1 (1 maximum)", Regime.PERIODIC, 1, 1)
+    >>> two = Legend("period-2 (2 maxima)", Regime.PERIODIC, 2, 2)
     >>> first = label_colors([two])
     >>> later = label_colors([one, two], base=first)
     >>> later["period-2 (2 maxima)"] == first["period-2 (2 maxima)"] != later["period-1 (1 maximum)"]
     True
     """
     keys = {}
-    for r in results:
-        period = getattr(r, "period", None)
-        keys[r.label] = (_REGIME_ORDER.index(r.regime), period if period is not None else -1,
-                         r.cycles if r.cycles is not None else -1, r.label)
+    for legend in _legends(results):
+        regime = legend.regime if legend.regime in _REGIME_ORDER else Regime.PERIODIC  # others: the palette's
+        keys[legend.label] = (_REGIME_ORDER.index(regime), legend.period if legend.period is not None else -1,
+                              legend.detail if legend.detail is not None else -1, legend.label)
     ordered = sorted(keys.items(), key=lambda kv: kv[1])
     base = dict(base or {})
     periodic = [label for label, (order, *_) in ordered if _REGIME_ORDER[order] not in _FIXED and label not in base]
@@ -86,17 +88,25 @@ def label_colors(results, base: Mapping[str, str] | None = None) -> dict[str, st
             for label, (order, *_) in ordered}
 
 
+def _legends(results) -> list[Legend]:
+    """The legends of ``results`` (their ``legend()`` hook, or Legend tuples as they are); None ones left out."""
+    out = [r if isinstance(r, Legend) else r.legend() for r in results]
+    return [legend for legend in out if legend is not None]
+
+
 def _colors_of(sw: Sweep, frame=None, given=None) -> dict[str, str]:
     """The colours of the labels present (in ``frame`` if given, else in the whole sweep): ``given`` (a mapping
     label -> colour, e.g. one :func:`label_colors` of several sweeps, so that their figures agree) restricted to
     them, or :func:`label_colors` of them."""
-    results = sw.results if frame is None else [r for r in sw.results if r.label in set(frame["label"])]
+    legends = _legends(sw.results)
+    if frame is not None:
+        legends = [legend for legend in legends if legend.label in set(frame["label"])]
     if given is None:
-        return label_colors(results)
+        return label_colors(legends)
     if not isinstance(given, Mapping) or not all(isinstance(c, str) and is_color_like(c) for c in given.values()):
         raise InputError(f"colors = {shown(given)}; allowed: None or a mapping label -> matplotlib colour "
                          "(nldyn.plot.label_colors)")
-    present = list(dict.fromkeys(r.label for r in results))
+    present = list(dict.fromkeys(legend.label for legend in legends))
     missing = [lab for lab in present if lab not in given]
     if missing:
         raise InputError(f"colors has no colour for the labels {missing}; allowed: a mapping that covers every label "
@@ -111,6 +121,20 @@ def _checked(sw, dims: int = 1) -> Sweep:
     if len(sw.axes) < dims:
         raise InputError("a regime map needs a 2-D sweep: sw has one swept parameter (give param2 and values2)")
     return sw
+
+
+UNLABELLED = "#3b3b3b"
+"""The colour of the section points of results without a legend (a sweep of ``poincare``)."""
+
+
+def _labelled(sw: Sweep):
+    """The sweep's table, if its results carry a label (``legend()``) for a regime strip or map to colour by."""
+    df = sw.to_frame()
+    if "label" not in df or not _legends(sw.results):
+        raise InputError(f"the sweep's results ({type(sw.results[0]).__name__ if sw.results else 'none'}) carry no "
+                         "label: a regime strip or map colours each point by its label; allowed: a sweep of classify, "
+                         "or of an analysis whose result has a label (PointResult.legend)")
+    return df
 
 
 def _directions(sw: Sweep, direction: str | None) -> list[str]:
@@ -269,6 +293,9 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
     linthresh = checked_size("linthresh", linthresh)
     k = sw.coordinate if coordinate is None else component("coordinate", coordinate, sw.state_names)
     colors = _colors_of(sw, None, colors)
+    unlabelled = not colors  # results without a legend (a sweep of poincare): one colour, no label legend
+    if unlabelled:
+        colors = {"": UNLABELLED}
     overlay = None
     if branches is not None:
         from .branches import _as_list
@@ -278,8 +305,8 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
             raise InputError(f"branches in {overlay[0].param!r} of states {overlay[0].state_names}; allowed: branches "
                              f"in the swept {sw.axes[0].name!r} of the sweep's system (states {sw.state_names})")
     fig, axes, own = canvas(ax, len(dirs), (11, 3.2 * len(dirs) + 0.6), sharex=True)
-    autonomous = bool(sw.results) and getattr(sw.results[0], "period_unit", "") == RETURNS
-    what = (" at the returns to the section" if autonomous else
+    unit = getattr(sw.results[0], "period_unit", "") if sw.results else ""
+    what = (" at the returns to the section" if unit == RETURNS else " at each iteration" if unit == ITERATIONS else
             " at the full-period section" if section == "period" else " at every base section")
     handles = None
     for ax_d, d in zip(axes, dirs):
@@ -303,7 +330,8 @@ def bifurcation(sw: Sweep, coordinate: int | str | None = None, direction: str |
             ax_d.set_ylim(*ylim)
         _xaxis(ax_d, sw.axes[0], sw)
         _draw_bands(ax_d, reference, shade=True)
-    _label_legend(fig, axes, own, colors)
+    if not unlabelled:
+        _label_legend(fig, axes, own, colors)
     if handles is not None:
         period_handles, kind_handles = handles
         side_legend(fig, axes, own, period_handles + kind_handles, title="branches: period-p\n(forcing periods)",
@@ -374,7 +402,7 @@ def regime_strip(sw: Sweep, *, bands=None, colors=None, ax=None) -> Figure:
     InputError
         For an argument outside the allowed values (each named in the message).
     """
-    df = _checked(sw).to_frame()
+    df = _labelled(_checked(sw))
     reference = _checked_bands(bands)
     colors = _colors_of(sw, df, colors)
     cmap = ListedColormap(list(colors.values()))
@@ -487,7 +515,7 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, colors=N
     InputError
         For a 1-D sweep or an argument outside the allowed values.
     """
-    df = _checked(sw, dims=2).to_frame()
+    df = _labelled(_checked(sw, dims=2))
     ics = int(df["ic"].max()) + 1
     if not is_integer(ic) or not 0 <= ic < ics:
         raise InputError(f"ic = {shown(ic)}; allowed: an initial condition of the sweep, 0 .. {ics - 1}")

@@ -4,6 +4,7 @@ their stroboscopic sections, autonomous ones through their return map to a hyper
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import time
@@ -14,7 +15,7 @@ from .._version import __version__
 from ..analysis.deciding.classify import check_return_map, classify
 from ..errors import InputError
 from ..numerics import Numerics
-from ..protocol import check_analysis, result_type
+from ..protocol import analysis_name, check_analysis, result_type
 from ..results import column_names
 from ..settings import RunSettings, run_settings
 from ..system import ForcedSystem, ParamVector, check_system
@@ -232,6 +233,10 @@ def make_spec(system, param, values, param2, values2, params, direction, seeding
     if seeding == "fixed" and direction != "up":
         raise InputError(f"direction = {direction!r} needs seeding='continue' (with a fixed initial condition "
                          "the order of the points does not matter)")
+    if seeding == "continue" and "final_state" not in {f.name for f in dataclasses.fields(result_type(analyse))}:
+        raise InputError(f"analysis {analysis_name(analyse)}: its result type {result_type(analyse).__name__} has no "
+                         "final_state, the state a continued sweep starts each point from; allowed: "
+                         "seeding='fixed', or a final_state field in the result")
     _check_swept_names(system, (param, param2))
     axes = [make_axis(system, param, values)]
     if (param2 is None) != (values2 is None):

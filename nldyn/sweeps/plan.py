@@ -167,9 +167,9 @@ def run_point(analysis: Callable, system: ForcedSystem, params: ParamVector, set
         raise InputError(f"analysis {analysis_name(analysis)} returned a {type(result).__name__}; its return "
                          f"annotation promises a {expected.__name__}")
     state = getattr(result, "final_state", None)
-    if not isinstance(state, np.ndarray) or state.shape != (system.dim,):
+    if state is not None and (not isinstance(state, np.ndarray) or state.shape != (system.dim,)):
         raise InputError(f"analysis {analysis_name(analysis)}: its result's final_state must be an array of shape "
-                         f"({system.dim},), got {state!r}")
+                         f"({system.dim},) or None, got {state!r}")
     return result
 
 

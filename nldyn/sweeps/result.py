@@ -148,9 +148,9 @@ class Sweep(Shown):
         """How many points carry each label, most frequent first (results without a label: none)."""
         counts: dict[str, int] = {}
         for r in self.results:
-            label = getattr(r, "label", None)
-            if label is not None:
-                counts[label] = counts.get(label, 0) + 1
+            legend = r.legend()
+            if legend is not None:
+                counts[legend.label] = counts.get(legend.label, 0) + 1
         return dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
 
     def _short(self) -> str:
@@ -231,7 +231,9 @@ class Sweep(Shown):
             rec.update({f"initial_{s}": float(x) for s, x in zip(self.state_names, self.start_states[n])})
             if self.attractor is not None:
                 rec.update(attractor=self.attractor[n], coexisting=self.coexisting[n], hysteresis=self.hysteresis[n])
-            rec.update({f"final_{s}": float(x) for s, x in zip(self.state_names, res.final_state)})
+            final = getattr(res, "final_state", None)
+            if final is not None:
+                rec.update({f"final_{s}": float(x) for s, x in zip(self.state_names, final)})
             records.append(rec)
         df = pd.DataFrame.from_records(records)
         types = {k: v for k, v in type(self.results[0]).dtypes().items() if k in df} if self.results else {}
@@ -273,7 +275,8 @@ class Sweep(Shown):
                 continue
             xs.append(np.full(sec.shape[0], task.values[0][1]))
             ys.append(sec[:, k])
-            labels.append(np.full(sec.shape[0], getattr(res, "label", ""), dtype=object))
+            legend = res.legend()
+            labels.append(np.full(sec.shape[0], "" if legend is None else legend.label, dtype=object))
         if not xs:
             return np.empty(0), np.empty(0), np.empty(0, dtype=object)
         return np.concatenate(xs), np.concatenate(ys), np.concatenate(labels)

@@ -42,7 +42,7 @@ def seed_state(spec: SweepSpec, chain: list[PointTask], position: int,
     if position == 0:
         return ic, "initial condition"
     prev = results[chain[position - 1].index]
-    if prev.restart:
+    if prev.restart:  # diverged, or no final_state
         return ic, "initial condition (previous point diverged)"
     return np.asarray(prev.final_state, dtype=float), "previous point"
 

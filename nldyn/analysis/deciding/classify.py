@@ -21,14 +21,14 @@ from ..._inputs import flag
 from ..._show import number
 from ...errors import InputError
 from ...numerics import Numerics
-from ...results import PointResult, column, column_names
+from ...results import Legend, PointResult, column, column_names
 from ...settings import RunSettings, run_settings
 from ...system import ForcedSystem, ParamVector
 from ...trajectory import region_fractions
 from ..measuring.lyapunov import Exponent
 from ..measuring.steporder import flag_undeclared_kink, observed_order
 from ..orbits.shooting import Refinement
-from ..running.engine import Run, Transient, make_run, verification_settings
+from ..running.engine import IteratedMap, Run, Transient, make_run, verification_settings
 from ..running.flow import FlowRun
 from ..signals.periodicity import (
     cycles_per_period,
@@ -303,6 +303,10 @@ class Classification(PointResult):
     def label(self) -> str:
         return display_label(self.regime, self.period, self.cycles)
 
+    def legend(self) -> Legend:
+        """The label, ordered and coloured by regime, then period, then maxima (the figures' hook)."""
+        return Legend(self.label, self.regime, self.period, self.cycles)
+
     @property
     def restart(self) -> bool:
         """A run that ended early (diverged, tangent overflow) does not seed the next point."""
@@ -524,6 +528,8 @@ def check_return_map(settings: RunSettings) -> None:
 FLOQUET = "floquet"
 """``Classification.lle_method`` of a periodic response whose orbit Newton confirmed: ln max|mu| / (p T)."""
 
+ITERATIONS = IteratedMap.period_unit
+"""``Classification.period_unit`` of a discrete map."""
 RETURNS = FlowRun.period_unit
 """``Classification.period_unit`` of an autonomous system (a forced one counts "forcing periods", a map
 "iterations")."""

@@ -25,10 +25,11 @@ import numpy as np
 import pandas as pd
 
 from ..._inputs import choice, is_real
-from ..._show import Shown, number
+from ..._show import number
 from ...errors import InputError
 from ...integrator import Chunk
 from ...numerics import Numerics
+from ...results import PointResult, column
 from ...settings import RunSettings, run_settings
 from ...system import ForcedSystem, ParamVector, check_system
 from ..running.engine import Transient, make_run
@@ -45,14 +46,17 @@ def tangent_method(system: ForcedSystem, base: str = "tangent") -> str:
 
 
 @dataclass(frozen=True, repr=False)
-class Exponent(Shown):
+class Exponent(PointResult):
     """One Lyapunov exponent estimate, with its standard error and its convergence history.
 
     :func:`nldyn.lyapunov` returns it (the largest exponent, by the tangent method or the twin trajectory);
     :func:`nldyn.classify` keeps its two estimates as ``evidence.tangent`` and ``evidence.twin``. The estimate
     is the mean log growth of the tangent vector (or of the twin's distance) per unit time over the measuring
     window, renormalised every block of at most ``numerics.renorm_time``. ``to_frame`` gives the history
-    as a table (``time``, ``estimate``); its ``repr`` is one line.
+    as a table (``time``, ``estimate``); its ``repr`` is one line. It is a :class:`~nldyn.PointResult`, so
+    ``nldyn.sweep(..., analyse=nldyn.lyapunov)`` sweeps it as it is (columns ``lle``, ``lle_error``,
+    ``lle_per_period``, ``lle_method``, the transient's and ``rtol``/``rtol_met``; a flow's needs its
+    ``duration`` bound: ``functools.partial(nldyn.lyapunov, duration=...)``).
 
     Attributes
     ----------
@@ -83,6 +87,9 @@ class Exponent(Shown):
     rtol_met : bool or None
         Whether the window, doubling from ``periods`` (or ``duration``), reached ``rtol`` before
         ``numerics.lyapunov_max_windows`` windows or the end of the run; None without ``rtol``.
+    final_state : ndarray, shape (dim,), or None
+        The state at the end of the measuring window (where a continued sweep starts its next point); None in
+        ``classify``'s evidence.
     measured_time : float
         The length of the measuring window, in the system's time unit (a property; 0 if no block was measured).
 
@@ -101,15 +108,16 @@ class Exponent(Shown):
     Exponent(-0.149... +- ... per unit time, tangent)
     """
 
-    value: float
-    per_period: float | None
-    error: float
+    value: float = column(name="lle")
+    per_period: float | None = column(name="lle_per_period")
+    error: float = column(name="lle_error")
     history: np.ndarray = field(repr=False)
     history_time: np.ndarray = field(repr=False)
-    method: str
+    method: str = column(name="lle_method")
     transient: Transient | None = None
     rtol: float | None = None
     rtol_met: bool | None = None
+    final_state: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def measured_time(self) -> float:
@@ -178,12 +186,14 @@ def exponent_from_logs(logs: np.ndarray, block_time: float, batches: int, period
 
 
 @dataclass(frozen=True, repr=False)
-class Spectrum(Shown):
+class Spectrum(PointResult):
     """All Lyapunov exponents of a system, by QR re-orthonormalisation of ``dim`` tangent vectors.
 
     :func:`nldyn.lyapunov_spectrum` returns it: ``dim`` tangent vectors follow the system's ``jac`` (or,
     without one, a finite-difference Jacobian of its ``rhs``) along the same RK4 steps and are
-    re-orthonormalised by Gram-Schmidt (QR) every renormalisation block. Its ``repr`` is one line.
+    re-orthonormalised by Gram-Schmidt (QR) every renormalisation block. Its ``repr`` is one line. It is a
+    :class:`~nldyn.PointResult`: ``nldyn.sweep(..., analyse=nldyn.lyapunov_spectrum)`` gives the columns
+    ``lambda_1``, ``lambda_1_error``, ..., ``lyapunov_sum``, ``spectrum_method``, ``measured_time``.
 
     Attributes
     ----------
@@ -207,6 +217,8 @@ class Spectrum(Shown):
         window).
     rtol_met : bool or None
         As in :class:`Exponent`: whether the window reached ``rtol`` (None without ``rtol``).
+    final_state : ndarray, shape (dim,)
+        The state at the end of the measuring window.
 
     Examples
     --------
@@ -225,12 +237,20 @@ class Spectrum(Shown):
 
     exponents: np.ndarray
     errors: np.ndarray
-    total: float
+    total: float = column(name="lyapunov_sum")
     transient: Transient | None = None
-    method: str = "qr"
+    method: str = column(name="spectrum_method", default="qr")
     measured_time: float = float("nan")
     rtol: float | None = None
     rtol_met: bool | None = None
+    final_state: np.ndarray | None = field(default=None, repr=False)
+
+    def extra_columns(self, coordinate: int | None = None) -> dict:
+        """``lambda_k`` and ``lambda_k_error`` (k = 1 .. dim, largest first): a sweep's table of the spectrum."""
+        out = {}
+        for k, (value, error) in enumerate(zip(self.exponents, self.errors), start=1):
+            out[f"lambda_{k}"], out[f"lambda_{k}_error"] = float(value), float(error)
+        return out
 
     def _short(self) -> str:
         shown = ", ".join(f"{number(x)} +- {number(e)}" for x, e in zip(self.exponents, self.errors))
@@ -407,7 +427,7 @@ def lyapunov(
     name = tangent_method(system) if tangent else "twin"
     est = exponent_from_logs(main(chunks), win.block_time, num.lyapunov_batches, win.period, name, win.transient)
     return Exponent(est.value, est.per_period, est.error, est.history, est.history_time, name, win.transient, rtol,
-                    met)
+                    met, win.run.state)
 
 
 def lyapunov_spectrum(
@@ -479,4 +499,4 @@ def lyapunov_spectrum(
     errors = np.array([e.error for e in ests])
     order = np.argsort(values)[::-1]
     return Spectrum(values[order], errors[order], float(values.sum()), win.transient, tangent_method(system, "qr"),
-                    ests[0].measured_time, rtol, met)
+                    ests[0].measured_time, rtol, met, win.run.state)

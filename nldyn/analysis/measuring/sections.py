@@ -6,16 +6,16 @@ memory stays O(chunk + crossings) however long the run."""
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
 from ..._inputs import is_integer, is_real, positive_int, shown, state
-from ..._show import Shown
 from ...errors import InputError
 from ...integrator import Integrator
 from ...numerics import DEFAULT_NUMERICS, Numerics
+from ...results import PointResult, column
 from ...settings import Hyperplane, RunSettings, run_settings
 from ...system import ForcedSystem, ParamVector, check_system
 from ..running.crossings import Crossings
@@ -23,14 +23,15 @@ from ..running.engine import Transient, make_run
 
 
 @dataclass(frozen=True, repr=False)
-class Section(Shown):
+class Section(PointResult):
     """Poincare section points: stroboscopic samples of a forced system, or crossings of a hyperplane.
 
     :func:`nldyn.poincare` returns it: for a forced system one sample every ``every`` base sections, exactly
     on RK4 steps; for an autonomous system the returns to a hyperplane (its return map). :func:`nldyn.event_section`
     returns every crossing of a given hyperplane, located on the cubic Hermite interpolant of the step that
     brackets it. ``to_frame`` gives a table with a ``t`` column and one column per state component; its
-    ``repr`` is one line.
+    ``repr`` is one line. It is a :class:`~nldyn.PointResult`: ``nldyn.sweep(..., analyse=nldyn.poincare)``
+    sweeps it as it is, and the sweep's bifurcation diagram plots its points (``sections``).
 
     Attributes
     ----------
@@ -57,6 +58,8 @@ class Section(Shown):
     plane : Hyperplane or None
         The hyperplane crossed (:class:`~nldyn.Hyperplane`: ``normal . u = offset`` in ``direction``); None for
         a stroboscopic section.
+    final_state : ndarray, shape (dim,)
+        The state where the run ended (a continued sweep starts its next point there).
 
     Examples
     --------
@@ -84,8 +87,14 @@ class Section(Shown):
     interval: float | None
     every: int | None
     transient: Transient
-    state_names: tuple[str, ...]
-    plane: Hyperplane | None = None
+    state_names: tuple[str, ...] = column(shown=False)
+    plane: Hyperplane | None = column(group=True, default=None)
+    final_state: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def sections(self) -> np.ndarray:
+        """The points (n, dim): what a sweep's bifurcation diagram plots (the PointResult hook)."""
+        return self.points
 
     def to_frame(self) -> pd.DataFrame:
         df = pd.DataFrame(self.points, columns=list(self.state_names))
@@ -177,11 +186,11 @@ def poincare(
                              f"{tr.outcome}): it settled on an equilibrium or the plane misses the attractor; "
                              "give section= a plane the trajectory crosses")
         k = int(every)
-        return Section(pts[k - 1 :: k], times[k - 1 :: k], None, k, tr, system.state_names, run.plan.plane)
+        return Section(pts[k - 1 :: k], times[k - 1 :: k], None, k, tr, system.state_names, run.plan.plane, run.state)
     stride = int(every) * run.plan.steps_per_section
     chunk = run.integ.advance_steps(run.cursor, int(points) * stride, sample_every=stride)
     return Section(chunk.samples, run.integ.time(chunk.sample_steps), stride * run.plan.h, int(every), tr,
-                   system.state_names)
+                   system.state_names, final_state=run.state)
 
 
 def event_section(
@@ -264,4 +273,4 @@ def event_section(
         crossings.take(chunk)
         left = 0 if chunk.status != "ok" else left - chunk.steps
     tr = Transient(0, float(transient), "fixed", "fixed")
-    return Section(crossings.points, crossings.times, None, None, tr, system.state_names, plane)
+    return Section(crossings.points, crossings.times, None, None, tr, system.state_names, plane, cur.u.copy())
