@@ -1,7 +1,7 @@
 """Systems that are not shipped, read right: angle coordinates, the observable, labels that lead with the period.
 
 The forced damped pendulum theta'' + c theta' + sin theta = F cos(w t), state (theta, omega), theta an angle:
-- c = 0.2, w = 0.67, F = 1.2 (issue 14): the largest exponent is +0.124 +- 0.002 per unit time; with the
+- c = 0.2, w = 0.67, F = 1.2: the largest exponent is +0.124 +- 0.002 per unit time; with the
   unwrapped angle as the observable the 0-1 test read a drifting series and the label was "unresolved";
 - Baker & Gollub, Chaotic Dynamics: an Introduction, 2nd ed. (1996), ch. 3, (1/q, w_D) = (0.5, 2/3): a
   period-2 libration at g = 1.07, a running (rotating) period-1 orbit at g = 1.35, a running period-2 orbit
@@ -52,7 +52,7 @@ def test_forced_pendulum_of_the_issue_is_chaotic_once_theta_is_an_angle():
     c = nldyn.classify(pendulum(), {"F": 1.2})
     assert c.observable == "omega"  # the first component that is not an angle
     assert c.regime is Regime.CHAOTIC and c.label == "chaotic"
-    # issue 14's measurement: +0.124 +- 0.002 (tangent; the angle declaration cannot change the exponent)
+    # measured: +0.124 +- 0.002 (tangent; the angle declaration cannot change the exponent)
     assert c.lle == pytest.approx(0.124, abs=0.006) and c.k01 > 0.9
 
 
@@ -142,7 +142,7 @@ def test_labels_lead_with_the_period():
     assert display_label(Regime.PERIODIC, 2, 1) == "period-2 (1 maximum)"
     assert display_label(Regime.CHAOTIC, None, None) == "chaotic"
     assert display_label(Regime.UNRESOLVED, 2, 3) == "unresolved"
-    # issue 14: Ueda's x'' + 0.05 x' + x^3 = 10 cos t was printed "3-cycle" although its period is 1
+    # once: Ueda's x'' + 0.05 x' + x^3 = 10 cos t was printed "3-cycle" although its period is 1
     ueda = nldyn.models.duffing()
     c = nldyn.classify(ueda, {"delta": 0.05, "alpha": 0.0, "beta": 1.0, "gamma": 10.0, "omega": 1.0})
     assert c.period == 1 and c.label == f"period-1 ({c.cycles} maxima)" and c.cycles == 3

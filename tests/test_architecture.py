@@ -1,4 +1,4 @@
-"""The typed-result architecture (issue 13): an analysis of our own swept without touching sweep code
+"""The typed-result architecture: an analysis of our own swept without touching sweep code
 (serial, 2 workers, Dask; checkpoints), a regime rule added through the public extension point, distinct
 run statuses, the exact checkpoint round trip of a typed result, one run settings object, and a figure's
 point integrated once."""

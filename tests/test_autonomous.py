@@ -1,4 +1,4 @@
-"""Autonomous systems through their return map (issue 14, item 5): classify, poincare and sweep.
+"""Autonomous systems through their return map: classify, poincare and sweep.
 
 References:
 - Rossler family, a = b = 0.2: a limit cycle of period 1 at c = 2.5, period 2 at c = 3.5, period 4 at c = 4

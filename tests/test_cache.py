@@ -110,7 +110,7 @@ def test_a_new_module_prunes_the_folder_to_the_cap_from_the_environment(tmp_path
 
 
 def test_the_kernel_cache_is_private_and_an_open_one_is_refused(tmp_path, monkeypatch):
-    """Issue 16, item 14: the cache folder holds code nldyn imports (and numba's index files, which it unpickles),
+    """The cache folder holds code nldyn imports (and numba's index files, which it unpickles),
     so anyone who can write it can run code as the user. A new cache folder is created 0700; one that group or
     others may write is refused with an InputError naming it and the fix."""
     import stat
@@ -128,7 +128,7 @@ def test_the_kernel_cache_is_private_and_an_open_one_is_refused(tmp_path, monkey
 
 
 def test_nldyn_cache_lists_each_system_with_its_versions(tmp_path, monkeypatch, capsys):
-    """Issue 16, item 13 (in part): `nldyn cache` shows one line per system, with how many versions of its
+    """`nldyn cache` shows one line per system, with how many versions of its
     kernel module are kept and their size, so a user sees what the cache holds."""
     from nldyn.cli import main
 
@@ -154,7 +154,7 @@ def _write_package(root, files):
 
 
 def test_an_edit_of_one_model_file_changes_only_the_digests_of_the_systems_using_it(tmp_path, monkeypatch):
-    """Issue 16, item 13: the kernel digest covers the files a system's functions come from (and the numba
+    """The kernel digest covers the files a system's functions come from (and the numba
     functions they call, and the constants they freeze), not every file of their folder: an edit of one model
     recompiled every model."""
     from nldyn._kernels.header import functions_of
@@ -262,7 +262,7 @@ def test_a_new_version_prunes_the_stale_versions_of_the_same_system_but_not_one_
         sys.modules.pop(name)
 
 
-# -- issue 35: numba's files are checked before they are trusted, and a damaged or full cache never costs the run
+# -- numba's files are checked before they are trusted, and a damaged or full cache never costs the run
 
 USER_SYSTEM = """
 import json, sys

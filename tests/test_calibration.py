@@ -145,7 +145,7 @@ def test_resume_after_sigkill_of_a_two_worker_run_gives_the_same_result(duff, ta
     assert 40 <= journalled < 24 * 8
     with pytest.raises(InputError, match="already holds a calibration"):
         _calibrate(duff, own_labels, budget=24, checkpoint=folder)
-    assert any(Path(f"/proc/{c}").exists() for c in children)  # orphaned workers still alive (see issue 16)
+    assert any(Path(f"/proc/{c}").exists() for c in children)  # orphaned workers still alive before the fix
     resumed = _calibrate(duff, own_labels, budget=24, checkpoint=folder, resume=True)
     pd.testing.assert_frame_equal(whole.to_frame(), resumed.to_frame(), check_exact=True)
     assert resumed.meta["points_from_checkpoint"] == journalled

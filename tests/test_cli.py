@@ -70,7 +70,7 @@ def test_numerics_and_models_commands(capsys):
     ["reproduce", "--quick", "--out", "/dev/null", "--quiet"],
 ])
 def test_every_failure_reaching_the_command_line_is_one_error_line(argv, tmp_path, capsys):
-    """Issue 16, item 3: an OSError, a MemoryError or any other exception that reaches ``main`` is one line
+    """An OSError, a MemoryError or any other exception that reaches ``main`` is one line
     ``nldyn: error: ...`` naming the path or the cause, exit 2, never a traceback."""
     target = tmp_path / "a-file"
     target.write_text("not a folder")
@@ -81,7 +81,7 @@ def test_every_failure_reaching_the_command_line_is_one_error_line(argv, tmp_pat
 
 
 def test_a_closed_pipe_ends_quietly():
-    """Issue 17: `nldyn models -v | head` ended in a BrokenPipeError traceback. The reader here closes the pipe
+    """`nldyn models -v | head` ended in a BrokenPipeError traceback. The reader here closes the pipe
     before anything is written; nldyn stops without a word on stderr."""
     proc = subprocess.Popen([sys.executable, "-m", "nldyn", "models", "-v"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE)
@@ -92,7 +92,7 @@ def test_a_closed_pipe_ends_quietly():
 
 
 def test_a_second_run_into_the_same_out_names_the_flags_and_overwrite_starts_again(tmp_path, capsys):
-    """Issue 17: re-running into the same --out failed with Python wording ("resume=True"); there was no
+    """Re-running into the same --out failed with Python wording ("resume=True"); there was no
     --overwrite."""
     argv = ["sweep", "--model", "duffing", "--param", "omega", "--range", "1:1.1:2", "--transient", "2",
             "--periods", "4", "--workers", "1", "--no-plots", "--quiet", "--out", str(tmp_path / "run")]
@@ -114,7 +114,7 @@ def test_help_shows_the_defaults(capsys):
     assert "(default: up)" in out and "(default: nldyn-out/sweep)" in out
 
 
-# -- issue 34: the command line's rough edges ----------------------------------------------------------------
+# -- the command line's rough edges ----------------------------------------------------------------
 
 def _subcommands():
     from nldyn.cli.main import build_parser

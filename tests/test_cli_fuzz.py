@@ -1,4 +1,4 @@
-"""Issue 16: the command line never shows a traceback.
+"""The command line never shows a traceback.
 
 1. Every exception class that can reach ``main`` (every built-in Exception subclass, numpy's, numba's, pandas',
    one whose message has several lines and one whose ``__str__`` itself raises) is one line

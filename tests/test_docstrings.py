@@ -1,4 +1,4 @@
-"""Issue 17: public functions and classes carry numpydoc docstrings, and their examples run. Functions: Parameters,
+"""Public functions and classes carry numpydoc docstrings, and their examples run. Functions: Parameters,
 Returns, Raises, Examples. Classes: Examples, and every dataclass field documented (in Parameters or Attributes, or
 by the field's own docstring). The API reference of the documentation site names every public object, and the
 times the README quotes are the measured ones. NOT_YET lists names still in prose; it only shrinks (a name

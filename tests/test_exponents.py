@@ -1,4 +1,4 @@
-"""Exponents you can trust (issue 14, item 4): the standard error against independent windows and a
+"""Exponents you can trust: the standard error against independent windows and a
 closed form, rtol windows that grow on the same trajectory, autonomous spectra, the finite-difference
 Jacobian of systems without ``jac``, and the convergence check's sensitivity in the error bar.
 
@@ -241,3 +241,15 @@ def test_classification_prints_the_sensitivity_next_to_the_standard_error(linear
     assert v.lle_sensitivity < 1e-6 and v.lle_total_error >= c.lle_error
     row = c.row()
     assert row["lle_total_error"] == v.lle_total_error
+
+
+@pytest.mark.parametrize("b", [0.0, 1.0, 5.0])
+def test_sum_rule_spur_gear(spur, b):
+    # Liouville: lambda1 + lambda2 = trace of J = -2 zeta per unit time, whatever the (continuous) backlash.
+    spec = nldyn.lyapunov_spectrum(spur, spur.params(b=b, zeta=0.05, e_amp=0.5), periods=100)
+    assert spec.total == pytest.approx(-0.1, abs=1e-6)
+
+
+def test_sum_rule_curve_face_gear(gear):
+    spec = nldyn.lyapunov_spectrum(gear, gear.params(Omega=0.8, I2=0.083), periods=30)
+    assert spec.total == pytest.approx(-0.12, abs=1e-6)

@@ -1,4 +1,4 @@
-"""Issue 17: figures read at a glance. Every label present has its own colour (the old 12-colour palette gave
+"""Figures read at a glance. Every label present has its own colour (the old 12-colour palette gave
 1-cycle and 13-cycle the same); every axis carries the declared units; legends fit inside the figure. Each
 plot function is rendered (Agg, at its own size) for a shipped model and for a user system."""
 
@@ -41,7 +41,7 @@ def _labels(n_periodic: int):
 @pytest.mark.parametrize("n", [1, 12, 13, 14, 15, 40, 80])
 def test_every_label_has_its_own_colour_however_many(n):
     """Every label its own colour, but beyond MAX_PERIODIC_SHOWN periodic labels those of period >= 8 share one
-    colour and one legend entry (issue 34: 30 shades cannot be told apart; the CSV has the exact labels)."""
+    colour and one legend entry (30 shades cannot be told apart; the CSV has the exact labels)."""
     from nldyn.plot.palette import GROUP_PERIOD, LONG_PERIODS, MAX_PERIODIC_SHOWN
 
     colors = nldyn.plot.label_colors(_labels(n))
@@ -60,7 +60,7 @@ def test_every_label_has_its_own_colour_however_many(n):
 
 @pytest.mark.parametrize("n", [2, 8, 15, 30])
 def test_neighbours_in_a_legend_differ_plainly_in_colour(n):
-    """Issue 34: neighbouring legend entries (period-1 (2 maxima) and period-14 (12 maxima), period-7 and
+    """Neighbouring legend entries (period-1 (2 maxima) and period-14 (12 maxima), period-7 and
     period-21) were hard to tell apart. Entries next to each other now differ by a CIELAB distance of at least 25
     (about ten just-noticeable differences), with 2, 8, 15 and 30 labels, periodic (of mixed periods and maxima)
     and not."""
@@ -167,7 +167,7 @@ def test_a_legend_of_many_labels_fits_in_columns():
 
 
 def test_reference_ranges_are_drawn_on_the_strip_and_the_diagram(duffing_sweep):
-    """Issue 17: the paper's ranges were not drawn, so a reader compared by table. ``bands`` draws each range's
+    """The paper's ranges were not drawn, so a reader compared by table. ``bands`` draws each range's
     boundaries and names it; a malformed band is an InputError."""
     bands = [(0.2, 0.3, "first range"), (0.3, 0.5, "second range")]
     for fig in (nldyn.plot.regime_strip(duffing_sweep, bands=bands), nldyn.plot.bifurcation(duffing_sweep,
@@ -187,7 +187,7 @@ def _caller_axes(count: int, figsize=(12, 4)):
 
 
 def test_every_plot_function_draws_into_the_callers_axes(duffing_sweep):
-    """Issue 17: ``ax=`` on every plot function. Each draws into the axes it is given (one per panel), returns
+    """``ax=`` on every plot function. Each draws into the axes it is given (one per panel), returns
     their figure, keeps its legends inside it, and refuses axes of the wrong number."""
     s = _user_system()
     grid = nldyn.sweep(s, "w", np.linspace(0.8, 1.4, 3), param2="F", values2=[0.5, 1.0], transient=10, periods=10,
@@ -225,7 +225,7 @@ def gear_sweep():
 
 
 def test_the_gear_diagram_can_show_every_mesh_period(gear_sweep):
-    """Issue 17: the gear's diagram drew one full-period point per Omega, so the 9 mesh-period points that show
+    """The gear's diagram drew one full-period point per Omega, so the 9 mesh-period points that show
     the structure were missing. ``section="base"`` draws every base section: 9 per forcing period, so 9 times
     as many points, and a period-1 response shows 9 distinct values per Omega (the mesh periods differ)."""
     sw = gear_sweep
@@ -308,7 +308,7 @@ def test_figures_of_several_sweeps_can_share_the_label_colours(duffing_sweep):
 
 
 def test_a_band_of_one_value_among_hundreds_is_still_drawn_in_the_strip(duffing_sweep):
-    """Issue 34: the regime strip could not be read where many narrow bands meet. A label at one grid value of
+    """The regime strip could not be read where many narrow bands meet. A label at one grid value of
     300 (a third of a pixel at the strip's size) is drawn MIN_BAND = 1 % of the axis wide: its colour is on the
     rendered image, over about 1 % of the strip's width."""
     import dataclasses

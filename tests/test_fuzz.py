@@ -1,4 +1,4 @@
-"""Issue 16: every public entry point, fuzzed with hypothesis over the types a careless or hostile user passes.
+"""Every public entry point, fuzzed with hypothesis over the types a careless or hostile user passes.
 
 Each test starts from a cheap valid call and replaces one argument by a drawn value: None, booleans, huge and
 negative integers (10**400 too), every float (nan, inf, subnormal), complex numbers, Fractions, Decimals, numpy

@@ -1,4 +1,4 @@
-"""Issue 17: results and systems show themselves briefly. A ``repr`` is one line under 300 characters (it was a
+"""Results and systems show themselves briefly. A ``repr`` is one line under 300 characters (it was a
 16 kB dump for a Trajectory, 7 kB for a Sweep); a notebook cell shows the readable summary (``_repr_html_``) and
 IPython's pretty printer the same text as ``str``."""
 
@@ -66,7 +66,7 @@ def test_a_notebook_shows_the_readable_summary(shown):
 
 
 def test_a_saved_sweep_loads_back_to_the_bit_and_plots_again(shown, tmp_path):
-    """Issue 17: there was no Sweep.load, so a saved sweep could not be plotted again."""
+    """There was no Sweep.load, so a saved sweep could not be plotted again."""
     import pandas as pd
 
     sw = shown["sweep"]

@@ -1,4 +1,4 @@
-"""Periodic orbits and continuation (issue 15) against closed forms and published values: the hardening Duffing
+"""Periodic orbits and continuation against closed forms and published values: the hardening Duffing
 S-curve against harmonic balance, the damped Mathieu tongue against Hill's determinant, the Duffing period-doubling
 cascade against Feigenbaum's delta, Liouville's formula for the Floquet multipliers, the monodromy matrix against
 finite differences of the map, quadratic convergence of Newton, and refused or failed inputs.

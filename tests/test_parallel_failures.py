@@ -1,4 +1,4 @@
-"""Issue 35, items 6-8: a scheduler answers or is refused within scheduler_timeout, naming what happened; a
+"""A scheduler answers or is refused within scheduler_timeout, naming what happened; a
 failed start leaves nothing that blocks the next run; Ctrl-C stops a pooled sweep at once; a factory that exits is
 a failure.
 

@@ -1,4 +1,4 @@
-"""Quasi-periodic only when it is (issue 14, item 3).
+"""Quasi-periodic only when it is.
 
 A periodic response approached slowly gets more transient instead of a label (nldyn/analysis/deciding/convergence.py),
 a forced oscillator in the plane whose period map shrinks every area is never called quasi-periodic

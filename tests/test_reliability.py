@@ -153,7 +153,7 @@ def test_api_and_cli_sweeps_are_bit_identical(tmp_path):
     assert list(cli["label"]) == list(api["label"]) and list(cli["direction"]) == list(api["direction"])
 
 
-INJECTION = 'x""";import os;os.system("touch /tmp/nldyn-pwned");"""'  # the attack of issue 16, item 14
+INJECTION = 'x""";import os;os.system("touch /tmp/nldyn-pwned");"""'  # an attack through the generated kernel
 
 
 def test_a_system_name_cannot_carry_code_into_the_generated_kernel():
@@ -176,7 +176,7 @@ def test_a_system_name_cannot_carry_code_into_the_generated_kernel():
 
 @pytest.mark.parametrize("name", ["index", "final_x", "initial_v", "seeded_from"])
 def test_a_swept_parameter_named_like_a_sweep_column_is_refused(name):
-    """Issue 16, item 1: a swept parameter called ``index`` or ``final_x`` overwrote (or was overwritten by) the
+    """A swept parameter called ``index`` or ``final_x`` overwrote (or was overwritten by) the
     sweep's own column of that name in Sweep.to_frame()."""
     system = nldyn.ForcedSystem(name="collide", rhs=DUFF.rhs, dim=2, period=lambda p: 2 * math.pi / 1.2,
                                 state_names=("x", "v"), defaults={"delta": 0.3, "alpha": -1.0, "beta": 1.0,
@@ -186,7 +186,7 @@ def test_a_swept_parameter_named_like_a_sweep_column_is_refused(name):
 
 
 def test_duplicate_state_names_are_refused():
-    """Issue 16, item 1: duplicate state names overwrote each other's initial_/final_ columns."""
+    """Duplicate state names overwrote each other's initial_/final_ columns."""
     with pytest.raises(InputError, match=r"state_names = \('x', 'x'\); allowed: None or 2 different non-empty strings"):
         nldyn.ForcedSystem(name="twins", rhs=DUFF.rhs, dim=2, period=lambda p: 5.0, defaults={"a": 1.0},
                            state_names=("x", "x"))
@@ -221,7 +221,7 @@ def _system(**kw):
     (lambda: nldyn.classify(DUFF, u0=[[0.1, 0.0]], transient=2, periods=2), r"u0 = .*\(shape \(1, 2\)\)"),
 ])
 def test_inputs_the_attack_found_accepted_or_crashing_are_input_errors(call, match):
-    """Issue 16, items 8-11: each was a TypeError, ValueError, KeyError, AttributeError, an OverflowError, a
+    """Each was a TypeError, ValueError, KeyError, AttributeError, an OverflowError, a
     silent acceptance (a string period, a 2-D u0 flattened) or an allocation of 16 GB; each is now an
     InputError naming the input."""
     with pytest.raises(InputError, match=match):
@@ -237,7 +237,7 @@ def test_an_overflowing_time_scale_hint_is_ignored_not_raised():
 
 
 def test_kernel_calls_in_small_chunks_give_the_same_bits():
-    """Issue 16, item 7: the kernel runs in calls of at most numerics.execution.kernel_chunk_steps steps, so Ctrl-C is
+    """The kernel runs in calls of at most numerics.execution.kernel_chunk_steps steps, so Ctrl-C is
     heard between them. Splitting a run into 7-step calls changes nothing: the refined classification of the
     Duffing (tangent, twin, sections, waveform, Newton) is the same to the bit."""
     small = nldyn.DEFAULT_NUMERICS.replace(kernel_chunk_steps=7)
@@ -283,19 +283,19 @@ def test_ctrl_c_stops_a_long_integration_at_once(tmp_path):
     (lambda: nldyn.classify(DUFF, dict(gamma=0.3), periods=10**17), r"leaves 64-bit integers|memory_budget_mb"),
 ])
 def test_requests_above_the_memory_budget_or_int64_are_refused(call, match):
-    """Issue 16, item 8: `--periods 1e12` made numpy try to allocate 14.6 TiB; now an InputError names the budget."""
+    """`--periods 1e12` made numpy try to allocate 14.6 TiB; now an InputError names the budget."""
     with pytest.raises(InputError, match=match):
         call()
 
 
 def test_an_excitation_table_above_the_memory_budget_is_refused(spur):
-    """Issue 16, item 8: `--steps-per-period 1e12` on a tabulated model allocated a 2e12-row table (MemoryError)."""
+    """`--steps-per-period 1e12` on a tabulated model allocated a 2e12-row table (MemoryError)."""
     with pytest.raises(InputError, match=r"steps_per_period = 1000000000000: the excitation table would take"):
         nldyn.simulate(spur, periods=1, steps_per_period=10**12)
 
 
 def test_resource_requests_above_the_caps_are_refused_with_the_cap_named():
-    """Issue 16, item 8: `--workers 2000` forked 2079 processes for a 2-point sweep; a range of 1e8 points took
+    """`--workers 2000` forked 2079 processes for a 2-point sweep; a range of 1e8 points took
     5.6 GB before the first point. Now: workers above 4 per core, a sweep above 1e7 points and a --range COUNT
     above 1e7 are refused naming the cap, and a pool never has more processes than chains to run."""
     import os
@@ -317,7 +317,7 @@ def test_resource_requests_above_the_caps_are_refused_with_the_cap_named():
 
 
 def test_a_disk_full_during_the_final_save_leaves_the_previous_file_whole(tmp_path, monkeypatch):
-    """Issue 16, item 4: a full disk during the final save left sweep.csv cut mid-row, which pandas read without
+    """A full disk during the final save left sweep.csv cut mid-row, which pandas read without
     error. Outputs now go to a temporary file, flushed and renamed: a failure leaves the previous file as it was
     and no temporary file."""
     import errno
@@ -339,7 +339,7 @@ def test_a_disk_full_during_the_final_save_leaves_the_previous_file_whole(tmp_pa
 
 
 def test_a_point_file_copied_over_another_is_refused_on_resume(tmp_path):
-    """Issue 16, item 12: after `cp point-000005.npz point-000003.npz`, --resume exited 0 with the wrong row.
+    """After `cp point-000005.npz point-000003.npz`, --resume exited 0 with the wrong row.
     Each point file now records its index, chain, direction, initial condition and parameter values, and a
     resume checks them; a file that is not a point file gets no advice to unpickle it (item 9)."""
     import shutil
@@ -358,7 +358,7 @@ def test_a_point_file_copied_over_another_is_refused_on_resume(tmp_path):
 
 
 def test_a_second_writer_on_a_checkpoint_folder_is_refused_while_the_first_holds_it(tmp_path):
-    """Issue 16, item 6: two sweeps on one checkpoint folder crashed each other or mixed point files, and a
+    """Two sweeps on one checkpoint folder crashed each other or mixed point files, and a
     resume deleted the live temporary file of a running sweep. The folder is now locked (fcntl.flock) by the
     run that opens it: a second one gets an InputError, and only the lock holder removes .tmp-* files; once
     the first is done, the folder is free."""
@@ -414,7 +414,7 @@ def _within_bounds(t, u, p, du):
     (_helper_writes_past_du, r"rhs indexes outside its arrays"),
 ])
 def test_an_rhs_that_indexes_outside_its_arrays_is_refused_before_it_runs(rhs, match):
-    """Issue 16, item 11: numba does not check bounds, so an rhs writing du[dim] or reading past p corrupted
+    """Numba does not check bounds, so an rhs writing du[dim] or reading past p corrupted
     memory silently. Each user function now runs once as Python (a numba helper it calls too) on arrays of the
     kernel's sizes before its kernels are bound; an IndexError there is an InputError naming the sizes."""
     system = nldyn.ForcedSystem(name="bounds", rhs=rhs, dim=2, period=lambda p: 2 * math.pi, defaults={"k": 1.0})
@@ -425,7 +425,7 @@ def test_an_rhs_that_indexes_outside_its_arrays_is_refused_before_it_runs(rhs, m
 
 
 def test_sections_per_period_must_return_a_whole_number():
-    """Issue 16, item 10: sections_per_period() returning 2.7 was truncated to 2 silently."""
+    """Sections_per_period() returning 2.7 was truncated to 2 silently."""
     for value in (2.7, None, "3", 0):
         with pytest.raises(InputError, match=r"sections_per_period\(\) returned .*allowed: a whole number >= 1"):
             _system(sections_per_period=lambda p, v=value: v).sections(DUFF.params())
@@ -433,7 +433,7 @@ def test_sections_per_period_must_return_a_whole_number():
 
 
 def test_a_manifest_whose_fingerprint_is_a_list_is_an_input_error(tmp_path):
-    """Issue 16, item 3: a manifest whose fingerprint is a list gave an AttributeError traceback on resume."""
+    """A manifest whose fingerprint is a list gave an AttributeError traceback on resume."""
     folder = tmp_path / "ck"
     kw = dict(transient=2, periods=4, steps_per_period=64, workers=1, progress=False, checkpoint=folder)
     nldyn.sweep(DUFF, "omega", [1.0, 1.1], **kw)

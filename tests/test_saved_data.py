@@ -1,4 +1,4 @@
-"""Issue 35: what nldyn reads back from a folder is data, never code, never unbounded work, and never a traceback.
+"""What nldyn reads back from a folder is data, never code, never unbounded work, and never a traceback.
 
 The readers of saved data (``Sweep.load``, a sweep's checkpoint with its manifest and point files, a calibration's
 journal) are attacked as a careless or hostile user would: a result type naming a module to import, a small file

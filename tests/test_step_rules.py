@@ -1,4 +1,4 @@
-"""Issue 6's numerical rules: the tabulated excitation equals direct evaluation to round-off, and at low
+"""The numerical step rules: the tabulated excitation equals direct evaluation to round-off, and at low
 Omega (where the natural period, not the mesh period, sets the step) labels and exponents do not change
 when the step is halved."""
 
@@ -52,7 +52,7 @@ def test_adaptive_window_ends_early_only_for_settled_periodic_responses(gear, du
 
 @pytest.mark.parametrize("omega", [1e-3, 1e-2])
 def test_without_a_natural_period_the_step_follows_the_jacobian(duff, omega):
-    """Issue 16, item 2: classify(duffing(), {"omega": 0.01}) gave "diverged" (h = 2.45 at 256 steps per
+    """Classify(duffing(), {"omega": 0.01}) gave "diverged" (h = 2.45 at 256 steps per
     period, no natural period declared), while 8x the steps gave a periodic orbit. The step rule now bounds h
     by the fastest linearised time scale, 2 pi / max |eigenvalue of df/du| over a probe period (the rule is
     "linearised time scale"): the label is the converged one, the same with twice the steps (measured

@@ -309,7 +309,7 @@ def _children(pid: int) -> list[int]:
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_pool_workers_die_with_a_killed_parent(tmp_path):
-    """Issue 16, item 5: SIGKILL of the parent of a 2-worker sweep left both workers running (1.3 GB after 8
+    """SIGKILL of the parent of a 2-worker sweep left both workers running (1.3 GB after 8
     kills). The workers now get SIGTERM from the kernel when their parent dies (PR_SET_PDEATHSIG): within 10 s
     none of them is left."""
     proc = subprocess.Popen([sys.executable, "-m", "nldyn", *CLI_SWEEP, "--out", str(tmp_path / "out"), "--workers",

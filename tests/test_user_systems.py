@@ -350,14 +350,14 @@ def test_cli_model_registry_presets_and_factories_both_resolve(models_dir, capsy
     assert "curve-face-gear" in capsys.readouterr().out
     assert main(["params", "--model", "my_models:make"]) == 0
     assert capsys.readouterr().out.startswith("duffing: mine")
-    assert main(["params", "--model", "my_models:SYSTEM"]) == 0  # issue 34: an object, not only a factory
+    assert main(["params", "--model", "my_models:SYSTEM"]) == 0  # an object, not only a factory
     assert capsys.readouterr().out.startswith("duffing: mine")
     assert not list(models_dir.glob("*.imported"))
 
 
 def test_the_readmes_own_systems_run_as_written(tmp_path):
     """The README's "Your own system" blocks, run as one script: rhs reads the parameters through the positions that
-    ForcedSystem.index gives (issue 34: users had only p[0] ... p[8] against period()'s names), and the dead zone,
+    ForcedSystem.index gives (users had only p[0] ... p[8] against period()'s names), and the dead zone,
     with its switches declared, keeps RK4's order (within 0.3 of 4) and is told nothing about a kink."""
     import re
 

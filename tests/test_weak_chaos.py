@@ -1,4 +1,4 @@
-"""Weak chaos, long periods and slow convergence on systems nobody here wrote (issue 29).
+"""Weak chaos, long periods and slow convergence on systems nobody here wrote.
 
 The decision rules of ``nldyn.analysis.deciding.regimes``: an undecided response gets a longer window
 (``numerics.extend_max_periods``); an exponent positive beyond its zero band by both methods outweighs a 0-1

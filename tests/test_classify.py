@@ -1,5 +1,7 @@
-"""Analysers against published values (each test names its source and tolerance). The reference cases
-of `nldyn validate` (Lorenz, Duffing, two-tone, Mathieu, no-separation band) run in tests/test_validate.py."""
+"""``nldyn.classify``: the regime of a response with its evidence, on each kind of map (the stroboscopic map of a
+forced system, the return map of a flow, a discrete map), its printed form and its failure statuses. Sources and
+tolerances are in each test; the regime rules on systems from the literature are in tests/test_reference_set.py and
+tests/test_weak_chaos.py, quasi-periodicity in tests/test_quasiperiodicity.py, sweeps of it in tests/test_sweeps.py."""
 
 import math
 
@@ -8,6 +10,7 @@ import pytest
 from numba import njit
 
 import nldyn
+from nldyn.models import logistic
 
 
 def test_linear_oscillator_exponent_and_label(linear):
@@ -19,35 +22,6 @@ def test_linear_oscillator_exponent_and_label(linear):
     assert c.lle == pytest.approx(-0.05, rel=1e-3) and c.lle_twin == pytest.approx(-0.05, rel=1e-3)
     spec = nldyn.lyapunov_spectrum(linear, p, periods=400)
     assert spec.exponents == pytest.approx([-0.05, -0.05], rel=1e-3)
-
-
-@pytest.mark.parametrize("b", [0.0, 1.0, 5.0])
-def test_sum_rule_spur_gear(spur, b):
-    # Liouville: lambda1 + lambda2 = trace of J = -2 zeta per unit time, whatever the (continuous) backlash.
-    spec = nldyn.lyapunov_spectrum(spur, spur.params(b=b, zeta=0.05, e_amp=0.5), periods=100)
-    assert spec.total == pytest.approx(-0.1, abs=1e-6)
-
-
-def test_sum_rule_curve_face_gear(gear):
-    spec = nldyn.lyapunov_spectrum(gear, gear.params(Omega=0.8, I2=0.083), periods=30)
-    assert spec.total == pytest.approx(-0.12, abs=1e-6)
-
-
-def test_poincare_sections_land_on_mesh_and_full_periods(gear):
-    p = gear.params(Omega=0.8, I2=0.083)
-    mesh = nldyn.poincare(gear, p, every=1, points=18, transient=40)
-    full = nldyn.poincare(gear, p, every="period", points=4, transient=40)
-    T = 2 * math.pi / 0.8
-    assert np.allclose(np.diff(mesh.times), T) and np.allclose(np.diff(full.times), 9 * T)
-    assert np.allclose(mesh.points[8::9], full.points[:2], rtol=1e-9, atol=1e-9)
-    assert full.transient.outcome == "fixed"
-
-
-def test_event_section_of_lorenz_lies_on_the_plane(lor):
-    sec = nldyn.event_section(lor, normal=[0, 0, 1], offset=27.0, direction=-1, dt=0.01, duration=100.0,
-                              transient=10.0)
-    assert sec.points.shape[0] > 50
-    assert np.allclose(sec.points[:, 2], 27.0, atol=1e-9)
 
 
 def test_divergence_is_a_label(duff):
@@ -65,7 +39,7 @@ def test_classification_prints_its_evidence(duff):
 
 
 def test_a_printed_classification_is_short_and_says_only_what_applies(duff, gear):
-    """Issue 34: every printed Classification ended with about 400 characters of thresholds; exponents read
+    """Every printed Classification ended with about 400 characters of thresholds; exponents read
     "(twin; twin -0.01745)"; a period-1 orbit printed "closed-curve ratio 7.2". Now at most 12 lines of at most
     100 columns (numerics and the full trail in explain()), and the torus test only for responses without a
     period."""
@@ -96,3 +70,16 @@ def _pendulum_rhs(t, u, p, du):
 _NO_JACOBIAN = nldyn.ForcedSystem(name="printout-pendulum", rhs=_pendulum_rhs, dim=2,
                                   period=lambda p: 2 * np.pi / p["w"], defaults={"c": 0.5, "F": 0.5, "w": 0.8},
                                   angles=(0,))
+
+
+@pytest.mark.parametrize("kind, unit", [("forced", "forcing periods"), ("autonomous", "returns to the section"),
+                                        ("discrete map", "iterations")])
+def test_each_kind_of_map_counts_its_period_in_its_own_unit(kind, unit, duff, lor):
+    # Duffing gamma 0.28: period 2 (Jordan & Smith 2007, Sect. 13.3); Lorenz rho 160: a periodic window (Sparrow
+    # 1982); the logistic map at r = 3.2: the 2-cycle, its multiplier 4 + 2r - r^2 = 0.16 (exponent ln 0.16 / 2)
+    c = {"forced": lambda: nldyn.classify(duff, duff.params(gamma=0.28)),
+         "autonomous": lambda: nldyn.classify(lor, {"rho": 160.0}, dt=0.005),
+         "discrete map": lambda: nldyn.classify(logistic(), {"r": 3.2})}[kind]()
+    assert c.period_unit == unit and c.regime is nldyn.Regime.PERIODIC, c.explain()
+    if kind == "discrete map":
+        assert c.period == 2 and c.lle == pytest.approx(math.log(0.16) / 2, abs=1e-9)
