@@ -22,7 +22,8 @@ import time
 from pathlib import Path
 
 import nldyn
-from nldyn.analysis.orbits.shooting import PeriodMap, periodic_orbit
+from nldyn.analysis.orbits.shooting import periodic_orbit
+from nldyn.analysis.running.periodmap import PeriodMap
 from nldyn.models import curve_face_gear
 from nldyn.reproduce.branches import DS_MAX
 

@@ -12,15 +12,15 @@ shipped models in :mod:`nldyn.models`, and every numerical setting in :data:`DEF
 from ._version import __version__
 
 _WHERE = {
-    "zero_one_test": "analysis.signals.chaos01", "Classification": "analysis.deciding.classify",
-    "classify": "analysis.deciding.classify", "Bifurcation": "analysis.orbits.continuation",
-    "Branch": "analysis.orbits.continuation", "continuation": "analysis.orbits.continuation",
-    "switch_branch": "analysis.orbits.continuation", "Exponent": "analysis.measuring.lyapunov",
-    "Spectrum": "analysis.measuring.lyapunov", "lyapunov": "analysis.measuring.lyapunov",
+    "zero_one_test": "analysis.signals.chaos01", "Classification": "analysis.deciding.classification",
+    "classify": "analysis.deciding.classify", "Bifurcation": "analysis.orbits.tracing",
+    "Branch": "analysis.orbits.branch", "continuation": "analysis.orbits.continuation",
+    "switch_branch": "analysis.orbits.continuation", "Exponent": "analysis.measuring.exponents",
+    "Spectrum": "analysis.measuring.exponents", "lyapunov": "analysis.measuring.lyapunov",
     "lyapunov_spectrum": "analysis.measuring.lyapunov", "Regime": "analysis.deciding.regimes",
     "PointResult": "results", "Section": "analysis.measuring.sections",
     "event_section": "analysis.measuring.sections", "poincare": "analysis.measuring.sections",
-    "PeriodicOrbit": "analysis.orbits.shooting", "periodic_orbit": "analysis.orbits.shooting",
+    "PeriodicOrbit": "analysis.orbits.orbit", "periodic_orbit": "analysis.orbits.shooting",
     "Calibration": "calibration", "Range": "calibration", "calibrate": "calibration", "InputError": "errors",
     "DEFAULT_NUMERICS": "numerics", "Numerics": "numerics", "Execution": "execution", "Hyperplane": "settings",
     "RunSettings": "settings", "Trajectory": "trajectory", "simulate": "trajectory", "Sweep": "sweeps",

@@ -25,7 +25,7 @@ from _reference_systems import van_der_pol, vdp_period
 import nldyn
 from nldyn import InputError
 from nldyn.analysis.deciding.verify import Verification
-from nldyn.analysis.measuring.lyapunov import exponent_from_logs, standard_error
+from nldyn.analysis.measuring.exponents import exponent_from_logs, standard_error
 from nldyn.analysis.running.engine import Run
 from nldyn.integrator import Integrator
 from nldyn.models import duffing, lorenz, rossler, spur_gear

@@ -5,7 +5,6 @@ plot function is rendered (Agg, at its own size) for a shipped model and for a u
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 import matplotlib
 import matplotlib.patches
@@ -18,6 +17,7 @@ import nldyn
 from nldyn.analysis.deciding.regimes import Regime
 from nldyn.models import curve_face_gear, duffing
 from nldyn.plot.palette import BASE, periodic_colors
+from nldyn.results import Legend
 
 DELTA_E_MIN = 10.0
 """Smallest CIELAB distance accepted between two label colours (2.3 is a just-noticeable difference; the
@@ -31,10 +31,8 @@ def _lab(colours):
 
 
 def _labels(n_periodic: int):
-    out = [SimpleNamespace(regime=Regime.PERIODIC, period=p, cycles=c, label=f"period-{p} ({c} maxima)")
-           for p in range(1, n_periodic + 1) for c in (1,)]
-    out += [SimpleNamespace(regime=r, period=None, cycles=None, label=r.value)
-            for r in (Regime.QUASI_PERIODIC, Regime.CHAOTIC, Regime.UNRESOLVED, Regime.DIVERGED)]
+    out = [Legend(f"period-{p} ({c} maxima)", Regime.PERIODIC, p, c) for p in range(1, n_periodic + 1) for c in (1,)]
+    out += [Legend(r.value, r) for r in (Regime.QUASI_PERIODIC, Regime.CHAOTIC, Regime.UNRESOLVED, Regime.DIVERGED)]
     return out
 
 
@@ -64,13 +62,12 @@ def test_neighbours_in_a_legend_differ_plainly_in_colour(n):
     period-21) were hard to tell apart. Entries next to each other now differ by a CIELAB distance of at least 25
     (about ten just-noticeable differences), with 2, 8, 15 and 30 labels, periodic (of mixed periods and maxima)
     and not."""
+    from nldyn.plot.labels import legend_entries
     from nldyn.plot.palette import delta_e
-    from nldyn.plot.sweeps import legend_entries
 
-    labels = [SimpleNamespace(regime=Regime.PERIODIC, period=1 + k // 2, cycles=1 + k // 2 + k % 2,
-                              label=f"period-{1 + k // 2} ({1 + k // 2 + k % 2} maxima)") for k in range(n - 2)]
-    labels += [SimpleNamespace(regime=r, period=None, cycles=None, label=r.value)
-               for r in (Regime.QUASI_PERIODIC, Regime.CHAOTIC)]
+    labels = [Legend(f"period-{1 + k // 2} ({1 + k // 2 + k % 2} maxima)", Regime.PERIODIC, 1 + k // 2,
+                     1 + k // 2 + k % 2) for k in range(n - 2)]
+    labels += [Legend(r.value, r) for r in (Regime.QUASI_PERIODIC, Regime.CHAOTIC)]
     entries = legend_entries(nldyn.plot.label_colors(labels))
     gaps = [delta_e(a[1], b[1]) for a, b in zip(entries, entries[1:])]
     assert min(gaps) >= 25.0, list(zip(entries, gaps))
@@ -154,7 +151,7 @@ def test_the_gear_axes_carry_micrometres():
 def test_a_legend_of_many_labels_fits_in_columns():
     from matplotlib.figure import Figure
 
-    from nldyn.plot.sweeps import _label_legend
+    from nldyn.plot.labels import _label_legend
 
     colors = nldyn.plot.label_colors(_labels(30))
     fig = Figure(figsize=(11, 2.1), layout="constrained")
@@ -292,7 +289,7 @@ def test_figures_of_several_sweeps_can_share_the_label_colours(duffing_sweep):
     the labels it had. ``label_colors(results, base=...)`` keeps earlier colours and gives new labels others,
     and ``colors=`` draws a figure with them; a mapping missing a label present is refused, naming it."""
     first = nldyn.plot.label_colors(duffing_sweep.results)
-    extra = [SimpleNamespace(regime=Regime.PERIODIC, period=9, cycles=9, label="period-9 (9 maxima)")]
+    extra = [Legend("period-9 (9 maxima)", Regime.PERIODIC, 9, 9)]
     both = nldyn.plot.label_colors(list(duffing_sweep.results) + extra, base=first)
     assert all(both[k] == v for k, v in first.items())
     assert both["period-9 (9 maxima)"] not in first.values() and len(set(both.values())) == len(both)

@@ -57,7 +57,7 @@ def test_a_saved_sweep_never_imports_the_result_type_it_names(saved, tmp_path, m
     sw, folder, _ = saved
     work = _copy(folder, tmp_path / "w")
     (work / "payload.py").write_text("import pathlib\npathlib.Path('PWNED').write_text('ran')\n"
-                                     "from nldyn.analysis.deciding.classify import Classification\n")
+                                     "from nldyn.analysis.deciding.classification import Classification\n")
     state = json.loads((work / "sweep_state.json").read_text())
     monkeypatch.chdir(work)
     monkeypatch.syspath_prepend(str(work))
@@ -71,7 +71,7 @@ def test_a_saved_sweep_never_imports_the_result_type_it_names(saved, tmp_path, m
 
 def test_a_result_type_of_ones_own_is_passed_by_the_caller(saved, tmp_path):
     """A sweep of the caller's own result type loads with types=[...]; types= takes only classes."""
-    from nldyn.analysis.deciding.classify import Classification
+    from nldyn.analysis.deciding.classification import Classification
 
     sw, folder, _ = saved
     work = _copy(folder, tmp_path / "w")
@@ -325,7 +325,7 @@ def _open_and_decode(folder: Path) -> None:
     calibration's evaluator does."""
     from types import SimpleNamespace
 
-    from nldyn.analysis.deciding.classify import Classification
+    from nldyn.analysis.deciding.classification import Classification
     from nldyn.calibration.evaluate import Evaluator
 
     journal = Journal(folder, {"what": "test"}, resume=True)

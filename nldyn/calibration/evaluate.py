@@ -23,7 +23,8 @@ import pandas as pd
 
 from .._files import MALFORMED, reason
 from .._inputs import is_number, shown
-from ..analysis.deciding.classify import Classification, classify
+from ..analysis.deciding.classification import Classification
+from ..analysis.deciding.classify import classify
 from ..analysis.deciding.study import Study, study
 from ..errors import InputError
 from ..numerics import Numerics

@@ -183,7 +183,7 @@ def _point_columns(system, param: str) -> list[str]:
     """The columns of branch.csv (those of Branch.to_frame after branch, start, level, point)."""
     import numpy as np
 
-    from ..analysis.orbits.shooting import multiplier_columns
+    from ..analysis.orbits.orbit import multiplier_columns
 
     return (["branch", "start", "level", "point", param, "period", "arclength", "amplitude", "norm", "stable",
              "max_abs_multiplier", "residual", *system.state_names, *multiplier_columns(np.zeros(system.dim, complex))])

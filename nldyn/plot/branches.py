@@ -12,7 +12,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from .._inputs import choice, component, shown
-from ..analysis.orbits.continuation import KINDS, Branch
+from ..analysis.orbits.branch import Branch
+from ..analysis.orbits.continuation import KINDS
 from ..errors import InputError
 from ..system import check_system
 from .canvas import canvas, checked_size, checked_ylim, side_legend

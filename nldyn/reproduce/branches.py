@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..analysis.orbits.continuation import Branch, continuation, switch_branch
+from ..analysis.orbits.branch import Branch
+from ..analysis.orbits.continuation import continuation, switch_branch
 from .paper import REGIMES
 
 START = 0.8

@@ -16,7 +16,8 @@ import numpy as np
 
 from .._inputs import flag, real_array
 from .._progress import tqdm
-from ..analysis.orbits.continuation import Branch, continuation
+from ..analysis.orbits.branch import Branch
+from ..analysis.orbits.continuation import continuation
 from ..errors import InputError
 from ..numerics import Numerics
 from ..protocol import _core_digest

@@ -20,7 +20,8 @@ from __future__ import annotations
 import numpy as np
 
 from ...maps import Window
-from ..orbits.shooting import Refinement, newton, orbit_result, refine, relative_residual
+from ..orbits.orbit import Refinement
+from ..orbits.shooting import newton, orbit_result, refine, relative_residual
 from ..signals.periodicity import detect_period, difference, period_mismatch
 from .regimes import Converging, OrbitCheck
 

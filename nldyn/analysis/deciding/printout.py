@@ -1,4 +1,4 @@
-"""The printed form of a :class:`~nldyn.analysis.deciding.classify.Classification`: the label and its evidence in
+"""The printed form of a :class:`~nldyn.analysis.deciding.classification.Classification`: the label and its evidence in
 at most PRINT_LINES lines of PRINT_WIDTH columns (``print(c)``), or everything, the thresholds included
 (``c.explain()``)."""
 

@@ -20,7 +20,8 @@ from ...trajectory import Trajectory, region_fractions
 from ..running.engine import Run
 from ..running.transient import settling_time
 from ..signals.periodicity import extent_scale
-from .classify import Classification, _classify, verified
+from .classification import Classification
+from .classify import _classify, verified
 from .regimes import DEFAULT_RULES
 
 

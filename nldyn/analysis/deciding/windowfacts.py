@@ -16,8 +16,8 @@ import numpy as np
 
 from ...numerics import Numerics
 from ..measuring.contraction import plane_contraction
-from ..measuring.lyapunov import Exponent, exponent_from_logs, tangent_method
-from ..orbits.shooting import Refinement
+from ..measuring.exponents import Exponent, exponent_from_logs, tangent_method
+from ..orbits.orbit import Refinement
 from ..running.engine import Run, Window
 from ..signals.chaos01 import zero_one_test
 from ..signals.periodicity import detect_period, extent_scale, section_spread

@@ -36,16 +36,8 @@ import numpy as np
 
 from ...numerics import Numerics
 from ..signals.periodicity import wrap
-from .shooting import (
-    CONVERGED,
-    Image,
-    PeriodMap,
-    multiplier_kind,
-    multipliers_of,
-    newton,
-    relative_residual,
-    solve,
-)
+from .orbit import CONVERGED, multiplier_kind, multipliers_of
+from .shooting import Image, PeriodMap, newton, relative_residual, solve
 
 KINDS = {"SN": "fold (saddle-node)", "BP": "branch point", "PD": "period doubling", "NS": "Neimark-Sacker"}
 
