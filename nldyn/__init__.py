@@ -25,7 +25,7 @@ _WHERE = {
     "DEFAULT_NUMERICS": "numerics", "Numerics": "numerics", "Execution": "execution", "Hyperplane": "settings",
     "RunSettings": "settings", "Trajectory": "trajectory", "simulate": "trajectory", "Sweep": "sweeps",
     "sweep": "sweeps", "continue_branches": "sweeps.branches", "Excitation": "system", "ForcedSystem": "system",
-    "Parameter": "system", "ParamVector": "system", "Switches": "system", "discrete_map": "system", "plot": None,
+    "Parameter": "system", "ParamVector": "params", "Switches": "system", "discrete_map": "maps", "plot": None,
     "models": None,
 }
 """Where each public name lives: nldyn imports it when it is first used (PEP 562), so that ``import nldyn`` and

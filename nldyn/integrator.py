@@ -22,7 +22,8 @@ from ._kernels.steppers import NEVER, Chunk, Request, advance_scalar, submit
 from ._kernels.tiers import kernels_for
 from .errors import InputError
 from .numerics import DEFAULT_NUMERICS, Numerics
-from .system import ForcedSystem, ParamVector
+from .params import ParamVector
+from .system import ForcedSystem
 
 
 @dataclass(frozen=True)

@@ -15,15 +15,19 @@ implementation     map                                              a step of th
 ``IteratedMap``    a discrete map given by the user                 an iteration         iterations
 =================  ===============================================  ===================  ==================
 
-:class:`Transient` and :class:`Window` are what its phases return.
+:class:`Transient` and :class:`Window` are what its phases return; :func:`discrete_map` makes the system of a
+discrete map.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+
+from .system import ForcedSystem, Parameter
 
 
 @dataclass(frozen=True)
@@ -140,3 +144,54 @@ class Map(Protocol):
 
     def period_map(self, periods: int):
         """P^``periods`` as a function of the state with its monodromy (a PeriodMap), for Newton shooting."""
+
+
+def discrete_map(name: str, step: Callable, dim: int, defaults: Mapping[str, float | Parameter], *,
+                 jac: Callable | None = None, **fields) -> ForcedSystem:
+    """A discrete map u[n+1] = f(n, u[n], p) as the one system type (a :class:`ForcedSystem` with
+    ``discrete=True``).
+
+    Parameters
+    ----------
+    name : str
+        As for :class:`ForcedSystem`.
+    step : numba dispatcher
+        ``step(n, u, p, out)``: writes u[n+1], shape ``(dim,)``, into ``out`` from ``u`` (dim,), the step index
+        ``n`` (a float) and the kernel vector ``p``; allocates nothing.
+    dim : int
+        State dimension.
+    defaults : mapping
+        Parameter name -> default value or :class:`Parameter`.
+    jac : numba dispatcher, optional
+        ``jac(n, u, p, J)``: df/du, shape ``(dim, dim)``, in place (central differences of ``step`` without it,
+        about 4e-11 relative).
+    **fields
+        Any other field of :class:`ForcedSystem` a map may have: ``bounds``, ``state_names``, ``initial_state``,
+        ``description``, ``state_units``, ``angles``, ``prepare``, ``time_scale``, ``time_unit``.
+
+    Returns
+    -------
+    ForcedSystem
+        With ``discrete=True``: ``kind`` "discrete map", ``full_period`` 1 (one step per period).
+
+    Raises
+    ------
+    InputError
+        For a field a map cannot have (``period``, ``excitation``, ...) or any input a ForcedSystem refuses.
+
+    Examples
+    --------
+    The logistic map x -> r x (1 - x), whose exponent at r = 4 is ln 2:
+
+    >>> import nldyn
+    >>> from numba import njit
+    >>> @njit
+    ... def logistic(n, u, p, out):
+    ...     out[0] = p[0] * u[0] * (1.0 - u[0])
+    >>> m = nldyn.discrete_map("doc-logistic", logistic, 1, {"r": 4.0}, initial_state=(0.3,))
+    >>> m
+    ForcedSystem('doc-logistic': dim 1 (u0), 1 parameters, discrete map)
+    >>> round(nldyn.lyapunov(m, periods=20000, transient=100).value, 2)
+    0.69
+    """
+    return ForcedSystem(name=name, rhs=step, dim=dim, defaults=defaults, jac=jac, discrete=True, **fields)

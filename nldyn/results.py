@@ -29,7 +29,7 @@ import numpy as np
 
 from ._show import Shown, number
 from .errors import InputError
-from .system import ParamVector
+from .params import ParamVector
 
 
 def column(*, name: str | None = None, prefix: str | None = None, join: str | None = None, shown: bool = True,

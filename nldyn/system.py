@@ -1,7 +1,5 @@
-"""The one system type of nldyn: a forced ODE du/dt = f(t, u, p) with named, validated parameters.
-
-Every model, shipped or user-defined, is a :class:`ForcedSystem`. The integrators and analysers only ever
-see this type; they never import a model.
+"""The one system type of nldyn: an ODE du/dt = f(t, u, p), forced or autonomous, or a discrete map, with named,
+validated parameters. Every model, shipped or user-defined, is a :class:`ForcedSystem`; the analysers see only it.
 
 Numba functions a system provides (all write their result in place, none allocates):
 
@@ -22,8 +20,8 @@ vector* (see :meth:`ForcedSystem.params`), ``e`` has shape ``(excitation.size,)`
 from __future__ import annotations
 
 import difflib
+import html
 import math
-import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
@@ -32,104 +30,13 @@ import numpy as np
 from ._importable import reduce_by_name
 from ._inputs import component, is_integer, is_number, is_real, shown, state
 from ._show import Shown
+from ._system_checks import check_identity, checked_discrete, parameter_specs, state_labels
 from .errors import InputError
+from .numerics import Numerics
+from .params import ParamVector
 from .system_parts import Excitation, Parameter, Switches
 
-__all__ = ["Excitation", "ForcedSystem", "ParamVector", "Parameter", "Switches", "check_system", "discrete_map"]
-
-
-class ParamVector(Mapping):
-    """Validated parameter values of one system: a read-only mapping name -> float.
-
-    Made by :meth:`ForcedSystem.params` (the defaults, updated by a mapping and then by keywords, each value
-    checked by its :class:`Parameter`) and ``ForcedSystem.coerce``, not by hand. Every analyser takes one
-    as ``params`` (or a mapping of overrides, or None for the defaults), and results carry the one they ran
-    with (``Trajectory.params``, ``Sweep.params``, ...); the system's ``period``, ``natural_period`` and its
-    other functions of ``params`` receive one. ``vector[name]`` is a float, iteration gives the names in the
-    system's order. Two vectors are equal (and hash alike) when their system name, names and values are.
-    Immutable: a changed copy is ``system.params(vector, name=value)``.
-
-    Attributes
-    ----------
-    system_name : str
-        The name of the system the values belong to (``ForcedSystem.coerce`` refuses the vector of
-        another system).
-    names : tuple of str
-        The parameter names, in the system's order (the order of its ``defaults``).
-    values : ndarray, shape (n_params,)
-        The values, float64 and read-only, in the order of ``names``. This attribute hides the mapping's
-        ``values()`` method: for the pairs use ``vector.items()`` or ``dict(vector)``.
-    kernel : ndarray, shape (n_kernel,)
-        The vector the numba functions receive as ``p`` (float64, contiguous, read-only): ``values``
-        followed by the derived quantities the system's ``prepare`` appends (n_kernel = n_params without
-        ``prepare``).
-
-    Examples
-    --------
-    >>> from nldyn.models import curve_face_gear, duffing
-    >>> p = duffing().params({"gamma": 0.2}, omega=1.0)
-    >>> p
-    ParamVector(duffing: delta=0.3, alpha=-1, beta=1, gamma=0.2, omega=1)
-    >>> p["gamma"], p.names[:2], p.values.shape
-    (0.2, ('delta', 'alpha'), (5,))
-    >>> duffing().params(p, gamma=0.3)["gamma"], p == duffing().params(gamma=0.2, omega=1)
-    (0.3, True)
-    >>> p.values[0] = 1.0
-    Traceback (most recent call last):
-        ...
-    ValueError: assignment destination is read-only
-    >>> gear = curve_face_gear().params()
-    >>> gear.kernel.size > gear.values.size, bool((gear.kernel[:gear.values.size] == gear.values).all())
-    (True, True)
-    """
-
-    __slots__ = ("system_name", "names", "values", "kernel")
-
-    def __init__(self, system_name: str, names: tuple[str, ...], values: np.ndarray, kernel: np.ndarray):
-        values = np.array(values, dtype=np.float64)
-        kernel = np.ascontiguousarray(kernel, dtype=np.float64)
-        values.flags.writeable = False
-        kernel.flags.writeable = False
-        object.__setattr__(self, "system_name", system_name)
-        object.__setattr__(self, "names", names)
-        object.__setattr__(self, "values", values)
-        object.__setattr__(self, "kernel", kernel)
-
-    def __setattr__(self, name, value):
-        raise AttributeError("ParamVector is immutable; use system.params(**overrides) for another point")
-
-    def __getitem__(self, name: str) -> float:
-        try:
-            return float(self.values[self.names.index(name)])
-        except ValueError:
-            raise KeyError(name) from None
-
-    def __iter__(self):
-        return iter(self.names)
-
-    def __len__(self):
-        return len(self.names)
-
-    def __eq__(self, other):
-        if not isinstance(other, ParamVector):
-            return NotImplemented
-        return (self.system_name, self.names) == (other.system_name, other.names) and np.array_equal(
-            self.values, other.values
-        )
-
-    def __hash__(self):
-        return hash((self.system_name, self.names, self.values.tobytes()))
-
-    def __repr__(self):
-        body = ", ".join(f"{n}={v:g}" for n, v in zip(self.names, self.values))
-        return f"ParamVector({self.system_name}: {body})"
-
-    def __reduce__(self):
-        return (ParamVector, (self.system_name, self.names, np.array(self.values), np.array(self.kernel)))
-
-
-_NAME = re.compile(r"[A-Za-z0-9_.:+-]{1,120}")
-"""What a system's name may hold: it is part of cache file names and of the generated kernel module's source."""
+__all__ = ["Excitation", "ForcedSystem", "ParamVector", "Parameter", "Switches", "check_system"]
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -222,7 +129,7 @@ class ForcedSystem(Shown):
         of the map without one). Every analyser takes it: one step of the map is one "period" (its
         classification counts periods in iterations), its exponents are per iteration. A map has no
         ``period``, ``excitation``, ``switches``, ``sections_per_period``, ``natural_period`` or
-        ``decay_time``. :func:`nldyn.discrete_map` makes one with these defaults.
+        ``decay_time``. :func:`nldyn.discrete_map` makes one.
 
     Attributes
     ----------
@@ -284,87 +191,19 @@ class ForcedSystem(Shown):
     __reduce__ = reduce_by_name  # numba functions of importable modules travel by name (_importable.py)
 
     def __post_init__(self):
-        if isinstance(self.dim, (bool, np.bool_)):
-            raise InputError(f"ForcedSystem dim = {self.dim!r}; allowed: a positive integer")
-        if self.rhs is None:
-            raise InputError("ForcedSystem rhs = None; allowed: a numba @njit function rhs(t, u, p, du)")
-        if not isinstance(self.name, str) or not _NAME.fullmatch(self.name):
-            raise InputError(f"ForcedSystem name = {self.name!r:.60}; allowed: letters, digits and _ . : + - (the "
-                             "name enters file names and generated code)")
-        if not isinstance(self.dim, (int, np.integer)) or self.dim < 1:
-            raise InputError(f"ForcedSystem {self.name!r}: dim must be a positive integer, got {self.dim!r}")
-        for role in ("rhs", "jac"):
-            fn = getattr(self, role)
-            if fn is not None and not hasattr(fn, "py_func"):
-                raise InputError(
-                    f"ForcedSystem {self.name!r}: {role} must be a numba @njit function, got {type(fn).__name__}"
-                )
-        specs = []
-        for what in ("defaults", "bounds"):
-            if not isinstance(getattr(self, what), Mapping) and not (what == "bounds" and self.bounds is None):
-                raise InputError(f"ForcedSystem {self.name!r}: {what} = {shown(getattr(self, what))}; allowed: a "
-                                 "mapping of parameter names to " + ("default values or Parameters" if what ==
-                                                                      "defaults" else "(lower, upper) pairs"))
-        bounds = dict(self.bounds or {})
-        for what, mapping in (("defaults", self.defaults), ("bounds", bounds)):
-            odd = [k for k in mapping if not isinstance(k, str)]
-            if odd:
-                raise InputError(f"ForcedSystem {self.name!r}: {what} has the key {shown(odd[0])}; allowed: parameter "
-                                 "names (strings)")
-        for pname, spec in self.defaults.items():
-            if isinstance(spec, Parameter):
-                if spec.name != pname:
-                    raise InputError(f"ForcedSystem {self.name!r}: key {pname!r} names Parameter {spec.name!r}")
-                specs.append(spec)
-                continue
-            pair = bounds.pop(pname, (-math.inf, math.inf))
-            if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
-                raise InputError(f"ForcedSystem {self.name!r}: bounds[{shown(pname)}] = {shown(pair)}; allowed: a "
-                                 "(lower, upper) pair")
-            try:
-                specs.append(Parameter(pname, spec, *pair))
-            except InputError as exc:
-                raise InputError(f"ForcedSystem {self.name!r}: defaults / bounds of {shown(pname)}: {exc}") from None
-        if bounds:
-            raise InputError(f"ForcedSystem {self.name!r}: bounds given for unknown parameters {sorted(bounds)}")
+        check_identity(self.name, self.rhs, self.jac, self.dim)
+        specs = parameter_specs(self.name, self.defaults, self.bounds)
         object.__setattr__(self, "defaults", dict(self.defaults))
-        object.__setattr__(self, "_specs", tuple(specs))
-        names = tuple(s.name for s in specs)
-        given = self.state_names
-        names_ok = given is None or (isinstance(given, (tuple, list)) and len(given) == self.dim
-                                     and all(isinstance(n, str) and n for n in given) and len(set(given)) == self.dim)
-        if not names_ok:
-            raise InputError(f"ForcedSystem {self.name!r}: state_names = {shown(given)}; allowed: None or {self.dim} "
-                             "different non-empty strings (each names columns such as final_<state>)")
-        object.__setattr__(self, "state_names", tuple(given or (f"u{i}" for i in range(self.dim))))
-        units = self.state_units
-        if not (units is None or (isinstance(units, (tuple, list)) and len(units) == self.dim
-                                  and all(isinstance(u, str) and len(u) <= 40 for u in units))):
-            raise InputError(f"ForcedSystem {self.name!r}: state_units = {shown(units)}; allowed: None or {self.dim} "
-                             "strings of at most 40 characters (\"\" for a component without a unit)")
-        object.__setattr__(self, "state_units", None if units is None else tuple(units))
-        if not (self.time_unit is None or (isinstance(self.time_unit, str) and len(self.time_unit) <= 40)):
-            raise InputError(f"ForcedSystem {self.name!r}: time_unit = {shown(self.time_unit)}; allowed: None or a "
-                             "string of at most 40 characters")
+        object.__setattr__(self, "_specs", specs)
+        object.__setattr__(self, "_names", tuple(spec.name for spec in specs))
+        names, units = state_labels(self.name, self.dim, self.state_names, self.state_units, self.time_unit)
+        object.__setattr__(self, "state_names", names)
+        object.__setattr__(self, "state_units", units)
         u0 = (0.0,) * self.dim if self.initial_state is None else state(
             f"ForcedSystem {self.name!r}: initial_state", self.initial_state, self.dim)
         object.__setattr__(self, "initial_state", u0)
-        object.__setattr__(self, "_names", names)
         object.__setattr__(self, "angles", self._angle_indices(self.angles))
-        self._check_discrete()
-
-    def _check_discrete(self) -> None:
-        if not isinstance(self.discrete, (bool, np.bool_)):
-            raise InputError(f"ForcedSystem {self.name!r}: discrete = {shown(self.discrete)}; allowed: True (a map "
-                             "u[n+1] = f(n, u, p)) or False (an ODE du/dt = f(t, u, p))")
-        object.__setattr__(self, "discrete", bool(self.discrete))
-        if not self.discrete:
-            return
-        flow_only = ("period", "excitation", "switches", "sections_per_period", "natural_period", "decay_time")
-        given = [name for name in flow_only if getattr(self, name) is not None]
-        if given:
-            raise InputError(f"ForcedSystem {self.name!r}: a discrete map has no {', '.join(given)} (it steps once "
-                             "per iteration, with no excitation or switching surfaces to resolve); allowed: None")
+        object.__setattr__(self, "discrete", checked_discrete(self))
 
     def _angle_indices(self, angles) -> tuple[int, ...]:
         if isinstance(angles, (str, int, np.integer)) or not isinstance(angles, (tuple, list)):
@@ -525,18 +364,15 @@ class ForcedSystem(Shown):
         return "discrete map" if self.discrete else "autonomous" if self.autonomous else "forced"
 
     def _short(self) -> str:
-        kind = self.kind
         extra = (", excitation" if self.excitation else "") + (", switching surfaces" if self.switches else "")
         return (f"ForcedSystem({self.name!r}: dim {self.dim} ({', '.join(self.state_names)}), "
-                f"{len(self._specs)} parameters, {kind}{extra})")
+                f"{len(self._specs)} parameters, {self.kind}{extra})")
 
     def __str__(self) -> str:
         return self.describe()
 
     def _repr_html_(self) -> str:
         """The parameter table as HTML (a notebook cell's display)."""
-        import html
-
         head = "".join(f"<th>{h}</th>" for h in ("name", "default", "allowed", "unit", "provenance", "description"))
         rows = "".join("<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in (
             s.name, f"{s.default:g}", s.allowed(), s.unit, s.provenance, s.description)) + "</tr>"
@@ -554,62 +390,9 @@ class ForcedSystem(Shown):
         return "\n".join(rows)
 
 
-def discrete_map(name: str, step: Callable, dim: int, defaults: Mapping[str, float | Parameter], *,
-                 jac: Callable | None = None, **fields) -> ForcedSystem:
-    """A discrete map u[n+1] = f(n, u[n], p) as the one system type (a :class:`ForcedSystem` with
-    ``discrete=True``).
-
-    Parameters
-    ----------
-    name : str
-        As for :class:`ForcedSystem`.
-    step : numba dispatcher
-        ``step(n, u, p, out)``: writes u[n+1], shape ``(dim,)``, into ``out`` from ``u`` (dim,), the step index
-        ``n`` (a float) and the kernel vector ``p``; allocates nothing.
-    dim : int
-        State dimension.
-    defaults : mapping
-        Parameter name -> default value or :class:`Parameter`.
-    jac : numba dispatcher, optional
-        ``jac(n, u, p, J)``: df/du, shape ``(dim, dim)``, in place (central differences of ``step`` without it,
-        about 4e-11 relative).
-    **fields
-        Any other field of :class:`ForcedSystem` a map may have: ``bounds``, ``state_names``, ``initial_state``,
-        ``description``, ``state_units``, ``angles``, ``prepare``, ``time_scale``, ``time_unit``.
-
-    Returns
-    -------
-    ForcedSystem
-        With ``discrete=True``: ``kind`` "discrete map", ``full_period`` 1 (one step per period).
-
-    Raises
-    ------
-    InputError
-        For a field a map cannot have (``period``, ``excitation``, ...) or any input a ForcedSystem refuses.
-
-    Examples
-    --------
-    The logistic map x -> r x (1 - x), whose exponent at r = 4 is ln 2:
-
-    >>> import nldyn
-    >>> from numba import njit
-    >>> @njit
-    ... def logistic(n, u, p, out):
-    ...     out[0] = p[0] * u[0] * (1.0 - u[0])
-    >>> m = nldyn.discrete_map("doc-logistic", logistic, 1, {"r": 4.0}, initial_state=(0.3,))
-    >>> m
-    ForcedSystem('doc-logistic': dim 1 (u0), 1 parameters, discrete map)
-    >>> round(nldyn.lyapunov(m, periods=20000, transient=100).value, 2)
-    0.69
-    """
-    return ForcedSystem(name=name, rhs=step, dim=dim, defaults=defaults, jac=jac, discrete=True, **fields)
-
-
 def check_system(system, *numerics) -> None:
     """InputError unless ``system`` is a ForcedSystem (forced or autonomous) and ``numerics``, if given (None
     included), a Numerics."""
-    from .numerics import Numerics
-
     if not isinstance(system, ForcedSystem):
         raise InputError(f"system must be a ForcedSystem, got {type(system).__name__} ({shown(system)})")
     if numerics and not isinstance(numerics[0], Numerics):

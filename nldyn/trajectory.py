@@ -15,8 +15,9 @@ from ._show import Shown, number
 from .errors import InputError
 from .integrator import Integrator, StepPlan, plan_steps
 from .numerics import Numerics
+from .params import ParamVector
 from .settings import RunSettings, run_settings
-from .system import ForcedSystem, ParamVector
+from .system import ForcedSystem
 
 
 @dataclass(frozen=True, repr=False)

@@ -409,9 +409,10 @@ def test_non_dominated_rows():
 
 def test_paper_target_and_ceilings():
     from nldyn.reproduce import calibration as cal
+    from nldyn.reproduce import calibration_tables as tables
     from nldyn.reproduce.paper import target
 
-    ceil = cal.ceilings({**cal.TABLE_GRIDS, **cal.HOLDOUT_GRIDS})
+    ceil = tables.ceilings({**cal.TABLE_GRIDS, **cal.HOLDOUT_GRIDS})
     # share of [0.01, 0.38) on a log grid of [0.01, 5]: ln(38) / ln(500) = 0.585; on a linear one 0.37 / 4.99
     assert abs((1 - ceil["log 400"]) - np.log(38) / np.log(500)) < 0.005
     assert abs((1 - ceil["linear 400"]) - 0.37 / 4.99) < 0.005

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import nldyn
+from nldyn import lane_engine
 from nldyn._kernels.header import lane_count
 from nldyn.integrator import Integrator, plan_steps
 from nldyn.lanes import LaneBatch, run_in_lanes
@@ -233,7 +234,6 @@ def test_a_point_whose_function_raises_costs_only_itself_in_the_lanes(monkeypatc
     it, to the same result as the generic kernel alone, every field (issue: every point of the call got the
     exception). The raise is simulated where numba would deliver it (the lane call, and the bad point's scalar
     call), so that the shared lane entries serve."""
-    from nldyn import lanes
     from nldyn._kernels import tiers
 
     gear = curve_face_gear()
@@ -243,7 +243,7 @@ def test_a_point_whose_function_raises_costs_only_itself_in_the_lanes(monkeypatc
     def is_bad(p):
         return np.array_equal(np.asarray(p), bad)
 
-    real_call, real_scalar = lanes.LaneEngine.call, tiers.SystemKernels.scalar
+    real_call, real_scalar = lane_engine.LaneEngine.call, tiers.SystemKernels.scalar
 
     def call(self, requests, entry):
         if any(is_bad(r.integ.params.kernel) for r in requests):
@@ -263,7 +263,7 @@ def test_a_point_whose_function_raises_costs_only_itself_in_the_lanes(monkeypatc
         return nldyn.classify(gear, {"Omega": float(w)}, numerics=numerics)
 
     expected = [classify(w, GENERIC) for w in omegas]
-    monkeypatch.setattr(lanes.LaneEngine, "call", call)
+    monkeypatch.setattr(lane_engine.LaneEngine, "call", call)
     monkeypatch.setattr(tiers.SystemKernels, "scalar", scalar)
     results, errors = run_in_lanes([lambda w=w: classify(w, SPECIALISED) for w in omegas])
     assert isinstance(errors[1], ValueError) and results[1] is None

@@ -191,12 +191,13 @@ def test_paper_preset_is_the_shipped_calibrations_best_and_that_calibration_is_c
 
 def test_shipped_holdout_score_is_reproduced_to_the_bit():
     from nldyn.reproduce import calibration as cal
+    from nldyn.reproduce import calibration_tables as tables
 
     stored = cal.load()
     best = cal.named_readings(stored).iloc[0]
     assert best["role"] == "preset 'paper'"
     grid = "linear 400"
-    frame, _ = cal.rescore([stored.summary["best"]], {grid: cal.HOLDOUT_GRIDS[grid]}, progress=False)
+    frame, _ = tables.rescore([stored.summary["best"]], {grid: cal.HOLDOUT_GRIDS[grid]}, progress=False)
     assert frame.loc[0, f"score [{grid}]"] == best[f"score [holdout {grid}]"] == stored.summary["holdout"][grid]
 
 

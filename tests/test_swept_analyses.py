@@ -96,3 +96,18 @@ def test_the_figures_colour_a_result_by_its_legend_hook_alone():
     colors = nldyn.plot.label_colors(sw.results)
     assert set(colors) == {r.legend().label for r in sw.results}
     assert sw.label_counts() == {label: sum(r.legend().label == label for r in sw.results) for label in colors}
+
+
+def test_a_sweep_of_exponents_is_saved_and_loaded_to_the_bit(tmp_path):
+    sw = nldyn.sweep(logistic(), "r", [3.5, 3.9], analyse=nldyn.lyapunov, periods=2000)
+    sw.save(tmp_path / "exp")
+    back = nldyn.Sweep.load(tmp_path / "exp", system=logistic())
+    assert type(back.results[0]).__name__ == "Exponent"
+    np.testing.assert_array_equal(back.to_frame()["lle"], sw.to_frame()["lle"])
+
+
+def test_sweeps_saved_before_the_analysers_moved_name_their_types_as_they_were():
+    from nldyn.sweeps.stored import _result_type
+
+    assert _result_type("nldyn.analysis.classify:Classification") is nldyn.Classification
+    assert _result_type("nldyn.analysis.shooting:PeriodicOrbit") is nldyn.PeriodicOrbit

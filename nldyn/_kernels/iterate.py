@@ -8,7 +8,8 @@ u[n+1] into ``out`` with ``t`` the step index n as a float (t0 + n h with t0 = 0
 map as they use a flow: tangents are advanced by Y <- J(u[n]) Y, the twin by the map itself, and the sampling,
 recording, renormalisation, extent and divergence rules are rk4.integrate's (its helpers are used as they are).
 A map has no excitation and no switching surfaces (``tabulated``, ``table``, ``split`` are ignored, the region
-counts stay as they are).
+counts stay as they are). :func:`iterate` is longer than the 60 lines the project aims for for the reason rk4.py
+gives for ``integrate``: it is one hot loop whose counters are scalar locals.
 """
 
 from numba import njit

@@ -28,6 +28,7 @@ from ..analysis.deciding.classify import classify
 from ..analysis.deciding.study import Study, study
 from ..errors import InputError
 from ..numerics import Numerics
+from ..params import ParamVector
 from ..protocol import analysis_name
 from ..results import decode
 from ..settings import RunSettings
@@ -35,7 +36,7 @@ from ..sweeps.api import make_spec
 from ..sweeps.axes import make_axis
 from ..sweeps.result import build_sweep
 from ..sweeps.runner import Job, prepare_kernels, run_jobs
-from ..system import ForcedSystem, ParamVector
+from ..system import ForcedSystem
 
 
 def compact_classify(system: ForcedSystem, params: ParamVector, *, settings: RunSettings) -> Classification:

@@ -230,6 +230,32 @@ def _summary(items, param: str) -> list[str]:
     return lines
 
 
+def _meta(args, system, roots, items, start, stop, starts, numerics, wall, written) -> dict:
+    """What branch.json records: the command, the system and parameters, every option, the branches and their
+    bifurcations, the wall time and the files written."""
+    return {
+        "nldyn_version": __version__,
+        "model": args.model,
+        "system": system.name,
+        "description": system.description,
+        "params": dict(roots[0].params.items()),  # the continuation parameter at START
+        "param": args.param,
+        "range": [start, stop],
+        "starts": starts.tolist(),
+        "options": {"period": args.period, "ds": args.ds, "max_steps": args.max_steps,
+                    "switch_levels": args.switch_levels, "transient": args.transient,
+                    "steps_per_period": args.steps_per_period, "observable": args.observable,
+                    "workers": args.workers, "checkpoint": args.checkpoint, "resume": args.resume},
+        "numerics": numerics.as_dict(),
+        "branches": [{"branch": n, **rec, "period": br.period, "points": len(br),
+                      "stable_points": int(br.stable.sum()), "steps_per_period": br.steps_per_period,
+                      "status": br.status} for n, (br, rec) in enumerate(items)],
+        "bifurcations": [{"branch": n, **_plain(b.row())} for n, (br, _) in enumerate(items) for b in br.bifurcations],
+        "wall_time_s": wall,
+        "files": [p.name for p in written],
+    }
+
+
 def run(args: argparse.Namespace) -> int:
     """``nldyn continue``: validate every option, continue a branch from each start (``continue_branches``),
     switch at the first period doubling up to ``--switch-levels`` times, write branch.csv / .parquet / .json,
@@ -269,28 +295,8 @@ def run(args: argparse.Namespace) -> int:
         with atomic(out / "branch.png") as tmp:
             fig.savefig(tmp, dpi=110, format="png")
         written.append(out / "branch.png")
-    meta = {
-        "nldyn_version": __version__,
-        "model": args.model,
-        "system": system.name,
-        "description": system.description,
-        "params": dict(roots[0].params.items()),  # the continuation parameter at START
-        "param": args.param,
-        "range": [start, stop],
-        "starts": starts.tolist(),
-        "options": {"period": args.period, "ds": args.ds, "max_steps": args.max_steps,
-                    "switch_levels": args.switch_levels, "transient": args.transient,
-                    "steps_per_period": args.steps_per_period, "observable": args.observable,
-                    "workers": args.workers, "checkpoint": args.checkpoint, "resume": args.resume},
-        "numerics": numerics.as_dict(),
-        "branches": [{"branch": n, **rec, "period": br.period, "points": len(br),
-                      "stable_points": int(br.stable.sum()), "steps_per_period": br.steps_per_period,
-                      "status": br.status} for n, (br, rec) in enumerate(items)],
-        "bifurcations": [{"branch": n, **_plain(b.row())} for n, (br, _) in enumerate(items) for b in br.bifurcations],
-        "wall_time_s": wall,
-        "files": [p.name for p in written],
-    }
-    write_json(out / "branch.json", meta)
+    write_json(out / "branch.json", _meta(args, system, roots, items, start, stop, starts, numerics, wall,
+                                          written))
     if not args.quiet:
         print(f"{system.name}: {len(items)} branch{'es' if len(items) != 1 else ''} in {args.param} from {start:g} "
               f"towards {stop:g}, {len(bifs)} bifurcation{'s' if len(bifs) != 1 else ''}, {wall:.1f} s -> {out}")

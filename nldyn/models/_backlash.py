@@ -15,7 +15,8 @@ from collections.abc import Callable, Iterable
 
 from numba import njit
 
-from ..system import Excitation, ForcedSystem, Parameter, ParamVector, Switches
+from ..params import ParamVector
+from ..system import Excitation, ForcedSystem, Parameter, Switches
 from ._layout import KernelLayout
 
 # Regions of the two switching surfaces g0 = u - b, g1 = u + b, coded sum_k [g_k > 0] 2**k.

@@ -23,7 +23,8 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
-from ..system import ForcedSystem, Parameter, ParamVector
+from ..params import ParamVector
+from ..system import ForcedSystem, Parameter
 from . import _backlash
 from . import curve_face_equations as eq
 

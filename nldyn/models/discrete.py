@@ -16,7 +16,8 @@ import math
 
 from numba import njit
 
-from ..system import ForcedSystem, Parameter, discrete_map
+from ..maps import discrete_map
+from ..system import ForcedSystem, Parameter
 from ._doc import factory_doc
 
 TWO_PI = 2.0 * math.pi

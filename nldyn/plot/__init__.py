@@ -9,8 +9,9 @@ periodic orbits :func:`branches` (also overlaid on a sweep: ``bifurcation(sw, br
 from .branches import branches
 from .calibration import calibration_map
 from .labels import label_colors
+from .regimes import regime_map, regime_strip
 from .response import response
-from .sweeps import bifurcation, exponent, regime_map, regime_strip
+from .sweeps import bifurcation, exponent
 
 __all__ = ["bifurcation", "branches", "calibration_map", "exponent", "label_colors", "regime_map", "regime_strip",
            "response"]

@@ -14,12 +14,8 @@ def _pct(x: float) -> str:
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.1%}"
 
 
-def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -> None:
-    """The report's calibration section: how the search was made, the three readings side by side on every claim,
-    the Pareto front, and the details."""
-    stored = calib["stored"]
-    s = stored.summary
-    best = s["best"]
+def _how_searched(rep: Report, s: dict, calib: dict) -> None:
+    """The section's heading and how the search was made (space, scores, grids, budget, seed, source)."""
     rep.heading("Calibration of what the paper leaves unstated")
     source = ("searched in this run (--recalibrate)" if calib.get("recalibrated") else
               "the search stored with the package (nldyn/reproduce/data, written by nldyn calibrate --model "
@@ -40,6 +36,15 @@ def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -
              f"{s.get('plausible_budget', 0)} readings, seed {s['seed']}, "
              f"{(s['wall_time_s'] + s.get('plausible_wall_time_s', 0)) / 60:.1f} min on {s['where']}{reuse}. Source: "
              f"{source}; {current}.")
+
+
+def calibration_section(rep: Report, tables: dict, figures: dict, calib: dict) -> None:
+    """The report's calibration section: how the search was made, the three readings side by side on every claim,
+    the Pareto front, and the details."""
+    stored = calib["stored"]
+    s = stored.summary
+    best = s["best"]
+    _how_searched(rep, s, calib)
     preset = PRESETS["paper"]
     same = all(math.isclose(preset.get(k, math.nan), v, rel_tol=0, abs_tol=0) for k, v in best.items())
     gap = s.get("search_table_agreement", s["search_score"]) - s["holdout_score"]

@@ -18,6 +18,7 @@ from ..analysis.deciding.study import study
 from ..numerics import DEFAULT_NUMERICS, Numerics
 from ..sweeps import sweep
 from . import calibration as cal
+from . import calibration_tables as tables
 from .figures import response_figure
 from .paper import (
     FIG8,
@@ -234,29 +235,29 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
     named = cal.named_readings(stored)
     readings = [{k: float(r[k]) for k in cal.SPACE} for r in named.to_dict("records")]
     distinct = list({tuple(r.items()): r for r in readings}.values())  # the preset is often also the best
-    scored, scored_frames = cal.rescore(distinct, {**grids, **cal.PROBES}, o.workers, o.progress)
+    scored, scored_frames = tables.rescore(distinct, {**grids, **cal.PROBES}, o.workers, o.progress)
     which = [distinct.index(r) for r in readings]
     rescored = scored.iloc[which].reset_index(drop=True)
     frames = [scored_frames[i] for i in which]
-    best = cal.summary_table(named, rescored, grids, quick)
+    best = tables.summary_table(named, rescored, grids, quick)
     o.table("calibration_best", best)
-    evidence = cal.readings_evidence(frames)
-    o.table("calibration_claims", cal.claims_table(named, evidence, best))
-    o.table("calibration_front", cal.front_table(stored.readings))
-    o.table("calibration_signs", cal.sign_table(stored.readings))
-    o.table("calibration_tradeoffs", cal.tradeoff_table(stored.readings))
-    o.table("calibration_ceilings", cal.ceiling_table())
-    o.table("calibration_physical", cal.physical_table(stored.summary["best"]))
+    evidence = tables.readings_evidence(frames)
+    o.table("calibration_claims", tables.claims_table(named, evidence, best))
+    o.table("calibration_front", tables.front_table(stored.readings))
+    o.table("calibration_signs", tables.sign_table(stored.readings))
+    o.table("calibration_tradeoffs", tables.tradeoff_table(stored.readings))
+    o.table("calibration_ceilings", tables.ceiling_table())
+    o.table("calibration_physical", tables.physical_table(stored.summary["best"]))
     mu_grid = {"log": cal.TABLE_GRIDS["log"][:: 12 if quick else 1]}
-    mu, _ = cal.rescore([{**stored.summary["best"], "mu_formula": 1.0}], mu_grid, o.workers, o.progress)
+    mu, _ = tables.rescore([{**stored.summary["best"], "mu_formula": 1.0}], mu_grid, o.workers, o.progress)
     o.table("calibration_mu_check", mu[["mu_formula", "score", "labels", "status"]].assign(
         grid=f"{len(mu_grid['log'])} log-spaced Omega on [0.01, 5]", reading="best reading with the printed arctan"))
     o.table("calibration_readings", stored.readings)
     units = {"k": "-", "e1": "µm", "I2": "kg m²", "alpha_u": "°"}
-    ceiling = float(np.mean(list(cal.ceilings(cal.TABLE_GRIDS).values())))  # of the mean over the grids
+    ceiling = float(np.mean(list(tables.ceilings(cal.TABLE_GRIDS).values())))  # of the mean over the grids
     for (x, y), frame in stored.planes.items():
         o.table(f"calibration_plane_{x}_{y}", frame)
-        drawn, cols, titles = cal.plane_columns(frame)
+        drawn, cols, titles = tables.plane_columns(frame)
         o.figure(plot.calibration_map(drawn, x, y, cols, titles=titles, units=units, best=stored.summary["best"],
                                      boundary_limits=(0.1, 5.0), limits={"agreement": (0.0, ceiling)},
                                      score_label="fraction of the grid or of the claims", boundary_label="Omega",
@@ -267,5 +268,5 @@ def calibration(o: Output, quick: bool, recalibrate: bool = False, budget: int =
                  "and per range, mean of the 48-point log and linear grids; where the boundaries are found, mean of "
                  "the grids that find them (white: not found); the share of the figure claims held")
     return {"stored": stored, "rescored": rescored, "named": named, "grids": grids,
-            "current": cal.is_current(stored.summary), "given_up": cal.given_up(named, evidence),
+            "current": cal.is_current(stored.summary), "given_up": tables.given_up(named, evidence),
             "best_frames": frames[0], "quick": quick, "recalibrated": recalibrate}

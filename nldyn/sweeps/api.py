@@ -15,10 +15,11 @@ from .._version import __version__
 from ..analysis.deciding.classify import check_return_map, classify
 from ..errors import InputError
 from ..numerics import Numerics
+from ..params import ParamVector
 from ..protocol import analysis_name, check_analysis, result_type
 from ..results import column_names
 from ..settings import RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector, check_system
+from ..system import ForcedSystem, check_system
 from .axes import make_axis
 from .checkpoint import Checkpoint, check_resume
 from .executors import SerialExecutor, make_executor

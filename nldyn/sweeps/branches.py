@@ -20,9 +20,10 @@ from ..analysis.orbits.branch import Branch
 from ..analysis.orbits.continuation import continuation
 from ..errors import InputError
 from ..numerics import Numerics
+from ..params import ParamVector
 from ..protocol import _core_digest
 from ..settings import RunSettings, run_settings
-from ..system import ForcedSystem, ParamVector, check_system
+from ..system import ForcedSystem, check_system
 from .api import check_picklable
 from .checkpoint import Checkpoint, check_resume
 from .executors import SerialExecutor, make_executor

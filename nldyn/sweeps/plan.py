@@ -18,10 +18,11 @@ import numpy as np
 from .._inputs import real_array
 from ..errors import InputError
 from ..numerics import Numerics
+from ..params import ParamVector
 from ..protocol import analysis_fingerprint, analysis_name, result_type
 from ..results import PointResult
 from ..settings import RunSettings
-from ..system import ForcedSystem, ParamVector
+from ..system import ForcedSystem
 from .axes import Axis
 
 DIRECTIONS = ("up", "down", "both")

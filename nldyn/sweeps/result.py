@@ -18,10 +18,10 @@ from .._show import Shown, number
 from ..analysis.deciding.attractors import group_attractors
 from ..errors import InputError
 from ..numerics import Numerics
+from ..params import ParamVector
 from ..protocol import analysis_name, shown_name
 from ..results import PointResult
 from ..settings import RunSettings
-from ..system import ParamVector
 from .axes import Axis
 from .plan import PointTask, SweepSpec
 from .runner import seed_state

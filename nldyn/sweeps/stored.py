@@ -145,9 +145,9 @@ def _read_settings(d: dict) -> RunSettings:
 
 def own_result_types() -> list[type]:
     """nldyn's own result types (every PointResult subclass defined in nldyn)."""
-    from .. import analysis  # noqa: F401 - the analysers' modules define them
-    from ..analysis.deciding import classify, study  # noqa: F401
-    from ..analysis.orbits import shooting  # noqa: F401
+    from ..analysis.deciding import classification, study  # noqa: F401 - the analysers' modules define them
+    from ..analysis.measuring import exponents, sections  # noqa: F401
+    from ..analysis.orbits import orbit  # noqa: F401
     from ..results import PointResult
 
     found, pending = [], [PointResult]
@@ -159,6 +159,10 @@ def own_result_types() -> list[type]:
     return found
 
 
+LEGACY_MODULES = {"Classification": "classify", "PeriodicOrbit": "shooting", "Study": "study"}
+"""Where nldyn's result types lived before the analysers were split into sub-packages: sweeps saved then load."""
+
+
 def _result_type(path, types=()) -> type:
     """The result type named ``path`` ("module:qualname", as write_state wrote it), among ``types`` and nldyn's
     own; never imported."""
@@ -167,7 +171,10 @@ def _result_type(path, types=()) -> type:
     for t in types:
         if not isinstance(t, type):
             raise InputError(f"types= holds {t!r:.60}; allowed: result types (PointResult subclasses)")
-    known = {f"{t.__module__}:{t.__qualname__}": t for t in (*own_result_types(), *types)}
+    own = own_result_types()
+    known = {f"{t.__module__}:{t.__qualname__}": t for t in (*own, *types)}
+    known |= {f"nldyn.analysis.{LEGACY_MODULES[t.__qualname__]}:{t.__qualname__}": t for t in own
+              if t.__qualname__ in LEGACY_MODULES}
     if path not in known:
         raise InputError(f"the saved sweep's result type {str(path)!r:.80} is not one of nldyn's, nor among types= "
                          "(Sweep.load(folder, types=[YourResult]) for a result type of your own; a saved folder "

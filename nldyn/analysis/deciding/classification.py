@@ -12,8 +12,8 @@ import pandas as pd
 
 from ..._show import number
 from ...numerics import Numerics
+from ...params import ParamVector
 from ...results import Legend, PointResult, column
-from ...system import ParamVector
 from ..measuring.exponents import Exponent
 from ..orbits.orbit import Refinement
 from ..running.engine import IteratedMap, Transient

@@ -18,9 +18,10 @@ import numpy as np
 from ..._inputs import flag
 from ...errors import InputError
 from ...numerics import Numerics
+from ...params import ParamVector
 from ...results import column_names
 from ...settings import RunSettings, run_settings
-from ...system import ForcedSystem, ParamVector
+from ...system import ForcedSystem
 from ...trajectory import region_fractions
 from ..measuring.steporder import flag_undeclared_kink, observed_order
 from ..running.engine import Run, Transient, make_run, verification_settings
@@ -185,11 +186,7 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True, che
             f"{tr.outcome}): the trajectory does not cross it (it settled on an equilibrium, or the plane misses "
             "the attractor); give section= a plane the attractor crosses")
     reasons.append(reason)
-    lle, lle_method, lle_error = main.value, main.method, main.error
-    if regime is Regime.PERIODIC and orbit is not None and orbit.stable and orbit.status == "converged":
-        exact = math.log(orbit.max_abs_multiplier) / (orbit.period * T) if orbit.max_abs_multiplier > 0 else -math.inf
-        if math.isfinite(exact):  # the orbit's multipliers give the exponent of the RK4 map itself
-            lle, lle_method, lle_error = exact, FLOQUET, 0.0
+    lle, lle_method, lle_error = _exponent(main, regime, orbit, T)
     fractions = region_fractions(system, win.region_counts)
     frequencies = dominant_frequencies(wave[:, k], run.plan.h) if wave.size and run.continuous else []
     evidence = Evidence(tangent, twin, wave_t, wave, frequencies) if keep_evidence else None
@@ -205,6 +202,16 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True, che
         period_unit=run.period_unit, observable_index=k, angles=angles, orbit=orbit,
         evidence=evidence,
     )
+
+
+def _exponent(main, regime: Regime, orbit, T: float) -> tuple[float, str, float]:
+    """(lle, method, error): the window's estimate ``main``, or for a periodic response whose orbit Newton
+    confirmed stable, its Floquet value ln max|mu| / (p T), exact for the map integrated (error 0)."""
+    if regime is Regime.PERIODIC and orbit is not None and orbit.stable and orbit.status == "converged":
+        exact = math.log(orbit.max_abs_multiplier) / (orbit.period * T) if orbit.max_abs_multiplier > 0 else -math.inf
+        if math.isfinite(exact):
+            return exact, FLOQUET, 0.0
+    return main.value, main.method, main.error
 
 
 def check_return_map(settings: RunSettings) -> None:

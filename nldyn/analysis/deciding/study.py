@@ -13,9 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...params import ParamVector
 from ...results import PointResult, column
 from ...settings import RunSettings, run_settings
-from ...system import ForcedSystem, ParamVector
+from ...system import ForcedSystem
 from ...trajectory import Trajectory, region_fractions
 from ..running.engine import Run
 from ..running.transient import settling_time

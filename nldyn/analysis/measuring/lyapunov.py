@@ -26,8 +26,9 @@ from ..._inputs import choice, is_real
 from ...errors import InputError
 from ...integrator import Chunk
 from ...numerics import Numerics
+from ...params import ParamVector
 from ...settings import RunSettings, run_settings
-from ...system import ForcedSystem, ParamVector, check_system
+from ...system import ForcedSystem, check_system
 from ..running.engine import Transient, make_run
 from ..running.flow import step_size
 from .exponents import (

@@ -15,9 +15,10 @@ from ..._inputs import is_integer, is_real, positive_int, shown, state
 from ...errors import InputError
 from ...integrator import Integrator
 from ...numerics import DEFAULT_NUMERICS, Numerics
+from ...params import ParamVector
 from ...results import PointResult, column
 from ...settings import Hyperplane, RunSettings, run_settings
-from ...system import ForcedSystem, ParamVector, check_system
+from ...system import ForcedSystem, check_system
 from ..running.crossings import Crossings
 from ..running.engine import Transient, make_run
 

@@ -8,8 +8,8 @@ import numpy as np
 import pandas as pd
 
 from ..._show import Shown, number
+from ...params import ParamVector
 from ...results import column
-from ...system import ParamVector
 from .orbit import multiplier_columns
 from .tracing import Bifurcation
 

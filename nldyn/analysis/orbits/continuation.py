@@ -15,12 +15,14 @@ from ..._inputs import shown
 from ...errors import InputError
 from ...integrator import positive_int
 from ...numerics import Numerics
+from ...params import ParamVector
 from ...settings import RunSettings, run_settings
-from ...system import ForcedSystem, ParamVector
+from ...system import ForcedSystem
+from ..running.periodmap import PeriodMap
 from ..signals.periodicity import difference, wrap
 from .branch import Branch
 from .orbit import CONVERGED
-from .shooting import PeriodMap, check_forced, newton, orbit_period, relative_residual, steps_for_range, tolerance
+from .shooting import check_forced, newton, orbit_period, relative_residual, steps_for_range, tolerance
 from .tracing import KINDS, Bifurcation, Point, Tracer, norm, trace
 
 __all__ = ["KINDS", "Bifurcation", "Branch", "continuation", "switch_branch"]

@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 
 from ..._show import number
+from ...params import ParamVector
 from ...results import PointResult, column
-from ...system import ParamVector
 
 CONVERGED = "converged"
 

@@ -24,8 +24,9 @@ from ..._inputs import is_real
 from ...errors import InputError
 from ...integrator import Integrator, plan_steps, positive_int
 from ...numerics import Numerics
+from ...params import ParamVector
 from ...settings import RunSettings, run_settings
-from ...system import ForcedSystem, ParamVector, check_system
+from ...system import ForcedSystem, check_system
 from ..running.periodmap import Image, PeriodMap
 from ..signals.periodicity import wrap
 from .orbit import (

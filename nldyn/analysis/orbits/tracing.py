@@ -35,9 +35,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...numerics import Numerics
+from ..running.periodmap import Image, PeriodMap
 from ..signals.periodicity import wrap
 from .orbit import CONVERGED, multiplier_kind, multipliers_of
-from .shooting import Image, PeriodMap, newton, relative_residual, solve
+from .shooting import newton, relative_residual, solve
 
 KINDS = {"SN": "fold (saddle-node)", "BP": "branch point", "PD": "period doubling", "NS": "Neimark-Sacker"}
 

@@ -15,8 +15,9 @@ import numpy as np
 from ...errors import InputError
 from ...integrator import Chunk, Cursor, Integrator, StepPlan, plan_steps
 from ...maps import Transient, Window
+from ...params import ParamVector
 from ...settings import RunSettings
-from ...system import ForcedSystem, ParamVector, check_system
+from ...system import ForcedSystem, check_system
 from ..signals.periodicity import detect_period, extent_scale, section_spread
 from .flow import FlowRun, step_size
 from .periodmap import PeriodMap

@@ -32,8 +32,9 @@ import numpy as np
 from ...errors import InputError
 from ...integrator import Chunk, Integrator
 from ...maps import Transient, Window
+from ...params import ParamVector
 from ...settings import AUTO, Hyperplane, RunSettings
-from ...system import ForcedSystem, ParamVector
+from ...system import ForcedSystem
 from ..signals.periodicity import detect_period, extent_scale, section_spread
 from .crossings import Crossings, Locator, brackets
 

@@ -13,7 +13,8 @@ import numpy as np
 
 from ...integrator import Integrator
 from ...numerics import Numerics
-from ...system import ForcedSystem, ParamVector
+from ...params import ParamVector
+from ...system import ForcedSystem
 from ..signals.periodicity import difference
 
 
