@@ -28,7 +28,6 @@ from .scratch import MAX_DYNAMIC_DIM
 from .signature import NAMES, kernel_signature
 
 _KERNEL_SOURCE = Path(__file__).with_name("rk4.py")
-_MAP_SOURCE = Path(__file__).with_name("iterate.py")
 PREFIX = "nldyn_generic_"
 
 _FIELD = {name: index for index, name in enumerate(FNS_FIELDS)}
@@ -37,6 +36,7 @@ from numba import njit, types
 from nldyn._kernels.pointers import NO_FNS, call_excite, call_jac, call_rhs, call_switch
 from nldyn._kernels.scratch import {scratch}
 FD_STEP = {fd_step!r}
+DISCRETE = {discrete}
 
 
 @njit(inline="always")
@@ -87,7 +87,7 @@ _ENTRIES = '''
 
 @njit({integrate_sig}, cache=True)
 def integrate_generic({names}):
-    return {step}({names})
+    return integrate({names})
 
 
 @njit("void(UniTuple(int64, 7), Array(float64, 1, 'C', readonly=True), float64, float64, float64[:, ::1])",
@@ -123,14 +123,11 @@ def scratch_for(dim: int) -> str:
 
 def render_generic(scratch: str = "stack", discrete: bool = False) -> str:
     """Source of the generic kernel module with ``scratch`` ("stack" or "heap") scratch arrays: the RK4 kernel of
-    every flow, or with ``discrete`` the kernel of every discrete map (iterate.py: its ``integrate_generic``
-    applies the map instead of an RK4 step, with the same arguments)."""
-    head = _HEAD.format(scratch=_SCRATCH[scratch], fd_step=FD_STEP, **_FIELD)
-    text = head + "\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + _KERNEL_SOURCE.read_text()
-    if discrete:
-        text += "\n# ---- kernel source: nldyn/_kernels/iterate.py ----\n" + _MAP_SOURCE.read_text()
-    return text + _ENTRIES.format(integrate_sig=kernel_signature(), names=", ".join(NAMES),
-                                  step="iterate" if discrete else "integrate")
+    every flow, or with ``discrete`` (the constant DISCRETE of rk4.py) that of every discrete map, whose step
+    applies the map instead of an RK4 step, with the same arguments and outputs."""
+    head = _HEAD.format(scratch=_SCRATCH[scratch], fd_step=FD_STEP, discrete=bool(discrete), **_FIELD)
+    return (head + "\n# ---- kernel source: nldyn/_kernels/rk4.py ----\n" + _KERNEL_SOURCE.read_text()
+            + _ENTRIES.format(integrate_sig=kernel_signature(), names=", ".join(NAMES)))
 
 
 _MODULES: dict[str, object] = {}

@@ -127,6 +127,7 @@ def render_header(title: str, funcs: dict[str, object], sizes: tuple[int, int, i
         f"HAS_EXCITATION = {has_exc}",
         f"DIM, N_SWITCH, EXC_BUF, SWITCH_BUF = {dim}, {n_switch}, {max(n_exc, 1)}, {max(n_switch, 1)}",
         f"FD_STEP = {FD_STEP!r}",
+        "DISCRETE = False",
         f"LANES, N_PARAMS = {lane_count()}, {max(n_params, 1)}",
         "from nldyn._kernels.pointers import NO_FNS",
         "from nldyn._kernels.scratch import " + _SCRATCH[on_stack(dim)],

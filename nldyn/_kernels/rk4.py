@@ -10,6 +10,8 @@ inlined, its sizes compile-time constants) ignores it. The names each module bin
     _jac(fns, t, u, p, e, J)       J = df/du           (the system's jac, else central differences of _rhs)
     _excite(fns, t, p, e)          e = time-only part  (no-op for systems without one)
     _switch(fns, u, p, g) -> bool  g = switching functions; False for systems without switches
+    DISCRETE                       True in the module of discrete maps (generic.py): a step applies the map
+                                   u[n+1] = _rhs(t = n, u) and its Jacobian instead of an RK4 step
     dim(fns), n_switch(fns)        state dimension and number of switching functions
     exc_size(fns), switch_size(fns)
                                    lengths of the excitation and switch buffers (at least 1)
@@ -405,6 +407,18 @@ def rescale_twin(tw, u, d0):
 
 
 @njit(inline="always")
+def tangent_map(J, Y, m, out_Y):
+    """out_Y[a] = J Y[a] for the first m rows: the tangent vectors through one step of a discrete map."""
+    d = J.shape[0]
+    for a in range(m):
+        for r in range(d):
+            acc = 0.0
+            for c in range(d):
+                acc += J[r, c] * Y[a, c]
+            out_Y[a, r] = acc
+
+
+@njit(inline="always")
 def _finite_within(u, bound):
     for i in range(u.shape[0]):
         if not (abs(u[i]) <= bound):
@@ -487,24 +501,33 @@ def integrate(
     for n in range(n_steps):
         i = i0 + n
         t = t0 + i * h
-        if tabulated:
-            r0, r1, r2, row = table_rows(row, steps_per_table)
-        rk4(fns, t, h, tabulated, r0, r1, r2, table, u, Y, m, p, new_u, new_Y, k1, k2, k3, k4, kY, us, Ys, J, e,
-            False, no_side, g, xp)
-        if has_switch:
-            _switch(fns, new_u, p, g)
-            if split:  # not "split and ...": numba prunes a branch on a literal only when it stands alone
-                if crossed(g, side):
-                    extra += split_on_heap(fns, t, h, table, u, Y, m, p, new_u, new_Y, g, side, k1, heap)
-            code = 0
-            for k in range(n_switch(fns)):
-                side[k] = g[k] > 0.0
-                if side[k]:
-                    code += 1 << k
-            region_counts[code] += 1
-        if twinned:
-            twin_step(fns, t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, tw_new, g_tw, side_tw,
-                      k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap, no_side, xp)
+        if DISCRETE:  # a map: the step is the map itself (no excitation, no switching surfaces)
+            _rhs(fns, t, u, p, e, new_u)
+            if m > 0:
+                _jac(fns, t, u, p, e, J)
+                tangent_map(J, Y, m, new_Y)
+            if twinned:
+                _rhs(fns, t, tw, p, e, tw_new)
+                copy_vector(tw, tw_new)
+        else:
+            if tabulated:
+                r0, r1, r2, row = table_rows(row, steps_per_table)
+            rk4(fns, t, h, tabulated, r0, r1, r2, table, u, Y, m, p, new_u, new_Y, k1, k2, k3, k4, kY, us, Ys, J,
+                e, False, no_side, g, xp)
+            if has_switch:
+                _switch(fns, new_u, p, g)
+                if split:  # not "split and ...": numba prunes a branch on a literal only when it stands alone
+                    if crossed(g, side):
+                        extra += split_on_heap(fns, t, h, table, u, Y, m, p, new_u, new_Y, g, side, k1, heap)
+                code = 0
+                for k in range(n_switch(fns)):
+                    side[k] = g[k] > 0.0
+                    if side[k]:
+                        code += 1 << k
+                region_counts[code] += 1
+            if twinned:
+                twin_step(fns, t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, tw_new, g_tw, side_tw,
+                          k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap, no_side, xp)
         for j in range(d):
             u[j] = new_u[j]
             if u[j] < extent[0, j]:
