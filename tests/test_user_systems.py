@@ -356,8 +356,8 @@ def test_cli_model_registry_presets_and_factories_both_resolve(models_dir, capsy
 
 
 def test_the_readmes_own_systems_run_as_written(tmp_path):
-    """The README's "Your own system" blocks, run as one script: rhs reads the parameters through the positions that
-    ForcedSystem.index gives (users had only p[0] ... p[8] against period()'s names), and the dead zone,
+    """The README's "Your own system" blocks (and its map), run as one script: rhs reads the parameters through the
+    positions that ForcedSystem.index gives (users had only p[0] ... p[8] against period()'s names), and the dead zone,
     with its switches declared, keeps RK4's order (within 0.3 of 4) and is told nothing about a kink."""
     import re
 
@@ -365,12 +365,15 @@ def test_the_readmes_own_systems_run_as_written(tmp_path):
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     first = next(b for b in blocks if 'name="my-duffing"' in b)
     gap = next(b for b in blocks if 'name="my-dead-zone"' in b)
+    mapped = next(b for b in blocks if '"my-henon"' in b)
     script = tmp_path / "mine.py"
     script.write_text(first + "\nprint(C, F, W, traj.final_state.shape)\n" + gap
-                      + "\nprint(round(c.verification.step_order, 1), sorted(c.region_fractions))\n")
+                      + "\nprint(round(c.verification.step_order, 1), sorted(c.region_fractions))\n" + mapped
+                      + "\nprint(round(spectrum.total, 9), round(spectrum.exponents[0], 2))\n")
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=_env(), timeout=300)
     assert done.returncode == 0, done.stderr
-    mine, dead_zone = done.stdout.splitlines()[:2]
+    mine, dead_zone, henon = done.stdout.splitlines()[:3]
+    assert henon.split() == [str(round(math.log(0.3), 9)), "0.42"]  # det J = -b; Sprott (2003): 0.41922
     assert mine.split()[:3] == ["0", "1", "2"]
     order, regions = dead_zone.split(maxsplit=1)
     assert abs(float(order) - 4.0) <= 0.3 and "gap" in regions, done.stdout
