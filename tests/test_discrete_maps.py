@@ -5,7 +5,8 @@ continuation, sweeps with workers and checkpoints, the command line).
 References and tolerances:
 - logistic map x -> r x (1 - x) (May 1976, Nature 261, 459): fixed point 1 - 1/r with multiplier 2 - r, its
   2-cycle's multiplier 4 + 2 r - r^2, period doublings at r = 3 and 1 + sqrt 6 (to 1e-8 by continuation), at
-  3.5441 and 3.5644 (Feigenbaum 1978, J. Stat. Phys. 19, 25), the period-3 window from 1 + sqrt 8 (to 3.8415),
+  3.5441 and 3.5644 (Feigenbaum 1978, J. Stat. Phys. 19, 25), the period-3 window from its fold at 1 + sqrt 8 (to
+  1e-8 by continuation; Saha & Strogatz 1995) to 3.8415,
   exponent ln 2 at r = 4 (within 3 standard errors);
 - Hénon map (Hénon 1976, Commun. Math. Phys. 50, 69) at a = 1.4, b = 0.3: exponents 0.41922 and -1.62319
   (Sprott, Chaos and Time-Series Analysis, Oxford 2003, appendix A.1.2; within 3 standard errors plus the 5e-6 of
@@ -65,6 +66,15 @@ def test_the_logistic_period_doublings_are_located_to_1e_8_by_continuation():
     assert second.period == 2
     pd2 = [b for b in second.bifurcations if b.kind == "PD"]
     assert len(pd2) == 1 and abs(pd2[0].value - SQRT6) < 1e-8
+
+
+def test_the_period_3_window_opens_at_its_fold_1_plus_sqrt_8():
+    # the stable and the unstable 3-cycle are born together in a saddle-node at r = 1 + sqrt 8 (Saha & Strogatz 1995,
+    # Math. Mag. 68, 42): continued down from inside the window, the branch folds back there, multiplier +1
+    branch = nldyn.continuation(logistic(), None, "r", 3.835, 3.82, period=3)
+    fold = [b for b in branch.bifurcations if b.kind == "SN"]
+    assert len(fold) == 1 and abs(fold[0].value - (1.0 + math.sqrt(8.0))) < 1e-8
+    assert branch.period_unit == "iterations" and "period 3 iterations" in str(branch)
 
 
 def test_the_henon_exponents_are_the_published_ones_and_sum_to_ln_b():

@@ -10,7 +10,7 @@ import pandas as pd
 from ..._show import Shown, number
 from ...params import ParamVector
 from ...results import column
-from .orbit import multiplier_columns
+from .orbit import multiplier_columns, unit_of
 from .tracing import Bifurcation
 
 
@@ -110,6 +110,7 @@ class Branch(Shown):
     residual: np.ndarray
     arclength: np.ndarray
     bifurcations: tuple[Bifurcation, ...]
+    period_unit: str = "forcing periods"
 
     @property
     def max_abs_multiplier(self) -> np.ndarray:
@@ -144,7 +145,7 @@ class Branch(Shown):
         if not len(self):
             return f"branch of {self.system!r}, period {self.period}: no points ({self.status})"
         st = self.stable
-        lines = [f"branch of {self.system!r}, period {self.period} forcing period{'s' if self.period != 1 else ''}, "
+        lines = [f"branch of {self.system!r}, period {self.period} {unit_of(self.period, self.period_unit)}, "
                  f"{len(self)} points, {self.param} from {self.values[0]:.6g} to {self.values[-1]:.6g} "
                  f"(range {self.values.min():.6g} .. {self.values.max():.6g}), {int(st.sum())} stable, "
                  f"{int((~st).sum())} unstable; ended: {self.status}"]

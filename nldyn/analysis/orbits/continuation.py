@@ -18,6 +18,7 @@ from ...numerics import Numerics
 from ...params import ParamVector
 from ...settings import RunSettings, run_settings
 from ...system import ForcedSystem
+from ..running.engine import make_run
 from ..running.periodmap import PeriodMap
 from ..signals.periodicity import difference, wrap
 from .branch import Branch
@@ -57,7 +58,7 @@ def _branch(smap: PeriodMap, points: list[Point], found: list[Bifurcation], stat
         amplitude=np.array([p.image.extent[1, observable] - p.image.extent[0, observable] for p in points]),
         sections=wrap(np.array([p.image.orbit for p in points]).reshape(-1, smap.period, d), smap.angles),
         residual=np.array([p.residual for p in points]), arclength=np.concatenate([[0.0], np.cumsum(steps)]),
-        bifurcations=tuple(found),
+        bifurcations=tuple(found), period_unit=smap.period_unit,
     )
 
 
@@ -159,8 +160,6 @@ def continuation(
     tol = tolerance("tol", tol, num.newton_tol, below=1.0)
     base = system.params(system.coerce(params), **{param: start})
     N = steps_for_range(system, base, param, (start, stop), settings.steps_per_period, num)
-    from ..running.engine import Run
-
     smap = PeriodMap(system, base, p, N, num, param)
     tracer = Tracer(smap, num, tol)
     for name, value in (("start", start), ("stop", stop)):
@@ -168,7 +167,7 @@ def continuation(
             raise InputError(f"{name} {param} = {value!r} leaves no room for the parameter derivative's step "
                              f"inside {system.parameter(param).allowed()}; allowed: a {name} at least "
                              f"{num.param_fd_step:g} max(1, |value|) inside")
-    run = Run(system, base, settings.replace(steps_per_period=N))
+    run = make_run(system, base, settings.replace(steps_per_period=N))
     run.settle()
     if run.status != "ok":
         return _branch(smap, [], [], f"no orbit at {param} = {start:.9g}: the transient {run.status}", run.observable)

@@ -86,6 +86,8 @@ class PeriodicOrbit(PointResult):
         M = dP^p/du at ``state``; NaN if the run diverged.
     residual_history : ndarray, shape (iterations + 1,)
         The residual of every Newton iterate, the start first.
+    period_unit : str
+        What ``period`` counts: "forcing periods", or "iterations" for a discrete map (not a column).
     final_state : ndarray, shape (dim,)
         The same as ``state``: a continuation chain of a sweep starts its next point there.
     converged : bool
@@ -132,6 +134,7 @@ class PeriodicOrbit(PointResult):
     monodromy: np.ndarray
     residual_history: np.ndarray
     final_state: np.ndarray
+    period_unit: str = column(shown=False, default="forcing periods")
 
     EXTRA_COLUMNS = ()
 
@@ -156,8 +159,8 @@ class PeriodicOrbit(PointResult):
 
     def __str__(self) -> str:
         mu = ", ".join(_fmt_multiplier(m) for m in self.multipliers)
-        head = (f"periodic orbit of {self.system!r}, period {self.period} forcing period"
-                f"{'s' if self.period != 1 else ''} (time {self.period_time:.6g}): {self.status}")
+        head = (f"periodic orbit of {self.system!r}, period {self.period} {unit_of(self.period, self.period_unit)} "
+                f"(time {self.period_time:.6g}): {self.status}")
         lines = [head,
                  f"  state at phase 0  {np.array2string(self.state, precision=10)}",
                  f"  residual          {self.residual:.3g} after {self.iterations} Newton iterations "
@@ -167,6 +170,11 @@ class PeriodicOrbit(PointResult):
                  f"{self.max_abs_multiplier:.8g}, leading multiplier {self.leading_kind}",
                  f"  amplitude of {self.observable}   {self.amplitude:.6g} (range over the orbit)"]
         return "\n".join(lines)
+
+
+def unit_of(count: int, unit: str) -> str:
+    """``unit`` ("forcing periods", "iterations") in the singular for a count of 1."""
+    return unit[:-1] if count == 1 and unit.endswith("s") else unit
 
 
 def multiplier_columns(multipliers: np.ndarray) -> dict:

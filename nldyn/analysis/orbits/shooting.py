@@ -27,6 +27,7 @@ from ...numerics import Numerics
 from ...params import ParamVector
 from ...settings import RunSettings, run_settings
 from ...system import ForcedSystem, check_system
+from ..running.engine import make_run
 from ..running.periodmap import Image, PeriodMap
 from ..signals.periodicity import wrap
 from .orbit import (
@@ -115,7 +116,7 @@ def orbit_result(smap: PeriodMap, run: NewtonRun, value: float | None, observabl
         max_abs_multiplier=top, amplitude=float(ext[1, observable] - ext[0, observable]),
         observable=system.state_names[observable], steps_per_period=smap.steps_per_period,
         state=wrap(run.u, smap.angles), multipliers=mu, monodromy=M,
-        residual_history=np.array(run.history), final_state=wrap(run.u, smap.angles),
+        residual_history=np.array(run.history), final_state=wrap(run.u, smap.angles), period_unit=smap.period_unit,
     )
 
 
@@ -222,9 +223,7 @@ def periodic_orbit(
     num = settings.numerics
     tol = tolerance("tol", tol, num.newton_tol, below=1.0)
     max_iter = num.newton_max_iter if max_iter is None else positive_int("max_iter", max_iter)
-    from ..running.engine import Run
-
-    run = Run(system, params, settings)
+    run = make_run(system, params, settings)
     run.settle()
     start = run.cursor.u.copy()
     if run.status != "ok" or not np.all(np.isfinite(start)):

@@ -60,6 +60,11 @@ class PeriodMap:
         self.angles = system.angles
         self._integrators: dict[float, Integrator] = {} if integrator is None else {math.nan: integrator}
 
+    @property
+    def period_unit(self) -> str:
+        """What ``period`` counts: "iterations" for a discrete map, else "forcing periods"."""
+        return "iterations" if self.system.discrete else "forcing periods"
+
     def at(self, value: float | None) -> ParamVector:
         """The parameter vector with ``param`` = value (``params`` itself for None)."""
         if value is None or self.param is None:
