@@ -41,7 +41,7 @@ def column(*, name: str | None = None, prefix: str | None = None, join: str | No
 
 
 class Legend(typing.NamedTuple):
-    """How a sweep's figures name, order and colour one result (:meth:`PointResult.legend`).
+    """How a sweep's figures name, order and colour one result (:meth:`nldyn.PointResult.legend`).
 
     ``label`` is the text of its legend entry; ``regime`` (an :class:`~nldyn.Regime`, or None: coloured from the
     palette, as a periodic label is) picks the fixed colour of a quasi-periodic, chaotic, unresolved or diverged
@@ -149,8 +149,8 @@ class PointResult(Shown):
 
     def legend(self) -> Legend | None:
         """How a sweep's figures name, order and colour this result (the hook the plots read): by default a
-        :class:`Legend` of its ``label`` if it has one (a string), else None (drawn in one colour, without a
-        legend). :class:`~nldyn.Classification` gives its regime, period and maxima too."""
+        :class:`~nldyn.results.Legend` of its ``label`` if it has one (a string), else None (drawn in one colour,
+        without a legend). :class:`~nldyn.Classification` gives its regime, period and maxima too."""
         label = getattr(self, "label", None)
         return Legend(label) if isinstance(label, str) else None
 
