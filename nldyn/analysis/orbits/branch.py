@@ -66,6 +66,8 @@ class Branch(Shown):
     bifurcations : tuple of Bifurcation
         The bifurcations located on the branch (fold SN, branch point BP, period doubling PD, Neimark-Sacker
         NS), in branch order.
+    period_unit : str
+        What ``period`` counts: "forcing periods", or "iterations" for a discrete map.
     max_abs_multiplier : ndarray, shape (n,)
         The largest ``|multiplier|`` at each point (a property; 1 at a bifurcation).
     stable : ndarray of bool, shape (n,)
