@@ -199,3 +199,12 @@ def test_an_escaping_map_is_a_diverged_result_not_an_exception():
     m = nldyn.discrete_map("test-escaping", _escaping, 1, {"c": 1.0})
     c = nldyn.classify(m)
     assert c.regime is nldyn.Regime.DIVERGED and c.status == "diverged"
+
+
+def test_a_maps_branch_figure_counts_iterations():
+    import nldyn.plot
+
+    branch = nldyn.continuation(logistic(), None, "r", 2.5, 3.3)
+    fig = nldyn.plot.branches([branch], system=logistic())
+    assert any(leg.get_title().get_text() == "period-p (iterations)" for leg in fig.legends)
+    assert fig.axes[0].get_ylabel().startswith("x at each iteration")

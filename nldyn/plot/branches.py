@@ -125,7 +125,8 @@ def _label_y(branch: Branch, k: int, y: str, system) -> str:
     if y == "amplitude":
         j = branch.state_names.index(branch.observable)
         return axis_label(f"amplitude of {branch.observable}", units[j], " (max - min over the orbit)")
-    return axis_label(branch.state_names[k], units[k], " at phase 0 of each forcing period")
+    where = " at each iteration" if branch.period_unit == "iterations" else " at phase 0 of each forcing period"
+    return axis_label(branch.state_names[k], units[k], where)
 
 
 def draw_branches(ax, branches, coordinate=None, y: str = "section", colors: dict[int, str] | None = None,
@@ -199,8 +200,8 @@ def branches(branches, coordinate=None, y: str = "section", ax=None, *, system=N
     Figure
         Stable segments solid, unstable dashed (the line is split where the stability changes: at the
         located bifurcation, both parts drawn up to it, so there is no gap); one colour per period, legend
-        "period-p (forcing periods)"; each bifurcation marked on every curve by its kind (SN, BP, PD, NS), in a
-        second legend; the other parameters' values above the axes.
+        "period-p (forcing periods)" (iterations for a map); each bifurcation marked on every curve by its kind
+        (SN, BP, PD, NS), in a second legend; the other parameters' values above the axes.
 
     Raises
     ------
@@ -223,7 +224,7 @@ def branches(branches, coordinate=None, y: str = "section", ax=None, *, system=N
     ax.set_title("\n".join(textwrap.wrap(fixed, width=115, max_lines=2, placeholder=" ...")), fontsize=8, color="0.3")
     if ylim is not None:
         ax.set_ylim(*ylim)
-    side_legend(fig, [ax], own, period_handles, title="period-p (forcing periods)")
+    side_legend(fig, [ax], own, period_handles, title=f"period-p ({drawn.period_unit})")
     if kind_handles:
         side_legend(fig, [ax], own, kind_handles, title="bifurcation", where="lower")
     empty = [b for b in items if not len(b)]
