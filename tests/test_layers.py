@@ -19,7 +19,7 @@ PACKAGE = Path(nldyn.__file__).resolve().parent
 
 LAYERS = (
     ("base", ("nldyn._version", "nldyn.errors", "nldyn._show", "nldyn._importable", "nldyn._progress",
-              "nldyn._process", "nldyn._inputs", "nldyn._files", "nldyn._fields")),
+              "nldyn._process", "nldyn._inputs", "nldyn._files", "nldyn._fields", "nldyn._sums")),
     ("kernels", ("nldyn._kernels",)),
     ("core", ("nldyn.system_parts", "nldyn._system_checks", "nldyn.params", "nldyn.system", "nldyn.execution",
               "nldyn.numerics", "nldyn.settings",

@@ -8,8 +8,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
+from numba import njit
 
 from ..._show import number
+from ..._sums import mean, pairwise_sum
 from ...results import PointResult, column
 from ...system import ForcedSystem
 from ..running.engine import Transient
@@ -124,18 +126,56 @@ def standard_error(logs: np.ndarray, block_time: float, batches: int) -> float:
     forced van der Pol oscillator their error was 2.7 times the scatter of independent windows (see
     docs/numerics.md). Fewer than two stretch lengths (n < 2 b): the blocks are taken as independent.
     """
-    logs = np.asarray(logs, dtype=float)
+    logs = np.ascontiguousarray(logs, dtype=float)
     n = logs.size
     if n < 2 or not np.all(np.isfinite(logs)):
         return float("nan")
-    S = np.concatenate([[0.0], np.cumsum(logs - logs.mean())])
     lags = np.unique(np.round(np.geomspace(n / (16 * batches), n / batches, 5)).astype(int))
     lags = lags[lags >= 1]
     if lags.size < 2:
         return float(logs.std(ddof=1) / math.sqrt(n) / block_time)
-    V = np.array([np.mean((S[L:] - S[:-L]) ** 2) for L in lags])
-    a, s = _fit_nonnegative(lags * (1.0 - lags / n), V)
+    a, s = _fit_nonnegative(lags * (1.0 - lags / n), stretch_variances(logs, lags))
     return float(math.sqrt(a + s * n) / (n * block_time))
+
+
+@njit(cache=True)
+def stretch_variances(logs, lags):
+    """V(L) = mean over j of (S[j + L] - S[j])^2 for each stretch length L in ``lags`` (int64, each in 1 .. n), S
+    (n + 1,) the cumulative sum of the centred ``logs`` (n,) from S[0] = 0: one compiled pass per length instead
+    of three numpy passes and two temporary arrays, with numpy's sums (nldyn._sums), so the same to the bit as
+    ``np.mean((S[L:] - S[:-L]) ** 2)``."""
+    n = logs.shape[0]
+    centre = mean(logs)
+    S = np.empty(n + 1)
+    S[0] = 0.0
+    acc = 0.0
+    for i in range(n):
+        acc += logs[i] - centre
+        S[i + 1] = acc
+    squares = np.empty(n)
+    V = np.empty(lags.shape[0])
+    for k in range(lags.shape[0]):
+        L = lags[k]
+        count = n + 1 - L
+        for j in range(count):
+            d = S[j + L] - S[j]
+            squares[j] = d * d
+        V[k] = pairwise_sum(squares, 0, count) / count
+    return V
+
+
+@njit(cache=True)
+def running_means(logs, block_time):
+    """(history, times): the mean growth rate after each block, ``cumsum(logs) / times``, and the block ends
+    ``times = block_time * (1, 2, ..., n)``, as numpy computes them (a running sum), in one pass."""
+    n = logs.shape[0]
+    history, times = np.empty(n), np.empty(n)
+    acc = 0.0
+    for i in range(n):
+        acc += logs[i]
+        times[i] = block_time * (i + 1)
+        history[i] = acc / times[i]
+    return history, times
 
 
 def _fit_nonnegative(x: np.ndarray, V: np.ndarray) -> tuple[float, float]:
@@ -153,11 +193,10 @@ def _fit_nonnegative(x: np.ndarray, V: np.ndarray) -> tuple[float, float]:
 def exponent_from_logs(logs: np.ndarray, block_time: float, batches: int, period: float | None, method: str,
                        transient: Transient | None = None) -> Exponent:
     """Exponent estimate from the log growth of each renormalisation block (blocks,)."""
-    logs = np.asarray(logs, dtype=float)
+    logs = np.ascontiguousarray(logs, dtype=float)
     if logs.size == 0:
         return Exponent(np.nan, np.nan, np.nan, np.empty(0), np.empty(0), method, transient)
-    times = block_time * np.arange(1, logs.size + 1)
-    history = np.cumsum(logs) / times
+    history, times = running_means(logs, float(block_time))
     value = float(history[-1])
     error = standard_error(logs, block_time, batches)
     per_period = None if period is None else value * period
