@@ -38,7 +38,10 @@ class LaneEngine:
 
     Each lane keeps the data of the integrator that used it last, so a call whose requests come from the same
     integrators as the previous call copies nothing; a new integrator takes a lane no request of the call needs.
-    The tables sit one per lane in ``table``, lane l's from row l * capacity (the capacity grows as needed).
+    The tables sit one per lane in ``table``, lane l's region from row l * capacity (the capacity grows as needed).
+    Lanes whose tables are equal share one region (``owner[l]``: the lane whose region lane l reads): points of one
+    parameter point (a grid of initial states, a basin) then read one table, which stays in cache, instead of one
+    copy per lane. A lane reads the same numbers either way, so its bits do not depend on the sharing.
     """
 
     def __init__(self, integ: Integrator):
@@ -61,7 +64,8 @@ class LaneEngine:
         self.steps_per_table = np.ones(L, dtype=np.int64)
         self.capacity = integ.table.shape[0] if self.tabulated else 1
         self.table = np.zeros((L * self.capacity, max(integ.table.shape[1], 1)))
-        self.table_start = np.arange(L, dtype=np.int64) * self.capacity
+        self.owner = np.arange(L, dtype=np.int64)
+        self.table_start = self.owner * self.capacity
 
     def lanes_of(self, integrators: list[Integrator]) -> list[int]:
         """The lane of each integrator (distinct, at most ``lanes`` of them) in the next call: the one it had if
@@ -80,21 +84,44 @@ class LaneEngine:
         return lanes
 
     def _take(self, lane: int, integ: Integrator) -> None:
+        self._release(lane)
         self.holders[lane] = integ
         self.P[:, lane] = integ.params.kernel
         self.t0[lane], self.h[lane] = integ.t0, integ.h
         self.steps_per_table[lane] = max(integ.steps_per_table, 1)
-        if self.tabulated:
+        if not self.tabulated:
+            return
+        same = next((ln for ln, held in enumerate(self.holders) if ln != lane and held is not None
+                     and self.owner[ln] == ln and _same_table(held.table, integ.table)), None)
+        if same is not None:
+            self.owner[lane] = same
+        else:
             rows = integ.table.shape[0]
-            if rows > self.capacity:  # grow: every lane's table moves to its new start
-                old, old_cap = self.table, self.capacity
-                self.capacity = rows
-                self.table = np.zeros((self.lanes * rows, old.shape[1]))
-                for ln in range(self.lanes):
-                    self.table[ln * rows:ln * rows + old_cap] = old[ln * old_cap:(ln + 1) * old_cap]
-                self.table_start = np.arange(self.lanes, dtype=np.int64) * rows
+            if rows > self.capacity:
+                self._grow(rows)
             start = lane * self.capacity
             self.table[start:start + rows] = integ.table
+            self.owner[lane] = lane
+        self.table_start = self.owner * self.capacity
+
+    def _release(self, lane: int) -> None:
+        """Before ``lane`` takes new data: the lanes that read its region get a copy in the first of them, and read
+        that one."""
+        readers = [ln for ln in range(self.lanes) if ln != lane and self.owner[ln] == lane]
+        if not readers:
+            return
+        heir, cap = readers[0], self.capacity
+        self.table[heir * cap:(heir + 1) * cap] = self.table[lane * cap:(lane + 1) * cap]
+        self.owner[readers] = heir
+        self.owner[lane] = lane
+
+    def _grow(self, rows: int) -> None:
+        """Room for ``rows`` rows per lane: every region moves to its new start."""
+        old, old_cap = self.table, self.capacity
+        self.capacity = rows
+        self.table = np.zeros((self.lanes * rows, old.shape[1]))
+        for ln in range(self.lanes):
+            self.table[ln * rows:ln * rows + old_cap] = old[ln * old_cap:(ln + 1) * old_cap]
 
     def entry(self, m: int, twinned: bool, tier: str):
         """The lane entry for ``m`` tangent vectors and the twin on or off, if it is ready (tiers.py), else None."""
@@ -151,6 +178,11 @@ class LaneEngine:
                "samples": samples, "records": records, "tangent_log": tangent_log, "twin_log": twin_log}
         for r, lane in zip(requests, lane_of):
             _hand_back(r, lane, out)
+
+
+def _same_table(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two excitation tables hold the same numbers (the same array, or equal in shape and every entry)."""
+    return a is b or (a.shape == b.shape and np.array_equal(a, b))
 
 
 def _hand_back(r: Request, lane: int, out: dict) -> None:

@@ -274,3 +274,41 @@ def test_a_point_whose_function_raises_costs_only_itself_in_the_lanes(monkeypatc
         fa, fb = a.to_frame(), b.to_frame()
         for col in fa.columns:
             assert fa[col].equals(fb[col]), (n, col)
+
+
+def test_lanes_of_one_parameter_point_share_one_table_and_keep_their_bits():
+    """Initial states of one gear point (a basin grid, say) in every lane: one excitation table region is read by
+    all of them (engine.owner), and each lane's trajectory equals its scalar one to the bit. A new point then
+    takes the sharing lanes' owner lane one by one: the readers move to a copy (the heir), and every later call
+    still equals the scalar kernel (the owner's region was overwritten under the old readers otherwise)."""
+    gear = curve_face_gear(preset="paper")
+    p, q = gear.params(Omega=0.9), gear.params(Omega=1.2)
+    n_per = 2304
+
+    def integ(params):
+        return Integrator(gear, params, plan_steps(gear, params, n_per).h, n_per)
+
+    starts = [np.array([0.1 * k, -0.05 * k]) for k in range(LANES)]
+    same = [integ(p) for _ in range(LANES)]
+    engine = lane_engine.LaneEngine(same[0])
+    scalar = [integ(p) for _ in range(LANES)]
+    lane_cursors, scalar_cursors = [i.cursor(u) for i, u in zip(same, starts)], [
+        i.cursor(u) for i, u in zip(scalar, starts)]
+
+    def advance(lane_integs, lane_curs, scalar_integs, scalar_curs, n):
+        entry = engine.entry(0, False, "specialised")
+        requests = [i.request(c, n, sample_every=256) for i, c in zip(lane_integs, lane_curs)]
+        while live := [r for r in requests if r.remaining > 0]:
+            engine.call(live, entry)
+        for r, i, c in zip(requests, scalar_integs, scalar_curs):
+            _assert_chunks_identical(i.advance_steps(c, n, sample_every=256), r.finish())
+            assert np.array_equal(r.cursor.u, c.u)
+
+    advance(same, lane_cursors, scalar, scalar_cursors, 3 * n_per)
+    assert set(engine.owner.tolist()) == {0} and engine.table_start.tolist() == [0] * LANES
+    other, other_scalar = integ(q), integ(q)
+    other_cursor, other_scalar_cursor = other.cursor(), other_scalar.cursor()
+    # the new point takes lane 0 (the owner: its integrator is not in this call); the others read the heir's copy
+    advance([other] + same[1:], [other_cursor] + lane_cursors[1:], [other_scalar] + scalar[1:],
+            [other_scalar_cursor] + scalar_cursors[1:], 5 * n_per + 17)
+    assert engine.owner[0] == 0 and set(engine.owner[1:].tolist()) == {1}

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from nldyn._sums import BLOCK, mean, pairwise_sum
+from nldyn.analysis.measuring import exponents
 from nldyn.analysis.measuring.exponents import exponent_from_logs, running_means, standard_error, stretch_variances
 
 # every length up to a few blocks, the edges of the block and of the 8-accumulator loop, and some long ones
@@ -41,7 +42,8 @@ def _numpy_stretch_variances(logs, lags):
 
 def test_the_compiled_exponent_statistics_equal_their_numpy_formulas():
     """stretch_variances and running_means are np.mean((S[L:] - S[:-L])**2) and cumsum(logs) / (block_time k) to
-    the bit, for contiguous and strided logs; NaN for non-finite logs and a single block."""
+    the bit, for contiguous and strided logs; an exponent's history keeps HISTORY_POINTS of them, evenly spaced, the
+    last among them; the error is NaN for non-finite logs and a single block."""
     rng = np.random.default_rng(3)
     for n in [2, 3, 17, 160, 161, 5760, 122_761]:
         base = rng.standard_normal(2 * n) * 0.1 - 0.01
@@ -50,10 +52,14 @@ def test_the_compiled_exponent_statistics_equal_their_numpy_formulas():
             lags = lags[lags >= 1]
             contiguous = np.ascontiguousarray(logs)
             assert np.array_equal(stretch_variances(contiguous, lags), _numpy_stretch_variances(logs, lags))
-            history, times = running_means(contiguous, 0.37)
-            assert np.array_equal(times, 0.37 * np.arange(1, n + 1))
-            assert np.array_equal(history, np.cumsum(logs) / times)
+            every_time = 0.37 * np.arange(1, n + 1)
+            every_mean = np.cumsum(logs) / every_time
+            history, times = running_means(contiguous, 0.37, n)
+            assert np.array_equal(times, every_time) and np.array_equal(history, every_mean)
             est = exponent_from_logs(logs, 0.37, 10, 2.0, "tangent")
-            assert est.value == history[-1] and est.error == standard_error(logs, 0.37, 10)
+            assert est.value == every_mean[-1] and est.error == standard_error(logs, 0.37, 10)
+            kept = np.arange(min(n, exponents.HISTORY_POINTS)) * (n - 1) // max(min(n, exponents.HISTORY_POINTS) - 1, 1)
+            assert np.array_equal(est.history, every_mean[kept]) and np.array_equal(est.history_time, every_time[kept])
+            assert kept[-1] == n - 1 and est.history.size == min(n, exponents.HISTORY_POINTS)
     assert np.isnan(standard_error(np.array([0.1, np.inf, 0.2]), 1.0, 10))
     assert np.isnan(standard_error(np.array([0.1]), 1.0, 10))

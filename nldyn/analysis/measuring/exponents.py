@@ -17,6 +17,11 @@ from ...system import ForcedSystem
 from ..running.engine import Transient
 
 FD_JACOBIAN = "finite-difference Jacobian"
+HISTORY_POINTS = 2000
+"""An exponent's convergence history keeps at most this many entries (blocks evenly spaced, the last one among
+them). At low forcing frequency a window has up to 600,000 blocks: a history of every one made a classification
+5 to 7 MB, which a sweep's worker pickled back to its parent, for a curve that a figure draws at a few hundred
+pixels. The estimate and its error use every block."""
 
 
 def tangent_method(system: ForcedSystem, base: str = "tangent") -> str:
@@ -52,9 +57,11 @@ class Exponent(PointResult):
         The standard error of ``value``, per unit time (``nldyn.analysis.measuring.exponents.standard_error``:
         from the variance of the log growth summed over stretches of consecutive blocks); NaN for fewer than
         two blocks or a non-finite growth.
-    history : ndarray, shape (blocks,)
-        The running estimate after each renormalisation block, per unit time.
-    history_time : ndarray, shape (blocks,)
+    history : ndarray, shape (k,)
+        The running estimate after renormalisation blocks, per unit time: after every block, or, for a window of
+        more than HISTORY_POINTS (2000) blocks, after HISTORY_POINTS of them evenly spaced, the first and the
+        last among them (k = min(blocks, HISTORY_POINTS)).
+    history_time : ndarray, shape (k,)
         When each ``history`` entry was reached: the time since the end of the transient, in the system's
         time unit.
     method : str
@@ -165,16 +172,22 @@ def stretch_variances(logs, lags):
 
 
 @njit(cache=True)
-def running_means(logs, block_time):
-    """(history, times): the mean growth rate after each block, ``cumsum(logs) / times``, and the block ends
-    ``times = block_time * (1, 2, ..., n)``, as numpy computes them (a running sum), in one pass."""
+def running_means(logs, block_time, points):
+    """(history, times): the mean growth rate ``cumsum(logs) / times`` after blocks ``k`` and those blocks' ends
+    ``times = block_time * (k + 1)``, as numpy computes them (a running sum), in one pass; for every block k, or,
+    for more than ``points`` blocks, for ``points`` of them evenly spaced (k = j (n - 1) // (points - 1), the first
+    and the last among them)."""
     n = logs.shape[0]
-    history, times = np.empty(n), np.empty(n)
+    kept = n if n <= points else points
+    history, times = np.empty(kept), np.empty(kept)
     acc = 0.0
+    j = 0
     for i in range(n):
         acc += logs[i]
-        times[i] = block_time * (i + 1)
-        history[i] = acc / times[i]
+        if kept == n or i == (j * (n - 1)) // (kept - 1):
+            times[j] = block_time * (i + 1)
+            history[j] = acc / times[j]
+            j += 1
     return history, times
 
 
@@ -196,7 +209,7 @@ def exponent_from_logs(logs: np.ndarray, block_time: float, batches: int, period
     logs = np.ascontiguousarray(logs, dtype=float)
     if logs.size == 0:
         return Exponent(np.nan, np.nan, np.nan, np.empty(0), np.empty(0), method, transient)
-    history, times = running_means(logs, float(block_time))
+    history, times = running_means(logs, float(block_time), HISTORY_POINTS)
     value = float(history[-1])
     error = standard_error(logs, block_time, batches)
     per_period = None if period is None else value * period
