@@ -193,7 +193,7 @@ def main() -> None:
     text = "\n".join([
         "## Lanes", "",
         f"{written_by('bench_lanes.py')}; {n_lanes} lanes "
-        f"(AVX-512: 8, else 4), {args.steps} steps per point from rest, best of {args.repeat}, one process. Every "
+        f"(AVX2 or AVX-512: 8, else 4), {args.steps} steps per point from rest, best of {args.repeat}, one process. Every "
         "output of every lane (state, tangents, twin, samples, logs, region counts, extent) equals the scalar "
         "kernel's to the bit (checked before timing). The gear points are Omega 0.7 .. 1.4 of `curve-face-gear` "
         "(defaults), each with its own step and table; split pieces are the extra pieces per step.", "",

@@ -4,14 +4,14 @@
 
 - A --points log-spaced Omega sweep of the curve-face gear model on [0.01, 5] with classification
   (default numerics, automatic transient, exponents by tangent and twin), independent points (fixed
-  initial condition), on 1 core and on every core: wall time, points per second, speed-up, and whether
-  the two frames are bit-identical.
+  initial condition), on 1 core and on every core, each on the scalar kernel and in lanes (the runs
+  alternate): wall time, points per second, speed-ups, and whether the four frames are equal in every column.
 - The same work for --subset of those points (every k-th) with nldyn, with a scipy ``solve_ivp``
   (RK45, rtol 1e-6, atol 1e-9) loop integrating the state and one tangent vector over the same time span
   that nldyn integrated at each point, and with pynamicalsys's rk4 ``lyapunov`` at nldyn's step (installed
   for the benchmark only). The peers are timed over the first --scipy-span fraction of each
   span and scaled linearly (its cost is proportional to the span; the full spans would take hours).
-Run time on 2 cores: about 10 minutes with the defaults.
+Run time on 2 cores: about 15 minutes with the defaults.
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from numba import njit
 from scipy.integrate import solve_ivp
 
 import nldyn
+from nldyn._kernels.header import lane_count
 from nldyn.integrator import plan_steps
 from nldyn.models import curve_face_gear
 from nldyn.models._backlash import B_SLOT, ZETA_SLOT, oscillator_jac, oscillator_rhs
@@ -36,7 +37,7 @@ from nldyn.models.curve_face_gear import excite
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from _docs import write_section  # noqa: E402
+from _docs import frames_equal, write_section  # noqa: E402
 
 FAST = nldyn.DEFAULT_NUMERICS.replace(kernels="specialised")  # the warm speed: the specialised kernels
 
@@ -130,13 +131,17 @@ def main():
     values = np.geomspace(0.01, 5.0, args.points)
     nldyn.classify(gear, {"Omega": 1.0}, periods=2, numerics=FAST)  # compile / load the kernels outside the timings
     cores = os.cpu_count() or 1
+    scalar = FAST.replace(lane_batch_lanes=0)
+    # the scalar and lane runs alternate, so that a change in the machine's load touches both alike
+    one_scalar, t1s = timed_sweep(gear, values, 1, scalar, repeat=args.repeat)
     one, t1 = timed_sweep(gear, values, 1, repeat=args.repeat)
+    many_scalar, tns = timed_sweep(gear, values, cores, scalar, repeat=args.repeat)
     many, tn = timed_sweep(gear, values, cores, repeat=args.repeat)
     tangent_only, t_tan = timed_sweep(gear, values, cores, FAST.replace(twin_exponent=False),
                                       repeat=args.repeat)
     same_labels = (tangent_only.to_frame()["label"] == one.to_frame()["label"]).mean()
-    df1, dfn = one.to_frame(), many.to_frame()
-    identical = df1.equals(dfn)
+    df1 = one.to_frame()
+    identical = all(frames_equal(df1, other.to_frame()) for other in (many, one_scalar, many_scalar))
     counts = ", ".join(f"{lab} {n}" for lab, n in df1["label"].value_counts().items())
     window_counts = ", ".join(f"{n} points {w}" for w, n in df1["window_periods"].value_counts().sort_index().items())
     pick = values[:: max(1, args.points // args.subset)][: args.subset]
@@ -166,15 +171,17 @@ A {args.points}-point log-spaced Omega sweep of the curve-face gear model (`curv
 {window_counts}) with tangent and twin exponents; independent points (`seeding="fixed"`). Labels: {counts}.
 Wall times are the best of {args.repeat} runs (they vary by about 5 % from run to run on this machine).
 
-| run | wall time (s) | points/s | speed-up |
-| --- | ---: | ---: | ---: |
-| 1 core | {t1:.1f} | {args.points / t1:.1f} | 1.00 |
-| {cores} cores (process pool) | {tn:.1f} | {args.points / tn:.1f} | {t1 / tn:.2f} |
-| {cores} cores, tangent exponent only (`twin_exponent=False`) | {t_tan:.1f} | {args.points / t_tan:.1f} | {t1 / t_tan:.2f} |
+| run | wall time (s) | points/s | speed-up | lanes against scalar |
+| --- | ---: | ---: | ---: | ---: |
+| 1 core, scalar kernel (`lane_batch_lanes=0`) | {t1s:.1f} | {args.points / t1s:.1f} | 1.00 | |
+| 1 core, lanes ({lane_count()} per call) | {t1:.1f} | {args.points / t1:.1f} | {t1s / t1:.2f} | {t1s / t1:.2f}x |
+| {cores} cores (process pool), scalar kernel | {tns:.1f} | {args.points / tns:.1f} | {t1s / tns:.2f} | |
+| {cores} cores, lanes | {tn:.1f} | {args.points / tn:.1f} | {t1s / tn:.2f} | {tns / tn:.2f}x |
+| {cores} cores, lanes, tangent exponent only (`twin_exponent=False`) | {t_tan:.1f} | {args.points / t_tan:.1f} | {t1s / t_tan:.2f} | |
 
-The 1-core and {cores}-core frames are {'bit-identical' if identical else 'NOT identical'}; without the twin
-cross-check {same_labels:.1%} of the labels are the same (the twin only adds `lle_twin`). Targets: speed-up >= 1.8 on 2 cores
-(the project's targets); the whole sweep under 20 s on 2 cores.
+The four frames (1 and {cores} cores, with and without lanes) are {'equal in every column' if identical else 'NOT equal'};
+without the twin cross-check {same_labels:.1%} of the labels are the same (the twin only adds `lle_twin`). Where the
+time of a sweep goes, and why the lanes gain what they gain: "Sweep profile" below.
 
 Continuation (`seeding="continue"`) runs each direction as one chain: a 1-D sweep in one direction uses one
 core, `direction="both"` two.

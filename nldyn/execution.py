@@ -49,7 +49,7 @@ class Execution:
     waits for the next one."""
     lane_batch_lanes: int = 4
     """Sweeps hand each worker its independent points (fixed seeding, the heads of several continuation chains)
-    in batches of up to this many times the lane count (8 with AVX-512, else 4), which it runs side by side in
+    in batches of up to this many times the lane count (8 with AVX2 or AVX-512, else 4), which it runs side by side in
     the lanes of the SIMD kernel (nldyn/lanes.py) once the system's lane kernel is compiled, on the scalar kernel
     until then; 0 runs every point alone on the scalar kernel. The results are the same to the bit either way."""
 

@@ -41,9 +41,9 @@ class LaneBatch:
     Parameters
     ----------
     integrators : sequence of Integrator
-        One per point, at most the kernel's lane count (``kernels_for(system).lanes``: 8 with AVX-512, else 4), of
-        one system, with the same excitation tabulation (on or off), step splitting and runaway bound. Each keeps
-        its own parameters, step h, time origin t0 and steps per table.
+        One per point, at most the kernel's lane count (``kernels_for(system).lanes``: 8 with AVX2 or AVX-512,
+        else 4), of one system, with the same excitation tabulation (on or off), step splitting and runaway
+        bound. Each keeps its own parameters, step h, time origin t0 and steps per table.
 
     Raises
     ------

@@ -5,7 +5,7 @@ the extent, the contact-region counts and the split pieces of each point equal t
 ``Integrator.advance_steps`` exactly (np.array_equal, no tolerance), here on the generic kernel (the default for a short
 run). Checked on the curve-face gear (tabulated excitation, backlash switches, split steps; each lane its own Omega
 and so its own h), on Duffing (excitation evaluated in the right-hand side, each lane its own parameters), on a lane
-that diverges while the others go on, and on batches smaller than the lane count (4 with AVX2, 8 with AVX-512).
+that diverges while the others go on, and on batches smaller than the lane count (8 with AVX2 or AVX-512, else 4).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import pytest
 
 import nldyn
 from nldyn import lane_engine
+from nldyn import lanes as lanes_module
 from nldyn._kernels.header import lane_count
 from nldyn.integrator import Integrator, plan_steps
 from nldyn.lanes import LaneBatch, run_in_lanes
@@ -190,21 +191,39 @@ def test_whole_classifications_in_lanes_equal_the_scalar_ones():
             assert fa[col].equals(fb[col]), col
 
 
-def test_a_gear_sweep_on_every_kernel_gives_the_same_frame_in_every_column():
+def test_a_gear_sweep_on_every_kernel_gives_the_same_frame_in_every_column(monkeypatch):
     """The 64-point fixed-seeding Omega sweep of the gear (default numerics: automatic transient, adaptive window,
-    tangent and twin exponents, waveform) on the generic kernel, on the specialised scalar kernel, and in the lanes
-    of the specialised lane kernel, in one process: every column of the three frames is equal, exactly."""
+    tangent and twin exponents, waveform) on the generic kernel, on the specialised scalar kernel, in the lanes
+    of the specialised lane kernel, and in 4 of them as on a CPU of 4 lanes (faked, whatever this one has: the
+    batches, the scheduler and the engine take 4; the kernel runs any lane count up to its LANES), in one process:
+    every column of the four frames is equal, exactly, and the last two ran in lane calls of their width."""
+    from nldyn._kernels.tiers import kernels_for
+    from nldyn.sweeps import runner
+
     gear = curve_face_gear()
     omegas = np.geomspace(0.01, 5.0, 64)
-    frames = {}
+    widths = []
+    call = lane_engine.LaneEngine.call
+    monkeypatch.setattr(lane_engine.LaneEngine, "call",
+                        lambda self, requests, entry: (widths.append((self.lanes, len(requests))),
+                                                       call(self, requests, entry))[1])
+    frames, calls = {}, {}
     for name, kernels, lanes in (("generic", "generic", 0), ("specialised", "specialised", 0),
-                                 ("lanes", "specialised", 4)):
+                                 ("lanes", "specialised", 4), ("4 lanes", "specialised", 4)):
+        if name == "4 lanes":
+            for module in (runner, lanes_module):
+                monkeypatch.setattr(module, "lane_count", lambda: 4)
+            monkeypatch.setattr(kernels_for(gear), "lanes", 4)
         numerics = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=lanes, kernels=kernels)
+        widths.clear()
         sw = nldyn.sweep(gear, "Omega", omegas, seeding="fixed", workers=1, progress=False, numerics=numerics)
-        frames[name] = sw.to_frame()
+        frames[name], calls[name] = sw.to_frame(), list(widths)
     generic = frames["generic"]
     assert len(generic) == 64 and generic["label"].nunique() > 3  # periodic, multi-cycle and chaotic points
-    for name in ("specialised", "lanes"):
+    assert calls["generic"] == calls["specialised"] == []
+    assert {lanes for lanes, _ in calls["lanes"]} == {LANES} and max(n for _, n in calls["lanes"]) == LANES
+    assert {lanes for lanes, _ in calls["4 lanes"]} == {4} and max(n for _, n in calls["4 lanes"]) == 4
+    for name in ("specialised", "lanes", "4 lanes"):
         assert list(frames[name].columns) == list(generic.columns)
         for col in generic.columns:
             assert frames[name][col].equals(generic[col]), (name, col)

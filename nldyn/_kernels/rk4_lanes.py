@@ -3,8 +3,8 @@
 This is a kernel *source*, pasted by :mod:`nldyn._kernels.binding` after rk4.py into a system's generated module:
 it uses that module's system functions (_rhs, _jac, _excite, _switch), sizes (DIM, N_SWITCH, EXC_BUF, SWITCH_BUF,
 N_PARAMS: the length of the system's kernel parameter vector), scratch allocators and rk4.py's step, and the
-generated constants LANES (8 with AVX-512, else 4) and NO_FNS (the ``fns`` argument of rk4.py's functions, which a
-specialised module ignores: the lane kernel exists only specialised).
+generated constants LANES (8 with AVX2 or AVX-512, else 4: header.lane_count) and NO_FNS (the ``fns`` argument of
+rk4.py's functions, which a specialised module ignores: the lane kernel exists only specialised).
 
 Why: one trajectory's RK4 step is a chain of dependent stages, bound by the latency of its floating-point
 operations; independent points have no dependence between them. The step of every lane is one loop over the lanes
