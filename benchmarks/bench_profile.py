@@ -1,7 +1,8 @@
 """Where a sweep's time goes: the kernel by entry, the lane calls, the split steps, the tabulation, the analysis's
 own Python and the pickling of the results; writes the "profile" section of docs/performance.md.
 
-    python benchmarks/bench_profile.py [--points 400] [--json out.json] [--before before.json] [--no-write]
+    python benchmarks/bench_profile.py [--points 400] [--repeat 3] [--json out.json] [--before before.json]
+        [--no-write]
 
 The 400-point fixed-seeding Omega sweep of the gear (the one of the Sweeps section) runs in this process (one
 worker, so that every part can be timed): on the scalar kernel (``lane_batch_lanes=0``), in lanes, and on the
@@ -16,7 +17,8 @@ which bounds what the split path costs). The parts are timed by wrapping the fun
 - pickling: ``pickle.dumps`` and ``loads`` of every result, as a pool worker hands it to its parent.
 
 ``--json`` saves the numbers; ``--before`` reads those of an earlier commit (the same script run there, with
-``PYTHONPATH`` pointing to its tree) and shows them beside these. Run time: about 2 minutes.
+``PYTHONPATH`` pointing to its tree) and shows them beside these. Each configuration runs ``--repeat`` times,
+alternating with the others, and its fastest run is shown. Run time: about 3 minutes per repeat.
 """
 
 from __future__ import annotations
@@ -184,6 +186,7 @@ def table(runs: list[dict], points: int) -> str:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=int, default=400)
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each configuration; the fastest is shown")
     ap.add_argument("--json", type=Path)
     ap.add_argument("--before", type=Path)
     ap.add_argument("--no-write", action="store_true")
@@ -202,7 +205,13 @@ def main():
         current = Clock()
 
     install(Holder)
-    runs = [profile(name, gear, values, numerics, Holder) for name, numerics in configs]
+    best: dict[str, dict] = {}
+    for _ in range(args.repeat):  # the configurations alternate; each keeps its fastest run (a noisy machine)
+        for name, numerics in configs:
+            run = profile(name, gear, values, numerics, Holder)
+            if name not in best or run["wall"] < best[name]["wall"]:
+                best[name] = run
+    runs = [best[name] for name, _ in configs]
     equal = frames_equal(runs[0]["frame"], runs[1]["frame"])
     for r in runs:
         r.pop("frame")
@@ -216,20 +225,41 @@ def main():
         before = ("\n\nThe same script at the commit before issue 31's work (4 lanes on this CPU then; the exponent's "
                   "statistics in numpy, its history at every block):\n\n" + table(old[:2], args.points))
     lanes_gain = runs[0]["wall"] / runs[1]["wall"]
-    kernel_scalar = sum(v for k, v in runs[0]["seconds"].items() if k.startswith("scalar kernel"))
-    kernel_lanes = sum(v for k, v in runs[1]["seconds"].items() if k.startswith(("scalar kernel", "lane calls")))
+
+    def kernel_of(run, prefixes=("scalar kernel", "lane calls")):
+        return sum(v for k, v in run["seconds"].items() if k.startswith(prefixes))
+
+    def per_step(run, part):
+        s, n = run["seconds"].get(part, 0.0), run["steps"].get(part, 0)
+        return 1e9 * s / n if n else float("nan")
+
+    window, plain = ("scalar kernel: " + entry_name(1, True), "scalar kernel: " + entry_name(0, False))
+    scalar, lanes, unsplit = runs
     text = f"""## Sweep profile
 
 {written_by("bench_profile.py")}. The {args.points}-point fixed-seeding Omega sweep of `curve-face-gear` (defaults,
 default numerics, the one of the Sweeps section) in one process, one worker, each part timed by wrapping the
-function that does it (the script's docstring says which). Scalar and lane frames equal in every column: {equal}.
+function that does it (the script's docstring says which); each column is the fastest of {args.repeat} runs, the
+columns alternating. Scalar and lane frames equal in every column: {equal}. "ns/step" is per step and point.
 
 {table(runs, args.points)}{before}
 
-Reading it: the lanes cut the kernel's time from {kernel_scalar:.2f} s to {kernel_lanes:.2f} s
-({kernel_scalar / kernel_lanes:.2f}x) and the sweep's from {runs[0]['wall']:.2f} s to {runs[1]['wall']:.2f} s
-({lanes_gain:.2f}x): the analysis's own Python ({runs[0]['python_total']:.2f} s on the scalar run) does not shrink
-with lanes. The split path costs at most the difference of the first and last columns' kernel times.
+Reading it:
+- With lanes the kernel's time goes from {kernel_of(scalar):.2f} s to {kernel_of(lanes):.2f} s
+  ({kernel_of(scalar) / kernel_of(lanes):.2f}x the scalar speed) and the sweep's from {scalar['wall']:.2f} s to {lanes['wall']:.2f} s
+  ({lanes_gain:.2f}x). On a shared machine these vary from run to run more than the columns of one run do. In the
+  sweep a lane step costs more than in `bench_lanes.py`'s batch of neighbouring points
+  from rest (the "Lanes" section): here the lanes hold points in different phases and regimes.
+- The analysis's own Python ({scalar['python_total']:.2f} s, {scalar['python_median_ms']:.1f} ms per point at the
+  median) is the same with and without lanes: with lanes it is {lanes['python_total'] / lanes['wall']:.0%} of the
+  sweep.
+- Splitting steps at the switching surfaces costs more than its split pieces ({scalar['pieces_per_step']:.2%} of
+  the steps) suggest: without it the scalar measuring window takes {per_step(unsplit, window):.1f} ns per step
+  against {per_step(scalar, window):.1f}, the plain steps {per_step(unsplit, plain):.1f} against
+  {per_step(scalar, plain):.1f} (other results: the trajectories differ, so this bounds the cost rather than
+  measures it). Every step of a split-enabled kernel only evaluates the switching functions and compares signs,
+  and few steps cross, so the difference lies in how the loop with the split path in it is compiled: the lead
+  for vectorising the split path (issue 31, item 3), which is not done.
 """
     print(text)
     if not args.no_write:

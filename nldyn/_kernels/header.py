@@ -97,12 +97,12 @@ def lane_count() -> int:
     """Lanes of the lane-batched kernel (rk4_lanes.py) on this CPU: 8 with AVX2 or AVX-512, else 4. Asked of LLVM
     once per process.
 
-    Why 8 with AVX2 (4 doubles per vector register): LLVM's loop vectoriser runs the lane loop of the plain step
-    two vectors at a time (vector width 4, interleaved twice), so a loop of 4 lanes never enters its vector body
-    and runs lane by lane. Measured on an AVX2 CPU (AMD Zen 3, benchmarks/bench_lanes.py): the gear's plain
-    steps took 50.7 ns per step and point in 4 lanes against 31.5 on the scalar kernel (0.62x), 22.8 in 8 lanes
-    against 29.4 (1.29x); the measuring window's (tangent and twin) 38.4 and 33.6 against about 100. With AVX-512
-    (8 doubles) 8 lanes were measured (1.57x and 6.1x); 16 were not. Without AVX2 (SSE, NEON: 2 doubles), 4.
+    Why 8 with AVX2 (4 doubles per vector register): measured on an AVX2 CPU (AMD Zen 3,
+    benchmarks/bench_lanes.py), the gear's plain steps took 50.7 ns per step and point in 4 lanes against 31.5 on
+    the scalar kernel (0.62x), 22.8 in 8 lanes against 29.4 (1.29x); the measuring window's (tangent and twin)
+    38.4 and 33.6 against about 100. The plain step gains little from the vector registers there; twice as many
+    independent lanes hide more of its latency. With AVX-512 (8 doubles) 8 lanes were measured (1.57x and 6.1x);
+    16 were not. Without AVX2 (SSE, NEON: 2 doubles per register), 4.
     """
     import llvmlite.binding as llvm
 
