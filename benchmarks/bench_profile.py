@@ -257,9 +257,10 @@ Reading it:
   the steps) suggest: without it the scalar measuring window takes {per_step(unsplit, window):.1f} ns per step
   against {per_step(scalar, window):.1f}, the plain steps {per_step(unsplit, plain):.1f} against
   {per_step(scalar, plain):.1f} (other results: the trajectories differ, so this bounds the cost rather than
-  measures it). Every step of a split-enabled kernel only evaluates the switching functions and compares signs,
-  and few steps cross, so the difference lies in how the loop with the split path in it is compiled: the lead
-  for vectorising the split path (issue 31, item 3), which is not done.
+  measures it). The two runs differ in the split steps themselves (few, but each a root find with RK4 pieces and,
+  with tangents, Jacobians taken on the committed side) and in the code of the loop that holds them; this profile
+  does not separate the two. Either way it is the lead for item 3 of issue 31 (split steps across lanes), which
+  is not done.
 """
     print(text)
     if not args.no_write:
