@@ -169,7 +169,8 @@ A {args.points}-point log-spaced Omega sweep of the curve-face gear model (`curv
 [numerics](numerics.md) (natural period at low Omega), the adaptive measuring window
 ({nldyn.DEFAULT_NUMERICS.measure_min_periods}-{nldyn.DEFAULT_NUMERICS.measure_periods} periods, here
 {window_counts}) with tangent and twin exponents; independent points (`seeding="fixed"`). Labels: {counts}.
-Wall times are the best of {args.repeat} runs (they vary by about 5 % from run to run on this machine).
+Wall times are the best of {args.repeat} runs; the runs of one configuration alternate with the others' (on a shared machine the times vary by
+10-30 % from run to run: compare the rows of one run).
 
 | run | wall time (s) | points/s | speed-up | lanes against scalar |
 | --- | ---: | ---: | ---: | ---: |
