@@ -5,7 +5,7 @@
 running sum; a compiled loop that adds one element after another gives other last bits. The analysers' compiled
 statistics (the exponent's standard error, say) call :func:`pairwise_sum` where the numpy code they replace
 called ``np.mean``, so that every result stays the same to the bit (tests/test_sums.py checks it against numpy
-for every length up to 3000 and some larger ones).
+for every length up to 403, the edges of the blocks among them, and six longer ones up to 615,241).
 """
 
 from __future__ import annotations
@@ -48,12 +48,19 @@ def _block_sum(a, start, count):
     return total
 
 
+@njit(inline="always")
+def _left_size(count):
+    """numpy's split of a range of ``count`` > BLOCK elements: its first half, rounded down to a multiple of 8."""
+    half = count // 2
+    return half - half % 8
+
+
 @njit(cache=True)
 def pairwise_sum(a, start, count):
     """The sum of ``a[start:start + count]`` (a 1-D float64 array) in numpy's order of additions: a range of more
     than BLOCK elements is the sum of its two halves (the first of ``count // 2`` rounded down to a multiple of 8
-    elements), each summed the same way. numpy recurses; this walks the same tree with an explicit stack (a
-    recursive numba function cannot be cached: loaded from the cache, it crashed the process)."""
+    elements), each summed the same way. numpy recurses; this walks the same tree with an explicit stack (a first,
+    recursive version crashed the process once loaded from numba's cache)."""
     if count <= BLOCK:
         return _block_sum(a, start, count)
     depth = 64  # each split at least halves the range: 2**64 elements would be needed to fill it
@@ -63,10 +70,8 @@ def pairwise_sum(a, start, count):
     first[0], size[0] = start, count
     while True:
         if size[top] > BLOCK:  # split: its left half next
-            half = size[top] // 2
-            half -= half % 8
             left_done[top] = False
-            first[top + 1], size[top + 1] = first[top], half
+            first[top + 1], size[top + 1] = first[top], _left_size(size[top])
             top += 1
             continue
         value = _block_sum(a, first[top], size[top])
@@ -76,8 +81,7 @@ def pairwise_sum(a, start, count):
             top -= 1
         if top < 0:
             return value
-        half = size[top] // 2
-        half -= half % 8
+        half = _left_size(size[top])
         left_done[top], left_sum[top] = True, value
         first[top + 1], size[top + 1] = first[top] + half, size[top] - half
         top += 1
@@ -90,4 +94,3 @@ def mean(a):
     if n == 0:
         return np.nan
     return pairwise_sum(a, 0, n) / n
-

@@ -65,7 +65,6 @@ class LaneEngine:
         self.capacity = integ.table.shape[0] if self.tabulated else 1
         self.table = np.zeros((L * self.capacity, max(integ.table.shape[1], 1)))
         self.owner = np.arange(L, dtype=np.int64)
-        self.table_start = self.owner * self.capacity
 
     def lanes_of(self, integrators: list[Integrator]) -> list[int]:
         """The lane of each integrator (distinct, at most ``lanes`` of them) in the next call: the one it had if
@@ -102,7 +101,11 @@ class LaneEngine:
             start = lane * self.capacity
             self.table[start:start + rows] = integ.table
             self.owner[lane] = lane
-        self.table_start = self.owner * self.capacity
+
+    @property
+    def table_start(self) -> np.ndarray:
+        """The first row of the region each lane reads, (lanes,) int64."""
+        return self.owner * self.capacity
 
     def _release(self, lane: int) -> None:
         """Before ``lane`` takes new data: the lanes that read its region get a copy in the first of them, and read
@@ -113,7 +116,6 @@ class LaneEngine:
         heir, cap = readers[0], self.capacity
         self.table[heir * cap:(heir + 1) * cap] = self.table[lane * cap:(lane + 1) * cap]
         self.owner[readers] = heir
-        self.owner[lane] = lane
 
     def _grow(self, rows: int) -> None:
         """Room for ``rows`` rows per lane: every region moves to its new start."""

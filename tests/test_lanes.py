@@ -202,11 +202,14 @@ def test_a_gear_sweep_on_every_kernel_gives_the_same_frame_in_every_column(monke
 
     gear = curve_face_gear()
     omegas = np.geomspace(0.01, 5.0, 64)
-    widths = []
+    widths = []  # (the engine's lane count, the requests) of every lane call
     call = lane_engine.LaneEngine.call
-    monkeypatch.setattr(lane_engine.LaneEngine, "call",
-                        lambda self, requests, entry: (widths.append((self.lanes, len(requests))),
-                                                       call(self, requests, entry))[1])
+
+    def counted_call(self, requests, entry):
+        widths.append((self.lanes, len(requests)))
+        call(self, requests, entry)
+
+    monkeypatch.setattr(lane_engine.LaneEngine, "call", counted_call)
     frames, calls = {}, {}
     for name, kernels, lanes in (("generic", "generic", 0), ("specialised", "specialised", 0),
                                  ("lanes", "specialised", 4), ("4 lanes", "specialised", 4)):

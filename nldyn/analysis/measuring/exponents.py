@@ -181,13 +181,14 @@ def running_means(logs, block_time, points):
     kept = n if n <= points else points
     history, times = np.empty(kept), np.empty(kept)
     acc = 0.0
-    j = 0
+    j, keep_next = 0, 0  # the next block kept: computed once per kept block, not divided out at every block
     for i in range(n):
         acc += logs[i]
-        if kept == n or i == (j * (n - 1)) // (kept - 1):
+        if i == keep_next:
             times[j] = block_time * (i + 1)
             history[j] = acc / times[j]
             j += 1
+            keep_next = i + 1 if kept == n else (j * (n - 1)) // (kept - 1) if j < kept else n
     return history, times
 
 
