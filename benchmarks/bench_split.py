@@ -7,7 +7,7 @@ For gear points (Omega, total backlash), the classification's measuring-window r
 twin, renormalised and sampled every section) runs ``--steps`` steps after a 50-period transient on the specialised
 scalar kernel, with steps split at the switching surfaces (the default) and without (``split_at_switches=False``);
 best of ``--repeat``. If the extra time came from the split steps themselves it would grow with the extra pieces
-per step; the table shows whether it does. Run time: about 1 minute.
+per step; the table and a line fitted through it show how much does. Run time: about 1 minute.
 """
 
 from __future__ import annotations
@@ -16,6 +16,8 @@ import argparse
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -57,13 +59,16 @@ def main():
     from _docs import write_section, written_by
 
     gear = curve_face_gear()
-    rows = []
+    rows, pieces_per_step, extra_ns = [], [], []
     for omega, backlash in POINTS:
         split_ns, pieces = per_step(gear, omega, backlash, True, args.steps, args.repeat)
         plain_ns, _ = per_step(gear, omega, backlash, False, args.steps, args.repeat)
         extra = split_ns - plain_ns
+        pieces_per_step.append(pieces)
+        extra_ns.append(extra)
         rows.append(f"| {omega:g} | {'default' if backlash is None else f'{backlash:g}'} | {pieces:.3%} | "
                     f"{split_ns:.1f} | {plain_ns:.1f} | {extra:.1f} | {extra / max(pieces, 1e-12) / 1e3:.1f} |")
+    per_piece, every_step = np.polyfit(pieces_per_step, extra_ns, 1)  # difference = every_step + per_piece * pieces
     text = f"""## Split-enabled steps
 
 {written_by("bench_split.py")}. The gear's measuring-window request (one tangent vector and the twin) on the
@@ -74,9 +79,13 @@ at the switching surfaces and without (other trajectories, the same kind of work
 | ---: | ---: | ---: | ---: | ---: | ---: | ---: |
 {chr(10).join(rows)}
 
-If the difference came from the split steps' root finds it would grow with the pieces per step; where it stays the
-same at two and a half times the pieces, it is a cost of every step of the split-enabled loop (how that loop is
-compiled), not of the steps that split.
+A straight line through the differences against the extra pieces per step (least squares, {len(POINTS)} points):
+{every_step:.1f} ns on every step of the split-enabled loop, whether it splits or not, and {per_piece / 1e3:.1f} us per
+extra piece (the root find on the step's cubic Hermite interpolant, two RK4 pieces with the excitation evaluated
+directly, and the tangents' Jacobian on the piece's side of the surface). Before the split path made its heap
+arrays itself (rk4.heap_scratch), they were made once per call and held across the step loop, and every step of
+the split-enabled loop cost about 42 ns more, at any number of pieces: 81-101 ns per step against 39-48 without
+splitting, on this machine.
 """
     print(text)
     if not args.no_write:

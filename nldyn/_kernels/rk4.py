@@ -313,17 +313,20 @@ def copy_rows(dst, src, m):
 
 @njit
 def heap_scratch(fns, m):
-    """The heap arrays of :func:`split_on_heap`: u, Y, out_u, out_Y, g, side, f_u."""
+    """The heap arrays of :func:`split_on_heap`: u, Y, out_u, out_Y, g, side, f_u. Made on the split path
+    itself, at each split (seven small allocations against a split's 3 us): made once before the step loop
+    and held across it, these reference-counted arrays made every step of the split-enabled loop cost about
+    40 ns more on the gear, whether or not it split (benchmarks/bench_split.py, docs/performance.md)."""
     d, ns = dim(fns), switch_size(fns)
     return (np.empty(d), np.empty((max(m, 1), d)), np.empty(d), np.empty((max(m, 1), d)),
             np.empty(ns), np.empty(ns, dtype=np.bool_), np.empty(d))
 
 
 @njit(inline="always")
-def split_on_heap(fns, t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u, heap):
+def split_on_heap(fns, t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u):
     """:func:`split_step` on heap copies of the (stack) arrays it reads and writes: a stack array passed to a
     function that is not inlined would escape, and LLVM would keep all of it in memory (see scratch.py)."""
-    hu, hY, hout, houtY, hg, hside, hf = heap
+    hu, hY, hout, houtY, hg, hside, hf = heap_scratch(fns, m)
     copy_vector(hu, u)
     copy_rows(hY, Y, m)
     copy_vector(hout, out_u)
@@ -341,7 +344,7 @@ def split_on_heap(fns, t, h, table, u, Y, m, p, out_u, out_Y, g, side, f_u, heap
 
 @njit(inline="always")
 def twin_step(fns, t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, out, g, side,
-              k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap, no_side, xp):
+              k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, no_side, xp):
     """One (split) step of the twin trajectory ``tw``, in place, for the two-trajectory exponent."""
     rk4(fns, t, h, tabulated, r0, r1, r2, table, tw, no_Y, 0, p, out, no_Y, k1, k2, k3, k4, kY, us, Ys, J, e,
         False, no_side, g, xp)
@@ -349,7 +352,7 @@ def twin_step(fns, t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch,
         _switch(fns, out, p, g)
         if split:
             if crossed(g, side):
-                split_on_heap(fns, t, h, table, tw, no_Y, 0, p, out, no_Y, g, side, k1, heap)
+                split_on_heap(fns, t, h, table, tw, no_Y, 0, p, out, no_Y, g, side, k1)
         for k in range(side.shape[0]):
             side[k] = g[k] > 0.0
     copy_vector(tw, out)
@@ -478,7 +481,6 @@ def integrate(
     copy_vector(u, u_io)
     copy_rows(Y, Y_io, m)
     copy_rows(extent, extent_io, 2)
-    heap = heap_scratch(fns, m)  # for the rare split path
     has_switch = _switch(fns, u, p, g)
     for k in range(n_switch(fns)):
         side[k] = g[k] > 0.0
@@ -518,7 +520,7 @@ def integrate(
                 _switch(fns, new_u, p, g)
                 if split:  # not "split and ...": numba prunes a branch on a literal only when it stands alone
                     if crossed(g, side):
-                        extra += split_on_heap(fns, t, h, table, u, Y, m, p, new_u, new_Y, g, side, k1, heap)
+                        extra += split_on_heap(fns, t, h, table, u, Y, m, p, new_u, new_Y, g, side, k1)
                 code = 0
                 for k in range(n_switch(fns)):
                     side[k] = g[k] > 0.0
@@ -527,7 +529,7 @@ def integrate(
                 region_counts[code] += 1
             if twinned:
                 twin_step(fns, t, h, tabulated, r0, r1, r2, table, tw, p, split, has_switch, tw_new, g_tw, side_tw,
-                          k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, heap, no_side, xp)
+                          k1, k2, k3, k4, kY, us, Ys, J, e, no_Y, no_side, xp)
         for j in range(d):
             u[j] = new_u[j]
             if u[j] < extent[0, j]:

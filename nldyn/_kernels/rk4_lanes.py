@@ -166,8 +166,6 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
     e, g, p = vector(EXC_BUF), vector(SWITCH_BUF), vector(N_PARAMS)
     rows = matrix(3, EXC_BUF)
     no_side = flags(0)
-    heap = heap_scratch(NO_FNS, m)
-    no_heap_Y = np.empty((1, DIM))
 
     for lane in range(lanes):
         ALIVE[lane] = status_io[lane] == OK
@@ -295,7 +293,8 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
             t = t0[lane] + (i_io[lane] + n) * step_h
             _lane_in(P, lane, p)
             if CROSS[lane]:
-                if split:
+                if split:  # heap arrays made here, not held across the loop (rk4.heap_scratch)
+                    heap, no_heap_Y = heap_scratch(NO_FNS, m), np.empty((1, DIM))
                     hu, hY, hout, houtY, hg, hside, hf = heap
                     _split_inputs(heap, lane, U, NU, K1, G, SIDE)
                     for a in range(m):
@@ -320,6 +319,7 @@ def integrate_lanes(u_io, Y_io, m, tw_io, twinned, P, t0, h, i_io, n_steps, tabu
                 region_counts[code, lane] += 1
             if TCROSS[lane]:
                 if split:
+                    heap, no_heap_Y = heap_scratch(NO_FNS, 0), np.empty((1, DIM))
                     hu, hY, hout, houtY, hg, hside, hf = heap
                     _split_inputs(heap, lane, TW, NTW, TK1, TG, TSIDE)
                     split_step(NO_FNS, t, step_h, no_heap_Y, hu, no_heap_Y, 0, p, hout, no_heap_Y, hg, hside, hf)
