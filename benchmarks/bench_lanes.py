@@ -25,6 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import nldyn  # noqa: E402
+from nldyn.execution import LANE_BATCH_LANES  # noqa: E402
 from nldyn.integrator import Integrator, plan_steps  # noqa: E402
 from nldyn.lanes import LaneBatch  # noqa: E402
 from nldyn.models import curve_face_gear, duffing  # noqa: E402
@@ -148,11 +149,11 @@ def c_plain_step(repeat: int) -> float | None:
 
 def sweep_times(points: int) -> dict:
     """Wall seconds of the --points fixed-seeding classification sweep of bench_sweep.py on 1 and 2 workers, with
-    lanes (the default) and without; and whether the frames are equal in every column."""
+    lanes (lane_batch_lanes = LANE_BATCH_LANES) and without; and whether the frames are equal in every column."""
     gear = curve_face_gear()
     values = np.geomspace(0.01, 5.0, points)
     out, frames = {}, {}
-    for lanes in (nldyn.DEFAULT_NUMERICS.execution.lane_batch_lanes, 0):
+    for lanes in (LANE_BATCH_LANES, 0):
         numerics = SPECIALISED.replace(lane_batch_lanes=lanes)
         for workers in (1, 2):
             best = np.inf

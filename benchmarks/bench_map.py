@@ -5,8 +5,8 @@ docs/performance.md.
 
 The map is ``nldyn.sweep(gear, "Omega", ..., param2="backlash", ...)`` at default numerics and seeding (each
 backlash row a continuation chain in Omega: the rows' next points share the lanes), classified point by point,
-once with lanes (the default, ``numerics.execution.lane_batch_lanes`` = 4) and once with each point alone on the scalar
-kernel (``lane_batch_lanes = 0``). Wall times, points per second, and whether the two frames are equal in every
+once with lanes (``numerics.execution.lane_batch_lanes`` = 4, the default on a CPU with AVX-512) and once with each
+point alone on the scalar kernel (``lane_batch_lanes = 0``, the default elsewhere). Wall times, points per second, and whether the two frames are equal in every
 column (labels included). Run time on 2 cores: about 6 minutes with the defaults.
 """
 
@@ -26,6 +26,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _docs import frames_equal, write_section, written_by  # noqa: E402
 
 import nldyn  # noqa: E402
+from nldyn.execution import LANE_BATCH_LANES  # noqa: E402
 from nldyn.models import curve_face_gear  # noqa: E402
 
 
@@ -41,7 +42,7 @@ def main() -> None:
     backlash = np.linspace(5.0, 200.0, args.backlash)
     nldyn.classify(gear, {"Omega": 1.0}, transient=1, periods=1)
     times, frames = {}, {}
-    for lanes in (nldyn.DEFAULT_NUMERICS.execution.lane_batch_lanes, 0):
+    for lanes in (LANE_BATCH_LANES, 0):
         numerics = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=lanes, kernels="specialised")
         start = time.perf_counter()
         mp = nldyn.sweep(gear, "Omega", omegas, param2="backlash", values2=list(backlash), workers=args.workers,
@@ -61,7 +62,8 @@ def main() -> None:
         f"chain), {args.workers} workers, {n} points classified.", "",
         "| run | wall time (s) | points/s |", "| --- | ---: | ---: |",
         f"| scalar kernel, one point at a time (`lane_batch_lanes=0`) | {times[False]:.1f} | {n / times[False]:.0f} |",
-        f"| lanes (default) | {times[True]:.1f} | {n / times[True]:.0f} |", "",
+        f"| lanes (`lane_batch_lanes={LANE_BATCH_LANES}`; the default with AVX-512) | {times[True]:.1f} | "
+        f"{n / times[True]:.0f} |", "",
         f"Speed-up {times[False] / times[True]:.2f}x. Frames equal in every column: {equal}; labels the same at "
         f"{same_labels:.1%} of the points.",
     ])

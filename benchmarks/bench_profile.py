@@ -42,6 +42,7 @@ import nldyn.lanes as lanes_module  # noqa: E402
 from nldyn import lane_engine  # noqa: E402
 from nldyn._kernels import tiers  # noqa: E402
 from nldyn._kernels.header import lane_count  # noqa: E402
+from nldyn.execution import LANE_BATCH_LANES  # noqa: E402
 from nldyn.models import curve_face_gear  # noqa: E402
 from nldyn.sweeps import runner  # noqa: E402
 
@@ -196,7 +197,7 @@ def main():
     gear = curve_face_gear()
     values = np.geomspace(0.01, 5.0, args.points)
     fast = nldyn.DEFAULT_NUMERICS.replace(kernels="specialised")
-    configs = [("scalar kernel", fast.replace(lane_batch_lanes=0)), (f"lanes ({lane_count()})", fast),
+    configs = [("scalar kernel", fast.replace(lane_batch_lanes=0)), (f"lanes ({lane_count()})", fast.replace(lane_batch_lanes=LANE_BATCH_LANES)),
                ("scalar, no split steps (other results)", fast.replace(lane_batch_lanes=0, split_at_switches=False))]
     for _, numerics in configs:  # load (or compile) every kernel entry the sweeps use, outside the clocks
         nldyn.sweep(gear, "Omega", values[::25], seeding="fixed", workers=1, progress=False, numerics=numerics)
@@ -249,18 +250,16 @@ Reading it:
   ({kernel_of(scalar) / kernel_of(lanes):.2f}x the scalar speed) and the sweep's from {scalar['wall']:.2f} s to {lanes['wall']:.2f} s
   ({lanes_gain:.2f}x). On a shared machine these vary from run to run more than the columns of one run do. In the
   sweep a lane step costs more than in `bench_lanes.py`'s batch of neighbouring points
-  from rest (the "Lanes" section): here the lanes hold points in different phases and regimes.
+  from rest (the "Lanes" section): here the lanes hold points in different phases, and a call leaves its
+  vectorised loop at any lane's renormalisation, sample or split step ("Lanes in a whole sweep").
 - The analysis's own Python ({scalar['python_total']:.2f} s, {scalar['python_median_ms']:.1f} ms per point at the
   median) is the same with and without lanes: with lanes it is {lanes['python_total'] / lanes['wall']:.0%} of the
   sweep.
-- Splitting steps at the switching surfaces costs more than its split pieces ({scalar['pieces_per_step']:.2%} of
-  the steps) suggest: without it the scalar measuring window takes {per_step(unsplit, window):.1f} ns per step
-  against {per_step(scalar, window):.1f}, the plain steps {per_step(unsplit, plain):.1f} against
-  {per_step(scalar, plain):.1f} (other results: the trajectories differ, so this bounds the cost rather than
-  measures it). The two runs differ in the split steps themselves (few, but each a root find with RK4 pieces and,
-  with tangents, Jacobians taken on the committed side) and in the code of the loop that holds them; this profile
-  does not separate the two. Either way it is the lead for item 3 of issue 31 (split steps across lanes), which
-  is not done.
+- Splitting steps at the switching surfaces ({scalar['pieces_per_step']:.2%} extra pieces per step): without it the
+  scalar measuring window takes {per_step(unsplit, window):.1f} ns per step against {per_step(scalar, window):.1f},
+  the plain steps {per_step(unsplit, plain):.1f} against {per_step(scalar, plain):.1f} (other results: the
+  trajectories differ, so this bounds the cost rather than measures it; "Split-enabled steps" below separates the
+  cost of a split from that of the loop that can split).
 """
     print(text)
     if not args.no_write:

@@ -30,6 +30,7 @@ from scipy.integrate import solve_ivp
 
 import nldyn
 from nldyn._kernels.header import lane_count
+from nldyn.execution import LANE_BATCH_LANES
 from nldyn.integrator import plan_steps
 from nldyn.models import curve_face_gear
 from nldyn.models._backlash import B_SLOT, ZETA_SLOT, oscillator_jac, oscillator_rhs
@@ -39,7 +40,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from _docs import frames_equal, write_section  # noqa: E402
 
-FAST = nldyn.DEFAULT_NUMERICS.replace(kernels="specialised")  # the warm speed: the specialised kernels
+# the warm speed: the specialised kernels; lanes on, whatever this CPU's default (header.lanes_pay_in_sweeps)
+FAST = nldyn.DEFAULT_NUMERICS.replace(kernels="specialised", lane_batch_lanes=LANE_BATCH_LANES)
 
 
 def timed_sweep(system, values, workers, numerics=FAST, repeat=1):

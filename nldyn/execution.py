@@ -12,10 +12,13 @@ import os
 from dataclasses import dataclass, field
 
 from ._fields import checked_replace, field_docs, field_lines, int_at_least
+from ._kernels.header import lanes_pay_in_sweeps
 from .errors import InputError
 
 KERNEL_TIERS = ("auto", "cached", "generic", "specialised")
 """The values of Execution.kernels (nldyn/_kernels/tiers.py carries them out)."""
+LANE_BATCH_LANES = 4
+"""Execution.lane_batch_lanes with lanes on: batches of 4 x the lane count points per worker."""
 
 
 @dataclass(frozen=True)
@@ -47,11 +50,13 @@ class Execution:
     points_in_flight_per_worker: int = 2
     """Sweeps keep this many points (or batches of points, with lanes) per worker submitted, so a worker never
     waits for the next one."""
-    lane_batch_lanes: int = 4
+    lane_batch_lanes: int = field(default_factory=lambda: LANE_BATCH_LANES if lanes_pay_in_sweeps() else 0)
     """Sweeps hand each worker its independent points (fixed seeding, the heads of several continuation chains)
     in batches of up to this many times the lane count (8 with AVX2 or AVX-512, else 4), which it runs side by side in
     the lanes of the SIMD kernel (nldyn/lanes.py) once the system's lane kernel is compiled, on the scalar kernel
-    until then; 0 runs every point alone on the scalar kernel. The results are the same to the bit either way."""
+    until then; 0 runs every point alone on the scalar kernel. The results are the same to the bit either way.
+    Default: 4 (LANE_BATCH_LANES) on a CPU with AVX-512, 0 elsewhere, where whole sweeps ran slower in lanes
+    (nldyn._kernels.header.lanes_pay_in_sweeps); set 4 to use them anyway."""
 
     def __post_init__(self):
         for name, low in (("kernel_chunk_steps", 1), ("memory_budget_mb", 1), ("max_record_rows", 2),

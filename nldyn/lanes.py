@@ -16,8 +16,8 @@ Two ways to use it:
 
 Requests that the lanes cannot take (more tangent vectors than the lane entries have, a point whose kernel
 parameter vector has another length than its system's defaults) run on the scalar kernel in their task's thread;
-requests whose lane entry is not compiled yet (nldyn/_kernels/tiers.py) run on the scalar kernel in the
-scheduler's round, with the same bits.
+requests whose lane entry is not compiled yet (nldyn/_kernels/tiers.py), or that renormalise or record every few
+steps (:data:`SHORTEST_LANE_INTERVAL`), run on the scalar kernel in the scheduler's round, with the same bits.
 """
 
 from __future__ import annotations
@@ -90,6 +90,18 @@ class LaneBatch:
             while live := [r for r in group if r.remaining > 0]:
                 self.engine.call(live, entry)
         return [r.finish() for r in requests]
+
+
+SHORTEST_LANE_INTERVAL = 8
+"""A request that renormalises or records more often than every this many steps runs on the scalar kernel (in the
+scheduler's round, with the same bits): the lane kernel leaves its vectorised loop at each of these events, and
+with renormalisation every 2 steps its step cost more than the scalar kernel's (gear, measuring window, 8 lanes on
+AVX2: 66-70 against 57-64 ns per step and point; every 16 steps: 35-39 against 45-50; docs/performance.md)."""
+
+
+def _too_eventful(r: Request) -> bool:
+    """Whether ``r`` renormalises or records more often than every SHORTEST_LANE_INTERVAL steps."""
+    return any(0 < interval < SHORTEST_LANE_INTERVAL for interval in (r.renorm_every, r.record_every))
 
 
 class _Cancelled(BaseException):
@@ -197,13 +209,16 @@ class _Scheduler:
     def _round(self) -> list[Request]:
         """Lane calls per engine for the waiting requests (up to its lane count at a time, one tangent count per call,
         :func:`tangent_groups`; the twin on if any has one, so that lanes stay full), or, where that lane entry is
-        not ready, each request on its scalar kernel; returns those that are done (finished or failed)."""
+        not ready or the request renormalises or records too often (:data:`SHORTEST_LANE_INTERVAL`), each request
+        on its scalar kernel; returns those that are done (finished or failed)."""
         by_engine: dict[tuple, list[Request]] = {}
         for r in self.waiting:
             if r.n_steps == 0:
                 r.finish()
-                continue
-            by_engine.setdefault(lane_key(r.integ), []).append(r)
+            elif _too_eventful(r):
+                _scalar(r)
+            else:
+                by_engine.setdefault(lane_key(r.integ), []).append(r)
         for key, requests in by_engine.items():
             engine = self.engines.get(key)
             if engine is None:

@@ -237,9 +237,10 @@ def test_batches_follow_the_lane_count_and_a_4_lane_cpu_uses_the_lanes(monkeypat
     as many points as the CPU has lanes; its size is at most lane_batch_lanes x the lane count and gives every worker
     a batch. On a 4-lane CPU (AVX2; faked here, whatever this machine has) a 64-point sweep's batches on 2 workers
     are lane batches of 16."""
+    from nldyn.execution import LANE_BATCH_LANES
     from nldyn.sweeps import runner
 
-    num = nldyn.DEFAULT_NUMERICS
+    num = nldyn.DEFAULT_NUMERICS.replace(lane_batch_lanes=LANE_BATCH_LANES)
     assert runner.in_lanes(num, LANES) and not runner.in_lanes(num, LANES - 1)
     assert not runner.in_lanes(num.replace(lane_batch_lanes=0), 1000)
     assert runner.batch_size(num, 10_000, 2) == num.execution.lane_batch_lanes * LANES
@@ -334,3 +335,51 @@ def test_lanes_of_one_parameter_point_share_one_table_and_keep_their_bits():
     advance([other] + same[1:], [other_cursor] + lane_cursors[1:], [other_scalar] + scalar[1:],
             [other_scalar_cursor] + scalar_cursors[1:], 5 * n_per + 17)
     assert engine.owner[0] == 0 and set(engine.owner[1:].tolist()) == {1}
+
+
+def test_requests_that_renormalise_every_few_steps_run_on_the_scalar_kernel_with_the_same_bits(monkeypatch):
+    """run_in_lanes: a request that renormalises every 2 steps (below SHORTEST_LANE_INTERVAL; the gear's measuring
+    window at low Omega) makes no lane call and gives the scalar kernel's chunk to the bit; the same request with
+    renormalisation every section rides in the lanes."""
+    gear, integrators = _gear_mix([2304] * LANES, np.linspace(0.8, 1.3, LANES))
+    widths = []
+    real_call = lane_engine.LaneEngine.call
+
+    def counted(self, requests, entry):
+        widths.append(len(requests))
+        return real_call(self, requests, entry)
+
+    monkeypatch.setattr(lane_engine.LaneEngine, "call", counted)
+    assert 2 < lanes_module.SHORTEST_LANE_INTERVAL <= 256
+    for renorm_every, lane_calls in ((2, False), (256, True)):
+        options = dict(sample_every=256, renorm_every=renorm_every, twin_d0=1e-8)
+
+        def run(integ, options=options):
+            cur = integ.attach(integ.cursor(), 1, 1e-8)
+            return cur, integ.advance_steps(cur, 3 * 2304, **options)
+
+        expected = [run(integ) for integ in integrators]
+        widths.clear()
+        results, errors = run_in_lanes([lambda integ=integ: run(integ) for integ in integrators])
+        assert errors == [None] * LANES
+        assert bool(widths) is lane_calls, (renorm_every, widths)
+        for (sc, sk), (lc, lk) in zip(expected, results):
+            _assert_chunks_identical(sk, lk)
+            assert np.array_equal(sk.twin_log, lk.twin_log)
+            assert np.array_equal(sc.u, lc.u) and np.array_equal(sc.Y, lc.Y) and np.array_equal(sc.twin, lc.twin)
+
+
+def test_sweeps_use_lanes_by_default_only_where_they_pay(monkeypatch):
+    """Execution.lane_batch_lanes defaults to LANE_BATCH_LANES on a CPU with AVX-512 and to 0 (the scalar kernel)
+    with AVX2 alone or less, where whole sweeps ran slower in lanes (header.lanes_pay_in_sweeps; the CPU's
+    features faked, whatever this one has)."""
+    from nldyn import execution
+    from nldyn._kernels import header
+
+    for features, pays in (({"avx512f": True, "avx2": True}, True), ({"avx2": True}, False), ({}, False)):
+        monkeypatch.setattr(header, "_cpu_features", lambda f=features: f)
+        assert header.lanes_pay_in_sweeps() is pays
+        assert header.lane_count.__wrapped__() == (8 if features else 4)  # (lane_count is cached)
+    for pays, default in ((True, execution.LANE_BATCH_LANES), (False, 0)):
+        monkeypatch.setattr(execution, "lanes_pay_in_sweeps", lambda p=pays: p)
+        assert execution.Execution().lane_batch_lanes == default
