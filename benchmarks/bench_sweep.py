@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from _docs import frames_equal, write_section  # noqa: E402
 
-# the warm speed: the specialised kernels; lanes on, whatever this CPU's default (header.lanes_pay_in_sweeps)
+# the warm speed: the specialised kernels; lanes on, whatever this CPU's default (cpu.lanes_pay_in_sweeps)
 FAST = nldyn.DEFAULT_NUMERICS.replace(kernels="specialised", lane_batch_lanes=LANE_BATCH_LANES)
 
 

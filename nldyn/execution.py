@@ -12,7 +12,7 @@ import os
 from dataclasses import dataclass, field
 
 from ._fields import checked_replace, field_docs, field_lines, int_at_least
-from ._kernels.header import lanes_pay_in_sweeps
+from ._kernels.cpu import lanes_pay_in_sweeps
 from .errors import InputError
 
 KERNEL_TIERS = ("auto", "cached", "generic", "specialised")
@@ -50,23 +50,31 @@ class Execution:
     points_in_flight_per_worker: int = 2
     """Sweeps keep this many points (or batches of points, with lanes) per worker submitted, so a worker never
     waits for the next one."""
-    lane_batch_lanes: int = field(default_factory=lambda: LANE_BATCH_LANES if lanes_pay_in_sweeps() else 0)
+    lane_batch_lanes: int | None = None
     """Sweeps hand each worker its independent points (fixed seeding, the heads of several continuation chains)
     in batches of up to this many times the lane count (8 with AVX2 or AVX-512, else 4), which it runs side by side in
     the lanes of the SIMD kernel (nldyn/lanes.py) once the system's lane kernel is compiled, on the scalar kernel
     until then; 0 runs every point alone on the scalar kernel. The results are the same to the bit either way.
-    Default: 4 (LANE_BATCH_LANES) on a CPU with AVX-512, 0 elsewhere, where whole sweeps ran slower in lanes
-    (nldyn._kernels.header.lanes_pay_in_sweeps); set 4 to use them anyway."""
+    None (the default): 4 (LANE_BATCH_LANES) on a CPU with AVX-512, 0 elsewhere, where whole sweeps ran slower in
+    lanes (nldyn._kernels.cpu.lanes_pay_in_sweeps); ``lanes_per_batch()`` says which. Set 4 to use them anyway."""
 
     def __post_init__(self):
         for name, low in (("kernel_chunk_steps", 1), ("memory_budget_mb", 1), ("max_record_rows", 2),
                           ("points_in_flight_per_worker", 1), ("lane_batch_lanes", 0)):
-            int_at_least("execution", name, getattr(self, name), low)
+            if name != "lane_batch_lanes" or self.lane_batch_lanes is not None:
+                int_at_least("execution", name, getattr(self, name), low)
         if not isinstance(self.kernels, str) or self.kernels not in KERNEL_TIERS:
             from_env = isinstance(self.kernels, str) and self.kernels == os.environ.get("NLDYN_KERNELS")
             where = " (from $NLDYN_KERNELS)" if from_env else ""
             raise InputError(f"execution kernels = {self.kernels!r}{where}; allowed: "
                              + ", ".join(map(repr, KERNEL_TIERS)))
+
+    def lanes_per_batch(self) -> int:
+        """``lane_batch_lanes``, or where it is None, this CPU's default (LANE_BATCH_LANES if lanes pay in whole
+        sweeps here, else 0)."""
+        if self.lane_batch_lanes is not None:
+            return self.lane_batch_lanes
+        return LANE_BATCH_LANES if lanes_pay_in_sweeps() else 0
 
     def replace(self, **changes) -> Execution:
         """A copy with some settings changed (validated)."""

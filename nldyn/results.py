@@ -7,7 +7,9 @@ are the single description of what it holds:
 - a nested frozen dataclass (the transient, the verification) gives its own columns, prefixed by the
   field name, or those of its ``row()`` method if it has one;
 - a mapping of names to scalars gives one column per entry (``prefix`` + name);
-- an array field is not a column; it is stored in checkpoints as an array;
+- an array field is not a column; it is stored in checkpoints as an array, of real numbers unless the class
+  names the field in ``COMPLEX_FIELDS`` (a tuple of field names: Floquet multipliers, say), so that a damaged
+  file whose real array turned complex is refused rather than silently cut to its real part;
 - :func:`column` metadata renames a column (``name=``), prefixes a mapping's (``prefix=``), joins a tuple
   of strings (``join=``), or keeps a field out of the table (``shown=False``) or of checkpoints
   (``stored=False``: it is restored as its default, e.g. heavy evidence kept for interactive use only).
@@ -335,12 +337,15 @@ def _plain(value):
 def decode(cls, fields: Mapping, arrays: Mapping[str, np.ndarray], system):
     """The result of type ``cls`` that :func:`encode` gave ``fields`` and ``arrays`` for; ``system`` (the
     ForcedSystem) rebuilds parameter vectors. Fields not stored take their defaults. KeyError, TypeError
-    or ValueError if the record does not fit ``cls``."""
+    or ValueError if the record does not fit ``cls``, among them a complex array for a field not named in the
+    class's ``COMPLEX_FIELDS`` (a damaged or crafted file: numpy would drop the imaginary part with a warning)."""
     hints = _hints(cls)
     values = {}
     for f in _stored(cls):
         if f.name in arrays:
             a = arrays[f.name]
+            if np.iscomplexobj(a) and f.name not in getattr(cls, "COMPLEX_FIELDS", ()):
+                raise ValueError(f"{f.name} holds complex numbers; allowed: real numbers")
             values[f.name] = np.asarray(a, dtype=complex if np.iscomplexobj(a) else float)
         else:
             values[f.name] = _typed(hints[f.name], fields[f.name], system)

@@ -370,16 +370,24 @@ def test_requests_that_renormalise_every_few_steps_run_on_the_scalar_kernel_with
 
 
 def test_sweeps_use_lanes_by_default_only_where_they_pay(monkeypatch):
-    """Execution.lane_batch_lanes defaults to LANE_BATCH_LANES on a CPU with AVX-512 and to 0 (the scalar kernel)
-    with AVX2 alone or less, where whole sweeps ran slower in lanes (header.lanes_pay_in_sweeps; the CPU's
-    features faked, whatever this one has)."""
+    """Execution.lane_batch_lanes = None (the default) means LANE_BATCH_LANES on a CPU with AVX-512 and 0 (the
+    scalar kernel) with AVX2 alone or less, where whole sweeps ran slower in lanes (cpu.lanes_pay_in_sweeps; the
+    CPU's features faked, whatever this one has); a number set is kept; the sweep's batches follow."""
     from nldyn import execution
-    from nldyn._kernels import header
+    from nldyn._kernels import cpu, header
+    from nldyn.sweeps import runner
 
     for features, pays in (({"avx512f": True, "avx2": True}, True), ({"avx2": True}, False), ({}, False)):
-        monkeypatch.setattr(header, "_cpu_features", lambda f=features: f)
-        assert header.lanes_pay_in_sweeps() is pays
+        monkeypatch.setattr(cpu, "features", lambda f=features: f)
+        assert cpu.lanes_pay_in_sweeps() is pays
         assert header.lane_count.__wrapped__() == (8 if features else 4)  # (lane_count is cached)
-    for pays, default in ((True, execution.LANE_BATCH_LANES), (False, 0)):
+    default = nldyn.DEFAULT_NUMERICS
+    assert default.execution.lane_batch_lanes is None
+    for pays, lanes in ((True, execution.LANE_BATCH_LANES), (False, 0)):
         monkeypatch.setattr(execution, "lanes_pay_in_sweeps", lambda p=pays: p)
-        assert execution.Execution().lane_batch_lanes == default
+        assert default.execution.lanes_per_batch() == lanes
+        assert runner.in_lanes(default, 1000) is pays
+        assert default.replace(lane_batch_lanes=2).execution.lanes_per_batch() == 2
+        assert default.replace(lane_batch_lanes=0).execution.lanes_per_batch() == 0
+    with pytest.raises(nldyn.InputError, match="lane_batch_lanes"):
+        default.replace(lane_batch_lanes=-1)

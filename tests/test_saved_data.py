@@ -378,3 +378,27 @@ def test_the_journal_refuses_the_lines_of_the_attack_naming_the_line(saved, tmp_
     (folder / "points.jsonl").write_bytes(b"[" * 100_000 + b"\n" + b"\n".join(lines[1:]) + b"\n")
     with pytest.raises(InputError, match="damaged at line 1"):
         Journal(folder, {"what": "test"}, resume=True)
+
+
+def test_a_checkpointed_state_that_turned_complex_is_refused_and_multipliers_stay_complex():
+    """results.decode: a real array field (a classification's final state) stored as complex numbers is a
+    ValueError (the checkpoint loader's "holds a value nldyn refuses"), not a ComplexWarning and a state cut to its
+    real part; a field the class names in COMPLEX_FIELDS (a periodic orbit's Floquet multipliers) keeps its
+    imaginary parts."""
+    import warnings
+
+    from nldyn.results import decode, encode
+
+    duffing = nldyn.models.duffing()
+    c = nldyn.classify(duffing, {}, transient=5, periods=8)
+    fields, arrays = encode(c)
+    bad = dict(arrays, final_state=arrays["final_state"] + 1e-3j)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="final_state holds complex numbers"):
+            decode(type(c), fields, bad, duffing)
+    orbit = nldyn.periodic_orbit(duffing, {})
+    fields, arrays = encode(orbit)
+    assert np.iscomplexobj(arrays["multipliers"])
+    back = decode(type(orbit), fields, arrays, duffing)
+    assert np.array_equal(back.multipliers, orbit.multipliers) and np.iscomplexobj(back.multipliers)

@@ -18,6 +18,7 @@ import functools
 
 import numpy as np
 
+from . import cpu
 from .scratch import MAX_STACK_BYTES
 
 ROLES = ("RHS", "EXCITE", "JAC", "SWITCH")
@@ -103,32 +104,10 @@ def lane_count() -> int:
     38.4 and 33.6 against about 100. The plain step gains little from the vector registers there; twice as many
     independent lanes hide more of its latency. With AVX-512 (8 doubles) 8 lanes were measured (1.57x and 6.1x);
     16 were not. Without AVX2 (SSE, NEON: 2 doubles per register), 4. Whether sweeps use them by default:
-    :func:`lanes_pay_in_sweeps`.
+    nldyn._kernels.cpu.lanes_pay_in_sweeps.
     """
-    features = _cpu_features()
-    return 8 if features.get("avx512f") or features.get("avx2") else 4
-
-
-def lanes_pay_in_sweeps() -> bool:
-    """Whether whole sweeps run faster in lanes than on the scalar kernel on this CPU: with AVX-512 (8 doubles per
-    vector register), not with AVX2 alone. The default of ``Execution.lane_batch_lanes`` follows it.
-
-    Measured (benchmarks/bench_sweep.py, bench_profile.py, bench_map.py, docs/performance.md): on an AVX2 CPU (AMD
-    Zen 3, 8 lanes) the 400-point gear sweep took 0.66-0.89x the scalar sweep's speed in lanes over five runs, the
-    100 x 100 map 0.99x; a lane call in a sweep leaves its vector loop at any lane's renormalisation, sample or
-    split step, and the classification renormalises every 2-256 steps. With AVX-512 lanes gave the sweep 1.8-2.2x
-    and the map 1.8x (an earlier machine), measured against a scalar kernel whose split-enabled steps cost about
-    40 ns more than they do now (rk4.heap_scratch): the gain there today is smaller, and was not measured again.
-    """
-    return bool(_cpu_features().get("avx512f"))
-
-
-@functools.lru_cache(maxsize=1)
-def _cpu_features() -> dict:
-    """LLVM's features of the host CPU (asked once per process)."""
-    import llvmlite.binding as llvm
-
-    return dict(llvm.get_host_cpu_features())
+    vector_units = cpu.features()
+    return 8 if vector_units.get("avx512f") or vector_units.get("avx2") else 4
 
 
 def functions_of(system) -> dict[str, object]:

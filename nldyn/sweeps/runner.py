@@ -67,11 +67,12 @@ def run_batch(points: list[tuple], lanes: bool = True) -> list:
 
 
 def batch_size(numerics, ready: int, workers: int) -> int:
-    """How many ready points go into one submission: up to ``numerics.execution.lane_batch_lanes`` times the lane
+    """How many ready points go into one submission: up to ``numerics.execution.lanes_per_batch()`` times the lane
     count of this CPU, fewer when there are not enough to give every worker one batch (1 when lanes are off)."""
-    if numerics.execution.lane_batch_lanes == 0:
+    lanes_per_batch = numerics.execution.lanes_per_batch()
+    if lanes_per_batch == 0:
         return 1
-    most = numerics.execution.lane_batch_lanes * lane_count()
+    most = lanes_per_batch * lane_count()
     return max(1, min(most, -(-ready // max(workers, 1))))
 
 
@@ -81,7 +82,7 @@ def in_lanes(numerics, size: int) -> bool:
     and down continuation sweep ran 1.7 to 2x slower in half-filled lanes than one after the other on the scalar
     kernel (the gear, 100 points each way). Its requests ride in the lanes once the system's lane kernel is
     compiled, on the scalar kernel until then (nldyn/_kernels/tiers.py), with the same bits."""
-    return numerics.execution.lane_batch_lanes > 0 and size >= lane_count()
+    return numerics.execution.lanes_per_batch() > 0 and size >= lane_count()
 
 
 def run_jobs(jobs: list[Job], done: list[dict], executor, record=None, progress: bool = True,

@@ -116,6 +116,8 @@ class PeriodicOrbit(PointResult):
     PeriodicOrbit('duffing': period 1, converged, residual ..., max |mu| 1.343, unstable)
     """
 
+    COMPLEX_FIELDS = ("multipliers",)  # the Floquet multipliers (results.decode keeps them complex)
+
     system: str = column(shown=False)
     params: ParamVector = column(shown=False)
     status: str
