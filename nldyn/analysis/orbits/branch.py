@@ -96,6 +96,8 @@ class Branch(Shown):
     (2, (2, 2), 'max_steps')
     """
 
+    COMPLEX_FIELDS = ("multipliers",)  # the Floquet multipliers (results.decode keeps them complex)
+
     system: str = column(shown=False)
     params: ParamVector = column(shown=False)
     param: str
