@@ -197,7 +197,8 @@ def main():
     gear = curve_face_gear()
     values = np.geomspace(0.01, 5.0, args.points)
     fast = nldyn.DEFAULT_NUMERICS.replace(kernels="specialised")
-    configs = [("scalar kernel", fast.replace(lane_batch_lanes=0)), (f"lanes ({lane_count()})", fast.replace(lane_batch_lanes=LANE_BATCH_LANES)),
+    configs = [("scalar kernel", fast.replace(lane_batch_lanes=0)),
+               (f"lanes ({lane_count()})", fast.replace(lane_batch_lanes=LANE_BATCH_LANES)),
                ("scalar, no split steps (other results)", fast.replace(lane_batch_lanes=0, split_at_switches=False))]
     for _, numerics in configs:  # load (or compile) every kernel entry the sweeps use, outside the clocks
         nldyn.sweep(gear, "Omega", values[::25], seeding="fixed", workers=1, progress=False, numerics=numerics)

@@ -60,9 +60,10 @@ class Execution:
 
     def __post_init__(self):
         for name, low in (("kernel_chunk_steps", 1), ("memory_budget_mb", 1), ("max_record_rows", 2),
-                          ("points_in_flight_per_worker", 1), ("lane_batch_lanes", 0)):
-            if name != "lane_batch_lanes" or self.lane_batch_lanes is not None:
-                int_at_least("execution", name, getattr(self, name), low)
+                          ("points_in_flight_per_worker", 1)):
+            int_at_least("execution", name, getattr(self, name), low)
+        if self.lane_batch_lanes is not None:  # None: this CPU's default (lanes_per_batch)
+            int_at_least("execution", "lane_batch_lanes", self.lane_batch_lanes, 0)
         if not isinstance(self.kernels, str) or self.kernels not in KERNEL_TIERS:
             from_env = isinstance(self.kernels, str) and self.kernels == os.environ.get("NLDYN_KERNELS")
             where = " (from $NLDYN_KERNELS)" if from_env else ""

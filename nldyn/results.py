@@ -344,9 +344,10 @@ def decode(cls, fields: Mapping, arrays: Mapping[str, np.ndarray], system):
     for f in _stored(cls):
         if f.name in arrays:
             a = arrays[f.name]
-            if np.iscomplexobj(a) and f.name not in getattr(cls, "COMPLEX_FIELDS", ()):
+            is_complex = np.iscomplexobj(a)
+            if is_complex and f.name not in getattr(cls, "COMPLEX_FIELDS", ()):
                 raise ValueError(f"{f.name} holds complex numbers; allowed: real numbers")
-            values[f.name] = np.asarray(a, dtype=complex if np.iscomplexobj(a) else float)
+            values[f.name] = np.asarray(a, dtype=complex if is_complex else float)
         else:
             values[f.name] = _typed(hints[f.name], fields[f.name], system)
     return cls(**values)
