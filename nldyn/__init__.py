@@ -24,7 +24,9 @@ _WHERE = {
     "Calibration": "calibration", "Range": "calibration", "calibrate": "calibration", "InputError": "errors",
     "DEFAULT_NUMERICS": "numerics", "Numerics": "numerics", "Execution": "execution", "Hyperplane": "settings",
     "RunSettings": "settings", "Trajectory": "trajectory", "simulate": "trajectory", "Sweep": "sweeps",
-    "sweep": "sweeps", "continue_branches": "sweeps.branches", "Excitation": "system", "ForcedSystem": "system",
+    "sweep": "sweeps", "basins": "multistability.api", "basin_fractions": "multistability.api",
+    "Basins": "multistability.result", "Fractions": "multistability.result", "continue_branches": "sweeps.branches",
+    "Excitation": "system", "ForcedSystem": "system",
     "Parameter": "system", "ParamVector": "params", "Switches": "system", "discrete_map": "maps", "plot": None,
     "models": None,
 }

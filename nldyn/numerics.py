@@ -198,6 +198,34 @@ class Numerics:
     """Two non-periodic responses with the same label are the same attractor if the minima and maxima of
     every state component agree within this fraction of the attractor size."""
 
+    # --- basins of attraction (nldyn.basins; docs/basins.md) -------------------------------------------
+    basin_discovery_per_axis: int = field(default=5, metadata={"scope": "when changed"})
+    """Basins: starts per grid axis classified in full before any start is tracked (5 x 5 in a 2-D grid), at the
+    centres of equal blocks of the grid; their attractors are the first catalogue."""
+    basin_capture_tol: float = field(default=0.05, metadata={"scope": "when changed"})
+    """Basins: a start is captured by a periodic attractor once its section points lie within this fraction of
+    the attractor's size (max norm) of the attractor's points for ``basin_confirm_cycles`` whole cycles in a row
+    (the radius is also at most a third of the distance to the nearest other attractor)."""
+    basin_confirm_cycles: int = field(default=3, metadata={"scope": "when changed"})
+    """Basins: whole cycles of a periodic attractor (its period times this, in map steps) a start's section
+    points must stay within the capture radius to be labelled with it."""
+    basin_cloud_tol: float = field(default=0.05, metadata={"scope": "when changed"})
+    """Basins: a section point is inside a quasi-periodic or chaotic attractor when it lies within this fraction
+    of the attractor's size of one of the attractor's measured section points."""
+    basin_cloud_hits: int = field(default=30, metadata={"scope": "when changed"})
+    """Basins: consecutive map steps inside a quasi-periodic or chaotic attractor that label a start with it."""
+    basin_max_periods: int = field(default=400, metadata={"scope": "when changed"})
+    """Basins: map steps a start is tracked before it is classified in full (a catalogue attractor not reached:
+    a long transient, or an attractor not yet found)."""
+    basin_rounds: int = field(default=3, metadata={"scope": "when changed"})
+    """Basins: discovery rounds at most: after a tracking pass, up to ``basin_discovery_per_axis`` ** dim of the
+    starts left undecided are classified, their new attractors join the catalogue and the undecided starts
+    are tracked again; after the last round the starts still undecided are each classified in full."""
+    basin_match_tol: float = field(default=0.1, metadata={"scope": "when changed"})
+    """Basins across a parameter: an attractor at one value is the same as one at the previous value when
+    they have the same period and every point of each lies within this fraction of the larger size of a
+    point of the other (non-periodic: their extents agree within it)."""
+
     # --- periodic orbits and continuation (docs/numerics.md, "Periodic orbits") --------------------------
     newton_tol: float = 1e-10
     """Periodic orbits (and classify's check of a periodic reading): Newton on P^p(u) - u = 0 has converged
@@ -263,7 +291,8 @@ class Numerics:
                      "measure_periods", "measure_min_periods", "max_period", "lyapunov_batches", "lyapunov_max_windows",
                      "k01_frequencies", "k01_max_samples", "simulate_periods",
                      "section_idle_chunks", "contraction_samples", "newton_max_iter", "corrector_max_iter",
-                     "period_repeats", "extend_max_periods"):
+                     "period_repeats", "extend_max_periods", "basin_discovery_per_axis", "basin_confirm_cycles",
+                     "basin_cloud_hits", "basin_max_periods", "basin_rounds"):
             int_at_least("numerics", name, getattr(self, name), 1)
         int_at_least("numerics", "seed", self.seed, 0)
         int_at_least("numerics", "newton_backtracks", self.newton_backtracks, 0)
@@ -275,7 +304,8 @@ class Numerics:
         for name in ("transient_decay_multiples", "period_tol", "prominence", "loop_separation", "kink_order",
                      "renorm_time", "twin_separation", "size_resolution",
                      "lle_zero_sigmas", "lle_zero_floor", "lle_undecided_sigmas", "k01_threshold", "closed_curve_ratio",
-                     "attractor_match_tol", "attractor_extent_tol", "runaway_bound", "autonomous_transient_fraction",
+                     "attractor_match_tol", "attractor_extent_tol", "basin_capture_tol", "basin_cloud_tol",
+                     "basin_match_tol", "runaway_bound", "autonomous_transient_fraction",
                      "converging_spread_ratio", "forcing_period_tol", "divergence_floor", "divergence_step",
                      "newton_tol", "param_fd_step", "continuation_ds", "continuation_ds_min", "continuation_ds_max",
                      "bifurcation_tol", "jump_multiplier_distance", "multiplier_real_tol", "switch_amplitude"):

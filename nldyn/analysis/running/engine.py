@@ -86,6 +86,12 @@ class Run:
         rows = numerics.execution.max_record_rows
         self.recorder = Recorder(self.cursor, self.plan.steps_per_section, rows) if record else None
 
+    def restart(self, u0) -> None:
+        """Start again from ``u0`` (dim,) at step 0, on the same step plan and integrator (an excitation table is
+        kept, not made again): how a basin computation runs many starts at one parameter point."""
+        self.cursor = self.integ.cursor(u0)
+        self.status, self.stopped_at = "ok", None
+
     # -- pieces -------------------------------------------------------------------------------------
     @property
     def steps_per_period(self) -> int:

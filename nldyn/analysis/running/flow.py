@@ -97,6 +97,12 @@ class FlowRun:
         # block would outgrow a chunk renormalises more often, which costs time, not accuracy)
         self.every = max(1, min(int(min(num.renorm_time / h, 2.0**62)), self.chunk))
 
+    def restart(self, u0) -> None:
+        """Start again from ``u0`` (dim,) at step 0, on the same step plan and integrator (an excitation table is
+        kept, not made again): how a basin computation runs many starts at one parameter point."""
+        self.cursor = self.integ.cursor(u0)
+        self.status, self.stopped_at = "ok", None
+
     @property
     def observable(self) -> int:
         """The state component read for cycles, the 0-1 test and amplitudes: the settings' ``observable``, or
