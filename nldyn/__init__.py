@@ -25,8 +25,9 @@ _WHERE = {
     "DEFAULT_NUMERICS": "numerics", "Numerics": "numerics", "Execution": "execution", "Hyperplane": "settings",
     "RunSettings": "settings", "Trajectory": "trajectory", "simulate": "trajectory", "Sweep": "sweeps",
     "sweep": "sweeps", "basins": "multistability.api", "basin_fractions": "multistability.api",
-    "Basins": "multistability.result", "Fractions": "multistability.result", "continue_branches": "sweeps.branches",
-    "Excitation": "system", "ForcedSystem": "system",
+    "Basins": "multistability.result", "Fractions": "multistability.result",
+    "basins_continuation": "multistability.along", "AttractorsAlong": "multistability.along",
+    "continue_branches": "sweeps.branches", "Excitation": "system", "ForcedSystem": "system",
     "Parameter": "system", "ParamVector": "params", "Switches": "system", "discrete_map": "maps", "plot": None,
     "models": None,
 }

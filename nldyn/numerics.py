@@ -221,10 +221,6 @@ class Numerics:
     """Basins: discovery rounds at most: after a tracking pass, up to ``basin_discovery_per_axis`` ** dim of the
     starts left undecided are classified, their new attractors join the catalogue and the undecided starts
     are tracked again; after the last round the starts still undecided are each classified in full."""
-    basin_match_tol: float = field(default=0.1, metadata={"scope": "when changed"})
-    """Basins across a parameter: an attractor at one value is the same as one at the previous value when
-    they have the same period and every point of each lies within this fraction of the larger size of a
-    point of the other (non-periodic: their extents agree within it)."""
 
     # --- periodic orbits and continuation (docs/numerics.md, "Periodic orbits") --------------------------
     newton_tol: float = 1e-10
@@ -305,7 +301,7 @@ class Numerics:
                      "renorm_time", "twin_separation", "size_resolution",
                      "lle_zero_sigmas", "lle_zero_floor", "lle_undecided_sigmas", "k01_threshold", "closed_curve_ratio",
                      "attractor_match_tol", "attractor_extent_tol", "basin_capture_tol", "basin_cloud_tol",
-                     "basin_match_tol", "runaway_bound", "autonomous_transient_fraction",
+                     "runaway_bound", "autonomous_transient_fraction",
                      "converging_spread_ratio", "forcing_period_tol", "divergence_floor", "divergence_step",
                      "newton_tol", "param_fd_step", "continuation_ds", "continuation_ds_min", "continuation_ds_max",
                      "bifurcation_tol", "jump_multiplier_distance", "multiplier_real_tol", "switch_amplitude"):
