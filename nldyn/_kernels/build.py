@@ -74,13 +74,26 @@ def _mark(module: Path, entry: str) -> None:
                json.dumps({"numba_cache": _numba_cache(), "entries": sorted(done)}, indent=1))
 
 
+COSTS_READ_S = 5.0
+"""The costs file is read again at most this often (seconds): the tiers ask for an estimate at every generic kernel
+call, and reading it each time cost 0.2 ms per call (a third of a discrete map's basin tracking)."""
+_read_costs: dict[tuple, tuple[float, dict]] = {}
+
+
 def costs() -> dict[str, list[float]]:
-    """Measured compile seconds per entry kind (the most recent _KEPT_COSTS of each)."""
-    try:
-        data = json.loads((kernels_dir() / COSTS_FILE).read_text())
-        return {str(k): [float(x) for x in v][-_KEPT_COSTS:] for k, v in data.items()}
-    except (OSError, ValueError, AttributeError, TypeError):
-        return {}
+    """Measured compile seconds per entry kind (the most recent _KEPT_COSTS of each), read at most every
+    COSTS_READ_S seconds (a copy: the caller may change it)."""
+    where = (os.environ.get("NLDYN_CACHE_DIR"), os.environ.get("XDG_CACHE_HOME"))  # what kernels_dir() reads
+    moment = time.monotonic()
+    seen = _read_costs.get(where)
+    if seen is None or moment - seen[0] >= COSTS_READ_S:
+        try:
+            data = json.loads((kernels_dir() / COSTS_FILE).read_text())
+            found = {str(k): [float(x) for x in v][-_KEPT_COSTS:] for k, v in data.items()}
+        except (OSError, ValueError, AttributeError, TypeError):
+            found = {}
+        seen = _read_costs[where] = (moment, found)
+    return {k: list(v) for k, v in seen[1].items()}
 
 
 def estimate(kind: str) -> float:
@@ -95,6 +108,7 @@ def _record(kind: str, seconds: float) -> None:
         data = costs()
         data[kind] = (data.get(kind, []) + [round(seconds, 2)])[-_KEPT_COSTS:]
         write_text(kernels_dir() / COSTS_FILE, json.dumps(data, indent=1, sort_keys=True))
+        _read_costs.clear()
     except OSError:
         pass  # best effort: an estimate is not worth failing a compile for
 

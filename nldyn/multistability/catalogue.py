@@ -127,6 +127,11 @@ class Catalogue:
         self.attractors = attractors
         self.angles = tuple(angles)
         self.span = float(span)
+        # every attractor's points in one array, with the owner and the radius of each, for one numpy pass
+        self._points = np.vstack([a.points for a in attractors]) if attractors else np.empty((0, 0))
+        self._owner = np.concatenate([np.full(a.points.shape[0], a.id) for a in attractors]) if attractors else None
+        self._radius = np.concatenate([np.full(a.points.shape[0], a.radius) for a in attractors]) if attractors \
+            else None
 
     def __len__(self) -> int:
         return len(self.attractors)
@@ -135,14 +140,13 @@ class Catalogue:
         """For each section point (k, dim): the id of the attractor whose capture radius holds it (the nearest,
         relative to the radius, if several do), else -1. Shape (k,)."""
         points = np.asarray(points, dtype=float)
-        best = np.full(points.shape[0], -1, dtype=np.int64)
-        ratio = np.full(points.shape[0], np.inf)
-        for a in self.attractors:
-            gap = np.abs(difference(points[:, None, :], a.points[None, :, :], self.angles)).max(axis=2).min(axis=1)
-            r = gap / a.radius
-            take = (r <= 1.0) & (r < ratio)
-            best[take], ratio[take] = a.id, r[take]
-        return best
+        if not self.attractors or points.shape[0] == 0:
+            return np.full(points.shape[0], -1, dtype=np.int64)
+        gap = difference(points[:, None, :], self._points[None, :, :], self.angles)
+        ratio = np.abs(gap).max(axis=2) / self._radius
+        nearest = ratio.argmin(axis=1)
+        inside = ratio[np.arange(points.shape[0]), nearest] <= 1.0
+        return np.where(inside, self._owner[nearest], -1).astype(np.int64)
 
     def match(self, c: Classification, numerics: Numerics) -> int | None:
         """The id of the known attractor ``c`` is (``same_attractor``), or None."""

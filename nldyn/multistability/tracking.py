@@ -31,13 +31,17 @@ class Tracked(PointResult):
     """What tracking one block of n starts gave (a checkpoint record).
 
     ``labels`` (n,): attractor id, -1 diverged, -2 not captured within ``basin_max_periods`` map steps;
-    ``steps`` (n,): map steps until that was decided; ``final`` (n, dim): the state when it was decided (where an
-    undecided start's next round goes on from).
+    ``steps`` (n,): map steps until that was decided; ``final`` (n, dim): the state when its tracking stopped (at
+    the end of the kernel call that decided it; where an undecided start's next round goes on from).
     """
 
     labels: np.ndarray
     steps: np.ndarray
     final: np.ndarray
+
+    def __post_init__(self):  # a checkpoint gives arrays back as floats (nldyn.results.decode)
+        object.__setattr__(self, "labels", np.asarray(self.labels).astype(np.int64))
+        object.__setattr__(self, "steps", np.asarray(self.steps).astype(np.int64))
 
     def _short(self) -> str:
         return f"Tracked({self.labels.size} starts)"
