@@ -11,7 +11,7 @@ from .._files import atomic
 from .._version import __version__
 from ..errors import InputError
 from ..numerics import DEFAULT_NUMERICS
-from . import cache, calibrate, continue_, reproduce, sweep, validate
+from . import basins, cache, calibrate, continue_, reproduce, sweep, validate
 from .common import MODEL_HELP, Parser, assignments, examples, floats, model, write_json
 
 
@@ -124,6 +124,7 @@ def build_parser() -> Parser:
     params.set_defaults(func=cmd_params)
 
     sweep.add_parser(sub)
+    basins.add_parser(sub)
     continue_.add_parser(sub)
     calibrate.add_parser(sub)
     reproduce.add_parser(sub)

@@ -55,6 +55,8 @@ class AttractorsAlong(Shown):
         attractor ``a`` at value ``k``.
     meta : dict
         Wall time.
+    units : dict
+        The unit of every state component and parameter (the figures' axes).
     """
 
     system: str
@@ -63,6 +65,7 @@ class AttractorsAlong(Shown):
     results: tuple
     tracks: tuple
     meta: dict = field(default_factory=dict)
+    units: dict = field(default_factory=dict)
 
     @property
     def n_tracks(self) -> int:
@@ -223,4 +226,4 @@ def basins_continuation(system: ForcedSystem, param: str, values, *, params: Par
                 count += 1
         tracks.append(tuple(own))
     return AttractorsAlong(system.name, param, np.asarray(axis.values, dtype=float), tuple(results), tuple(tracks),
-                           {"wall_time_s": time.perf_counter() - begin})
+                           {"wall_time_s": time.perf_counter() - begin}, results[0].units)

@@ -30,6 +30,7 @@ from ..settings import RunSettings, run_settings
 from ..sweeps.api import check_picklable
 from ..sweeps.checkpoint import check_resume
 from ..sweeps.executors import SerialExecutor, make_executor
+from ..sweeps.result import system_units
 from ..sweeps.runner import in_lanes
 from ..system import ForcedSystem, check_system
 from .catalogue import DIVERGED, UNDECIDED, Catalogue, attractor_points
@@ -120,7 +121,7 @@ def basins(system: ForcedSystem, params: ParamVector | Mapping | None = None, gr
                    checkpoint, resume, progress)
     return Basins(system.name, params, names, system.state_names, out["attractors"], out["labels"].reshape(shape),
                   out["steps"].reshape(shape), out["classified"].reshape(shape), out["period_unit"], out["meta"],
-                  axes=axes, base_state=base)
+                  system_units(system), axes=axes, base_state=base)
 
 
 def basin_fractions(system: ForcedSystem, params: ParamVector | Mapping | None = None, box=None, n: int = 1000, *,
@@ -183,7 +184,8 @@ def basin_fractions(system: ForcedSystem, params: ParamVector | Mapping | None =
     out = _compute(system, params, settings, starts, seeds, fingerprint, workers, scheduler, scheduler_timeout,
                    checkpoint, resume, progress)
     return Fractions(system.name, params, tuple(bounds), system.state_names, out["attractors"], out["labels"],
-                     out["steps"], out["classified"], out["period_unit"], out["meta"], starts=starts, box=bounds)
+                     out["steps"], out["classified"], out["period_unit"], out["meta"], system_units(system),
+                     starts=starts, box=bounds)
 
 
 def _setup(system, params, settings, transient, periods, steps_per_period, dt, section, numerics):

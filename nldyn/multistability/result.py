@@ -55,6 +55,7 @@ class _Outcomes(Shown):
     classified: np.ndarray
     period_unit: str
     meta: dict = field(default_factory=dict)
+    units: dict = field(default_factory=dict)
 
     @property
     def fractions(self) -> dict[str, float]:
@@ -118,6 +119,8 @@ class Basins(_Outcomes):
         What a map step is ("forcing periods", "returns to the section", "iterations").
     meta : dict
         How it ran: wall time, where, stage tasks computed and reused, rounds.
+    units : dict
+        The unit of every state component and parameter, as the system declares them (the figures' axes).
     """
 
     axes: tuple[np.ndarray, ...] = ()

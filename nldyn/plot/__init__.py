@@ -3,9 +3,11 @@
 :func:`response` (time response and phase portrait of a trajectory), and for sweeps
 :func:`bifurcation`, :func:`regime_strip`, :func:`exponent` and :func:`regime_map`; for continued branches of
 periodic orbits :func:`branches` (also overlaid on a sweep: ``bifurcation(sw, branches=...)``); for calibrations
-:func:`calibration_map` (sensitivity maps).
+:func:`calibration_map` (sensitivity maps); for basins of attraction :func:`basins` and, along a parameter,
+:func:`fractions`.
 """
 
+from .basins import basins, fractions
 from .branches import branches
 from .calibration import calibration_map
 from .labels import label_colors
@@ -13,5 +15,5 @@ from .regimes import regime_map, regime_strip
 from .response import response
 from .sweeps import bifurcation, exponent
 
-__all__ = ["bifurcation", "branches", "calibration_map", "exponent", "label_colors", "regime_map", "regime_strip",
-           "response"]
+__all__ = ["basins", "bifurcation", "branches", "calibration_map", "exponent", "fractions", "label_colors",
+           "regime_map", "regime_strip", "response"]
