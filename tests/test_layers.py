@@ -27,7 +27,7 @@ LAYERS = (
               "nldyn.protocol")),
     ("analysis", ("nldyn.analysis",)),
     ("models", ("nldyn.models",)),
-    ("orchestration", ("nldyn.sweeps", "nldyn.calibration")),
+    ("orchestration", ("nldyn.sweeps", "nldyn.calibration", "nldyn.multistability")),
     ("outputs", ("nldyn.plot", "nldyn.validation")),
     ("application", ("nldyn.reproduce", "nldyn.cli", "nldyn.__main__", "nldyn")),
 )

@@ -57,6 +57,17 @@ class AttractorsAlong(Shown):
         Wall time.
     units : dict
         The unit of every state component and parameter (the figures' axes).
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> along = nldyn.basins_continuation(duffing(), "gamma", [0.0, 0.01], box={"x": (-2, 2), "v": (-2, 2)}, n=20,
+    ...                                   workers=1, progress=False)
+    >>> along.to_frame()[["gamma", "track", "fraction"]].shape
+    (4, 3)
+    >>> along.events().empty
+    True
     """
 
     system: str
@@ -185,6 +196,12 @@ def basins_continuation(system: ForcedSystem, param: str, values, *, params: Par
     AttractorsAlong
         ``to_frame()`` (fraction of every track at every value), ``events()`` (where an attractor appears or
         disappears) and each value's result in ``results``.
+
+    Raises
+    ------
+    InputError
+        For any input outside what is allowed above (the message names it), and neither or both of ``box`` and
+        ``grid``.
 
     Examples
     --------

@@ -150,13 +150,18 @@ def basin_fractions(system: ForcedSystem, params: ParamVector | Mapping | None =
         ``fractions``, ``to_frame()`` (one row per outcome, with the error and the interval), the attractors and
         every start's label (``samples_frame()``).
 
+    Raises
+    ------
+    InputError
+        For any input outside what is allowed above (the message names it).
+
     Examples
     --------
     >>> import nldyn
     >>> from nldyn.models import duffing
     >>> f = nldyn.basin_fractions(duffing(), {"gamma": 0.0}, {"x": (-2, 2), "v": (-2, 2)}, n=40, workers=1,
     ...                           progress=False)
-    >>> f.to_frame()["fraction"].sum()
+    >>> round(float(f.to_frame()["fraction"].sum()), 12)
     1.0
     """
     settings, params = _setup(system, params, settings, transient, periods, steps_per_period, dt, section, numerics)

@@ -121,6 +121,17 @@ class Basins(_Outcomes):
         How it ran: wall time, where, stage tasks computed and reused, rounds.
     units : dict
         The unit of every state component and parameter, as the system declares them (the figures' axes).
+
+    Examples
+    --------
+    >>> import numpy as np, nldyn
+    >>> from nldyn.models import duffing
+    >>> axis = np.linspace(-2, 2, 6)
+    >>> b = nldyn.basins(duffing(), {"gamma": 0.0}, {"x": axis, "v": axis}, workers=1, progress=False)
+    >>> b.labels.shape, sorted(b.fractions.values())
+    ((6, 6), [0.5, 0.5])
+    >>> b.to_frame().columns.tolist()
+    ['x', 'v', 'attractor', 'outcome', 'steps', 'classified']
     """
 
     axes: tuple[np.ndarray, ...] = ()
@@ -167,15 +178,46 @@ class Basins(_Outcomes):
 
 @dataclass(frozen=True, repr=False)
 class Fractions(_Outcomes):
-    """Basin fractions from random starts (:func:`nldyn.basin_fractions`): the fields of :class:`Basins` for a
-    flat list of starts, ``labels`` (n,), and the starts themselves.
+    """Basin fractions from random starts (:func:`nldyn.basin_fractions`).
 
     Attributes
     ----------
+    system : str
+        The system's name.
+    params : ParamVector
+        The parameter point.
+    components : tuple of str
+        The state components drawn at random (the keys of ``box``).
+    state_names : tuple of str
+        Every state component (the columns of ``starts``).
+    attractors : tuple of Attractor
+        Every attractor found, id 0, 1, ...
+    labels : ndarray of int, shape (n,)
+        The outcome of each start: an attractor id, -1 "diverged" or -2 "undecided".
+    steps : ndarray of int, shape (n,)
+        Map steps a start was tracked until it was decided.
+    classified : ndarray of bool, shape (n,)
+        True where the start was classified in full.
+    period_unit : str
+        What a map step is.
+    meta : dict
+        How it ran.
+    units : dict
+        The unit of every state component and parameter.
     starts : ndarray, shape (n, dim)
         The starts, drawn uniformly from ``box`` with ``numerics.seed``.
     box : dict
         Component -> (low, high), the region sampled.
+
+    Examples
+    --------
+    >>> import nldyn
+    >>> from nldyn.models import duffing
+    >>> f = nldyn.basin_fractions(duffing(), {"gamma": 0.0}, {"x": (-2, 2)}, n=30, workers=1, progress=False)
+    >>> f.to_frame().columns.tolist()
+    ['attractor', 'label', 'count', 'fraction', 'error', 'low', 'high']
+    >>> int(f.to_frame()["count"].sum())
+    30
     """
 
     starts: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
