@@ -36,8 +36,8 @@ def fraction_table(labels: np.ndarray, attractors: tuple[Attractor, ...]) -> pd.
         centre = (f + Z95**2 / (2 * n)) / (1 + Z95**2 / n)
         half = Z95 * math.sqrt(f * (1 - f) / n + Z95**2 / (4 * n * n)) / (1 + Z95**2 / n)
         rows.append({"attractor": label, "label": outcome_name(label, attractors), "count": count, "fraction": f,
-                     "error": math.sqrt(f * (1 - f) / n), "low": max(0.0, centre - half),
-                     "high": min(1.0, centre + half)})
+                     "error": math.sqrt(f * (1 - f) / n), "low": min(f, max(0.0, centre - half)),
+                     "high": max(f, min(1.0, centre + half))})  # min / max: rounding at f = 0 or 1
     return pd.DataFrame(rows)
 
 

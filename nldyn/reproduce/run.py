@@ -6,7 +6,8 @@ Steps (``nldyn/reproduce/steps.py``; each writes its CSVs, figures go to ``figur
    continued over [0.3, 5] with its folds and period doublings (``nldyn/reproduce/branches.py``);
 2. the counterparts of Figs. 4-7 (classification verified by step halving and transient doubling);
 3. Fig. 8: the backlash study at Omega = 0.8;
-4. the regime map Omega x backlash;
+4. the regime map Omega x backlash, and where the gear is multistable: its basins of attraction at 2b = 100 um and
+   the attractors followed along Omega against their folds (``nldyn/reproduce/multistable.py``);
 5. the calibration of the unstated quantities: the stored search (``nldyn/reproduce/data``, or run again
    with ``recalibrate``), its best readings re-scored on held-out grids, trade-offs, sensitivity maps;
 6. report.md and report.html (the same content; the HTML has the figures embedded).
@@ -27,12 +28,13 @@ from ..models import curve_face_gear
 from ..models.curve_face_gear import PRESET_NOTES, PRESETS
 from . import steps
 from .calibration_report import calibration_section
+from .multistable import ALONG, LOW_RANGE, POINT, basins_step
 from .paper import RULE, backlash_evidence, exponent_words, shift_only
 from .report import Report
 
 STAGES = {"omega": "Omega ranges (up and down sweeps, verified)", "continuation": "branches of periodic orbits",
           "figures": "Figs. 4-7 points", "backlash": "backlash study (Fig. 8)", "map": "Omega x backlash regime map",
-          "calibration": "calibration re-scored"}
+          "basins": "basins of attraction", "calibration": "calibration re-scored"}
 """The stages of the reproduction, as its progress bar names them."""
 
 
@@ -78,6 +80,7 @@ def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, work
     fig_rows = stage("figures", lambda: steps.figure_points(gear, o))
     trend = stage("backlash", lambda: steps.backlash_study(gear, o, settings.backlash))
     stage("map", lambda: steps.regime_map(gear, o, settings.map_omegas, settings.map_backlash))
+    multi = stage("basins", lambda: basins_step(gear, o, settings.quick))
     calib = stage("calibration", lambda: steps.calibration(o, settings.quick, recalibrate))
     stages.set_postfix_str("writing the report")
     stages.close()
@@ -86,12 +89,12 @@ def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, work
                                          "provenance": p.provenance, "description": p.description}
                                         for p in gear.parameters]))
     elapsed = time.perf_counter() - start
-    _report(o, settings, omega, branches, fig_rows, trend, calib, elapsed).write(o.out)
+    _report(o, settings, omega, branches, fig_rows, trend, calib, elapsed, multi).write(o.out)
     return o.tables
 
 
 def _report(o: steps.Output, settings: Settings, omega: dict, branches: dict, fig_rows, trend, calib: dict,
-            elapsed: float) -> Report:
+            elapsed: float, multi: dict) -> Report:
     t, f = o.tables, o.figures
     rep = Report("nldyn reproduction of Lin, Liu & Gu (2014): curve-face gear regimes")
     reading = ", ".join(f"{k} = {v:g}" for k, v in PRESETS["paper"].items())
@@ -109,7 +112,7 @@ def _report(o: steps.Output, settings: Settings, omega: dict, branches: dict, fi
     rep.heading("Summary")
     rep.bullets(_claims(t["regime_table"], omega["score"], omega["stable"], t["boundaries"], fig_rows, trend,
                         t["backlash"])
-                + _branch_claims(t["continuation_boundaries"]) + [_calibration_claim(calib)])
+                + _branch_claims(t["continuation_boundaries"]) + [_basins_claim(multi), _calibration_claim(calib)])
     rep.heading("Regime table: the paper against nldyn")
     rep.text(f"Omega grid: {settings.omega_points} log-spaced points on [0.01, 5] (up sweep). How an nldyn result "
              f"is put in the paper's terms: {RULE}. Overall agreement {omega['score']['agreement']:.1%}.")
@@ -139,6 +142,7 @@ def _report(o: steps.Output, settings: Settings, omega: dict, branches: dict, fi
         rep.figure(*f[name])
     rep.heading("Regime map Omega x backlash")
     rep.figure(*f["map_omega_backlash"])
+    _basins_section(rep, t, f, multi)
     calibration_section(rep, t, f, calib)
     rep.heading("Parameters of the 'paper' preset, with provenance")
     rep.table(t["parameters"], "parameters.csv")
@@ -164,6 +168,50 @@ def _continuation_section(rep: Report, t: dict, f: dict, branches: dict) -> None
     rep.table(bif[bif["period"] == 1], "continuation_bifurcations.csv")
     rep.figure(*f["continuation"])
     rep.figure(*f["continuation_zoom"])
+
+
+def _basins_claim(multi: dict) -> str:
+    b, folds = multi["basins"], multi["folds"]
+    sn = folds[folds["kind"] == "SN"]["Omega"]
+    below, above = sn[sn < POINT["Omega"]], sn[sn > POINT["Omega"]]
+    where = (f"; the impacting ones are born in folds at Omega = {below.min():.4f}-{below.max():.4f} and end in folds "
+             f"at {above.min():.4f}-{above.max():.4f}") if len(below) and len(above) else ""
+    return (f"Multistability: at 2b = {POINT['backlash']:g} um and Omega = {POINT['Omega']:g} the gear has "
+            f"{len(b.attractors)} coexisting attractors ({', '.join(a.label for a in b.attractors)}){where}. At the "
+            f"preset's own backlash, random starts across Omega = {LOW_RANGE[0]:g}-{LOW_RANGE[1]:g} find "
+            f"{multi['low'].n_tracks} attractor(s).")
+
+
+def _basins_section(rep: Report, t: dict, f: dict, multi: dict) -> None:
+    b, along = multi["basins"], multi["along"]
+    rep.heading("Basins of attraction: where the gear is multistable")
+    rep.text(f"Which start ends on which attractor (nldyn.basins, docs/basins.md): {b.labels.size} starts "
+             f"(u, v at tau = 0, a grid over |u|, |v| <= 1500) at 2b = {POINT['backlash']:g} um and Omega = "
+             f"{POINT['Omega']:g}, computed in {multi['seconds']:.0f} s on {b.meta['where']} "
+             f"({b.meta['starts_classified']} starts classified in full, the rest tracked until an attractor "
+             "captured them). Every attractor is a period-1 orbit confirmed by Newton (distance to the refined orbit "
+             "and its residual below), and every one is continued in Omega to the folds that end it.")
+    e = b.entropy(5)
+    rep.text(f"Basin entropy S_b = {e.basin_entropy:.3f}, boundary basin entropy S_bb = {e.boundary_entropy:.3f} "
+             f"(boxes of 5 x 5 starts; S_bb {'>' if e.fractal else '<='} log 2 = 0.693: "
+             f"{'a fractal boundary' if e.fractal else 'the test does not show a fractal boundary'}).")
+    rep.table(t["basins_attractors"][["attractor", "label", "size", "max_abs_multiplier", "fraction",
+                                      "fraction_error", "newton_status", "distance_to_refined_um"]],
+              "basins_attractors.csv")
+    rep.figure(*f["basins"])
+    rep.heading("The attractors along Omega, against the folds", 3)
+    rep.text(f"At each of {along.values.size} values of Omega on {ALONG[0]:g}-{ALONG[1]:g} the basins are computed "
+             f"afresh from {along.results[0].labels.size} random starts, and the attractors matched from value to "
+             "value by basin enclosure (nldyn.basins_continuation). Where an attractor appears or disappears, a fold "
+             "of its orbit found by nldyn.continuation lies between the two values:")
+    rep.table(t["basins_events"], "basins_events.csv")
+    rep.table(t["basins_folds"], "basins_folds.csv")
+    rep.figure(*f["basins_fractions"])
+    low = multi["low"]
+    rep.text(f"At the preset's own backlash (40 um) the fractions across Omega = {LOW_RANGE[0]:g}-{LOW_RANGE[1]:g} "
+             f"show {low.n_tracks} attractor(s) (basins_low_omega.csv). An earlier calibration of the model had two "
+             "stable period-1 orbits there (folds at 0.6986 and 0.7904); the current reading's period-1 branch has no "
+             "fold on 0.3-5, so the multistability is shown where this reading has it.")
 
 
 def _branch_claims(bounds: pd.DataFrame) -> list[str]:

@@ -65,3 +65,9 @@ def regime_map(gear, o, quick):
 
 def calibration(gear, o, quick):
     return steps.calibration(o, quick)
+
+
+def basins(gear, o, quick):
+    from .multistable import basins_step
+
+    return basins_step(gear, o, quick)
