@@ -8,8 +8,8 @@ import re
 import time
 from pathlib import Path
 
-ORDER = ("timings", "first", "tiers", "cli", "core", "sweep", "profile", "split", "lanesweep", "orbits", "calibration",
-         "usage")  # "usage" and "lanesweep" are written by hand; the scripts keep them
+ORDER = ("timings", "first", "tiers", "cli", "core", "sweep", "profile", "split", "lanesweep", "orbits", "basins",
+         "calibration", "usage")  # "usage" and "lanesweep" are written by hand; the scripts keep them
 
 
 def write_section(path: Path, key: str, text: str, title: str = "# Performance") -> None:

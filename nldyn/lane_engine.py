@@ -67,19 +67,28 @@ class LaneEngine:
         self.owner = np.arange(L, dtype=np.int64)
 
     def lanes_of(self, integrators: list[Integrator]) -> list[int]:
-        """The lane of each integrator (distinct, at most ``lanes`` of them) in the next call: the one it had if
-        its data is still there, else one that none of them holds, which then takes its data."""
-        wanted = set(map(id, integrators))
-        lanes, free = [], [ln for ln, held in enumerate(self.holders) if held is None or id(held) not in wanted]
+        """The lane of each request's integrator in the next call (distinct lanes, at most ``lanes`` requests): a lane
+        that still holds its data if there is one not taken yet, else one that no integrator of the call holds (or,
+        when one integrator serves several requests, a spare one), which then takes its data."""
         for integ in integrators:
             if lane_key(integ) != self.key:
                 raise InputError("an integrator of another system, tabulation, splitting or runaway bound cannot "
                                  "share these lanes")
-            lane = next((ln for ln, held in enumerate(self.holders) if held is integ), None)
-            if lane is None:
-                lane = free.pop(0)
-                self._take(lane, integ)
-            lanes.append(lane)
+        lanes: list[int | None] = [None] * len(integrators)
+        taken: set[int] = set()
+        for i, integ in enumerate(integrators):
+            lane = next((ln for ln, held in enumerate(self.holders) if held is integ and ln not in taken), None)
+            if lane is not None:
+                lanes[i] = lane
+                taken.add(lane)
+        wanted = set(map(id, integrators))
+        free = [ln for ln, held in enumerate(self.holders)
+                if ln not in taken and (held is None or id(held) not in wanted)]
+        free += [ln for ln in range(self.lanes) if ln not in taken and ln not in free]
+        for i, integ in enumerate(integrators):
+            if lanes[i] is None:
+                lanes[i] = free.pop(0)
+                self._take(lanes[i], integ)
         return lanes
 
     def _take(self, lane: int, integ: Integrator) -> None:

@@ -391,3 +391,25 @@ def test_sweeps_use_lanes_by_default_only_where_they_pay(monkeypatch):
         assert default.replace(lane_batch_lanes=0).execution.lanes_per_batch() == 0
     with pytest.raises(nldyn.InputError, match="lane_batch_lanes"):
         default.replace(lane_batch_lanes=-1)
+
+
+def test_one_integrator_serving_every_lane_keeps_each_lanes_bits():
+    """Several cursors advanced by one integrator in one lane call (the starts of a basin share their map's
+    integrator): each request gets a lane of its own and equals the scalar kernel to the bit. (They shared one lane
+    before, and all but one lane computed another start's trajectory.)"""
+    gear = curve_face_gear(preset="paper")
+    p = gear.params(Omega=0.9)
+    n_per = 2304
+    shared = Integrator(gear, p, plan_steps(gear, p, n_per).h, n_per)
+    scalar = Integrator(gear, p, plan_steps(gear, p, n_per).h, n_per)
+    starts = [np.array([0.1 * k, -0.05 * k]) for k in range(LANES)]
+    engine = lane_engine.LaneEngine(shared)
+    assert len(set(engine.lanes_of([shared] * LANES))) == LANES
+    entry = engine.entry(0, False, "specialised")
+    requests = [shared.request(shared.cursor(u), 2 * n_per, sample_every=256) for u in starts]
+    while live := [r for r in requests if r.remaining > 0]:
+        engine.call(live, entry)
+    for r, u in zip(requests, starts):
+        cursor = scalar.cursor(u)
+        _assert_chunks_identical(scalar.advance_steps(cursor, 2 * n_per, sample_every=256), r.finish())
+        assert np.array_equal(r.cursor.u, cursor.u)

@@ -16,7 +16,7 @@ from PIL import Image
 
 DOCS = Path(__file__).resolve().parents[1]
 GALLERY = ("bifurcation", "regimes", "lyapunov", "continuation", "continuation_zoom", "fig04", "fig05", "fig06",
-           "fig07", "fig08_backlash_20", "fig08_backlash_100", "map_omega_backlash")
+           "fig07", "fig08_backlash_20", "fig08_backlash_100", "map_omega_backlash", "basins", "basins_fractions")
 RENAMED = {"map_omega_backlash": "map"}  # names the other pages already use
 CALIBRATION = ("calibration_plane_k_I2", "calibration_plane_k_e1")
 """Figures that docs/reproduction.md shows under their own names, outside the gallery."""

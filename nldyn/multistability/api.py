@@ -256,6 +256,14 @@ def _spread(indices: np.ndarray, most: int) -> np.ndarray:
     return indices[np.linspace(0, indices.size - 1, most).round().astype(int)]
 
 
+def _tracks_in_lanes(numerics, block: int) -> bool:
+    """Whether tracking runs its starts side by side in lanes: only when ``numerics.execution.lane_batch_lanes`` is
+    set (not the CPU's default). Tracking advances each start a few map steps per kernel call, and the lane
+    scheduler's cost per call outweighs the lanes' gain: 90 s against 18 s on the gear's 200 x 200 grid on an AVX2
+    CPU (benchmarks/bench_basins.py)."""
+    return bool(numerics.execution.lane_batch_lanes) and in_lanes(numerics, block)
+
+
 def _label(c, catalogue: Catalogue, numerics) -> int:
     """The label a full classification gives its start: the attractor it is, or diverged / undecided."""
     if c.regime is Regime.DIVERGED:
@@ -308,7 +316,7 @@ def _rounds(system, params, settings, starts, seeds, block, stages: Stages, work
     catalogue = Catalogue((), system.angles, float(ranges.max()))
     pending = np.setdiff1d(np.arange(n), seeds)
     probe = np.asarray(seeds, dtype=np.int64)
-    lanes = in_lanes(numerics, block)
+    lanes = _tracks_in_lanes(numerics, block)
     rounds = 0
     for r in range(numerics.basin_rounds):
         rounds = r + 1

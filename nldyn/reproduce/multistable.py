@@ -34,6 +34,21 @@ DS_MAX = 2.0
 """Largest arclength step of the continuation of each attractor (the state is hundreds of um; see branches.py)."""
 
 
+def fold_marks(values, gap: float = 0.01) -> list[tuple[float, str]]:
+    """One mark per cluster of fold values closer than ``gap`` (the three isolas fold within 3e-4 of each other):
+    (its mean, "SN low-high (k)")."""
+    marks, group = [], []
+    for v in sorted(values):
+        if group and v - group[-1] > gap:
+            marks.append(group)
+            group = []
+        group.append(v)
+    if group:
+        marks.append(group)
+    return [(float(np.mean(g)), f"SN {g[0]:.4f}" if len(g) == 1 else f"SN {g[0]:.4f}-{g[-1]:.4f} ({len(g)})")
+            for g in marks]
+
+
 def basins_step(gear, o, quick: bool) -> dict:
     """Basins at POINT, each attractor continued to its folds, fractions along ALONG and LOW_RANGE (tables
     basins_attractors, basins_folds, basins_along, basins_events, basins_low_omega; figures basins,
@@ -76,8 +91,8 @@ def basins_step(gear, o, quick: bool) -> dict:
     o.figure(plot.basins(b), "basins", f"Basins of attraction of the gear at 2b = {POINT['backlash']:g} um, Omega = "
              f"{POINT['Omega']:g}: {n} x {n} starts (u, v at tau = 0), each in the colour of the period-1 orbit it "
              "ends on; white circles: the orbits' points at tau = 0")
-    marks = sorted({round(f["Omega"], 4) for f in folds if f["kind"] == "SN"})
-    o.figure(plot.fractions(along, marks=[(v, f"SN {v:.4f}") for v in marks]), "basins_fractions",
+    o.figure(plot.fractions(along, marks=fold_marks([f["Omega"] for f in folds if f["kind"] == "SN"])),
+             "basins_fractions",
              f"Basin fractions along Omega at 2b = {POINT['backlash']:g} um ({along.results[0].labels.size} random "
              "starts per value, 95 % intervals), with the folds the continuation of each attractor located")
     return {"basins": b, "along": along, "low": low, "folds": fold_table, "seconds": seconds,
