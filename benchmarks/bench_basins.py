@@ -96,7 +96,7 @@ def main() -> None:
         f"every other start was tracked for {mean_steps:.2f} forcing periods on average before an attractor captured "
         f"it. Classifying every start instead (classify, default numerics, {per_start * 1e3:.0f} ms per start, "
         f"measured on 100 starts of the grid) would take about {brute:.0f} s on {args.workers} workers: the early "
-        f"stop gives about {brute / times['default']:.0f}x.",
+        f"stop gives about {brute / times['default']:.0f}x.", "",
         f"**Lanes.** {times['default'] / times['lanes']:.2f}x on this CPU (4 lanes, AVX2). Tracking runs one start "
         "for a few map steps per kernel call; its Python per call (the map, the capture test) weighs as much as the "
         "steps, so the lanes cannot pay it back here, as in whole sweeps (\"Lanes in a whole sweep\").",

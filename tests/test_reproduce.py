@@ -220,12 +220,13 @@ def test_reproduce_quick_writes_reports_csvs_and_figures(quick_report):
                  "calibration_claims.csv", "calibration_front.csv",
                  "calibration_ceilings.csv", "calibration_plane_k_e1.csv", "parameters.csv", "omega_sweep.csv",
                  "omega_sweep_vs_paper.csv",
-                 "map_omega_backlash.csv"):
+                 "map_omega_backlash.csv", "basins_attractors.csv", "basins_folds.csv", "basins_events.csv",
+                 "basins_along.csv", "basins_low_omega.csv"):
         assert (out / name).stat().st_size > 0, name
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
     for name in ("bifurcation.png", "lyapunov.png", "regimes.png", "map_omega_backlash.png", "fig04.png",
                  "fig05.png", "fig06.png", "fig07.png", "fig08_backlash_20.png", "fig08_backlash_100.png",
-                 "calibration_plane_k_e1.png", "calibration_plane_k_I2.png"):
+                 "calibration_plane_k_e1.png", "calibration_plane_k_I2.png", "basins.png", "basins_fractions.png"):
         assert name in pngs
     md = (out / "report.md").read_text()
     html = (out / "report.html").read_text()

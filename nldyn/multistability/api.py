@@ -259,8 +259,8 @@ def _spread(indices: np.ndarray, most: int) -> np.ndarray:
 def _tracks_in_lanes(numerics, block: int) -> bool:
     """Whether tracking runs its starts side by side in lanes: only when ``numerics.execution.lane_batch_lanes`` is
     set (not the CPU's default). Tracking advances each start a few map steps per kernel call, and the lane
-    scheduler's cost per call outweighs the lanes' gain: 90 s against 18 s on the gear's 200 x 200 grid on an AVX2
-    CPU (benchmarks/bench_basins.py)."""
+    scheduler's cost per call outweighs the lanes' gain: 36 s against 15 s on the gear's 200 x 200 grid on an AVX2
+    CPU (benchmarks/bench_basins.py, docs/performance.md "Basins of attraction")."""
     return bool(numerics.execution.lane_batch_lanes) and in_lanes(numerics, block)
 
 
