@@ -2,8 +2,9 @@
 
 At the ``paper`` preset's backlash of 40 um the gear has one attractor at every Omega a random-start survey tried
 (16 starts in |u|, |v| <= 3000 at 48 values of Omega in [0.3, 5]); its period-1 branch has no fold in 0.3-5. At a
-backlash of 100 um it is multistable: besides the small period-1 orbit of light contact, three impacting period-1
-orbits coexist, each on an isola of the period-1 map bounded by two folds. This step computes the basins at
+backlash of 100 um it is multistable: beside a period-1 orbit of smaller amplitude, three period-1 orbits of about
+three times its amplitude coexist, each on an isola of the period-1 map bounded by two folds (all four impact on both
+flanks; the contact fractions are in the attractors' table). This step computes the basins at
 Omega = 2.2 (:func:`nldyn.basins`), continues every attractor's orbit in Omega to the folds that end it
 (:func:`nldyn.continuation`), and follows the basin fractions along Omega (:func:`nldyn.basins_continuation`) against
 those folds; it also shows the fractions across Omega = 0.65-0.82 at the preset's own backlash, where an earlier
@@ -25,7 +26,7 @@ from ..multistability import basins, basins_continuation
 POINT = {"backlash": 100.0, "Omega": 2.2}
 """Where the basins are drawn: 2b = 100 um (Fig. 8's larger backlash) and Omega = 2.2, inside the isolas."""
 BOX = 1500.0
-"""Starts in |u| <= BOX um and |v| <= BOX um per unit tau (about 2.5 times the impacting orbits' amplitude)."""
+"""Starts in |u| <= BOX um and |v| <= BOX um per unit tau (about 2.5 times the large orbits' extent)."""
 ALONG = (1.80, 2.60)
 """The Omega range the fractions are followed over: the isolas' folds (about 1.921 and 2.413) and beyond."""
 LOW_RANGE = (0.65, 0.82)
@@ -62,6 +63,10 @@ def basins_step(gear, o, quick: bool) -> dict:
     b = basins(gear, params, {"u": axis, "v": axis}, **kw)
     seconds = time.perf_counter() - start
     attractors = b.attractors_frame()
+    attractors["amplitude_um"] = [a.classification.amplitude for a in b.attractors]
+    for name in ("contact", "back contact", "separated"):
+        attractors[f"fraction_{name.replace(' ', '_')}"] = [a.classification.region_fractions.get(name, 0.0)
+                                                            for a in b.attractors]
     folds, newton = [], []
     for a in b.attractors:
         refined = periodic_orbit(gear, params, period=a.period or 1, u0=a.points[0], numerics=o.numerics)

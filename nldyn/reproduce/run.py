@@ -16,6 +16,7 @@ Steps (``nldyn/reproduce/steps.py``; each writes its CSVs, figures go to ``figur
 from __future__ import annotations
 
 import time
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -174,10 +175,11 @@ def _basins_claim(multi: dict) -> str:
     b, folds = multi["basins"], multi["folds"]
     sn = folds[folds["kind"] == "SN"]["Omega"]
     below, above = sn[sn < POINT["Omega"]], sn[sn > POINT["Omega"]]
-    where = (f"; the impacting ones are born in folds at Omega = {below.min():.4f}-{below.max():.4f} and end in folds "
-             f"at {above.min():.4f}-{above.max():.4f}") if len(below) and len(above) else ""
+    where = (f"; those that fold are born at Omega = {below.min():.4f}-{below.max():.4f} and end at "
+             f"{above.min():.4f}-{above.max():.4f}") if len(below) and len(above) else ""
+    kinds = ", ".join(f"{n} x {label}" for label, n in Counter(a.label for a in b.attractors).items())
     return (f"Multistability: at 2b = {POINT['backlash']:g} um and Omega = {POINT['Omega']:g} the gear has "
-            f"{len(b.attractors)} coexisting attractors ({', '.join(a.label for a in b.attractors)}){where}. At the "
+            f"{len(b.attractors)} coexisting attractors ({kinds}){where}. At the "
             f"preset's own backlash, random starts across Omega = {LOW_RANGE[0]:g}-{LOW_RANGE[1]:g} find "
             f"{multi['low'].n_tracks} attractor(s).")
 
@@ -195,9 +197,9 @@ def _basins_section(rep: Report, t: dict, f: dict, multi: dict) -> None:
     rep.text(f"Basin entropy S_b = {e.basin_entropy:.3f}, boundary basin entropy S_bb = {e.boundary_entropy:.3f} "
              f"(boxes of 5 x 5 starts; S_bb {'>' if e.fractal else '<='} log 2 = 0.693: "
              f"{'a fractal boundary' if e.fractal else 'the test does not show a fractal boundary'}).")
-    rep.table(t["basins_attractors"][["attractor", "label", "size", "max_abs_multiplier", "fraction",
-                                      "fraction_error", "newton_status", "distance_to_refined_um"]],
-              "basins_attractors.csv")
+    rep.table(t["basins_attractors"][["attractor", "label", "amplitude_um", "fraction_back_contact",
+                                      "fraction_separated", "max_abs_multiplier", "fraction", "fraction_error",
+                                      "newton_status", "distance_to_refined_um"]], "basins_attractors.csv")
     rep.figure(*f["basins"])
     rep.heading("The attractors along Omega, against the folds", 3)
     rep.text(f"At each of {along.values.size} values of Omega on {ALONG[0]:g}-{ALONG[1]:g} the basins are computed "
