@@ -18,7 +18,7 @@ from numba import njit
 
 import nldyn
 from nldyn.errors import InputError
-from nldyn.models import duffing, linear_oscillator, rossler
+from nldyn.models import curve_face_gear, duffing, linear_oscillator, rossler
 from nldyn.models.linear_oscillator import steady_state
 from nldyn.multistability import DIVERGED, basin_entropy, uncertainty_exponent
 from nldyn.multistability.measures import uncertain_fraction
@@ -260,3 +260,50 @@ def test_refused_inputs_name_the_input():
             basin_entropy(labels, box)
     with pytest.raises(InputError, match="no boundary"):
         uncertainty_exponent(np.zeros((20, 20), dtype=int))
+
+
+def test_the_same_labels_on_a_dask_cluster():
+    distributed = pytest.importorskip("distributed")
+    axis = np.linspace(-2.0, 2.0, 12)
+    serial = nldyn.basins(duffing(), DOUBLE_WELL, {"x": axis, "v": axis}, **QUIET)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        on_dask = nldyn.basins(duffing(), DOUBLE_WELL, {"x": axis, "v": axis}, scheduler=cluster.scheduler_address,
+                               progress=False)
+    assert "dask" in on_dask.meta["where"]
+    assert np.array_equal(serial.labels, on_dask.labels) and np.array_equal(serial.steps, on_dask.steps)
+
+
+def test_gear_attractors_are_stable_orbits_that_newton_confirms():
+    """The curve-face gear at 2b = 100 um, Omega = 2.2 (several coexisting period-1 orbits, docs/reproduction.md):
+    every attractor basins finds is a stable period-1 orbit, the fixed point periodic_orbit converges to from its
+    point to Newton's tolerance (numerics.newton_tol = 1e-10 relative), and every start is accounted for."""
+    gear_paper = curve_face_gear(preset="paper")
+    axis = np.linspace(-1500.0, 1500.0, 8)
+    num = nldyn.DEFAULT_NUMERICS.replace(basin_discovery_per_axis=3)
+    b = nldyn.basins(gear_paper, {"backlash": 100.0, "Omega": 2.2}, {"u": axis, "v": axis}, numerics=num,
+                     workers=2, progress=False)
+    assert len(b.attractors) >= 2 and b.fractions_frame()["count"].sum() == axis.size**2
+    assert set(np.unique(b.labels)) <= {a.id for a in b.attractors}
+    for a in b.attractors:
+        assert a.period == 1 and a.orbit.stable
+        orbit = nldyn.periodic_orbit(gear_paper, {"backlash": 100.0, "Omega": 2.2}, u0=a.points[0])
+        assert orbit.status == "converged"
+        assert np.abs(orbit.state - a.points[0]).max() <= 1e-10 * max(1.0, np.abs(orbit.state).max())
+
+
+def test_the_basins_command_writes_its_files_and_refuses_bad_input(tmp_path):
+    from nldyn.cli.main import main
+
+    out = tmp_path / "b"
+    assert main(["basins", "--model", "duffing", "--set", "gamma=0", "--grid", "x=-2:2:8", "--grid", "v=-2:2:8",
+                 "--workers", "1", "--out", str(out), "--quiet"]) == 0
+    for name in ("basins.csv", "attractors.csv", "fractions.csv", "basins.json", "basins.png"):
+        assert (out / name).stat().st_size > 0, name
+    assert main(["basins", "--model", "duffing", "--set", "gamma=0", "--grid", "x=-2:2:8", "--grid", "v=-2:2:8",
+                 "--workers", "1", "--out", str(out), "--quiet"]) == 2  # the folder holds a run: --resume
+    assert main(["basins", "--model", "duffing", "--set", "gamma=0", "--grid", "x=-2:2:8", "--grid", "v=-2:2:8",
+                 "--workers", "1", "--out", str(out), "--quiet", "--resume"]) == 0
+    for bad in (["--grid", "x=-2:2"], ["--box", "x=0:1"], ["--grid", "x=0:1:5", "--box", "x=0:1", "--samples", "5"],
+                ["--grid", "x=0:1:1.5"], ["--grid", "x=0:1:5", "--range", "0:1:3"]):
+        assert main(["basins", "--model", "duffing", "--out", str(tmp_path / "bad"), "--quiet", *bad]) == 2
