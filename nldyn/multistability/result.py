@@ -65,11 +65,11 @@ class _Outcomes(Shown):
         return {(r.label if r.attractor < 0 else f"{r.attractor}: {r.label}"): r.fraction for r in table.itertuples()}
 
     def fractions_frame(self) -> pd.DataFrame:
-        """The fraction of every outcome with its error and 95 % interval (:func:`fraction_table`)."""
+        """The fraction of every outcome with its error and 95 % interval (``fraction_table``)."""
         return fraction_table(self.labels, self.attractors)
 
     def attractors_frame(self) -> pd.DataFrame:
-        """One row per attractor (:meth:`Attractor.row`) with its fraction."""
+        """One row per attractor (:meth:`nldyn.multistability.Attractor.row`) with its fraction."""
         table = fraction_table(self.labels, self.attractors).set_index("attractor")
         return pd.DataFrame([{**a.row(), "fraction": table.loc[a.id, "fraction"],
                               "fraction_error": table.loc[a.id, "error"]} for a in self.attractors])
@@ -107,7 +107,7 @@ class Basins(_Outcomes):
     base_state : ndarray, shape (dim,)
         The state the starts share outside the grid's components.
     attractors : tuple of Attractor
-        Every attractor found, id 0, 1, ... (:class:`~nldyn.multistability.catalogue.Attractor`).
+        Every attractor found, id 0, 1, ... (:class:`~nldyn.multistability.Attractor`).
     labels : ndarray of int, shape (len(axes[0]), len(axes[1]), ...)
         The outcome of each start: an attractor id, -1 "diverged" or -2 "undecided".
     steps : ndarray of int, same shape
@@ -151,7 +151,7 @@ class Basins(_Outcomes):
 
     def uncertainty_exponent(self, cells=None) -> UncertaintyExponent:
         """The uncertainty exponent of the grid's boundaries (McDonald et al. 1985; ``cells`` as in
-        :func:`nldyn.multistability.measures.uncertainty_exponent`)."""
+        :func:`nldyn.multistability.uncertainty_exponent`)."""
         return uncertainty_exponent(self.labels, cells)
 
     def to_frame(self) -> pd.DataFrame:
@@ -224,7 +224,7 @@ class Fractions(_Outcomes):
     box: dict = field(default_factory=dict)
 
     def to_frame(self) -> pd.DataFrame:
-        """One row per outcome: count, fraction, error and the Wilson 95 % interval (:func:`fraction_table`)."""
+        """One row per outcome: count, fraction, error and the Wilson 95 % interval (``fraction_table``)."""
         return fraction_table(self.labels, self.attractors)
 
     def samples_frame(self) -> pd.DataFrame:
