@@ -332,6 +332,10 @@ class Numerics:
                              f"continuation_ds_max = {self.continuation_ds_max!r}; allowed: min <= max")
         if self.runaway_bound == 0:
             raise InputError(f"numerics runaway_bound = {self.runaway_bound}; allowed: a positive finite number")
+        for name, most in (("basin_max_periods", 100_000), ("basin_discovery_per_axis", 100), ("basin_rounds", 100),
+                           ("basin_confirm_cycles", 10_000), ("basin_cloud_hits", 100_000)):
+            if getattr(self, name) > most:  # a start on an unstable orbit is tracked this long: a hang, not a bound
+                raise InputError(f"numerics {name} = {getattr(self, name)}; allowed: an integer from 1 to {most}")
         if self.transient_max_periods < self.transient_min_periods:
             raise InputError(f"numerics transient_max_periods = {self.transient_max_periods} is below "
                              f"transient_min_periods = {self.transient_min_periods}; allowed: >= it")

@@ -260,6 +260,44 @@ def test_refused_inputs_name_the_input():
             basin_entropy(labels, box)
     with pytest.raises(InputError, match="no boundary"):
         uncertainty_exponent(np.zeros((20, 20), dtype=int))
+    with pytest.raises(InputError, match="distinct"):
+        uncertainty_exponent(np.indices((20, 20)).sum(axis=0) % 2, [1, 1])
+    with pytest.raises(InputError, match="too small for the default"):
+        uncertainty_exponent(np.indices((6, 6)).sum(axis=0) % 2)
+    with pytest.raises(InputError, match="ragged"):
+        basin_entropy([[0, 1], [1]], 2)
+    for values in ([False, True], ["0", "1"], [2.0, 1.0], [0.0, float("inf")], [-1e308, 1e308]):
+        with pytest.raises(InputError, match="grid\\['x'\\]"):
+            nldyn.basins(duffing(), DOUBLE_WELL, {"x": values}, **QUIET)
+    with pytest.raises(InputError, match="box\\['x'\\]"):
+        nldyn.basin_fractions(duffing(), DOUBLE_WELL, {"x": (-1e308, 1e308)}, n=10, **QUIET)
+    with pytest.raises(InputError, match="basin_max_periods"):
+        nldyn.DEFAULT_NUMERICS.replace(basin_max_periods=10**9)
+    with pytest.raises(InputError, match="resume=True needs"):
+        nldyn.basins_continuation(duffing(), "gamma", [0.0, 0.1], box={"x": (0, 1)}, resume=True, **QUIET)
+
+
+def test_checkpoint_folders_are_claimed_and_foreign_ones_refused(tmp_path):
+    """A basin computation marks its folder (a top-level manifest): a second run without resume is refused, a resume
+    with other inputs names what differs, and a file, a non-empty folder of one's own, a sweep's checkpoint or a path
+    that is not one are refused and left alone."""
+    grid = {"x": np.linspace(-2.0, 2.0, 4)}
+    folder = tmp_path / "ck"
+    nldyn.basins(duffing(), DOUBLE_WELL, grid, checkpoint=folder, **QUIET)
+    with pytest.raises(InputError, match="already holds a basin computation"):
+        nldyn.basins(duffing(), DOUBLE_WELL, grid, checkpoint=folder, **QUIET)
+    with pytest.raises(InputError, match="differs in: params"):
+        nldyn.basins(duffing(), {**DOUBLE_WELL, "delta": 0.31}, grid, checkpoint=folder, resume=True, **QUIET)
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("x")
+    nldyn.sweep(duffing(), "gamma", [0.0], params=DOUBLE_WELL, seeding="fixed", periods=5, transient=2,
+                checkpoint=tmp_path / "sweep", **QUIET)
+    for where, message in ((tmp_path / "file", "not a folder"), (tmp_path / "mine", "not empty"),
+                           (tmp_path / "sweep", "holds another run"), (5, "checkpoint = 5"), ("", "checkpoint = ''")):
+        with pytest.raises(InputError, match=message):
+            nldyn.basins(duffing(), DOUBLE_WELL, grid, checkpoint=where, resume=where == tmp_path / "sweep", **QUIET)
+    assert (tmp_path / "mine" / "notes.txt").read_text() == "x"
 
 
 def test_the_same_labels_on_a_dask_cluster():
@@ -304,6 +342,9 @@ def test_the_basins_command_writes_its_files_and_refuses_bad_input(tmp_path):
                  "--workers", "1", "--out", str(out), "--quiet"]) == 2  # the folder holds a run: --resume
     assert main(["basins", "--model", "duffing", "--set", "gamma=0", "--grid", "x=-2:2:8", "--grid", "v=-2:2:8",
                  "--workers", "1", "--out", str(out), "--quiet", "--resume"]) == 0
+    assert main(["basins", "--model", "duffing", "--set", "gamma=0", "--grid", "x=-2:2:8", "--grid", "v=-2:2:8",
+                 "--workers", "1", "--out", str(out), "--quiet", "--overwrite"]) == 0
     for bad in (["--grid", "x=-2:2"], ["--box", "x=0:1"], ["--grid", "x=0:1:5", "--box", "x=0:1", "--samples", "5"],
-                ["--grid", "x=0:1:1.5"], ["--grid", "x=0:1:5", "--range", "0:1:3"]):
+                ["--grid", "x=0:1:1.5"], ["--grid", "x=0:1:5", "--range", "0:1:3"], ["--grid", "x=2:-2:5"],
+                ["--grid", "x=0:1:5", "--box-cells", "0"]):
         assert main(["basins", "--model", "duffing", "--out", str(tmp_path / "bad"), "--quiet", *bad]) == 2

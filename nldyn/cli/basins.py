@@ -91,7 +91,9 @@ def _grid(items) -> dict | None:
 
     grid = {}
     for name, (start, stop, count) in _pairs(items, "--grid", 3).items():
-        if not (count.is_integer() and 2 <= count <= 100_000) or not (math.isfinite(start) and math.isfinite(stop)):
+        if not (count.is_integer() and 2 <= count <= 100_000) or not (math.isfinite(start) and math.isfinite(stop)
+                                                                       and start < stop
+                                                                       and math.isfinite(stop - start)):
             raise InputError(f"--grid {name}={start:g}:{stop:g}:{count:g}; allowed: finite START < STOP and an integer "
                              "COUNT from 2 to 100000")
         grid[name] = np.linspace(start, stop, int(count))
@@ -118,6 +120,8 @@ def run(args: argparse.Namespace) -> int:
     if (grid is None) == (box is None):
         raise InputError("give --grid NAME=START:STOP:COUNT (a grid of starts) or --box NAME=LOW:HIGH with "
                          "--samples N (random starts), one of the two")
+    if not 2 <= args.box_cells <= 10_000:
+        raise InputError(f"--box-cells {args.box_cells}; allowed: an integer from 2 (the box side, in grid cells)")
     if box is not None and args.samples is None:
         raise InputError("--box needs --samples N (the number of random starts)")
     if box is None and args.samples is not None:
@@ -151,7 +155,10 @@ def run(args: argparse.Namespace) -> int:
         _csv(out / "attractors.csv", result.attractors_frame())
         _csv(out / "fractions.csv", result.fractions_frame())
         meta = {"nldyn_version": __version__, "model": system.name, "params": dict(params), **result.meta}
-        if grid is not None and len(grid) >= 1 and min(a.size for a in result.axes) >= args.box_cells >= 2:
+        if grid is not None and min(a.size for a in result.axes) < args.box_cells:
+            meta["basin_entropy"] = (f"not computed: --box-cells {args.box_cells} is larger than the grid's shortest "
+                                     f"side ({min(a.size for a in result.axes)})")
+        elif grid is not None:
             e = result.entropy(args.box_cells)
             meta["basin_entropy"] = {"S_b": e.basin_entropy, "S_bb": e.boundary_entropy, "box_cells": e.box,
                                      "fractal_by_log2_criterion": e.fractal}

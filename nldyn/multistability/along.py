@@ -15,11 +15,11 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from .._inputs import flag, positive_int
 from .._show import Shown, number
 from ..analysis.deciding.regimes import Regime
 from ..analysis.running.engine import make_run
@@ -29,10 +29,12 @@ from ..numerics import Numerics
 from ..params import ParamVector
 from ..settings import RunSettings, run_settings
 from ..sweeps.axes import make_axis
+from ..sweeps.checkpoint import check_resume
 from ..system import ForcedSystem
-from .api import basin_fractions, basins
+from .api import MAX_STARTS, basin_fractions, basins
 from .catalogue import Attractor, Catalogue
 from .result import Basins, Fractions, fraction_table
+from .stages import claim_folder
 from .tracking import track
 
 
@@ -214,20 +216,29 @@ def basins_continuation(system: ForcedSystem, param: str, values, *, params: Par
     """
     settings = run_settings(settings, transient=transient, periods=periods, steps_per_period=steps_per_period,
                             dt=dt, section=section, numerics=numerics)
+    check_resume(checkpoint, resume, "basin computation")
+    resume = flag("resume", resume)
+    n = positive_int("n", n, 2)
     axis = make_axis(system, param, values)
     if axis.size < 2:
         raise InputError(f"values has {axis.size} entry; allowed: at least 2 values of {param!r}")
     if (box is None) == (grid is None):
         raise InputError("give box= (random starts at each value) or grid= (a grid of starts), one of the two")
+    if box is not None and axis.size * n > MAX_STARTS:
+        raise InputError(f"{axis.size} values x n = {n} starts is {axis.size * n}; allowed: at most {MAX_STARTS} in "
+                         "all")
     base = system.coerce(params)
+    top = claim_folder(checkpoint, {"system": system.name, "param": param, "values": [repr(float(v)) for v in
+                                                                                       axis.values]},
+                       resume, "basins along a parameter")
     begin = time.perf_counter()
     results: list[Basins | Fractions] = []
     for k, value in enumerate(axis.values):
         point = system.params(base, **{param: float(value)})
-        folder = None if checkpoint is None else Path(checkpoint) / f"value-{k:04d}"
+        folder = None if top is None else top / f"value-{k:04d}"
         kw = dict(base_state=base_state, settings=settings, workers=workers, scheduler=scheduler,
                   scheduler_timeout=scheduler_timeout, checkpoint=folder,
-                  resume=bool(resume) and folder is not None and folder.exists(), progress=progress)
+                  resume=resume and folder is not None and folder.exists(), progress=progress)
         results.append(basins(system, point, grid, **kw) if grid is not None else
                        basin_fractions(system, point, box, n, **kw))
     tracks: list[tuple[int, ...]] = []

@@ -35,7 +35,7 @@ from ..sweeps.runner import in_lanes
 from ..system import ForcedSystem, check_system
 from .catalogue import DIVERGED, UNDECIDED, Catalogue, attractor_points
 from .result import Basins, Fractions
-from .stages import STAGE_TYPES, Stages, classify_start, states_fingerprint
+from .stages import STAGE_TYPES, Stages, claim_folder, classify_start, states_fingerprint
 from .tracking import track_block
 
 MAX_STARTS = 4_000_000
@@ -174,8 +174,9 @@ def basin_fractions(system: ForcedSystem, params: ParamVector | Mapping | None =
     bounds: dict[str, tuple[float, float]] = {}
     for which, interval in box.items():
         name = system.state_names[component("box component", which, system.state_names, f"of {system.name!r}")]
-        lo_hi = real_array(f"box[{which!r}]", interval, "(low, high), two finite numbers, low < high")
-        if lo_hi.shape != (2,) or not np.all(np.isfinite(lo_hi)) or not lo_hi[0] < lo_hi[1] or name in bounds:
+        lo_hi = _numbers(f"box[{which!r}]", interval, "(low, high), two finite numbers, low < high")
+        if lo_hi.shape != (2,) or not np.all(np.isfinite(lo_hi)) or not lo_hi[0] < lo_hi[1] or name in bounds \
+                or not math.isfinite(float(lo_hi[1]) - float(lo_hi[0])):
             raise InputError(f"box[{which!r}] = {interval!r:.60}; allowed: (low, high), two finite numbers, "
                              "low < high, each component once")
         bounds[name] = (float(lo_hi[0]), float(lo_hi[1]))
@@ -221,16 +222,35 @@ def _grid(system: ForcedSystem, grid) -> tuple[tuple[str, ...], tuple[np.ndarray
         name = system.state_names[component("grid component", which, system.state_names, f"of {system.name!r}")]
         if name in names:
             raise InputError(f"grid names component {name!r} twice; allowed: each component once")
-        v = real_array(f"grid[{which!r}]", values, allowed)
-        if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)) or not np.all(np.diff(v) > 0):
-            raise InputError(f"grid[{which!r}] has shape {v.shape}; allowed: at least 2 strictly increasing finite "
-                             "numbers")
+        v = _numbers(f"grid[{which!r}]", values, allowed)
+        with np.errstate(over="ignore", invalid="ignore"):
+            steps = np.diff(v) if v.ndim == 1 else np.empty(0)
+        fault = ("not a 1-D sequence" if v.ndim != 1 else "fewer than 2 values" if v.size < 2 else
+                 "NaN or infinite values" if not np.all(np.isfinite(v)) else
+                 "values not strictly increasing" if not np.all(steps > 0) else
+                 "values too far apart (their differences overflow)" if not np.all(np.isfinite(steps)) else "")
+        if fault:
+            raise InputError(f"grid[{which!r}] (shape {v.shape}) has {fault}; allowed: at least 2 strictly increasing "
+                             "finite numbers")
         names.append(name)
         axes.append(v)
     total = math.prod(a.size for a in axes)
     if total > MAX_STARTS:
         raise InputError(f"the grid has {total} starts; allowed: at most {MAX_STARTS}")
     return tuple(names), tuple(axes)
+
+
+def _numbers(name: str, values, allowed: str) -> np.ndarray:
+    """``values`` as a float array, refusing strings and booleans (which numpy would read as numbers)."""
+    flat = values if isinstance(values, (str, bytes)) else np.ravel(np.asarray(values, dtype=object))
+    if isinstance(flat, (str, bytes)) or any(isinstance(x, (bool, np.bool_, str, bytes)) for x in flat):
+        raise InputError(f"{name} = {values!r:.60}; allowed: {allowed} (not strings or booleans)")
+    try:
+        return real_array(name, values, allowed)
+    except InputError:
+        raise
+    except ValueError:
+        raise InputError(f"{name} = {values!r:.60}; allowed: {allowed}") from None
 
 
 def _base_state(system: ForcedSystem, base_state) -> np.ndarray:
@@ -285,12 +305,13 @@ def _compute(system, params, settings, starts, seeds, fingerprint, workers, sche
                "params": {k: repr(float(v)) for k, v in params.items()},
                "settings": settings.fingerprint(system.autonomous),
                "basin_numerics": {f: repr(getattr(numerics, f)) for f in BASIN_FIELDS}, "block": block, **fingerprint}
+    folder = claim_folder(checkpoint, base_fp, resume, "basins")
     _warm_up(system, params, settings, starts[0])
     executor = make_executor(workers, scheduler, scheduler_timeout)
     try:
         if not isinstance(executor, SerialExecutor):
             check_picklable(system)
-        stages = Stages(executor, checkpoint, resume, base_fp, system, progress, numerics.execution.memory_budget_mb,
+        stages = Stages(executor, folder, resume, base_fp, system, progress, numerics.execution.memory_budget_mb,
                         numerics.execution.points_in_flight_per_worker)
         out = _rounds(system, params, settings, starts, seeds, block, stages, executor.workers)
     except BaseException:

@@ -78,7 +78,11 @@ class UncertaintyExponent(Shown):
 
 
 def _label_grid(labels) -> np.ndarray:
-    grid = np.asarray(labels)
+    try:
+        grid = np.asarray(labels)
+    except ValueError:
+        raise InputError("labels are ragged (rows of different lengths); allowed: a rectangular integer array, one "
+                         "label per grid cell") from None
     if grid.ndim < 1 or grid.size == 0 or not np.issubdtype(grid.dtype, np.integer):
         raise InputError(f"labels of shape {grid.shape} and type {grid.dtype}; allowed: a non-empty integer array, one "
                          "label per grid cell")
@@ -133,12 +137,16 @@ def uncertainty_exponent(labels, cells=None) -> UncertaintyExponent:
     the fit (log 0); InputError if fewer than 2 remain (a grid with one basin has no boundary)."""
     grid = _label_grid(labels)
     if cells is None:
+        if min(grid.shape) < 9:
+            raise InputError(f"a grid of shape {grid.shape} is too small for the default displacements 1, 2 and 4 "
+                             "cells (they need at least 9 starts per side); give cells= or a finer grid")
         top = max(4, min(grid.shape) // 8)
         cells = [2**j for j in range(int(math.log2(top)) + 1)]
     cells = np.asarray(cells)
-    if cells.ndim != 1 or cells.size < 2 or not np.issubdtype(cells.dtype, np.integer) or np.any(cells < 1):
-        raise InputError(f"cells = {cells.tolist()!r}; allowed: at least 2 positive integers (displacements in grid "
-                         "cells)")
+    if cells.ndim != 1 or cells.size < 2 or not np.issubdtype(cells.dtype, np.integer) or np.any(cells < 1) \
+            or np.any(np.diff(cells) <= 0):
+        raise InputError(f"cells = {cells.tolist()!r}; allowed: at least 2 distinct positive integers, increasing "
+                         "(displacements in grid cells)")
     f = np.array([uncertain_fraction(grid, int(k)) for k in cells])
     use = f > 0
     if use.sum() < 2:

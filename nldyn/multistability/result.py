@@ -71,8 +71,11 @@ class _Outcomes(Shown):
     def attractors_frame(self) -> pd.DataFrame:
         """One row per attractor (:meth:`nldyn.multistability.Attractor.row`) with its fraction."""
         table = fraction_table(self.labels, self.attractors).set_index("attractor")
-        return pd.DataFrame([{**a.row(), "fraction": table.loc[a.id, "fraction"],
-                              "fraction_error": table.loc[a.id, "error"]} for a in self.attractors])
+        rows = [{**a.row(), "fraction": table.loc[a.id, "fraction"], "fraction_error": table.loc[a.id, "error"]}
+                for a in self.attractors]
+        columns = ["attractor", "label", "regime", "period", "size", "capture_radius", "points", "orbit_status",
+                   "max_abs_multiplier", "found_in_round", "fraction", "fraction_error"]
+        return pd.DataFrame(rows) if rows else pd.DataFrame(columns=columns)  # every start diverged: no rows
 
     def _lines(self) -> list[str]:
         table = fraction_table(self.labels, self.attractors)

@@ -10,15 +10,18 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 from pathlib import Path
 
 import numpy as np
 
+from .._files import atomic
 from .._progress import tqdm
 from ..analysis.deciding.classification import Classification
 from ..analysis.deciding.classify import classify
+from ..errors import InputError
 from ..results import PointResult
-from ..sweeps.checkpoint import Checkpoint
+from ..sweeps.checkpoint import MANIFEST, Checkpoint
 from .tracking import Tracked
 
 
@@ -38,13 +41,63 @@ def states_fingerprint(states: np.ndarray) -> str:
     return hashlib.sha256(np.ascontiguousarray(states, dtype=np.float64).tobytes()).hexdigest()[:20]
 
 
+KIND = "nldyn basins"
+"""How a basin computation's top-level manifest (``<checkpoint>/manifest.json``) names it (``computation``)."""
+
+
+def claim_folder(folder, fingerprint: dict, resume: bool, what: str) -> Path | None:
+    """The checkpoint folder of a basin computation (``what``: "basins" or "basins along a parameter"), checked and
+    marked: its top-level manifest holds the computation's fingerprint, so that a rerun without ``resume`` is
+    refused, a resume checks the inputs, and ``nldyn basins --overwrite`` can clear it. A folder that holds anything
+    else (a sweep's checkpoint, one's own files) is refused and left alone."""
+    if folder is None:
+        return None
+    if not isinstance(folder, (str, os.PathLike)) or (isinstance(folder, str) and not folder.strip()):
+        raise InputError(f"checkpoint = {folder!r:.60}; allowed: a folder path (str or os.PathLike), not empty")
+    folder = Path(folder)
+    if folder.is_symlink() or (folder.exists() and not folder.is_dir()):
+        raise InputError(f"checkpoint {str(folder)!r} is not a folder; allowed: a folder (new, or of the run to "
+                         "resume)")
+    manifest = folder / MANIFEST
+    full = {**fingerprint, "computation": f"{KIND}: {what}"}
+    if manifest.exists():
+        try:
+            stored = json.loads(manifest.read_text())
+        except (OSError, ValueError) as exc:
+            raise InputError(f"checkpoint manifest {str(manifest)!r} is unreadable ({exc}); delete the folder to start "
+                             "again") from None
+        kind = stored.get("computation") if isinstance(stored, dict) else None
+        if not isinstance(kind, str) or not kind.startswith(KIND):
+            raise InputError(f"checkpoint folder {str(folder)!r} holds another run (not a basin computation's); choose "
+                             "another folder (it is left as it is)")
+        if not resume:
+            raise InputError(f"checkpoint folder {str(folder)!r} already holds a basin computation; resume it "
+                             "(resume=True, --resume), choose another folder, or start again (--overwrite)")
+        old = stored.get("fingerprint", {})
+        if stored.get("digest") != digest(full):
+            differ = sorted(k for k in set(old) | set(full) if old.get(k) != full.get(k)) if isinstance(old, dict) \
+                else []
+            raise InputError(f"checkpoint in {str(folder)!r} belongs to a different basin computation (differs in: "
+                             f"{', '.join(differ) or 'its inputs'}); resume with the same inputs or choose another "
+                             "folder")
+        return folder
+    if folder.exists() and any(folder.iterdir()):
+        raise InputError(f"checkpoint folder {str(folder)!r} is not empty and holds no basin computation; choose a new "
+                         "or empty folder (nothing in it is touched)")
+    folder.mkdir(parents=True, exist_ok=True)
+    with atomic(manifest) as tmp:
+        record = {"computation": full["computation"], "digest": digest(full), "fingerprint": full}
+        Path(tmp).write_text(json.dumps(record, indent=1, sort_keys=True))
+    return folder
+
+
 class Stages:
     """Runs the stages of one basin computation through ``executor``, checkpointed in ``folder`` (or not)."""
 
-    def __init__(self, executor, folder, resume: bool, base_fingerprint: dict, system, progress: bool,
+    def __init__(self, executor, folder: Path | None, resume: bool, base_fingerprint: dict, system, progress: bool,
                  budget_mb: float, in_flight_per_worker: int):
         self.executor, self.system, self.progress = executor, system, progress
-        self.folder = None if folder is None else Path(folder)
+        self.folder = folder
         self.resume, self.base, self.budget_mb = resume, base_fingerprint, budget_mb
         self.limit = 1 if executor.workers == 1 else in_flight_per_worker * executor.workers
         self.computed = self.reused = 0

@@ -132,7 +132,7 @@ def fractions(along: AttractorsAlong, *, marks=None, ax=None) -> Figure:
     """
     if not isinstance(along, AttractorsAlong):
         raise InputError(f"along = {shown(along)}; allowed: the AttractorsAlong that nldyn.basins_continuation returns")
-    marks = _checked_marks(marks)
+    marks = _checked_marks(marks, along.values)
     fig, axes, own = canvas(ax, 1, (8.0, 4.6))
     ax = axes[0]
     frame = along.to_frame()
@@ -162,15 +162,18 @@ def fractions(along: AttractorsAlong, *, marks=None, ax=None) -> Figure:
     return fig
 
 
-def _checked_marks(marks) -> list[tuple[float, str]]:
+def _checked_marks(marks, values) -> list[tuple[float, str]]:
+    """(value, text) pairs with each value inside the followed range [values[0], values[-1]]."""
     if marks is None:
         return []
+    allowed = (f"a sequence of (value, text) pairs, each value a number in [{values[0]:g}, {values[-1]:g}] (the "
+               "parameter range followed) and each text a string")
     try:
-        out = [(float(v), str(t)) for v, t in marks if is_real(v)]
-        if len(out) != len(marks):
+        out = [(float(v), t) for v, t in marks if is_real(v) and isinstance(t, str)]
+        if len(out) != len(marks) or not all(values[0] <= v <= values[-1] for v, _ in out):
             raise TypeError
     except (TypeError, ValueError):
-        raise InputError(f"marks = {shown(marks)}; allowed: a sequence of (value, text) pairs") from None
+        raise InputError(f"marks = {shown(marks)}; allowed: {allowed}") from None
     return out
 
 
