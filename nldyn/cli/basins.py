@@ -29,9 +29,9 @@ def add_parser(sub) -> None:
                        "parameter", description="Which start ends on which attractor. With --grid: the basins on a "
                        "grid of starts (basins.csv, attractors.csv, fractions.csv, basins.json with the basin entropy "
                        "and the uncertainty exponent, basins.png). With --box and --samples: the fractions from random "
-                       "starts. With --param: either, at every value of a parameter, the attractors matched from "
-                       "value to value (along.csv, events.csv, fractions.png). Checkpointed in OUT/checkpoint: "
-                       "--resume continues a killed run.",
+                       "starts. With --param as well: the grid or the random starts at every value of the parameter, "
+                       "with the attractors matched from value to value (along.csv, events.csv, fractions.png). "
+                       "Checkpointed in OUT/checkpoint: --resume continues a killed run.",
                        epilog=examples("nldyn basins --model duffing --set gamma=0 --grid x=-2:2:100 --grid v=-2:2:100",
                                        "nldyn basins --model curve-face-gear:paper --set backlash=100 --set Omega=2.2 "
                                        "--grid u=-1500:1500:200 --grid v=-1500:1500:200",
@@ -172,6 +172,13 @@ def run(args: argparse.Namespace) -> int:
         if grid is not None and len(grid) == 2 and not args.no_plots:
             _png(out / "basins.png", plot.basins(result))
         summary = str(result)
+        if isinstance(meta.get("basin_entropy"), dict):
+            e = meta["basin_entropy"]
+            summary += (f"\n  basin entropy S_b {e['S_b']:.4g}, boundary S_bb {e['S_bb']:.4g} (boxes of "
+                        f"{e['box_cells']}; fractal by S_bb > log 2: {e['fractal_by_log2_criterion']})")
+        if isinstance(meta.get("uncertainty_exponent"), dict):
+            u = meta["uncertainty_exponent"]
+            summary += f"\n  uncertainty exponent alpha {u['alpha']:.4g} +- {u['alpha_error']:.2g}"
     if not args.quiet:
         print(f"{summary}\n-> {out}")
     return 0

@@ -110,10 +110,15 @@ class AttractorsAlong(Shown):
             if last < self.values.size - 1:
                 rows.append({"track": t, "event": "disappears", "after": float(self.values[last]),
                              "before": float(self.values[last + 1]), "label": label})
-        return pd.DataFrame(rows, columns=["track", "event", "after", "before", "label"])
+        frame = pd.DataFrame(rows, columns=["track", "event", "after", "before", "label"])
+        return frame.sort_values(["after", "track"], kind="stable").reset_index(drop=True)
 
     def _attractor(self, k: int, track: int) -> Attractor:
         return self.results[k].attractors[self.tracks[k].index(track)]
+
+    def attractor(self, track: int) -> Attractor:
+        """The attractor of ``track`` at the first value where it is present."""
+        return self._attractor(next(k for k, ts in enumerate(self.tracks) if track in ts), track)
 
     def _short(self) -> str:
         return (f"AttractorsAlong({self.system!r}: {self.values.size} values of {self.param}, {self.n_tracks} "
@@ -125,8 +130,8 @@ class AttractorsAlong(Shown):
         for t in range(self.n_tracks):
             present = [k for k, ts in enumerate(self.tracks) if t in ts]
             a = self._attractor(present[0], t)
-            lines.append(f"  track {t}: {a.label}, at {self.param} = {number(float(self.values[present[0]]))} .. "
-                         f"{number(float(self.values[present[-1]]))}")
+            lines.append(f"  track {t}: {a.describe()}, at {self.param} = "
+                         f"{number(float(self.values[present[0]]))} .. {number(float(self.values[present[-1]]))}")
         for e in self.events().itertuples():
             lines.append(f"  track {e.track} {e.event} between {self.param} = {number(e.after)} and {number(e.before)}")
         return "\n".join(lines)

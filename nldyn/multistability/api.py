@@ -318,7 +318,9 @@ def _compute(system, params, settings, starts, seeds, fingerprint, workers, sche
         executor.close(wait=False)
         raise
     executor.close()
-    out["meta"] = {"nldyn_version": __version__, "where": executor.where, "wall_time_s": time.perf_counter() - begin,
+    defaults = system.coerce(None)
+    out["meta"] = {"changed_params": [k for k in params if float(params[k]) != float(defaults[k])],
+                   "nldyn_version": __version__, "where": executor.where, "wall_time_s": time.perf_counter() - begin,
                    "tasks_computed": stages.computed, "tasks_from_checkpoint": stages.reused,
                    "starts_classified": int(out["classified"].sum()), "rounds": out.pop("rounds")}
     return out

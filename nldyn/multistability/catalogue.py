@@ -82,19 +82,32 @@ class Attractor(Shown):
         """The Newton-refined periodic orbit (``Refinement``: its state, multipliers, stability), or None."""
         return self.classification.orbit
 
+    @property
+    def amplitude(self) -> float:
+        """The peak-to-peak range of the classification's observable over its window (state units): what tells
+        coexisting attractors of one label apart."""
+        return float(self.classification.amplitude)
+
+    def describe(self) -> str:
+        """The label and the observable's amplitude, e.g. "period-1 (9 maxima), u amplitude 146.3"."""
+        c = self.classification
+        return f"{self.label}, {c.observable} amplitude {number(self.amplitude)}"
+
     def row(self) -> dict:
-        """One table row: id, label, regime, period, size, radius, points, the orbit's status and largest
-        |multiplier|, and the seed."""
+        """One table row: id, label, regime, period, the observable's amplitude, size and capture radius (state
+        units), points, the orbit's status and largest |multiplier|, and the seed."""
         orbit = self.orbit
         return {"attractor": self.id, "label": self.label, "regime": str(self.regime), "period": self.period,
-                "size": self.size, "capture_radius": self.radius, "points": int(self.points.shape[0]),
+                "amplitude": self.amplitude, "size": self.size, "capture_radius": self.radius,
+                "points": int(self.points.shape[0]),
                 "orbit_status": None if orbit is None else orbit.status,
                 "max_abs_multiplier": None if orbit is None else orbit.max_abs_multiplier,
                 "found_in_round": self.found_in_round,
                 **{f"seed_{k}": float(x) for k, x in enumerate(self.seed)}}
 
     def _short(self) -> str:
-        return f"Attractor({self.id}: {self.label}, size {number(self.size)}, {self.points.shape[0]} points)"
+        m = self.points.shape[0]
+        return f"Attractor({self.id}: {self.describe()}, {m} point{'s' if m != 1 else ''})"
 
 
 def is_attractor(c: Classification) -> bool:

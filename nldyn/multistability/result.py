@@ -73,7 +73,8 @@ class _Outcomes(Shown):
         table = fraction_table(self.labels, self.attractors).set_index("attractor")
         rows = [{**a.row(), "fraction": table.loc[a.id, "fraction"], "fraction_error": table.loc[a.id, "error"]}
                 for a in self.attractors]
-        columns = ["attractor", "label", "regime", "period", "size", "capture_radius", "points", "orbit_status",
+        columns = ["attractor", "label", "regime", "period", "amplitude", "size", "capture_radius", "points",
+                   "orbit_status",
                    "max_abs_multiplier", "found_in_round", "fraction", "fraction_error"]
         return pd.DataFrame(rows) if rows else pd.DataFrame(columns=columns)  # every start diverged: no rows
 
@@ -81,13 +82,14 @@ class _Outcomes(Shown):
         table = fraction_table(self.labels, self.attractors)
         lines = []
         for r in table.itertuples():
-            name = r.label if r.attractor < 0 else f"attractor {r.attractor}: {r.label}"
-            lines.append(f"  {name:<44} {r.fraction:8.4f} +- {r.error:.4f}  (95 %: {r.low:.4f}-{r.high:.4f})")
+            name = r.label if r.attractor < 0 else f"{r.attractor}: {self.attractors[r.attractor].describe()}"
+            lines.append(f"  {name:<50} {r.fraction:8.4f} +- {r.error:.4f}  (95 %: {r.low:.4f}-{r.high:.4f})")
         n_cls = int(np.sum(self.classified))
         tracked = ~self.classified
-        mean_steps = float(np.mean(self.steps[tracked])) if np.any(tracked) else math.nan
-        lines.append(f"  {self.labels.size} starts: {self.labels.size - n_cls} captured by tracking (mean "
-                     f"{number(mean_steps)} {self.period_unit}), {n_cls} classified in full")
+        mean = (f" (mean {number(float(np.mean(self.steps[tracked])))} {self.period_unit})" if np.any(tracked)
+                else "")
+        lines.append(f"  {self.labels.size} starts: {self.labels.size - n_cls} decided by tracking{mean}, {n_cls} "
+                     "classified in full")
         return lines
 
 
@@ -175,7 +177,8 @@ class Basins(_Outcomes):
 
     def __str__(self) -> str:
         shape = " x ".join(str(a.size) for a in self.axes)
-        head = f"basins of {self.system} at {_point(self.params)}: {shape} grid of {', '.join(self.components)}"
+        head = f"basins of {self.system} at {point_text(self.params, self.meta)}: {shape} grid of " \
+               f"{', '.join(self.components)}"
         return "\n".join([head, *self._lines()])
 
 
@@ -241,10 +244,12 @@ class Fractions(_Outcomes):
 
     def __str__(self) -> str:
         box = ", ".join(f"{k} in [{number(lo)}, {number(hi)}]" for k, (lo, hi) in self.box.items())
-        return "\n".join([f"basin fractions of {self.system} at {_point(self.params)}: {box}", *self._lines()])
+        return "\n".join([f"basin fractions of {self.system} at {point_text(self.params, self.meta)}: {box}",
+                          *self._lines()])
 
 
-def _point(params: ParamVector) -> str:
-    items = list(params.items())
-    shown = ", ".join(f"{k} = {number(float(v))}" for k, v in items[:4])
-    return shown + (", ..." if len(items) > 4 else "")
+def point_text(params: ParamVector, meta: dict) -> str:
+    """The parameter point in a line: the parameters that differ from the system's defaults (``meta``'s
+    ``changed_params``), or "its defaults"."""
+    names = meta.get("changed_params", list(params)[:4])
+    return ", ".join(f"{k} = {number(float(params[k]))}" for k in names) or "its defaults"

@@ -16,7 +16,7 @@ from ..errors import InputError
 from ..multistability.along import AttractorsAlong
 from ..multistability.catalogue import DIVERGED as DIVERGED_LABEL
 from ..multistability.catalogue import UNDECIDED as UNDECIDED_LABEL
-from ..multistability.result import Basins, fraction_table
+from ..multistability.result import Basins, fraction_table, point_text
 from .canvas import canvas, side_legend
 from .palette import CHAOTIC, DIVERGED, QUASI_PERIODIC, UNRESOLVED, extended, periodic_colors
 from .units import axis_label
@@ -76,7 +76,7 @@ def basins(result: Basins, *, show_attractors: bool = True, ax=None) -> Figure:
                          "nldyn.basins(..., grid={two components}))")
     if not isinstance(show_attractors, bool):
         raise InputError(f"show_attractors = {shown(show_attractors)}; allowed: True or False")
-    fig, axes, own = canvas(ax, 1, (8.0, 5.6))
+    fig, axes, own = canvas(ax, 1, (10.0, 6.0))
     ax = axes[0]
     colours = _outcome_colors(result.labels, result.attractors)
     order = list(colours)
@@ -89,16 +89,16 @@ def basins(result: Basins, *, show_attractors: bool = True, ax=None) -> Figure:
     table = fraction_table(result.labels, result.attractors).set_index("attractor")
     for label in order:
         row = table.loc[label]
-        name = row["label"] if label < 0 else f"{label}: {row['label']}"
+        name = row["label"] if label < 0 else f"{label}: {result.attractors[label].describe()}"
         handles.append(Patch(facecolor=colours[label], edgecolor="0.3", label=f"{name} ({row['fraction']:.1%})"))
     if show_attractors:
         for a in result.attractors:
             if a.regime is Regime.PERIODIC:
                 ax.scatter(a.points[:, i], a.points[:, j], s=46, c="white", edgecolors="black", linewidths=1.0,
                            zorder=3)
-                for p in a.points:
-                    ax.annotate(str(a.id), (p[i], p[j]), xytext=(5, 4), textcoords="offset points", fontsize=8,
-                                color="black", zorder=4)
+                for p in a.points:  # ids alternate above and below their point, so neighbours do not touch
+                    ax.annotate(str(a.id), (p[i], p[j]), xytext=(-11, -11) if a.id % 2 == 0 else (5, 4),
+                                textcoords="offset points", fontsize=8, color="black", zorder=4)
             else:
                 ax.scatter(a.points[:, i], a.points[:, j], s=2, c="black", zorder=3)
         handles.append(Line2D([], [], marker="o", linestyle="", markerfacecolor="white", markeredgecolor="black",
@@ -107,8 +107,8 @@ def basins(result: Basins, *, show_attractors: bool = True, ax=None) -> Figure:
     ax.set_ylim(_edges(y)[[0, -1]])
     ax.set_xlabel(axis_label(result.components[0], result.units.get(result.components[0]), " at the start"))
     ax.set_ylabel(axis_label(result.components[1], result.units.get(result.components[1]), " at the start"))
-    shape = f"{x.size} x {y.size} starts"
-    ax.set_title(f"basins of {result.system}: {shape}", fontsize=10)
+    _title(fig, ax, own, f"basins of {result.system} at {point_text(result.params, result.meta)}: {x.size} x "
+           f"{y.size} starts")
     side_legend(fig, axes, own, handles, title="ends on")
     return fig
 
@@ -133,7 +133,7 @@ def fractions(along: AttractorsAlong, *, marks=None, ax=None) -> Figure:
     if not isinstance(along, AttractorsAlong):
         raise InputError(f"along = {shown(along)}; allowed: the AttractorsAlong that nldyn.basins_continuation returns")
     marks = _checked_marks(marks, along.values)
-    fig, axes, own = canvas(ax, 1, (8.0, 4.6))
+    fig, axes, own = canvas(ax, 1, (10.0, 4.8))
     ax = axes[0]
     frame = along.to_frame()
     tracks = sorted(t for t in frame["track"].unique() if t >= 0)
@@ -144,22 +144,35 @@ def fractions(along: AttractorsAlong, *, marks=None, ax=None) -> Figure:
         rows = frame[frame["track"] == t]
         if rows.empty:
             continue
-        name = rows["label"].iloc[0] if t < 0 else f"track {t}: {rows['label'].iloc[0]}"
+        name = rows["label"].iloc[0] if t < 0 else f"track {t}: {along.attractor(t).describe()}"
         err = np.vstack([rows["fraction"] - rows["low"], rows["high"] - rows["fraction"]])
         ax.errorbar(rows[along.param], rows["fraction"], yerr=err, color=colours[t], marker="o", markersize=4,
                     linewidth=1.3, capsize=2)
         handles.append(Line2D([], [], color=colours[t], marker="o", markersize=4, label=name))
     for value, text in marks:
         ax.axvline(value, color="0.35", linestyle="--", linewidth=0.9)
-        ax.annotate(text, (value, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -10),
-                    textcoords="offset points", fontsize=8, rotation=90, va="top", color="0.25")
+        ax.annotate(text, (value, 0.5), xycoords=("data", "axes fraction"), xytext=(2, 0), textcoords="offset points",
+                    fontsize=8, rotation=90, va="center", color="0.25",
+                    bbox={"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.85})
     ax.set_ylim(-0.03, 1.03)
     ax.set_xlabel(axis_label(along.param, along.units.get(along.param)))
     ax.set_ylabel("basin fraction [–]")
-    ax.set_title(f"basin fractions of {along.system} along {along.param}", fontsize=10)
+    fixed = point_text(along.results[0].params, {"changed_params": [k for k in
+                                                                     along.results[0].meta.get("changed_params", [])
+                                                                     if k != along.param]})
+    _title(fig, ax, own, f"basin fractions of {along.system} along {along.param} ({fixed})")
     ax.grid(alpha=0.3)
     side_legend(fig, axes, own, handles, title="attractor")
     return fig
+
+
+def _title(fig: Figure, ax, own: bool, text: str) -> None:
+    """On the plot's own figure a title across the whole figure (the legend beside the axes would cut an axes
+    title short); in the caller's axes, the axes' title."""
+    if own:
+        fig.suptitle(text, x=0.01, ha="left", fontsize=10)
+    else:
+        ax.set_title(text, fontsize=10)
 
 
 def _checked_marks(marks, values) -> list[tuple[float, str]]:

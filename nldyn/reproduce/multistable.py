@@ -37,7 +37,7 @@ DS_MAX = 2.0
 
 def fold_marks(values, gap: float = 0.01) -> list[tuple[float, str]]:
     """One mark per cluster of fold values closer than ``gap`` (the three isolas fold within 3e-4 of each other):
-    (its mean, "SN low-high (k)")."""
+    (its mean, "k folds, low-high")."""
     marks, group = [], []
     for v in sorted(values):
         if group and v - group[-1] > gap:
@@ -46,7 +46,7 @@ def fold_marks(values, gap: float = 0.01) -> list[tuple[float, str]]:
         group.append(v)
     if group:
         marks.append(group)
-    return [(float(np.mean(g)), f"SN {g[0]:.4f}" if len(g) == 1 else f"SN {g[0]:.4f}-{g[-1]:.4f} ({len(g)})")
+    return [(float(np.mean(g)), f"SN {g[0]:.4f}" if len(g) == 1 else f"{len(g)} folds, {g[0]:.4f}-{g[-1]:.4f}")
             for g in marks]
 
 
