@@ -34,7 +34,7 @@ from ..sweeps.result import system_units
 from ..sweeps.runner import in_lanes
 from ..system import ForcedSystem, check_system
 from .catalogue import DIVERGED, UNDECIDED, Catalogue, attractor_points
-from .result import Basins, Fractions
+from .result import Basins, Fractions, grid_starts
 from .stages import STAGE_TYPES, Stages, claim_folder, classify_start, states_fingerprint
 from .tracking import track_block
 
@@ -108,12 +108,9 @@ def basins(system: ForcedSystem, params: ParamVector | Mapping | None = None, gr
     settings, params = _setup(system, params, settings, transient, periods, steps_per_period, dt, section, numerics)
     names, axes = _grid(system, grid)
     base = _base_state(system, base_state)
-    mesh = np.meshgrid(*axes, indexing="ij")
-    shape = mesh[0].shape
-    starts = np.broadcast_to(base, (*shape, system.dim)).copy()
-    for k, name in enumerate(names):
-        starts[..., system.state_names.index(name)] = mesh[k]
-    starts = starts.reshape(-1, system.dim)
+    grid_of_starts = grid_starts(axes, names, base, system.state_names)
+    shape = grid_of_starts.shape[:-1]
+    starts = grid_of_starts.reshape(-1, system.dim)
     seeds = _block_centres(shape, settings.numerics.basin_discovery_per_axis)
     fingerprint = {"kind": "basins grid", "components": list(names), "base_state": [repr(float(x)) for x in base],
                    "axes": [[repr(float(v)) for v in a] for a in axes]}
@@ -306,7 +303,7 @@ def _compute(system, params, settings, starts, seeds, fingerprint, workers, sche
                "settings": settings.fingerprint(system.autonomous),
                "basin_numerics": {f: repr(getattr(numerics, f)) for f in BASIN_FIELDS}, "block": block, **fingerprint}
     folder = claim_folder(checkpoint, base_fp, resume, "basins")
-    _warm_up(system, params, settings, starts[0])
+    period_unit = _warm_up(system, params, settings, starts[0])
     executor = make_executor(workers, scheduler, scheduler_timeout)
     try:
         if not isinstance(executor, SerialExecutor):
@@ -318,6 +315,7 @@ def _compute(system, params, settings, starts, seeds, fingerprint, workers, sche
         executor.close(wait=False)
         raise
     executor.close()
+    out["period_unit"] = period_unit
     defaults = system.coerce(None)
     out["meta"] = {"changed_params": [k for k in params if float(params[k]) != float(defaults[k])],
                    "nldyn_version": __version__, "where": executor.where, "wall_time_s": time.perf_counter() - begin,
@@ -371,9 +369,8 @@ def _rounds(system, params, settings, starts, seeds, block, stages: Stages, work
                                         for i, c in zip(pending, found)], rounds, numerics)
         for i, c in zip(pending, found):
             labels[i], classified[i] = _label(c, catalogue, numerics), True
-    run = make_run(system, params, settings.replace(u0=starts[0]))
     return {"attractors": catalogue.attractors, "labels": labels, "steps": steps, "classified": classified,
-            "period_unit": run.period_unit, "rounds": rounds}
+            "rounds": rounds}
 
 
 def _classify(system, params, settings, starts, indices, stages: Stages, name: str) -> list:
@@ -388,7 +385,9 @@ def _catalogue_fingerprint(catalogue: Catalogue) -> str:
     return states_fingerprint(np.concatenate(parts) if parts else np.empty(0))
 
 
-def _warm_up(system, params, settings, start) -> None:
-    """Load the system's kernel in this process before workers are forked (they inherit it) and run one map step."""
+def _warm_up(system, params, settings, start) -> str:
+    """Load the system's kernel in this process before workers are forked (they inherit it) and run one map step;
+    returns what a step of the map is (its ``period_unit``)."""
     run = make_run(system, params, settings.replace(u0=start))
     run.advance_periods(1)
+    return run.period_unit

@@ -140,6 +140,7 @@ class Catalogue:
         self.attractors = attractors
         self.angles = tuple(angles)
         self.span = float(span)
+        self.needed = {a.id: a.needed for a in attractors}
         # every attractor's points in one array, with the owner and the radius of each, for one numpy pass
         self._points = np.vstack([a.points for a in attractors]) if attractors else np.empty((0, 0))
         self._owner = np.concatenate([np.full(a.points.shape[0], a.id) for a in attractors]) if attractors else None

@@ -23,6 +23,16 @@ def outcome_name(label: int, attractors: tuple[Attractor, ...]) -> str:
     return OUTCOME_NAMES[label] if label < 0 else attractors[label].label
 
 
+def grid_starts(axes, components, base_state: np.ndarray, state_names) -> np.ndarray:
+    """The starts of a grid, shape (len(axes[0]), ..., dim): ``base_state`` with each of ``components`` set to its
+    axis' values."""
+    mesh = np.meshgrid(*axes, indexing="ij")
+    out = np.broadcast_to(base_state, (*mesh[0].shape, base_state.size)).copy()
+    for k, name in enumerate(components):
+        out[..., state_names.index(name)] = mesh[k]
+    return out
+
+
 def fraction_table(labels: np.ndarray, attractors: tuple[Attractor, ...]) -> pd.DataFrame:
     """One row per outcome (every attractor, then "diverged" and "undecided" if they occur): ``count``,
     ``fraction``, its standard error sqrt(f (1 - f) / n) and the Wilson 95 % interval ``low`` - ``high`` (Wilson,
@@ -144,11 +154,7 @@ class Basins(_Outcomes):
 
     def starts(self) -> np.ndarray:
         """Every start, shape labels.shape + (dim,)."""
-        mesh = np.meshgrid(*self.axes, indexing="ij")
-        out = np.broadcast_to(self.base_state, (*self.labels.shape, self.base_state.size)).copy()
-        for k, name in enumerate(self.components):
-            out[..., self.state_names.index(name)] = mesh[k]
-        return out
+        return grid_starts(self.axes, self.components, self.base_state, self.state_names)
 
     def entropy(self, box: int = 5) -> BasinEntropy:
         """Basin entropy S_b and boundary basin entropy S_bb with boxes of ``box`` cells (Daza et al. 2016)."""

@@ -137,7 +137,7 @@ class Stages:
             return None, {}
         full = {**self.base, "stage": name, **fingerprint}
         folder = self.folder / name
-        resume = self.resume and (folder / "manifest.json").exists()
+        resume = self.resume and (folder / MANIFEST).exists()
         store = Checkpoint(folder, full, digest(full), resume, result_type, self.system, self.budget_mb)
         return store, store.load(n, lambda i: {"stage": name})
 

@@ -49,15 +49,14 @@ class Tracked(PointResult):
 
 def track(run, catalogue: Catalogue, max_steps: int) -> tuple[int, int]:
     """Iterate ``run`` (a map at step 0 of its start) until the catalogue captures it: (label, map steps)."""
-    need = {a.id: a.needed for a in catalogue.attractors}
     streak_id, streak, done, chunk = -1, 0, 0, FIRST_CHUNK
     while done < max_steps:
         k = min(chunk, max_steps - done)
         points = run.advance_periods(k)
-        for j, a in enumerate(catalogue.which(points) if len(catalogue) and len(points) else ()):
+        for j, a in enumerate(catalogue.which(points)):
             streak = streak + 1 if a == streak_id else 1
             streak_id = a
-            if a >= 0 and streak >= need[a]:
+            if a >= 0 and streak >= catalogue.needed[a]:
                 return int(a), done + j + 1
         if run.status != "ok":
             return DIVERGED, done + len(points)
