@@ -275,16 +275,6 @@ def test_period_must_be_a_positive_integer(duff, period):
         nldyn.continuation(duff, HARD, "omega", 1.0, 1.1, period=period)
 
 
-def test_autonomous_systems_are_refused_with_the_reason(cascade):
-    system = lorenz()
-    with pytest.raises(InputError, match="periodic_orbit: system 'lorenz' is autonomous"):
-        nldyn.periodic_orbit(system)
-    with pytest.raises(InputError, match="continuation: system 'lorenz' is autonomous"):
-        nldyn.continuation(system, None, "rho", 20.0, 30.0)
-    with pytest.raises(InputError, match="switch_branch: system 'lorenz' is autonomous"):
-        nldyn.switch_branch(system, cascade, cascade.bifurcations[0])
-
-
 def test_continuation_parameter_and_range_are_checked(duff):
     with pytest.raises(InputError, match="param = 'omgea'; allowed: one of delta, alpha, beta, gamma, omega"):
         nldyn.continuation(duff, HARD, "omgea", 1.0, 1.1)

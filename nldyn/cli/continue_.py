@@ -31,7 +31,7 @@ from .common import (
     workers,
     write_json,
 )
-from .sweep import _component, _transient
+from .sweep import _component, _step, _transient
 
 if TYPE_CHECKING:  # numpy and pandas are imported where they are used: `nldyn --help` must not load them
     import numpy as np
@@ -40,8 +40,9 @@ if TYPE_CHECKING:  # numpy and pandas are imported where they are used: `nldyn -
 
 def add_parser(sub) -> None:
     p = sub.add_parser("continue", help="continue branches of periodic orbits in one parameter; CSV, JSON, PNG",
-                       description="Follow periodic orbits of a forced model in one parameter (pseudo-arclength "
-                       "continuation of the fixed points of the stroboscopic map), with their Floquet multipliers and "
+                       description="Follow periodic orbits of a model in one parameter (pseudo-arclength "
+                       "continuation of the fixed points of the stroboscopic map; for an autonomous model, of its "
+                       "shooting function with the period an unknown), with their Floquet multipliers and "
                        "stability, and locate their folds (SN), branch points (BP), period doublings (PD) and torus "
                        "bifurcations (NS); with --switch-levels, switch to the period-2p branch at each period "
                        "doubling (a cascade). Writes branch.csv, bifurcations.csv, branch.json and branch.png.",
@@ -49,13 +50,16 @@ def add_parser(sub) -> None:
                                        "nldyn continue --model duffing --param gamma --range 0.2:0.4 --u0 1,0 "
                                        "--switch-levels 2",
                                        "nldyn continue --model curve-face-gear:paper --param Omega --range 0.5:3 "
-                                       "--checkpoint ckpt"))
-    p.add_argument("--model", required=True, help=MODEL_HELP + " (a forced one)")
+                                       "--checkpoint ckpt",
+                                       "nldyn continue --model rossler --param c --range 2.5:4.3 --switch-levels 3",
+                                       "nldyn continue --model lorenz --param rho --range 350:200 --dt 0.002"))
+    p.add_argument("--model", required=True, help=MODEL_HELP)
     p.add_argument("--param", required=True, help="continuation parameter (see `nldyn params --model ...`)")
     p.add_argument("--range", dest="range_", required=True, metavar="START:STOP",
                    help="continue from START towards STOP (STOP < START runs downwards; a negative START: "
                         "--range=-1:2)")
-    p.add_argument("--period", type=int, default=1, help="period p of the orbits, in forcing periods")
+    p.add_argument("--period", type=int, default=1, help="period p of the orbits, in forcing periods (an autonomous "
+                   "model: returns to its section)")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="parameter override (repeatable)")
     p.add_argument("--u0", default=None, help="start state, comma-separated (default: the model's initial state)")
     p.add_argument("--starts", default=None, metavar="A,B;C,D",
@@ -64,7 +68,10 @@ def add_parser(sub) -> None:
     p.add_argument("--max-steps", type=int, default=500, help="most points per branch")
     p.add_argument("--switch-levels", type=int, default=0, metavar="L",
                    help="switch to the period-2p branch at the first period doubling, up to L times (a cascade)")
-    p.add_argument("--transient", default="auto", help="'auto', or full periods integrated from the start state")
+    p.add_argument("--transient", default="auto", help="'auto', or full periods integrated from the start state (an "
+                   "autonomous model: a time)")
+    p.add_argument("--dt", default=None, help="RK4 step of an autonomous model at START (default: from its natural "
+                   "period); the steps per period are then kept along the branch")
     p.add_argument("--steps-per-period", type=int, default=None,
                    help="RK4 steps per full period (default: the step rule at START and STOP)")
     p.add_argument("--observable", default=None,
@@ -112,10 +119,6 @@ def _checked(args: argparse.Namespace):
     from ..sweeps import parse_interval
 
     system = model(args.model)
-    if system.autonomous:
-        raise InputError(f"--model {args.model!r}: {system.name!r} is autonomous; continuation follows periodic "
-                         "orbits of a forced system (fixed points of its stroboscopic map); allowed: a forced model, "
-                         "e.g. duffing")
     spec = system.parameter(args.param)  # unknown names raise, with close matches
     if spec.choices is not None or spec.integer:
         raise InputError(f"--param {args.param!r} takes {spec.allowed()}; allowed: a parameter with a continuous "
@@ -127,7 +130,12 @@ def _checked(args: argparse.Namespace):
         except InputError as exc:
             raise InputError(f"--range {args.range_!r}: {exc}") from None
     if args.period < 1:
-        raise InputError(f"--period {args.period}; allowed: an integer >= 1 (forcing periods)")
+        raise InputError(f"--period {args.period}; allowed: an integer >= 1 ({_period_unit(system)})")
+    if system.autonomous and args.steps_per_period is not None:
+        raise InputError(f"--steps-per-period: {system.name!r} is autonomous, its period is an unknown; give its RK4 "
+                         "step with --dt")
+    if not system.autonomous and args.dt is not None:
+        raise InputError(f"--dt: {system.name!r} is forced; its step is set by --steps-per-period")
     if args.max_steps < 1:
         raise InputError(f"--max-steps {args.max_steps}; allowed: an integer >= 1")
     if args.switch_levels < 0:
@@ -146,6 +154,10 @@ def _checked(args: argparse.Namespace):
         raise InputError(f"--set {args.param}=...: {args.param!r} is the continuation parameter; give its values "
                          "with --range START:STOP")
     return system, params, start, stop, _starts(system, args.u0, args.starts), numerics_overrides(args.numerics)
+
+
+def _period_unit(system) -> str:
+    return "returns to the section" if system.autonomous else ("iterations" if system.discrete else "forcing periods")
 
 
 def _first_pd(branch):
@@ -175,7 +187,7 @@ def _cascade(system, roots, stop, levels: int, options: dict) -> list[tuple[obje
 
 
 def _bifurcation_columns(system, param: str) -> list[str]:
-    return (["branch", "kind", "name", param, "period", "multiplier_re", "multiplier_im", "multiplier_abs",
+    return (["branch", "kind", "name", param, "period", "period_time", "multiplier_re", "multiplier_im", "multiplier_abs",
              "after_point", "bracket", "located"] + [f"state_{k}" for k in range(system.dim)])
 
 
@@ -185,8 +197,10 @@ def _point_columns(system, param: str) -> list[str]:
 
     from ..analysis.orbits.orbit import multiplier_columns
 
-    return (["branch", "start", "level", "point", param, "period", "arclength", "amplitude", "norm", "stable",
-             "max_abs_multiplier", "residual", *system.state_names, *multiplier_columns(np.zeros(system.dim, complex))])
+    n_mu = system.dim - 1 if system.autonomous else system.dim  # a flow's trivial multiplier is not among them
+    return (["branch", "start", "level", "point", param, "period", "period_time", "arclength", "amplitude", "norm",
+             "stable", "max_abs_multiplier", "residual", *system.state_names,
+             *multiplier_columns(np.zeros(n_mu, complex))])
 
 
 def _frames(system, param: str, items) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -244,7 +258,7 @@ def _meta(args, system, roots, items, start, stop, starts, numerics, wall, writt
         "starts": starts.tolist(),
         "options": {"period": args.period, "ds": args.ds, "max_steps": args.max_steps,
                     "switch_levels": args.switch_levels, "transient": args.transient,
-                    "steps_per_period": args.steps_per_period, "observable": args.observable,
+                    "steps_per_period": args.steps_per_period, "dt": args.dt, "observable": args.observable,
                     "workers": args.workers, "checkpoint": args.checkpoint, "resume": args.resume},
         "numerics": numerics.as_dict(),
         "branches": [{"branch": n, **rec, "period": br.period, "points": len(br),
@@ -274,7 +288,8 @@ def run(args: argparse.Namespace) -> int:
     observable = _component(system, args.observable, "--observable")
     t0 = time.perf_counter()
     roots = continue_branches(
-        system, params, args.param, start, stop, starts=starts, transient=_transient(args.transient, False),
+        system, params, args.param, start, stop, starts=starts,
+        transient=_transient(args.transient, system.autonomous), dt=_step(args.dt),
         steps_per_period=args.steps_per_period, numerics=numerics,
         observable=observable, workers=args.workers,
         checkpoint=args.checkpoint, resume=args.resume, progress=not args.quiet, **options)

@@ -50,6 +50,8 @@ def continue_branches(
     steps_per_period: int | None = None,
     numerics: Numerics | None = None,
     observable: int | str | None = None,
+    dt: float | None = None,
+    section=None,
     workers: int | None = None,
     scheduler=None,
     scheduler_timeout: float = 10.0,
@@ -68,7 +70,7 @@ def continue_branches(
     Parameters
     ----------
     system : ForcedSystem
-        A forced system.
+        A forced system, a discrete map or an autonomous flow.
     params : ParamVector or mapping, optional
         The other parameters (default: the system's defaults).
     param : str
@@ -76,7 +78,7 @@ def continue_branches(
     starts : array, shape (k, dim)
         The states each branch's transient starts from (e.g. several initial conditions, to find coexisting
         orbits).
-    settings, transient, steps_per_period, numerics, observable
+    settings, transient, steps_per_period, numerics, observable, dt, section
         As in :func:`nldyn.continuation`.
     workers, scheduler, scheduler_timeout, checkpoint, resume, progress
         As in :func:`nldyn.sweep`.
@@ -106,7 +108,7 @@ def continue_branches(
     if unknown:
         raise InputError(f"unknown continuation option(s) {sorted(unknown)}; known: {', '.join(_OPTIONS)}")
     settings = run_settings(settings, transient=transient, steps_per_period=steps_per_period, numerics=numerics,
-                            observable=observable)
+                            observable=observable, dt=dt, section=section)
     progress = flag("progress", progress)
     if settings.u0 is not None:
         raise InputError("continue_branches starts from each row of starts=; settings.u0 must be None")

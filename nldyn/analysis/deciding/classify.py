@@ -89,13 +89,14 @@ def classify(
         Classify twice more, with half the step and with twice the transient (fixed), and attach a
         ``nldyn.analysis.deciding.verify.Verification`` (``.verification.stable``).
     refine : bool
-        Check a periodic reading of a forced system by Newton on P^p from the window's last section point
-        (``nldyn.analysis.deciding.orbitcheck``): it is periodic only if Newton converges to an orbit whose Floquet
-        multipliers lie inside the unit circle, and the orbit is attached as ``orbit`` (a
-        :class:`~nldyn.analysis.orbits.orbit.Refinement`; ``max_abs_multiplier`` is the distance to the nearest
-        bifurcation). A section that does not repeat but approaches an attracting orbit Newton finds (slow
-        convergence near a bifurcation) is that orbit. The default; False reads the label from the section and
-        the exponent alone, as autonomous systems always are (``orbit`` None).
+        Check a periodic reading by Newton shooting from the window's last section point
+        (``nldyn.analysis.deciding.orbitcheck``): on P^p for a forced system or a map, on the flow's shooting
+        function with the period an unknown for an autonomous system. It is periodic only if Newton converges to
+        an orbit whose Floquet multipliers lie inside the unit circle (a flow's trivial multiplier 1 excluded), and
+        the orbit is attached as ``orbit`` (a :class:`~nldyn.analysis.orbits.orbit.Refinement`;
+        ``max_abs_multiplier`` is the distance to the nearest bifurcation). A section that does not repeat but
+        approaches an attracting orbit Newton finds (slow convergence near a bifurcation) is that orbit. The
+        default; False reads the label from the section and the exponent alone (``orbit`` None).
     rules : tuple of rules
         The regime rules, applied in order (``nldyn.analysis.deciding.regimes``).
     evidence : bool
@@ -163,7 +164,7 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True, che
     facts, tangent, twin, scale = facts_of(win)
     main = tangent or twin
     facts = dataclasses.replace(facts, **settling_facts(run, win, facts.period, trend))
-    facts, orbit = orbit_facts(run, win, facts, scale) if check_orbit and not system.autonomous else (facts, None)
+    facts, orbit = orbit_facts(run, win, facts, scale) if check_orbit else (facts, None)
     p = facts.period
     reasons: list[str] = []
     cycles = loops = turns = None
@@ -206,9 +207,14 @@ def _classify(run: Run, rules: tuple[Rule, ...], keep_evidence: bool = True, che
 
 def _exponent(main, regime: Regime, orbit, T: float) -> tuple[float, str, float]:
     """(lle, method, error): the window's estimate ``main``, or for a periodic response whose orbit Newton
-    confirmed stable, its Floquet value ln max|mu| / (p T), exact for the map integrated (error 0)."""
+    confirmed stable, its Floquet value ln max|mu| / (p T), exact for the map integrated (error 0); for a flow's
+    limit cycle that of the trivial multiplier along the orbit (0 for the flow, about 1e-10 for the RK4 map)."""
     if regime is Regime.PERIODIC and orbit is not None and orbit.stable and orbit.status == "converged":
-        exact = math.log(orbit.max_abs_multiplier) / (orbit.period * T) if orbit.max_abs_multiplier > 0 else -math.inf
+        time = orbit.period_time if math.isfinite(orbit.period_time) else orbit.period * T
+        top = orbit.max_abs_multiplier
+        if math.isfinite(orbit.trivial_multiplier):  # a flow: the largest exponent is that along the orbit, 0
+            top = max(top, abs(orbit.trivial_multiplier))
+        exact = math.log(top) / time if top > 0 else -math.inf
         if math.isfinite(exact):
             return exact, FLOQUET, 0.0
     return main.value, main.method, main.error

@@ -21,7 +21,7 @@ import numpy as np
 
 from ...maps import Window
 from ..orbits.orbit import Refinement
-from ..orbits.shooting import newton, orbit_result, refine, relative_residual
+from ..orbits.shooting import ORBIT_REPEAT_TOL, newton, orbit_result, refine_on, relative_residual
 from ..signals.periodicity import detect_period, difference, period_mismatch
 from .regimes import Converging, OrbitCheck
 
@@ -31,14 +31,15 @@ def confirm(run, state: np.ndarray, period: int) -> tuple[OrbitCheck, Refinement
     (a forced :class:`~nldyn.analysis.running.engine.Run` or a map): the check and the refined orbit. An orbit that
     converged is checked against its own period (:func:`own_period`): a section approaching a period-1 orbit
     through a multiplier near -1 alternates, repeats with period 2 within the tolerance, and Newton on P^2
-    converges onto the period-1 orbit; the check is then that of P^1."""
-    orbit = refine(run.system, run.params, state, period, run.steps_per_period, run.numerics, run.observable,
-                   integrator=run.integ)
-    if orbit.converged:
+    converges onto the period-1 orbit; the check is then that of P^1. For a flow (a
+    :class:`~nldyn.analysis.running.flow.FlowRun`), Newton solves for the period too, from ``state``'s next return
+    to the section, and the orbit's own period is its count of returns (``shooting.refine_on``)."""
+    orbit = refine_on(run.period_map(period), state, run.observable)
+    if orbit.converged and not run.system.autonomous:
         least = own_period(run, orbit.state, period)
         if least < period:
             return confirm(run, orbit.state, least)
-    return OrbitCheck(period, orbit.status, orbit.max_abs_multiplier, orbit.leading_kind), Refinement.of(orbit)
+    return OrbitCheck(orbit.period, orbit.status, orbit.max_abs_multiplier, orbit.leading_kind), Refinement.of(orbit)
 
 
 def own_period(run, state: np.ndarray, period: int) -> int:
@@ -53,11 +54,6 @@ def own_period(run, state: np.ndarray, period: int) -> int:
         if image.status == "ok" and relative_residual(smap.residual(state, image), state) <= tol:
             return d
     return period
-
-
-ORBIT_REPEAT_TOL = 100.0
-"""A converged fixed point of P^p is one of P^d (d dividing p) when its residual there is within this many Newton
-tolerances (the orbit is known to about newton_tol; P^d of it then repeats to a small multiple of that)."""
 
 
 def candidate_period(full: np.ndarray, max_period: int, repeats: int, scale: float,
@@ -108,6 +104,15 @@ def _orbit_near(run, win: Window, scale: float, q: int) -> tuple[OrbitCheck, Ref
     n = full.shape[0]
     iterations = min(num.newton_max_iter, max(2, n // (q * (run.system.dim + 1))))
     smap = run.period_map(q)
+    if run.system.autonomous:  # Newton from the next return, the period an unknown; the orbit's own period read
+        orbit = refine_on(smap, win.final_state, run.observable, max_iter=iterations)
+        if not orbit.converged:
+            return OrbitCheck(q, orbit.status, orbit.max_abs_multiplier, orbit.leading_kind), None
+        own = smap.with_period(orbit.period, orbit.period_time)
+        points = own.section_points(own.unknowns(orbit.state, orbit.period_time))
+        check, refined = OrbitCheck(orbit.period, orbit.status, orbit.max_abs_multiplier, orbit.leading_kind), \
+            Refinement.of(orbit)
+        return _approach(check, refined, full, points[np.all(np.isfinite(points), axis=1)], scale, angles)
     solved = newton(smap, win.final_state, tol=num.newton_tol, max_iter=iterations)
     orbit = orbit_result(smap, solved, None, run.observable)
     if not orbit.converged:
@@ -122,6 +127,16 @@ def _orbit_near(run, win: Window, scale: float, q: int) -> tuple[OrbitCheck, Ref
     else:
         check, refined = OrbitCheck(q, orbit.status, orbit.max_abs_multiplier, orbit.leading_kind), \
             Refinement.of(orbit)
+    return _approach(check, refined, full, points, scale, angles)
+
+
+def _approach(check: OrbitCheck, refined: Refinement, full: np.ndarray, points: np.ndarray, scale: float,
+              angles: tuple[int, ...]) -> tuple[OrbitCheck, Refinement]:
+    """``check`` with ``approached`` set if the window's section points ``full`` (n, dim) come closer to the orbit's
+    section ``points`` (d, dim) over the second half of the window than over the first."""
+    if points.shape[0] == 0:
+        return check, refined
+    n = full.shape[0]
     distance = np.min([np.max(np.abs(difference(full, p[None, :], angles)), axis=1) for p in points], axis=0) \
         / max(scale, 1e-300)
     half = n // 2

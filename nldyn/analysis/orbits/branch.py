@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -10,6 +10,7 @@ import pandas as pd
 from ..._show import Shown, number
 from ...params import ParamVector
 from ...results import column
+from ...settings import Hyperplane
 from .orbit import multiplier_columns, unit_of
 from .tracing import Bifurcation
 
@@ -51,13 +52,15 @@ class Branch(Shown):
         The value of ``param`` at each point.
     states : ndarray, shape (n, dim)
         The orbits' fixed points at phase 0 of the excitation (t = 0 mod T), angles in [-pi, pi).
-    multipliers : ndarray of complex, shape (n, dim)
-        The Floquet multipliers of each orbit (eigenvalues of its monodromy matrix), largest modulus first.
+    multipliers : ndarray of complex, shape (n, dim), or (n, dim - 1) for a flow
+        The Floquet multipliers of each orbit (eigenvalues of its monodromy matrix), largest modulus first; a
+        flow's without the trivial multiplier 1.
     amplitude : ndarray, shape (n,)
         The range (max - min) of the ``observable`` over each orbit.
     sections : ndarray, shape (n, p, dim)
         Each orbit's p full-period section points: the fixed point first, then its images under P (what a
-        sweep's bifurcation diagram shows for a periodic response), angles in [-pi, pi).
+        sweep's bifurcation diagram shows for a periodic response), angles in [-pi, pi). A flow's: its first p
+        returns to ``section`` from the state (NaN rows for returns that do not come).
     residual : ndarray, shape (n,)
         Each point's relative residual ``max |P^p(u) - u| / max(1, max |u|)``.
     arclength : ndarray, shape (n,)
@@ -67,7 +70,14 @@ class Branch(Shown):
         The bifurcations located on the branch (fold SN, branch point BP, period doubling PD, Neimark-Sacker
         NS), in branch order.
     period_unit : str
-        What ``period`` counts: "forcing periods", or "iterations" for a discrete map.
+        What ``period`` counts: "forcing periods", "iterations" for a discrete map, "returns to the section" for
+        an autonomous flow.
+    period_time : ndarray, shape (n,)
+        Each orbit's period in the system's time unit: p T for a forced system (p for a map), the period Newton
+        solved for on a flow.
+    section : Hyperplane or None
+        A flow's: the section its first orbit was found through, which ``period`` and ``sections`` refer to
+        (None for a forced system or a map).
     max_abs_multiplier : ndarray, shape (n,)
         The largest ``|multiplier|`` at each point (a property; 1 at a bifurcation).
     stable : ndarray of bool, shape (n,)
@@ -87,8 +97,8 @@ class Branch(Shown):
     (True, True, (1, 2))
     >>> bool(br.stable[0]), bool(br.stable[-1]), [b.kind for b in br.bifurcations]
     (True, False, ['PD'])
-    >>> br.to_frame().columns[:8].tolist()
-    ['gamma', 'period', 'arclength', 'amplitude', 'norm', 'stable', 'max_abs_multiplier', 'residual']
+    >>> br.to_frame().columns[:9].tolist()
+    ['gamma', 'period', 'period_time', 'arclength', 'amplitude', 'norm', 'stable', 'max_abs_multiplier', 'residual']
     >>> br
     Branch('duffing', period 1: ... points, gamma 0.25 .. 0.28, PD; reached gamma = 0.28)
     >>> two = nldyn.switch_branch(d, br, br.bifurcations[0], max_steps=5)
@@ -115,6 +125,8 @@ class Branch(Shown):
     arclength: np.ndarray
     bifurcations: tuple[Bifurcation, ...]
     period_unit: str = "forcing periods"
+    period_time: np.ndarray = field(default_factory=lambda: np.empty(0))
+    section: Hyperplane | None = None
 
     @property
     def max_abs_multiplier(self) -> np.ndarray:
@@ -133,7 +145,8 @@ class Branch(Shown):
         |multiplier|, the residual, the state components and the multipliers (re, im, abs)."""
         rows = []
         for i in range(len(self)):
-            row = {self.param: self.values[i], "period": self.period, "arclength": self.arclength[i],
+            row = {self.param: self.values[i], "period": self.period, "period_time": self.period_time[i],
+                   "arclength": self.arclength[i],
                    "amplitude": self.amplitude[i], "norm": float(np.linalg.norm(self.states[i])),
                    "stable": bool(self.stable[i]), "max_abs_multiplier": self.max_abs_multiplier[i],
                    "residual": self.residual[i]}

@@ -17,14 +17,15 @@ from ...integrator import positive_int
 from ...numerics import Numerics
 from ...params import ParamVector
 from ...settings import RunSettings, run_settings
-from ...system import ForcedSystem
+from ...system import ForcedSystem, check_system
 from ..running.engine import make_run
+from ..running.flowmap import FlowPeriodMap
 from ..running.periodmap import PeriodMap
 from ..signals.periodicity import difference, wrap
 from .branch import Branch
 from .orbit import CONVERGED
-from .shooting import check_forced, newton, orbit_period, relative_residual, steps_for_range, tolerance
-from .tracing import KINDS, Bifurcation, Point, Tracer, norm, trace
+from .shooting import newton, solve_orbit, orbit_period, relative_residual, steps_for_range, tolerance
+from .tracing import KINDS, Bifurcation, Point, Tracer, has_room, norm, trace
 
 __all__ = ["KINDS", "Bifurcation", "Branch", "continuation", "switch_branch"]
 
@@ -44,21 +45,26 @@ def _options(num: Numerics, ds, ds_min, ds_max, max_steps) -> tuple[float, float
     return ds, ds_min, ds_max, positive_int("max_steps", max_steps)
 
 
-def _branch(smap: PeriodMap, points: list[Point], found: list[Bifurcation], status: str, observable: int
-            ) -> Branch:
+def _branch(smap, points: list[Point], found: list[Bifurcation], status: str, observable: int) -> Branch:
     system, d = smap.system, smap.system.dim
-    xs = np.array([p.x for p in points]).reshape(-1, d + 1)
+    xs = np.array([p.x for p in points]).reshape(-1, smap.size + 1)
     steps = np.linalg.norm(np.diff(xs, axis=0), axis=1)
+    n_mu = d - (smap.size - d)
+    if smap.size > d:  # a flow: the returns to its section (a forced orbit's image holds its section points)
+        sections = [smap.section_points(p.x[:-1], p.x[-1]) for p in points]
+    else:
+        sections = [p.image.orbit for p in points]
     return Branch(
         system=system.name, params=smap.params, param=smap.param, period=smap.period,
         steps_per_period=smap.steps_per_period, observable=system.state_names[observable],
         state_names=tuple(system.state_names), status=status, values=xs[:, -1].copy(),
-        states=wrap(xs[:, :-1], smap.angles),
-        multipliers=np.array([p.multipliers for p in points], dtype=complex).reshape(-1, d),
+        states=wrap(xs[:, :d], smap.angles),
+        multipliers=np.array([p.multipliers for p in points], dtype=complex).reshape(-1, n_mu),
         amplitude=np.array([p.image.extent[1, observable] - p.image.extent[0, observable] for p in points]),
-        sections=wrap(np.array([p.image.orbit for p in points]).reshape(-1, smap.period, d), smap.angles),
+        sections=wrap(np.array(sections).reshape(-1, smap.period, d), smap.angles),
         residual=np.array([p.residual for p in points]), arclength=np.concatenate([[0.0], np.cumsum(steps)]),
         bifurcations=tuple(found), period_unit=smap.period_unit,
+        period_time=np.array([smap.time_of(p.x[:-1], p.x[-1]) for p in points]), section=smap.plane,
     )
 
 
@@ -100,19 +106,27 @@ def continuation(
     steps_per_period: int | None = None,
     numerics: Numerics | None = None,
     observable: int | str | None = None,
+    dt: float | None = None,
+    section=None,
 ) -> Branch:
     """Continue the period-``period`` orbit from ``param`` = start towards ``stop`` (pseudo-arclength).
+
+    A forced system's orbits are fixed points of P^p; an autonomous flow's are solutions of its shooting function
+    with the period an unknown and the Poincare phase condition through the previous point of the branch
+    (``nldyn.analysis.running.flowmap``), so the branch follows the period too (``Branch.period_time``) and its
+    bifurcations are read from the multipliers other than the trivial 1.
 
     Parameters
     ----------
     system : ForcedSystem
-        A forced system (autonomous ones are refused).
+        A forced system, a discrete map or an autonomous flow.
     params : ParamVector, mapping or None
         The other parameters (None: the defaults).
     param : str
         The continuation parameter; ``start`` and ``stop`` are its first and target values.
     period : int
-        p, in full excitation periods: the branch is of fixed points of P^p.
+        p, in full excitation periods: the branch is of fixed points of P^p (a flow: orbits that return p times
+        to the section the first one is found through).
     u0 : array_like (dim,), optional
         Where the first orbit is sought from: the settings' ``transient`` is integrated from it at ``start``
         (default "auto": until the response settles), then Newton runs.
@@ -125,7 +139,9 @@ def continuation(
         Corrector tolerance on the relative residual (default ``numerics.newton_tol``).
     settings : RunSettings, optional
         Or ``transient``, ``steps_per_period`` (default: the largest the step rule asks for at ``start`` and
-        ``stop``, kept along the branch), ``numerics``, ``observable`` (whose range is the amplitude).
+        ``stop``, kept along the branch), ``numerics``, ``observable`` (whose range is the amplitude), and for a
+        flow ``dt`` (its RK4 step at the start; the steps per period are then kept along the branch, so the step
+        follows the period) and ``section`` (default: the one ``classify`` places).
 
     Returns
     -------
@@ -146,37 +162,51 @@ def continuation(
     >>> br = nldyn.continuation(duffing(), {"gamma": 0.1}, "gamma", 0.1, 0.2, transient=50)
     >>> float(br.values[-1]), bool(br.stable.all())
     (0.2, True)
+
+    Rossler's limit cycle doubles its period at c = 2.83:
+
+    >>> from nldyn.models import rossler
+    >>> cyc = nldyn.continuation(rossler(), {"c": 2.5}, "c", 2.5, 3.0, transient=200.0)
+    >>> [(b.kind, round(b.value, 3)) for b in cyc.bifurcations]
+    [('PD', 2.832)]
     """
-    check_forced(system, "continuation")
+    check_system(system)
     param = _checked_param(system, param)
     start, stop = _checked_value(system, param, start, "start"), _checked_value(system, param, stop, "stop")
     if start == stop:
         raise InputError(f"start = stop = {start!r}; allowed: two different values of {param!r}")
     settings = run_settings(settings, u0=u0, transient=transient, steps_per_period=steps_per_period,
-                            numerics=numerics, observable=observable)
+                            numerics=numerics, observable=observable, dt=dt, section=section)
     num = settings.numerics
     ds, ds_min, ds_max, max_steps = _options(num, ds, ds_min, ds_max, max_steps)
     p = orbit_period(period)
     tol = tolerance("tol", tol, num.newton_tol, below=1.0)
-    base = system.params(system.coerce(params), **{param: start})
-    N = steps_for_range(system, base, param, (start, stop), settings.steps_per_period, num)
-    smap = PeriodMap(system, base, p, N, num, param)
-    tracer = Tracer(smap, num, tol)
     for name, value in (("start", start), ("stop", stop)):
-        if not tracer.inside(value):
+        if not has_room(system, param, value, num):
             raise InputError(f"{name} {param} = {value!r} leaves no room for the parameter derivative's step "
                              f"inside {system.parameter(param).allowed()}; allowed: a {name} at least "
                              f"{num.param_fd_step:g} max(1, |value|) inside")
-    run = make_run(system, base, settings.replace(steps_per_period=N))
+    base = system.params(system.coerce(params), **{param: start})
+    if system.autonomous:
+        run = make_run(system, base, settings)
+    else:
+        N = steps_for_range(system, base, param, (start, stop), settings.steps_per_period, num)
+        run = make_run(system, base, settings.replace(steps_per_period=N))
     run.settle()
+    smap = _branch_map(run, p, param)
     if run.status != "ok":
         return _branch(smap, [], [], f"no orbit at {param} = {start:.9g}: the transient {run.status}", run.observable)
-    first_run = newton(smap, run.cursor.u, start, tol=tol, max_iter=num.newton_max_iter)
+    y0 = smap.start(run.cursor.u, start)
+    if y0 is None:
+        return _branch(smap, [], [], f"no orbit at {param} = {start:.9g}: the trajectory does not return to the "
+                                     "section", run.observable)
+    smap, first_run = solve_orbit(smap, y0, start, tol, num.newton_max_iter)
+    tracer = Tracer(smap, num, tol)
     if first_run.status != CONVERGED:
         return _branch(smap, [], [], f"no orbit at {param} = {start:.9g}: Newton {first_run.status} (residual "
                                      f"{first_run.residual:.3g})", run.observable)
-    first = Point.of_newton(first_run, start)
-    toward = np.eye(system.dim + 1)[-1] * (1.0 if stop >= start else -1.0)
+    first = tracer.of_newton(first_run, start)
+    toward = np.eye(smap.size + 1)[-1] * (1.0 if stop >= start else -1.0)
     tangent = tracer.null_tangent(first, toward)
     if tangent is None:
         return _branch(smap, [], [], f"no tangent at {param} = {start:.9g} (the parameter derivative diverged)",
@@ -186,12 +216,37 @@ def continuation(
     return _branch(smap, points, found, status, run.observable)
 
 
-def _on_single(single: PeriodMap, point, tol: float) -> bool:
+def _branch_map(run, period: int, param: str):
+    """The map a branch from ``run`` (settled at the start value) is continued on: P^p on the run's step grid, or
+    a flow's shooting function with about the run's step per return and its section."""
+    if run.system.autonomous:
+        first = run.period_map(period)
+        return FlowPeriodMap(run.system, run.params, period, first.steps_per_period, run.numerics, param,
+                             plane=first.plane, run_step=first.run_step)
+    return PeriodMap(run.system, run.params, period, run.steps_per_period, run.numerics, param)
+
+
+def _on_single(single, point, tol: float) -> bool:
     """Whether ``point`` of a period-2p branch is (to 100 times the Newton tolerance) a fixed point of the period-p
     map ``single``: the period-p orbit, taken twice."""
-    same = single.image(point.x[:-1], point.x[-1], tangents=False)
-    return same.status == "ok" and relative_residual(difference(same.state, point.x[:-1], single.angles),
-                                                     point.x[:-1]) <= 100 * tol
+    y = single.scaled(point.x[:-1], 2)
+    same = single.image(y, point.x[-1], tangents=False)
+    return same.status == "ok" and relative_residual(difference(same.state, single.state_of(y), single.angles),
+                                                     y) <= 100 * tol
+
+
+def _doubling_maps(system: ForcedSystem, base: ParamVector, branch: Branch, num: Numerics):
+    """The maps of the period-p orbits of ``branch`` and of the period-2p orbits born at its period doubling,
+    on the branch's step grid (a flow: its steps per return, and the section its sections were read on)."""
+    if system.autonomous:
+        plane = branch.section
+
+        def make(p):
+            return FlowPeriodMap(system, base, p, branch.steps_per_period, num, branch.param, plane=plane)
+    else:
+        def make(p):
+            return PeriodMap(system, base, p, branch.steps_per_period, num, branch.param)
+    return make(branch.period), make(2 * branch.period)
 
 
 def switch_branch(
@@ -251,7 +306,7 @@ def switch_branch(
     >>> nldyn.switch_branch(d, br, pd, max_steps=5).period
     2
     """
-    check_forced(system, "switch_branch")
+    check_system(system)
     if not isinstance(branch, Branch) or not isinstance(at, Bifurcation):
         raise InputError("switch_branch needs a Branch and one of its Bifurcation points (branch.bifurcations)")
     if at.kind != "PD" or at not in branch.bifurcations:
@@ -270,20 +325,21 @@ def switch_branch(
     lo, hi = min(lo, stop), max(hi, stop)
     obs = system.observable_index(settings.observable)
     base = system.params(branch.params, **{branch.param: at.value})
-    single = PeriodMap(system, base, branch.period, branch.steps_per_period, num, branch.param)
-    double = PeriodMap(system, base, 2 * branch.period, branch.steps_per_period, num, branch.param)
+    single, double = (_doubling_maps(system, base, branch, num))
     tracer = Tracer(double, num, tol)
-    img = single.image(at.state, at.value)
+    y_single = single.unknowns(at.state, at.period_time)
+    img = single.image(y_single, at.value)
     if img.status != "ok":
         return _branch(double, [], [], f"the period-{branch.period} orbit at the bifurcation diverged", obs)
-    mu, vectors = np.linalg.eig(img.monodromy)
+    A, basis = single.reduced(y_single, img, at.value)
+    mu, vectors = np.linalg.eig(A)
     k = int(np.argmin(np.abs(mu + 1.0)))
-    v = np.real(vectors[:, k])
+    v = basis @ np.real(vectors[:, k])
     v /= np.linalg.norm(v)
-    origin = np.append(at.state, at.value)
+    origin = np.append(double.unknowns(at.state, 2 * at.period_time), at.value)
     eps = num.switch_amplitude * norm(at.state)
     for sign in (1.0, -1.0):
-        direction = np.append(sign * v, 0.0)
+        direction = np.append(sign * v, np.zeros(double.size - system.dim + 1))
         pt = tracer.correct(origin + eps * direction, direction, origin, eps)
         if pt is None:
             continue

@@ -3,6 +3,7 @@ multipliers) and the smaller Refinement classify attaches, and how a multiplier 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,11 +52,14 @@ class PeriodicOrbit(PointResult):
     status : str
         "converged", or why not: "not converged" (``max_iter`` iterations), "diverged" (the transient or an
         image diverged), "singular" (M - I cannot be solved), "no descent" (no step along the Newton direction
-        lowered the residual).
+        lowered the residual), "no return" (a flow whose trajectory does not return to the section),
+        "equilibrium" (a flow's Newton converged onto an equilibrium, where phi_T(u) = u for every T: the orbit's
+        extent is below ``numerics.size_resolution`` times max(1, max |u|)).
     period : int
-        p, in full excitation (forcing) periods: ``state`` is a fixed point of P^p.
+        p, in full excitation (forcing) periods: ``state`` is a fixed point of P^p; for a flow, the orbit's returns
+        to the section it was found through.
     period_time : float
-        p T, the orbit's period in the system's time unit.
+        p T, the orbit's period in the system's time unit (a flow: the period T Newton solved for).
     residual : float
         ``max |P^p(u) - u| / max(1, max |u|)`` at ``state`` (inf if the run diverged); Newton stops at
         ``tol`` (default ``numerics.newton_tol``).
@@ -79,15 +83,21 @@ class PeriodicOrbit(PointResult):
     state : ndarray, shape (dim,)
         The fixed point of P^p at phase 0 of the excitation (t = 0 mod T), angles in [-pi, pi): the last Newton
         iterate, whatever the ``status`` (where the transient stopped if it diverged).
-    multipliers : ndarray of complex, shape (dim,)
+    multipliers : ndarray of complex, shape (dim,), or (dim - 1,) for a flow
         The Floquet multipliers (eigenvalues of ``monodromy``), largest modulus first (ties: larger real part,
-        then larger imaginary part first); NaN if the run diverged.
+        then larger imaginary part first); NaN if the run diverged. A flow's exclude the trivial multiplier 1 (they
+        are the eigenvalues of the monodromy matrix restricted to the plane normal to the flow at ``state``).
     monodromy : ndarray, shape (dim, dim)
         M = dP^p/du at ``state``; NaN if the run diverged.
     residual_history : ndarray, shape (iterations + 1,)
         The residual of every Newton iterate, the start first.
     period_unit : str
-        What ``period`` counts: "forcing periods", or "iterations" for a discrete map (not a column).
+        What ``period`` counts: "forcing periods", "iterations" for a discrete map, "returns to the section" for
+        an autonomous flow (not a column).
+    trivial_multiplier : float
+        A flow's: f^T M f / |f|^2 at ``state``, the multiplier along the orbit, 1 for an exact periodic orbit (its
+        distance from 1 is a check of the orbit); not among ``multipliers`` and not counted in ``stable``. NaN for
+        a forced system or a map.
     final_state : ndarray, shape (dim,)
         The same as ``state``: a continuation chain of a sweep starts its next point there.
     converged : bool
@@ -137,6 +147,7 @@ class PeriodicOrbit(PointResult):
     residual_history: np.ndarray
     final_state: np.ndarray
     period_unit: str = column(shown=False, default="forcing periods")
+    trivial_multiplier: float = math.nan
 
     EXTRA_COLUMNS = ()
 
@@ -164,10 +175,12 @@ class PeriodicOrbit(PointResult):
         head = (f"periodic orbit of {self.system!r}, period {self.period} {unit_of(self.period, self.period_unit)} "
                 f"(time {self.period_time:.6g}): {self.status}")
         lines = [head,
-                 f"  state at phase 0  {np.array2string(self.state, precision=10)}",
+                 f"  {'state on the orbit' if self.period_unit.startswith('returns') else 'state at phase 0 '} "
+                 f"{np.array2string(self.state, precision=10)}",
                  f"  residual          {self.residual:.3g} after {self.iterations} Newton iterations "
                  f"({', '.join(f'{r:.2g}' for r in self.residual_history)})",
-                 f"  multipliers       {mu}",
+                 f"  multipliers       {mu}" + (f" (and the trivial {self.trivial_multiplier:.10g})"
+                                                  if math.isfinite(self.trivial_multiplier) else ""),
                  f"  stability         {'stable' if self.stable else 'unstable'}: max |mu| = "
                  f"{self.max_abs_multiplier:.8g}, leading multiplier {self.leading_kind}",
                  f"  amplitude of {self.observable}   {self.amplitude:.6g} (range over the orbit)"]
@@ -175,8 +188,12 @@ class PeriodicOrbit(PointResult):
 
 
 def unit_of(count: int, unit: str) -> str:
-    """``unit`` ("forcing periods", "iterations") in the singular for a count of 1."""
-    return unit[:-1] if count == 1 and unit.endswith("s") else unit
+    """``unit`` ("forcing periods", "iterations", "returns to the section") in the singular for a count of 1 (its
+    first word loses its plural s)."""
+    head, _, rest = unit.partition(" to ")
+    if count != 1 or not head.endswith("s"):
+        return unit
+    return head[:-1] + (f" to {rest}" if rest else "")
 
 
 def multiplier_columns(multipliers: np.ndarray) -> dict:
@@ -203,7 +220,9 @@ class Refinement:
     ``iterations`` of Newton; ``max_abs_multiplier`` the largest |Floquet multiplier| (1 at a bifurcation: how
     close the response is to losing stability); ``leading_kind`` how the leading multiplier would leave the
     unit circle; ``stable``; ``multipliers`` (dim,) complex, largest modulus first; ``state`` (dim,) the
-    refined fixed point at phase 0. Its columns are ``orbit_period``, ``orbit_status``, ``orbit_residual``,
+    refined fixed point at phase 0; ``period_time`` the orbit's period in the system's time unit (a flow's from
+Newton) and ``trivial_multiplier`` a flow's multiplier along the orbit (NaN otherwise), neither a column. Its
+columns are ``orbit_period``, ``orbit_status``, ``orbit_residual``,
     ``orbit_iterations``, ``max_abs_multiplier``, ``orbit_leading_kind``, ``orbit_stable`` and
     ``multiplier_<k>_re``/``_im``/``_abs``.
     """
@@ -217,11 +236,14 @@ class Refinement:
     multipliers: np.ndarray
     state: np.ndarray
     period: int = 1
+    period_time: float = math.nan
+    trivial_multiplier: float = math.nan
 
     @classmethod
     def of(cls, orbit: PeriodicOrbit) -> Refinement:
         return cls(orbit.status, orbit.residual, orbit.iterations, orbit.max_abs_multiplier, orbit.leading_kind,
-                   orbit.stable, orbit.multipliers, orbit.state, orbit.period)
+                   orbit.stable, orbit.multipliers, orbit.state, orbit.period, orbit.period_time,
+                   orbit.trivial_multiplier)
 
     def row(self) -> dict:
         return {"orbit_period": self.period, "orbit_status": self.status, "orbit_residual": self.residual,

@@ -30,11 +30,13 @@ such a root is dropped.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ...numerics import Numerics
+from ..running.flowmap import FlowPeriodMap
 from ..running.periodmap import Image, PeriodMap
 from ..signals.periodicity import wrap
 from .orbit import CONVERGED, multiplier_kind, multipliers_of
@@ -84,7 +86,9 @@ class Bifurcation:
         and parameter); False if it could not be (a corrector failed, or the trials ran out): ``value``,
         ``state`` and the multiplier are then those of the closest corrected point, less accurate.
     period : int
-        The period of the branch, in forcing periods.
+        The period of the branch, in forcing periods (a flow: returns to its section).
+    period_time : float
+        The orbit's period there in the system's time unit (p T; a flow: the period Newton solved for).
 
     Examples
     --------
@@ -103,8 +107,8 @@ class Bifurcation:
     >>> print(pd)
     PD period doubling at gamma = 0.2655... (period 1), multiplier -1+0i
     >>> list(pd.row())
-    ['kind', 'name', 'gamma', 'period', 'multiplier_re', 'multiplier_im', 'multiplier_abs', 'after_point',
-     'bracket', 'located', 'state_0', 'state_1']
+    ['kind', 'name', 'gamma', 'period', 'period_time', 'multiplier_re', 'multiplier_im', 'multiplier_abs',
+     'after_point', 'bracket', 'located', 'state_0', 'state_1']
     """
 
     kind: str
@@ -118,6 +122,7 @@ class Bifurcation:
     bracket: float
     located: bool
     period: int
+    period_time: float = math.nan
 
     def __eq__(self, other) -> bool:
         """Field by field, the state by value (the generated comparison asked numpy for one truth value of the
@@ -129,7 +134,7 @@ class Bifurcation:
 
     def row(self) -> dict:
         return {"kind": self.kind, "name": self.name, self.param: self.value, "period": self.period,
-                "multiplier_re": self.multiplier_re, "multiplier_im": self.multiplier_im,
+                "period_time": self.period_time, "multiplier_re": self.multiplier_re, "multiplier_im": self.multiplier_im,
                 "multiplier_abs": abs(complex(self.multiplier_re, self.multiplier_im)),
                 "after_point": self.after_point, "bracket": self.bracket, "located": self.located,
                 **{f"state_{k}": float(x) for k, x in enumerate(self.state)}}
@@ -143,9 +148,10 @@ class Bifurcation:
 
 @dataclass(frozen=True)
 class Point:
-    """A corrected point of a branch: ``x`` (dim + 1,) state and parameter, the image of its map, its residual,
-    the Newton iterations it took, and its Floquet multipliers (computed once, read by the test functions, the
-    locator and the branch's table)."""
+    """A corrected point of a branch: ``x`` the unknowns and the parameter (the state, a flow's period, then the
+    parameter), the image of its map, its residual, the Newton iterations it took, and its Floquet multipliers
+    (computed once, read by the test functions, the locator and the branch's table; a flow's without the trivial
+    one)."""
 
     x: np.ndarray
     image: Image
@@ -153,14 +159,13 @@ class Point:
     iterations: int
     multipliers: np.ndarray
 
-    @classmethod
-    def at(cls, x: np.ndarray, image: Image, residual: float, iterations: int) -> Point:
-        return cls(x, image, residual, iterations, multipliers_of(image.monodromy))
 
-    @classmethod
-    def of_newton(cls, run, value: float) -> Point:
-        """The point of a converged :func:`~nldyn.analysis.orbits.shooting.newton` run at parameter ``value``."""
-        return cls.at(np.append(run.u, value), run.image, run.residual, len(run.history) - 1)
+def has_room(system, param: str, value: float, num: Numerics) -> bool:
+    """Whether ``param`` = ``value`` lies within the parameter's allowed range with room for the central difference
+    of ``numerics.param_fd_step`` max(1, |value|)."""
+    spec = system.parameter(param)
+    step = num.param_fd_step * max(1.0, abs(value))
+    return bool(np.isfinite(value)) and spec.lower <= value - step and value + step <= spec.upper
 
 
 def norm(x: np.ndarray) -> float:
@@ -170,26 +175,37 @@ def norm(x: np.ndarray) -> float:
 class Tracer:
     """The corrector, the test functions and the locator of one branch (one map, one tolerance)."""
 
-    def __init__(self, smap: PeriodMap, num: Numerics, tol: float):
+    def __init__(self, smap: PeriodMap | FlowPeriodMap, num: Numerics, tol: float):
         self.smap, self.num, self.tol = smap, num, tol
-        self.d = smap.system.dim
+        self.d = smap.size  # the unknowns besides the parameter
+
+    def point(self, x: np.ndarray, image: Image, residual: float, iterations: int) -> Point:
+        """The :class:`Point` at ``x`` with its multipliers (those of the map's reduced monodromy)."""
+        return Point(x, image, residual, iterations,
+                     multipliers_of(self.smap.reduced(x[:-1], image, x[-1])[0]))
+
+    def of_newton(self, run, value: float) -> Point:
+        """The point of a converged :func:`~nldyn.analysis.orbits.shooting.newton` run at parameter ``value``."""
+        return self.point(np.append(run.u, value), run.image, run.residual, len(run.history) - 1)
 
     def inside(self, value: float) -> bool:
         """Whether a corrector may visit this parameter value (within the parameter's allowed range, with room
         for the central difference)."""
-        spec = self.smap.system.parameter(self.smap.param)
-        step = self.num.param_fd_step * max(1.0, abs(value))
-        return bool(np.isfinite(value)) and spec.lower <= value - step and value + step <= spec.upper
+        return has_room(self.smap.system, self.smap.param, value, self.num)
 
     def jacobian(self, x: np.ndarray, img: Image) -> np.ndarray | None:
-        """[M - I, dG/dlambda] (dim, dim + 1) at x, or None if the parameter derivative diverged."""
+        """[dG/dy, dG/dlambda] (d, d + 1) at x (y the unknowns: [M - I, dG/dlambda] for a forced orbit), or None
+        if a derivative diverged."""
         g_lam = self.smap.dparam(x[:-1], x[-1])
-        if g_lam is None:
+        g_y = self.smap.jacobian(x[:-1], img, x[-1])
+        if g_lam is None or g_y is None:
             return None
-        return np.column_stack([img.monodromy - np.eye(self.d), g_lam])
+        return np.column_stack([g_y, g_lam])
 
     def correct(self, guess: np.ndarray, tangent: np.ndarray, anchor: np.ndarray, s: float) -> Point | None:
-        """Newton on P^p(u) - u = 0, tangent . (x - anchor) = s, from ``guess``; None if it fails."""
+        """Newton on G(y, lambda) = 0 (P^p(u) - u = 0, or a flow's shooting function with its phase condition
+        through ``anchor``), tangent . (x - anchor) = s, from ``guess``; None if it fails."""
+        self.smap.anchor(anchor[:-1], anchor[-1])
         y = guess.copy()
         for it in range(self.num.corrector_max_iter + 1):
             if not self.inside(y[-1]):
@@ -201,7 +217,7 @@ class Tracer:
             h = float(tangent @ (y - anchor) - s)
             r = relative_residual(G, y[:-1])
             if r <= self.tol and abs(h) <= self.tol * norm(y):
-                return Point.at(y, img, r, it)
+                return self.point(y, img, r, it)
             if it == self.num.corrector_max_iter:
                 return None
             J = self.jacobian(y, img)
@@ -286,9 +302,10 @@ class Tracer:
                     continue  # the multipliers jumped across (a grazing), no multiplier went through +-1
                 turning = (a.x[-1] - lam) * (b.x[-1] - lam) >= 0  # lambda is extremal there: it turned back
                 kind = "PD" if test == "PD" else ("SN" if turning else "BP")
-            found.append(Bifurcation(kind, KINDS[kind], param, float(lam), wrap(pt.x[:-1], self.smap.angles),
+            y = pt.x[:-1]
+            found.append(Bifurcation(kind, KINDS[kind], param, float(lam), wrap(self.smap.state_of(y), self.smap.angles),
                                      float(crit.real), float(crit.imag), after, float(bracket), located,
-                                     self.smap.period))
+                                     self.smap.period, self.smap.time_of(y, lam)))
         return sorted(found, key=lambda bif: abs(bif.value - a.x[-1]))
 
 
@@ -342,4 +359,4 @@ def at_value(tracer: Tracer, a: Point, b: Point, value: float) -> Point | None:
     run = newton(tracer.smap, guess, value, tol=tracer.tol, max_iter=tracer.num.corrector_max_iter)
     if run.status != CONVERGED:
         return None
-    return Point.of_newton(run, value)
+    return tracer.of_newton(run, value)

@@ -37,6 +37,7 @@ from ...settings import AUTO, Hyperplane, RunSettings
 from ...system import ForcedSystem
 from ..signals.periodicity import detect_period, extent_scale, section_spread
 from .crossings import Crossings, Locator, brackets
+from .flowmap import FlowPeriodMap
 
 
 def step_size(system: ForcedSystem, params: ParamVector, settings: RunSettings) -> tuple[float, str]:
@@ -147,9 +148,12 @@ class FlowRun:
         run ends or no return comes in ``section_idle_chunks`` chunks)."""
         return self.returns(periods)[0]
 
-    def period_map(self, periods: int):
-        raise InputError(f"system {self.system.name!r} is autonomous: its return map has no Newton solver yet (the "
-                         "periodic orbits of flows); allowed: a forced system or a discrete map")
+    def period_map(self, periods: int) -> FlowPeriodMap:
+        """The shooting function of the orbits of ``periods`` returns to this run's section, the period an unknown
+        (:class:`~nldyn.analysis.running.flowmap.FlowPeriodMap`), with about the run's step: what Newton solves."""
+        steps = max(1, self.steps_per_period) if self.plan.period > 0 else 1
+        return FlowPeriodMap(self.system, self.params, periods, steps, self.numerics, plane=self.plan.plane,
+                             run_step=self.plan.h)
 
     def advance_steps(self, n_steps: int, **kw) -> Chunk:
         """Advance ``n_steps`` integration steps with the options of ``Integrator.advance_steps``; keep the first

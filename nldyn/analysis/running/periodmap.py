@@ -58,6 +58,8 @@ class PeriodMap:
         self.system, self.params, self.period = system, params, period
         self.steps_per_period, self.numerics, self.param = steps_per_period, numerics, param
         self.angles = system.angles
+        self.size = system.dim  # the unknowns of Newton: the state
+        self.plane = None  # no section: the stroboscopic map samples at phase 0
         self._integrators: dict[float, Integrator] = {} if integrator is None else {math.nan: integrator}
 
     @property
@@ -95,6 +97,42 @@ class PeriodMap:
     def residual(self, u: np.ndarray, image: Image) -> np.ndarray:
         """G(u) = P^p(u) - u (angle components modulo 2 pi)."""
         return difference(image.state, u, self.angles)
+
+    def jacobian(self, u: np.ndarray, image: Image, value: float | None = None) -> np.ndarray | None:
+        """dG/du = M - I (dim, dim), None without the monodromy matrix."""
+        return None if image.monodromy is None else image.monodromy - np.eye(self.size)
+
+    # The unknowns of Newton are the state itself; the methods below are those of a map whose unknowns also hold
+    # the period (FlowPeriodMap), so the solvers serve both.
+    def state_of(self, u: np.ndarray) -> np.ndarray:
+        return np.asarray(u)
+
+    def time_of(self, u: np.ndarray, value: float | None = None) -> float:
+        """p T, the orbit's period in the system's time unit (p iterations for a discrete map)."""
+        return self.period * (1.0 if self.system.discrete else self.system.full_period(self.at(value)))
+
+    def scaled(self, u: np.ndarray, ratio: int) -> np.ndarray:
+        return np.asarray(u)
+
+    def unknowns(self, state: np.ndarray, period_time: float) -> np.ndarray:
+        return np.asarray(state, dtype=float)
+
+    def anchor(self, u: np.ndarray, value: float | None = None) -> None:
+        """No phase condition: a forced orbit starts at phase 0 of the excitation."""
+
+    def start(self, u0: np.ndarray, value: float | None = None) -> np.ndarray:
+        return np.asarray(u0, dtype=float)
+
+    def reduced(self, u: np.ndarray, image: Image, value: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(M, I): every multiplier of the monodromy matrix counts."""
+        return image.monodromy, np.eye(self.size)
+
+    def trivial_multiplier(self, u: np.ndarray, image: Image, value: float | None = None) -> float:
+        return math.nan
+
+    def section_points(self, u: np.ndarray, value: float | None = None) -> np.ndarray:
+        """The p full-period section points of the orbit through ``u`` (p, dim), u first."""
+        return self.image(u, value, tangents=False).orbit
 
     def dparam(self, u: np.ndarray, value: float) -> np.ndarray | None:
         """dG/d(parameter) at (u, value) by central differences (None if either side diverged)."""
