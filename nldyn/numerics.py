@@ -252,6 +252,23 @@ class Numerics:
     switch_amplitude: float = field(default=1e-3, metadata={"scope": "orbits"})
     """Branch switching at a period doubling: the period-2p orbit is sought this times max(1, |u|) away from
     the period-p orbit, along the eigenvector of the multiplier -1."""
+    # --- equilibria of flows and their Hopf points (docs/numerics.md, "Equilibria and Hopf points") -------
+    eigenvalue_zero_tol: float = field(default=1e-8, metadata={"scope": "when changed"})
+    """Equilibria: an eigenvalue's imaginary part at most this times max(1, |lambda|) in magnitude counts as zero
+    (a real eigenvalue: node or saddle, not focus; a real pair +-a zeroing the Hopf test is a neutral saddle,
+    dropped), and so does its real part (on the imaginary axis: a non-hyperbolic equilibrium)."""
+    hopf_fd_step: float = field(default=1.2e-4, metadata={"scope": "when changed"})
+    """Hopf points, systems with ``jac``: the second and third derivatives B and C of f are central differences
+    of the Jacobian displaced by this times max(1, |u|) along each (max-norm unit) direction; eps^(1/4), which
+    balances the rounding eps/h^2 of the nested difference against its truncation h^2: l1 to about 1e-8 of its
+    scale."""
+    hopf_fd_step_no_jac: float = field(default=2.5e-3, metadata={"scope": "when changed"})
+    """Hopf points, systems without ``jac`` (whose Jacobian is itself a central difference, to about eps^(2/3) =
+    4e-11): the step of B and C, (eps^(2/3))^(1/4) = eps^(1/6), for l1 to about 1e-5 of its scale."""
+    hopf_degenerate_tol: float = field(default=1e-4, metadata={"scope": "when changed"})
+    """Hopf points: the first Lyapunov coefficient is 'degenerate' (neither sub- nor supercritical) when |l1| is
+    at most this times its scale, (|<p, C(q,q,conj q)>| + 2 |<p, B(q, A^-1 B(q, conj q))>| + |<p, B(conj q,
+    (2 i omega - A)^-1 B(q, q))>|) / (2 omega): above the finite differences' error without ``jac``."""
 
 
     # --- how the work is carried out (never a result) -------------------------------------------------
@@ -304,7 +321,8 @@ class Numerics:
                      "runaway_bound", "autonomous_transient_fraction",
                      "converging_spread_ratio", "forcing_period_tol", "divergence_floor", "divergence_step",
                      "newton_tol", "param_fd_step", "continuation_ds", "continuation_ds_min", "continuation_ds_max",
-                     "bifurcation_tol", "jump_multiplier_distance", "multiplier_real_tol", "switch_amplitude"):
+                     "bifurcation_tol", "jump_multiplier_distance", "multiplier_real_tol", "switch_amplitude",
+                     "eigenvalue_zero_tol", "hopf_fd_step", "hopf_fd_step_no_jac", "hopf_degenerate_tol"):
             value = getattr(self, name)
             finite = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
             if not (finite and value >= 0):
@@ -317,7 +335,8 @@ class Numerics:
         if self.converging_spread_ratio > 1:
             raise InputError(f"numerics converging_spread_ratio = {self.converging_spread_ratio!r}; allowed: a number "
                              "in [0, 1]")
-        for name in ("param_fd_step", "continuation_ds", "continuation_ds_min", "switch_amplitude"):
+        for name in ("param_fd_step", "continuation_ds", "continuation_ds_min", "switch_amplitude", "hopf_fd_step",
+                     "hopf_fd_step_no_jac"):
             if getattr(self, name) == 0:
                 raise InputError(f"numerics {name} = 0; allowed: a positive finite number")
         if not 0 < self.newton_tol < 1:
