@@ -4,7 +4,8 @@ A numba RK4 core for du/dt = f(t, u, p) (:class:`ForcedSystem`, :func:`simulate`
 u[n+1] = f(n, u[n], p) (:func:`discrete_map`), analysers
 (:func:`poincare`, :func:`event_section`, :func:`lyapunov`, :func:`lyapunov_spectrum`, :func:`zero_one_test`,
 :func:`classify`), periodic orbits and their bifurcations (:func:`periodic_orbit`, :func:`continuation`,
-:func:`switch_branch`, :func:`continue_branches`), parameter sweeps (:func:`sweep`), calibration of unstated
+:func:`switch_branch`, :func:`continue_branches`), equilibria of flows, their branches, folds and Hopf points
+(:func:`equilibrium`, :func:`equilibrium_continuation`), parameter sweeps (:func:`sweep`), calibration of unstated
 parameters against a published table (:func:`calibrate`), figures (:mod:`nldyn.plot`, imported on first use),
 shipped models in :mod:`nldyn.models`, and every numerical setting in :data:`DEFAULT_NUMERICS`.
 """
@@ -29,7 +30,10 @@ _WHERE = {
     "basins_continuation": "multistability.along", "AttractorsAlong": "multistability.along",
     "continue_branches": "sweeps.branches", "Excitation": "system", "ForcedSystem": "system",
     "Parameter": "system", "ParamVector": "params", "Switches": "system", "discrete_map": "maps", "plot": None,
-    "models": None,
+    "models": None, "equilibrium": "analysis.equilibria.equilibrium",
+    "Equilibrium": "analysis.equilibria.equilibrium",
+    "equilibrium_continuation": "analysis.equilibria.continuation",
+    "EquilibriumBranch": "analysis.equilibria.branch", "EquilibriumBifurcation": "analysis.equilibria.branch",
 }
 """Where each public name lives: nldyn imports it when it is first used (PEP 562), so that ``import nldyn`` and
 ``nldyn --help`` take a fraction of a second, and matplotlib, scipy and numba load only for what needs them."""

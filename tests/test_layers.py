@@ -36,7 +36,7 @@ modules, except "nldyn", which is the package's own ``__init__`` alone (a new mo
 models sit above the analysers only in the sense that nothing below imports them: a model imports the core alone
 (MODELS_MAY_IMPORT)."""
 MODELS_MAY_IMPORT = ("base", "kernels", "core", "models")
-SUBPACKAGES = ("signals", "running", "measuring", "orbits", "deciding")
+SUBPACKAGES = ("signals", "running", "measuring", "orbits", "deciding", "equilibria")
 
 
 def module_name(path: Path) -> str:

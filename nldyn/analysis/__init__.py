@@ -1,4 +1,4 @@
-"""Analysers, in five sub-packages by concern; each imports only the core of nldyn and the sub-packages before it.
+"""Analysers, in six sub-packages by concern; each imports only the core of nldyn and the sub-packages before it.
 
 ===========  ==========================================================  ===================================
 sub-package  holds                                                       may import
@@ -8,6 +8,7 @@ running      the maps' runs: stroboscopic, return, iterated (make_run)   core, s
 measuring    what runs measure: exponents, sections, step order, area    core, signals, running
 orbits       periodic orbits by Newton shooting, branches, bifurcations  core, signals, running, measuring
 deciding     regimes, rules, facts, ``classify``, verification, studies  core and the four above
+equilibria   equilibria of flows, their branches, folds and Hopf points  core, orbits
 ===========  ==========================================================  ===================================
 
 "core" is the part of nldyn below the analysers (``system``, ``settings``, ``numerics``, ``integrator``, ``lanes``,

@@ -101,7 +101,7 @@ class Equilibrium(PointResult):
     >>> eq.eigenvalues.shape, eq.jacobian.shape, eq.residual_history.shape == (eq.iterations + 1,)
     ((3,), (3, 3), True)
     >>> eq
-    Equilibrium('lorenz': converged, saddle-focus, residual ..., max Re 0.094, unstable)
+    Equilibrium('lorenz': converged, saddle-focus, residual ..., max Re 0.09396, unstable)
     >>> eq.to_frame().columns[:6].tolist()
     ['eigenvalue_1_re', 'eigenvalue_1_im', 'eigenvalue_2_re', 'eigenvalue_2_im', 'eigenvalue_3_re', 'eigenvalue_3_im']
     """
@@ -239,7 +239,7 @@ def equilibrium(
     >>> import nldyn
     >>> from nldyn.models import lorenz
     >>> eq = nldyn.equilibrium(lorenz(), {"rho": 0.5}, u0=(0.1, -0.1, 0.2))
-    >>> eq.status, eq.kind, [round(x.real, 6) for x in eq.eigenvalues]
+    >>> eq.status, eq.kind, [round(float(x.real), 6) for x in eq.eigenvalues]
     ('converged', 'stable node', [-0.475062, -2.666667, -10.524938])
     """
     check_flow(system, "equilibrium")
