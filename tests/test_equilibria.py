@@ -336,3 +336,13 @@ def test_the_new_numerics_settings_are_validated_and_leave_the_fingerprint_alone
     assert "hopf_fd_step" in nldyn.DEFAULT_NUMERICS.replace(hopf_fd_step=1e-3).fingerprint()
     with pytest.raises(InputError, match="hopf_fd_step"):
         nldyn.DEFAULT_NUMERICS.replace(hopf_fd_step=0.0)
+
+
+def test_equilibrium_is_swept_like_any_analysis(lor):
+    """Equilibrium is a PointResult: nldyn.sweep(analyse=nldyn.equilibrium) tabulates it, and C+ is a stable focus
+    below rho_H and a saddle-focus with a 2-dimensional unstable manifold above it."""
+    sw = nldyn.sweep(lor, "rho", [20.0, 28.0], analyse=nldyn.equilibrium, initial_conditions=[tuple(c_plus(24.0))],
+                     workers=1, progress=False)
+    frame = sw.to_frame()
+    assert frame["status"].tolist() == ["converged"] * 2
+    assert frame["kind"].tolist() == ["stable focus", "saddle-focus"] and frame["unstable_dimension"].tolist() == [0, 2]
