@@ -269,6 +269,9 @@ class Numerics:
     """Hopf points: the first Lyapunov coefficient is 'degenerate' (neither sub- nor supercritical) when |l1| is
     at most this times its scale, (|<p, C(q,q,conj q)>| + 2 |<p, B(q, A^-1 B(q, conj q))>| + |<p, B(conj q,
     (2 i omega - A)^-1 B(q, q))>|) / (2 omega): above the finite differences' error without ``jac``."""
+    hopf_switch_amplitude: float = field(default=1e-2, metadata={"scope": "when changed"})
+    """Hopf branch switch: the first limit cycle is sought with this radius times max(1, max |u|) of the Hopf point's
+    state, at the parameter offset the normal form gives for it (r^2 = -beta / (l1 omega))."""
 
 
     # --- how the work is carried out (never a result) -------------------------------------------------
@@ -322,7 +325,8 @@ class Numerics:
                      "converging_spread_ratio", "forcing_period_tol", "divergence_floor", "divergence_step",
                      "newton_tol", "param_fd_step", "continuation_ds", "continuation_ds_min", "continuation_ds_max",
                      "bifurcation_tol", "jump_multiplier_distance", "multiplier_real_tol", "switch_amplitude",
-                     "eigenvalue_zero_tol", "hopf_fd_step", "hopf_fd_step_no_jac", "hopf_degenerate_tol"):
+                     "eigenvalue_zero_tol", "hopf_fd_step", "hopf_fd_step_no_jac", "hopf_degenerate_tol",
+                     "hopf_switch_amplitude"):
             value = getattr(self, name)
             finite = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
             if not (finite and value >= 0):
@@ -336,7 +340,7 @@ class Numerics:
             raise InputError(f"numerics converging_spread_ratio = {self.converging_spread_ratio!r}; allowed: a number "
                              "in [0, 1]")
         for name in ("param_fd_step", "continuation_ds", "continuation_ds_min", "switch_amplitude", "hopf_fd_step",
-                     "hopf_fd_step_no_jac"):
+                     "hopf_fd_step_no_jac", "hopf_switch_amplitude"):
             if getattr(self, name) == 0:
                 raise InputError(f"numerics {name} = 0; allowed: a positive finite number")
         if not 0 < self.newton_tol < 1:

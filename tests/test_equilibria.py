@@ -346,3 +346,49 @@ def test_equilibrium_is_swept_like_any_analysis(lor):
     frame = sw.to_frame()
     assert frame["status"].tolist() == ["converged"] * 2
     assert frame["kind"].tolist() == ["stable focus", "saddle-focus"] and frame["unstable_dimension"].tolist() == [0, 2]
+
+
+# --- the branch of limit cycles born at a Hopf point ----------------------------------------------------------------
+def test_hopf_branch_of_the_normal_form_against_its_closed_form():
+    """The supercritical normal form (a < 0): its cycles have radius sqrt(-mu / a) and period 2 pi / (omega - b mu / a)
+    exactly (r' = mu r + a r^3, theta' = omega + b r^2), and their nontrivial multiplier is exp(-2 mu T) (the radial
+    perturbation decays at rate 2 mu). Checked along the branch from the Hopf point to mu = 0.5: radius to 1e-6 and
+    period to 1e-7 relative where mu >= 0.01 (closer to the Hopf point the multiplier is within 1e-3 of 1 and Newton's
+    residual tolerance leaves 1e-5 in the radius), multiplier to 1e-6; every cycle stable, one return per turn."""
+    nf = normal_form()
+    eq = nldyn.equilibrium_continuation(nf, None, "mu", -0.5, 0.5, u0=(0.0, 0.0))
+    hopf = next(b for b in eq.bifurcations if b.kind == "H")
+    cycles = nldyn.hopf_branch(nf, eq, hopf, 0.5)
+    assert cycles.status == "reached mu = 0.5" and cycles.period == 1 and len(cycles) >= 5
+    assert cycles.values[0] > 0 and bool(cycles.stable.all())
+    a, b, omega = NF_DEFAULTS["a"], NF_DEFAULTS["b"], NF_DEFAULTS["omega"]
+    far = cycles.values >= 0.01
+    mu = cycles.values[far]
+    assert far.sum() >= 4
+    np.testing.assert_allclose(cycles.amplitude[far] / 2, np.sqrt(-mu / a), rtol=1e-6)
+    np.testing.assert_allclose(cycles.period_time[far], 2 * math.pi / (omega - b * mu / a), rtol=1e-7)
+    np.testing.assert_allclose(cycles.multipliers[far, 0].real, np.exp(-2 * mu * cycles.period_time[far]), atol=1e-6)
+
+
+def test_lorenz_subcritical_hopf_sheds_unstable_cycles_below_it(lorenz_branch, lor):
+    """Lorenz's Hopf point is subcritical (Sparrow 1982, sec. 2.2): its cycles exist below rho_H and are unstable (one
+    multiplier outside the unit circle); their period tends to 2 pi / omega at rho_H."""
+    hopf = next(b for b in lorenz_branch.bifurcations if b.kind == "H")
+    cycles = nldyn.hopf_branch(lor, lorenz_branch, hopf, 22.0, dt=0.005, max_steps=40)
+    assert len(cycles) >= 5 and np.all(cycles.values < hopf.value) and not cycles.stable.any()
+    assert cycles.period_time[0] == pytest.approx(2 * math.pi / hopf.frequency, rel=1e-2)
+    assert np.all(cycles.residual <= 1e-9)
+
+
+def test_hopf_branch_refuses_the_wrong_side_and_other_points(lorenz_branch, lor):
+    hopf = next(b for b in lorenz_branch.bifurcations if b.kind == "H")
+    with pytest.raises(InputError, match="exist below it; allowed: a stop on that side"):
+        nldyn.hopf_branch(lor, lorenz_branch, hopf, 30.0, dt=0.005)
+    other = [b for b in lorenz_branch.bifurcations if b.kind != "H"]
+    if other:
+        with pytest.raises(InputError, match="allowed: a Hopf point"):
+            nldyn.hopf_branch(lor, lorenz_branch, other[0], 20.0, dt=0.005)
+    with pytest.raises(InputError, match="needs an EquilibriumBranch"):
+        nldyn.hopf_branch(lor, "branch", hopf, 20.0)
+    with pytest.raises(InputError, match="stop = "):
+        nldyn.hopf_branch(lor, lorenz_branch, hopf, "low", dt=0.005)

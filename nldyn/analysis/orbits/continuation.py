@@ -45,7 +45,7 @@ def _options(num: Numerics, ds, ds_min, ds_max, max_steps) -> tuple[float, float
     return ds, ds_min, ds_max, positive_int("max_steps", max_steps)
 
 
-def _branch(smap, points: list[Point], found: list[Bifurcation], status: str, observable: int) -> Branch:
+def branch_result(smap, points: list[Point], found: list[Bifurcation], status: str, observable: int) -> Branch:
     system, d = smap.system, smap.system.dim
     xs = np.array([p.x for p in points]).reshape(-1, smap.size + 1)
     steps = np.linalg.norm(np.diff(xs, axis=0), axis=1)
@@ -195,25 +195,25 @@ def continuation(
     run.settle()
     smap = _branch_map(run, p, param)
     if run.status != "ok":
-        return _branch(smap, [], [], f"no orbit at {param} = {start:.9g}: the transient {run.status}", run.observable)
+        return branch_result(smap, [], [], f"no orbit at {param} = {start:.9g}: the transient {run.status}", run.observable)
     y0 = smap.start(run.cursor.u, start)
     if y0 is None:
-        return _branch(smap, [], [], f"no orbit at {param} = {start:.9g}: the trajectory does not return to the "
+        return branch_result(smap, [], [], f"no orbit at {param} = {start:.9g}: the trajectory does not return to the "
                                      "section", run.observable)
     smap, first_run = solve_orbit(smap, y0, start, tol, num.newton_max_iter)
     tracer = Tracer(smap, num, tol)
     if first_run.status != CONVERGED:
-        return _branch(smap, [], [], f"no orbit at {param} = {start:.9g}: Newton {first_run.status} (residual "
+        return branch_result(smap, [], [], f"no orbit at {param} = {start:.9g}: Newton {first_run.status} (residual "
                                      f"{first_run.residual:.3g})", run.observable)
     first = tracer.of_newton(first_run, start)
     toward = np.eye(smap.size + 1)[-1] * (1.0 if stop >= start else -1.0)
     tangent = tracer.null_tangent(first, toward)
     if tangent is None:
-        return _branch(smap, [], [], f"no tangent at {param} = {start:.9g} (the parameter derivative diverged)",
+        return branch_result(smap, [], [], f"no tangent at {param} = {start:.9g} (the parameter derivative diverged)",
                        run.observable)
     lo, hi = sorted((start, stop))
     points, found, status = trace(tracer, first, tangent, lo, hi, stop, ds, ds_min, ds_max, max_steps)
-    return _branch(smap, points, found, status, run.observable)
+    return branch_result(smap, points, found, status, run.observable)
 
 
 def _branch_map(run, period: int, param: str):
@@ -330,7 +330,7 @@ def switch_branch(
     y_single = single.unknowns(at.state, at.period_time)
     img = single.image(y_single, at.value)
     if img.status != "ok":
-        return _branch(double, [], [], f"the period-{branch.period} orbit at the bifurcation diverged", obs)
+        return branch_result(double, [], [], f"the period-{branch.period} orbit at the bifurcation diverged", obs)
     A, basis = single.reduced(y_single, img, at.value)
     mu, vectors = np.linalg.eig(A)
     k = int(np.argmin(np.abs(mu + 1.0)))
@@ -355,6 +355,6 @@ def switch_branch(
                     "period doubling)") if _on_single(single, point, tol) else None
 
         points, found, status = trace(tracer, pt, tangent, lo, hi, side, ds, ds_min, ds_max, max_steps, rejoined)
-        return _branch(double, points, found, status, obs)
-    return _branch(double, [], [], f"no period-{2 * branch.period} orbit found {eps:.3g} from the period-"
+        return branch_result(double, points, found, status, obs)
+    return branch_result(double, [], [], f"no period-{2 * branch.period} orbit found {eps:.3g} from the period-"
                                    f"{branch.period} orbit at {branch.param} = {at.value:.9g}", obs)
