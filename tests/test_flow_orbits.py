@@ -88,7 +88,8 @@ def test_van_der_pol_limit_cycle_period_amplitude_and_multiplier(jac):
 def test_rossler_period_doubling_cascade(cascade, ross):
     """The first four period doublings located on the branches (period 1, 2, 4, 8 returns); each bracketed by an
     independent brute-force reading (classify, whose period comes from the return map's repeats) at 2 % of the
-    next interval on either side; the period doubles at each switch (to 1e-4: the new branch starts 1e-3 |u| from the doubling); the Feigenbaum ratio of the last
+    next interval on either side; the period doubles at each switch (to 1e-4: the new branch starts 1e-3 |u| from
+    the doubling); the Feigenbaum ratio of the last
     three intervals within 5 % of delta (the first ratio, 3.5, is far from its limit in Rossler, as in the
     literature)."""
     pds = [next(b for b in br.bifurcations if b.kind == "PD") for br in cascade]
@@ -102,7 +103,7 @@ def test_rossler_period_doubling_cascade(cascade, ross):
         above = nldyn.classify(ross, {"c": values[k] + gap}, transient=400.0)
         assert below.regime is Regime.PERIODIC and below.period == 2 ** k
         assert above.regime is Regime.PERIODIC and above.period == 2 ** (k + 1)
-    for parent, child, pd in zip(cascade, cascade[1:], pds):
+    for child, pd in zip(cascade[1:], pds):
         assert child.period_time[0] == pytest.approx(2 * pd.period_time, rel=1e-4)  # its first point is 1e-3 off
         assert child.values[0] == pytest.approx(pd.value, abs=1e-3)
     delta = (values[2] - values[1]) / (values[3] - values[2])

@@ -20,7 +20,7 @@ from scipy.optimize import brentq
 import nldyn
 from nldyn import InputError
 from nldyn.analysis.running.periodmap import PeriodMap
-from nldyn.models import curve_face_gear, lorenz
+from nldyn.models import curve_face_gear
 
 HARD = dict(delta=0.1, alpha=1.0, beta=0.05, gamma=0.5)  # hardening Duffing, as in tests/test_sweeps.py
 FEIGENBAUM_DELTA = 4.669201609  # Feigenbaum (1978), J. Stat. Phys. 19, 25

@@ -187,8 +187,8 @@ def _cascade(system, roots, stop, levels: int, options: dict) -> list[tuple[obje
 
 
 def _bifurcation_columns(system, param: str) -> list[str]:
-    return (["branch", "kind", "name", param, "period", "period_time", "multiplier_re", "multiplier_im", "multiplier_abs",
-             "after_point", "bracket", "located"] + [f"state_{k}" for k in range(system.dim)])
+    return (["branch", "kind", "name", param, "period", "period_time", "multiplier_re", "multiplier_im",
+             "multiplier_abs", "after_point", "bracket", "located"] + [f"state_{k}" for k in range(system.dim)])
 
 
 def _point_columns(system, param: str) -> list[str]:

@@ -24,7 +24,7 @@ from ..running.periodmap import PeriodMap
 from ..signals.periodicity import difference, wrap
 from .branch import Branch
 from .orbit import CONVERGED
-from .shooting import newton, solve_orbit, orbit_period, relative_residual, steps_for_range, tolerance
+from .shooting import orbit_period, relative_residual, solve_orbit, steps_for_range, tolerance
 from .tracing import KINDS, Bifurcation, Point, Tracer, has_room, norm, trace
 
 __all__ = ["KINDS", "Bifurcation", "Branch", "continuation", "switch_branch"]
@@ -195,7 +195,8 @@ def continuation(
     run.settle()
     smap = _branch_map(run, p, param)
     if run.status != "ok":
-        return branch_result(smap, [], [], f"no orbit at {param} = {start:.9g}: the transient {run.status}", run.observable)
+        return branch_result(smap, [], [], f"no orbit at {param} = {start:.9g}: the transient {run.status}",
+                             run.observable)
     y0 = smap.start(run.cursor.u, start)
     if y0 is None:
         return branch_result(smap, [], [], f"no orbit at {param} = {start:.9g}: the trajectory does not return to the "

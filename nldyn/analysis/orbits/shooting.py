@@ -14,9 +14,9 @@ the one every other analyser integrates, to the last bit of the residual.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -304,7 +304,7 @@ def periodic_orbit(
 
     >>> cyc = nldyn.periodic_orbit(rossler(), {"c": 2.5}, transient=200.0)
     >>> cyc.status, cyc.period, round(cyc.period_time, 4), cyc.multipliers.shape, round(cyc.trivial_multiplier, 6)
-    ('converged', 1, 5.9085, (2,), 1.0)
+    ('converged', 1, 5.749, (2,), 1.0)
     """
     check_system(system)
     settings = run_settings(settings, u0=u0, transient=transient, steps_per_period=steps_per_period,

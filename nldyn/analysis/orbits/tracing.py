@@ -134,7 +134,8 @@ class Bifurcation:
 
     def row(self) -> dict:
         return {"kind": self.kind, "name": self.name, self.param: self.value, "period": self.period,
-                "period_time": self.period_time, "multiplier_re": self.multiplier_re, "multiplier_im": self.multiplier_im,
+                "period_time": self.period_time, "multiplier_re": self.multiplier_re,
+                "multiplier_im": self.multiplier_im,
                 "multiplier_abs": abs(complex(self.multiplier_re, self.multiplier_im)),
                 "after_point": self.after_point, "bracket": self.bracket, "located": self.located,
                 **{f"state_{k}": float(x) for k, x in enumerate(self.state)}}
@@ -303,7 +304,8 @@ class Tracer:
                 turning = (a.x[-1] - lam) * (b.x[-1] - lam) >= 0  # lambda is extremal there: it turned back
                 kind = "PD" if test == "PD" else ("SN" if turning else "BP")
             y = pt.x[:-1]
-            found.append(Bifurcation(kind, KINDS[kind], param, float(lam), wrap(self.smap.state_of(y), self.smap.angles),
+            state = wrap(self.smap.state_of(y), self.smap.angles)
+            found.append(Bifurcation(kind, KINDS[kind], param, float(lam), state,
                                      float(crit.real), float(crit.imag), after, float(bracket), located,
                                      self.smap.period, self.smap.time_of(y, lam)))
         return sorted(found, key=lambda bif: abs(bif.value - a.x[-1]))
