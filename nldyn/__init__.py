@@ -4,7 +4,8 @@ A numba RK4 core for du/dt = f(t, u, p) (:class:`ForcedSystem`, :func:`simulate`
 u[n+1] = f(n, u[n], p) (:func:`discrete_map`), analysers
 (:func:`poincare`, :func:`event_section`, :func:`lyapunov`, :func:`lyapunov_spectrum`, :func:`zero_one_test`,
 :func:`classify`), periodic orbits and their bifurcations (:func:`periodic_orbit`, :func:`continuation`,
-:func:`switch_branch`, :func:`continue_branches`), equilibria of flows, their branches, folds and Hopf points
+:func:`switch_branch`, :func:`continue_branches`), their fold, period-doubling and torus curves in two parameters
+(:func:`bifurcation_curve`), equilibria of flows, their branches, folds and Hopf points
 (:func:`equilibrium`, :func:`equilibrium_continuation`) and the limit cycles born at a Hopf point
 (:func:`hopf_branch`), parameter sweeps (:func:`sweep`), calibration of unstated
 parameters against a published table (:func:`calibrate`), figures (:mod:`nldyn.plot`, imported on first use),
@@ -35,7 +36,8 @@ _WHERE = {
     "Equilibrium": "analysis.equilibria.equilibrium",
     "equilibrium_continuation": "analysis.equilibria.continuation",
     "EquilibriumBranch": "analysis.equilibria.branch", "EquilibriumBifurcation": "analysis.equilibria.branch",
-    "hopf_branch": "analysis.equilibria.cycles",
+    "hopf_branch": "analysis.equilibria.cycles", "bifurcation_curve": "analysis.orbits.curves",
+    "Curve": "analysis.orbits.curve", "Codim2Point": "analysis.orbits.curve",
 }
 """Where each public name lives: nldyn imports it when it is first used (PEP 562), so that ``import nldyn`` and
 ``nldyn --help`` take a fraction of a second, and matplotlib, scipy and numba load only for what needs them."""

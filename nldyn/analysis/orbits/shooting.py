@@ -68,7 +68,7 @@ def newton(smap, y0: np.ndarray, value: float | None = None, *, tol: float, max_
     img = smap.image(y, value)
     if img.status != "ok":
         return NewtonRun(y, img, math.inf, (math.inf,), "diverged")
-    G = smap.residual(y, img)
+    G = smap.residual(y, img, value)
     r = relative_residual(G, y)
     history = [r]
     for _ in range(max_iter):
@@ -82,7 +82,7 @@ def newton(smap, y0: np.ndarray, value: float | None = None, *, tol: float, max_
             trial = y + step
             trial_img = smap.image(trial, value)
             if trial_img.status == "ok":
-                trial_G = smap.residual(trial, trial_img)
+                trial_G = smap.residual(trial, trial_img, value)
                 trial_r = relative_residual(trial_G, trial)
                 if trial_r < r:
                     break

@@ -214,7 +214,7 @@ class Tracer:
             img = self.smap.image(y[:-1], y[-1])
             if img.status != "ok":
                 return None
-            G = self.smap.residual(y[:-1], img)
+            G = self.smap.residual(y[:-1], img, y[-1])
             h = float(tangent @ (y - anchor) - s)
             r = relative_residual(G, y[:-1])
             if r <= self.tol and abs(h) <= self.tol * norm(y):
@@ -245,11 +245,15 @@ class Tracer:
         return {"fold": float(np.prod(mu - 1.0).real), "PD": float(np.prod(mu + 1.0).real),
                 "NS": float(np.prod(pairs).real) if pairs else 1.0}
 
+    def test_values(self, pt: Point) -> dict[str, float]:
+        """The test functions at a corrected point (those of its multipliers; a curve's tracer adds its own)."""
+        return self.tests(pt.multipliers)
+
     def locate(self, a: Point, b: Point, tangent: np.ndarray, test: str) -> tuple[Point, float, bool]:
         """The point between a and b (b at arclength ``s_b`` along ``tangent`` from a) where ``test`` changes
         sign: Illinois regula falsi on the arclength; returns (point, bracket, located)."""
         lo, hi = 0.0, float(tangent @ (b.x - a.x))
-        f_lo, f_hi = self.tests(a.multipliers)[test], self.tests(b.multipliers)[test]
+        f_lo, f_hi = self.test_values(a)[test], self.test_values(b)[test]
         best_lo, best_hi = a, b
         want = self.num.bifurcation_tol * norm(a.x)
         side = 0
@@ -262,7 +266,7 @@ class Tracer:
             pt = self.correct(a.x + s * tangent, tangent, a.x, s)
             if pt is None:
                 break
-            f = self.tests(pt.multipliers)[test]
+            f = self.test_values(pt)[test]
             if f == 0.0:
                 return pt, 0.0, True
             if (f > 0) == (f_hi > 0):

@@ -147,10 +147,10 @@ class FlowPeriodMap:
         orbit = np.vstack([np.asarray(u, dtype=float)[None, :], chunk.samples[:-1]])
         return Image(cur.u.copy(), M, chunk.status, chunk.extent, orbit)
 
-    def residual(self, y: np.ndarray, image: Image) -> np.ndarray:
+    def residual(self, y: np.ndarray, image: Image, value: float | None = None) -> np.ndarray:
         """G(u, T) = (phi_T(u) - u, f(u_ref) . (u - u_ref)) (the plane set by :meth:`anchor`)."""
         if self.reference is None:
-            self.anchor(y)
+            self.anchor(y, value)
         u = self.state_of(y)
         return np.append(difference(image.state, u, self.angles),
                          float(self.normal @ difference(u, self.reference, self.angles)))

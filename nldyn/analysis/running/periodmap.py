@@ -94,7 +94,7 @@ class PeriodMap:
         orbit = np.vstack([np.asarray(u, dtype=float)[None, :], chunk.samples[:-1]])
         return Image(cur.u.copy(), M, chunk.status, chunk.extent, orbit)
 
-    def residual(self, u: np.ndarray, image: Image) -> np.ndarray:
+    def residual(self, u: np.ndarray, image: Image, value: float | None = None) -> np.ndarray:
         """G(u) = P^p(u) - u (angle components modulo 2 pi)."""
         return difference(image.state, u, self.angles)
 

@@ -1,0 +1,167 @@
+"""Bifurcation curves of periodic orbits in two parameters (nldyn.bifurcation_curve) and their codimension-2 points.
+
+References:
+- damped Mathieu x'' + c x' + (1 + eps cos(Omega t)) x = 0: the boundary of its first instability tongue (Omega near
+  2, a multiplier -1 of the trivial orbit: period doubling) is where the Hill determinant of the 2T-periodic
+  Fourier series x = sum over odd n of a_n cos(n Omega t / 2) + b_n sin(n Omega t / 2) vanishes (Nayfeh & Mook,
+  Nonlinear Oscillations, 1979, sec. 5.2.4; the determinant is built in the test, 12 harmonics: converged to
+  1e-14);
+- hardening Duffing x'' + delta x' + alpha x + beta x^3 = gamma cos(omega t): first-order harmonic balance
+  x = A cos(omega t - phi) gives A^2 [(alpha - omega^2 + 3/4 beta A^2)^2 + (delta omega)^2] = gamma^2 (Nayfeh & Mook
+  1979, sec. 4.1); its two fold curves in (omega, gamma) meet at the cusp where F = dF/ds = d2F/ds2 = 0 (s = A^2):
+  omega_c = (sqrt(3) delta + sqrt(3 delta^2 + 4 alpha)) / 2, s_c = 2 delta omega_c / (sqrt(3) 3/4 beta),
+  gamma_c^2 = s_c [(3/8 beta s_c)^2 + (delta omega_c)^2] (derived in the test's docstring).
+"""
+
+import math
+
+import numpy as np
+import pytest
+from numba import njit
+from scipy.optimize import brentq
+
+import nldyn
+from nldyn import InputError
+from nldyn.models import duffing
+
+HARD = dict(delta=0.1, alpha=1.0, beta=0.05, gamma=0.5)  # hardening Duffing, as in tests/test_sweeps.py
+C_MATHIEU = 0.1
+
+
+@njit(cache=True)
+def _mathieu_rhs(t, u, p, du):
+    du[0] = u[1]
+    du[1] = -p[0] * u[1] - (1.0 + p[1] * math.cos(p[2] * t)) * u[0]
+
+
+@njit(cache=True)
+def _mathieu_jac(t, u, p, J):
+    J[0, 0] = 0.0
+    J[0, 1] = 1.0
+    J[1, 0] = -(1.0 + p[1] * math.cos(p[2] * t))
+    J[1, 1] = -p[0]
+
+
+def mathieu():
+    return nldyn.ForcedSystem(name="damped-mathieu-test", rhs=_mathieu_rhs, jac=_mathieu_jac, dim=2,
+                              period=lambda p: 2 * math.pi / p["Omega"],
+                              defaults={"c": C_MATHIEU, "eps": 0.0, "Omega": 2.0},
+                              bounds={"eps": (-5.0, 5.0), "Omega": (0.1, 10.0)}, initial_state=(0.1, 0.0))
+
+
+def hill_determinant(eps: float, Omega: float, c: float = C_MATHIEU, harmonics: int = 12) -> float:
+    """det of the real Hill matrix of the 2T-periodic solutions (odd multiples of Omega / 2)."""
+    n = np.arange(1, 2 * harmonics, 2)
+    k = n.size
+    H = np.zeros((2 * k, 2 * k))  # rows/cols: a_1, b_1, a_3, b_3, ...
+    for i, m in enumerate(n):
+        w = m * Omega / 2.0
+        H[2 * i, 2 * i] = 1.0 - w * w          # cos(m Omega t / 2) equation, a_m
+        H[2 * i, 2 * i + 1] = c * w            # c x' gives c w b_m
+        H[2 * i + 1, 2 * i + 1] = 1.0 - w * w  # sin equation, b_m
+        H[2 * i + 1, 2 * i] = -c * w
+        for j, nn in enumerate(n):             # eps cos(Omega t) x couples n to n +- 2
+            if nn + 2 == m or nn - 2 == m:
+                H[2 * i, 2 * j] += eps / 2.0
+                H[2 * i + 1, 2 * j + 1] += eps / 2.0
+            if m == 1 and nn == 1:             # cos(-Omega t / 2) = cos, sin(-Omega t / 2) = -sin
+                H[2 * i, 2 * j] += eps / 2.0
+                H[2 * i + 1, 2 * j + 1] -= eps / 2.0
+    return float(np.linalg.det(H))
+
+
+@pytest.fixture(scope="module")
+def mathieu_curves():
+    system = mathieu()
+    br = nldyn.continuation(system, {"Omega": 2.0}, "eps", 0.0, 0.6, transient=200, steps_per_period=400)
+    pd = next(b for b in br.bifurcations if b.kind == "PD")
+    up = nldyn.bifurcation_curve(system, br, pd, "Omega", 2.3)
+    down = nldyn.bifurcation_curve(system, br, pd, "Omega", 1.7)
+    return br, pd, up, down
+
+
+def test_mathieu_period_doubling_curve_against_the_hill_determinant(mathieu_curves):
+    """At every point of both sides of the tongue (at least 5 Omega values in all), eps on the curve equals the root
+    of the Hill determinant to 1e-6 (RK4 with 400 steps per period errs by about 1e-9 here)."""
+    br, pd, up, down = mathieu_curves
+    assert up.status == "reached Omega = 2.3" and down.status == "reached Omega = 1.7"
+    checked = 0
+    for curve in (up, down):
+        assert curve.kind == "PD" and curve.param == "eps" and curve.param2 == "Omega"
+        assert np.all(np.abs(curve.multipliers.real.min(axis=1) + 1.0) < 1e-7)
+        for eps, Omega in zip(curve.values, curve.values2):
+            root = brentq(hill_determinant, eps - 0.02, eps + 0.02, args=(Omega,), xtol=1e-14)
+            assert abs(eps - root) <= 1e-6, (Omega, eps, root)
+            checked += 1
+    assert checked >= 5
+    assert abs(pd.value - brentq(hill_determinant, 0.1, 0.5, args=(2.0,))) <= 1e-6
+
+
+def harmonic_balance_cusp(delta: float, alpha: float, beta: float) -> tuple[float, float]:
+    """(omega_c, gamma_c) of the first-order harmonic balance: with F(s) = s [(a + b s)^2 + c^2] - gamma^2, a =
+    alpha - omega^2, b = 3/4 beta, c = delta omega, the cusp has F_ss = 0 (a + b s = -b s / 2) and F_s = 0
+    (c^2 = 3/4 b^2 s^2): s = 2 c / (sqrt(3) b), a = -sqrt(3) c, so omega^2 - sqrt(3) delta omega - alpha = 0."""
+    omega = (math.sqrt(3) * delta + math.sqrt(3 * delta ** 2 + 4 * alpha)) / 2
+    b, c = 0.75 * beta, delta * omega
+    s = 2 * c / (math.sqrt(3) * b)
+    return omega, math.sqrt(s * ((b * s / 2) ** 2 + c ** 2))
+
+
+def test_duffing_fold_curves_meet_at_the_harmonic_balance_cusp():
+    """The fold of the resonance peak continued in (omega, gamma) turns at a cusp, located, within 2 % of the
+    first-order harmonic balance's (omega_c, gamma_c) = (1.0904, 0.2307), and comes back as the other fold: at gamma =
+    0.5 it passes the other fold the one-parameter branch located, to 5e-3 (linear interpolation between points)."""
+    d = duffing()
+    br = nldyn.continuation(d, HARD, "omega", 1.0, 2.5, transient=100, ds_max=0.5)
+    folds = sorted(b.value for b in br.bifurcations if b.kind == "SN")
+    assert len(folds) == 2
+    sn = next(b for b in br.bifurcations if b.kind == "SN")
+    curve = nldyn.bifurcation_curve(d, br, sn, "gamma", 0.05, ds_max=0.1)
+    cusps = [pt for pt in curve.points if pt.kind == "CPC"]
+    assert len(cusps) == 1 and cusps[0].located
+    omega_c, gamma_c = harmonic_balance_cusp(HARD["delta"], HARD["alpha"], HARD["beta"])
+    assert abs(cusps[0].value - omega_c) <= 0.02 * omega_c
+    assert abs(cusps[0].value2 - gamma_c) <= 0.02 * gamma_c
+    assert curve.status.startswith("left the range") and curve.values2[-1] > 0.5
+    after = cusps[0].after_point + 1  # past the cusp the curve is the other fold, gamma increasing
+    other = next(v for v in folds if abs(v - sn.value) > 1e-6)
+    assert abs(np.interp(0.5, curve.values2[after:], curve.values[after:]) - other) <= 5e-3  # linear between points
+    assert np.all(np.abs(curve.multipliers - 1.0).min(axis=1) < 1e-6)  # a multiplier +1 all along
+
+
+def test_curve_results_print_and_tabulate(mathieu_curves):
+    _, _, up, _ = mathieu_curves
+    frame = up.to_frame()
+    assert frame.columns[:3].tolist() == ["eps", "Omega", "kappa"] and len(frame) == len(up)
+    assert np.isnan(up.kappa).all() and up.period == 1
+    assert "period-doubling curve of 'damped-mathieu-test'" in str(up)
+    assert repr(up).startswith("Curve('damped-mathieu-test', PD, period 1")
+    assert up.points_frame().empty
+
+
+def test_curve_inputs_are_checked(mathieu_curves):
+    br, pd, _, _ = mathieu_curves
+    system = mathieu()
+    with pytest.raises(InputError, match="param2 = 'eps' is the branch's parameter"):
+        nldyn.bifurcation_curve(system, br, pd, "eps", 0.3)
+    with pytest.raises(InputError, match="param = 'Omgea'"):
+        nldyn.bifurcation_curve(system, br, pd, "Omgea", 2.3)
+    with pytest.raises(InputError, match="stop2 = 2.0 is the curve's first value"):
+        nldyn.bifurcation_curve(system, br, pd, "Omega", 2.0)
+    with pytest.raises(InputError, match="stop2"):
+        nldyn.bifurcation_curve(system, br, pd, "Omega", 50.0)
+    with pytest.raises(InputError, match="bounds"):
+        nldyn.bifurcation_curve(system, br, pd, "Omega", 2.3, bounds=(0.3, 0.2))
+    with pytest.raises(InputError, match="leave out the bifurcation"):
+        nldyn.bifurcation_curve(system, br, pd, "Omega", 2.3, bounds=(0.3, 0.4))
+    with pytest.raises(InputError, match="needs a Branch"):
+        nldyn.bifurcation_curve(system, "branch", pd, "Omega", 2.3)
+    with pytest.raises(InputError, match="max_steps"):
+        nldyn.bifurcation_curve(system, br, pd, "Omega", 2.3, max_steps=0)
+
+
+def test_a_curve_that_cannot_go_on_ends_with_a_status(mathieu_curves):
+    """Bounds on eps that the tongue's side leaves: the curve ends there with the reason, no exception."""
+    br, pd, _, _ = mathieu_curves
+    curve = nldyn.bifurcation_curve(mathieu(), br, pd, "Omega", 2.3, bounds=(0.0, pd.value + 0.01))
+    assert curve.status.startswith("left the range [0, ") and len(curve) >= 2
