@@ -165,3 +165,45 @@ def test_a_curve_that_cannot_go_on_ends_with_a_status(mathieu_curves):
     br, pd, _, _ = mathieu_curves
     curve = nldyn.bifurcation_curve(mathieu(), br, pd, "Omega", 2.3, bounds=(0.0, pd.value + 0.01))
     assert curve.status.startswith("left the range [0, ") and len(curve) >= 2
+
+
+def test_figures_of_curves(mathieu_curves):
+    """plot.curves puts the first parameter across and the second up; regime_map(curves=) keeps the map's limits and
+    names the curve kinds in its legend."""
+    _, _, up, down = mathieu_curves
+    system = mathieu()
+    fig = nldyn.plot.curves([up, down], system=system)
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "eps" and ax.get_ylabel() == "Omega"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["period-doubling curve (PD)"]
+    sw = nldyn.sweep(system, "Omega", np.linspace(1.8, 2.2, 5), param2="eps", values2=np.linspace(0.0, 0.4, 4),
+                     transient=20, progress=False, workers=1, steps_per_period=64)
+    fig = nldyn.plot.regime_map(sw, curves=[up, down])
+    ax = fig.axes[0]
+    assert ax.get_xlim()[0] >= 1.7 and ax.get_xlim()[1] <= 2.3  # the map's cells, not the curves'
+    texts = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
+    assert "period-doubling curve (PD)" in texts
+    with pytest.raises(InputError, match="curves = "):
+        nldyn.plot.regime_map(sw, curves=["not a curve"])
+
+
+def test_continue_cli_writes_the_curves(tmp_path, capsys):
+    from nldyn.cli.main import main
+
+    out = tmp_path / "duffing"
+    argv = ["continue", "--model", "duffing", *[a for kv in HARD.items() for a in ("--set", f"{kv[0]}={kv[1]}")],
+            "--param", "omega", "--range", "1:2.5", "--transient", "100", "--numerics", "continuation_ds_max=0.1"]
+    assert main([*argv, "--param2", "gamma", "--stop2", "0.05", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert text.count("CPC cusp of cycles") == 2  # each fold's curve reaches the same cusp
+    import pandas as pd
+    curves, codim2 = pd.read_csv(out / "curves.csv"), pd.read_csv(out / "codim2.csv")
+    assert set(curves["kind"]) == {"SN"} and set(codim2["kind"]) == {"CPC"}
+    assert codim2["omega"].max() - codim2["omega"].min() < 1e-9
+    assert (out / "curves.png").exists()
+    for extra, message in ((["--stop2", "0.1"], "--stop2 needs --param2"),
+                           (["--param2", "gamma"], "--param2 needs --stop2"),
+                           (["--param2", "omega", "--stop2", "1"], "--param2 'omega' is --param"),
+                           (["--param2", "gamma", "--stop2", "0.1", "--curves", "SN,XX"], "--curves 'SN,XX'")):
+        assert main([*argv, *extra, "--out", str(tmp_path / "x")]) == 2
+        assert message in capsys.readouterr().err

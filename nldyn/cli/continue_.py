@@ -74,6 +74,14 @@ def add_parser(sub) -> None:
                    "period); the steps per period are then kept along the branch")
     p.add_argument("--steps-per-period", type=int, default=None,
                    help="RK4 steps per full period (default: the step rule at START and STOP)")
+    p.add_argument("--param2", default=None, metavar="NAME",
+                   help="a second parameter: continue every fold (SN), period doubling (PD) and torus (NS) point the "
+                        "branches located in (--param, NAME), towards --stop2; writes curves.csv, codim2.csv and "
+                        "curves.png (the --range bounds the first parameter along the curves)")
+    p.add_argument("--stop2", type=float, default=None, metavar="VALUE", help="where the curves end in --param2 (they "
+                   "start at its value in --set, or its default)")
+    p.add_argument("--curves", default="SN,PD,NS", metavar="KINDS",
+                   help="which bifurcations to continue with --param2, comma-separated (default SN,PD,NS)")
     p.add_argument("--observable", default=None,
                    help="state component whose range is the amplitude and whose section points are plotted "
                         "(name or index; default the first that is not an angle)")
@@ -149,11 +157,68 @@ def _checked(args: argparse.Namespace):
                          "earlier run")
     if args.checkpoint is not None:
         fresh_checkpoint(Path(args.checkpoint), args.resume, args.overwrite, "--checkpoint")
+    _checked_curves(system, args)
     params = system.params(assignments(args.set))
     if args.param in assignments(args.set):
         raise InputError(f"--set {args.param}=...: {args.param!r} is the continuation parameter; give its values "
                          "with --range START:STOP")
     return system, params, start, stop, _starts(system, args.u0, args.starts), numerics_overrides(args.numerics)
+
+
+def _checked_curves(system, args) -> None:
+    """--param2, --stop2 and --curves, given together and valid."""
+    if args.param2 is None:
+        if args.stop2 is not None:
+            raise InputError("--stop2 needs --param2, the second parameter of the curves")
+        return
+    spec = system.parameter(args.param2)  # unknown names raise, with close matches
+    if args.param2 == args.param:
+        raise InputError(f"--param2 {args.param2!r} is --param; allowed: another parameter")
+    if spec.choices is not None or spec.integer:
+        raise InputError(f"--param2 {args.param2!r} takes {spec.allowed()}; allowed: a parameter with a continuous "
+                         "range")
+    if args.stop2 is None:
+        raise InputError("--param2 needs --stop2 VALUE, where the curves end")
+    try:
+        spec.check(args.stop2)
+    except InputError as exc:
+        raise InputError(f"--stop2 {args.stop2!r}: {exc}") from None
+    kinds = [k.strip() for k in args.curves.split(",") if k.strip()]
+    if not kinds or not set(kinds) <= {"SN", "PD", "NS"}:
+        raise InputError(f"--curves {args.curves!r}; allowed: a comma-separated subset of SN, PD, NS")
+    args.curve_kinds = tuple(kinds)
+
+
+def _curves(system, items, args, start: float, stop: float, numerics) -> list[tuple[object, dict]]:
+    """Every --curves bifurcation of every branch continued in (--param, --param2), with its record."""
+    from ..analysis.orbits.curves import bifurcation_curve
+
+    out = []
+    for n, (br, _) in enumerate(items):
+        for bif in br.bifurcations:
+            if bif.kind not in args.curve_kinds:
+                continue
+            curve = bifurcation_curve(system, br, bif, args.param2, args.stop2, bounds=sorted((start, stop)),
+                                      ds=args.ds, max_steps=args.max_steps, numerics=numerics)
+            out.append((curve, {"branch": n, "kind": bif.kind, args.param: bif.value}))
+    return out
+
+
+def _curve_frames(items, param2: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+    import pandas as pd
+
+    points, events = [], []
+    for n, (curve, rec) in enumerate(items):
+        df = curve.to_frame()
+        if len(df):
+            df.insert(0, "point", range(len(df)))
+            df.insert(0, "kind", curve.kind)
+            df.insert(0, "branch", rec["branch"])
+            df.insert(0, "curve", n)
+            points.append(df)
+        events += [{"curve": n, "branch": rec["branch"], **pt.row()} for pt in curve.points]
+    return (pd.concat(points, ignore_index=True) if points else pd.DataFrame(columns=["curve", "branch", "kind"]),
+            pd.DataFrame(events))
 
 
 def _period_unit(system) -> str:
@@ -259,6 +324,7 @@ def _meta(args, system, roots, items, start, stop, starts, numerics, wall, writt
         "options": {"period": args.period, "ds": args.ds, "max_steps": args.max_steps,
                     "switch_levels": args.switch_levels, "transient": args.transient,
                     "steps_per_period": args.steps_per_period, "dt": args.dt, "observable": args.observable,
+                    "param2": args.param2, "stop2": args.stop2, "curves": args.curves if args.param2 else None,
                     "workers": args.workers, "checkpoint": args.checkpoint, "resume": args.resume},
         "numerics": numerics.as_dict(),
         "branches": [{"branch": n, **rec, "period": br.period, "points": len(br),
@@ -296,6 +362,7 @@ def run(args: argparse.Namespace) -> int:
     switch = {"ds": args.ds, "max_steps": args.max_steps, "numerics": numerics,
               "observable": observable}
     items = _cascade(system, roots, stop, args.switch_levels, switch)
+    curves = _curves(system, items, args, start, stop, numerics) if args.param2 is not None else []
     wall = time.perf_counter() - t0
 
     points, bifs = _frames(system, args.param, items)
@@ -305,17 +372,36 @@ def run(args: argparse.Namespace) -> int:
             frame.to_csv(tmp, index=False, float_format="%.17g")
     if write_parquet(points, out / "branch.parquet", True if args.parquet else None):
         written.append(out / "branch.parquet")
+    if args.param2 is not None:
+        for name, frame in zip(("curves.csv", "codim2.csv"), _curve_frames(curves, args.param2)):
+            with atomic(out / name) as tmp:
+                frame.to_csv(tmp, index=False, float_format="%.17g")
+            written.append(out / name)
+        if not args.no_plots and any(len(c) for c, _ in curves):
+            fig = plot.curves([c for c, _ in curves if len(c)], system=system)
+            with atomic(out / "curves.png") as tmp:
+                fig.savefig(tmp, dpi=110, format="png")
+            written.append(out / "curves.png")
     if not args.no_plots:
         fig = plot.branches([br for br, _ in items], system=system)
         with atomic(out / "branch.png") as tmp:
             fig.savefig(tmp, dpi=110, format="png")
         written.append(out / "branch.png")
-    write_json(out / "branch.json", _meta(args, system, roots, items, start, stop, starts, numerics, wall,
-                                          written))
+    meta = _meta(args, system, roots, items, start, stop, starts, numerics, wall, written)
+    if args.param2 is not None:
+        meta["curves"] = [{"curve": n, **rec, "param2": args.param2, "stop2": args.stop2, "points": len(c),
+                           "status": c.status, "codim2": [_plain(pt.row()) for pt in c.points]}
+                          for n, (c, rec) in enumerate(curves)]
+    write_json(out / "branch.json", meta)
     if not args.quiet:
         print(f"{system.name}: {len(items)} branch{'es' if len(items) != 1 else ''} in {args.param} from {start:g} "
               f"towards {stop:g}, {len(bifs)} bifurcation{'s' if len(bifs) != 1 else ''}, {wall:.1f} s -> {out}")
         print("\n".join(_summary(items, args.param)))
+        for n, (c, rec) in enumerate(curves):
+            print(f"  curve {n} ({c.name} from branch {rec['branch']} at {args.param} = {rec[args.param]:.9g}): "
+                  f"{len(c)} points; {c.status}")
+            for pt in c.points:
+                print(f"    {pt}")
     if not any(len(br) for br, _ in items):
         print(f"nldyn: no branch could start: {items[0][0].status}", file=sys.stderr)
         return 1

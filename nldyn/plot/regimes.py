@@ -12,6 +12,7 @@ from .._inputs import is_integer, shown
 from ..errors import InputError
 from ..sweeps.result import Sweep
 from .canvas import canvas
+from .curves import as_curves, draw_curves
 from .labels import _colors_of, _label_legend, legend_entries
 from .sweeps import MIN_BAND, _checked, _checked_bands, _directions, _draw_bands, _labelled, _title, _xaxis
 from .units import axis_label
@@ -113,7 +114,7 @@ def regime_strip(sw: Sweep, *, bands=None, colors=None, ax=None) -> Figure:
     return fig
 
 
-def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, colors=None, ax=None) -> Figure:
+def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, colors=None, ax=None, curves=None) -> Figure:
     """2-D regime map: the label over the first swept parameter (horizontal) and the second (vertical).
 
     Parameters
@@ -128,6 +129,10 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, colors=N
         Label -> colour, as for :func:`bifurcation`.
     ax : Axes or sequence of Axes, optional
         Draw into these (one per direction drawn); default a new figure.
+    curves : Curve or sequence of Curve, optional
+        Bifurcation curves (:func:`nldyn.bifurcation_curve`) in the map's two parameters, drawn over every panel
+        (fold solid, period doubling dashed, torus dash-dotted, black on a white halo; codimension-2 points marked),
+        the map's limits kept.
 
     Returns
     -------
@@ -138,9 +143,11 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, colors=N
     Raises
     ------
     InputError
-        For a 1-D sweep or an argument outside the allowed values.
+        For a 1-D sweep, curves of other parameters, or an argument outside the allowed values.
     """
     df = _labelled(_checked(sw, dims=2))
+    if curves is not None:
+        as_curves(curves)
     ics = int(df["ic"].max()) + 1
     if not is_integer(ic) or not 0 <= ic < ics:
         raise InputError(f"ic = {shown(ic)}; allowed: an initial condition of the sweep, 0 .. {ics - 1}")
@@ -163,7 +170,9 @@ def regime_map(sw: Sweep, direction: str | None = None, ic: int = 0, *, colors=N
             ax_d.set_yscale("log")
         ax_d.set_ylabel(axis_label(ax2.name, sw.units.get(ax2.name)))
         ax_d.set_title(f"sweep {d}" if d != "fixed" else "fixed initial condition", fontsize=9)
-    _label_legend(fig, axes, own, colors)
+        if curves is not None:
+            handles = draw_curves(ax_d, curves, ax1.name, ax2.name)
+    _label_legend(fig, axes, own, colors, extra=handles if curves is not None else ())
     if own:
         fig.suptitle(_title(sw, f"regime map {ax1.name} x {ax2.name}"))
     return fig
