@@ -202,9 +202,16 @@ def test_its_run_is_a_map_with_every_member_the_analysers_read(system):
 def test_its_period_map_is_what_the_run_advances(system):
     run = _run(system)
     run.settle()
-    if system.autonomous:
-        with pytest.raises(nldyn.InputError, match="autonomous"):
-            run.period_map(1)
+    if system.autonomous:  # the shooting function's start: the next return, and the time of two more
+        u = run.state
+        smap = run.period_map(2)
+        y = smap.start(u)
+        points, times = run.returns(3)
+        np.testing.assert_allclose(y[:-1], points[0], rtol=1e-9, atol=1e-9 * np.abs(points[0]).max())
+        assert y[-1] == pytest.approx(times[2] - times[0], rel=1e-9)
+        image = smap.image(y, tangents=True)  # T / steps is not the run's step: equal to the RK4 error
+        np.testing.assert_allclose(image.state, points[2], rtol=1e-5, atol=1e-5 * np.abs(points[2]).max())
+        assert image.monodromy.shape == (system.dim, system.dim) and np.all(np.isfinite(image.monodromy))
         return
     u = run.state
     image = run.period_map(2).image(u, tangents=True)
