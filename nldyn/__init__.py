@@ -37,7 +37,7 @@ _WHERE = {
     "equilibrium_continuation": "analysis.equilibria.continuation",
     "EquilibriumBranch": "analysis.equilibria.branch", "EquilibriumBifurcation": "analysis.equilibria.branch",
     "hopf_branch": "analysis.equilibria.cycles", "bifurcation_curve": "analysis.orbits.curves",
-    "Curve": "analysis.orbits.curve", "Codim2Point": "analysis.orbits.curve",
+    "Curve": "analysis.orbits.curve", "Codim2Point": "analysis.orbits.curve", "continue_curves": "sweeps.curves",
 }
 """Where each public name lives: nldyn imports it when it is first used (PEP 562), so that ``import nldyn`` and
 ``nldyn --help`` take a fraction of a second, and matplotlib, scipy and numba load only for what needs them."""

@@ -272,6 +272,10 @@ class Numerics:
     hopf_switch_amplitude: float = field(default=1e-2, metadata={"scope": "when changed"})
     """Hopf branch switch: the first limit cycle is sought with this radius times max(1, max |u|) of the Hopf point's
     state, at the parameter offset the normal form gives for it (r^2 = -beta / (l1 omega))."""
+    cusp_tangent_ratio: float = field(default=1e-3, metadata={"scope": "when changed"})
+    """Bifurcation curves: a cusp is located where the parameter part of the curve's unit tangent falls to at most
+    this times its size at the ends of the bracket it was found in (1e-11 at hardening Duffing's cusp); above, it is
+    only detected (the projection reversed in a sharp turn or at a corner)."""
 
 
     # --- how the work is carried out (never a result) -------------------------------------------------
@@ -326,7 +330,7 @@ class Numerics:
                      "newton_tol", "param_fd_step", "continuation_ds", "continuation_ds_min", "continuation_ds_max",
                      "bifurcation_tol", "jump_multiplier_distance", "multiplier_real_tol", "switch_amplitude",
                      "eigenvalue_zero_tol", "hopf_fd_step", "hopf_fd_step_no_jac", "hopf_degenerate_tol",
-                     "hopf_switch_amplitude"):
+                     "hopf_switch_amplitude", "cusp_tangent_ratio"):
             value = getattr(self, name)
             finite = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
             if not (finite and value >= 0):

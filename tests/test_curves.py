@@ -207,3 +207,77 @@ def test_continue_cli_writes_the_curves(tmp_path, capsys):
                            (["--param2", "gamma", "--stop2", "0.1", "--curves", "SN,XX"], "--curves 'SN,XX'")):
         assert main([*argv, *extra, "--out", str(tmp_path / "x")]) == 2
         assert message in capsys.readouterr().err
+
+
+# --- the gear: the one-parameter branches cross the curves where they located their bifurcations ------------------
+@pytest.fixture(scope="module")
+def gear():
+    from nldyn.models import curve_face_gear
+    return curve_face_gear("paper")
+
+
+def _located_on_branch(gear, curve, kind: str, start: float, u0=None) -> tuple[float, float]:
+    """(Omega of the curve's last point, Omega where a one-parameter continuation at that point's backlash, on the
+    curve's step grid, from ``start`` across it (from ``u0``, or from rest settled), locates its ``kind``)."""
+    omega, b = float(curve.values[-1]), float(curve.values2[-1])
+    stop = omega + 2 * (omega - start)
+    branch = nldyn.continuation(gear, {"backlash": b}, "Omega", start, stop, u0=u0,
+                                transient="auto" if u0 is None else 0, steps_per_period=curve.steps_per_period,
+                                ds_max=0.5, max_steps=400)
+    found = [x.value for x in branch.bifurcations if x.kind == kind and x.located]
+    assert found, (kind, b, branch.status)
+    return omega, min(found, key=lambda v: abs(v - omega))
+
+
+def test_gear_branches_cross_the_pd_curve_where_they_locate_it(gear):
+    """The period doubling ending the stable period-1 stretch below Omega = 0.38 (2b = 40 um) continued in backlash to
+    33, 60 and 80 um (at 30 um the branch at fixed backlash has three period doublings within 0.02 of Omega and
+    folds back: the curve nears the corner where it stops, at 23.3 um); at each, the one-parameter continuation in
+    Omega locates its own period doubling within 1e-6
+    of the curve's Omega (the locator's bracket is bifurcation_tol max(1, |x|) = 5e-7 in arclength here), from the
+    period-1 orbit settled 0.02 above the curve, on the curve's step grid."""
+    branch = nldyn.continuation(gear, None, "Omega", 0.40, 0.36, ds_max=1.0, max_steps=300)
+    pd = next(b for b in branch.bifurcations if b.kind == "PD")
+    assert abs(pd.value - 0.3765) < 1e-3
+    for stop in (33.0, 60.0, 80.0):
+        curve = nldyn.bifurcation_curve(gear, branch, pd, "backlash", stop, bounds=(0.3, 5.0), ds_max=2.0)
+        assert curve.status == f"reached backlash = {stop:g}"
+        omega, located = _located_on_branch(gear, curve, "PD", float(curve.values[-1]) + 0.02)  # stable there
+        assert abs(located - omega) <= 1e-6, (stop, omega, located)
+
+
+def test_gear_branches_cross_the_isola_fold_curve_where_they_locate_it(gear):
+    """The fold near Omega = 2.41 of the large period-1 orbit of the basins at 2b = 100 um, Omega = 2.2 (started from
+    one of its points, docs/basins.md) continued in backlash to 110, 130 and 150 um; at each, the one-parameter
+    continuation from the curve's orbit 1e-4 inside the isola locates its own fold within 1e-6 of the curve's Omega."""
+    params = {"backlash": 100.0, "Omega": 2.2}
+    branch = nldyn.continuation(gear, params, "Omega", 2.2, 3.0, u0=(-80.4686, -97.0378), transient=0, ds_max=2.0,
+                                max_steps=400)
+    sn = next(b for b in branch.bifurcations if b.kind == "SN")
+    assert abs(sn.value - 2.4134) < 1e-3
+    for stop in (110.0, 130.0, 150.0):
+        curve = nldyn.bifurcation_curve(gear, branch, sn, "backlash", stop, bounds=(0.3, 5.0), ds_max=2.0)
+        assert curve.status == f"reached backlash = {stop:g}"
+        omega = float(curve.values[-1])
+        omega, located = _located_on_branch(gear, curve, "SN", omega - 1e-4, curve.states[-1])  # the isola's side
+        assert abs(located - omega) <= 1e-6, (stop, omega, located)
+
+
+def test_continue_curves_resumes_with_the_same_curves_and_points(tmp_path):
+    """Two fold curves of Duffing (each reaches the cusp) run on 2 workers into a checkpoint, then resumed: the same
+    curves, codimension-2 points included, to the bit; a rerun into the folder without resume is refused."""
+    d = duffing()
+    br = nldyn.continuation(d, HARD, "omega", 1.0, 2.5, transient=100, ds_max=0.5)
+    folds = [b for b in br.bifurcations if b.kind == "SN"]
+    starts = [(br, folds[0], 0.05), (br, folds[1], 0.05)]
+    kw = dict(ds_max=0.1, progress=False, checkpoint=tmp_path / "ck")
+    first = nldyn.continue_curves(d, starts, "gamma", workers=2, **kw)
+    again = nldyn.continue_curves(d, starts, "gamma", workers=1, resume=True, **kw)
+    for a, b in zip(first, again):
+        assert np.array_equal(a.values, b.values) and np.array_equal(a.states, b.states)
+        assert a.points == b.points and a.status == b.status
+    assert all(any(p.kind == "CPC" for p in c.points) for c in first)
+    with pytest.raises(InputError):
+        nldyn.continue_curves(d, starts, "gamma", workers=1, **kw)
+    with pytest.raises(InputError, match="starts = "):
+        nldyn.continue_curves(d, [(br, 0.05)], "gamma")

@@ -67,7 +67,7 @@ def basins_step(gear, o, quick: bool) -> dict:
     for name in ("contact", "back contact", "separated"):
         attractors[f"fraction_{name.replace(' ', '_')}"] = [a.classification.region_fractions.get(name, 0.0)
                                                             for a in b.attractors]
-    folds, newton = [], []
+    folds, newton, branches = [], [], []
     for a in b.attractors:
         refined = periodic_orbit(gear, params, period=a.period or 1, u0=a.points[0], numerics=o.numerics)
         gap = float(np.abs(refined.state - a.points[0]).max())
@@ -77,6 +77,7 @@ def basins_step(gear, o, quick: bool) -> dict:
             branch = continuation(gear, params, "Omega", POINT["Omega"], stop, period=a.period or 1,
                                   u0=a.points[0], ds_max=DS_MAX, max_steps=300 if quick else 2000,
                                   numerics=o.numerics)
+            branches.append((a.id, stop, branch))
             for bif in branch.bifurcations:
                 folds.append({"attractor": a.id, "towards Omega": stop, "kind": bif.kind, "Omega": bif.value,
                               "located": bif.located})
@@ -101,4 +102,4 @@ def basins_step(gear, o, quick: bool) -> dict:
              f"Basin fractions along Omega at 2b = {POINT['backlash']:g} um ({along.results[0].labels.size} random "
              "starts per value, 95 % intervals), with the folds the continuation of each attractor located")
     return {"basins": b, "along": along, "low": low, "folds": fold_table, "seconds": seconds,
-            "attractors": attractors}
+            "attractors": attractors, "branches": branches}

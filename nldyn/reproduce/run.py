@@ -29,13 +29,15 @@ from ..models import curve_face_gear
 from ..models.curve_face_gear import PRESET_NOTES, PRESETS
 from . import steps
 from .calibration_report import calibration_section
+from .curves import PD_BACKLASH, crossing, curves_step, lowest_backlash
 from .multistable import ALONG, LOW_RANGE, POINT, basins_step
 from .paper import RULE, backlash_evidence, exponent_words, shift_only
 from .report import Report
 
 STAGES = {"omega": "Omega ranges (up and down sweeps, verified)", "continuation": "branches of periodic orbits",
           "figures": "Figs. 4-7 points", "backlash": "backlash study (Fig. 8)", "map": "Omega x backlash regime map",
-          "basins": "basins of attraction", "calibration": "calibration re-scored"}
+          "basins": "basins of attraction", "curves": "bifurcation curves in two parameters",
+          "calibration": "calibration re-scored"}
 """The stages of the reproduction, as its progress bar names them."""
 
 
@@ -80,8 +82,9 @@ def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, work
     branches = stage("continuation", lambda: steps.continuation_step(gear, o, settings.quick, omega["sweep"]))
     fig_rows = stage("figures", lambda: steps.figure_points(gear, o))
     trend = stage("backlash", lambda: steps.backlash_study(gear, o, settings.backlash))
-    stage("map", lambda: steps.regime_map(gear, o, settings.map_omegas, settings.map_backlash))
+    mp = stage("map", lambda: steps.regime_map(gear, o, settings.map_omegas, settings.map_backlash))
     multi = stage("basins", lambda: basins_step(gear, o, settings.quick))
+    curves = stage("curves", lambda: curves_step(gear, o, settings.quick, branches, multi, mp))
     calib = stage("calibration", lambda: steps.calibration(o, settings.quick, recalibrate))
     stages.set_postfix_str("writing the report")
     stages.close()
@@ -90,12 +93,12 @@ def reproduce(out: str | Path = "nldyn-out/reproduce", quick: bool = False, work
                                          "provenance": p.provenance, "description": p.description}
                                         for p in gear.parameters]))
     elapsed = time.perf_counter() - start
-    _report(o, settings, omega, branches, fig_rows, trend, calib, elapsed, multi).write(o.out)
+    _report(o, settings, omega, branches, fig_rows, trend, calib, elapsed, multi, curves).write(o.out)
     return o.tables
 
 
 def _report(o: steps.Output, settings: Settings, omega: dict, branches: dict, fig_rows, trend, calib: dict,
-            elapsed: float, multi: dict) -> Report:
+            elapsed: float, multi: dict, curves: dict) -> Report:
     t, f = o.tables, o.figures
     rep = Report("nldyn reproduction of Lin, Liu & Gu (2014): curve-face gear regimes")
     reading = ", ".join(f"{k} = {v:g}" for k, v in PRESETS["paper"].items())
@@ -113,7 +116,8 @@ def _report(o: steps.Output, settings: Settings, omega: dict, branches: dict, fi
     rep.heading("Summary")
     rep.bullets(_claims(t["regime_table"], omega["score"], omega["stable"], t["boundaries"], fig_rows, trend,
                         t["backlash"])
-                + _branch_claims(t["continuation_boundaries"]) + [_basins_claim(multi), _calibration_claim(calib)])
+                + _branch_claims(t["continuation_boundaries"]) + [_basins_claim(multi)] + _curves_claims(curves)
+                + [_calibration_claim(calib)])
     rep.heading("Regime table: the paper against nldyn")
     rep.text(f"Omega grid: {settings.omega_points} log-spaced points on [0.01, 5] (up sweep). How an nldyn result "
              f"is put in the paper's terms: {RULE}. Overall agreement {omega['score']['agreement']:.1%}.")
@@ -144,6 +148,7 @@ def _report(o: steps.Output, settings: Settings, omega: dict, branches: dict, fi
     rep.heading("Regime map Omega x backlash")
     rep.figure(*f["map_omega_backlash"])
     _basins_section(rep, t, f, multi)
+    _curves_section(rep, t, f, curves)
     calibration_section(rep, t, f, calib)
     rep.heading("Parameters of the 'paper' preset, with provenance")
     rep.table(t["parameters"], "parameters.csv")
@@ -214,6 +219,52 @@ def _basins_section(rep: Report, t: dict, f: dict, multi: dict) -> None:
              f"show {low.n_tracks} attractor(s) (basins_low_omega.csv). An earlier calibration of the model had two "
              "stable period-1 orbits there (folds at 0.6986 and 0.7904); the current reading's period-1 branch has no "
              "fold on 0.3-5, so the multistability is shown where this reading has it.")
+
+
+def _curves_claims(curves: dict) -> list[str]:
+    """What the curves say about the paper's regimes, in one or two sentences each."""
+    lines = []
+    pd_point, backlash = curves["pd"], curves["backlash"]
+    pd_curves = [c for c in backlash if c.kind == "PD"]
+    if pd_point is not None and pd_curves:
+        at = {b: crossing(c, b) for c in pd_curves for b in (20.0, 60.0) if crossing(c, b) is not None}
+        moves = ", ".join(f"Omega = {w:.4f} at 2b = {b:g} um" for b, w in sorted(at.items()))
+        lines.append(f"The paper's boundary 0.38 (chaotic below, nine-cycle above) is the period-doubling curve of the "
+                     f"period-1 orbit: Omega = {pd_point.value:.4f} at the preset's 2b = 40 um; "
+                     f"{moves or 'no crossing'}. Below that curve the period-1 orbit is unstable: the response there "
+                     "is not the nine-cycle.")
+    folds = [c for c in backlash if c.kind == "SN"]
+    low = lowest_backlash(folds)
+    if low is not None:
+        lines.append(f"The coexisting large period-1 orbits of the basins stage live on an isola bounded by two fold "
+                     f"curves, which meet at 2b = {low:.1f} um: below that backlash the gear has no such orbit, so the "
+                     "multistability the basins show starts there.")
+    if pd_point is not None:
+        lines.append("No fold or period-doubling curve of the period-1 orbit ends the paper's other regimes (0.96, "
+                     f"3.0) at 2b = 40 um: its branch is stable from {pd_point.value:.4f} to 5, so those boundaries "
+                     "are changes of the response's shape, not bifurcations of this orbit.")
+    return lines
+
+
+def _curves_section(rep: Report, t: dict, f: dict, curves: dict) -> None:
+    rep.heading("Bifurcation curves in two parameters: how the boundaries move")
+    rep.text("Each bifurcation an earlier stage located is continued in two parameters (nldyn.continue_curves: the "
+             "minimally augmented system of the fold or period doubling, pseudo-arclength with the second parameter "
+             "as the continuation parameter, docs/numerics.md \"Bifurcation curves in two parameters\"): the period "
+             "doubling that ends the stable period-1 stretch below Omega = 0.38 in (Omega, 2b) towards "
+             f"{PD_BACKLASH[0]:g} and {PD_BACKLASH[1]:g} um and in (Omega, e1), and the two folds of the isola the "
+             f"basins stage found at 2b = 100 um. {len(curves['names'])} curves in {curves['seconds']:.0f} s. Where a "
+             "curve stops before its target, its status says why; on this piecewise-smooth model a curve can stop "
+             "where no corrector converges, at a point where the orbit's contact pattern changes (a corner of the "
+             "curve, not a smooth bifurcation).")
+    rep.table(t["curves_summary"], "curves_summary.csv")
+    if len(t["curves_codim2"]):
+        rep.table(t["curves_codim2"][["curve", "kind", "name", "Omega", *[c for c in ("backlash", "e1")
+                                                                          if c in t["curves_codim2"]], "located"]],
+                  "curves_codim2.csv")
+    for name in ("map_omega_backlash_curves", "curves_omega_e1"):
+        if name in f:
+            rep.figure(*f[name])
 
 
 def _branch_claims(bounds: pd.DataFrame) -> list[str]:

@@ -205,7 +205,7 @@ def backlash_study(gear, o: Output, values) -> dict:
     return backlash_trend(df)
 
 
-def regime_map(gear, o: Output, omegas: int, backlash) -> None:
+def regime_map(gear, o: Output, omegas: int, backlash):
     """The 2-D map Omega x total backlash (files map_omega_backlash.*, figure map_omega_backlash)."""
     mp = sweep(gear, "Omega", np.geomspace(0.01, 5.0, omegas), param2="backlash", values2=list(backlash),
                numerics=o.numerics, workers=o.workers, progress=o.progress)
@@ -213,6 +213,7 @@ def regime_map(gear, o: Output, omegas: int, backlash) -> None:
     o.tables["map_omega_backlash"] = mp.to_frame()
     o.figure(plot.regime_map(mp, colors=o.label_colors(mp.results)), "map_omega_backlash",
              "Label over Omega (log) and total backlash 2b [um]")
+    return mp
 
 
 QUICK_THINNING = 4

@@ -35,7 +35,8 @@ class Codim2Point:
     test function, and locates it by regula falsi on the arclength, every trial point corrected onto the curve
     (``nldyn.analysis.orbits.curves``), except the cusp, which is detected where the curve's projection on the
     parameter plane reverses and located where the parameter part of its tangent changes sign along the incoming
-    direction. ``Curve.points`` holds them in curve order; ``row`` gives its table row.
+    direction (``located`` only if the whole parameter part vanishes there, ``numerics.cusp_tangent_ratio``).
+    ``Curve.points`` holds them in curve order; ``row`` gives its table row.
 
     Attributes
     ----------

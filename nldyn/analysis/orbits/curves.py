@@ -21,9 +21,11 @@ NS     prod(mu - 1), prod(mu + 1)                          LPNS, PDNS
 
 A cusp (CPC) of a fold curve is where the curve's projection on the parameter plane reverses (two fold curves
 meet tangentially): detected when consecutive parameter chords point against each other, located where the
-parameter part of the curve's tangent changes sign along the incoming direction. Not built: the degenerate cases
-that need the normal-form coefficients of the codimension-1 bifurcation (generalised period doubling GPD, Chenciner
-CH), which are neither detected nor located.
+parameter part of the curve's tangent changes sign along the incoming direction, and ``located`` only if the whole
+parameter part vanishes there (at most ``numerics.cusp_tangent_ratio`` of its size at the bracket's ends): a sharp
+turn of a smooth curve, or a corner of a piecewise-smooth one, is reported as detected, not located. Not built: the
+degenerate cases that need the normal-form coefficients of the codimension-1 bifurcation (generalised period
+doubling GPD, Chenciner CH), which are neither detected nor located.
 """
 
 from __future__ import annotations
@@ -61,6 +63,10 @@ def _pairs(mu: np.ndarray) -> float:
 
 class CurveTracer(Tracer):
     """The tracer of a bifurcation curve: the branch tracer on the augmented map, with the codimension-2 tests."""
+
+    easy_iterations = 3
+    """The test functions' rows of the Jacobian are difference quotients: Newton converges a little slower than on a
+    branch (a factor 1e-2 per iteration on the gear near grazing), so three iterations still count as easy."""
 
     def __init__(self, smap: AugmentedMap, num: Numerics, tol: float):
         super().__init__(smap, num, tol)
@@ -145,9 +151,14 @@ class CurveTracer(Tracer):
             lo, hi, where = (prev, a, after - 1) if np.isfinite(f_a) and f_a < 0 else (a, b, after)
             chord = hi.x - lo.x
             pt, bracket, located = self.locate(lo, hi, chord / np.linalg.norm(chord), "CPC")
+            ends = [self.null_tangent(p, along) for p in (lo, hi, pt)]
         finally:
             self._cusp = None
-        return [self._record("CPC", pt, where, bracket, located)]
+        if any(t is None for t in ends):
+            return []
+        sizes = [float(np.linalg.norm(self.parameter_part(t))) for t in ends]
+        vanishes = sizes[2] <= self.num.cusp_tangent_ratio * max(sizes[:2])
+        return [self._record("CPC", pt, where, bracket, located and vanishes)]
 
     def _record(self, kind: str, pt: Point, after: int, bracket: float, located: bool) -> Codim2Point:
         z, value2 = pt.x[:-1], float(pt.x[-1])

@@ -176,6 +176,10 @@ def norm(x: np.ndarray) -> float:
 class Tracer:
     """The corrector, the test functions and the locator of one branch (one map, one tolerance)."""
 
+    easy_iterations = 2
+    """A corrector that converged in at most this many iterations lets the step grow (by 1.5; 3 more shrink it by
+    0.7): Newton with the exact monodromy converges quadratically."""
+
     def __init__(self, smap: PeriodMap | FlowPeriodMap, num: Numerics, tol: float):
         self.smap, self.num, self.tol = smap, num, tol
         self.d = smap.size  # the unknowns besides the parameter
@@ -353,7 +357,8 @@ def trace(tracer: Tracer, first: Point, tangent: np.ndarray, lo: float, hi: floa
             break
         chord = b.x - a.x
         tangent = chord / np.linalg.norm(chord)
-        ds = min(ds * 1.5, ds_max) if b.iterations <= 2 else (ds * 0.7 if b.iterations >= 5 else ds)
+        easy = tracer.easy_iterations
+        ds = min(ds * 1.5, ds_max) if b.iterations <= easy else (ds * 0.7 if b.iterations >= easy + 3 else ds)
         ds = max(ds, ds_min)
     return points, found, status
 
