@@ -267,8 +267,8 @@ class Numerics:
     4e-11): the step of B and C, (eps^(2/3))^(1/4) = eps^(1/6), for l1 to about 1e-5 of its scale."""
     hopf_degenerate_tol: float = field(default=1e-4, metadata={"scope": "when changed"})
     """Hopf points: the first Lyapunov coefficient is 'degenerate' (neither sub- nor supercritical) when |l1| is
-    at most this times its scale, (|<p, C(q,q,conj q)>| + 2 |<p, B(q, A^-1 B(q, conj q))>| + |<p, B(conj q,
-    (2 i omega - A)^-1 B(q, q))>|) / (2 omega): above the finite differences' error without ``jac``."""
+    at most this times its scale, ``(|<p, C(q, q, conj q)>| + 2 |<p, B(q, A^-1 B(q, conj q))>| + |<p, B(conj q,
+    (2 i omega - A)^-1 B(q, q))>|) / (2 omega)``: above the finite differences' error without ``jac``."""
     hopf_switch_amplitude: float = field(default=1e-2, metadata={"scope": "when changed"})
     """Hopf branch switch: the first limit cycle is sought with this radius times max(1, max |u|) of the Hopf point's
     state, at the parameter offset the normal form gives for it (r^2 = -beta / (l1 omega))."""

@@ -26,7 +26,7 @@ def check_bounds(system) -> None:
     roles = {"rhs": system.rhs, "jac": system.jac,
              "excitation": system.excitation.function if system.excitation else None,
              "switches": system.switches.function if system.switches else None}
-    if all(fn is None or fn.py_func.__module__.partition(".")[0] == "nldyn" for fn in roles.values()):
+    if all(fn is None or (fn.py_func.__module__ or "").partition(".")[0] == "nldyn" for fn in roles.values()):
         return
     try:
         p = system.params().kernel

@@ -229,10 +229,13 @@ def _curves_claims(curves: dict) -> list[str]:
     if pd_point is not None and pd_curves:
         at = {b: crossing(c, b) for c in pd_curves for b in (20.0, 60.0) if crossing(c, b) is not None}
         moves = ", ".join(f"Omega = {w:.4f} at 2b = {b:g} um" for b, w in sorted(at.items()))
+        low = min(pd_curves, key=lambda c: c.values2.min() if len(c) else np.inf)
+        end = (f"; towards smaller backlash it reaches Omega = {low.values[-1]:.4f} at 2b = {low.values2[-1]:.1f} um "
+               f"({low.status})") if len(low) else ""
         lines.append(f"The paper's boundary 0.38 (chaotic below, nine-cycle above) is the period-doubling curve of the "
                      f"period-1 orbit: Omega = {pd_point.value:.4f} at the preset's 2b = 40 um; "
-                     f"{moves or 'no crossing'}. Below that curve the period-1 orbit is unstable: the response there "
-                     "is not the nine-cycle.")
+                     f"{moves or 'no crossing'}{end}. Below that curve the period-1 orbit is unstable: the response "
+                     "there is not the nine-cycle.")
     folds = [c for c in backlash if c.kind == "SN"]
     low = lowest_backlash(folds)
     if low is not None:

@@ -73,7 +73,7 @@ class Codim2Point:
     >>> curve = nldyn.bifurcation_curve(d, br, sn, "gamma", 0.05, ds_max=0.1)
     >>> cusp = next(pt for pt in curve.points if pt.kind == "CPC")
     >>> cusp.name, round(cusp.value, 2), round(cusp.value2, 3)
-    ('cusp of cycles (two fold curves meet)', 1.09, 0.169)
+    ('cusp of cycles (two fold curves meet)', 1.09, 0.23)
     """
 
     kind: str

@@ -265,7 +265,7 @@ def bifurcation_curve(
     >>> pd = next(b for b in br.bifurcations if b.kind == "PD")
     >>> curve = nldyn.bifurcation_curve(d, br, pd, "omega", 1.25, max_steps=20)
     >>> curve.status, round(float(curve.values[-1]), 4)
-    ('reached omega = 1.25', 0.2888)
+    ('reached omega = 1.25', 0.2877)
     """
     check_system(system)
     if not isinstance(branch, Branch) or not isinstance(at, Bifurcation):

@@ -221,10 +221,9 @@ class Refinement:
     close the response is to losing stability); ``leading_kind`` how the leading multiplier would leave the
     unit circle; ``stable``; ``multipliers`` (dim,) complex, largest modulus first; ``state`` (dim,) the
     refined fixed point at phase 0; ``period_time`` the orbit's period in the system's time unit (a flow's from
-Newton) and ``trivial_multiplier`` a flow's multiplier along the orbit (NaN otherwise), neither a column. Its
-columns are ``orbit_period``, ``orbit_status``, ``orbit_residual``,
-    ``orbit_iterations``, ``max_abs_multiplier``, ``orbit_leading_kind``, ``orbit_stable`` and
-    ``multiplier_<k>_re``/``_im``/``_abs``.
+    Newton) and ``trivial_multiplier`` a flow's multiplier along the orbit (NaN otherwise), neither a column. Its
+    columns are ``orbit_period``, ``orbit_status``, ``orbit_residual``, ``orbit_iterations``, ``max_abs_multiplier``,
+    ``orbit_leading_kind``, ``orbit_stable`` and ``multiplier_<k>_re``/``_im``/``_abs``.
     """
 
     status: str
