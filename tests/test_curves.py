@@ -281,3 +281,60 @@ def test_continue_curves_resumes_with_the_same_curves_and_points(tmp_path):
         nldyn.continue_curves(d, starts, "gamma", workers=1, **kw)
     with pytest.raises(InputError, match="starts = "):
         nldyn.continue_curves(d, [(br, 0.05)], "gamma")
+
+
+@njit(cache=True)
+def _forced_vdp_rhs(t, u, p, du):
+    du[0] = u[1]
+    du[1] = p[0] * (1.0 - u[0] * u[0]) * u[1] - u[0] + p[1] * math.cos(p[2] * t)
+
+
+@njit(cache=True)
+def _forced_vdp_jac(t, u, p, J):
+    J[0, 0] = 0.0
+    J[0, 1] = 1.0
+    J[1, 0] = -2.0 * p[0] * u[0] * u[1] - 1.0
+    J[1, 1] = p[0] * (1.0 - u[0] * u[0])
+
+
+def test_torus_curve_of_forced_van_der_pol_and_its_strong_resonances():
+    """Forced van der Pol x'' - 0.2 (1 - x^2) x' + x = F cos(w t): its entrained period-1 orbit loses stability in a
+    Neimark-Sacker bifurcation as F decreases (the torus outside the Arnold tongue). Along the NS curve in (F, w) the
+    critical pair has |mu| = 1 and Re mu = kappa (to 1e-8); the 1:4 resonance is located where kappa = 0 (multipliers
+    +- i, to 1e-7), the 1:1 resonances where kappa = 1; between them the curve is a neutral saddle, a real pair mu,
+    1/mu (product 1 to 1e-8, |kappa| > 1)."""
+    system = nldyn.ForcedSystem(name="forced-vdp-curves", rhs=_forced_vdp_rhs, jac=_forced_vdp_jac, dim=2,
+                                period=lambda p: 2 * math.pi / p["w"], defaults={"mu": 0.2, "F": 1.0, "w": 1.15},
+                                bounds={"F": (0, 10), "w": (0.1, 10), "mu": (0, 10)})
+    br = nldyn.continuation(system, None, "F", 1.0, 0.01, transient=200)
+    ns = next(b for b in br.bifurcations if b.kind == "NS")
+    up = nldyn.bifurcation_curve(system, br, ns, "w", 1.4, ds_max=0.1)
+    down = nldyn.bifurcation_curve(system, br, ns, "w", 0.9, ds_max=0.1)
+    for curve in (up, down):
+        assert curve.kind == "NS" and curve.status.startswith("reached w = ")
+        for kappa, mu in zip(curve.kappa, curve.multipliers):
+            if abs(kappa) < 1:
+                assert np.all(np.abs(np.abs(mu) - 1.0) < 1e-8) and abs(mu[0].real - kappa) < 1e-8
+            else:
+                assert abs(mu[0] * mu[1] - 1.0) < 1e-8 and abs(mu.imag).max() < 1e-8
+    r4 = [p for p in up.points if p.kind == "R4"]
+    assert len(r4) == 1 and r4[0].located and np.abs(np.abs(r4[0].multipliers) - 1).max() < 1e-7
+    assert abs(r4[0].multipliers[0].real) < 1e-7
+    r1 = [p for p in down.points if p.kind == "R1"]
+    assert len(r1) == 2 and all(p.located and np.abs(p.multipliers - 1.0).max() < 1e-3 for p in r1)
+    assert np.any(np.abs(down.kappa) > 1)  # the neutral-saddle stretch between the two 1:1 points
+
+
+def test_period_doubling_curve_of_a_flow():
+    """Rossler's first period doubling (c = 2.8324 at a = 0.2) continued in (c, a) to a = 0.25: the multiplier -1
+    all along, and the one-parameter continuation at a = 0.25 locates its own period doubling within 1e-6 of the
+    curve's c (the two use 225 and 233 steps per return: the RK4 maps differ by about 1e-7)."""
+    r = nldyn.models.rossler()
+    br = nldyn.continuation(r, {"c": 2.5}, "c", 2.5, 3.2, transient=200.0)
+    pd = next(b for b in br.bifurcations if b.kind == "PD")
+    curve = nldyn.bifurcation_curve(r, br, pd, "a", 0.25, max_steps=100)
+    assert curve.status == "reached a = 0.25" and curve.period_unit == "returns to the section"
+    assert np.all(np.abs(curve.multipliers[:, 0] + 1.0) < 1e-7) and curve.multipliers.shape[1] == 2
+    at = nldyn.continuation(r, {"c": 2.0, "a": 0.25}, "c", 2.0, 2.6, transient=200.0)
+    located = [b.value for b in at.bifurcations if b.kind == "PD"]
+    assert len(located) == 1 and abs(located[0] - curve.values[-1]) <= 1e-6

@@ -21,7 +21,10 @@ functions g solving the bordered system
     [[A, B], [C^T, 0]] [V; g] = [0; I],
 
 B and C the left and right singular vectors of A's smallest singular values at the previous point of the curve
-(so the bordered matrix stays regular): g = 0 exactly where A is singular. The unknowns are z = (y, lambda_1
+(so the bordered matrix stays regular): g = 0 exactly where A is singular. For NS, A has corank 2 and g is the 2 x 2
+block G, all four entries of which vanish there; its diagonal alone (Govaerts' choice g11 = g22 = 0) also has
+solutions where A has corank 1 near a neutral saddle, so all four are kept and the system, overdetermined by two
+consistent equations, is solved by Gauss-Newton (the corrector's least squares). The unknowns are z = (y, lambda_1
 [, kappa]) with the second parameter lambda_2 as the continuation parameter, so the curve is followed by the same
 predictor-corrector as a branch (``tracing.py``), through turns in either parameter. The derivatives of g (and of G
 in lambda_1) are central differences with the step ``numerics.param_fd_step`` max(1, |z_k|), each an orbit
@@ -67,7 +70,8 @@ class AugmentedMap:
         self.period, self.period_unit, self.plane = first.period, first.period_unit, first.plane
         self.steps_per_period = first.steps_per_period
         self.n_y = first.size
-        self.n_g = 2 if kind == "NS" else 1
+        self.n_g = 2 if kind == "NS" else 1  # the corank of A
+        self.n_tests = self.n_g * self.n_g  # the test functions: every entry of G
         self.size = self.n_y + 1 + (1 if kind == "NS" else 0)
         self.borders: tuple[np.ndarray, np.ndarray] | None = None
         self._anchored: np.ndarray | None = None
@@ -117,16 +121,24 @@ class AugmentedMap:
             return M + np.eye(M.shape[0])
         return M @ M - 2.0 * kappa * M + np.eye(M.shape[0])
 
-    def _tests(self, A: np.ndarray) -> np.ndarray | None:
-        """g (n_g,) of the bordered system with the current borders."""
+    def _bordered(self, A: np.ndarray) -> np.ndarray | None:
+        """The n_g x n_g block G of the bordered system's solution with the current borders (zero where A has corank
+        n_g)."""
         B, C = self.borders
         m, k = A.shape[0], self.n_g
         K = np.block([[A, B], [C.T, np.zeros((k, k))]])
         rhs = np.vstack([np.zeros((m, k)), np.eye(k)])
         if not np.all(np.isfinite(K)) or np.linalg.cond(K) > 1.0 / np.finfo(float).eps:
             return None
-        G = np.linalg.solve(K, rhs)[m:]
-        return np.array([G[0, 0]]) if k == 1 else np.array([G[0, 0], G[1, 1]])
+        return np.linalg.solve(K, rhs)[m:]
+
+    def _tests(self, A: np.ndarray) -> np.ndarray | None:
+        """The test functions the curve solves for: g (SN, PD), or every entry of the 2 x 2 G (NS: G = 0 exactly
+        where A has corank 2; its diagonal alone, g11 = g22 = 0, also has solutions of corank 1 near a neutral
+        saddle, which the off-diagonal entries rule out, so the NS system is overdetermined by two equations and
+        consistent, solved by Gauss-Newton)."""
+        G = self._bordered(A)
+        return None if G is None else G.ravel()
 
     def set_borders(self, A: np.ndarray) -> None:
         """B, C: the left and right singular vectors of the n_g smallest singular values of A."""
@@ -176,7 +188,7 @@ class AugmentedMap:
         G = self.base(value1).residual(y, image)
         A = self._matrix(z, image, value) if self.borders is not None else None
         g = None if A is None else self._tests(A)
-        return np.append(G, np.full(self.n_g, np.inf) if g is None else g)
+        return np.append(G, np.full(self.n_tests, np.inf) if g is None else g)
 
     def jacobian(self, z: np.ndarray, image: Image, value: float | None = None) -> np.ndarray | None:
         """dF/dz: the orbit's rows [dG/dy, dG/dlambda_1, 0], then the rows of g by central differences in every
@@ -188,7 +200,7 @@ class AugmentedMap:
         if G_y is None or G_1 is None:
             return None
         top = np.column_stack([G_y, G_1] + ([np.zeros(G_y.shape[0])] if self.kind == "NS" else []))
-        rows = np.empty((self.n_g, self.size))
+        rows = np.empty((self.n_tests, self.size))
         for k in range(self.size):
             h = self.numerics.param_fd_step * max(1.0, abs(float(z[k])))
             hi, lo = np.array(z, dtype=float), np.array(z, dtype=float)

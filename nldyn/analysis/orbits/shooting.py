@@ -96,10 +96,14 @@ def newton(smap, y0: np.ndarray, value: float | None = None, *, tol: float, max_
 
 
 def solve(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    """A^-1 b, or None if A is singular to working precision (condition number above 1/eps)."""
+    """A^-1 b, or None if A is singular to working precision (condition number above 1/eps). A with more rows than
+    columns (an overdetermined but consistent system, as an NS curve's): the least-squares solution (Gauss-Newton),
+    None if A has not full column rank."""
     if not np.all(np.isfinite(A)) or np.linalg.cond(A) > 1.0 / np.finfo(float).eps:
         return None
-    return np.linalg.solve(A, b)
+    if A.shape[0] == A.shape[1]:
+        return np.linalg.solve(A, b)
+    return np.linalg.lstsq(A, b, rcond=None)[0]
 
 
 def orbit_result(smap, run: NewtonRun, value: float | None, observable: int) -> PeriodicOrbit:
