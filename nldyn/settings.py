@@ -261,3 +261,12 @@ def _is_default(name: str, value) -> bool:
         raise InputError(f"unknown run setting {name!r}; known: {', '.join(_DEFAULTS)}")
     default = _DEFAULTS[name]
     return value is None or value is default or (isinstance(value, str) and value == default)
+
+
+def check_return_map(settings: RunSettings) -> None:
+    """A return map counts the crossings of one direction: a section crossed both ways (``direction`` 0) sees
+    every loop twice, and a period-1 orbit would read as period 2 (classify, sweeps, periodic orbits of flows)."""
+    if settings.section is not None and settings.section.direction == 0:
+        raise InputError(f"section {settings.section} counts crossings both ways, so each loop returns twice and "
+                         "periods would double; allowed for classify, sweeps and periodic orbits: direction +1 or -1 "
+                         "(poincare takes 0)")

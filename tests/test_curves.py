@@ -338,3 +338,12 @@ def test_period_doubling_curve_of_a_flow():
     at = nldyn.continuation(r, {"c": 2.0, "a": 0.25}, "c", 2.0, 2.6, transient=200.0)
     located = [b.value for b in at.bifurcations if b.kind == "PD"]
     assert len(located) == 1 and abs(located[0] - curve.values[-1]) <= 1e-6
+
+
+def test_a_curve_leaving_its_bounds_keeps_no_point_outside_and_an_empty_points_frame_has_columns(mathieu_curves):
+    br, pd, _, _ = mathieu_curves
+    hi = pd.value + 0.01
+    curve = nldyn.bifurcation_curve(mathieu(), br, pd, "Omega", 2.3, bounds=(0.0, hi))
+    assert curve.status.startswith("left the range") and curve.values.max() <= hi
+    frame = curve.points_frame()
+    assert frame.empty and {"kind", "eps", "Omega", "state_0", "multiplier_1_re"} <= set(frame.columns)

@@ -168,7 +168,7 @@ def test_a_flow_that_never_returns_is_a_status_not_an_exception():
     system = nldyn.ForcedSystem(name="flow-damped-test", rhs=damped, dim=2, defaults={"c": 0.5},
                                 natural_period=lambda p: 2 * math.pi, initial_state=(1.0, 0.0))
     orb = nldyn.periodic_orbit(system, transient=200.0, section=((1.0, 0.0), 0.0))
-    assert not orb.converged and orb.status == "equilibrium"
+    assert not orb.converged and orb.status == "equilibrium" and np.all(np.isnan(orb.multipliers))
     still = nldyn.periodic_orbit(system, u0=(0.0, 0.0), transient=0.0, section=((1.0, 0.0), 0.0))
     assert still.status == "no return"
     br = nldyn.continuation(system, None, "c", 0.5, 0.6, transient=200.0, section=((1.0, 0.0), 0.0))
@@ -211,3 +211,22 @@ def test_continue_cli_on_autonomous_models(tmp_path, capsys):
     assert main(["continue", "--model", "rossler", "--param", "c", "--range", "2.5:3.0", "--out",
                  str(tmp_path / "r")]) == 0
     assert "PD period doubling at c = 2.83" in capsys.readouterr().out
+
+
+def test_what_an_input_attack_found_stays_fixed():
+    """From an attack on the inputs (a helper session): a section crossed both ways is refused (each loop would
+    return twice); at a centre (van der Pol at mu = 0, the harmonic oscillator) the circle through the settled state
+    is found with its multiplier 1 (the monodromy over 2 pi is the identity), not 46; a run without a transient still
+    finds the limit cycle (the map's steps come from the first guess of T); the equilibrium at a centre is
+    'marginal', not 'unstable'."""
+    system = van_der_pol(jac=False)
+    with pytest.raises(InputError, match="counts crossings both ways"):
+        nldyn.periodic_orbit(system, transient=60.0, section=((1.0, 0.0), 0.0, 0))
+    with pytest.raises(InputError, match="counts crossings both ways"):
+        nldyn.continuation(system, None, "mu", 1.0, 1.5, transient=60.0, section=((1.0, 0.0), 0.0, 0))
+    centre = nldyn.periodic_orbit(system, {"mu": 0.0}, transient=10.0)
+    assert centre.converged and centre.period_time == pytest.approx(2 * math.pi, rel=1e-8)
+    assert abs(centre.multipliers[0] - 1.0) < 1e-8
+    cold = nldyn.periodic_orbit(system, transient=0)
+    assert cold.converged and cold.period_time == pytest.approx(6.663286859, rel=1e-6)
+    assert "marginal" in str(nldyn.equilibrium(system, {"mu": 0.0}))

@@ -217,8 +217,9 @@ def _curve_frames(items, param2: str) -> tuple[pd.DataFrame, pd.DataFrame]:
             df.insert(0, "curve", n)
             points.append(df)
         events += [{"curve": n, "branch": rec["branch"], **pt.row()} for pt in curve.points]
+    columns = ["curve", "branch", *(items[0][0].points_frame().columns if items else ["kind"])]
     return (pd.concat(points, ignore_index=True) if points else pd.DataFrame(columns=["curve", "branch", "kind"]),
-            pd.DataFrame(events))
+            pd.DataFrame(events, columns=columns))
 
 
 def _period_unit(system) -> str:

@@ -12,13 +12,13 @@ from collections.abc import Callable, Mapping
 
 from .._inputs import choice, flag
 from .._version import __version__
-from ..analysis.deciding.classify import check_return_map, classify
+from ..analysis.deciding.classify import classify
 from ..errors import InputError
 from ..numerics import Numerics
 from ..params import ParamVector
 from ..protocol import analysis_name, check_analysis, result_type
 from ..results import column_names
-from ..settings import RunSettings, run_settings
+from ..settings import RunSettings, check_return_map, run_settings
 from ..system import ForcedSystem, check_system
 from .axes import make_axis
 from .checkpoint import Checkpoint, check_resume

@@ -20,7 +20,7 @@ from ...errors import InputError
 from ...numerics import Numerics
 from ...params import ParamVector
 from ...results import column_names
-from ...settings import RunSettings, run_settings
+from ...settings import RunSettings, check_return_map, run_settings
 from ...system import ForcedSystem
 from ...trajectory import region_fractions
 from ..measuring.steporder import flag_undeclared_kink, observed_order
@@ -218,15 +218,6 @@ def _exponent(main, regime: Regime, orbit, T: float) -> tuple[float, str, float]
         if math.isfinite(exact):
             return exact, FLOQUET, 0.0
     return main.value, main.method, main.error
-
-
-def check_return_map(settings: RunSettings) -> None:
-    """A return map counts the crossings of one direction: a section crossed both ways (``direction`` 0) sees
-    every loop twice, and a period-1 orbit would read as period 2."""
-    if settings.section is not None and settings.section.direction == 0:
-        raise InputError(f"section {settings.section} counts crossings both ways, so each loop returns twice and "
-                         "periods would double; allowed for classify and sweeps: direction +1 or -1 (poincare "
-                         "takes 0)")
 
 
 def _thresholds(num: Numerics) -> dict[str, float]:

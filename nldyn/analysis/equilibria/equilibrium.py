@@ -143,6 +143,16 @@ class Equilibrium(PointResult):
         return (f"Equilibrium({self.system!r}: {self.status}, {self.kind}, residual {number(self.residual)}, "
                 f"max Re {number(self.max_real_part)}, {'stable' if self.stable else 'unstable'})")
 
+    def _verdict(self) -> str:
+        """The stability line: none for a result Newton did not converge to; "marginal" for a non-hyperbolic one,
+        whose linearisation decides nothing."""
+        if self.status != "converged":
+            return f"{self.kind}: no verdict (Newton {self.status})"
+        if self.kind == "non-hyperbolic" and self.unstable_dimension == 0:
+            return "non-hyperbolic: marginal (an eigenvalue on the imaginary axis, no unstable direction)"
+        return (f"{self.kind}, {'stable' if self.stable else 'unstable'} ({self.unstable_dimension} unstable "
+                f"direction{'s' if self.unstable_dimension != 1 else ''})")
+
     def __str__(self) -> str:
         lam = ", ".join(format_eigenvalue(x) for x in self.eigenvalues)
         return "\n".join([
@@ -151,8 +161,7 @@ class Equilibrium(PointResult):
             f"  residual     {self.residual:.3g} after {self.iterations} Newton iterations "
             f"({', '.join(f'{r:.2g}' for r in self.residual_history)})",
             f"  eigenvalues  {lam}",
-            f"  stability    {self.kind}, {'stable' if self.stable else 'unstable'} "
-            f"({self.unstable_dimension} unstable direction{'s' if self.unstable_dimension != 1 else ''})"])
+            f"  stability    {self._verdict()}"])
 
 
 def equilibrium_of(flow: Flow, run: FlowNewton, value: float | None) -> Equilibrium:

@@ -16,7 +16,7 @@ from ...errors import InputError
 from ...integrator import positive_int
 from ...numerics import Numerics
 from ...params import ParamVector
-from ...settings import RunSettings, run_settings
+from ...settings import RunSettings, check_return_map, run_settings
 from ...system import ForcedSystem, check_system
 from ..running.engine import make_run
 from ..running.flowmap import FlowPeriodMap
@@ -177,6 +177,7 @@ def continuation(
         raise InputError(f"start = stop = {start!r}; allowed: two different values of {param!r}")
     settings = run_settings(settings, u0=u0, transient=transient, steps_per_period=steps_per_period,
                             numerics=numerics, observable=observable, dt=dt, section=section)
+    check_return_map(settings)
     num = settings.numerics
     ds, ds_min, ds_max, max_steps = _options(num, ds, ds_min, ds_max, max_steps)
     p = orbit_period(period)

@@ -212,13 +212,19 @@ class Curve(Shown):
         return pd.DataFrame(rows)
 
     def points_frame(self) -> pd.DataFrame:
-        return pd.DataFrame([pt.row() for pt in self.points])
+        """One row per codimension-2 point (the columns of ``Codim2Point.row``, also when there is none)."""
+        n_mu = self.multipliers.shape[1] if self.multipliers.ndim == 2 else len(self.state_names)
+        columns = ["kind", "name", self.param, self.param2, "after_point", "bracket", "located",
+                   *[f"state_{k}" for k in range(len(self.state_names))],
+                   *multiplier_columns(np.zeros(n_mu, dtype=complex))]
+        return pd.DataFrame([pt.row() for pt in self.points], columns=columns)
 
     def __str__(self) -> str:
         if not len(self):
             return f"{self.name} of {self.system!r}, period {self.period}: no points ({self.status})"
         lines = [f"{self.name} of {self.system!r}, period {self.period} {unit_of(self.period, self.period_unit)}, "
-                 f"{len(self)} points, {self.param} {self.values.min():.6g} .. {self.values.max():.6g}, {self.param2} "
+                 f"{len(self)} point{'s' if len(self) != 1 else ''}, {self.param} {self.values.min():.6g} .. "
+                 f"{self.values.max():.6g}, {self.param2} "
                  f"{self.values2.min():.6g} .. {self.values2.max():.6g}; ended: {self.status}"]
         lines += [f"  {pt}" for pt in self.points] or ["  no codimension-2 point detected"]
         return "\n".join(lines)

@@ -321,4 +321,6 @@ def bifurcation_curve(
 
     lo2, hi2 = sorted((start2, stop2))
     points, found, status = trace(tracer, first, tangent, lo2, hi2, stop2, ds, ds_min, ds_max, max_steps, outside)
+    if len(points) > 1 and outside(points[-1]):
+        points = points[:-1]  # the point past the bounds (the status says where it was) is not kept
     return _curve(aug, points, found, status, params)

@@ -54,7 +54,8 @@ class PeriodicOrbit(PointResult):
         image diverged), "singular" (M - I cannot be solved), "no descent" (no step along the Newton direction
         lowered the residual), "no return" (a flow whose trajectory does not return to the section),
         "equilibrium" (a flow's Newton converged onto an equilibrium, where phi_T(u) = u for every T: the orbit's
-        extent is below ``numerics.size_resolution`` times max(1, max |u|)).
+        extent is below ``numerics.size_resolution`` times max(1, max |u|)), "zero period" (its period collapsed to
+        0, where phi_0(u) = u holds anywhere); the multipliers of these last two are NaN.
     period : int
         p, in full excitation (forcing) periods: ``state`` is a fixed point of P^p; for a flow, the orbit's returns
         to the section it was found through.

@@ -26,7 +26,7 @@ from ...errors import InputError
 from ...integrator import Integrator, plan_steps, positive_int
 from ...numerics import Numerics
 from ...params import ParamVector
-from ...settings import RunSettings, run_settings
+from ...settings import RunSettings, check_return_map, run_settings
 from ...system import ForcedSystem, check_system
 from ..running.engine import make_run
 from ..running.flowmap import FlowPeriodMap
@@ -111,7 +111,8 @@ def orbit_result(smap, run: NewtonRun, value: float | None, observable: int) -> 
     system, num = smap.system, smap.numerics
     d = system.dim
     params = smap.at(value)
-    usable = run.image.monodromy is not None and run.image.status == "ok" and run.status != "diverged"
+    usable = (run.image.monodromy is not None and run.image.status == "ok"
+              and run.status not in ("diverged", EQUILIBRIUM, ZERO_PERIOD))  # no orbit: its multipliers mean nothing
     M = run.image.monodromy if usable else np.full((d, d), np.nan)  # a diverged run's tangents mean nothing
     n_mu = d - (smap.size - d)  # a flow's trivial multiplier is not among them
     trivial = math.nan
@@ -174,10 +175,14 @@ def solve_orbit(smap, y0: np.ndarray, value: float | None, tol: float, max_iter:
     run = newton(smap, y0, value, tol=tol, max_iter=max_iter)
     if run.status != CONVERGED or smap.size == smap.system.dim:
         return smap, run
-    span = float(np.max(run.image.extent[1] - run.image.extent[0]))
-    if span <= smap.numerics.size_resolution * max(1.0, float(np.max(np.abs(smap.state_of(run.u))))):
-        # phi_T(u) = u for every T at an equilibrium: not a periodic orbit (a decaying spiral still returns)
-        return smap, dataclasses.replace(run, status=EQUILIBRIUM)
+    u = smap.state_of(run.u)
+    resolution = smap.numerics.size_resolution * max(1.0, float(np.max(np.abs(u))))
+    if float(np.max(run.image.extent[1] - run.image.extent[0])) <= resolution:
+        # phi_T(u) = u for every T at an equilibrium, and for T = 0 anywhere: neither is a periodic orbit (a decaying
+        # spiral still returns); the flow at u tells them apart (it would move u further than that in the guessed T)
+        speed = float(np.max(np.abs(smap.integrator(value, max(smap.time_of(run.u), 1e-300)).derivative(0.0, u))))
+        collapsed = speed * smap.time_of(y0) > resolution
+        return smap, dataclasses.replace(run, status=ZERO_PERIOD if collapsed else EQUILIBRIUM)
     returns = smap.returns_in_period(run.u, value)
     if not returns:
         return smap, run
@@ -196,7 +201,10 @@ def solve_orbit(smap, y0: np.ndarray, value: float | None, tol: float, max_iter:
 
 EQUILIBRIUM = "equilibrium"
 """The status of a flow's Newton run that converged onto an equilibrium: the orbit's extent is below
-``numerics.size_resolution`` times max(1, max |u|)."""
+``numerics.size_resolution`` times max(1, max |u|), and so is the flow's motion over the guessed period."""
+ZERO_PERIOD = "zero period"
+"""The status of a flow's Newton run whose period collapsed to 0 (phi_0(u) = u holds anywhere): the orbit's extent
+is below that resolution, but the flow at u is not at rest."""
 
 
 def least_returns(smap, y: np.ndarray, value: float | None, tol: float) -> int:
@@ -265,7 +273,9 @@ def periodic_orbit(
     full excitation periods from phase 0. For an autonomous flow the period T is an unknown: Newton solves
     phi_T(u) = u with the Poincare phase condition f(u_0) . (u - u_0) = 0 (``nldyn.analysis.running.flowmap``),
     from the settled state's first return to the section (``section``, or the default one ``classify`` places),
-    with T first read from p more returns; ``period`` is then p, the returns of the orbit to that section.
+    with T first read from ``period`` = p more returns; the result's ``period`` is the orbit's own least count of
+    returns to that section (an orbit sought over p returns that closes after fewer is that orbit: a period-1
+    limit cycle asked for with period 2 is returned with period 1).
 
     Parameters
     ----------
@@ -317,6 +327,7 @@ def periodic_orbit(
         raise InputError("periodic_orbit integrates `period` periods per Newton iteration; settings.periods must "
                          "be None")
     p = orbit_period(period)
+    check_return_map(settings)
     num = settings.numerics
     tol = tolerance("tol", tol, num.newton_tol, below=1.0)
     max_iter = num.newton_max_iter if max_iter is None else positive_int("max_iter", max_iter)
@@ -328,7 +339,8 @@ def periodic_orbit(
                                                                       num)
         img = Image(start, None, run.status, np.full((2, system.dim), np.nan), start[None, :])
         y = np.append(start, math.nan) if system.autonomous else start
-        return orbit_result(smap, NewtonRun(y, img, math.inf, (math.inf,), "diverged"), None, run.observable)
+        why = "no return" if system.autonomous and run.status != "diverged" else "diverged"
+        return orbit_result(smap, NewtonRun(y, img, math.inf, (math.inf,), why), None, run.observable)
     if system.autonomous:
         return refine_on(run.period_map(p), start, run.observable, tol, max_iter)
     return refine(system, run.params, start, p, run.steps_per_period, num, run.observable, tol, max_iter)

@@ -151,7 +151,7 @@ class FlowRun:
     def period_map(self, periods: int) -> FlowPeriodMap:
         """The shooting function of the orbits of ``periods`` returns to this run's section, the period an unknown
         (:class:`~nldyn.analysis.running.flowmap.FlowPeriodMap`), with about the run's step: what Newton solves."""
-        steps = max(1, self.steps_per_period) if self.plan.period > 0 else 1
+        steps = max(1, self.steps_per_period) if self.plan.period > 0 else None  # None: set by the map's start
         return FlowPeriodMap(self.system, self.params, periods, steps, self.numerics, plane=self.plan.plane,
                              run_step=self.plan.h)
 

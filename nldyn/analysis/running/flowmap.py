@@ -52,8 +52,9 @@ class FlowPeriodMap:
         The parameter point; ``param`` is replaced by the value given to :meth:`image`.
     period : int
         p, the orbit's returns to ``plane`` (1 for the orbit found; 2 after a period doubling).
-    steps_per_period : int
-        RK4 steps per return (the map takes p times as many over T, whatever T).
+    steps_per_period : int or None
+        RK4 steps per return (the map takes p times as many over T, whatever T); None: set by :meth:`start` from
+        the first guess of T and ``run_step``.
     numerics : Numerics
     param : str, optional
         The parameter free to vary (continuation), or None.
@@ -130,7 +131,10 @@ class FlowPeriodMap:
         points, times = returns(integ, self.plane, u0, self.period + 1, self.numerics)
         if times.size < self.period + 1:
             return None
-        return np.append(points[0], times[self.period] - times[0])
+        T = times[self.period] - times[0]
+        if self.steps_per_period is None:  # a run that saw no return yet: the steps that keep about its step
+            self.steps_per_period = max(1, round(T / (self.period * self.run_step)))
+        return np.append(points[0], T)
 
     def image(self, y: np.ndarray, value: float | None = None, tangents: bool = True) -> Image:
         """phi_T(u) at parameter ``value``, with the monodromy matrix if ``tangents``; ``orbit`` (p, dim) the states at
