@@ -121,26 +121,38 @@ def continue_branches(
     continuation(system, base, param, start, stop, settings=settings.replace(u0=tuple(states[0]), transient=0),
                  **{**options, "max_steps": 1})
     store, done = _open(system, base, param, start, stop, states, settings, options, checkpoint, resume)
+    calls = {i: (run_branch, system, base, param, start, stop, tuple(states[i]), settings, options)
+             for i in range(len(states)) if i not in done}
+    results = run_saved(system, calls, done, store, lambda i: {"start": [repr(float(x)) for x in states[i]]},
+                        (workers, scheduler, scheduler_timeout), progress, "branch", f"continuation {system.name}")
+    return tuple(results[i] for i in range(len(states)))
+
+
+def run_saved(system: ForcedSystem, calls: dict, done: dict, store, inputs_of, executor_options: tuple,
+              progress: bool, unit: str, desc: str) -> dict:
+    """Run ``calls`` (index -> (function, *arguments)) on the executor ``executor_options`` = (workers, scheduler,
+    timeout) makes, each result saved in the checkpoint ``store`` (or None) with ``inputs_of(index)`` as it
+    finishes, beside those ``done`` (index -> result, from the checkpoint); a progress bar counts them. The store,
+    the bar and the executor are closed however it ends. Returns index -> result for every index."""
     try:
-        executor = make_executor(workers, scheduler, scheduler_timeout, tasks=len(states) - len(done))
+        executor = make_executor(*executor_options, tasks=len(calls))
     except BaseException:
         if store is not None:
             store.close(unused=True)  # nothing computed: the next run starts afresh
         raise
-    results: dict[int, Branch] = dict(done)
-    bar = tqdm(total=len(states), initial=len(done), disable=not progress, delay=2.0, mininterval=1.0, unit="branch",
-               desc=f"continuation {system.name}")
+    results = dict(done)
+    bar = tqdm(total=len(calls) + len(done), initial=len(done), disable=not progress, delay=2.0, mininterval=1.0,
+               unit=unit, desc=desc)
     try:
         if not isinstance(executor, SerialExecutor):
             check_picklable(system)
-        futures = {executor.submit(run_branch, system, base, param, start, stop, tuple(states[i]), settings,
-                                   options): i for i in range(len(states)) if i not in done}
+        futures = {executor.submit(*call): i for i, call in calls.items()}
         while futures:
             for fut in executor.wait_any(list(futures)):
                 i = futures.pop(fut)
                 results[i] = fut.result()
                 if store is not None:
-                    store.save(i, results[i], {"start": [repr(float(x)) for x in states[i]]})
+                    store.save(i, results[i], inputs_of(i))
                 bar.update(1)
     except BaseException:
         executor.close(wait=False)
@@ -150,7 +162,7 @@ def continue_branches(
         if store is not None:
             store.close()
     executor.close()
-    return tuple(results[i] for i in range(len(states)))
+    return results
 
 
 def _open(system, base, param, start, stop, states, settings, options, checkpoint, resume):

@@ -13,7 +13,6 @@ import json
 from collections.abc import Sequence
 
 from .._inputs import flag, shown
-from .._progress import tqdm
 from ..analysis.orbits.branch import Branch
 from ..analysis.orbits.curve import Curve
 from ..analysis.orbits.curves import bifurcation_curve
@@ -21,9 +20,8 @@ from ..analysis.orbits.tracing import Bifurcation
 from ..errors import InputError
 from ..protocol import _core_digest
 from ..system import ForcedSystem, check_system
-from .api import check_picklable
+from .branches import run_saved
 from .checkpoint import Checkpoint, check_resume
-from .executors import SerialExecutor, make_executor
 
 _OPTIONS = ("bounds", "ds", "ds_min", "ds_max", "max_steps", "tol", "numerics")
 
@@ -118,35 +116,10 @@ def continue_curves(
     for branch, at, stop2 in items:  # every start's inputs checked before anything forks
         bifurcation_curve(system, branch, at, param2, stop2, **{**options, "max_steps": 1})
     store, done = _open(system, items, param2, options, checkpoint, resume)
-    try:
-        executor = make_executor(workers, scheduler, scheduler_timeout, tasks=len(items) - len(done))
-    except BaseException:
-        if store is not None:
-            store.close(unused=True)
-        raise
-    results: dict[int, Curve] = dict(done)
-    bar = tqdm(total=len(items), initial=len(done), disable=not progress, delay=2.0, mininterval=1.0, unit="curve",
-               desc=f"curves {system.name}")
-    try:
-        if not isinstance(executor, SerialExecutor):
-            check_picklable(system)
-        futures = {executor.submit(run_curve, system, *items[i][:2], param2, items[i][2], options): i
-                   for i in range(len(items)) if i not in done}
-        while futures:
-            for fut in executor.wait_any(list(futures)):
-                i = futures.pop(fut)
-                results[i] = fut.result()
-                if store is not None:
-                    store.save(i, results[i], _identity(*items[i]))
-                bar.update(1)
-    except BaseException:
-        executor.close(wait=False)
-        raise
-    finally:
-        bar.close()
-        if store is not None:
-            store.close()
-    executor.close()
+    calls = {i: (run_curve, system, *items[i][:2], param2, items[i][2], options)
+             for i in range(len(items)) if i not in done}
+    results = run_saved(system, calls, done, store, lambda i: _identity(*items[i]),
+                        (workers, scheduler, scheduler_timeout), progress, "curve", f"curves {system.name}")
     return tuple(results[i] for i in range(len(items)))
 
 

@@ -16,10 +16,11 @@ from ...system import ForcedSystem
 from ..orbits.continuation import _checked_param, _checked_value, _options
 from ..orbits.orbit import CONVERGED
 from ..orbits.shooting import tolerance
+from ..orbits.tracing import trace
 from .branch import EquilibriumBifurcation, EquilibriumBranch
 from .equilibrium import start_state
 from .field import Flow, check_flow, newton
-from .tracing import Point, Tracer, trace
+from .tracing import Point, Tracer
 
 
 def _branch(flow: Flow, points: list[Point], found: list[EquilibriumBifurcation], status: str) -> EquilibriumBranch:

@@ -7,7 +7,9 @@ tangent t_k, the predictor is x_k + ds t_k and the corrector solves, by Newton,
 
 whose Jacobian is [[J, df/dlambda], [t_k]] (J = df/du, df/dlambda by central differences). The first tangent is the
 null vector of [J, df/dlambda], later ones the secant through the last two points, so the branch is followed round
-folds. The step control is that of the periodic orbits' continuation (``nldyn.analysis.orbits.tracing.trace``).
+folds. The predictor-corrector loop, its step control and the locator are the periodic orbits' own
+(``nldyn.analysis.orbits.tracing``: ``trace`` and ``Locating``); this module gives them the corrector, the test
+functions and the bifurcation records of equilibria.
 
 Bifurcations are sign changes, between two consecutive points, of test functions of the eigenvalues of J:
 
@@ -35,7 +37,7 @@ import numpy as np
 
 from ..orbits.orbit import CONVERGED
 from ..orbits.shooting import relative_residual, solve
-from ..orbits.tracing import norm
+from ..orbits.tracing import Locating, norm
 from .branch import KINDS, EquilibriumBifurcation
 from .field import Flow, eigenvalues_of, newton
 from .hopf import critical_vectors, first_lyapunov, transversality
@@ -53,12 +55,31 @@ class Point:
     eigenvalues: np.ndarray
 
 
-class Tracer:
-    """The corrector, the test functions and the locator of one branch of equilibria (one flow, one tolerance)."""
+class Tracer(Locating):
+    """The corrector, the test functions and the locator of one branch of equilibria (one flow, one tolerance): the
+    predictor-corrector and the locator are those of the periodic orbits (``nldyn.analysis.orbits.tracing``)."""
+
+    easy_iterations = 2
+    """A corrector of at most this many iterations lets the step grow (the step control of ``tracing.trace``)."""
 
     def __init__(self, flow: Flow, tol: float):
         self.flow, self.num, self.tol = flow, flow.numerics, tol
         self.d = flow.dim
+
+    @property
+    def param(self) -> str:
+        """The continuation parameter."""
+        return self.flow.param
+
+    def at_value(self, a: Point, b: Point, value: float) -> Point | None:
+        """The equilibrium at parameter ``value`` (between a's and b's), by Newton at fixed parameter from the
+        chord."""
+        w = (value - a.x[-1]) / (b.x[-1] - a.x[-1])
+        guess = a.x[:-1] + w * (b.x[:-1] - a.x[:-1])
+        run = newton(self.flow, guess, value, tol=self.tol, max_iter=self.num.corrector_max_iter)
+        if run.status != CONVERGED:
+            return None
+        return self.point(np.append(run.u, value), run.residual, len(run.history) - 1)
 
     def point(self, x: np.ndarray, residual: float, iterations: int) -> Point:
         J = self.flow.jacobian(x[:-1], x[-1])
@@ -104,38 +125,9 @@ class Tracer:
         pairs = [lam[i] + lam[j] for i in range(lam.size) for j in range(i + 1, lam.size)]
         return {"fold": float(np.prod(lam).real), "hopf": float(np.prod(pairs).real) if pairs else 1.0}
 
-    def locate(self, a: Point, b: Point, tangent: np.ndarray, test: str) -> tuple[Point, float, bool]:
-        """The point between a and b where ``test`` changes sign: Illinois regula falsi on the arclength along
-        ``tangent`` from a; returns (point, bracket, located)."""
-        lo, hi = 0.0, float(tangent @ (b.x - a.x))
-        f_lo, f_hi = self.tests(a.eigenvalues)[test], self.tests(b.eigenvalues)[test]
-        best_lo, best_hi = a, b
-        want = self.num.bifurcation_tol * norm(a.x)
-        side = 0
-        for _ in range(60):
-            if hi - lo <= want:
-                break
-            s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
-            if not lo < s < hi:
-                s = 0.5 * (lo + hi)
-            pt = self.correct(a.x + s * tangent, tangent, a.x, s)
-            if pt is None:
-                break
-            f = self.tests(pt.eigenvalues)[test]
-            if f == 0.0:
-                return pt, 0.0, True
-            if (f > 0) == (f_hi > 0):
-                hi, f_hi, best_hi = s, f, pt
-                if side == 1:
-                    f_lo *= 0.5
-                side = 1
-            else:
-                lo, f_lo, best_lo = s, f, pt
-                if side == -1:
-                    f_hi *= 0.5
-                side = -1
-        closer = best_lo if abs(f_lo) <= abs(f_hi) else best_hi
-        return closer, hi - lo, hi - lo <= want
+    def test_values(self, pt: Point) -> dict[str, float]:
+        """The test functions at a corrected point (what the shared locator reads)."""
+        return self.tests(pt.eigenvalues)
 
     def record(self, kind: str, pt: Point, crit: complex, after: int, bracket: float, located: bool
                ) -> EquilibriumBifurcation:
@@ -183,49 +175,3 @@ class Tracer:
                 kind = "LP" if turning else "BP"
             found.append(self.record(kind, pt, complex(crit), after, bracket, located))
         return sorted(found, key=lambda bif: abs(bif.value - a.x[-1]))
-
-
-def trace(tracer: Tracer, first: Point, tangent: np.ndarray, lo: float, hi: float, stop: float, ds: float,
-          ds_min: float, ds_max: float, max_steps: int) -> tuple[list[Point], list[EquilibriumBifurcation], str]:
-    """Follow the branch from ``first`` along ``tangent`` until the parameter passes ``stop`` (the last point is
-    then corrected onto it), leaves [lo, hi], or ``max_steps`` points are taken; the step control of the periodic
-    orbits' ``trace``: x1.5 after a corrector of at most 2 iterations (up to ds_max), x0.7 after 5 or more, halved
-    after a failed one (the branch ends below ds_min)."""
-    points, found = [first], []
-    param = tracer.flow.param
-    status = "max_steps"
-    while len(points) < max_steps:
-        a = points[-1]
-        b = tracer.correct(a.x + ds * tangent, tangent, a.x, ds)
-        if b is None:
-            ds *= 0.5
-            if ds < ds_min:
-                status = f"step below ds_min at {param} = {a.x[-1]:.9g} (no corrector converged)"
-                break
-            continue
-        crossed = (b.x[-1] - stop) * (a.x[-1] - stop) <= 0 and b.x[-1] != a.x[-1]
-        if crossed:  # end exactly on the stop value, on the chord from a to b
-            b = at_value(tracer, a, b, stop) or b
-        found += tracer.bifurcations(a, b, tangent, len(points) - 1)
-        points.append(b)
-        if crossed:
-            status = f"reached {param} = {stop:.9g}"
-            break
-        if not lo <= b.x[-1] <= hi:
-            status = f"left the range [{lo:.6g}, {hi:.6g}] at {param} = {b.x[-1]:.9g}"
-            break
-        chord = b.x - a.x
-        tangent = chord / np.linalg.norm(chord)
-        ds = min(ds * 1.5, ds_max) if b.iterations <= 2 else (ds * 0.7 if b.iterations >= 5 else ds)
-        ds = max(ds, ds_min)
-    return points, found, status
-
-
-def at_value(tracer: Tracer, a: Point, b: Point, value: float) -> Point | None:
-    """The equilibrium at parameter ``value`` (between a's and b's), by Newton at fixed parameter from the chord."""
-    w = (value - a.x[-1]) / (b.x[-1] - a.x[-1])
-    guess = a.x[:-1] + w * (b.x[:-1] - a.x[:-1])
-    run = newton(tracer.flow, guess, value, tol=tracer.tol, max_iter=tracer.num.corrector_max_iter)
-    if run.status != CONVERGED:
-        return None
-    return tracer.point(np.append(run.u, value), run.residual, len(run.history) - 1)

@@ -119,7 +119,7 @@ class CurveTracer(Tracer):
         i, j = min(pairs, key=lambda ij: abs(mu[ij[0]] * mu[ij[1]] - 1.0))
         return abs(mu[i].imag) <= self.num.multiplier_real_tol * max(1.0, abs(mu[i]))
 
-    def bifurcations(self, a: Point, b: Point, tangent: np.ndarray, after: int, param: str) -> list:
+    def bifurcations(self, a: Point, b: Point, tangent: np.ndarray, after: int) -> list:
         found = []
         ta, tb = self.test_values(a), self.test_values(b)
         for test in ta:

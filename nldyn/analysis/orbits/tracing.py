@@ -173,7 +173,47 @@ def norm(x: np.ndarray) -> float:
     return max(1.0, float(np.max(np.abs(x))))
 
 
-class Tracer:
+class Locating:
+    """The locator a branch's tracer shares with the others (the periodic orbits', the curves', the equilibria's):
+    Illinois regula falsi on the arclength between two corrected points, on the tracer's ``test_values`` and its
+    ``correct``, to ``numerics.bifurcation_tol`` (its ``num``)."""
+
+    def locate(self, a: Point, b: Point, tangent: np.ndarray, test: str) -> tuple[Point, float, bool]:
+        """The point between a and b (b at arclength ``s_b`` along ``tangent`` from a) where ``test`` changes
+        sign: Illinois regula falsi on the arclength; returns (point, bracket, located)."""
+        lo, hi = 0.0, float(tangent @ (b.x - a.x))
+        f_lo, f_hi = self.test_values(a)[test], self.test_values(b)[test]
+        best_lo, best_hi = a, b
+        want = self.num.bifurcation_tol * norm(a.x)
+        side = 0
+        for _ in range(60):
+            if hi - lo <= want:
+                break
+            s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+            if not lo < s < hi:
+                s = 0.5 * (lo + hi)
+            pt = self.correct(a.x + s * tangent, tangent, a.x, s)
+            if pt is None:
+                break
+            f = self.test_values(pt)[test]
+            if f == 0.0:
+                return pt, 0.0, True
+            if (f > 0) == (f_hi > 0):
+                hi, f_hi, best_hi = s, f, pt
+                if side == 1:
+                    f_lo *= 0.5
+                side = 1
+            else:
+                lo, f_lo, best_lo = s, f, pt
+                if side == -1:
+                    f_hi *= 0.5
+                side = -1
+        closer = best_lo if abs(f_lo) <= abs(f_hi) else best_hi
+        return closer, hi - lo, hi - lo <= want
+
+
+
+class Tracer(Locating):
     """The corrector, the test functions and the locator of one branch (one map, one tolerance)."""
 
     easy_iterations = 2
@@ -253,41 +293,17 @@ class Tracer:
         """The test functions at a corrected point (those of its multipliers; a curve's tracer adds its own)."""
         return self.tests(pt.multipliers)
 
-    def locate(self, a: Point, b: Point, tangent: np.ndarray, test: str) -> tuple[Point, float, bool]:
-        """The point between a and b (b at arclength ``s_b`` along ``tangent`` from a) where ``test`` changes
-        sign: Illinois regula falsi on the arclength; returns (point, bracket, located)."""
-        lo, hi = 0.0, float(tangent @ (b.x - a.x))
-        f_lo, f_hi = self.test_values(a)[test], self.test_values(b)[test]
-        best_lo, best_hi = a, b
-        want = self.num.bifurcation_tol * norm(a.x)
-        side = 0
-        for _ in range(60):
-            if hi - lo <= want:
-                break
-            s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
-            if not lo < s < hi:
-                s = 0.5 * (lo + hi)
-            pt = self.correct(a.x + s * tangent, tangent, a.x, s)
-            if pt is None:
-                break
-            f = self.test_values(pt)[test]
-            if f == 0.0:
-                return pt, 0.0, True
-            if (f > 0) == (f_hi > 0):
-                hi, f_hi, best_hi = s, f, pt
-                if side == 1:
-                    f_lo *= 0.5
-                side = 1
-            else:
-                lo, f_lo, best_lo = s, f, pt
-                if side == -1:
-                    f_hi *= 0.5
-                side = -1
-        closer = best_lo if abs(f_lo) <= abs(f_hi) else best_hi
-        return closer, hi - lo, hi - lo <= want
+    @property
+    def param(self) -> str:
+        """The continuation parameter."""
+        return self.smap.param
 
-    def bifurcations(self, a: Point, b: Point, tangent: np.ndarray, after: int, param: str) -> list[Bifurcation]:
+    def at_value(self, a: Point, b: Point, value: float) -> Point | None:
+        return at_value(self, a, b, value)
+
+    def bifurcations(self, a: Point, b: Point, tangent: np.ndarray, after: int) -> list[Bifurcation]:
         """The bifurcations between consecutive points a and b, located and typed."""
+        param = self.smap.param
         ta, tb = self.tests(a.multipliers), self.tests(b.multipliers)
         found = []
         for test in ("fold", "PD", "NS"):
@@ -327,7 +343,7 @@ def trace(tracer: Tracer, first: Point, tangent: np.ndarray, lo: float, hi: floa
     branch (a period-2p branch back on the period-p orbit it doubled from: its points past there would be that
     orbit taken twice, with bifurcations that are not its own)."""
     points, found = [first], []
-    param = tracer.smap.param
+    param = tracer.param
     status = "max_steps"
     while len(points) < max_steps:
         a = points[-1]
@@ -340,14 +356,14 @@ def trace(tracer: Tracer, first: Point, tangent: np.ndarray, lo: float, hi: floa
             continue
         crossed = (b.x[-1] - stop) * (a.x[-1] - stop) <= 0 and b.x[-1] != a.x[-1]
         if crossed:  # end exactly on the stop value, on the chord from a to b
-            at_stop = at_value(tracer, a, b, stop)
+            at_stop = tracer.at_value(a, b, stop)
             b = at_stop if at_stop is not None else b
         back = rejoined(b) if rejoined is not None else None
         if back:
             points.append(b)
             status = back
             break
-        found += tracer.bifurcations(a, b, tangent, len(points) - 1, param)
+        found += tracer.bifurcations(a, b, tangent, len(points) - 1)
         points.append(b)
         if crossed:
             status = f"reached {param} = {stop:.9g}"
